@@ -89,6 +89,20 @@ set_target_properties(fingertrack_c PROPERTIES OUTPUT_NAME fingertrack CXX_VISIB
 target_include_directories(fingertrack_c PUBLIC include)
 target_link_libraries(fingertrack_c PRIVATE ft_runtime -Wl,--exclude-libs,ALL)
 
+# live: NatNet client and replay server, OSC (liblo), HTTP/WebSocket (Boost.Beast), the serve loop.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
+add_library(ft_live_proto src/live/natnet.cpp)  # the wire format alone (fuzzed on its own)
+target_include_directories(ft_live_proto PUBLIC include)
+add_library(ft_live
+  src/live/natnet_net.cpp
+  src/live/osc.cpp
+  src/live/web.cpp
+  src/live/service.cpp)
+target_include_directories(ft_live PUBLIC include PRIVATE src)
+target_link_libraries(ft_live PUBLIC ft_live_proto ft_runtime ft_io PRIVATE Boost::boost Threads::Threads PkgConfig::LIBLO nlohmann_json::nlohmann_json)
+
 # render: pictures for docs (Cairo).
 add_library(ft_render src/render/render.cpp)
 target_include_directories(ft_render PUBLIC include PRIVATE src)
@@ -125,8 +139,11 @@ add_executable(fingertrack
   apps/fingertrack/train_common.cpp
   apps/fingertrack/cmd_label.cpp
   apps/fingertrack/cmd_solve.cpp
-  apps/fingertrack/cmd_calibrate.cpp)
-target_link_libraries(fingertrack PRIVATE ft_runtime ft_train ft_sim ft_io ft_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+  apps/fingertrack/cmd_calibrate.cpp
+  apps/fingertrack/cmd_replay.cpp
+  apps/fingertrack/cmd_serve.cpp)
+target_compile_definitions(fingertrack PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(fingertrack PRIVATE ft_live ft_runtime ft_train ft_sim ft_io ft_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_subdirectory(examples)
 

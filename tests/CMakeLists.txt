@@ -43,3 +43,7 @@ set_tests_properties(c_api PROPERTIES PASS_REGULAR_EXPRESSION "all checks passed
 add_test(NAME runtime.no_torch COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:fingertrack_c> -P ${CMAKE_CURRENT_SOURCE_DIR}/runtime/no_torch.cmake)
 add_test(NAME example_track_c COMMAND example_track_c ${PROJECT_SOURCE_DIR}/models/default)
 set_tests_properties(example_track_c PROPERTIES PASS_REGULAR_EXPRESSION "Pinky_Tip")
+
+ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp)
+target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
+target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -82,12 +82,9 @@ void add_solve(CLI::App& app, Runner& run) {
       std::string calib = a->calibration;
       if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
       if (!calib.empty()) {
-        std::ifstream cf(calib);
-        const auto j = nlohmann::json::parse(cf);
-        const auto q = j.at("hand_T_body").at("q_xyzw");
-        const auto t = j.at("hand_T_body").at("t");
-        cfg.hand_T_body = {quat_from_xyzw(q[0], q[1], q[2], q[3]).normalized(), Vec3(t[0], t[1], t[2])};
-        cfg.scale = j.at("scale_m");
+        const auto c = read_calibration(calib);
+        cfg.hand_T_body = c.hand_T_body;
+        cfg.scale = c.scale;
       }
       if (a->scale > 0) cfg.scale = a->scale;
       if (!(cfg.scale > 0)) cfg.scale = take_scale(in, body, cfg.hand_T_body.inverse());

@@ -17,5 +17,7 @@ void add_sweep(CLI::App& app, Runner& run);
 void add_label(CLI::App& app, Runner& run);
 void add_solve(CLI::App& app, Runner& run);
 void add_calibrate(CLI::App& app, Runner& run);
+void add_replay(CLI::App& app, Runner& run);
+void add_serve(CLI::App& app, Runner& run);
 
 }  // namespace ft::cli

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   ft::cli::add_label(app, run);
   ft::cli::add_solve(app, run);
   ft::cli::add_calibrate(app, run);
+  ft::cli::add_replay(app, run);
+  ft::cli::add_serve(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

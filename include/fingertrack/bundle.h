@@ -3,6 +3,7 @@
 #pragma once
 #include <string>
 
+#include "fingertrack/geometry.h"
 #include "fingertrack/labelling.h"
 #include "fingertrack/mlp.h"
 
@@ -21,6 +22,14 @@ struct ModelBundle {
 void write_bundle(const std::string& dir, const ModelBundle& b);
 /// Reads dir/model.json; errors name the file and what is wrong.
 ModelBundle read_bundle(const std::string& dir);
+
+/// calibration.json from `fingertrack calibrate`: the rigid body's mounting and the hand scale.
+struct CalibrationFile {
+  Pose hand_T_body;
+  double scale = 0;  ///< metres
+};
+/// Reads a calibration file; errors name the file and the missing or malformed key.
+CalibrationFile read_calibration(const std::string& path);
 
 /// The directory of the shipped default model: $FINGERTRACK_MODEL, else models/default
 /// beside the executable's source tree (compiled in), else ./models/default.

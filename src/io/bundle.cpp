@@ -1,5 +1,6 @@
 #include "fingertrack/bundle.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +111,24 @@ std::string default_model_dir() {
   const std::string src = std::string(FT_SOURCE_DIR) + "/models/default";
   if (std::filesystem::exists(src + "/model.json")) return src;
   return "models/default";
+}
+
+CalibrationFile read_calibration(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) fail_file(path, "cannot open");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+    CalibrationFile c;
+    const auto& q = j.at("hand_T_body").at("q_xyzw");
+    const auto& t = j.at("hand_T_body").at("t");
+    c.hand_T_body = {quat_from_xyzw(q.at(0), q.at(1), q.at(2), q.at(3)).normalized(), Vec3(t.at(0), t.at(1), t.at(2))};
+    c.scale = j.at("scale_m");
+    if (!(c.scale > 0) || !std::isfinite(c.scale)) fail_file(path, "scale_m must be a positive number of metres");
+    return c;
+  } catch (const nlohmann::json::exception& e) {
+    fail_file(path, std::string("not a calibration file: ") + e.what());
+  }
 }
 
 }  // namespace ft

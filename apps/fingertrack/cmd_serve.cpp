@@ -1,0 +1,159 @@
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "commands.h"
+#include "fingertrack/formats.h"
+#include "fingertrack/live/service.h"
+
+namespace ft::cli {
+
+namespace {
+std::atomic<bool> g_stop{false};
+struct ServeArgs {
+  std::string natnet, model, osc, osc_frame = "motive", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
+                      transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1";
+  std::vector<std::string> replay;
+  uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
+  double scale = 0, duration = 0, rate = 0;
+  bool smooth = false, quiet = false;
+};
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string x; std::getline(in, x, ',');)
+    if (!x.empty()) out.push_back(x);
+  return out;
+}
+}  // namespace
+
+void add_serve(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<ServeArgs>();
+  auto* c = app.add_subcommand("serve", "Track live: NatNet frames in (Motive, or a take replayed in-process), one tracker per hand, "
+                                        "OSC bundles and the browser hand out. Prints a status line every second; GET /status gives "
+                                        "the same as JSON. Runs until Ctrl-C (or --duration).");
+  auto* src = c->add_option("--natnet", a->natnet, "address of the NatNet server (Motive), e.g. 127.0.0.1");
+  c->add_option("--replay", a->replay, "instead of --natnet: replay these takes in-process (looping) and track them")->excludes(src);
+  c->add_option("--model", a->model, "model directory (default: models/default)");
+  c->add_option("--osc", a->osc, "send OSC bundles to HOST:PORT (see docs/live.md for the addresses)");
+  c->add_option("--osc-frame", a->osc_frame, "coordinates in OSC: motive (right-handed, y up) or unity (x mirrored)")->check(CLI::IsMember({"motive", "unity"}));
+  c->add_option("--http", a->http, "port of the browser hand and /status, 0 for any free port, or off");
+  c->add_option("--bind", a->bind, "address the web server listens on (127.0.0.1: this machine only)");
+  c->add_option("--hands", a->hands, "hands to track, in rigid-body order: right, left or right,left");
+  c->add_option("--rigid-bodies", a->bodies, "rigid body per hand (names or ids, comma-separated); default: the first, second, ... of the stream");
+  c->add_option("--local", a->local, "local interface for the NatNet sockets and the multicast group");
+  c->add_option("--transport", a->transport, "auto (as the server says), multicast or unicast")->check(CLI::IsMember({"auto", "multicast", "unicast"}));
+  c->add_option("--multicast-group", a->group, "NatNet multicast group");
+  c->add_option("--command-port", a->command_port, "NatNet command port");
+  c->add_option("--data-port", a->data_port, "NatNet data port");
+  c->add_option("--calibration", a->calibration, "calibration.json (default: MODEL/calibration.json if present)");
+  c->add_option("--scale", a->scale, "hand scale (m); default: the calibration's, else estimated online");
+  c->add_flag("--smooth", a->smooth, "One Euro filter on the joints");
+  c->add_option("--rate", a->rate, "with --replay: frames per second (default: the take's)");
+  c->add_option("--natnet-version", a->version, "with --replay: the bitstream version");
+  c->add_option("--duration", a->duration, "stop after this many seconds");
+  c->add_option("--report", a->report, "write the final status JSON to this file");
+  c->add_option("--web", a->web, "directory of the viewer (default: web/ of the source tree)");
+  c->add_flag("--quiet", a->quiet, "no status line every second");
+  c->callback([a, &run]() {
+    run = [a]() {
+      const std::string dir = a->model.empty() ? default_model_dir() : a->model;
+      const auto bundle = read_bundle(dir);
+      live::ServiceConfig cfg;
+      cfg.natnet.server = a->natnet.empty() ? "127.0.0.1" : a->natnet;
+      cfg.natnet.local = a->local;
+      cfg.natnet.multicast_group = a->group;
+      cfg.natnet.command_port = a->command_port;
+      cfg.natnet.data_port = a->data_port;
+      cfg.natnet.transport = natnet::parse_transport(a->transport);
+      const auto sides = split(a->hands), bodies = split(a->bodies);
+      if (sides.empty()) throw std::invalid_argument("--hands: name at least one hand (right or left)");
+      if (!bodies.empty() && bodies.size() != sides.size())
+        throw std::invalid_argument("--rigid-bodies names " + std::to_string(bodies.size()) + " bodies for " + std::to_string(sides.size()) + " hands");
+      cfg.hands.clear();
+      for (size_t k = 0; k < sides.size(); ++k) cfg.hands.push_back({sides[k], bodies.empty() ? "" : bodies[k]});
+      std::string calib = a->calibration;
+      if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
+      if (!calib.empty()) {
+        const auto cf = read_calibration(calib);
+        cfg.tracker.hand_T_body = cf.hand_T_body;
+        cfg.tracker.scale = cf.scale;
+      }
+      if (a->scale > 0) cfg.tracker.scale = a->scale;
+      cfg.tracker.smoothing = a->smooth;
+      cfg.osc = a->osc;
+      cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
+      cfg.http_bind = a->bind;
+      if (a->http == "off") cfg.http_port = -1;
+      else {
+        try {
+          cfg.http_port = std::stoi(a->http);
+        } catch (const std::exception&) {
+          throw std::invalid_argument("--http '" + a->http + "': expected a port number or off");
+        }
+        if (cfg.http_port < 0 || cfg.http_port > 65535) throw std::invalid_argument("--http " + a->http + ": not a port");
+      }
+      cfg.web_root = a->web.empty() ? std::string(FT_SOURCE_DIR) + "/web" : a->web;
+      if (cfg.http_port >= 0 && !std::filesystem::exists(cfg.web_root + "/dist/app.js"))
+        std::fprintf(stderr, "serve: the viewer is not built (%s/dist/app.js missing): run scripts/build-web; /status still works\n", cfg.web_root.c_str());
+
+      std::unique_ptr<natnet::ReplayServer> replay;
+      if (!a->replay.empty()) {
+        natnet::ServerConfig sc;
+        sc.bind = cfg.natnet.server;
+        sc.multicast_group = a->group;
+        sc.command_port = a->command_port;
+        sc.data_port = a->data_port;
+        sc.version = natnet::Version::parse(a->version);
+        sc.rate = a->rate;
+        sc.loop = true;
+        sc.multicast = cfg.natnet.transport != natnet::Transport::Unicast;
+        std::vector<Take> takes;
+        for (const auto& t : a->replay) takes.push_back(read_take(t));
+        replay = std::make_unique<natnet::ReplayServer>(sc, std::make_shared<const natnet::TakeStream>(std::move(takes)));
+        replay->start();
+      }
+      live::Service service(cfg, bundle);
+      service.start();
+      std::printf("serve: tracking %s from NatNet %s (model %s)%s%s\n", a->hands.c_str(), cfg.natnet.server.c_str(), dir.c_str(),
+                  cfg.osc.empty() ? "" : (", OSC to " + cfg.osc).c_str(),
+                  cfg.http_port >= 0 ? (", browser hand at http://" + cfg.http_bind + ":" + std::to_string(service.http_port()) + "/").c_str() : "");
+      std::fflush(stdout);
+      std::signal(SIGINT, [](int) { g_stop = true; });
+      std::signal(SIGTERM, [](int) { g_stop = true; });
+      const auto t0 = std::chrono::steady_clock::now();
+      auto next_line = t0 + std::chrono::seconds(1);
+      while (!g_stop) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= next_line) {
+          const std::string line = service.status_line();
+          if (!a->quiet) {
+            std::printf("%s\n", line.c_str());
+            std::fflush(stdout);
+          }
+          next_line += std::chrono::seconds(1);
+        }
+        if (a->duration > 0 && std::chrono::duration<double>(now - t0).count() >= a->duration) break;
+      }
+      const std::string final_status = service.status_json();
+      service.stop();
+      if (replay) replay->stop();
+      if (!a->report.empty()) {
+        std::ofstream(a->report) << final_status << "\n";
+        std::printf("serve: wrote %s\n", a->report.c_str());
+      }
+      const auto st = service.status();
+      std::printf("serve: %llu frames in, %llu out, %llu dropped; latency p50 %.0f us, p99 %.0f us, max %.0f us; rss %.1f MB\n",
+                  static_cast<unsigned long long>(st.frames_in), static_cast<unsigned long long>(st.frames_out),
+                  static_cast<unsigned long long>(st.missing_frames + st.bad_packets), st.p50_us, st.p99_us, st.max_us, st.rss_mb);
+      return 0;
+    };
+  });
+}
+
+}  // namespace ft::cli

@@ -1,0 +1,122 @@
+// NatNet over UDP: a client that talks to Motive as the SDK does, and a server that streams
+// a take as Motive would (fingertrack replay). Both run their sockets on a thread of their own.
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fingertrack/live/natnet.h"
+#include "fingertrack/take.h"
+
+namespace ft::natnet {
+
+using Clock = std::chrono::steady_clock;
+
+enum class Transport { Auto, Multicast, Unicast };
+/// "auto", "multicast" or "unicast"; throws std::invalid_argument otherwise.
+Transport parse_transport(const std::string& s);
+
+struct ClientConfig {
+  std::string server = "127.0.0.1";  ///< Motive's address (command port)
+  std::string local = "127.0.0.1";   ///< interface for the command socket and the multicast group
+  std::string multicast_group = kMulticastGroup;
+  uint16_t command_port = kCommandPort, data_port = kDataPort;
+  Transport transport = Transport::Auto;  ///< auto: whatever the server's info says
+  double connect_timeout_s = 5;
+  double keepalive_s = 1;  ///< unicast keep-alive period
+};
+
+struct ClientStats {
+  uint64_t packets = 0;         ///< datagrams received
+  uint64_t frames = 0;          ///< frames decoded and handed on
+  uint64_t bad_packets = 0;     ///< truncated, oversized or garbled: counted and skipped
+  uint64_t missing_frames = 0;  ///< gaps in the frame numbers (lost on the network)
+  uint64_t duplicate_frames = 0;
+  uint64_t model_defs = 0;
+  std::string last_error;
+};
+
+/// Called on the client's thread for every new frame, with the time its datagram was read.
+using FrameCallback = std::function<void(const Frame&, Clock::time_point received)>;
+
+class Client {
+ public:
+  explicit Client(ClientConfig cfg);
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  /// Connects (NAT_CONNECT, server info, model definitions) and starts streaming to cb.
+  /// Throws std::runtime_error when no server answers within connect_timeout_s.
+  void start(FrameCallback cb);
+  void stop();
+  ServerInfo server_info() const;
+  ModelDef model_def() const;
+  ClientStats stats() const;
+  /// Transport in use after the handshake.
+  Transport transport() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// A take as a NatNet stream: rigid bodies, unlabelled markers (model id 0, in the legacy
+/// "other markers" and the labelled-marker list, as Motive sends them), labelled markers in
+/// a marker set "all". Several takes (one per hand) play side by side.
+class TakeStream {
+ public:
+  explicit TakeStream(std::vector<Take> takes);
+  size_t frames() const { return frames_; }
+  double rate() const { return rate_; }
+  const ModelDef& model_def() const { return def_; }
+  /// Frame i of the take (i < frames()); frame numbers and timestamps are set by the server.
+  void fill(size_t i, Frame& f) const;
+
+ private:
+  std::vector<Take> takes_;
+  std::vector<std::vector<int32_t>> unlabelled_ids_;  // per take, per marker track: Motive-style id
+  ModelDef def_;
+  size_t frames_ = 0;
+  double rate_ = 240;
+};
+
+struct ServerConfig {
+  std::string bind = "127.0.0.1";  ///< address of the command socket and the multicast interface
+  std::string multicast_group = kMulticastGroup;
+  uint16_t command_port = kCommandPort, data_port = kDataPort;
+  bool multicast = true;  ///< else unicast to each client that connected and keeps alive
+  Version version;        ///< bitstream version (clients may change it with "Bitstream,X.Y")
+  double rate = 0;        ///< frames per second; 0: the take's
+  bool loop = false;
+  double unicast_timeout_s = 10;
+};
+
+struct ServerStats {
+  uint64_t frames_sent = 0, requests = 0, bad_requests = 0, clients = 0;
+  double late_ms_max = 0;  ///< worst lateness of a frame against its schedule
+};
+
+/// fingertrack replay: serves NatNet on the command port and streams frames at the rate.
+class ReplayServer {
+ public:
+  ReplayServer(ServerConfig cfg, std::shared_ptr<const TakeStream> stream);
+  ~ReplayServer();
+  ReplayServer(const ReplayServer&) = delete;
+  ReplayServer& operator=(const ReplayServer&) = delete;
+  /// Binds the sockets (throws with the address when that fails) and starts streaming.
+  void start();
+  void stop();
+  /// True once a non-looping take has been sent to the end.
+  bool finished() const;
+  ServerStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ft::natnet

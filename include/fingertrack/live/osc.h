@@ -1,0 +1,46 @@
+// OSC output (liblo): one bundle per mocap frame, addresses documented in docs/live.md.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fingertrack/geometry.h"
+#include "fingertrack/tracker.h"
+
+namespace ft::live {
+
+/// One hand of a frame as it leaves the tracker.
+struct HandState {
+  std::string side = "right";  ///< "right" or "left": the OSC address segment
+  bool body_valid = false;
+  Pose world_T_body;
+  FrameOutput out;
+};
+
+enum class OscFrame { Motive, Unity };
+/// "motive" (right-handed, y up, as streamed) or "unity" (left-handed: x mirrored).
+OscFrame parse_osc_frame(const std::string& s);
+
+class OscSender {
+ public:
+  /// target "HOST:PORT"; hands are the sides in the order frames will carry them.
+  /// Throws std::invalid_argument for a malformed target.
+  OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame = OscFrame::Motive);
+  ~OscSender();
+  OscSender(const OscSender&) = delete;
+  OscSender& operator=(const OscSender&) = delete;
+  /// Sends one bundle. The messages are built once; per frame only their arguments change.
+  /// Returns false when the socket refused the datagram (counted in errors()).
+  bool send(int32_t frame_number, double timestamp, const std::vector<HandState>& hands);
+  uint64_t errors() const { return errors_; }
+  uint64_t sent() const { return sent_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  uint64_t errors_ = 0, sent_ = 0;
+};
+
+}  // namespace ft::live

@@ -1,0 +1,82 @@
+// fingertrack serve: NatNet frames in, one tracker per hand, OSC and the browser hand out,
+// with latency, drop and memory figures for the status endpoint and the terminal.
+#pragma once
+#include <array>
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/live/natnet_net.h"
+#include "fingertrack/live/osc.h"
+#include "fingertrack/tracker.h"
+
+namespace ft::live {
+
+/// Latency histogram with 1 µs buckets up to 20 ms (one overflow bucket). Adding is O(1)
+/// and allocation-free; percentiles are exact to the microsecond.
+class LatencyHistogram {
+ public:
+  static constexpr int kBuckets = 20000;
+  void add(double us) noexcept;
+  double percentile(double p) const;  ///< p in [0, 1]; 0 when empty
+  double max_us() const { return max_; }
+  uint64_t count() const { return n_; }
+  void clear();
+
+ private:
+  std::array<uint64_t, kBuckets + 1> b_{};
+  uint64_t n_ = 0;
+  double max_ = 0;
+};
+
+struct HandSetup {
+  std::string side = "right";  ///< right or left
+  std::string rigid_body;      ///< name or numeric id; empty: the i-th rigid body of the stream
+};
+
+struct ServiceConfig {
+  natnet::ClientConfig natnet;
+  std::vector<HandSetup> hands{HandSetup{}};
+  TrackerConfig tracker;  ///< mounting, scale, smoothing; side comes from the hand
+  std::string osc;        ///< HOST:PORT; empty: no OSC
+  OscFrame osc_frame = OscFrame::Motive;
+  std::string http_bind = "127.0.0.1";
+  int http_port = 8080;  ///< < 0: no web server; 0: any free port
+  std::string web_root;  ///< directory with index.html and dist/
+  double web_rate = 60;  ///< frames per second pushed to browsers
+};
+
+/// Counters and figures of a running service; status_json() renders them.
+struct ServiceStatus {
+  uint64_t frames_in = 0, frames_out = 0, bad_packets = 0, missing_frames = 0;
+  double uptime_s = 0, rate_hz = 0, rss_mb = 0;
+  double p50_us = 0, p99_us = 0, max_us = 0;
+};
+
+class Service {
+ public:
+  Service(ServiceConfig cfg, const ModelBundle& bundle);
+  ~Service();
+  Service(const Service&) = delete;
+  Service& operator=(const Service&) = delete;
+  /// Connects to the NatNet server and starts the outputs; throws when any of them cannot start.
+  void start();
+  void stop();
+  /// Everything /status serves, as one JSON object.
+  std::string status_json() const;
+  /// The one-line summary printed every second.
+  std::string status_line();
+  ServiceStatus status() const;
+  uint16_t http_port() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Resident set size of this process in MiB (/proc/self/statm).
+double resident_mb();
+
+}  // namespace ft::live

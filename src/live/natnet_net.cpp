@@ -1,0 +1,532 @@
+// NatNet client and replay server on Boost.Asio UDP sockets.
+//
+// Transport as Motive does it: the client sends NAT_CONNECT from its command socket to the
+// server's command port (1510); the server answers there with NAT_SERVERINFO. In multicast
+// mode frames go to the group (239.255.42.99:1511) and every client on the machine may join;
+// in unicast mode frames go to the address the client's command socket sent from, for as
+// long as it sends keep-alives (this is how NatNetClient.py and the SDK samples receive them).
+#include "fingertrack/live/natnet_net.h"
+
+#include <utility>  // Boost 1.74 Asio uses std::exchange without including it (C++20)
+#include <boost/asio.hpp>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "fingertrack/topology.h"
+
+namespace ft::natnet {
+
+namespace asio = boost::asio;
+using udp = asio::ip::udp;
+
+Transport parse_transport(const std::string& s) {
+  if (s == "auto") return Transport::Auto;
+  if (s == "multicast") return Transport::Multicast;
+  if (s == "unicast") return Transport::Unicast;
+  throw std::invalid_argument("transport '" + s + "': expected auto, multicast or unicast");
+}
+
+namespace {
+asio::ip::address_v4 v4(const std::string& s, const char* what) {
+  boost::system::error_code ec;
+  const auto a = asio::ip::make_address_v4(s, ec);
+  if (ec) throw std::invalid_argument(std::string(what) + " '" + s + "' is not an IPv4 address");
+  return a;
+}
+uint64_t now_ns() { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count(); }
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Client
+
+struct Client::Impl {
+  ClientConfig cfg;
+  asio::io_context io;
+  udp::socket cmd{io};
+  udp::socket data{io};
+  udp::endpoint server_ep, cmd_from, data_from;
+  asio::steady_timer timer{io};
+  std::array<uint8_t, kMaxPacket> cmd_buf{}, data_buf{};
+  std::thread thread;
+  FrameCallback cb;
+  Frame frame;  // reused: no allocation per frame once its vectors are large enough
+  std::vector<uint8_t> out;
+
+  mutable std::mutex mu;
+  std::condition_variable cv;
+  bool have_info = false;
+  ServerInfo info;
+  ModelDef def;
+  ClientStats st;
+  Transport transport = Transport::Auto;
+  Version version{3, 0, 0, 0};  // guarded by mu
+  int64_t last_frame = -1;
+  Clock::time_point last_connect{};
+
+  void send(MessageId id) {
+    if (id == kConnect) {
+      Sender s{"fingertrack", {0, 1, 0, 0}, {4, 1, 0, 0}};
+      encode_sender(kConnect, s, out);
+    } else {
+      encode_empty(id, out);
+    }
+    boost::system::error_code ec;
+    cmd.send_to(asio::buffer(out), server_ep, 0, ec);
+  }
+
+  void handle(const uint8_t* p, size_t n, Clock::time_point t) {
+    bool deliver = false;
+    {
+      std::lock_guard lk(mu);
+      ++st.packets;
+      try {
+        const std::span<const uint8_t> pkt(p, n);
+        const Header h = read_header(pkt);
+        switch (h.id) {
+          case kServerInfo: {
+            info = decode_server_info(pkt);
+            if (!info.natnet.supported()) throw NatNetError(264, "server speaks NatNet " + info.natnet.str() + ", which is not supported");
+            version = info.natnet;
+            if (transport == Transport::Auto) transport = info.multicast ? Transport::Multicast : Transport::Unicast;
+            have_info = true;
+            cv.notify_all();
+            break;
+          }
+          case kModelDef:
+            decode_model_def(pkt, version, def);
+            ++st.model_defs;
+            cv.notify_all();
+            break;
+          case kFrameOfData: {
+            if (!have_info) break;  // cannot decode before the version is known
+            decode_frame(pkt, version, frame);
+            const int64_t fn = frame.frame_number;
+            if (last_frame >= 0 && fn <= last_frame && last_frame - fn < 1000) {
+              ++st.duplicate_frames;  // e.g. the same frame by multicast and unicast
+              break;
+            }
+            if (last_frame >= 0 && fn > last_frame + 1 && fn - last_frame < 100000) st.missing_frames += fn - last_frame - 1;
+            last_frame = fn;
+            ++st.frames;
+            if (frame.params & 2) send(kRequestModelDef);  // tracked models changed
+            deliver = true;
+            break;
+          }
+          case kResponse:
+          case kMessageString:
+          case kEchoResponse:
+          case kUnrecognizedRequest:
+            break;
+          default:
+            throw NatNetError(0, "unexpected message id " + std::to_string(h.id));
+        }
+      } catch (const std::exception& e) {
+        ++st.bad_packets;
+        st.last_error = e.what();
+      }
+    }
+    // The frame is only touched on this thread; the callback runs without the lock.
+    if (deliver && cb) cb(frame, t);
+  }
+
+  void recv_cmd() {
+    cmd.async_receive_from(asio::buffer(cmd_buf), cmd_from, [this](boost::system::error_code ec, size_t n) {
+      if (ec == asio::error::operation_aborted) return;
+      if (!ec) handle(cmd_buf.data(), n, Clock::now());
+      recv_cmd();
+    });
+  }
+  void recv_data() {
+    data.async_receive_from(asio::buffer(data_buf), data_from, [this](boost::system::error_code ec, size_t n) {
+      if (ec == asio::error::operation_aborted) return;
+      if (!ec) handle(data_buf.data(), n, Clock::now());
+      recv_data();
+    });
+  }
+  void tick() {
+    timer.expires_after(std::chrono::milliseconds(static_cast<int>(cfg.keepalive_s * 1000)));
+    timer.async_wait([this](boost::system::error_code ec) {
+      if (ec) return;
+      bool info_known, unicast;
+      {
+        std::lock_guard lk(mu);
+        info_known = have_info;
+        unicast = transport == Transport::Unicast;
+      }
+      if (!info_known) send(kConnect);
+      else if (unicast) send(kKeepAlive);
+      tick();
+    });
+  }
+};
+
+Client::Client(ClientConfig cfg) : impl_(std::make_unique<Impl>()) { impl_->cfg = std::move(cfg); }
+Client::~Client() { stop(); }
+
+void Client::start(FrameCallback cb) {
+  auto& m = *impl_;
+  m.cb = std::move(cb);
+  m.transport = m.cfg.transport;
+  const auto local = v4(m.cfg.local, "local interface");
+  m.server_ep = udp::endpoint(v4(m.cfg.server, "NatNet server"), m.cfg.command_port);
+  m.cmd.open(udp::v4());
+  m.cmd.set_option(asio::socket_base::receive_buffer_size(4 << 20));
+  m.cmd.bind(udp::endpoint(local, 0));
+  if (m.cfg.transport != Transport::Unicast) {
+    // Several clients on one machine may listen to the group: share the port.
+    m.data.open(udp::v4());
+    m.data.set_option(asio::socket_base::reuse_address(true));
+    m.data.set_option(asio::socket_base::receive_buffer_size(4 << 20));
+    boost::system::error_code ec;
+    m.data.bind(udp::endpoint(asio::ip::address_v4::any(), m.cfg.data_port), ec);
+    if (ec) throw std::runtime_error("cannot bind the NatNet data port " + std::to_string(m.cfg.data_port) + ": " + ec.message());
+    m.data.set_option(asio::ip::multicast::join_group(v4(m.cfg.multicast_group, "multicast group"), local), ec);
+    if (ec) throw std::runtime_error("cannot join multicast group " + m.cfg.multicast_group + " on " + m.cfg.local + ": " + ec.message());
+    m.recv_data();
+  }
+  m.recv_cmd();
+  m.send(kConnect);
+  m.tick();
+  m.thread = std::thread([&m] { m.io.run(); });
+  std::unique_lock lk(m.mu);
+  if (!m.cv.wait_for(lk, std::chrono::duration<double>(m.cfg.connect_timeout_s), [&] { return m.have_info; })) {
+    lk.unlock();
+    stop();
+    throw std::runtime_error("no NatNet server answered at " + m.cfg.server + ":" + std::to_string(m.cfg.command_port) + " within " +
+                             std::to_string(static_cast<int>(m.cfg.connect_timeout_s)) + " s");
+  }
+  lk.unlock();
+  asio::post(m.io, [&m] { m.send(kRequestModelDef); });
+  lk.lock();
+  m.cv.wait_for(lk, std::chrono::seconds(2), [&] { return m.st.model_defs > 0; });
+}
+
+void Client::stop() {
+  auto& m = *impl_;
+  if (!m.thread.joinable()) return;
+  asio::post(m.io, [&m] {
+    if (m.transport == Transport::Unicast) m.send(kDisconnect);
+    m.timer.cancel();
+    boost::system::error_code ec;
+    m.cmd.close(ec);
+    m.data.close(ec);
+  });
+  m.thread.join();
+  m.io.stop();
+}
+
+ServerInfo Client::server_info() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->info;
+}
+ModelDef Client::model_def() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->def;
+}
+ClientStats Client::stats() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->st;
+}
+Transport Client::transport() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->transport;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Take -> NatNet frames
+
+TakeStream::TakeStream(std::vector<Take> takes) : takes_(std::move(takes)) {
+  if (takes_.empty()) throw std::invalid_argument("replay: no take");
+  frames_ = takes_[0].frames;
+  rate_ = takes_[0].rate;
+  int32_t next_body = 1, next_unlabelled = 50000;  // Motive numbers unlabelled markers high
+  MarkerSetDesc all{"all", {}};
+  for (size_t k = 0; k < takes_.size(); ++k) {
+    auto& t = takes_[k];
+    t.check_consistent();
+    frames_ = std::min(frames_, t.frames);
+    if (std::abs(t.rate - rate_) > 1e-6)
+      throw std::invalid_argument(t.source + ": rate " + std::to_string(t.rate) + " Hz differs from the first take's " + std::to_string(rate_) + " Hz");
+    for (auto& b : t.rigid_bodies) {
+      RigidBodyDesc d;
+      d.name = b.name;
+      d.id = b.id = next_body++;
+      for (const auto& m : b.definition) {
+        RigidBodyMarkerDesc md;
+        md.offset = {float(m.p_body.x()), float(m.p_body.y()), float(m.p_body.z())};
+        md.name = m.name;
+        d.markers.push_back(md);
+      }
+      def_.rigid_bodies.push_back(std::move(d));
+    }
+    std::vector<int32_t> ids;
+    for (const auto& m : t.markers) {
+      ids.push_back(m.labelled ? 0 : next_unlabelled++);
+      if (m.labelled) all.marker_names.push_back(m.name);
+    }
+    unlabelled_ids_.push_back(std::move(ids));
+  }
+  if (!all.marker_names.empty()) def_.marker_sets.push_back(std::move(all));
+}
+
+void TakeStream::fill(size_t i, Frame& f) const {
+  f.marker_sets.clear();
+  f.other_markers.clear();
+  f.rigid_bodies.clear();
+  f.labeled_markers.clear();
+  f.skeletons.clear();
+  f.assets.clear();
+  f.force_plates.clear();
+  f.devices.clear();
+  MarkerSet* all = nullptr;
+  if (!def_.marker_sets.empty()) {
+    f.marker_sets.resize(1);
+    all = &f.marker_sets[0];
+    all->name = "all";
+    all->markers.clear();
+  }
+  for (size_t k = 0; k < takes_.size(); ++k) {
+    const auto& t = takes_[k];
+    for (const auto& b : t.rigid_bodies) {
+      RigidBody rb;
+      rb.id = b.id;
+      const Pose& p = b.world_T_body[i];
+      rb.pos = {float(p.t.x()), float(p.t.y()), float(p.t.z())};
+      rb.q_xyzw = {float(p.q.x()), float(p.q.y()), float(p.q.z()), float(p.q.w())};
+      const double err = b.mean_error.empty() ? 0.0 : b.mean_error[i];
+      rb.mean_error = std::isfinite(err) ? float(err) : 0.f;
+      rb.params = b.valid[i] ? 1 : 0;
+      f.rigid_bodies.push_back(rb);
+    }
+    for (size_t m = 0; m < t.markers.size(); ++m) {
+      const auto& tr = t.markers[m];
+      const Vec3& p = tr.p[i];
+      if (tr.labelled) {
+        // A marker set keeps its slots; Motive sends occluded ones as zeros.
+        all->markers.push_back(finite(p) ? std::array<float, 3>{float(p.x()), float(p.y()), float(p.z())} : std::array<float, 3>{0, 0, 0});
+        continue;
+      }
+      if (!finite(p)) continue;
+      const std::array<float, 3> x{float(p.x()), float(p.y()), float(p.z())};
+      f.other_markers.push_back(x);
+      LabeledMarker lm;
+      lm.id = unlabelled_ids_[k][m];  // model id 0: unlabelled
+      lm.pos = x;
+      lm.size = 0.004f;
+      lm.params = 0x10;  // unlabelled
+      f.labeled_markers.push_back(lm);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Replay server
+
+struct ReplayServer::Impl {
+  ServerConfig cfg;
+  std::shared_ptr<const TakeStream> stream;
+  asio::io_context io;
+  udp::socket cmd{io};
+  udp::socket data{io};
+  udp::endpoint from, group;
+  std::array<uint8_t, kMaxPacket> buf{};
+  std::vector<uint8_t> out;  // command replies (io thread)
+  std::thread io_thread, pace_thread;
+  std::atomic<bool> stopping{false}, done{false};
+
+  mutable std::mutex mu;  // guards what follows
+  std::map<udp::endpoint, Clock::time_point> clients;
+  Version version;
+  ServerStats st;
+  Frame last;
+  bool have_last = false;
+  std::vector<uint8_t> last_packet;
+
+  void reply(const std::vector<uint8_t>& p) {
+    boost::system::error_code ec;
+    cmd.send_to(asio::buffer(p), from, 0, ec);
+  }
+
+  ServerInfo info() const {
+    ServerInfo s;
+    s.natnet = version;
+    s.data_port = cfg.data_port;
+    s.multicast = cfg.multicast;
+    const auto g = asio::ip::make_address_v4(cfg.multicast_group).to_bytes();
+    std::copy(g.begin(), g.end(), s.multicast_address.begin());
+    return s;
+  }
+
+  void handle(size_t n) {
+    std::lock_guard lk(mu);
+    ++st.requests;
+    try {
+      const std::span<const uint8_t> pkt(buf.data(), n);
+      const Header h = read_header(pkt);
+      switch (h.id) {
+        case kConnect:
+        case kDiscovery:
+          decode_sender(pkt);
+          if (h.id == kConnect && !cfg.multicast) clients[from] = Clock::now();
+          encode_server_info(info(), out);
+          reply(out);
+          break;
+        case kKeepAlive:
+          if (!cfg.multicast) clients[from] = Clock::now();
+          break;
+        case kDisconnect:
+          clients.erase(from);
+          break;
+        case kRequestModelDef:
+          encode_model_def(stream->model_def(), version, out);
+          reply(out);
+          break;
+        case kRequestFrameOfData:
+          if (have_last) {
+            encode_frame(last, version, out);
+            reply(out);
+          }
+          break;
+        case kEchoRequest: {
+          if (h.size < 8) throw NatNetError(4, "echo request shorter than its 8-byte stamp");
+          uint64_t stamp;
+          std::memcpy(&stamp, buf.data() + 4, 8);
+          encode_echo(kEchoResponse, stamp, now_ns(), out);
+          reply(out);
+          break;
+        }
+        case kRequest: {
+          const std::string c = decode_string(pkt);
+          std::string answer;
+          if (c == "Bitstream") {
+            answer = "Bitstream," + version.str();
+          } else if (c.rfind("Bitstream,", 0) == 0) {
+            version = Version::parse(c.substr(10));  // throws on nonsense: counted as bad
+            answer = "OK";
+          } else if (c.rfind("TimelinePlay", 0) == 0 || c.rfind("TimelineStop", 0) == 0 || c.rfind("SetPlaybackCurrentFrame", 0) == 0) {
+            answer = "OK";  // the replay runs on its own; accepted so SDK samples proceed
+          } else {
+            encode_empty(kUnrecognizedRequest, out);
+            reply(out);
+            break;
+          }
+          encode_string(kResponse, answer, out);
+          reply(out);
+          break;
+        }
+        default:
+          throw NatNetError(0, "unexpected message id " + std::to_string(h.id));
+      }
+    } catch (const std::exception&) {
+      ++st.bad_requests;
+    }
+  }
+
+  void recv() {
+    cmd.async_receive_from(asio::buffer(buf), from, [this](boost::system::error_code ec, size_t n) {
+      if (ec == asio::error::operation_aborted) return;
+      if (!ec) handle(n);
+      recv();
+    });
+  }
+
+  void pace() {
+    const double rate = cfg.rate > 0 ? cfg.rate : stream->rate();
+    const auto period = std::chrono::duration<double>(1.0 / rate);
+    const auto t0 = Clock::now();
+    Frame f;
+    std::vector<uint8_t> pkt;
+    int32_t number = 0;
+    for (uint64_t k = 0; !stopping; ++k) {
+      size_t i = k % stream->frames();
+      if (!cfg.loop && k >= stream->frames()) break;
+      const auto due = t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(k));
+      std::this_thread::sleep_until(due);
+      stream->fill(i, f);
+      f.frame_number = ++number;
+      f.timestamp = static_cast<double>(k) / rate;
+      const uint64_t ns = now_ns();
+      f.stamp_mid_exposure = f.stamp_data_received = f.stamp_transmit = ns;
+      std::lock_guard lk(mu);
+      const double late = std::chrono::duration<double, std::milli>(Clock::now() - due).count();
+      st.late_ms_max = std::max(st.late_ms_max, late);
+      try {
+        encode_frame(f, version, pkt);
+      } catch (const NatNetError&) {
+        continue;  // a frame too large for NatNet: skipped (Motive would fragment it)
+      }
+      boost::system::error_code ec;
+      if (cfg.multicast) data.send_to(asio::buffer(pkt), group, 0, ec);
+      const auto now = Clock::now();
+      for (auto it = clients.begin(); it != clients.end();) {
+        if (now - it->second > std::chrono::duration<double>(cfg.unicast_timeout_s)) {
+          it = clients.erase(it);
+          continue;
+        }
+        data.send_to(asio::buffer(pkt), it->first, 0, ec);
+        ++it;
+      }
+      st.clients = clients.size();
+      ++st.frames_sent;
+      last = f;
+      have_last = true;
+    }
+    done = true;
+  }
+};
+
+ReplayServer::ReplayServer(ServerConfig cfg, std::shared_ptr<const TakeStream> stream) : impl_(std::make_unique<Impl>()) {
+  impl_->cfg = std::move(cfg);
+  impl_->stream = std::move(stream);
+  impl_->version = impl_->cfg.version;
+  if (!impl_->version.supported()) throw std::invalid_argument("NatNet version " + impl_->version.str() + " is not supported");
+  if (impl_->stream->frames() == 0) throw std::invalid_argument("replay: the take has no frames");
+}
+ReplayServer::~ReplayServer() { stop(); }
+
+void ReplayServer::start() {
+  auto& m = *impl_;
+  const auto bind = v4(m.cfg.bind, "bind address");
+  m.cmd.open(udp::v4());
+  boost::system::error_code ec;
+  m.cmd.bind(udp::endpoint(bind, m.cfg.command_port), ec);
+  if (ec) throw std::runtime_error("cannot bind the NatNet command port " + m.cfg.bind + ":" + std::to_string(m.cfg.command_port) + ": " + ec.message());
+  m.data.open(udp::v4());
+  m.data.set_option(asio::socket_base::send_buffer_size(4 << 20));
+  m.data.bind(udp::endpoint(bind, 0), ec);
+  if (ec) throw std::runtime_error("cannot bind a data socket on " + m.cfg.bind + ": " + ec.message());
+  m.group = udp::endpoint(v4(m.cfg.multicast_group, "multicast group"), m.cfg.data_port);
+  if (m.cfg.multicast) {
+    if (!bind.is_unspecified()) m.data.set_option(asio::ip::multicast::outbound_interface(bind));
+    m.data.set_option(asio::ip::multicast::enable_loopback(true));
+    m.data.set_option(asio::ip::multicast::hops(1));
+  }
+  m.recv();
+  m.io_thread = std::thread([&m] { m.io.run(); });
+  m.pace_thread = std::thread([&m] { m.pace(); });
+}
+
+void ReplayServer::stop() {
+  auto& m = *impl_;
+  m.stopping = true;
+  if (m.pace_thread.joinable()) m.pace_thread.join();
+  if (m.io_thread.joinable()) {
+    asio::post(m.io, [&m] {
+      boost::system::error_code ec;
+      m.cmd.close(ec);
+    });
+    m.io_thread.join();
+  }
+}
+
+bool ReplayServer::finished() const { return impl_->done; }
+ServerStats ReplayServer::stats() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->st;
+}
+
+}  // namespace ft::natnet

@@ -1,0 +1,130 @@
+// OSC bundles with liblo. The messages of a bundle are created once; each frame rewrites their
+// float/int arguments in place (lo_message_get_argv points into the message's own storage),
+// so the per-frame cost is liblo's serialisation and one sendto.
+#include "fingertrack/live/osc.h"
+
+#include <lo/lo.h>
+
+#include <stdexcept>
+
+#include "fingertrack/topology.h"
+
+namespace ft::live {
+
+OscFrame parse_osc_frame(const std::string& s) {
+  if (s == "motive") return OscFrame::Motive;
+  if (s == "unity") return OscFrame::Unity;
+  throw std::invalid_argument("OSC frame '" + s + "': expected motive or unity");
+}
+
+namespace {
+lo_message make(int floats, int ints) {
+  lo_message m = lo_message_new();
+  for (int i = 0; i < floats; ++i) lo_message_add_float(m, 0.f);
+  for (int i = 0; i < ints; ++i) lo_message_add_int32(m, 0);
+  return m;
+}
+}  // namespace
+
+struct OscSender::Impl {
+  lo_address addr = nullptr;
+  lo_bundle bundle = nullptr;
+  OscFrame frame = OscFrame::Motive;
+  std::vector<std::string> paths;  // lo_bundle_add_message keeps the path pointer
+  struct HandMsgs {
+    lo_message joints, body, confidence, flags;
+    std::array<lo_message, kJoints> joint;
+  };
+  lo_message header = nullptr;
+  std::vector<HandMsgs> hands;
+
+  ~Impl() {
+    if (bundle) lo_bundle_free_recursive(bundle);  // frees the messages too
+    if (addr) lo_address_free(addr);
+  }
+};
+
+OscSender::OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame) : impl_(std::make_unique<Impl>()) {
+  const auto colon = target.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == target.size())
+    throw std::invalid_argument("OSC target '" + target + "': expected HOST:PORT, e.g. 127.0.0.1:9000");
+  const std::string host = target.substr(0, colon), port = target.substr(colon + 1);
+  for (char c : port)
+    if (c < '0' || c > '9') throw std::invalid_argument("OSC target '" + target + "': port '" + port + "' is not a number");
+  auto& m = *impl_;
+  m.frame = frame;
+  m.addr = lo_address_new(host.c_str(), port.c_str());
+  if (!m.addr) throw std::invalid_argument("OSC target '" + target + "': liblo cannot resolve it");
+  m.bundle = lo_bundle_new(LO_TT_IMMEDIATE);
+  // Paths must outlive the bundle: build them all first (no reallocation afterwards).
+  m.paths.push_back("/fingertrack/frame");
+  for (const auto& h : hands) {
+    for (const char* s : {"joints", "body", "confidence", "flags"}) m.paths.push_back("/fingertrack/" + h + "/" + s);
+    for (int j = 0; j < kJoints; ++j) m.paths.push_back("/fingertrack/" + h + "/joint/" + joint_name(j));
+  }
+  size_t p = 0;
+  m.header = lo_message_new();  // i frame, f timestamp, i hands
+  lo_message_add_int32(m.header, 0);
+  lo_message_add_float(m.header, 0.f);
+  lo_message_add_int32(m.header, static_cast<int32_t>(hands.size()));
+  lo_bundle_add_message(m.bundle, m.paths[p++].c_str(), m.header);
+  for (size_t k = 0; k < hands.size(); ++k) {
+    Impl::HandMsgs hm;
+    hm.joints = make(3 * kJoints, 0);
+    hm.body = make(7, 1);
+    hm.confidence = make(kFingers, 0);
+    hm.flags = make(0, 1 + kFingers);
+    lo_bundle_add_message(m.bundle, m.paths[p++].c_str(), hm.joints);
+    lo_bundle_add_message(m.bundle, m.paths[p++].c_str(), hm.body);
+    lo_bundle_add_message(m.bundle, m.paths[p++].c_str(), hm.confidence);
+    lo_bundle_add_message(m.bundle, m.paths[p++].c_str(), hm.flags);
+    for (int j = 0; j < kJoints; ++j) {
+      hm.joint[j] = make(3, 0);
+      lo_bundle_add_message(m.bundle, m.paths[p++].c_str(), hm.joint[j]);
+    }
+    m.hands.push_back(hm);
+  }
+}
+
+OscSender::~OscSender() = default;
+
+bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<HandState>& hands) {
+  auto& m = *impl_;
+  const float sx = m.frame == OscFrame::Unity ? -1.f : 1.f;  // Unity: mirror x (left-handed, y up)
+  lo_arg** h = lo_message_get_argv(m.header);
+  h[0]->i = frame_number;
+  h[1]->f = static_cast<float>(timestamp);
+  for (size_t k = 0; k < m.hands.size() && k < hands.size(); ++k) {
+    const auto& hs = hands[k];
+    const auto& hm = m.hands[k];
+    lo_arg** a = lo_message_get_argv(hm.joints);
+    for (int j = 0; j < kJoints; ++j) {
+      const Eigen::Vector3f& p = hs.out.joints[j];
+      a[3 * j]->f = sx * p.x();
+      a[3 * j + 1]->f = p.y();
+      a[3 * j + 2]->f = p.z();
+      lo_arg** b = lo_message_get_argv(hm.joint[j]);
+      b[0]->f = sx * p.x();
+      b[1]->f = p.y();
+      b[2]->f = p.z();
+    }
+    lo_arg** b = lo_message_get_argv(hm.body);
+    const Pose& w = hs.world_T_body;
+    const float v[7] = {sx * float(w.t.x()), float(w.t.y()), float(w.t.z()), float(w.q.x()), sx * float(w.q.y()), sx * float(w.q.z()), float(w.q.w())};
+    for (int i = 0; i < 7; ++i) b[i]->f = v[i];
+    b[7]->i = hs.body_valid ? 1 : 0;
+    lo_arg** c = lo_message_get_argv(hm.confidence);
+    for (int i = 0; i < kFingers; ++i) c[i]->f = hs.out.confidence[i];
+    lo_arg** f = lo_message_get_argv(hm.flags);
+    f[0]->i = static_cast<int32_t>(hs.out.flags);
+    for (int i = 0; i < kFingers; ++i) f[1 + i]->i = static_cast<int32_t>(hs.out.finger_flags[i]);
+  }
+  if (lo_send_bundle(m.addr, m.bundle) < 0) {
+    ++errors_;
+    return false;
+  }
+  ++sent_;
+  return true;
+}
+
+}  // namespace ft::live

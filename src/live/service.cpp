@@ -1,0 +1,380 @@
+// The serve loop. The NatNet client's thread runs the whole per-frame path (decode, trackers,
+// OSC); browsers get a snapshot at web_rate from a thread of their own, so JSON and
+// WebSocket writes never sit between a frame's arrival and its OSC bundle.
+#include "fingertrack/live/service.h"
+
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <unistd.h>
+
+#include "fingertrack/live/web.h"
+#include "fingertrack/topology.h"
+
+namespace ft::live {
+
+void LatencyHistogram::add(double us) noexcept {
+  const int b = us < 0 ? 0 : us >= kBuckets ? kBuckets : static_cast<int>(us);
+  ++b_[b];
+  ++n_;
+  if (us > max_) max_ = us;
+}
+double LatencyHistogram::percentile(double p) const {
+  if (!n_) return 0;
+  const uint64_t rank = static_cast<uint64_t>(std::ceil(p * static_cast<double>(n_)));
+  uint64_t c = 0;
+  for (int i = 0; i <= kBuckets; ++i) {
+    c += b_[i];
+    if (c >= std::max<uint64_t>(rank, 1)) return i == kBuckets ? max_ : i + 1.0;  // upper edge of the bucket
+  }
+  return max_;
+}
+void LatencyHistogram::clear() {
+  b_.fill(0);
+  n_ = 0;
+  max_ = 0;
+}
+
+double resident_mb() {
+  std::ifstream in("/proc/self/statm");
+  long pages = 0, rss = 0;
+  in >> pages >> rss;
+  return static_cast<double>(rss) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+namespace {
+constexpr int kMaxMarkers = 256;
+const char* flag_name(int bit) {
+  static const char* names[] = {"body_lost", "body_jump", "tip_occluded", "extra_candidates", "low_confidence", "out_of_range", "not_initialised", "from_history"};
+  return bit < 8 ? names[bit] : "?";
+}
+nlohmann::json flags_json(uint32_t f) {
+  auto j = nlohmann::json::array();
+  for (int b = 0; b < 8; ++b)
+    if (f & (1u << b)) j.push_back(flag_name(b));
+  return j;
+}
+double r4(double x) { return std::round(x * 1e4) / 1e4; }  // 0.1 mm is plenty for a viewer
+}  // namespace
+
+struct Service::Impl {
+  ServiceConfig cfg;
+  std::vector<Tracker> trackers;
+  std::vector<HandState> hands;
+  std::vector<int32_t> body_id;  // -1: not resolved yet
+  std::vector<float> markers;
+  natnet::Client client;
+  std::unique_ptr<OscSender> osc;
+  std::unique_ptr<WebServer> web;
+  std::thread web_thread;
+  std::atomic<bool> stopping{false};
+  natnet::Clock::time_point started = natnet::Clock::now(), window_start = started;
+  bool from_replay = false;
+
+  mutable std::mutex mu;  // guards what follows
+  LatencyHistogram all, window, network;
+  uint64_t frames_out = 0, window_frames = 0;
+  std::vector<HandState> snap_hands;
+  std::vector<float> snap_markers;
+  int32_t snap_frame = 0;
+  double snap_time = 0;
+  uint64_t snap_seq = 0;
+
+  Impl(ServiceConfig c, const ModelBundle& bundle) : cfg(std::move(c)), client(cfg.natnet) {
+    if (cfg.hands.empty()) throw std::invalid_argument("serve: no hand to track");
+    for (const auto& h : cfg.hands) {
+      if (h.side != "right" && h.side != "left") throw std::invalid_argument("hand '" + h.side + "': expected right or left");
+      TrackerConfig tc = cfg.tracker;
+      tc.left = h.side == "left";
+      trackers.emplace_back(bundle, tc);
+      HandState hs;
+      hs.side = h.side;
+      hands.push_back(hs);
+    }
+    body_id.assign(cfg.hands.size(), -1);
+    markers.reserve(3 * kMaxMarkers);
+    snap_markers.reserve(3 * kMaxMarkers);
+    snap_hands = hands;
+  }
+
+  void resolve_bodies(const natnet::Frame& f) {
+    const auto def = client.model_def();
+    std::vector<int32_t> taken;
+    for (size_t k = 0; k < cfg.hands.size(); ++k) {
+      if (body_id[k] >= 0) continue;
+      const std::string& want = cfg.hands[k].rigid_body;
+      if (!want.empty()) {
+        for (const auto& d : def.rigid_bodies)
+          if (d.name == want || std::to_string(d.id) == want) body_id[k] = d.id;
+        if (body_id[k] < 0)
+          for (const auto& b : f.rigid_bodies)
+            if (std::to_string(b.id) == want) body_id[k] = b.id;
+      } else {
+        // The k-th rigid body of the stream (model definitions first, else the frame's order).
+        std::vector<int32_t> ids;
+        for (const auto& d : def.rigid_bodies) ids.push_back(d.id);
+        if (ids.empty())
+          for (const auto& b : f.rigid_bodies) ids.push_back(b.id);
+        if (k < ids.size()) body_id[k] = ids[k];
+      }
+    }
+  }
+
+  bool is_body(int id) const {
+    for (int32_t b : body_id)
+      if (b == id) return true;
+    return false;
+  }
+
+  // The per-frame path, on the NatNet client's thread.
+  void on_frame(const natnet::Frame& f, natnet::Clock::time_point received) {
+    for (int32_t b : body_id)
+      if (b < 0) {
+        resolve_bodies(f);
+        break;
+      }
+    markers.clear();
+    // Unlabelled markers: model id 0 in the labelled list (or any model that is not one of
+    // our rigid bodies); servers before 2.3 only have the legacy list.
+    if (!f.labeled_markers.empty()) {
+      for (const auto& m : f.labeled_markers) {
+        if (m.model_id() != 0 && is_body(m.model_id())) continue;
+        if (markers.size() >= 3 * kMaxMarkers) break;
+        markers.insert(markers.end(), m.pos.begin(), m.pos.end());
+      }
+    } else {
+      for (const auto& m : f.other_markers) {
+        if (markers.size() >= 3 * kMaxMarkers) break;
+        markers.insert(markers.end(), m.begin(), m.end());
+      }
+    }
+    for (size_t k = 0; k < hands.size(); ++k) {
+      HandState& h = hands[k];
+      const natnet::RigidBody* rb = nullptr;
+      for (const auto& b : f.rigid_bodies)
+        if (b.id == body_id[k]) rb = &b;
+      h.body_valid = rb && rb->tracking_valid();
+      if (h.body_valid) {
+        const Quat q = quat_from_xyzw(rb->q_xyzw[0], rb->q_xyzw[1], rb->q_xyzw[2], rb->q_xyzw[3]);
+        if (q.norm() > 0.5 && std::isfinite(q.norm())) h.world_T_body = {q.normalized(), Vec3(rb->pos[0], rb->pos[1], rb->pos[2])};
+        else h.body_valid = false;
+      }
+      const FrameInput in{f.timestamp, h.body_valid, h.world_T_body, markers.data(), static_cast<int>(markers.size() / 3)};
+      trackers[k].process(in, h.out);
+    }
+    if (osc) osc->send(f.frame_number, f.timestamp, hands);
+    const auto sent = natnet::Clock::now();
+    const double us = std::chrono::duration<double, std::micro>(sent - received).count();
+    std::lock_guard lk(mu);
+    all.add(us);
+    window.add(us);
+    if (from_replay && f.stamp_transmit) {
+      // The replay stamps frames with the machine's monotonic clock (same clock as ours).
+      const double net = (static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(received.time_since_epoch()).count()) -
+                          static_cast<double>(f.stamp_transmit)) / 1e3;
+      network.add(net);
+    }
+    ++frames_out;
+    ++window_frames;
+    if (web) {
+      for (size_t k = 0; k < hands.size(); ++k) {
+        snap_hands[k].body_valid = hands[k].body_valid;
+        snap_hands[k].world_T_body = hands[k].world_T_body;
+        snap_hands[k].out = hands[k].out;
+      }
+      snap_markers.assign(markers.begin(), markers.end());
+      snap_frame = f.frame_number;
+      snap_time = f.timestamp;
+      ++snap_seq;
+    }
+  }
+
+  std::string hello() const {
+    nlohmann::json j;
+    j["type"] = "hello";
+    auto names = nlohmann::json::array();
+    for (int i = 0; i < kJoints; ++i) names.push_back(joint_name(i));
+    j["joints"] = names;
+    auto bones = nlohmann::json::array();
+    for (int fi = 0; fi < kFingers; ++fi)
+      for (int l = 0; l + 1 < kLevels; ++l) bones.push_back({joint_index(fi, l), joint_index(fi, l + 1)});
+    // The palm: thumb base to the index MCP, and the MCPs across the knuckles.
+    for (int fi = 0; fi + 1 < kFingers; ++fi) bones.push_back({joint_index(fi, 0), joint_index(fi + 1, 0)});
+    j["bones"] = bones;
+    auto fingers = nlohmann::json::array();
+    for (int fi = 0; fi < kFingers; ++fi) fingers.push_back(std::string(finger_name(fi)));
+    j["fingers"] = fingers;
+    auto sides = nlohmann::json::array();
+    for (const auto& h : cfg.hands) sides.push_back(h.side);
+    j["hands"] = sides;
+    j["version"] = "0.1.0";
+    return j.dump();
+  }
+
+  void publish_loop() {
+    uint64_t seen = 0;
+    int tick = 0;
+    std::vector<HandState> hs;
+    std::vector<float> mk;
+    const auto period = std::chrono::duration<double>(1.0 / std::max(1.0, cfg.web_rate));
+    auto next = natnet::Clock::now();
+    while (!stopping) {
+      next += std::chrono::duration_cast<natnet::Clock::duration>(period);
+      std::this_thread::sleep_until(next);
+      int32_t frame;
+      double t;
+      {
+        std::lock_guard lk(mu);
+        if (snap_seq == seen) continue;
+        seen = snap_seq;
+        hs = snap_hands;
+        mk = snap_markers;
+        frame = snap_frame;
+        t = snap_time;
+      }
+      nlohmann::json j;
+      j["type"] = "frame";
+      j["frame"] = frame;
+      j["t"] = t;
+      auto ha = nlohmann::json::array();
+      for (const auto& h : hs) {
+        nlohmann::json o;
+        o["side"] = h.side;
+        o["body"] = {{"p", {r4(h.world_T_body.t.x()), r4(h.world_T_body.t.y()), r4(h.world_T_body.t.z())}},
+                     {"q", {h.world_T_body.q.x(), h.world_T_body.q.y(), h.world_T_body.q.z(), h.world_T_body.q.w()}},
+                     {"valid", h.body_valid}};
+        auto js = nlohmann::json::array();
+        for (const auto& p : h.out.joints) js.push_back({r4(p.x()), r4(p.y()), r4(p.z())});
+        o["joints"] = js;
+        o["confidence"] = h.out.confidence;
+        o["flags"] = flags_json(h.out.flags);
+        o["finger_flags"] = h.out.finger_flags;
+        o["marker_of_finger"] = h.out.marker_of_finger;
+        ha.push_back(o);
+      }
+      j["hands"] = ha;
+      auto ma = nlohmann::json::array();
+      for (size_t i = 0; i + 2 < mk.size(); i += 3) ma.push_back({r4(mk[i]), r4(mk[i + 1]), r4(mk[i + 2])});
+      j["markers"] = ma;
+      if (tick++ % 15 == 0) j["status"] = nlohmann::json::parse(status_json());
+      web->publish(j.dump());
+    }
+  }
+
+  std::string status_json() const {
+    const auto cs = client.stats();
+    nlohmann::json j;
+    std::lock_guard lk(mu);
+    j["frames_in"] = cs.frames;
+    j["frames_out"] = frames_out;
+    j["dropped"] = cs.missing_frames + cs.bad_packets;
+    j["missing_frames"] = cs.missing_frames;
+    j["bad_packets"] = cs.bad_packets;
+    j["duplicate_frames"] = cs.duplicate_frames;
+    if (!cs.last_error.empty()) j["last_packet_error"] = cs.last_error;
+    const double up = std::chrono::duration<double>(natnet::Clock::now() - started).count();
+    j["uptime_s"] = up;
+    const double win = std::chrono::duration<double>(natnet::Clock::now() - window_start).count();
+    j["rate_hz"] = win > 0 ? static_cast<double>(window_frames) / win : 0.0;
+    j["latency_us"] = {{"what", "NatNet datagram read to OSC bundle sent"}, {"count", all.count()}, {"p50", all.percentile(0.5)},
+                       {"p90", all.percentile(0.9)}, {"p99", all.percentile(0.99)}, {"p999", all.percentile(0.999)}, {"max", all.max_us()}};
+    j["latency_window_us"] = {{"p50", window.percentile(0.5)}, {"p99", window.percentile(0.99)}, {"max", window.max_us()}};
+    if (network.count())
+      j["network_latency_us"] = {{"what", "replay's transmit stamp to datagram read"}, {"p50", network.percentile(0.5)}, {"p99", network.percentile(0.99)}, {"max", network.max_us()}};
+    auto ha = nlohmann::json::array();
+    for (size_t k = 0; k < hands.size(); ++k) {
+      const auto& h = snap_hands.empty() ? hands[k] : snap_hands[k];
+      ha.push_back({{"side", cfg.hands[k].side}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
+    }
+    j["hands"] = ha;
+    if (osc) j["osc"] = {{"target", cfg.osc}, {"bundles_sent", osc->sent()}, {"errors", osc->errors()}};
+    j["viewers"] = web ? web->viewers() : 0;
+    j["rss_mb"] = resident_mb();
+    const auto si = client.server_info();
+    j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
+                   {"address", cfg.natnet.server}};
+    return j.dump();
+  }
+};
+
+Service::Service(ServiceConfig cfg, const ModelBundle& bundle) : impl_(std::make_unique<Impl>(std::move(cfg), bundle)) {}
+Service::~Service() { stop(); }
+
+void Service::start() {
+  auto& m = *impl_;
+  if (!m.cfg.osc.empty()) {
+    std::vector<std::string> sides;
+    for (const auto& h : m.cfg.hands) sides.push_back(h.side);
+    m.osc = std::make_unique<OscSender>(m.cfg.osc, sides, m.cfg.osc_frame);
+  }
+  if (m.cfg.http_port >= 0) {
+    m.web = std::make_unique<WebServer>(WebConfig{m.cfg.http_bind, static_cast<uint16_t>(m.cfg.http_port), m.cfg.web_root},
+                                        [&m] { return m.status_json(); }, m.hello());
+    m.web->start();
+  }
+  m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); });
+  m.from_replay = m.client.server_info().app_name == "fingertrack replay";
+  m.started = m.window_start = natnet::Clock::now();
+  if (m.web) m.web_thread = std::thread([&m] { m.publish_loop(); });
+}
+
+void Service::stop() {
+  auto& m = *impl_;
+  m.stopping = true;
+  m.client.stop();
+  if (m.web_thread.joinable()) m.web_thread.join();
+  if (m.web) m.web->stop();
+}
+
+std::string Service::status_json() const { return impl_->status_json(); }
+
+ServiceStatus Service::status() const {
+  auto& m = *impl_;
+  const auto cs = m.client.stats();
+  ServiceStatus s;
+  std::lock_guard lk(m.mu);
+  s.frames_in = cs.frames;
+  s.frames_out = m.frames_out;
+  s.bad_packets = cs.bad_packets;
+  s.missing_frames = cs.missing_frames;
+  s.uptime_s = std::chrono::duration<double>(natnet::Clock::now() - m.started).count();
+  s.p50_us = m.all.percentile(0.5);
+  s.p99_us = m.all.percentile(0.99);
+  s.max_us = m.all.max_us();
+  s.rss_mb = resident_mb();
+  return s;
+}
+
+std::string Service::status_line() {
+  auto& m = *impl_;
+  const auto cs = m.client.stats();
+  char line[512];
+  std::string conf;
+  {
+    std::lock_guard lk(m.mu);
+    const double win = std::chrono::duration<double>(natnet::Clock::now() - m.window_start).count();
+    for (size_t k = 0; k < m.hands.size(); ++k) {
+      const auto& h = m.snap_hands.empty() || !m.web ? m.hands[k] : m.snap_hands[k];
+      char b[96];
+      std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s", m.cfg.hands[k].side.c_str(), h.out.confidence[0], h.out.confidence[1],
+                    h.out.confidence[2], h.out.confidence[3], h.out.confidence[4], h.out.flags & kFlagBodyLost ? " body lost" : "");
+      conf += b;
+    }
+    std::snprintf(line, sizeof line, "frames in %llu out %llu dropped %llu | %.0f Hz | latency p50 %.0f us p99 %.0f us max %.0f us%s | rss %.1f MB",
+                  static_cast<unsigned long long>(cs.frames), static_cast<unsigned long long>(m.frames_out),
+                  static_cast<unsigned long long>(cs.missing_frames + cs.bad_packets), win > 0 ? m.window_frames / win : 0.0,
+                  m.window.percentile(0.5), m.window.percentile(0.99), m.window.max_us(), conf.c_str(), resident_mb());
+    m.window.clear();
+    m.window_frames = 0;
+    m.window_start = natnet::Clock::now();
+  }
+  return line;
+}
+
+uint16_t Service::http_port() const { return impl_->web ? impl_->web->port() : 0; }
+
+}  // namespace ft::live

@@ -1,0 +1,300 @@
+// NatNet client against the replay server over loopback (multicast and unicast, several
+// versions), OSC bundles received by liblo, and the whole serve path with /status over HTTP.
+#include <gtest/gtest.h>
+#include <lo/lo.h>
+
+#include <utility>  // Boost 1.74 Asio uses std::exchange without including it (C++20)
+#include <boost/asio.hpp>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/live/natnet_net.h"
+#include "fingertrack/live/osc.h"
+#include "fingertrack/live/service.h"
+#include "fingertrack/sim/capture.h"
+#include "fingertrack/topology.h"
+#include "test_util.h"
+
+namespace ft {
+namespace {
+
+using namespace std::chrono_literals;
+
+Take live5_take(double seconds, int side, uint64_t seed) {
+  sim::SynthOptions o;
+  o.motion.seconds = seconds;
+  o.motion.seed = seed;
+  o.capture.layout = Layout::Live5;
+  o.capture.seed = seed;
+  o.population.side = side;
+  return sim::synthesize(o).capture.take;
+}
+
+// Each test its own ports: ctest runs test cases in parallel.
+struct Ports {
+  uint16_t command, data;
+};
+
+void stream_and_check(const std::string& version, bool multicast, Ports ports) {
+  natnet::ServerConfig sc;
+  sc.command_port = ports.command;
+  sc.data_port = ports.data;
+  sc.version = natnet::Version::parse(version);
+  sc.multicast = multicast;
+  sc.rate = 500;
+  sc.loop = true;
+  const Take take = live5_take(1, 0, 3);
+  auto stream = std::make_shared<const natnet::TakeStream>(std::vector<Take>{take});
+  natnet::ReplayServer server(sc, stream);
+  server.start();
+
+  natnet::ClientConfig cc;
+  cc.command_port = ports.command;
+  cc.data_port = ports.data;
+  natnet::Client client(cc);
+  std::mutex mu;
+  std::vector<natnet::Frame> got;
+  client.start([&](const natnet::Frame& f, natnet::Clock::time_point) {
+    std::lock_guard lk(mu);
+    if (got.size() < 200) got.push_back(f);
+  });
+  EXPECT_EQ(client.server_info().app_name, "fingertrack replay");
+  EXPECT_EQ(client.server_info().natnet.str(), version);
+  EXPECT_EQ(client.transport(), multicast ? natnet::Transport::Multicast : natnet::Transport::Unicast);
+  const auto def = client.model_def();
+  ASSERT_EQ(def.rigid_bodies.size(), 1u);
+  EXPECT_EQ(def.rigid_bodies[0].name, take.rigid_bodies[0].name);
+  for (int i = 0; i < 300; ++i) {
+    std::this_thread::sleep_for(10ms);
+    std::lock_guard lk(mu);
+    if (got.size() >= 200) break;
+  }
+  client.stop();
+  server.stop();
+  std::lock_guard lk(mu);
+  ASSERT_GE(got.size(), 200u);
+  // Frames are consecutive and carry the take: one rigid body and the take's visible tips.
+  for (size_t i = 1; i < got.size(); ++i) EXPECT_EQ(got[i].frame_number, got[i - 1].frame_number + 1);
+  const auto& f = got.back();
+  ASSERT_EQ(f.rigid_bodies.size(), 1u);
+  const size_t k = static_cast<size_t>(f.frame_number - 1) % take.frames;
+  const Pose& p = take.rigid_bodies[0].world_T_body[k];
+  EXPECT_NEAR(f.rigid_bodies[0].pos[0], p.t.x(), 1e-6);
+  EXPECT_NEAR(std::abs(f.rigid_bodies[0].q_xyzw[3]), std::abs(p.q.w()), 1e-6);
+  size_t visible = 0;
+  for (const auto& m : take.markers)
+    if (!m.labelled && finite(m.p[k])) ++visible;
+  EXPECT_EQ(f.other_markers.size(), visible);
+  if (natnet::Version::parse(version).at_least(2, 3)) {
+    EXPECT_EQ(f.labeled_markers.size(), visible);
+  }
+  EXPECT_EQ(client.stats().bad_packets, 0u);
+}
+
+TEST(LiveNet, MulticastNatNet41) { stream_and_check("4.1", true, {25510, 25511}); }
+TEST(LiveNet, MulticastNatNet30) { stream_and_check("3.0", true, {25520, 25521}); }
+TEST(LiveNet, UnicastNatNet30) { stream_and_check("3.0", false, {25530, 25531}); }
+TEST(LiveNet, UnicastNatNet22) { stream_and_check("2.2", false, {25540, 25541}); }
+
+TEST(LiveNet, NoServerIsAClearError) {
+  natnet::ClientConfig cc;
+  cc.command_port = 25550;
+  cc.data_port = 25551;
+  cc.connect_timeout_s = 0.5;
+  natnet::Client client(cc);
+  try {
+    client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
+    FAIL() << "connected to nobody";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no NatNet server answered at 127.0.0.1:25550"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
+  natnet::ServerConfig sc;
+  sc.command_port = 25560;
+  sc.data_port = 25561;
+  sc.rate = 200;
+  sc.loop = true;
+  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, 0, 4)}));
+  server.start();
+  natnet::ClientConfig cc;
+  cc.command_port = 25560;
+  cc.data_port = 25561;
+  natnet::Client client(cc);
+  std::atomic<int> frames{0};
+  client.start([&](const natnet::Frame&, natnet::Clock::time_point) { ++frames; });
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket s(io, boost::asio::ip::udp::v4());
+  s.set_option(boost::asio::ip::multicast::outbound_interface(boost::asio::ip::make_address_v4("127.0.0.1")));
+  const boost::asio::ip::udp::endpoint group(boost::asio::ip::make_address_v4(natnet::kMulticastGroup), 25561);
+  const std::vector<std::vector<uint8_t>> junk = {{7}, {7, 0, 200, 0, 1, 2}, {7, 0, 8, 0, 1, 0, 0, 0, 0xff, 0xff, 0xff, 0x7f}, std::vector<uint8_t>(3000, 0xab)};
+  for (int r = 0; r < 5; ++r)
+    for (const auto& j : junk) s.send_to(boost::asio::buffer(j), group);
+  std::this_thread::sleep_for(300ms);
+  const auto st = client.stats();
+  client.stop();
+  server.stop();
+  EXPECT_GE(st.bad_packets, 20u);
+  EXPECT_GT(frames.load(), 20);
+  EXPECT_FALSE(st.last_error.empty());
+}
+
+// OSC: a liblo server receives the bundle; every address and value arrives.
+struct OscInbox {
+  std::mutex mu;
+  std::map<std::string, std::vector<float>> floats;
+  std::map<std::string, std::vector<int>> ints;
+  int bundles = 0;
+};
+int on_msg(const char* path, const char* types, lo_arg** argv, int argc, lo_message, void* user) {
+  auto* in = static_cast<OscInbox*>(user);
+  std::lock_guard lk(in->mu);
+  auto& f = in->floats[path];
+  auto& i = in->ints[path];
+  f.clear();
+  i.clear();
+  for (int k = 0; k < argc; ++k) {
+    if (types[k] == 'f') f.push_back(argv[k]->f);
+    if (types[k] == 'i') i.push_back(argv[k]->i);
+  }
+  return 0;
+}
+int on_bundle_start(lo_timetag, void* user) {
+  auto* in = static_cast<OscInbox*>(user);
+  std::lock_guard lk(in->mu);
+  ++in->bundles;
+  return 0;
+}
+int on_bundle_end(void*) { return 0; }
+
+TEST(LiveOsc, BundleCarriesEveryJointAndFlag) {
+  OscInbox inbox;
+  lo_server_thread st = lo_server_thread_new("25570", nullptr);
+  ASSERT_NE(st, nullptr);
+  lo_server_thread_add_method(st, nullptr, nullptr, on_msg, &inbox);
+  lo_server_add_bundle_handlers(lo_server_thread_get_server(st), on_bundle_start, on_bundle_end, &inbox);
+  lo_server_thread_start(st);
+  live::OscSender osc("127.0.0.1:25570", {"right", "left"});
+  std::vector<live::HandState> hands(2);
+  hands[1].side = "left";
+  for (int j = 0; j < kJoints; ++j) hands[0].out.joints[j] = Eigen::Vector3f(0.01f * j, 1.0f, -0.5f);
+  hands[0].out.confidence = {0.9f, 0.8f, 0.7f, 0.6f, 0.5f};
+  hands[0].out.flags = kFlagTipOccluded;
+  hands[0].out.finger_flags[2] = kFlagTipOccluded;
+  hands[0].body_valid = true;
+  hands[0].world_T_body.t = Vec3(0.1, 1.2, 0.3);
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(osc.send(100 + k, 1.5 + k, hands));
+  std::this_thread::sleep_for(200ms);
+  lo_server_thread_free(st);
+  std::lock_guard lk(inbox.mu);
+  EXPECT_EQ(inbox.bundles, 3);
+  EXPECT_EQ(inbox.ints["/fingertrack/frame"], (std::vector<int>{102, 2}));
+  EXPECT_FLOAT_EQ(inbox.floats["/fingertrack/frame"].at(0), 3.5f);
+  ASSERT_EQ(inbox.floats["/fingertrack/right/joints"].size(), 60u);
+  EXPECT_FLOAT_EQ(inbox.floats["/fingertrack/right/joints"][3 * 7], 0.07f);
+  EXPECT_EQ(inbox.floats["/fingertrack/right/joint/Index_DIP"], (std::vector<float>{0.06f, 1.0f, -0.5f}));
+  EXPECT_EQ(inbox.floats["/fingertrack/right/confidence"], (std::vector<float>{0.9f, 0.8f, 0.7f, 0.6f, 0.5f}));
+  EXPECT_EQ(inbox.ints["/fingertrack/right/flags"], (std::vector<int>{int(kFlagTipOccluded), 0, 0, int(kFlagTipOccluded), 0, 0}));
+  EXPECT_FLOAT_EQ(inbox.floats["/fingertrack/right/body"].at(1), 1.2f);
+  EXPECT_EQ(inbox.ints["/fingertrack/right/body"], (std::vector<int>{1}));
+  EXPECT_EQ(inbox.ints["/fingertrack/left/body"], (std::vector<int>{0}));
+  EXPECT_EQ(inbox.floats.count("/fingertrack/left/joint/Pinky_Tip"), 1u);
+}
+
+TEST(LiveOsc, BadTargetsAreRefused) {
+  EXPECT_THROW(live::OscSender("localhost", {"right"}), std::invalid_argument);
+  EXPECT_THROW(live::OscSender("localhost:90x", {"right"}), std::invalid_argument);
+}
+
+std::string http_get(uint16_t port, const std::string& path) {
+  boost::asio::io_context io;
+  boost::asio::ip::tcp::socket s(io);
+  s.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+  const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+  boost::asio::write(s, boost::asio::buffer(req));
+  std::string out;
+  boost::system::error_code ec;
+  char buf[4096];
+  for (;;) {
+    const size_t n = s.read_some(boost::asio::buffer(buf), ec);
+    out.append(buf, n);
+    if (ec) break;
+  }
+  return out;
+}
+
+// The whole serve path: replay -> NatNet -> trackers (two hands) -> OSC, with /status.
+TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
+  natnet::ServerConfig sc;
+  sc.command_port = 25580;
+  sc.data_port = 25581;
+  sc.rate = 480;
+  sc.loop = true;
+  Take right = live5_take(2, 0, 5), left = live5_take(2, 1, 6);
+  left.rigid_bodies[0].name = "HandL";
+  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{right, left}));
+  server.start();
+  OscInbox inbox;
+  lo_server_thread st = lo_server_thread_new("25582", nullptr);
+  lo_server_thread_add_method(st, nullptr, nullptr, on_msg, &inbox);
+  lo_server_add_bundle_handlers(lo_server_thread_get_server(st), on_bundle_start, on_bundle_end, &inbox);
+  lo_server_thread_start(st);
+
+  live::ServiceConfig cfg;
+  cfg.natnet.command_port = 25580;
+  cfg.natnet.data_port = 25581;
+  cfg.hands = {{"right", ""}, {"left", "HandL"}};
+  cfg.osc = "127.0.0.1:25582";
+  cfg.http_port = 0;
+  cfg.web_root = std::string(FT_SOURCE_DIR) + "/web";
+  live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
+  svc.start();
+  std::this_thread::sleep_for(1500ms);
+  const auto status = nlohmann::json::parse(svc.status_json());
+  const std::string http = http_get(svc.http_port(), "/status");
+  const std::string missing = http_get(svc.http_port(), "/nope");
+  svc.stop();
+  server.stop();
+  lo_server_thread_free(st);
+
+  EXPECT_GT(status["frames_in"].get<int>(), 300);
+  EXPECT_EQ(status["frames_out"], status["frames_in"]);
+  EXPECT_EQ(status["dropped"], 0);
+  EXPECT_GT(status["latency_us"]["p99"].get<double>(), 0.0);
+  ASSERT_EQ(status["hands"].size(), 2u);
+  EXPECT_EQ(status["hands"][0]["rigid_body"], 1);
+  EXPECT_EQ(status["hands"][1]["rigid_body"], 2);
+  EXPECT_EQ(status["server"]["app"], "fingertrack replay");
+  EXPECT_NE(http.find("200 OK"), std::string::npos);
+  EXPECT_NE(http.find("\"frames_in\""), std::string::npos);
+  EXPECT_NE(missing.find("404"), std::string::npos);
+  std::lock_guard lk(inbox.mu);
+  EXPECT_GT(inbox.bundles, 300);
+  // Both hands tracked: the tips in OSC sit within a hand's reach of their rigid body.
+  for (const char* side : {"right", "left"}) {
+    const auto& j = inbox.floats[std::string("/fingertrack/") + side + "/joints"];
+    const auto& b = inbox.floats[std::string("/fingertrack/") + side + "/body"];
+    ASSERT_EQ(j.size(), 60u) << side;
+    ASSERT_EQ(b.size(), 7u) << side;
+    for (int t = 0; t < kFingers; ++t) {
+      const int k = joint_index(t, kTipLevel);
+      const double d = std::hypot(j[3 * k] - b[0], j[3 * k + 1] - b[1], j[3 * k + 2] - b[2]);
+      EXPECT_LT(d, 0.25) << side << " finger " << t;
+    }
+  }
+}
+
+TEST(LiveService, Histogram) {
+  live::LatencyHistogram h;
+  for (int i = 1; i <= 100; ++i) h.add(i - 0.5);
+  EXPECT_DOUBLE_EQ(h.percentile(0.5), 50);
+  EXPECT_DOUBLE_EQ(h.percentile(0.99), 99);
+  h.add(1e6);
+  EXPECT_DOUBLE_EQ(h.percentile(1.0), 1e6);
+}
+
+}  // namespace
+}  // namespace ft
