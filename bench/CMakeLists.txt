@@ -3,3 +3,8 @@ target_link_libraries(bench_sim PRIVATE ft_sim ft_io benchmark::benchmark benchm
 add_executable(bench_runtime bench_runtime.cpp)
 target_link_libraries(bench_runtime PRIVATE ft_runtime ft_torch ft_sim benchmark::benchmark benchmark::benchmark_main)
 target_compile_definitions(bench_runtime PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(bench_live bench_live.cpp)
+target_link_libraries(bench_live PRIVATE ft_live ft_live_proto benchmark::benchmark benchmark::benchmark_main)
+target_compile_definitions(bench_live PRIVATE FT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")
+add_executable(osc_sink osc_sink.cpp)
+target_link_libraries(osc_sink PRIVATE PkgConfig::LIBLO)

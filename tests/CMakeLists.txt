@@ -47,3 +47,12 @@ set_tests_properties(example_track_c PROPERTIES PASS_REGULAR_EXPRESSION "Pinky_T
 ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp)
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME live.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
+set_tests_properties(live.cli PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "3 passed, 0 failed")
+
+# The browser hand in headless Chromium (playwright-core from web/node_modules; scripts/build-web).
+add_test(NAME web.synth_take COMMAND ${FT_BIN} synth --layout live5 --seconds 20 --seed 21 -o ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d)
+set_tests_properties(web.synth_take PROPERTIES FIXTURES_SETUP web_take)
+add_test(NAME web.viewer COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.test.mjs ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d
+         ${CMAKE_CURRENT_BINARY_DIR}/viewer.png 25600 25601)
+set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT 120 PASS_REGULAR_EXPRESSION " passed, 0 failed")

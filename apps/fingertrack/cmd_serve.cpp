@@ -16,7 +16,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 struct ServeArgs {
   std::string natnet, model, osc, osc_frame = "motive", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
-                      transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1";
+                      transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
   std::vector<std::string> replay;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
   double scale = 0, duration = 0, rate = 0;
@@ -58,6 +58,7 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--duration", a->duration, "stop after this many seconds");
   c->add_option("--report", a->report, "write the final status JSON to this file");
   c->add_option("--web", a->web, "directory of the viewer (default: web/ of the source tree)");
+  c->add_option("--solved", a->solved, "a solved take (from 'fingertrack solve', .c3d or .csv) for the viewer's scrubber; alone, serve only shows it");
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
     run = [a]() {
@@ -101,6 +102,10 @@ void add_serve(CLI::App& app, Runner& run) {
       if (cfg.http_port >= 0 && !std::filesystem::exists(cfg.web_root + "/dist/app.js"))
         std::fprintf(stderr, "serve: the viewer is not built (%s/dist/app.js missing): run scripts/build-web; /status still works\n", cfg.web_root.c_str());
 
+      if (!a->solved.empty()) {
+        cfg.solved_json = live::solved_take_json(read_take(a->solved), std::filesystem::path(a->solved).filename().string());
+        cfg.use_natnet = !a->natnet.empty() || !a->replay.empty();
+      }
       std::unique_ptr<natnet::ReplayServer> replay;
       if (!a->replay.empty()) {
         natnet::ServerConfig sc;
@@ -119,7 +124,7 @@ void add_serve(CLI::App& app, Runner& run) {
       }
       live::Service service(cfg, bundle);
       service.start();
-      std::printf("serve: tracking %s from NatNet %s (model %s)%s%s\n", a->hands.c_str(), cfg.natnet.server.c_str(), dir.c_str(),
+      std::printf("serve: %s %s (model %s)%s%s\n", cfg.use_natnet ? "tracking" : "showing", cfg.use_natnet ? (a->hands + " from NatNet " + cfg.natnet.server).c_str() : a->solved.c_str(), dir.c_str(),
                   cfg.osc.empty() ? "" : (", OSC to " + cfg.osc).c_str(),
                   cfg.http_port >= 0 ? (", browser hand at http://" + cfg.http_bind + ":" + std::to_string(service.http_port()) + "/").c_str() : "");
       std::fflush(stdout);

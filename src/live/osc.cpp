@@ -1,10 +1,15 @@
 // OSC bundles with liblo. The messages of a bundle are created once; each frame rewrites their
 // float/int arguments in place (lo_message_get_argv points into the message's own storage),
-// so the per-frame cost is liblo's serialisation and one sendto.
+// and liblo serialises the bundle into a buffer allocated once; one sendto sends it. (liblo's
+// own lo_send_bundle allocates per message and per send: 6.7 us a bundle against 2-3 us.)
 #include "fingertrack/live/osc.h"
 
 #include <lo/lo.h>
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
+#include <cstring>
 #include <stdexcept>
 
 #include "fingertrack/topology.h"
@@ -27,7 +32,10 @@ lo_message make(int floats, int ints) {
 }  // namespace
 
 struct OscSender::Impl {
-  lo_address addr = nullptr;
+  int fd = -1;
+  sockaddr_storage to{};
+  socklen_t to_len = 0;
+  std::vector<char> wire;
   lo_bundle bundle = nullptr;
   OscFrame frame = OscFrame::Motive;
   std::vector<std::string> paths;  // lo_bundle_add_message keeps the path pointer
@@ -40,7 +48,7 @@ struct OscSender::Impl {
 
   ~Impl() {
     if (bundle) lo_bundle_free_recursive(bundle);  // frees the messages too
-    if (addr) lo_address_free(addr);
+    if (fd >= 0) ::close(fd);
   }
 };
 
@@ -53,8 +61,14 @@ OscSender::OscSender(const std::string& target, const std::vector<std::string>& 
     if (c < '0' || c > '9') throw std::invalid_argument("OSC target '" + target + "': port '" + port + "' is not a number");
   auto& m = *impl_;
   m.frame = frame;
-  m.addr = lo_address_new(host.c_str(), port.c_str());
-  if (!m.addr) throw std::invalid_argument("OSC target '" + target + "': liblo cannot resolve it");
+  addrinfo hints{}, *res = nullptr;
+  hints.ai_socktype = SOCK_DGRAM;
+  if (getaddrinfo(host.c_str(), port.c_str(), &hints, &res) != 0 || !res) throw std::invalid_argument("OSC target '" + target + "': cannot resolve " + host);
+  std::memcpy(&m.to, res->ai_addr, res->ai_addrlen);
+  m.to_len = static_cast<socklen_t>(res->ai_addrlen);
+  m.fd = ::socket(res->ai_family, SOCK_DGRAM, 0);
+  freeaddrinfo(res);
+  if (m.fd < 0) throw std::runtime_error("OSC: cannot open a UDP socket");
   m.bundle = lo_bundle_new(LO_TT_IMMEDIATE);
   // Paths must outlive the bundle: build them all first (no reallocation afterwards).
   m.paths.push_back("/fingertrack/frame");
@@ -84,6 +98,7 @@ OscSender::OscSender(const std::string& target, const std::vector<std::string>& 
     }
     m.hands.push_back(hm);
   }
+  m.wire.resize(lo_bundle_length(m.bundle));
 }
 
 OscSender::~OscSender() = default;
@@ -119,7 +134,9 @@ bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<H
     f[0]->i = static_cast<int32_t>(hs.out.flags);
     for (int i = 0; i < kFingers; ++i) f[1 + i]->i = static_cast<int32_t>(hs.out.finger_flags[i]);
   }
-  if (lo_send_bundle(m.addr, m.bundle) < 0) {
+  size_t len = m.wire.size();
+  if (!lo_bundle_serialise(m.bundle, m.wire.data(), &len) ||
+      ::sendto(m.fd, m.wire.data(), len, 0, reinterpret_cast<const sockaddr*>(&m.to), m.to_len) != static_cast<ssize_t>(len)) {
     ++errors_;
     return false;
   }

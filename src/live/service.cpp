@@ -17,6 +17,21 @@
 
 namespace ft::live {
 
+namespace {
+constexpr int kMaxMarkers = 256;
+const char* flag_name(int bit) {
+  static const char* names[] = {"body_lost", "body_jump", "tip_occluded", "extra_candidates", "low_confidence", "out_of_range", "not_initialised", "from_history"};
+  return bit < 8 ? names[bit] : "?";
+}
+nlohmann::json flags_json(uint32_t f) {
+  auto j = nlohmann::json::array();
+  for (int b = 0; b < 8; ++b)
+    if (f & (1u << b)) j.push_back(flag_name(b));
+  return j;
+}
+double r4(double x) { return std::round(x * 1e4) / 1e4; }  // 0.1 mm is plenty for a viewer
+}  // namespace
+
 void LatencyHistogram::add(double us) noexcept {
   const int b = us < 0 ? 0 : us >= kBuckets ? kBuckets : static_cast<int>(us);
   ++b_[b];
@@ -39,6 +54,45 @@ void LatencyHistogram::clear() {
   max_ = 0;
 }
 
+std::string solved_take_json(const Take& take, const std::string& name, double max_rate) {
+  std::array<int, kJoints> track;
+  track.fill(-1);
+  int found = 0;
+  for (size_t i = 0; i < take.markers.size(); ++i)
+    if (const auto j = joint_from_label(take.markers[i].name); j && track[*j] < 0) track[*j] = static_cast<int>(i), ++found;
+  if (found == 0) throw std::invalid_argument((take.source.empty() ? name : take.source) + ": no marker is labelled with a joint name (solve the take first)");
+  const size_t step = std::max<size_t>(1, static_cast<size_t>(std::llround(take.rate / max_rate)));
+  nlohmann::json j;
+  j["name"] = name;
+  const auto side = take.meta.find("hand_side");
+  j["side"] = side != take.meta.end() ? side->second : "right";
+  j["rate"] = take.rate / static_cast<double>(step);
+  auto frames = nlohmann::json::array(), bodies = nlohmann::json::array();
+  for (size_t f = 0; f < take.frames; f += step) {
+    auto js = nlohmann::json::array();
+    bool any = false;
+    for (int k = 0; k < kJoints; ++k) {
+      const Vec3 p = track[k] >= 0 ? take.markers[track[k]].p[f] : nan_vec();
+      if (finite(p)) {
+        js.push_back({r4(p.x()), r4(p.y()), r4(p.z())});
+        any = true;
+      } else {
+        js.push_back({0, 0, 0});
+      }
+    }
+    frames.push_back(any ? js : nlohmann::json(nullptr));
+    if (!take.rigid_bodies.empty() && take.rigid_bodies[0].valid[f]) {
+      const Pose& p = take.rigid_bodies[0].world_T_body[f];
+      bodies.push_back({r4(p.t.x()), r4(p.t.y()), r4(p.t.z()), p.q.x(), p.q.y(), p.q.z(), p.q.w()});
+    } else {
+      bodies.push_back(nullptr);
+    }
+  }
+  j["frames"] = frames;
+  j["body"] = bodies;
+  return j.dump();
+}
+
 double resident_mb() {
   std::ifstream in("/proc/self/statm");
   long pages = 0, rss = 0;
@@ -46,20 +100,6 @@ double resident_mb() {
   return static_cast<double>(rss) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
-namespace {
-constexpr int kMaxMarkers = 256;
-const char* flag_name(int bit) {
-  static const char* names[] = {"body_lost", "body_jump", "tip_occluded", "extra_candidates", "low_confidence", "out_of_range", "not_initialised", "from_history"};
-  return bit < 8 ? names[bit] : "?";
-}
-nlohmann::json flags_json(uint32_t f) {
-  auto j = nlohmann::json::array();
-  for (int b = 0; b < 8; ++b)
-    if (f & (1u << b)) j.push_back(flag_name(b));
-  return j;
-}
-double r4(double x) { return std::round(x * 1e4) / 1e4; }  // 0.1 mm is plenty for a viewer
-}  // namespace
 
 struct Service::Impl {
   ServiceConfig cfg;
@@ -312,12 +352,14 @@ void Service::start() {
     m.osc = std::make_unique<OscSender>(m.cfg.osc, sides, m.cfg.osc_frame);
   }
   if (m.cfg.http_port >= 0) {
-    m.web = std::make_unique<WebServer>(WebConfig{m.cfg.http_bind, static_cast<uint16_t>(m.cfg.http_port), m.cfg.web_root},
+    m.web = std::make_unique<WebServer>(WebConfig{m.cfg.http_bind, static_cast<uint16_t>(m.cfg.http_port), m.cfg.web_root, m.cfg.solved_json},
                                         [&m] { return m.status_json(); }, m.hello());
     m.web->start();
   }
-  m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); });
-  m.from_replay = m.client.server_info().app_name == "fingertrack replay";
+  if (m.cfg.use_natnet) {
+    m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); });
+    m.from_replay = m.client.server_info().app_name == "fingertrack replay";
+  }
   m.started = m.window_start = natnet::Clock::now();
   if (m.web) m.web_thread = std::thread([&m] { m.publish_loop(); });
 }

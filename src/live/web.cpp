@@ -156,6 +156,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return text(http::status::method_not_allowed, "only GET\n", "text/plain");
     if (target == "/status") return text(http::status::ok, s.status(), "application/json");
     if (target == "/hello") return text(http::status::ok, s.hello, "application/json");
+    if (target == "/solved") {
+      if (s.cfg.solved.empty()) return text(http::status::not_found, "no solved take (serve --solved FILE)\n", "text/plain");
+      return text(http::status::ok, s.cfg.solved, "application/json");
+    }
     if (target == "/") target = "/index.html";
     if (target.find("..") != std::string::npos) return text(http::status::bad_request, "bad path\n", "text/plain");
     const std::filesystem::path p = std::filesystem::path(s.cfg.root) / target.substr(1);

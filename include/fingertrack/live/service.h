@@ -37,6 +37,7 @@ struct HandSetup {
 };
 
 struct ServiceConfig {
+  bool use_natnet = true;  ///< false: only the web server (viewing a solved take)
   natnet::ClientConfig natnet;
   std::vector<HandSetup> hands{HandSetup{}};
   TrackerConfig tracker;  ///< mounting, scale, smoothing; side comes from the hand
@@ -46,6 +47,7 @@ struct ServiceConfig {
   int http_port = 8080;  ///< < 0: no web server; 0: any free port
   std::string web_root;  ///< directory with index.html and dist/
   double web_rate = 60;  ///< frames per second pushed to browsers
+  std::string solved_json;  ///< a solved take for the viewer's scrubber (see solved_take_json)
 };
 
 /// Counters and figures of a running service; status_json() renders them.
@@ -75,6 +77,11 @@ class Service {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A solved take (20 joints labelled, e.g. from `fingertrack solve`) as the viewer's JSON:
+/// {name, side, rate, frames: [[20 x [x,y,z]] | null], body: [[x,y,z,qx,qy,qz,qw] | null]},
+/// decimated to at most max_rate frames per second. Throws when no joint is labelled.
+std::string solved_take_json(const Take& take, const std::string& name, double max_rate = 60);
 
 /// Resident set size of this process in MiB (/proc/self/statm).
 double resident_mb();

@@ -11,6 +11,7 @@ struct WebConfig {
   std::string bind = "127.0.0.1";
   uint16_t port = 8080;  ///< 0: any free port (see WebServer::port())
   std::string root;      ///< directory served at / (web/ of the source tree)
+  std::string solved;    ///< JSON served at /solved (a solved take for the scrubber); empty: 404
 };
 
 class WebServer {

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# replay and serve as separate processes over loopback, as a lab runs them, with liblo's
+# oscdump as the OSC receiver. Usage: live_cli.sh FINGERTRACK WORKDIR
+set -euo pipefail
+BIN=$1; DIR=$2
+mkdir -p "$DIR"; cd "$DIR"
+fail() { echo "FAILED: $*"; exit 1; }
+"$BIN" synth --layout live5 --seconds 10 --seed 11 --side right -o right.c3d >/dev/null
+"$BIN" synth --layout live5 --seconds 10 --seed 12 --side left -o left.c3d >/dev/null
+
+# Multicast (Motive's default), two hands, NatNet 4.1.
+oscdump -L 25590 > osc.txt & OSC=$!
+"$BIN" replay right.c3d left.c3d --rate 480 --loop --command-port 25591 --data-port 25592 --duration 8 > replay.txt & REPLAY=$!
+sleep 0.5
+"$BIN" serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592 --hands right,left --osc 127.0.0.1:25590 --http off \
+  --duration 3 --report report.json > serve.txt
+kill $OSC $REPLAY 2>/dev/null || true; wait 2>/dev/null || true
+cat serve.txt
+grep -q "frames in [0-9]* out [0-9]* dropped 0" serve.txt || fail "no status line with 0 dropped"
+frames=$(sed -n 's/.*"frames_in":\([0-9]*\).*/\1/p' report.json)
+[ "${frames:-0}" -gt 1000 ] || fail "only ${frames:-0} frames in"
+grep -q '"dropped":0' report.json || fail "frames dropped: $(cat report.json)"
+grep -q '"transport":"multicast"' report.json || fail "not multicast"
+grep -q " /fingertrack/right/joints f\{60\} " osc.txt || fail "no /fingertrack/right/joints with 60 floats in oscdump's output"
+grep -q " /fingertrack/left/joint/Index_Tip fff " osc.txt || fail "no left Index_Tip"
+grep -q " /fingertrack/frame ifi " osc.txt || fail "no frame header"
+grep -q " /fingertrack/right/flags iiiiii " osc.txt || fail "no flags"
+echo "multicast: $frames frames, $(grep -c ' /fingertrack/frame ' osc.txt) OSC bundles received by oscdump"
+
+# Unicast, as Motive's Unicast setting: the client follows the server info; NatNet 3.0.
+"$BIN" replay right.c3d --unicast --natnet-version 3.0 --rate 240 --loop --command-port 25593 --data-port 25594 --duration 6 > replay2.txt & REPLAY=$!
+sleep 0.5
+"$BIN" serve --natnet 127.0.0.1 --command-port 25593 --data-port 25594 --http off --duration 2 --quiet --report report2.json > serve2.txt
+kill $REPLAY 2>/dev/null || true; wait 2>/dev/null || true
+grep -q '"transport":"unicast"' report2.json || fail "not unicast: $(cat report2.json)"
+grep -q '"natnet":"3.0"' report2.json || fail "not NatNet 3.0"
+frames=$(sed -n 's/.*"frames_in":\([0-9]*\).*/\1/p' report2.json)
+[ "${frames:-0}" -gt 300 ] || fail "unicast: only ${frames:-0} frames"
+echo "unicast: $frames frames"
+
+# Errors a user can make.
+if "$BIN" serve --natnet 127.0.0.1 --command-port 25595 --data-port 25596 --http off --duration 1 > none.txt 2>&1; then fail "serve without a server succeeded"; fi
+grep -q "no NatNet server answered at 127.0.0.1:25595" none.txt || fail "unclear error: $(cat none.txt)"
+if "$BIN" replay right.c3d --natnet-version 5.0 > bad.txt 2>&1; then fail "replay accepted NatNet 5.0"; fi
+grep -q "not supported" bad.txt || fail "unclear error: $(cat bad.txt)"
+if "$BIN" serve --natnet 127.0.0.1 --osc nonsense --http off > bad2.txt 2>&1; then fail "serve accepted a bad OSC target"; fi
+grep -q "expected HOST:PORT" bad2.txt || fail "unclear error: $(cat bad2.txt)"
+echo "3 passed, 0 failed"

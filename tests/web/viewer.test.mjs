@@ -1,0 +1,83 @@
+// The browser hand in a real headless Chromium: serve replays a simulated take, the page
+// connects over the WebSocket, receives frames, and draws the hand (pixels are counted).
+// Usage: node viewer.test.mjs FINGERTRACK TAKE SCREENSHOT.png HTTP_PORT NATNET_PORT
+import { spawn } from 'node:child_process';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const require = createRequire(path.join(here, '../../web/package.json'));
+const { chromium } = require('playwright-core');
+
+const [bin, take, shot, httpPort, natnetPort] = process.argv.slice(2);
+const results = [];
+function check(name, ok, detail = '') {
+  results.push(ok);
+  console.log(`${ok ? 'ok' : 'FAILED'}: ${name}${detail ? ' — ' + detail : ''}`);
+}
+
+const serve = spawn(bin, ['serve', '--replay', take, '--http', httpPort, '--command-port', natnetPort, '--data-port', String(Number(natnetPort) + 1),
+  '--duration', '90', '--quiet'], { stdio: ['ignore', 'pipe', 'inherit'] });
+let out = '';
+const url = await new Promise((resolve, reject) => {
+  const t = setTimeout(() => reject(new Error('serve did not start: ' + out)), 30000);
+  serve.stdout.on('data', (d) => {
+    out += d;
+    const m = out.match(/browser hand at (http:\/\/\S+)/);
+    if (m) { clearTimeout(t); resolve(m[1]); }
+  });
+  serve.on('exit', (c) => reject(new Error(`serve exited (${c}): ${out}`)));
+});
+
+let browser;
+try {
+  browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    args: ['--no-sandbox', '--disable-dev-shm-usage', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+  });
+  const page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => window.__ft && window.__ft.frames > 60 && window.__ft.status, null, { timeout: 30000 });
+  const s = await page.evaluate(() => ({ frames: window.__ft.frames, joints: window.__ft.hello.joints.length, bones: window.__ft.hello.bones.length,
+    framesIn: window.__ft.status.frames_in, conn: document.getElementById('conn').textContent, hands: document.querySelectorAll('.hand').length }));
+  check('page connected', s.conn === 'connected', s.conn);
+  check('frames received over the WebSocket', s.frames > 60, `${s.frames} frames shown, serve read ${s.framesIn}`);
+  check('abstract hand: 20 joints and the bones', s.joints === 20 && s.bones >= 15, `${s.joints} joints, ${s.bones} bones`);
+  check('status panel shows a hand', s.hands === 1);
+  await page.waitForTimeout(500);
+  // Pixels that are neither background nor grid: the spheres and cylinders of the hand.
+  const drawn = await page.evaluate(() => {
+    const c = document.querySelector('#view canvas');
+    const k = document.createElement('canvas');
+    k.width = c.width; k.height = c.height;
+    const g = k.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, k.width, k.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      const r = d[i], gg = d[i + 1], b = d[i + 2];
+      const sat = Math.max(r, gg, b) - Math.min(r, gg, b);
+      if (sat > 40 || Math.max(r, gg, b) > 150) n++;
+    }
+    return n;
+  });
+  check('the hand is drawn', drawn > 500, `${drawn} hand pixels`);
+  await page.screenshot({ path: shot });
+  check('no page errors', errors.length === 0, errors.join('; '));
+  // Scrubbing back through the history shows an older frame.
+  await page.click('#play');
+  await page.evaluate(() => { const p = document.getElementById('pos'); p.value = '5'; p.dispatchEvent(new Event('input')); });
+  const when = await page.textContent('#when');
+  check('scrubber moves back in time', /^frame \d+/.test(when), when);
+} catch (e) {
+  check('viewer ran', false, String(e));
+} finally {
+  if (browser) await browser.close();
+  serve.kill('SIGINT');
+}
+const failed = results.filter((x) => !x).length;
+console.log(`${results.length - failed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
