@@ -3,24 +3,28 @@
 # the figures of docs/performance.md ("Live"). Usage:
 #   bench/live_loopback.sh [SECONDS] [RATE_HZ] [HANDS]     defaults: 60 240 right
 #   bench/live_loopback.sh 600 1000 right,left             the 10-minute two-hand run
+#   PIN=0 bench/live_loopback.sh ...    without CPU pinning (by default replay runs on core 0,
+#                                        serve and the OSC receiver on core 1: see docs/performance.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_RUN=${1:-60}; RATE=${2:-240}; HANDS=${3:-right}
 BIN=build/release/fingertrack; SINK=build/release/bench/osc_sink
 DIR=$(mktemp -d /tmp/fingertrack-live.XXXXXX)
+PIN=${PIN:-1}
+on() { if [ "$PIN" = 1 ] && [ "$(nproc)" -ge 2 ]; then echo "taskset -c $1"; fi; }
 takes=()
 i=0
 for side in ${HANDS//,/ }; do
   "$BIN" synth --layout live5 --seconds 60 --seed $((31 + i)) --side "$side" --rate "$RATE" -o "$DIR/$side.c3d" >/dev/null
   takes+=("$DIR/$side.c3d"); i=$((i + 1))
 done
-"$SINK" 27590 $((SECONDS_RUN + 8)) > "$DIR/sink.txt" & SINK_PID=$!
-"$BIN" replay "${takes[@]}" --rate "$RATE" --loop --command-port 27591 --data-port 27592 --duration $((SECONDS_RUN + 6)) > "$DIR/replay.txt" & REPLAY=$!
+$(on 1) "$SINK" 27590 $((SECONDS_RUN + 8)) > "$DIR/sink.txt" & SINK_PID=$!
+$(on 0) "$BIN" replay "${takes[@]}" --rate "$RATE" --loop --command-port 27591 --data-port 27592 --duration $((SECONDS_RUN + 6)) > "$DIR/replay.txt" & REPLAY=$!
 sleep 1
-"$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off \
+$(on 1) "$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off \
   --duration "$SECONDS_RUN" --report "$DIR/report.json" > "$DIR/serve.txt"
 wait $REPLAY $SINK_PID
-echo "== $SECONDS_RUN s at $RATE Hz, hands $HANDS (work dir $DIR)"
+echo "== $SECONDS_RUN s at $RATE Hz, hands $HANDS, pinned: $PIN (work dir $DIR)"
 head -1 "$DIR/serve.txt"; sed -n '2p' "$DIR/serve.txt"; tail -4 "$DIR/serve.txt" | head -2; tail -1 "$DIR/serve.txt"
 cat "$DIR/replay.txt" | tail -1
 cat "$DIR/sink.txt"

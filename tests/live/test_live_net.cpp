@@ -142,6 +142,75 @@ TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
   EXPECT_FALSE(st.last_error.empty());
 }
 
+// What real clients send, byte for byte: the NatNet SDK's NAT_CONNECT (NatNetLib), its
+// model-definition request and echo request (fixtures), and NatNetClient.py's 271-byte connect
+// and "Bitstream" commands; the replay answers each as Motive does.
+TEST(LiveNet, ReplayAnswersRealClientPackets) {
+  FT_REQUIRE_FIXTURE("natnet/connect_packet_v3.bin");
+  natnet::ServerConfig sc;
+  sc.command_port = 25610;
+  sc.data_port = 25611;
+  sc.version = natnet::Version::parse("3.0");
+  sc.multicast = false;
+  sc.rate = 100;
+  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, 0, 8)}));
+  server.start();
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::udp::socket s(io, asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
+  const asio::ip::udp::endpoint srv(asio::ip::make_address_v4("127.0.0.1"), 25610);
+  std::array<uint8_t, natnet::kMaxPacket> buf;
+  // Replies to a request; frames that arrive meanwhile (unicast, to this socket) are skipped.
+  auto ask = [&](const std::vector<uint8_t>& req, uint16_t want) {
+    if (!req.empty()) s.send_to(asio::buffer(req), srv);
+    for (int i = 0; i < 200; ++i) {
+      asio::ip::udp::endpoint from;
+      const size_t n = s.receive_from(asio::buffer(buf), from);
+      const std::vector<uint8_t> p(buf.begin(), buf.begin() + n);
+      if (natnet::read_header(p).id == want) return p;
+    }
+    ADD_FAILURE() << "no reply of type " << want;
+    return std::vector<uint8_t>{};
+  };
+  auto fx = [](const std::string& n) {
+    const auto b = test::read_bytes(test::fixture("natnet/" + n));
+    return std::vector<uint8_t>(b.begin(), b.end());
+  };
+  const auto info = natnet::decode_server_info(ask(fx("connect_packet_v3.bin"), natnet::kServerInfo));
+  EXPECT_EQ(info.natnet.str(), "3.0");
+  EXPECT_FALSE(info.multicast);
+  EXPECT_EQ(info.data_port, 25611);
+  natnet::ModelDef def;
+  natnet::decode_model_def(ask(fx("requestmodeldef_packet_v3.bin"), natnet::kModelDef), info.natnet, def);
+  EXPECT_EQ(def.rigid_bodies.size(), 1u);
+  const auto echo = ask(fx("echorequest_packet_v3.bin"), natnet::kEchoResponse);
+  ASSERT_EQ(echo.size(), 20u);
+  EXPECT_TRUE(std::equal(echo.begin() + 4, echo.begin() + 12, fx("echorequest_packet_v3.bin").begin() + 4));  // the client's stamp comes back
+  // Unicast: having connected, this socket now receives frames.
+  natnet::Frame f;
+  natnet::decode_frame(ask({}, natnet::kFrameOfData), info.natnet, f);
+  EXPECT_EQ(f.rigid_bodies.size(), 1u);
+  // NatNetClient.py: "Ping" with the version at bytes 265..268 of a 271-byte payload.
+  std::vector<uint8_t> py(4 + 271, 0);
+  py[2] = 271 & 0xff;
+  py[3] = 271 >> 8;
+  std::memcpy(py.data() + 4, "Ping", 4);
+  py[4 + 265] = 4;
+  py[4 + 266] = 1;
+  EXPECT_EQ(natnet::decode_server_info(ask(py, natnet::kServerInfo)).app_name, "fingertrack replay");
+  std::vector<uint8_t> req;
+  natnet::encode_string(natnet::kRequest, "Bitstream", req);
+  EXPECT_EQ(natnet::decode_string(ask(req, natnet::kResponse)), "Bitstream,3.0");
+  natnet::encode_string(natnet::kRequest, "Bitstream,4.1", req);
+  EXPECT_EQ(natnet::decode_string(ask(req, natnet::kResponse)), "OK");
+  natnet::encode_string(natnet::kRequest, "Bitstream", req);
+  EXPECT_EQ(natnet::decode_string(ask(req, natnet::kResponse)), "Bitstream,4.1");
+  natnet::encode_string(natnet::kRequest, "MakeCoffee", req);
+  ask(req, natnet::kUnrecognizedRequest);
+  server.stop();
+  EXPECT_EQ(server.stats().bad_requests, 0u);
+}
+
 // OSC: a liblo server receives the bundle; every address and value arrives.
 struct OscInbox {
   std::mutex mu;
