@@ -101,8 +101,37 @@ static void BM_LibTorchForwardBatch1(benchmark::State& state) {
 }
 BENCHMARK(BM_LibTorchForwardBatch1);
 
-// Batch solving, networks alone: frames per second on all cores (one tracker per thread).
+// Batch solving, networks alone: frames per second on all cores (one tracker per thread),
+// 64 frames per call as matrix products (Tracker::networks_batch).
 static void BM_BatchNetworksAllCores(benchmark::State& state) {
+  const auto& f = frames();
+  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  const size_t per_thread = 256000;
+  const float scale = static_cast<float>(model().default_scale);
+  for (auto _ : state) {
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t)
+      pool.emplace_back([&, t] {
+        const Tracker tr(model(), TrackerConfig{});
+        constexpr int kChunk = 64;
+        std::vector<std::array<Eigen::Vector3f, 5>> in(kChunk);
+        std::vector<Labels> l(kChunk);
+        std::vector<std::array<Eigen::Vector3f, 15>> joints(kChunk);
+        for (size_t i = 0; i < per_thread; i += kChunk) {
+          for (int k = 0; k < kChunk; ++k) in[k] = f.tips_hand[(i + k + t * 7919) % f.tips_hand.size()];
+          tr.networks_batch(in.data(), kChunk, scale, l.data(), joints.data());
+          benchmark::DoNotOptimize(joints.data());
+        }
+      });
+    for (auto& th : pool) th.join();
+  }
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(threads * per_thread) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_BatchNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same, one frame per call (Tracker::networks), for comparison.
+static void BM_OneAtATimeNetworksAllCores(benchmark::State& state) {
   const auto& f = frames();
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
   const size_t per_thread = 200000;
@@ -124,7 +153,7 @@ static void BM_BatchNetworksAllCores(benchmark::State& state) {
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(threads * per_thread) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_BatchNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OneAtATimeNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Occlusion: the index tip hidden for 0.5 s out of every 1.5 s; error over the hidden frames
 // against the error of the same frames tracked unoccluded (simulated take, ground truth).

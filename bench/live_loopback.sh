@@ -15,12 +15,15 @@ on() { if [ "$PIN" = 1 ] && [ "$(nproc)" -ge 2 ]; then echo "taskset -c $1"; fi;
 takes=()
 i=0
 for side in ${HANDS//,/ }; do
-  "$BIN" synth --layout live5 --seconds 60 --seed $((31 + i)) --side "$side" --rate "$RATE" -o "$DIR/$side.c3d" >/dev/null
+  # Two hands of one person: side by side, 60 cm apart, each in its own 40 x 40 x 50 cm box.
+  centre=$([ "$side" = right ] && echo "-0.3,1.1,0" || echo "0.3,1.1,0")
+  "$BIN" synth --layout live5 --seconds 60 --seed $((31 + i)) --side "$side" --rate "$RATE" --centre "$centre" --volume 0.2,0.2,0.25 \
+    -o "$DIR/$side.c3d" >/dev/null
   takes+=("$DIR/$side.c3d"); i=$((i + 1))
 done
 $(on 1) "$SINK" 27590 $((SECONDS_RUN + 8)) > "$DIR/sink.txt" & SINK_PID=$!
 $(on 0) "$BIN" replay "${takes[@]}" --rate "$RATE" --loop --command-port 27591 --data-port 27592 --duration $((SECONDS_RUN + 6)) > "$DIR/replay.txt" & REPLAY=$!
-sleep 1
+for _ in $(seq 600); do grep -q "^replay:" "$DIR/replay.txt" 2>/dev/null && break; sleep 0.1; done  # takes loaded, sockets open
 $(on 1) "$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off \
   --duration "$SECONDS_RUN" --report "$DIR/report.json" > "$DIR/serve.txt"
 wait $REPLAY $SINK_PID

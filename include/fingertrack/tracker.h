@@ -75,6 +75,11 @@ class Tracker {
   /// right-handed, any order): the per-frame core of process(), without history.
   void networks(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, Labels& labels,
                 std::array<Eigen::Vector3f, 15>& joints) const noexcept;
+  /// Batch solving: networks() for n sets of five candidates at once, as matrix products
+  /// (several times the throughput of one frame at a time). Uses scratch the tracker owns, so
+  /// one tracker per thread; never allocates, never throws.
+  void networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, float scale, Labels* labels,
+                      std::array<Eigen::Vector3f, 15>* joints) const noexcept;
   /// The labeller alone: raw outputs for five candidates in the given order.
   void labeller_only(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
 

@@ -220,12 +220,13 @@ struct Service::Impl {
     }
     ++frames_out;
     ++window_frames;
+    // The snapshot other threads read (status, browsers): copies of fixed-size state.
+    for (size_t k = 0; k < hands.size(); ++k) {
+      snap_hands[k].body_valid = hands[k].body_valid;
+      snap_hands[k].world_T_body = hands[k].world_T_body;
+      snap_hands[k].out = hands[k].out;
+    }
     if (web) {
-      for (size_t k = 0; k < hands.size(); ++k) {
-        snap_hands[k].body_valid = hands[k].body_valid;
-        snap_hands[k].world_T_body = hands[k].world_T_body;
-        snap_hands[k].out = hands[k].out;
-      }
       snap_markers.assign(markers.begin(), markers.end());
       snap_frame = f.frame_number;
       snap_time = f.timestamp;
@@ -327,7 +328,7 @@ struct Service::Impl {
       j["network_latency_us"] = {{"what", "replay's transmit stamp to datagram read"}, {"p50", network.percentile(0.5)}, {"p99", network.percentile(0.99)}, {"max", network.max_us()}};
     auto ha = nlohmann::json::array();
     for (size_t k = 0; k < hands.size(); ++k) {
-      const auto& h = snap_hands.empty() ? hands[k] : snap_hands[k];
+      const auto& h = snap_hands[k];
       ha.push_back({{"side", cfg.hands[k].side}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
     }
     j["hands"] = ha;
@@ -400,7 +401,7 @@ std::string Service::status_line() {
     std::lock_guard lk(m.mu);
     const double win = std::chrono::duration<double>(natnet::Clock::now() - m.window_start).count();
     for (size_t k = 0; k < m.hands.size(); ++k) {
-      const auto& h = m.snap_hands.empty() || !m.web ? m.hands[k] : m.snap_hands[k];
+      const auto& h = m.snap_hands[k];
       char b[96];
       std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s", m.cfg.hands[k].side.c_str(), h.out.confidence[0], h.out.confidence[1],
                     h.out.confidence[2], h.out.confidence[3], h.out.confidence[4], h.out.flags & kFlagBodyLost ? " body lost" : "");

@@ -83,6 +83,22 @@ struct FixedMlp {
     y = b;
     for (int c = 0; c < C; ++c) y.noalias() += w.col(c) * x[c];
   }
+  // A batch of B inputs (one per column) as matrix products; h and g are scratch.
+  template <int B>
+  void forward_batch(const Eigen::Matrix<float, 15, B>& x, Eigen::Matrix<float, Out, B>& y, Eigen::Matrix<float, kH, B>& h,
+                     Eigen::Matrix<float, kH, B>& g) const noexcept {
+    h.noalias() = w0 * x;
+    h.colwise() += b0;
+    apply_activation(act, h);
+    g.noalias() = w1 * h;
+    g.colwise() += b1;
+    apply_activation(act, g);
+    h.noalias() = w2 * g;
+    h.colwise() += b2;
+    apply_activation(act, h);
+    y.noalias() = w3 * h;
+    y.colwise() += b3;
+  }
   void forward(const V15& x, Eigen::Matrix<float, Out, 1>& y) const noexcept {
     VH h, g;
     dense(w0, b0, x, h);
@@ -123,8 +139,18 @@ Vec3 mirror_if(const Vec3& p, bool left) { return left ? mirror_z(p) : p; }
 
 }  // namespace
 
+constexpr int kBatch = 64;
+struct BatchScratch {
+  Eigen::Matrix<float, 15, kBatch> x, xs;
+  Eigen::Matrix<float, kH, kBatch> h, g;
+  Eigen::Matrix<float, 5, kBatch> yc;
+  Eigen::Matrix<float, 25, kBatch> ya;
+  Eigen::Matrix<float, 45, kBatch> yp;
+};
+
 struct Tracker::Impl {
   TrackerConfig cfg;
+  std::unique_ptr<BatchScratch> batch = std::make_unique<BatchScratch>();
   LabellerKind kind;
   FixedMlp<5> codes;
   FixedMlp<25> assign;
@@ -143,8 +169,12 @@ struct Tracker::Impl {
   std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)
   std::array<OneEuro, 60> euro{};
   // Online hand scale (when none is given): the 95th percentile of the largest fingertip
-  // radius over the last frames with exactly five candidates (features.h's rule).
-  static constexpr int kScaleWindow = 2048;
+  // radius over the last frames with exactly five candidates (features.h's rule). Sampled at
+  // most 240 times a second, so that the window spans the same ~17 s at 1000 Hz as at 240 Hz
+  // (a short window shrinks the scale while a fist is held, and then rejects extended tips).
+  static constexpr int kScaleWindow = 4096;
+  static constexpr double kScaleSamplePeriod = 1.0 / 240.0;
+  double last_radius_time = -1e300;
   std::array<float, kScaleWindow> radii{}, radii_sorted{};
   int radii_n = 0, radii_pos = 0, since_update = 0;
   bool adaptive = false;
@@ -164,15 +194,42 @@ struct Tracker::Impl {
   std::array<Eigen::Vector3f, kMaxCandidates> cand{};
   std::array<int, kMaxCandidates> cand_index{};
 
-  // Features in float (the same transform as features.h, computed once per frame).
+  // Features in float (the same transform as features.h, computed once per frame). The ten
+  // angles go through one vectorised atan2 (elevation = asin(y/r) = atan2(y, hypot(x, z))):
+  // libm's scalar atan2f/asinf were a third of the per-frame time.
   static void features(const std::array<Eigen::Vector3f, 5>& c, float scale, V15& x) noexcept {
+    using A16 = Eigen::Array<float, 16, 1>;
+    A16 num = A16::Zero(), den = A16::Ones();
+    float r[5];
+    for (int s = 0; s < 5; ++s) {
+      const float h2 = c[s].x() * c[s].x() + c[s].z() * c[s].z();
+      r[s] = std::sqrt(h2 + c[s].y() * c[s].y());
+      num[s] = c[s].z(), den[s] = c[s].x();              // azimuth
+      num[8 + s] = c[s].y(), den[8 + s] = std::sqrt(h2);  // elevation
+    }
+    const A16 ang = atan2_vec(num, den);
     constexpr float inv_pi = static_cast<float>(1.0 / M_PI), inv_half_pi = static_cast<float>(2.0 / M_PI);
     for (int s = 0; s < 5; ++s) {
-      const float r = c[s].norm();
-      x[3 * s] = r / scale;
-      x[3 * s + 1] = std::atan2(c[s].z(), c[s].x()) * inv_pi;
-      x[3 * s + 2] = (r > 0 ? std::asin(std::clamp(c[s].y() / r, -1.0f, 1.0f)) : 0.0f) * inv_half_pi;
+      x[3 * s] = r[s] / scale;
+      x[3 * s + 1] = ang[s] * inv_pi;
+      x[3 * s + 2] = ang[8 + s] * inv_half_pi;
     }
+  }
+  // atan2 on 16 lanes: Cephes' atanf polynomial (relative error ~2e-7) after reducing to [0, 1]
+  // by |y|/|x| or |x|/|y| and to [0, tan(pi/8)] by atan(a) = pi/4 + atan((a-1)/(a+1)).
+  template <class A>
+  static A atan2_vec(const A& y, const A& x) noexcept {
+    const A ax = x.abs(), ay = y.abs();
+    const A hi = ax.max(ay), lo = ax.min(ay);
+    const A a = (hi > 0.0f).select(lo / hi.max(1e-30f), A::Zero());
+    const auto big = a > 0.41421356237309503f;
+    const A t = big.select((a - 1.0f) / (a + 1.0f), a);
+    const A z = t * t;
+    A p = (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z - 3.33329491539e-1f) * z * t + t;
+    p = big.select(p + static_cast<float>(M_PI / 4), p);
+    p = (ay > ax).select(static_cast<float>(M_PI / 2) - p, p);
+    p = (x < 0.0f).select(static_cast<float>(M_PI) - p, p);
+    return (y < 0.0f).select(-p, p);
   }
   void labeller_from(const V15& x, float* out) const noexcept {
     if (kind == LabellerKind::Codes) {
@@ -240,6 +297,7 @@ void Tracker::reset() noexcept {
   m.body_age = 0;
   m.tip_age.fill(1 << 20);
   m.radii_n = m.radii_pos = m.since_update = 0;
+  m.last_radius_time = -1e300;
   if (m.adaptive) m.scale = m.default_scale;
   for (auto& e : m.euro) e = OneEuro{};
 }
@@ -264,6 +322,30 @@ void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, 
   m.scale = scale;
   m.pose_from(xs, joints);
   m.scale = s;
+}
+
+void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, float scale, Labels* labels,
+                             std::array<Eigen::Vector3f, 15>* joints) const noexcept {
+  auto& m = *impl_;
+  auto& b = *m.batch;
+  for (int start = 0; start < n; start += kBatch) {
+    const int k = std::min(kBatch, n - start);
+    V15 x;
+    for (int i = 0; i < kBatch; ++i) {  // a short last batch repeats its last frame
+      Impl::features(cand[start + std::min(i, k - 1)], scale, x);
+      b.x.col(i) = x;
+    }
+    if (m.kind == LabellerKind::Codes) m.codes.forward_batch(b.x, b.yc, b.h, b.g);
+    else m.assign.forward_batch(b.x, b.ya, b.h, b.g);
+    for (int i = 0; i < kBatch; ++i) {
+      const Labels l = decode_labels(m.kind, m.kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data());
+      for (int s = 0; s < 5; ++s) b.xs.block<3, 1>(3 * l.finger_of_slot[s], i) = b.x.block<3, 1>(3 * s, i);
+      if (i < k) labels[start + i] = l;
+    }
+    m.pose.forward_batch(b.xs, b.yp, b.h, b.g);
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < 15; ++j) joints[start + i][j] = b.yp.block<3, 1>(3 * j, i) * scale;
+  }
 }
 
 void Tracker::labeller_only(const std::array<Eigen::Vector3f, 5>& c, float scale, float* out) const noexcept {
@@ -388,7 +470,40 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
     for (int f = 0; f < 5; ++f)
       if (chosen[f] >= 0) slot_cand[matched++] = chosen[f];
     // All five seen: let the labeller confirm or correct the continuity.
-    if (matched == 5) label_five(slot_cand);
+    if (matched == 5) {
+      label_five(slot_cand);
+    } else if (n_fresh < 5) {
+      // Fingers unseen for longer than the hold are looked for among the candidates no
+      // finger claimed: the labeller picks the likeliest, the history keeps the others.
+      int un[kMaxCandidates];
+      int nu = 0;
+      for (int c = 0; c < nc; ++c)
+        if (!used_c[c]) un[nu++] = c;
+      const int missing = 5 - matched;
+      nu = std::min(nu, 8);
+      if (nu >= missing) {
+        std::array<int, 5> comb{}, trial = slot_cand, best = slot_cand;
+        for (int k = 0; k < missing; ++k) comb[k] = k;
+        float best_conf = -1;
+        for (;;) {
+          for (int k = 0; k < missing; ++k) trial[matched + k] = un[comb[k]];
+          std::array<Eigen::Vector3f, 5> c;
+          for (int k = 0; k < 5; ++k) c[k] = m.cand[trial[k]];
+          float raw[25];
+          m.labeller_raw(c, raw);
+          const Labels l = decode_labels(m.kind, raw);
+          float sum = 0;
+          for (float v : l.confidence) sum += v;
+          if (sum > best_conf) best_conf = sum, best = trial;
+          int k = missing - 1;  // next combination of `missing` out of nu
+          while (k >= 0 && comb[k] == nu - missing + k) --k;
+          if (k < 0) break;
+          ++comb[k];
+          for (int q = k + 1; q < missing; ++q) comb[q] = comb[q - 1] + 1;
+        }
+        label_five(best);
+      }
+    }
   } else if (nc >= 5) {
     // No history: the five candidates the labeller is surest of.
     float best_conf = -1;
@@ -437,7 +552,11 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
   if (m.adaptive && chosen[0] >= 0 && chosen[1] >= 0 && chosen[2] >= 0 && chosen[3] >= 0 && chosen[4] >= 0) {
     float rmax = 0;
     for (const auto& t : tips) rmax = std::max(rmax, t.norm());
-    m.observe_radius(rmax);
+    // Times that do not increase (a caller that passes none) sample every frame.
+    if (!(in.time > m.last_radius_time) || in.time - m.last_radius_time >= Impl::kScaleSamplePeriod * 0.999) {
+      m.observe_radius(rmax);
+      m.last_radius_time = in.time;
+    }
   }
   for (int f = 0; f < 5; ++f) {
     if (chosen[f] >= 0) {

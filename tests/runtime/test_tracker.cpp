@@ -2,6 +2,8 @@
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -39,9 +41,10 @@ const ModelBundle& model() {
   return b;
 }
 
-sim::Synth live_take(uint64_t seed, double seconds, int side = 0, double occlusion = 0.2, double ghosts = 0.3) {
+sim::Synth live_take(uint64_t seed, double seconds, int side = 0, double occlusion = 0.2, double ghosts = 0.3, double rate = 240) {
   sim::SynthOptions o;
   o.motion.seconds = seconds;
+  o.motion.rate = rate;
   o.motion.seed = seed;
   o.population.side = side;
   o.capture.layout = Layout::Live5;
@@ -131,6 +134,36 @@ TEST(Tracker, GoldenAgainstLibTorchOnStoredInputs) {
   }
 }
 
+// Batch solving gives what one frame at a time gives (labels equal, joints within 1e-5 m: only
+// the summation order of the matrix products differs), without allocating.
+TEST(Tracker, NetworksBatchMatchesOneAtATime) {
+  const auto s = live_take(4243, 2, 0, 0, 0);
+  Tracker tr(model(), TrackerConfig{});
+  const auto& truth = s.capture.truth.points;
+  const int n = 150;  // two full batches of 64 and a short one
+  std::vector<std::array<Eigen::Vector3f, 5>> cand(n);
+  std::mt19937 rng(3);
+  for (int i = 0; i < n; ++i) {
+    const Pose h = s.motion.world_T_hand[static_cast<size_t>(i) * 3].inverse();
+    for (int f = 0; f < 5; ++f)
+      cand[i][f] = (h * truth.markers[*truth.find_marker("TM_" + joint_name(joint_index(f, 3)))].p[static_cast<size_t>(i) * 3]).cast<float>();
+    std::shuffle(cand[i].begin(), cand[i].end(), rng);
+  }
+  const float scale = static_cast<float>(model().default_scale);
+  std::vector<Labels> lb(n);
+  std::vector<std::array<Eigen::Vector3f, 15>> jb(n);
+  const long before = g_allocs.load();
+  tr.networks_batch(cand.data(), n, scale, lb.data(), jb.data());
+  EXPECT_EQ(g_allocs.load() - before, 0);
+  for (int i = 0; i < n; ++i) {
+    Labels l;
+    std::array<Eigen::Vector3f, 15> j;
+    tr.networks(cand[i], scale, l, j);
+    EXPECT_EQ(l.finger_of_slot, lb[i].finger_of_slot) << i;
+    for (int k = 0; k < 15; ++k) EXPECT_LT((j[k] - jb[i][k]).cwiseAbs().maxCoeff(), 1e-5f) << i << " " << k;
+  }
+}
+
 TEST(Tracker, PerFramePathDoesNotAllocate) {
   const auto s = live_take(77, 3);
   const auto& t = s.capture.take;
@@ -157,6 +190,45 @@ TEST(Tracker, TracksSimulatedHandsBothSides) {
     EXPECT_GT(r.label_acc, 0.99) << "side " << side;
     EXPECT_LT(r.mm_per_joint, 8.0) << "side " << side;
   }
+}
+
+// 1000 Hz with the online scale: the scale's window spans seconds, not frames, and fingers
+// unseen for longer than the hold (240 frames = 0.24 s here) are found again.
+TEST(Tracker, TracksAt1000Hz) {
+  const auto s = live_take(320, 30, 0, 0.2, 0.3, 1000);
+  const auto r = track(s, TrackerConfig{});
+  EXPECT_EQ(r.nan, 0u);
+  EXPECT_GT(r.frames, 0.97 * s.capture.take.frames);
+  EXPECT_GT(r.label_acc, 0.99);
+  EXPECT_LT(r.mm_per_joint, 8.0);
+}
+
+TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
+  const auto s = live_take(321, 12, 0, 0, 0);
+  const auto& truth = s.capture.truth.points;
+  const auto& index = truth.markers[*truth.find_marker("TM_Index_Tip")];
+  const auto& ring = truth.markers[*truth.find_marker("TM_Ring_Tip")];
+  Tracker tr(model(), TrackerConfig{});
+  const auto& t = s.capture.take;
+  std::vector<float> buf;
+  size_t after = 0, found = 0;
+  for (size_t f = 0; f < t.frames; ++f) {
+    buf.clear();
+    for (const auto& m : t.markers) {
+      if (m.labelled || !finite(m.p[f])) continue;
+      // Index and ring tips hidden for 2 s (the hold is 1 s at 240 Hz).
+      if (f >= 480 && f < 960 && ((m.p[f] - index.p[f]).norm() < 0.005 || (m.p[f] - ring.p[f]).norm() < 0.005)) continue;
+      buf.insert(buf.end(), {float(m.p[f].x()), float(m.p[f].y()), float(m.p[f].z())});
+    }
+    FrameInput in{f / t.rate, true, t.rigid_bodies[0].world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
+    FrameOutput out;
+    tr.process(in, out);
+    if (f >= 1000) {
+      ++after;
+      found += out.marker_of_finger[1] >= 0 && out.marker_of_finger[3] >= 0 && !(out.flags & kFlagNotInitialised);
+    }
+  }
+  EXPECT_GT(found, 0.98 * after) << found << " of " << after;
 }
 
 TEST(Tracker, OccludedTipIsHeldAndFlagged) {

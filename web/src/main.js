@@ -43,7 +43,6 @@ function confColor(c, out) {
   const x = Math.max(0, Math.min(1, c));
   return out.setHSL(0.33 * x * x, 0.75, 0.5);
 }
-const fingerHue = [0.0, 0.08, 0.16, 0.55, 0.75];
 const sphereGeo = new THREE.SphereGeometry(1, 20, 14);
 const cylGeo = new THREE.CylinderGeometry(1, 1, 1, 12);
 cylGeo.translate(0, 0.5, 0);
@@ -98,9 +97,7 @@ function show(frame) {
     H.body.position.set(...h.body.p);
     H.body.quaternion.set(...h.body.q);
     H.body.visible = h.body.valid;
-    // Markers: the one each finger uses in its finger's confidence colour, the rest grey.
-    const used = new Map();
-    (h.marker_of_finger || []).forEach((m, f) => { if (m >= 0) used.set(m, f); });
+    // Markers: those a finger uses as white halos round its tip, the rest (ghosts, strays) grey.
     const mk = frame.markers || [];
     const count = k === 0 ? Math.min(mk.length, MAX_MARKERS) : 0; // drawn once, with the first hand
     H.markers.count = count;
@@ -109,7 +106,7 @@ function show(frame) {
       H.markers.setMatrixAt(i, tmpM);
       let f = -1;
       frame.hands.forEach((hh) => { (hh.marker_of_finger || []).forEach((m, ff) => { if (m === i) f = ff; }); });
-      if (f >= 0) tmpC.setHSL(fingerHue[f], 0.9, 0.6); else tmpC.set(0x777777);
+      tmpC.set(f >= 0 ? 0xffffff : 0x6a7480); // a finger's marker: white halo; ghosts, other hand: grey
       H.markers.setColorAt(i, tmpC);
     }
     H.markers.instanceMatrix.needsUpdate = true;
