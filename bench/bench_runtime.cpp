@@ -101,6 +101,26 @@ static void BM_LibTorchForwardBatch1(benchmark::State& state) {
 }
 BENCHMARK(BM_LibTorchForwardBatch1);
 
+// The batched networks on one core: time per frame of 64-frame calls.
+static void BM_NetworksBatch64(benchmark::State& state) {
+  const auto& f = frames();
+  const Tracker tr(model(), TrackerConfig{});
+  const float scale = static_cast<float>(model().default_scale);
+  constexpr int kChunk = 64;
+  std::vector<std::array<Eigen::Vector3f, 5>> in(kChunk);
+  std::vector<Labels> l(kChunk);
+  std::vector<std::array<Eigen::Vector3f, 15>> joints(kChunk);
+  size_t i = 0;
+  for (auto _ : state) {
+    for (int k = 0; k < kChunk; ++k) in[k] = f.tips_hand[(i + k) % f.tips_hand.size()];
+    i += kChunk;
+    tr.networks_batch(in.data(), kChunk, scale, l.data(), joints.data());
+    benchmark::DoNotOptimize(joints.data());
+  }
+  state.counters["ns_per_frame"] = benchmark::Counter(static_cast<double>(state.iterations()) * kChunk, benchmark::Counter::kIsRate | benchmark::Counter::kInvert) ;
+}
+BENCHMARK(BM_NetworksBatch64);
+
 // Batch solving, networks alone: frames per second on all cores (one tracker per thread),
 // 64 frames per call as matrix products (Tracker::networks_batch).
 static void BM_BatchNetworksAllCores(benchmark::State& state) {

@@ -4,7 +4,8 @@
 #   bench/live_loopback.sh [SECONDS] [RATE_HZ] [HANDS]     defaults: 60 240 right
 #   bench/live_loopback.sh 600 1000 right,left             the 10-minute two-hand run
 #   PIN=0 bench/live_loopback.sh ...    without CPU pinning (by default replay runs on core 0,
-#                                        serve and the OSC receiver on core 1: see docs/performance.md)
+#                                        serve and the OSC receiver, at idle priority, on core 1:
+#                                        see docs/performance.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_RUN=${1:-60}; RATE=${2:-240}; HANDS=${3:-right}
@@ -21,7 +22,9 @@ for side in ${HANDS//,/ }; do
     -o "$DIR/$side.c3d" >/dev/null
   takes+=("$DIR/$side.c3d"); i=$((i + 1))
 done
-$(on 1) "$SINK" 27590 $((SECONDS_RUN + 8)) > "$DIR/sink.txt" & SINK_PID=$!
+# The receiver runs SCHED_IDLE on serve's core: on a shared core its own parsing would
+# otherwise preempt serve inside sendto and be counted as serve's latency.
+$(on 1) $([ "$PIN" = 1 ] && echo "chrt -i 0") "$SINK" 27590 $((SECONDS_RUN + 8)) > "$DIR/sink.txt" & SINK_PID=$!
 $(on 0) "$BIN" replay "${takes[@]}" --rate "$RATE" --loop --command-port 27591 --data-port 27592 --duration $((SECONDS_RUN + 6)) > "$DIR/replay.txt" & REPLAY=$!
 for _ in $(seq 600); do grep -q "^replay:" "$DIR/replay.txt" 2>/dev/null && break; sleep 0.1; done  # takes loaded, sockets open
 $(on 1) "$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off \

@@ -20,7 +20,8 @@ struct ServeArgs {
   std::vector<std::string> replay;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
   double scale = 0, duration = 0, rate = 0;
-  bool smooth = false, quiet = false;
+  bool smooth = false, quiet = false, realtime = false;
+  int cpu = -1;
 };
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -59,6 +60,8 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--report", a->report, "write the final status JSON to this file");
   c->add_option("--web", a->web, "directory of the viewer (default: web/ of the source tree)");
   c->add_option("--solved", a->solved, "a solved take (from 'fingertrack solve', .c3d or .csv) for the viewer's scrubber; alone, serve only shows it");
+  c->add_option("--cpu", a->cpu, "pin the thread that receives and tracks frames to this core");
+  c->add_flag("--realtime", a->realtime, "run that thread SCHED_FIFO, so no other process preempts a frame (root or CAP_SYS_NICE)");
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
     run = [a]() {
@@ -71,6 +74,8 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.natnet.command_port = a->command_port;
       cfg.natnet.data_port = a->data_port;
       cfg.natnet.transport = natnet::parse_transport(a->transport);
+      cfg.natnet.cpu = a->cpu;
+      cfg.natnet.realtime = a->realtime;
       const auto sides = split(a->hands), bodies = split(a->bodies);
       if (sides.empty()) throw std::invalid_argument("--hands: name at least one hand (right or left)");
       if (!bodies.empty() && bodies.size() != sides.size())
@@ -127,6 +132,7 @@ void add_serve(CLI::App& app, Runner& run) {
       std::printf("serve: %s %s (model %s)%s%s\n", cfg.use_natnet ? "tracking" : "showing", cfg.use_natnet ? (a->hands + " from NatNet " + cfg.natnet.server).c_str() : a->solved.c_str(), dir.c_str(),
                   cfg.osc.empty() ? "" : (", OSC to " + cfg.osc).c_str(),
                   cfg.http_port >= 0 ? (", browser hand at http://" + cfg.http_bind + ":" + std::to_string(service.http_port()) + "/").c_str() : "");
+      if (const auto ts = service.thread_setup(); !ts.empty()) std::printf("serve: NatNet thread %s\n", ts.c_str());
       std::fflush(stdout);
       std::signal(SIGINT, [](int) { g_stop = true; });
       std::signal(SIGTERM, [](int) { g_stop = true; });

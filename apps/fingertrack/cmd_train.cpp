@@ -119,8 +119,10 @@ void add_train(CLI::App& app, Runner& run) {
       write_bundle(a->out, r.bundle);
       train::write_onnx(a->out + "/labeller.onnx", r.bundle.labeller, "fingertrack_labeller");
       train::write_onnx(a->out + "/pose.onnx", r.bundle.pose, "fingertrack_pose");
-      std::printf("held-out labelling: codes %.4f %%, assignment %.4f %% -> kept %s\n", r.codes_accuracy * 100,
-                  r.assignment_accuracy * 100, labeller_kind_name(r.bundle.labeller_kind).c_str());
+      // A labeller that was not trained reports a negative accuracy.
+      auto pct = [](double a) { return a < 0 ? std::string("not trained") : std::to_string(a * 100).substr(0, 7) + " %"; };
+      std::printf("held-out labelling: codes %s, assignment %s -> kept %s\n", pct(r.codes_accuracy).c_str(), pct(r.assignment_accuracy).c_str(),
+                  labeller_kind_name(r.bundle.labeller_kind).c_str());
       std::printf("%zu training frames, %zu test frames\n", r.train_samples, r.test_samples);
       print_report(r.test);
       std::printf("wrote %s/model.json, labeller.onnx, pose.onnx, curve-*.csv\n", a->out.c_str());

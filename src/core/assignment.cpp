@@ -9,6 +9,20 @@ namespace ft {
 std::array<int, 5> best_assignment5(const std::array<std::array<float, 5>, 5>& cost) noexcept {
   // Dynamic programming over subsets of fingers: dp[mask] is the cheapest way to give the
   // first popcount(mask) slots the fingers in mask. 80 transitions instead of 120 x 5 sums.
+  // When every slot's cheapest finger is a different one, that is the optimum (each term of
+  // the sum is at its own minimum): the common case of a confident labeller, no search needed.
+  {
+    std::array<int, 5> best{};
+    unsigned seen = 0;
+    for (int s = 0; s < 5; ++s) {
+      int b = 0;
+      for (int f = 1; f < 5; ++f)
+        if (cost[s][f] < cost[s][b]) b = f;
+      best[s] = b;
+      seen |= 1u << b;
+    }
+    if (seen == 31u) return best;
+  }
   constexpr int kFull = 31;
   std::array<float, 32> dp;
   std::array<int8_t, 32> from_finger{};

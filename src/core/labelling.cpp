@@ -36,13 +36,22 @@ Labels decode_codes(const float* out) noexcept {
 }
 
 void assignment_costs(const float* z, std::array<std::array<float, 5>, 5>& cost) noexcept {
-  // Cost = -log softmax = logsumexp(row) - z; the 25 exps in one vectorised sweep.
-  Eigen::Map<const Eigen::Array<float, 5, 5>> zl(z);  // column s = the logits of slot s
-  const Eigen::Array<float, 1, 5> mx = zl.colwise().maxCoeff();
-  const Eigen::Array<float, 5, 5> e = (zl.rowwise() - mx).exp();
-  const Eigen::Array<float, 1, 5> lse = mx + e.colwise().sum().log();
+  // Cost = -log softmax = logsumexp(row) - z. The 25 exps in four 8-wide packets (padded
+  // with exp(-100) = 0), the five logs in one.
+  float mx[5];
+  Eigen::Array<float, 32, 1> v;
+  for (int s = 0; s < 5; ++s) {
+    mx[s] = z[5 * s];
+    for (int f = 1; f < 5; ++f) mx[s] = std::max(mx[s], z[5 * s + f]);
+    for (int f = 0; f < 5; ++f) v[5 * s + f] = z[5 * s + f] - mx[s];
+  }
+  v.tail<7>().setConstant(-100.0f);
+  const Eigen::Array<float, 32, 1> e = v.exp();
+  Eigen::Array<float, 8, 1> sum = Eigen::Array<float, 8, 1>::Ones();
+  for (int s = 0; s < 5; ++s) sum[s] = e[5 * s] + e[5 * s + 1] + e[5 * s + 2] + e[5 * s + 3] + e[5 * s + 4];
+  const Eigen::Array<float, 8, 1> lg = sum.log();
   for (int s = 0; s < 5; ++s)
-    for (int f = 0; f < 5; ++f) cost[s][f] = lse[s] - zl(f, s);
+    for (int f = 0; f < 5; ++f) cost[s][f] = mx[s] + lg[s] - z[5 * s + f];
 }
 
 Labels decode_assignment(const float* z) noexcept {
@@ -50,9 +59,13 @@ Labels decode_assignment(const float* z) noexcept {
   assignment_costs(z, cost);
   Labels l;
   l.finger_of_slot = best_assignment5(cost);
+  // The five probabilities exp(-cost) in one vectorised exp.
+  Eigen::Array<float, 8, 1> c = Eigen::Array<float, 8, 1>::Zero();
+  for (int s = 0; s < 5; ++s) c[s] = -cost[s][l.finger_of_slot[s]];
+  c = c.exp();
   l.min_confidence = 1;
   for (int s = 0; s < 5; ++s) {
-    l.confidence[s] = std::exp(-cost[s][l.finger_of_slot[s]]);
+    l.confidence[s] = c[s];
     l.min_confidence = std::min(l.min_confidence, l.confidence[s]);
   }
   return l;

@@ -14,6 +14,8 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <pthread.h>
+#include <sched.h>
 #include <thread>
 
 #include "fingertrack/topology.h"
@@ -65,7 +67,27 @@ struct Client::Impl {
   Transport transport = Transport::Auto;
   Version version{3, 0, 0, 0};  // guarded by mu
   int64_t last_frame = -1;
-  Clock::time_point last_connect{};
+  std::string thread_setup;
+
+  // Affinity and real-time priority for the thread that runs the per-frame path.
+  void setup_thread() {
+    std::string what;
+    if (cfg.cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(cfg.cpu, &set);
+      const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+      what += rc == 0 ? "pinned to core " + std::to_string(cfg.cpu) : "could not pin to core " + std::to_string(cfg.cpu) + " (" + std::strerror(rc) + ")";
+    }
+    if (cfg.realtime) {
+      sched_param p{};
+      p.sched_priority = 20;
+      const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+      what += std::string(what.empty() ? "" : ", ") + (rc == 0 ? "SCHED_FIFO priority 20" : std::string("SCHED_FIFO refused (") + std::strerror(rc) + ")");
+    }
+    std::lock_guard lk(mu);
+    thread_setup = what;
+  }
 
   void send(MessageId id) {
     if (id == kConnect) {
@@ -191,7 +213,10 @@ void Client::start(FrameCallback cb) {
   m.recv_cmd();
   m.send(kConnect);
   m.tick();
-  m.thread = std::thread([&m] { m.io.run(); });
+  m.thread = std::thread([&m] {
+    m.setup_thread();
+    m.io.run();
+  });
   std::unique_lock lk(m.mu);
   if (!m.cv.wait_for(lk, std::chrono::duration<double>(m.cfg.connect_timeout_s), [&] { return m.have_info; })) {
     lk.unlock();
@@ -230,6 +255,10 @@ ModelDef Client::model_def() const {
 ClientStats Client::stats() const {
   std::lock_guard lk(impl_->mu);
   return impl_->st;
+}
+std::string Client::thread_setup() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->thread_setup;
 }
 Transport Client::transport() const {
   std::lock_guard lk(impl_->mu);

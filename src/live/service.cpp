@@ -336,6 +336,7 @@ struct Service::Impl {
     j["viewers"] = web ? web->viewers() : 0;
     j["rss_mb"] = resident_mb();
     const auto si = client.server_info();
+    if (const auto ts = client.thread_setup(); !ts.empty()) j["thread"] = ts;
     j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
                    {"address", cfg.natnet.server}};
     return j.dump();
@@ -417,6 +418,8 @@ std::string Service::status_line() {
   }
   return line;
 }
+
+std::string Service::thread_setup() const { return impl_->client.thread_setup(); }
 
 uint16_t Service::http_port() const { return impl_->web ? impl_->web->port() : 0; }
 

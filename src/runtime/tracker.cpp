@@ -38,6 +38,8 @@ struct FixedMlp {
     w0 = m.layers[0].w, w1 = m.layers[1].w, w2 = m.layers[2].w, w3 = m.layers[3].w;
     b0 = m.layers[0].b, b1 = m.layers[1].b, b2 = m.layers[2].b, b3 = m.layers[3].b;
     act = m.hidden;
+    w3p.template topRows<Out>() = w3;
+    b3p.template topRows<Out>() = b3;
   }
   // y = W x + b as a sum of columns (W column-major). With AVX2 and FMA the outputs stay in
   // registers, eight rows per register, while the columns stream through.
@@ -84,21 +86,110 @@ struct FixedMlp {
     for (int c = 0; c < C; ++c) y.noalias() += w.col(c) * x[c];
   }
   // A batch of B inputs (one per column) as matrix products; h and g are scratch.
+  // Y = W X + b for a batch (one column per frame). With AVX2/FMA, blocks of 16 rows x 4
+  // frames stay in eight registers while the columns of W stream through: each weight loaded
+  // serves four frames (one frame at a time is bound by reading the weights from L2).
+  template <int R, int C, int B, class Y>
+  static void dense_batch(const Eigen::Matrix<float, R, C>& w, const Eigen::Matrix<float, R, 1>& b, const Eigen::Matrix<float, C, B>& x,
+                          Y&& y) noexcept {
+    static_assert(std::decay_t<Y>::RowsAtCompileTime == R && std::decay_t<Y>::ColsAtCompileTime == B);
+#if defined(__AVX512F__)
+    // AVX-512: blocks of 32 rows (two registers) x 4 frames, a 16-row block for the rest.
+    if constexpr (R % 16 == 0 && B % 4 == 0) {
+      for (int f = 0; f < B; f += 4) {
+        const float* x0 = x.data() + C * f;
+        int r = 0;
+        for (; r + 32 <= R; r += 32) {
+          __m512 a00 = _mm512_loadu_ps(b.data() + r), a01 = _mm512_loadu_ps(b.data() + r + 16);
+          __m512 a10 = a00, a11 = a01, a20 = a00, a21 = a01, a30 = a00, a31 = a01;
+          const float* col = w.data() + r;
+#pragma GCC unroll 4
+          for (int c = 0; c < C; ++c, col += R) {
+            const __m512 w0 = _mm512_loadu_ps(col), w1 = _mm512_loadu_ps(col + 16);
+            const __m512 v0 = _mm512_set1_ps(x0[c]), v1 = _mm512_set1_ps(x0[C + c]);
+            const __m512 v2 = _mm512_set1_ps(x0[2 * C + c]), v3 = _mm512_set1_ps(x0[3 * C + c]);
+            a00 = _mm512_fmadd_ps(w0, v0, a00), a01 = _mm512_fmadd_ps(w1, v0, a01);
+            a10 = _mm512_fmadd_ps(w0, v1, a10), a11 = _mm512_fmadd_ps(w1, v1, a11);
+            a20 = _mm512_fmadd_ps(w0, v2, a20), a21 = _mm512_fmadd_ps(w1, v2, a21);
+            a30 = _mm512_fmadd_ps(w0, v3, a30), a31 = _mm512_fmadd_ps(w1, v3, a31);
+          }
+          float* out = y.data() + R * f + r;
+          _mm512_storeu_ps(out, a00), _mm512_storeu_ps(out + 16, a01);
+          _mm512_storeu_ps(out + R, a10), _mm512_storeu_ps(out + R + 16, a11);
+          _mm512_storeu_ps(out + 2 * R, a20), _mm512_storeu_ps(out + 2 * R + 16, a21);
+          _mm512_storeu_ps(out + 3 * R, a30), _mm512_storeu_ps(out + 3 * R + 16, a31);
+        }
+        for (; r < R; r += 16) {
+          __m512 a0 = _mm512_loadu_ps(b.data() + r), a1 = a0, a2 = a0, a3 = a0;
+          const float* col = w.data() + r;
+#pragma GCC unroll 4
+          for (int c = 0; c < C; ++c, col += R) {
+            const __m512 w0 = _mm512_loadu_ps(col);
+            a0 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[c]), a0);
+            a1 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[C + c]), a1);
+            a2 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[2 * C + c]), a2);
+            a3 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[3 * C + c]), a3);
+          }
+          float* out = y.data() + R * f + r;
+          _mm512_storeu_ps(out, a0), _mm512_storeu_ps(out + R, a1), _mm512_storeu_ps(out + 2 * R, a2), _mm512_storeu_ps(out + 3 * R, a3);
+        }
+      }
+      return;
+    }
+#endif
+#if defined(__AVX2__) && defined(__FMA__)
+    if constexpr (R % 16 == 0 && B % 4 == 0) {
+      for (int f = 0; f < B; f += 4) {
+        const float* x0 = x.data() + C * f;
+        for (int r = 0; r < R; r += 16) {
+          __m256 a00 = _mm256_loadu_ps(b.data() + r), a01 = _mm256_loadu_ps(b.data() + r + 8);
+          __m256 a10 = a00, a11 = a01, a20 = a00, a21 = a01, a30 = a00, a31 = a01;
+          const float* col = w.data() + r;
+#pragma GCC unroll 4
+          for (int c = 0; c < C; ++c, col += R) {
+            const __m256 w0 = _mm256_loadu_ps(col), w1 = _mm256_loadu_ps(col + 8);
+            const __m256 v0 = _mm256_broadcast_ss(x0 + c), v1 = _mm256_broadcast_ss(x0 + C + c);
+            const __m256 v2 = _mm256_broadcast_ss(x0 + 2 * C + c), v3 = _mm256_broadcast_ss(x0 + 3 * C + c);
+            a00 = _mm256_fmadd_ps(w0, v0, a00), a01 = _mm256_fmadd_ps(w1, v0, a01);
+            a10 = _mm256_fmadd_ps(w0, v1, a10), a11 = _mm256_fmadd_ps(w1, v1, a11);
+            a20 = _mm256_fmadd_ps(w0, v2, a20), a21 = _mm256_fmadd_ps(w1, v2, a21);
+            a30 = _mm256_fmadd_ps(w0, v3, a30), a31 = _mm256_fmadd_ps(w1, v3, a31);
+          }
+          float* out = y.data() + R * f + r;
+          _mm256_storeu_ps(out, a00), _mm256_storeu_ps(out + 8, a01);
+          _mm256_storeu_ps(out + R, a10), _mm256_storeu_ps(out + R + 8, a11);
+          _mm256_storeu_ps(out + 2 * R, a20), _mm256_storeu_ps(out + 2 * R + 8, a21);
+          _mm256_storeu_ps(out + 3 * R, a30), _mm256_storeu_ps(out + 3 * R + 8, a31);
+        }
+      }
+      return;
+    }
+#endif
+    y.noalias() = w * x;
+    y.colwise() += b;
+  }
+  // pad: scratch of at least OutPad x B floats for the padded output layer.
   template <int B>
   void forward_batch(const Eigen::Matrix<float, 15, B>& x, Eigen::Matrix<float, Out, B>& y, Eigen::Matrix<float, kH, B>& h,
-                     Eigen::Matrix<float, kH, B>& g) const noexcept {
-    h.noalias() = w0 * x;
-    h.colwise() += b0;
+                     Eigen::Matrix<float, kH, B>& g, float* pad) const noexcept {
+    dense_batch(w0, b0, x, h);
     apply_activation(act, h);
-    g.noalias() = w1 * h;
-    g.colwise() += b1;
+    dense_batch(w1, b1, h, g);
     apply_activation(act, g);
-    h.noalias() = w2 * g;
-    h.colwise() += b2;
+    dense_batch(w2, b2, g, h);
     apply_activation(act, h);
-    y.noalias() = w3 * h;
-    y.colwise() += b3;
+    if constexpr (Out % 16 == 0) {
+      dense_batch(w3, b3, h, y);
+    } else {
+      // The output layer padded with zero rows to a multiple of 16, so the kernel covers it too.
+      Eigen::Map<Eigen::Matrix<float, OutPad, B>> yp(pad);
+      dense_batch(w3p, b3p, h, yp);
+      y = yp.template topRows<Out>();
+    }
   }
+  static constexpr int OutPad = (Out + 15) / 16 * 16;
+  Eigen::Matrix<float, OutPad, kH> w3p = Eigen::Matrix<float, OutPad, kH>::Zero();
+  Eigen::Matrix<float, OutPad, 1> b3p = Eigen::Matrix<float, OutPad, 1>::Zero();
   void forward(const V15& x, Eigen::Matrix<float, Out, 1>& y) const noexcept {
     VH h, g;
     dense(w0, b0, x, h);
@@ -107,7 +198,14 @@ struct FixedMlp {
     apply_activation(act, g);
     dense(w2, b2, g, h);
     apply_activation(act, h);
-    dense(w3, b3, h, y);
+    if constexpr (Out % 8 == 0) {
+      dense(w3, b3, h, y);
+    } else {
+      // 25 and 45 outputs: the zero-padded layer keeps to the vector kernel.
+      Eigen::Matrix<float, OutPad, 1> yp;
+      dense(w3p, b3p, h, yp);
+      y = yp.template topRows<Out>();
+    }
   }
 };
 
@@ -146,6 +244,7 @@ struct BatchScratch {
   Eigen::Matrix<float, 5, kBatch> yc;
   Eigen::Matrix<float, 25, kBatch> ya;
   Eigen::Matrix<float, 45, kBatch> yp;
+  Eigen::Matrix<float, 48, kBatch> pad;  // padded output layers
 };
 
 struct Tracker::Impl {
@@ -335,14 +434,14 @@ void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, 
       Impl::features(cand[start + std::min(i, k - 1)], scale, x);
       b.x.col(i) = x;
     }
-    if (m.kind == LabellerKind::Codes) m.codes.forward_batch(b.x, b.yc, b.h, b.g);
-    else m.assign.forward_batch(b.x, b.ya, b.h, b.g);
+    if (m.kind == LabellerKind::Codes) m.codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
+    else m.assign.forward_batch(b.x, b.ya, b.h, b.g, b.pad.data());
     for (int i = 0; i < kBatch; ++i) {
       const Labels l = decode_labels(m.kind, m.kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data());
       for (int s = 0; s < 5; ++s) b.xs.block<3, 1>(3 * l.finger_of_slot[s], i) = b.x.block<3, 1>(3 * s, i);
       if (i < k) labels[start + i] = l;
     }
-    m.pose.forward_batch(b.xs, b.yp, b.h, b.g);
+    m.pose.forward_batch(b.xs, b.yp, b.h, b.g, b.pad.data());
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < 15; ++j) joints[start + i][j] = b.yp.block<3, 1>(3 * j, i) * scale;
   }

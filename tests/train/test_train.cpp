@@ -212,9 +212,14 @@ TEST(Training, ShortRunLearnsAndPipelineAgreesWithTheNetworks) {
 TEST(Hungarian, MatchesBruteForceAndGates) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(0, 1);
-  for (int t = 0; t < 50; ++t) {
+  for (int t = 0; t < 100; ++t) {
     std::vector<double> c(25);
     for (auto& v : c) v = u(rng);
+    if (t % 2) {  // a confident labeller: a cheap permutation (the no-search path), or nearly one
+      std::array<int, 5> p{0, 1, 2, 3, 4};
+      std::shuffle(p.begin(), p.end(), rng);
+      for (int r = 0; r < 5; ++r) c[r * 5 + p[r]] -= t % 4 == 1 ? 1.0 : 0.3;
+    }
     const auto h = hungarian(c, 5, 5, 10.0);
     std::array<std::array<float, 5>, 5> cf;
     for (int r = 0; r < 5; ++r)

@@ -1,6 +1,7 @@
 // The browser hand in a real headless Chromium: serve replays a simulated take, the page
 // connects over the WebSocket, receives frames, and draws the hand (pixels are counted).
-// Usage: node viewer.test.mjs FINGERTRACK TAKE SCREENSHOT.png HTTP_PORT NATNET_PORT
+// Usage: node viewer.test.mjs FINGERTRACK TAKE[,LEFT_TAKE] SCREENSHOT.png HTTP_PORT NATNET_PORT
+// (two takes: a right and a left hand, tracked side by side)
 import { spawn } from 'node:child_process';
 import { createRequire } from 'node:module';
 import path from 'node:path';
@@ -17,7 +18,8 @@ function check(name, ok, detail = '') {
   console.log(`${ok ? 'ok' : 'FAILED'}: ${name}${detail ? ' — ' + detail : ''}`);
 }
 
-const serve = spawn(bin, ['serve', '--replay', take, '--http', httpPort, '--command-port', natnetPort, '--data-port', String(Number(natnetPort) + 1),
+const takes = take.split(',');
+const serve = spawn(bin, ['serve', '--replay', ...takes, ...(takes.length > 1 ? ['--hands', 'right,left'] : []), '--http', httpPort, '--command-port', natnetPort, '--data-port', String(Number(natnetPort) + 1),
   '--duration', '90', '--quiet'], { stdio: ['ignore', 'pipe', 'inherit'] });
 let out = '';
 const url = await new Promise((resolve, reject) => {
@@ -46,7 +48,7 @@ try {
   check('page connected', s.conn === 'connected', s.conn);
   check('frames received over the WebSocket', s.frames > 60, `${s.frames} frames shown, serve read ${s.framesIn}`);
   check('abstract hand: 20 joints and the bones', s.joints === 20 && s.bones >= 15, `${s.joints} joints, ${s.bones} bones`);
-  check('status panel shows a hand', s.hands === 1);
+  check('status panel shows every hand', s.hands === takes.length, `${s.hands} hands`);
   await page.waitForTimeout(500);
   // Pixels that are neither background nor grid: the spheres and cylinders of the hand.
   const drawn = await page.evaluate(() => {

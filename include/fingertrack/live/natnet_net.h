@@ -27,6 +27,8 @@ struct ClientConfig {
   Transport transport = Transport::Auto;  ///< auto: whatever the server's info says
   double connect_timeout_s = 5;
   double keepalive_s = 1;  ///< unicast keep-alive period
+  int cpu = -1;            ///< pin the receiving thread (which runs the per-frame path) to this core
+  bool realtime = false;   ///< run that thread SCHED_FIFO (needs root or CAP_SYS_NICE)
 };
 
 struct ClientStats {
@@ -58,6 +60,8 @@ class Client {
   ClientStats stats() const;
   /// Transport in use after the handshake.
   Transport transport() const;
+  /// What became of the cpu/realtime requests ("" when none was made), e.g. a refusal.
+  std::string thread_setup() const;
 
  private:
   struct Impl;

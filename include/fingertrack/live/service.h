@@ -72,6 +72,8 @@ class Service {
   std::string status_line();
   ServiceStatus status() const;
   uint16_t http_port() const;
+  /// The NatNet thread's affinity/priority outcome ("" when none was asked for).
+  std::string thread_setup() const;
 
  private:
   struct Impl;
