@@ -136,7 +136,8 @@ add_library(ft_train
   src/train/pipeline.cpp
   src/train/onnx_export.cpp
   src/train/sweep.cpp
-  src/train/offline_label.cpp)
+  src/train/offline_label.cpp
+  src/train/reference_label.cpp)
 target_include_directories(ft_train PUBLIC include PRIVATE src)
 target_link_libraries(ft_train PUBLIC ft_io ft_sim ft_core ft_torch PRIVATE nlohmann_json::nlohmann_json onnx onnx_proto protobuf::libprotobuf)
 

@@ -56,3 +56,10 @@ set_tests_properties(web.synth_take PROPERTIES FIXTURES_SETUP web_take)
 add_test(NAME web.viewer COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.test.mjs ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d
          ${CMAKE_CURRENT_BINARY_DIR}/viewer.png 25600 25601)
 set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT 120 PASS_REGULAR_EXPRESSION " passed, 0 failed")
+
+# Labelling by reference on the real Qualisys capture with its labels stripped.
+if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
+  add_test(NAME cli.label_reference_qualisys COMMAND ${FT_BIN} label ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels
+           -o ${CLI_DIR}/qualisys-relabelled.csv)
+  set_tests_properties(cli.label_reference_qualisys PROPERTIES PASS_REGULAR_EXPRESSION "against the stripped labels: (100\\.000|99\\.9[0-9]*) %")
+endif()

@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
@@ -8,14 +9,85 @@
 #include "fingertrack/formats.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/train/offline_label.h"
+#include "fingertrack/train/reference_label.h"
 #include "fingertrack/truth.h"
 
 namespace ft::cli {
 
 namespace {
 struct LabelArgs {
-  std::string in, out, side = "right", body = "Hand";
+  std::string in, out, side = "right", body = "Hand", reference;
+  long reference_frame = -1;
+  double reference_seconds = 5;
+  bool strip = false;
 };
+
+// The frame of a labelled take with the rigid body tracked and the most labelled markers seen.
+size_t best_reference_frame(const Take& t, const std::string& body, size_t frames) {
+  const auto b = t.find_rigid_body(body);
+  if (!b) throw std::invalid_argument(t.source + ": no rigid body '" + body + "'");
+  size_t best = 0, most = 0;
+  for (size_t f = 0; f < std::min(frames, t.frames); ++f) {
+    if (!t.rigid_bodies[*b].valid[f]) continue;
+    size_t n = 0;
+    for (const auto& m : t.markers) n += m.labelled && finite(m.p[f]);
+    if (n > most) most = n, best = f;
+  }
+  return best;
+}
+
+// Labelling by reference, scored against the labels that were stripped.
+int label_with_reference(const LabelArgs& a) {
+  ReadOptions ro;
+  ro.rigid_body_name = a.body;
+  const Take original = read_take(a.in, ro);
+  std::map<std::string, std::string> truth;
+  const Take in = a.strip ? train::strip_labels(original, &truth) : original;
+  const Take ref_take = a.reference.empty() ? original : read_take(a.reference, ro);
+  // Only the first seconds of the reference are used: a short labelled calibration.
+  const size_t window = static_cast<size_t>(std::max(1.0, a.reference_seconds * ref_take.rate));
+  const size_t rf = a.reference_frame >= 0 ? static_cast<size_t>(a.reference_frame) : best_reference_frame(ref_take, a.body, window);
+  const auto ref = train::reference_from_frame(ref_take, rf, a.body);
+  train::ReferenceLabelOptions o;
+  o.body = a.body;
+  const auto anchors = train::reference_anchors(ref_take, ref, rf, window);
+  std::printf("anchors (the marker each keeps its distance to):");
+  for (const auto& [l, an] : anchors) std::printf(" %s~%s %.1f+-%.1f mm;", l.c_str(), an.label.c_str(), an.mean * 1000, an.sd * 1000);
+  std::printf("\n");
+  const auto r = train::label_by_reference(in, ref, o, anchors);
+  write_take(a.out, r.take);
+  const std::string flags = a.out.substr(0, a.out.rfind('.')) + ".flags.csv";
+  std::ofstream fl(flags);
+  fl << "frame,time_s,flag\n";
+  for (size_t f : r.unresolved) fl << f << ',' << in.start_time + f / in.rate << ",unresolved\n";
+  size_t labelled = 0;
+  for (const auto& [t, l] : r.track_label) labelled += !l.empty();
+  std::printf("reference: %zu labels from frame %zu of %s, marker pairs from its %.1f s from there\n", ref.size(), rf,
+              (a.reference.empty() ? a.in : a.reference).c_str(), window / ref_take.rate);
+  std::printf("labelled %zu of %zu tracks; %zu frames flagged unresolved (%s)\nwrote %s\n", labelled, r.track_label.size(), r.unresolved.size(),
+              flags.c_str(), a.out.c_str());
+  if (!a.strip) return 0;
+  // Score: each stripped observation against the label it had.
+  std::map<std::string, std::array<size_t, 3>> per;  // label -> right, wrong, missed
+  for (const auto& m : in.markers) {
+    const auto t = truth.find(m.name);
+    if (t == truth.end() || !ref.count(t->second)) continue;
+    for (size_t f = 0; f < in.frames; ++f) {
+      if (!finite(m.p[f])) continue;
+      std::string got;
+      for (const auto& o2 : r.take.markers)
+        if (o2.labelled && ref.count(o2.name) && o2.p[f] == m.p[f]) got = o2.name;
+      auto& c = per[t->second];
+      ++c[got == t->second ? 0 : got.empty() ? 2 : 1];
+    }
+  }
+  size_t right = 0, n = 0;
+  for (const auto& [l, c] : per) right += c[0], n += c[0] + c[1] + c[2];
+  std::printf("against the stripped labels: %.3f %% of %zu observations labelled correctly\n", n ? 100.0 * right / n : 0.0, n);
+  for (const auto& [l, c] : per)
+    std::printf("  %-16s %8.3f %%  (%zu wrong, %zu left unlabelled)\n", l.c_str(), 100.0 * c[0] / std::max<size_t>(1, c[0] + c[1] + c[2]), c[1], c[2]);
+  return 0;
+}
 
 // Scores the labels against the simulator's ground truth beside the input.
 void score(const Take& in, const Take& out, const Truth& truth) {
@@ -64,8 +136,15 @@ void add_label(CLI::App& app, Runner& run) {
   c->add_option("-o,--output", a->out, "labelled take (.c3d or .csv)")->required();
   c->add_option("--side", a->side, "left or right")->check(CLI::IsMember({"left", "right"}));
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body");
+  c->add_option("--reference", a->reference, "any marker layout: a labelled take whose labels are followed (from one of its frames) "
+                                             "instead of the train20 hand model");
+  c->add_option("--reference-frame", a->reference_frame, "frame of the reference to take the labels from (default: the one with the most labelled markers)");
+  c->add_option("--reference-seconds", a->reference_seconds, "seconds of the reference used (the reference frame and the distances between markers)");
+  c->add_flag("--strip-labels", a->strip, "treat the input's labels as unknown (Motive-style unlabelled tracks), label it by reference "
+                                          "(itself, unless --reference) and score the result against the labels it had");
   c->callback([a, &run]() {
     run = [a]() {
+      if (a->strip || !a->reference.empty()) return label_with_reference(*a);
       ReadOptions ro;
       ro.rigid_body_name = a->body;
       const Take in = read_take(a->in, ro);

@@ -4,8 +4,9 @@
 
 namespace ft {
 
-/// finger_of[slot]: the assignment minimising sum cost[slot][finger] over all 120
-/// permutations (exact; 5! is small enough to enumerate without allocation).
+/// finger_of[slot]: the assignment minimising sum cost[slot][finger] over the 120
+/// permutations (exact: at once when each slot's cheapest finger differs, else a dynamic
+/// programme over subsets; no allocation).
 std::array<int, 5> best_assignment5(const std::array<std::array<float, 5>, 5>& cost) noexcept;
 
 }  // namespace ft

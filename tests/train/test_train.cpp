@@ -14,7 +14,9 @@
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/pipeline.h"
 #include "fingertrack/train/sweep.h"
+#include "fingertrack/formats.h"
 #include "fingertrack/train/offline_label.h"
+#include "fingertrack/train/reference_label.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/train/trainer.h"
 #include "test_util.h"
@@ -233,6 +235,45 @@ TEST(Hungarian, MatchesBruteForceAndGates) {
   const std::vector<double> c{0.1, 5, 5, /**/ 5, 0.2, 5, /**/ 9, 9, 9};
   const auto a = hungarian(c, 3, 3, 1.0);
   EXPECT_EQ(a, (std::vector<int>{0, 1, -1}));
+}
+
+// Labelling by reference on the real Qualisys capture (tips and middle phalanges of five
+// fingers, three dorsal markers, elbow, back, pillow): labels stripped into Motive-style
+// tracks, one frame and the first 5 s as the reference, scored against the labels it had.
+TEST(ReferenceLabel, RealQualisysCaptureWithLabelsStripped) {
+  FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
+  const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
+  std::map<std::string, std::string> truth;
+  const Take cloud = strip_labels(t, &truth);
+  size_t obs_in = 0, obs_out = 0;
+  for (const auto& m : t.markers)
+    for (const auto& p : m.p) obs_in += finite(p);
+  for (const auto& m : cloud.markers)
+    for (const auto& p : m.p) obs_out += finite(p);
+  EXPECT_EQ(obs_in, obs_out);  // nothing lost in stripping
+  EXPECT_GT(cloud.markers.size(), t.markers.size());  // gaps break the tracks
+  const auto ref = reference_from_frame(t, 0, "Hand");
+  EXPECT_TRUE(ref.count("index_tip") && ref.count("thumb_middle"));
+  EXPECT_FALSE(ref.count("hand_top"));  // the rigid body's own markers are not labels to find
+  EXPECT_FALSE(ref.count("pillow_top"));  // farther than 25 cm
+  const auto anchors = reference_anchors(t, ref, 0, 500);
+  EXPECT_EQ(anchors.at("ring_tip").label, "ring_middle");
+  const auto r = label_by_reference(cloud, ref, ReferenceLabelOptions{}, anchors);
+  size_t right = 0, n = 0;
+  for (const auto& m : cloud.markers) {
+    const auto it = truth.find(m.name);
+    if (it == truth.end() || !ref.count(it->second)) continue;
+    const auto& out = r.take.markers[*r.take.find_marker(it->second)];
+    for (size_t f = 0; f < cloud.frames; ++f)
+      if (finite(m.p[f])) ++n, right += out.p[f] == m.p[f];
+  }
+  EXPECT_GT(n, 60000u);
+  EXPECT_GT(static_cast<double>(right) / n, 0.999) << right << " of " << n;
+  // Everything recorded is still there: labelled, or kept as an unlabelled track.
+  size_t obs_labelled = 0;
+  for (const auto& m : r.take.markers)
+    for (const auto& p : m.p) obs_labelled += finite(p);
+  EXPECT_EQ(obs_labelled, obs_out);
 }
 
 TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
