@@ -116,7 +116,13 @@ function show(frame) {
   if (n) {
     seen.divideScalar(n);
     centre.lerp(seen, framed ? 0.05 : 1);
-    if (!framed) { camera.position.copy(centre).add(new THREE.Vector3(0.16, 0.2, 0.28)); framed = true; }
+    if (!framed) {
+      // Far enough to see every hand: the joints' spread around the centre sets the distance.
+      let spread = 0.1;
+      state.hands.forEach((H) => H.joints.forEach((m) => { spread = Math.max(spread, m.position.distanceTo(centre)); }));
+      camera.position.copy(centre).add(new THREE.Vector3(0.35, 0.45, 0.8).normalize().multiplyScalar(Math.max(0.35, 2.6 * spread)));
+      framed = true;
+    }
     controls.target.copy(centre);
   }
 }
