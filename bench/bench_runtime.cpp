@@ -121,57 +121,54 @@ static void BM_NetworksBatch64(benchmark::State& state) {
 }
 BENCHMARK(BM_NetworksBatch64);
 
-// Batch solving, networks alone: frames per second on all cores (one tracker per thread),
-// 64 frames per call as matrix products (Tracker::networks_batch).
-static void BM_BatchNetworksAllCores(benchmark::State& state) {
-  const auto& f = frames();
+// Frames per second with one tracker per core: body(tracker, thread, frames) runs on each.
+template <class Body>
+static void run_on_all_cores(benchmark::State& state, size_t per_thread, Body&& body) {
   const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  const size_t per_thread = 256000;
-  const float scale = static_cast<float>(model().default_scale);
   for (auto _ : state) {
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < threads; ++t)
       pool.emplace_back([&, t] {
         const Tracker tr(model(), TrackerConfig{});
-        constexpr int kChunk = 64;
-        std::vector<std::array<Eigen::Vector3f, 5>> in(kChunk);
-        std::vector<Labels> l(kChunk);
-        std::vector<std::array<Eigen::Vector3f, 15>> joints(kChunk);
-        for (size_t i = 0; i < per_thread; i += kChunk) {
-          for (int k = 0; k < kChunk; ++k) in[k] = f.tips_hand[(i + k + t * 7919) % f.tips_hand.size()];
-          tr.networks_batch(in.data(), kChunk, scale, l.data(), joints.data());
-          benchmark::DoNotOptimize(joints.data());
-        }
+        body(tr, t, per_thread);
       });
     for (auto& th : pool) th.join();
   }
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(threads * per_thread) * state.iterations(), benchmark::Counter::kIsRate);
   state.counters["threads"] = threads;
 }
+
+// Batch solving, networks alone: frames per second on all cores (one tracker per thread),
+// 64 frames per call as matrix products (Tracker::networks_batch).
+static void BM_BatchNetworksAllCores(benchmark::State& state) {
+  const auto& f = frames();
+  const float scale = static_cast<float>(model().default_scale);
+  run_on_all_cores(state, 256000, [&](const Tracker& tr, unsigned t, size_t n) {
+    constexpr int kChunk = 64;
+    std::vector<std::array<Eigen::Vector3f, 5>> in(kChunk);
+    std::vector<Labels> l(kChunk);
+    std::vector<std::array<Eigen::Vector3f, 15>> joints(kChunk);
+    for (size_t i = 0; i < n; i += kChunk) {
+      for (int k = 0; k < kChunk; ++k) in[k] = f.tips_hand[(i + k + t * 7919) % f.tips_hand.size()];
+      tr.networks_batch(in.data(), kChunk, scale, l.data(), joints.data());
+      benchmark::DoNotOptimize(joints.data());
+    }
+  });
+}
 BENCHMARK(BM_BatchNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same, one frame per call (Tracker::networks), for comparison.
 static void BM_OneAtATimeNetworksAllCores(benchmark::State& state) {
   const auto& f = frames();
-  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
-  const size_t per_thread = 200000;
   const float scale = static_cast<float>(model().default_scale);
-  for (auto _ : state) {
-    std::vector<std::thread> pool;
-    for (unsigned t = 0; t < threads; ++t)
-      pool.emplace_back([&, t] {
-        const Tracker tr(model(), TrackerConfig{});
-        std::array<Eigen::Vector3f, 15> joints;
-        Labels l;
-        for (size_t i = 0; i < per_thread; ++i) {
-          tr.networks(f.tips_hand[(i + t * 7919) % f.tips_hand.size()], scale, l, joints);
-          benchmark::DoNotOptimize(joints.data());
-        }
-      });
-    for (auto& th : pool) th.join();
-  }
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(threads * per_thread) * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["threads"] = threads;
+  run_on_all_cores(state, 200000, [&](const Tracker& tr, unsigned t, size_t n) {
+    std::array<Eigen::Vector3f, 15> joints;
+    Labels l;
+    for (size_t i = 0; i < n; ++i) {
+      tr.networks(f.tips_hand[(i + t * 7919) % f.tips_hand.size()], scale, l, joints);
+      benchmark::DoNotOptimize(joints.data());
+    }
+  });
 }
 BENCHMARK(BM_OneAtATimeNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
 

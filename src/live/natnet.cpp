@@ -164,6 +164,16 @@ void check_block_end(const Reader& r, size_t end, const char* what) {
     throw NatNetError(r.pos(), std::string(what) + " ends at byte " + std::to_string(r.pos()) + " but its byte count says " + std::to_string(end));
 }
 
+// One block of a frame: its count, 4.1's byte count, the elements, the byte count checked.
+template <class T, class Each>
+void read_block(Reader& r, const Version& v, const char* count_what, size_t min_bytes, const char* block_what, std::vector<T>& out, Each&& each) {
+  const size_t n = r.count(count_what, min_bytes);
+  const size_t end = block_end(r, v, block_what);
+  out.resize(n);
+  for (auto& x : out) each(x);
+  check_block_end(r, end, block_what);
+}
+
 void read_rigid_body(Reader& r, const Version& v, RigidBody& b) {
   b.id = r.get<int32_t>("rigid body id");
   b.pos = r.vec3("rigid body position");
@@ -202,10 +212,7 @@ size_t rigid_body_min_bytes(const Version& v) {
 }
 
 void read_devices(Reader& r, const Version& v, std::vector<AnalogDevice>& out, const char* what) {
-  const size_t n = r.count(what, 8);
-  const size_t end = block_end(r, v, what);
-  out.resize(n);
-  for (auto& d : out) {
+  read_block(r, v, what, 8, what, out, [&](AnalogDevice& d) {
     d.id = r.get<int32_t>("device id");
     const size_t nc = r.count("channel count", 4);
     d.channels.resize(nc);
@@ -214,8 +221,7 @@ void read_devices(Reader& r, const Version& v, std::vector<AnalogDevice>& out, c
       c.resize(nf);
       for (auto& x : c) x = r.get<float>("channel sample");
     }
-  }
-  check_block_end(r, end, what);
+  });
 }
 void write_devices(Writer& w, const Version& v, const std::vector<AnalogDevice>& in) {
   w.put<int32_t>(static_cast<int32_t>(in.size()));
@@ -253,52 +259,25 @@ Header read_header(std::span<const uint8_t> packet) {
 void decode_frame(std::span<const uint8_t> packet, const Version& v, Frame& f) {
   Reader r = payload_reader(packet, kFrameOfData, "NAT_FRAMEOFDATA");
   f.frame_number = r.get<int32_t>("frame number");
-
-  {
-    const size_t n = r.count("marker set count", 5);
-    const size_t end = block_end(r, v, "marker set data");
-    f.marker_sets.resize(n);
-    for (auto& ms : f.marker_sets) {
-      r.cstring_into(ms.name, "marker set name");
-      const size_t k = r.count("marker set marker count", 12);
-      ms.markers.resize(k);
-      for (auto& m : ms.markers) m = r.vec3("marker set marker");
-    }
-    check_block_end(r, end, "marker set data");
-  }
-  {
-    const size_t n = r.count("other marker count", 12);
-    const size_t end = block_end(r, v, "other marker data");
-    f.other_markers.resize(n);
-    for (auto& m : f.other_markers) m = r.vec3("other marker");
-    check_block_end(r, end, "other marker data");
-  }
-  {
-    const size_t n = r.count("rigid body count", rigid_body_min_bytes(v));
-    const size_t end = block_end(r, v, "rigid body data");
-    f.rigid_bodies.resize(n);
-    for (auto& b : f.rigid_bodies) read_rigid_body(r, v, b);
-    check_block_end(r, end, "rigid body data");
-  }
+  read_block(r, v, "marker set count", 5, "marker set data", f.marker_sets, [&](MarkerSet& ms) {
+    r.cstring_into(ms.name, "marker set name");
+    const size_t k = r.count("marker set marker count", 12);
+    ms.markers.resize(k);
+    for (auto& m : ms.markers) m = r.vec3("marker set marker");
+  });
+  read_block(r, v, "other marker count", 12, "other marker data", f.other_markers, [&](std::array<float, 3>& m) { m = r.vec3("other marker"); });
+  read_block(r, v, "rigid body count", rigid_body_min_bytes(v), "rigid body data", f.rigid_bodies, [&](RigidBody& b) { read_rigid_body(r, v, b); });
   f.skeletons.clear();
-  if (v.at_least(2, 1)) {
-    const size_t n = r.count("skeleton count", 8);
-    const size_t end = block_end(r, v, "skeleton data");
-    f.skeletons.resize(n);
-    for (auto& s : f.skeletons) {
+  if (v.at_least(2, 1))
+    read_block(r, v, "skeleton count", 8, "skeleton data", f.skeletons, [&](Skeleton& s) {
       s.id = r.get<int32_t>("skeleton id");
       const size_t nb = r.count("skeleton bone count", rigid_body_min_bytes(v));
       s.bones.resize(nb);
       for (auto& b : s.bones) read_rigid_body(r, v, b);
-    }
-    check_block_end(r, end, "skeleton data");
-  }
+    });
   f.assets.clear();
-  if (v.at_least(4, 1)) {
-    const size_t n = r.count("asset count", 12);
-    const size_t end = block_end(r, v, "asset data");
-    f.assets.resize(n);
-    for (auto& a : f.assets) {
+  if (v.at_least(4, 1))
+    read_block(r, v, "asset count", 12, "asset data", f.assets, [&](Asset& a) {
       a.id = r.get<int32_t>("asset id");
       const size_t nb = r.count("asset rigid body count", 38);
       a.bodies.resize(nb);
@@ -318,23 +297,17 @@ void decode_frame(std::span<const uint8_t> packet, const Version& v, Frame& f) {
         m.params = r.get<int16_t>("asset marker params");
         m.residual = r.get<float>("asset marker residual");
       }
-    }
-    check_block_end(r, end, "asset data");
-  }
+    });
   f.labeled_markers.clear();
   if (v.at_least(2, 3)) {
     const size_t per = 20 + (v.at_least(2, 6) ? 2 : 0) + (v.at_least(3, 0) ? 4 : 0);
-    const size_t n = r.count("labelled marker count", per);
-    const size_t end = block_end(r, v, "labelled marker data");
-    f.labeled_markers.resize(n);
-    for (auto& m : f.labeled_markers) {
+    read_block(r, v, "labelled marker count", per, "labelled marker data", f.labeled_markers, [&](LabeledMarker& m) {
       m.id = r.get<int32_t>("labelled marker id");
       m.pos = r.vec3("labelled marker position");
       m.size = r.get<float>("labelled marker size");
       m.params = v.at_least(2, 6) ? r.get<uint16_t>("labelled marker params") : 0;
       m.residual = v.at_least(3, 0) ? r.get<float>("labelled marker residual") : 0.f;
-    }
-    check_block_end(r, end, "labelled marker data");
+    });
   }
   if (v.at_least(2, 9)) read_devices(r, v, f.force_plates, "force plate count");
   else f.force_plates.clear();

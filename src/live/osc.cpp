@@ -23,6 +23,11 @@ OscFrame parse_osc_frame(const std::string& s) {
 }
 
 namespace {
+// liblo's argument pointers are only 4-byte aligned (OSC's own alignment) while lo_arg has
+// 8-byte members: write through memcpy rather than through the union.
+inline void put_f(lo_arg* a, float v) noexcept { std::memcpy(static_cast<void*>(a), &v, sizeof v); }
+inline void put_i(lo_arg* a, int32_t v) noexcept { std::memcpy(static_cast<void*>(a), &v, sizeof v); }
+
 lo_message make(int floats, int ints) {
   lo_message m = lo_message_new();
   for (int i = 0; i < floats; ++i) lo_message_add_float(m, 0.f);
@@ -107,32 +112,32 @@ bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<H
   auto& m = *impl_;
   const float sx = m.frame == OscFrame::Unity ? -1.f : 1.f;  // Unity: mirror x (left-handed, y up)
   lo_arg** h = lo_message_get_argv(m.header);
-  h[0]->i = frame_number;
-  h[1]->f = static_cast<float>(timestamp);
+  put_i(h[0], frame_number);
+  put_f(h[1], static_cast<float>(timestamp));
   for (size_t k = 0; k < m.hands.size() && k < hands.size(); ++k) {
     const auto& hs = hands[k];
     const auto& hm = m.hands[k];
     lo_arg** a = lo_message_get_argv(hm.joints);
     for (int j = 0; j < kJoints; ++j) {
       const Eigen::Vector3f& p = hs.out.joints[j];
-      a[3 * j]->f = sx * p.x();
-      a[3 * j + 1]->f = p.y();
-      a[3 * j + 2]->f = p.z();
+      put_f(a[3 * j], sx * p.x());
+      put_f(a[3 * j + 1], p.y());
+      put_f(a[3 * j + 2], p.z());
       lo_arg** b = lo_message_get_argv(hm.joint[j]);
-      b[0]->f = sx * p.x();
-      b[1]->f = p.y();
-      b[2]->f = p.z();
+      put_f(b[0], sx * p.x());
+      put_f(b[1], p.y());
+      put_f(b[2], p.z());
     }
     lo_arg** b = lo_message_get_argv(hm.body);
     const Pose& w = hs.world_T_body;
     const float v[7] = {sx * float(w.t.x()), float(w.t.y()), float(w.t.z()), float(w.q.x()), sx * float(w.q.y()), sx * float(w.q.z()), float(w.q.w())};
-    for (int i = 0; i < 7; ++i) b[i]->f = v[i];
-    b[7]->i = hs.body_valid ? 1 : 0;
+    for (int i = 0; i < 7; ++i) put_f(b[i], v[i]);
+    put_i(b[7], hs.body_valid ? 1 : 0);
     lo_arg** c = lo_message_get_argv(hm.confidence);
-    for (int i = 0; i < kFingers; ++i) c[i]->f = hs.out.confidence[i];
+    for (int i = 0; i < kFingers; ++i) put_f(c[i], hs.out.confidence[i]);
     lo_arg** f = lo_message_get_argv(hm.flags);
-    f[0]->i = static_cast<int32_t>(hs.out.flags);
-    for (int i = 0; i < kFingers; ++i) f[1 + i]->i = static_cast<int32_t>(hs.out.finger_flags[i]);
+    put_i(f[0], static_cast<int32_t>(hs.out.flags));
+    for (int i = 0; i < kFingers; ++i) put_i(f[1 + i], static_cast<int32_t>(hs.out.finger_flags[i]));
   }
   size_t len = m.wire.size();
   if (!lo_bundle_serialise(m.bundle, m.wire.data(), &len) ||

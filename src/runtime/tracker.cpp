@@ -294,41 +294,46 @@ struct Tracker::Impl {
   std::array<int, kMaxCandidates> cand_index{};
 
   // Features in float (the same transform as features.h, computed once per frame). The ten
-  // angles go through one vectorised atan2 (elevation = asin(y/r) = atan2(y, hypot(x, z))):
-  // libm's scalar atan2f/asinf were a third of the per-frame time.
+  // angles go through one vectorised atan2 (elevation = asin(y/r) = atan2(y, hypot(x, z))),
+  // evaluated in double so that the float features round as libm's would: libm's scalar
+  // atan2f/asinf were a third of the per-frame time.
   static void features(const std::array<Eigen::Vector3f, 5>& c, float scale, V15& x) noexcept {
-    using A16 = Eigen::Array<float, 16, 1>;
+    using A16 = Eigen::Array<double, 16, 1>;
     A16 num = A16::Zero(), den = A16::Ones();
-    float r[5];
+    double r[5];
     for (int s = 0; s < 5; ++s) {
-      const float h2 = c[s].x() * c[s].x() + c[s].z() * c[s].z();
-      r[s] = std::sqrt(h2 + c[s].y() * c[s].y());
-      num[s] = c[s].z(), den[s] = c[s].x();              // azimuth
-      num[8 + s] = c[s].y(), den[8 + s] = std::sqrt(h2);  // elevation
+      const double px = c[s].x(), py = c[s].y(), pz = c[s].z();
+      const double h2 = px * px + pz * pz;
+      r[s] = std::sqrt(h2 + py * py);
+      num[s] = pz, den[s] = px;                      // azimuth
+      num[8 + s] = py, den[8 + s] = std::sqrt(h2);  // elevation
     }
     const A16 ang = atan2_vec(num, den);
-    constexpr float inv_pi = static_cast<float>(1.0 / M_PI), inv_half_pi = static_cast<float>(2.0 / M_PI);
     for (int s = 0; s < 5; ++s) {
-      x[3 * s] = r[s] / scale;
-      x[3 * s + 1] = ang[s] * inv_pi;
-      x[3 * s + 2] = ang[8 + s] * inv_half_pi;
+      x[3 * s] = static_cast<float>(r[s] / scale);
+      x[3 * s + 1] = static_cast<float>(ang[s] * (1.0 / M_PI));
+      x[3 * s + 2] = static_cast<float>(ang[8 + s] * (2.0 / M_PI));
     }
   }
-  // atan2 on 16 lanes: Cephes' atanf polynomial (relative error ~2e-7) after reducing to [0, 1]
-  // by |y|/|x| or |x|/|y| and to [0, tan(pi/8)] by atan(a) = pi/4 + atan((a-1)/(a+1)).
+  // atan2 on 16 lanes: Cephes' double atan (rational 4/5, relative error ~1e-16) after reducing
+  // to [0, 1] by |y|/|x| or |x|/|y| and above 0.66 by atan(a) = pi/4 + atan((a-1)/(a+1)).
   template <class A>
   static A atan2_vec(const A& y, const A& x) noexcept {
     const A ax = x.abs(), ay = y.abs();
     const A hi = ax.max(ay), lo = ax.min(ay);
-    const A a = (hi > 0.0f).select(lo / hi.max(1e-30f), A::Zero());
-    const auto big = a > 0.41421356237309503f;
-    const A t = big.select((a - 1.0f) / (a + 1.0f), a);
+    const A a = (hi > 0.0).select(lo / hi.max(1e-300), A::Zero());
+    const auto big = a > 0.66;
+    const A t = big.select((a - 1.0) / (a + 1.0), a);
     const A z = t * t;
-    A p = (((8.05374449538e-2f * z - 1.38776856032e-1f) * z + 1.99777106478e-1f) * z - 3.33329491539e-1f) * z * t + t;
-    p = big.select(p + static_cast<float>(M_PI / 4), p);
-    p = (ay > ax).select(static_cast<float>(M_PI / 2) - p, p);
-    p = (x < 0.0f).select(static_cast<float>(M_PI) - p, p);
-    return (y < 0.0f).select(-p, p);
+    const A p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z -
+                6.485021904942025371773e1;
+    const A q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
+                1.945506571482613964425e2;
+    A r = t * (z * p / q) + t;
+    r = big.select(r + (M_PI / 4 + 0.5 * 6.123233995736765886130e-17), r);
+    r = (ay > ax).select(M_PI / 2 - r, r);
+    r = (x < 0.0).select(M_PI - r, r);
+    return (y < 0.0).select(-r, r);
   }
   void labeller_from(const V15& x, float* out) const noexcept {
     if (kind == LabellerKind::Codes) {

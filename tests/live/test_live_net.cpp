@@ -37,14 +37,20 @@ struct Ports {
   uint16_t command, data;
 };
 
-void stream_and_check(const std::string& version, bool multicast, Ports ports) {
+// A looping replay on the given ports.
+natnet::ServerConfig replay_config(Ports p, double rate) {
   natnet::ServerConfig sc;
-  sc.command_port = ports.command;
-  sc.data_port = ports.data;
+  sc.command_port = p.command;
+  sc.data_port = p.data;
+  sc.rate = rate;
+  sc.loop = true;
+  return sc;
+}
+
+void stream_and_check(const std::string& version, bool multicast, Ports ports) {
+  natnet::ServerConfig sc = replay_config(ports, 500);
   sc.version = natnet::Version::parse(version);
   sc.multicast = multicast;
-  sc.rate = 500;
-  sc.loop = true;
   const Take take = live5_take(1, 0, 3);
   auto stream = std::make_shared<const natnet::TakeStream>(std::vector<Take>{take});
   natnet::ReplayServer server(sc, stream);
@@ -113,11 +119,7 @@ TEST(LiveNet, NoServerIsAClearError) {
 }
 
 TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
-  natnet::ServerConfig sc;
-  sc.command_port = 25560;
-  sc.data_port = 25561;
-  sc.rate = 200;
-  sc.loop = true;
+  const natnet::ServerConfig sc = replay_config({25560, 25561}, 200);
   natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, 0, 4)}));
   server.start();
   natnet::ClientConfig cc;
@@ -147,12 +149,10 @@ TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
 // and "Bitstream" commands; the replay answers each as Motive does.
 TEST(LiveNet, ReplayAnswersRealClientPackets) {
   FT_REQUIRE_FIXTURE("natnet/connect_packet_v3.bin");
-  natnet::ServerConfig sc;
-  sc.command_port = 25610;
-  sc.data_port = 25611;
+  natnet::ServerConfig sc = replay_config({25610, 25611}, 100);
+  sc.loop = false;
   sc.version = natnet::Version::parse("3.0");
   sc.multicast = false;
-  sc.rate = 100;
   natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, 0, 8)}));
   server.start();
   namespace asio = boost::asio;
@@ -225,9 +225,9 @@ int on_msg(const char* path, const char* types, lo_arg** argv, int argc, lo_mess
   auto& i = in->ints[path];
   f.clear();
   i.clear();
-  for (int k = 0; k < argc; ++k) {
-    if (types[k] == 'f') f.push_back(argv[k]->f);
-    if (types[k] == 'i') i.push_back(argv[k]->i);
+  for (int k = 0; k < argc; ++k) {  // liblo's argument pointers are 4-byte aligned: copy out
+    if (types[k] == 'f') f.push_back(0), std::memcpy(&f.back(), static_cast<const void*>(argv[k]), 4);
+    if (types[k] == 'i') i.push_back(0), std::memcpy(&i.back(), static_cast<const void*>(argv[k]), 4);
   }
   return 0;
 }
@@ -297,11 +297,7 @@ std::string http_get(uint16_t port, const std::string& path) {
 
 // The whole serve path: replay -> NatNet -> trackers (two hands) -> OSC, with /status.
 TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
-  natnet::ServerConfig sc;
-  sc.command_port = 25580;
-  sc.data_port = 25581;
-  sc.rate = 480;
-  sc.loop = true;
+  const natnet::ServerConfig sc = replay_config({25580, 25581}, 480);
   Take right = live5_take(2, 0, 5), left = live5_take(2, 1, 6);
   left.rigid_bodies[0].name = "HandL";
   natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{right, left}));

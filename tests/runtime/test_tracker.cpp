@@ -112,24 +112,26 @@ TEST(Tracker, GoldenAgainstLibTorchOnStoredInputs) {
   const auto s = live_take(4242, 2, 0, 0, 0);
   Tracker tr(model(), TrackerConfig{});
   const auto& truth = s.capture.truth.points;
+  // The same scale on both sides: the tracker takes it as a float.
+  const float sc = static_cast<float>(model().default_scale);
   Eigen::MatrixXf x(15, 100);
   std::vector<std::array<Eigen::Vector3f, 5>> tips(100);
   for (int i = 0; i < 100; ++i) {
     const Pose h = s.motion.world_T_hand[static_cast<size_t>(i) * 4].inverse();
     for (int f = 0; f < 5; ++f) {
       tips[i][f] = (h * truth.markers[*truth.find_marker("TM_" + joint_name(joint_index(f, 3)))].p[static_cast<size_t>(i) * 4]).cast<float>();
-      marker_to_features(tips[i][f].cast<double>(), model().default_scale, x.col(i).data() + 3 * f);
+      marker_to_features(tips[i][f].cast<double>(), sc, x.col(i).data() + 3 * f);
     }
   }
   const Eigen::MatrixXf pose_ref = train::torch_forward(model().pose, x);
   const Eigen::MatrixXf lab_ref = train::torch_forward(model().labeller, x);
   for (int i = 0; i < 100; ++i) {
     std::array<Eigen::Vector3f, 15> j;
-    tr.pose_only(tips[i], static_cast<float>(model().default_scale), j);
+    tr.pose_only(tips[i], sc, j);
     for (int k = 0; k < 15; ++k)
-      for (int a = 0; a < 3; ++a) ASSERT_NEAR(j[k][a] / model().default_scale, pose_ref(3 * k + a, i), 1e-5 * std::max(1.0f, std::abs(pose_ref(3 * k + a, i))));
+      for (int a = 0; a < 3; ++a) ASSERT_NEAR(j[k][a] / sc, pose_ref(3 * k + a, i), 1e-5 * std::max(1.0f, std::abs(pose_ref(3 * k + a, i))));
     float raw[25];
-    tr.labeller_only(tips[i], static_cast<float>(model().default_scale), raw);
+    tr.labeller_only(tips[i], sc, raw);
     for (int k = 0; k < labeller_outputs(model().labeller_kind); ++k) ASSERT_NEAR(raw[k], lab_ref(k, i), 1e-5 * std::max(1.0f, std::abs(lab_ref(k, i))));
   }
 }
