@@ -41,7 +41,8 @@ void BM_OscBundle(benchmark::State& st) {
   std::array<char, 65536> buf;
   int32_t n = 0;
   for (auto _ : st) {
-    osc.send(++n, n / 240.0, hands);
+    ++n;
+    osc.send(n, n / 240.0, hands);
     if (n % 512 == 0) {  // drain the socket now and then, outside the timing
       st.PauseTiming();
       boost::system::error_code ec;

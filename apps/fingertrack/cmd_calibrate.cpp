@@ -61,7 +61,10 @@ void add_calibrate(CLI::App& app, Runner& run) {
       for (const auto& p : pts) cen += p;
       cen /= static_cast<double>(pts.size());
       Eigen::MatrixXd m(3, static_cast<long>(pts.size()));
-      for (size_t i = 0; i < pts.size(); ++i) m.col(static_cast<long>(i)) = pts[i] - cen;
+      for (size_t i = 0; i < pts.size(); ++i) {
+        const Vec3 d = pts[i] - cen;  // element-wise: GCC 12 misreads Eigen's packet store into a column as out of bounds
+        for (int k = 0; k < 3; ++k) m(k, static_cast<long>(i)) = d[k];
+      }
       Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU);
       Vec3 n = svd.matrixU().col(2);
       if (n.dot(-cen) < 0) n = -n;  // dorsal: towards the rigid body on the back of the hand

@@ -20,7 +20,7 @@ struct ServeArgs {
   std::vector<std::string> replay;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
   double scale = 0, duration = 0, rate = 0;
-  bool smooth = false, quiet = false, realtime = false;
+  bool smooth = false, quiet = false, realtime = false, spin = false;
   int cpu = -1;
 };
 std::vector<std::string> split(const std::string& s) {
@@ -62,6 +62,7 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--solved", a->solved, "a solved take (from 'fingertrack solve', .c3d or .csv) for the viewer's scrubber; alone, serve only shows it");
   c->add_option("--cpu", a->cpu, "pin the thread that receives and tracks frames to this core");
   c->add_flag("--realtime", a->realtime, "run that thread SCHED_FIFO, so no other process preempts a frame (root or CAP_SYS_NICE)");
+  c->add_flag("--spin", a->spin, "busy-poll the NatNet sockets: no wake-up per frame, the lowest latency; keeps one core at 100 %");
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
     run = [a]() {
@@ -76,6 +77,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.natnet.transport = natnet::parse_transport(a->transport);
       cfg.natnet.cpu = a->cpu;
       cfg.natnet.realtime = a->realtime;
+      cfg.natnet.spin = a->spin;
       const auto sides = split(a->hands), bodies = split(a->bodies);
       if (sides.empty()) throw std::invalid_argument("--hands: name at least one hand (right or left)");
       if (!bodies.empty() && bodies.size() != sides.size())

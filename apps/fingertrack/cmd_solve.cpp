@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,15 +34,56 @@ const char* flag_names(uint32_t f, std::string& buf) {
   return buf.c_str();
 }
 
+// The unlabelled tracks visible around each frame, visited in frame order. Motive-style clouds
+// give every re-acquired marker a track of its own (thousands in a long take), each visible for
+// a while: looking at only the live ones keeps a frame's cost independent of the take's length.
+class AliveTracks {
+ public:
+  explicit AliveTracks(const Take& t) : span_(t.markers.size(), {1, 0}) {
+    for (size_t i = 0; i < t.markers.size(); ++i) {
+      if (t.markers[i].labelled) continue;
+      const auto& p = t.markers[i].p;
+      for (size_t f = 0; f < t.frames; ++f)
+        if (finite(p[f])) {
+          span_[i].first = f;
+          break;
+        }
+      for (size_t f = t.frames; f-- > span_[i].first;)
+        if (finite(p[f])) {
+          span_[i].second = f;
+          break;
+        }
+      if (span_[i].first <= span_[i].second) by_first_.push_back(i);
+    }
+    std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return span_[a].first < span_[b].first; });
+  }
+  /// Tracks with frame f inside their first..last visible frame, in the file's order; f must not decrease.
+  const std::vector<size_t>& at(size_t f) {
+    bool changed = false;
+    while (next_ < by_first_.size() && span_[by_first_[next_]].first <= f) alive_.push_back(by_first_[next_++]), changed = true;
+    changed |= std::erase_if(alive_, [&](size_t i) { return span_[i].second < f; }) > 0;
+    if (changed) std::sort(alive_.begin(), alive_.end());
+    return alive_;
+  }
+
+ private:
+  std::vector<std::pair<size_t, size_t>> span_;  // first, last visible frame
+  std::vector<size_t> by_first_, alive_;
+  size_t next_ = 0;
+};
+
 // Scale of the take for batch solving: the rule of features.h over every frame with five candidates.
 double take_scale(const Take& t, const RigidBodyTrack& body, const Pose& body_T_hand) {
   std::vector<double> radii;
+  AliveTracks tracks(t);
+  std::vector<double> r;
   for (size_t f = 0; f < t.frames; ++f) {
+    const auto& alive = tracks.at(f);
     if (!body.valid[f]) continue;
     const Pose h = (body.world_T_body[f] * body_T_hand).inverse();
-    std::vector<double> r;
-    for (const auto& m : t.markers)
-      if (!m.labelled && finite(m.p[f])) r.push_back((h * m.p[f]).norm());
+    r.clear();
+    for (size_t i : alive)
+      if (finite(t.markers[i].p[f])) r.push_back((h * t.markers[i].p[f]).norm());
     if (r.size() == 5) radii.push_back(*std::max_element(r.begin(), r.end()));
   }
   return hand_scale_from_radii(radii);
@@ -67,7 +109,7 @@ void add_solve(CLI::App& app, Runner& run) {
       const auto bundle = read_bundle(dir);
       ReadOptions ro;
       ro.rigid_body_name = a->body;
-      const Take in = read_take(a->in, ro);
+      Take in = read_take(a->in, ro);
       const auto bi = in.find_rigid_body(a->body);
       if (!bi) throw std::invalid_argument(a->in + ": no rigid body '" + a->body + "'");
       const auto& body = in.rigid_bodies[*bi];
@@ -98,8 +140,6 @@ void add_solve(CLI::App& app, Runner& run) {
       out.meta = in.meta;
       out.meta["solved_by"] = "fingertrack solve, model " + dir;
       for (int j = 0; j < kJoints; ++j) out.markers.push_back({joint_name(j), true, std::vector<Vec3>(in.frames, nan_vec())});
-      for (const auto& m : in.markers) out.markers.push_back(m);  // everything recorded stays
-      out.rigid_bodies = in.rigid_bodies;
       const std::string flags_path = a->out.substr(0, a->out.rfind('.')) + ".flags.csv";
       std::ofstream fl(flags_path);
       fl << "frame,time_s,flags,names,conf_thumb,conf_index,conf_middle,conf_ring,conf_pinky\n";
@@ -114,10 +154,11 @@ void add_solve(CLI::App& app, Runner& run) {
       std::string names;
       std::array<size_t, 9> flag_count{};
       double tracker_s = 0;
+      AliveTracks tracks(in);
       for (size_t f = 0; f < in.frames; ++f) {
         buf.clear();
-        for (const auto& m : in.markers)
-          if (!m.labelled && finite(m.p[f])) buf.insert(buf.end(), {float(m.p[f].x()), float(m.p[f].y()), float(m.p[f].z())});
+        for (size_t i : tracks.at(f))
+          if (const Vec3& p = in.markers[i].p[f]; finite(p)) buf.insert(buf.end(), {float(p.x()), float(p.y()), float(p.z())});
         FrameInput fi{in.start_time + f / in.rate, body.valid[f] != 0, body.world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
         const auto t0 = std::chrono::steady_clock::now();
         tracker.process(fi, fo);
@@ -138,6 +179,10 @@ void add_solve(CLI::App& app, Runner& run) {
                       fo.confidence[0], fo.confidence[1], fo.confidence[2], fo.confidence[3], fo.confidence[4]);
         fl << line;
       }
+      // Everything recorded stays in the output; moved, not copied (a long take is gigabytes).
+      for (auto& m : in.markers) out.markers.push_back(std::move(m));
+      in.markers.clear();
+      out.rigid_bodies = std::move(in.rigid_bodies);
       const bool bvh = a->out.size() > 4 && a->out.substr(a->out.size() - 4) == ".bvh";
       if (bvh) write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
       else write_take(a->out, out);

@@ -18,6 +18,10 @@ struct MarkerTrack {
   std::vector<Vec3> p;  ///< world coordinates in metres; NaN where occluded
 
   size_t visible_frames() const;
+  /// Reserves room for a track of frames positions. A long one goes on transparent huge pages
+  /// where the kernel offers them: a 10-minute take of 1,500 tracks is 5 GB, and with 4 KB pages
+  /// reading it spent more time in page faults and TLB misses than in decoding.
+  void reserve(size_t frames);
   /// Number of runs of occluded frames that lie between visible frames.
   size_t gap_count() const;
 };

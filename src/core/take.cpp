@@ -1,10 +1,25 @@
 #include "fingertrack/take.h"
 
+#include <cstdint>
 #include <stdexcept>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "fingertrack/topology.h"
 
 namespace ft {
+
+void MarkerTrack::reserve(size_t frames) {
+  p.reserve(frames);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  // Only the whole 2 MB pages inside the buffer; a hint, ignored where THP is off.
+  constexpr uintptr_t k2M = uintptr_t{2} << 20;
+  const uintptr_t a = (reinterpret_cast<uintptr_t>(p.data()) + k2M - 1) & ~(k2M - 1);
+  const uintptr_t e = (reinterpret_cast<uintptr_t>(p.data()) + p.capacity() * sizeof(Vec3)) & ~(k2M - 1);
+  if (e > a) madvise(reinterpret_cast<void*>(a), e - a, MADV_HUGEPAGE);
+#endif
+}
 
 size_t MarkerTrack::visible_frames() const {
   size_t n = 0;

@@ -26,26 +26,40 @@ struct Param {
   uint64_t offset = 0;            // byte where the data starts, for errors
 };
 
+// Bytes [base, base + size) of a file of file_size bytes; offsets are the file's, so errors
+// name the byte in the file. The data section is read in chunks, never the whole file at once.
 class Reader {
  public:
-  Reader(std::string path, std::vector<uint8_t> bytes) : path_(std::move(path)), b_(std::move(bytes)) {}
+  Reader(std::string path, std::vector<uint8_t> bytes, uint64_t base, uint64_t file_size)
+      : path_(std::move(path)), b_(std::move(bytes)), base_(base), file_size_(file_size) {}
 
   void need(uint64_t at, uint64_t n, const char* what) const {
-    if (at + n > b_.size())
-      fail_at_byte(path_, at, std::string("file ends (at byte ") + std::to_string(b_.size()) + ") inside " + what);
+    if (at + n > file_size_)
+      fail_at_byte(path_, at, std::string("file ends (at byte ") + std::to_string(file_size_) + ") inside " + what);
+    if (at < base_ || at + n > base_ + b_.size())
+      fail_at_byte(path_, at, std::string(what) + " lies outside the header and parameter blocks (bytes 0-" +
+                                  std::to_string(base_ + b_.size()) + ") that the header declares");
   }
   uint8_t u8(uint64_t at) const {
     need(at, 1, "a byte");
-    return b_[at];
+    return b_[at - base_];
   }
   int16_t i16(uint64_t at) const {
     need(at, 2, "a 16-bit word");
-    uint16_t v = proc_ == Proc::Mips ? static_cast<uint16_t>(b_[at] << 8 | b_[at + 1]) : static_cast<uint16_t>(b_[at + 1] << 8 | b_[at]);
-    return static_cast<int16_t>(v);
+    return i16_unchecked(at);
   }
   float f32(uint64_t at) const {
     need(at, 4, "a float");
-    std::array<uint8_t, 4> c{b_[at], b_[at + 1], b_[at + 2], b_[at + 3]};
+    return f32_unchecked(at);
+  }
+  /// For loops over a range that need() has checked once.
+  int16_t i16_unchecked(uint64_t at) const {
+    const uint8_t* c = &b_[at - base_];
+    uint16_t v = proc_ == Proc::Mips ? static_cast<uint16_t>(c[0] << 8 | c[1]) : static_cast<uint16_t>(c[1] << 8 | c[0]);
+    return static_cast<int16_t>(v);
+  }
+  float f32_unchecked(uint64_t at) const {
+    const uint8_t* c = &b_[at - base_];
     uint32_t bits;
     if (proc_ == Proc::Mips) {
       bits = uint32_t(c[0]) << 24 | uint32_t(c[1]) << 16 | uint32_t(c[2]) << 8 | c[3];
@@ -63,14 +77,27 @@ class Reader {
     return f;
   }
   void set_proc(Proc p) { proc_ = p; }
-  size_t size() const { return b_.size(); }
+  Proc proc() const { return proc_; }
+  /// Size of the whole file.
+  uint64_t size() const { return file_size_; }
   const std::string& path() const { return path_; }
 
  private:
   std::string path_;
   std::vector<uint8_t> b_;
+  uint64_t base_ = 0, file_size_ = 0;
   Proc proc_ = Proc::Intel;
 };
+
+// Bytes [at, at + n) of the file (n clamped to its end).
+std::vector<uint8_t> read_bytes(std::ifstream& in, const std::string& path, uint64_t at, uint64_t n) {
+  std::vector<uint8_t> b(n);
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(at));
+  in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(n));
+  if (static_cast<uint64_t>(in.gcount()) != n) fail_at_byte(path, at + static_cast<uint64_t>(in.gcount()), "read failed");
+  return b;
+}
 
 std::string to_upper(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -186,16 +213,25 @@ double unit_scale(const std::string& file, const std::string& u) {
 }  // namespace
 
 Take read_c3d(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) fail_file(path, "cannot open file");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  Reader r(path, std::move(bytes));
-  if (r.size() < 512) fail_at_byte(path, r.size(), "file is shorter than the 512-byte C3D header");
+  const uint64_t file_size = static_cast<uint64_t>(in.tellg());
+  if (file_size < 512) fail_at_byte(path, file_size, "file is shorter than the 512-byte C3D header");
+  // The header and parameter blocks stay in memory; the frames are read chunk by chunk below.
+  Reader r(path, read_bytes(in, path, 0, 512), 0, file_size);
   if (r.u8(1) != 0x50)
     fail_at_byte(path, 1, "not a C3D file: header byte 1 is " + std::to_string(r.u8(1)) + ", expected 80 (0x50)");
   const uint64_t pstart = (static_cast<uint64_t>(r.u8(0)) - 1) * 512;
   if (r.u8(0) == 0) fail_at_byte(path, 0, "parameter block pointer is 0");
-  r.need(pstart, 4, "the parameter section header");
+  if (pstart + 4 > file_size) r.need(pstart, 4, "the parameter section header");
+  {
+    const auto ph = read_bytes(in, path, pstart + 2, 2);  // block count, processor type
+    const uint64_t nblocks = ph[0];
+    if (ph[1] >= 84 && ph[1] <= 86) r.set_proc(static_cast<Proc>(ph[1]));  // the header's byte order
+    const uint64_t header_data_start = (static_cast<uint64_t>(static_cast<uint16_t>(r.i16(16))) - 1) * 512;
+    const uint64_t head = std::min(file_size, std::max({pstart + std::max<uint64_t>(nblocks, 1) * 512, header_data_start, uint64_t{512}}));
+    r = Reader(path, read_bytes(in, path, 0, head), 0, file_size);
+  }
   const int proc = r.u8(pstart + 3);
   if (proc < 84 || proc > 86)
     fail_at_byte(path, pstart + 3, "unknown processor type " + std::to_string(proc) + " (expected 84 Intel, 85 DEC or 86 MIPS)");
@@ -272,24 +308,39 @@ Take read_c3d(const std::string& path) {
     MarkerTrack m;
     m.name = labels[i];
     m.labelled = !(iequals(m.name.substr(0, std::min<size_t>(m.name.size(), 9)), "Unlabeled"));
-    m.p.resize(frames);
+    m.reserve(frames);  // filled in frame order below, never zeroed first
     t.markers.push_back(std::move(m));
   }
   const double ps = std::abs(scale);
-  for (size_t f = 0; f < frames; ++f) {
-    const uint64_t fb = dstart + f * frame_bytes;
-    for (int i = 0; i < npoints; ++i) {
-      const uint64_t at = fb + static_cast<uint64_t>(i) * 4 * word;
-      double x, y, z, res;
-      if (is_float) {
-        x = r.f32(at), y = r.f32(at + 4), z = r.f32(at + 8), res = r.f32(at + 12);
-        if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-          fail_at_byte(path, at, "frame " + std::to_string(f) + ", point '" + labels[i] + "' is not a finite number");
-      } else {
-        x = r.i16(at) * ps, y = r.i16(at + 2) * ps, z = r.i16(at + 4) * ps, res = r.i16(at + 6);
+  // About 8 MB of frames at a time: a take of many gigabytes never sits in memory as bytes.
+  // Within a chunk, point by point over blocks of frames: each track is appended to in order
+  // (the file is frame by frame; writing thousands of tracks a frame at a time thrashes the TLB).
+  const size_t chunk = std::max<size_t>(1, (8u << 20) / std::max<uint64_t>(frame_bytes, 1));
+  constexpr size_t kBlock = 64;
+  for (size_t f0 = 0; f0 < frames; f0 += chunk) {
+    const size_t nf = std::min(chunk, frames - f0);
+    const uint64_t base = dstart + f0 * frame_bytes;
+    Reader d(path, read_bytes(in, path, base, nf * frame_bytes), base, file_size);
+    d.need(base, nf * frame_bytes, "the frames");
+    d.set_proc(r.proc());
+    for (size_t b0 = f0; b0 < f0 + nf; b0 += kBlock) {
+      const size_t b1 = std::min(b0 + kBlock, f0 + nf);
+      for (int i = 0; i < npoints; ++i) {
+        auto& track = t.markers[i].p;
+        for (size_t f = b0; f < b1; ++f) {
+          const uint64_t at = dstart + f * frame_bytes + static_cast<uint64_t>(i) * 4 * word;
+          double x, y, z, res;
+          if (is_float) {
+            x = d.f32_unchecked(at), y = d.f32_unchecked(at + 4), z = d.f32_unchecked(at + 8), res = d.f32_unchecked(at + 12);
+            if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+              fail_at_byte(path, at, "frame " + std::to_string(f) + ", point '" + labels[i] + "' is not a finite number");
+          } else {
+            x = d.i16_unchecked(at) * ps, y = d.i16_unchecked(at + 2) * ps, z = d.i16_unchecked(at + 4) * ps, res = d.i16_unchecked(at + 6);
+          }
+          // A negative residual word marks a point as not seen in this frame.
+          track.push_back(res < 0 ? nan_vec() : Vec3(x, y, z) * to_m);
+        }
       }
-      // A negative residual word marks a point as not seen in this frame.
-      t.markers[i].p[f] = res < 0 ? nan_vec() : Vec3(x, y, z) * to_m;
     }
   }
 
@@ -350,6 +401,11 @@ class Writer {
     uint32_t bits;
     std::memcpy(&bits, &f, 4);
     for (int i = 0; i < 4; ++i) b.push_back(static_cast<uint8_t>(bits >> (8 * (big_ ? 3 - i : i))));
+  }
+  void put32(size_t pos, float f) {
+    uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    for (int i = 0; i < 4; ++i) b[pos + i] = static_cast<uint8_t>(bits >> (8 * (big_ ? 3 - i : i)));
   }
   void pad_to(size_t n) { b.resize(n, 0); }
   bool big() const { return big_; }
@@ -548,30 +604,41 @@ void write_c3d(const std::string& path, const Take& take, const C3dWriteOptions&
   if (!out) fail_file(path, "cannot create file");
   out.write(reinterpret_cast<const char*>(h.b.data()), static_cast<std::streamsize>(h.b.size()));
   out.write(reinterpret_cast<const char*>(ps.b.data()), static_cast<std::streamsize>(ps.b.size()));
+  // Blocks of frames, marker by marker inside a block: each track is read in order (frame by
+  // frame across thousands of tracks would thrash the TLB), the bytes land in file order.
   Writer d(big);
-  d.b.reserve(npts * 16 * 256);
-  for (size_t f = 0; f < take.frames; ++f) {
-    for (const auto& m : take.markers) {
-      const Vec3& p = m.p[f];
-      if (integer) {
-        const Vec3 q = p * 1000 / iscale;
-        if (finite(p) && q.cwiseAbs().maxCoeff() > 32767)
-          fail_file(path, "marker '" + m.name + "' at frame " + std::to_string(f) + " does not fit integer storage at scale " +
-                              std::to_string(iscale) + " mm");
-        if (finite(p)) d.i16(static_cast<int>(std::lround(q.x()))), d.i16(static_cast<int>(std::lround(q.y()))), d.i16(static_cast<int>(std::lround(q.z()))), d.i16(0);
-        else d.i16(0), d.i16(0), d.i16(0), d.i16(-1);
-      } else if (finite(p)) {
-        d.f32(static_cast<float>(p.x() * 1000)), d.f32(static_cast<float>(p.y() * 1000)), d.f32(static_cast<float>(p.z() * 1000));
-        d.f32(0.0f);
-      } else {
-        d.f32(0), d.f32(0), d.f32(0), d.f32(-1.0f);
+  const size_t point_bytes = integer ? 8 : 16, frame_bytes = npts * point_bytes;
+  const size_t block = std::max<size_t>(1, std::min<size_t>(256, (4u << 20) / std::max<size_t>(frame_bytes, 1)));
+  for (size_t f0 = 0; f0 < take.frames; f0 += block) {
+    const size_t nb = std::min(block, take.frames - f0);
+    d.b.assign(nb * frame_bytes, 0);
+    for (size_t i = 0; i < npts; ++i) {
+      const auto& m = take.markers[i];
+      for (size_t f = f0; f < f0 + nb; ++f) {
+        const Vec3& p = m.p[f];
+        const size_t at = (f - f0) * frame_bytes + i * point_bytes;
+        if (integer) {
+          const Vec3 q = p * 1000 / iscale;
+          if (finite(p) && q.cwiseAbs().maxCoeff() > 32767)
+            fail_file(path, "marker '" + m.name + "' at frame " + std::to_string(f) + " does not fit integer storage at scale " +
+                                std::to_string(iscale) + " mm");
+          if (finite(p)) {
+            d.put16(at, static_cast<int>(std::lround(q.x()))), d.put16(at + 2, static_cast<int>(std::lround(q.y())));
+            d.put16(at + 4, static_cast<int>(std::lround(q.z()))), d.put16(at + 6, 0);
+          } else {
+            d.put16(at + 6, -1);
+          }
+        } else if (finite(p)) {
+          d.put32(at, static_cast<float>(p.x() * 1000)), d.put32(at + 4, static_cast<float>(p.y() * 1000));
+          d.put32(at + 8, static_cast<float>(p.z() * 1000)), d.put32(at + 12, 0.0f);
+        } else {
+          d.put32(at + 12, -1.0f);
+        }
       }
     }
-    if (d.b.size() > (1u << 20)) {
-      out.write(reinterpret_cast<const char*>(d.b.data()), static_cast<std::streamsize>(d.b.size()));
-      d.b.clear();
-    }
+    out.write(reinterpret_cast<const char*>(d.b.data()), static_cast<std::streamsize>(d.b.size()));
   }
+  d.b.clear();
   // Pad the data section to whole 512-byte blocks, as other writers do.
   const size_t data_bytes = take.frames * npts * (integer ? 8 : 16);
   d.b.resize(d.b.size() + (512 - data_bytes % 512) % 512, 0);

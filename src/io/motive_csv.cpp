@@ -183,6 +183,7 @@ Take read_motive_csv(const std::string& path) {
     MarkerTrack m;
     m.name = key.substr(key.find('|') + 1);
     m.labelled = !starts_with_ci(m.name, "Unlabeled") && !starts_with_ci(m.name, "Unlabelled");
+    m.reserve(t.frames);
     m.p.resize(t.frames);
     for (size_t f = 0; f < t.frames; ++f) {
       const auto& r = rows[f];

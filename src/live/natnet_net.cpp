@@ -85,6 +85,7 @@ struct Client::Impl {
       const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
       what += std::string(what.empty() ? "" : ", ") + (rc == 0 ? "SCHED_FIFO priority 20" : std::string("SCHED_FIFO refused (") + std::strerror(rc) + ")");
     }
+    if (cfg.spin) what += std::string(what.empty() ? "" : ", ") + "busy-polling";
     std::lock_guard lk(mu);
     thread_setup = what;
   }
@@ -215,7 +216,11 @@ void Client::start(FrameCallback cb) {
   m.tick();
   m.thread = std::thread([&m] {
     m.setup_thread();
-    m.io.run();
+    if (m.cfg.spin) {
+      while (!m.io.stopped()) m.io.poll();  // stops by itself once stop() has closed the sockets
+    } else {
+      m.io.run();
+    }
   });
   std::unique_lock lk(m.mu);
   if (!m.cv.wait_for(lk, std::chrono::duration<double>(m.cfg.connect_timeout_s), [&] { return m.have_info; })) {

@@ -189,3 +189,26 @@ TEST(C3d, MoreThan255PointsKeepTheirLabels) {
   EXPECT_EQ(r.markers[300].name, "Unlabeled:300");
   ft::test::expect_same_markers(t, r, 1e-6);
 }
+
+TEST(C3d, TakesLargerThanOneReadChunkRoundTrip) {
+  // The reader streams the data section in ~8 MB chunks: 25 MB of frames cross three chunk
+  // boundaries, with occlusions everywhere; a cut in the last chunk names its byte.
+  const auto dir = ft::test::temp_dir();
+  Take t;
+  t.frames = 13000;
+  t.rate = 1000;
+  for (int i = 0; i < 120; ++i) {
+    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, std::vector<Vec3>(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f)
+      m.p[f] = (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5);
+    t.markers.push_back(std::move(m));
+  }
+  write_c3d(dir + "/big.c3d", t);
+  const Take r = read_c3d(dir + "/big.c3d");
+  ASSERT_EQ(r.frames, t.frames);
+  ft::test::expect_same_markers(t, r, 1e-6);
+  auto bytes = ft::test::read_bytes(dir + "/big.c3d");
+  bytes.resize(bytes.size() - 4096);
+  ft::test::write_bytes(dir + "/cut.c3d", bytes);
+  expect_error([&] { read_c3d(dir + "/cut.c3d"); }, {"cut.c3d", "truncated", "byte " + std::to_string(bytes.size())});
+}

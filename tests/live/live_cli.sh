@@ -5,11 +5,13 @@ set -euo pipefail
 BIN=$1; DIR=$2
 mkdir -p "$DIR"; cd "$DIR"
 fail() { echo "FAILED: $*"; exit 1; }
+# Nothing outlives the test, even when it is stopped (a leftover oscdump would hold the port).
+trap 'kill $(jobs -p) 2>/dev/null || true' EXIT INT TERM
 "$BIN" synth --layout live5 --seconds 10 --seed 11 --side right -o right.c3d >/dev/null
 "$BIN" synth --layout live5 --seconds 10 --seed 12 --side left -o left.c3d >/dev/null
 
 # Multicast (Motive's default), two hands, NatNet 4.1.
-oscdump -L 25590 > osc.txt & OSC=$!
+timeout 60 oscdump -L 25590 > osc.txt & OSC=$!
 "$BIN" replay right.c3d left.c3d --rate 480 --loop --command-port 25591 --data-port 25592 --duration 8 > replay.txt & REPLAY=$!
 sleep 0.5
 "$BIN" serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592 --hands right,left --osc 127.0.0.1:25590 --http off \

@@ -47,7 +47,7 @@ natnet::ServerConfig replay_config(Ports p, double rate) {
   return sc;
 }
 
-void stream_and_check(const std::string& version, bool multicast, Ports ports) {
+void stream_and_check(const std::string& version, bool multicast, Ports ports, bool spin = false) {
   natnet::ServerConfig sc = replay_config(ports, 500);
   sc.version = natnet::Version::parse(version);
   sc.multicast = multicast;
@@ -59,6 +59,7 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports) {
   natnet::ClientConfig cc;
   cc.command_port = ports.command;
   cc.data_port = ports.data;
+  cc.spin = spin;
   natnet::Client client(cc);
   std::mutex mu;
   std::vector<natnet::Frame> got;
@@ -103,6 +104,8 @@ TEST(LiveNet, MulticastNatNet41) { stream_and_check("4.1", true, {25510, 25511})
 TEST(LiveNet, MulticastNatNet30) { stream_and_check("3.0", true, {25520, 25521}); }
 TEST(LiveNet, UnicastNatNet30) { stream_and_check("3.0", false, {25530, 25531}); }
 TEST(LiveNet, UnicastNatNet22) { stream_and_check("2.2", false, {25540, 25541}); }
+// Busy-polling receives the same frames and still stops when asked.
+TEST(LiveNet, MulticastBusyPolling) { stream_and_check("4.1", true, {25640, 25641}, true); }
 
 TEST(LiveNet, NoServerIsAClearError) {
   natnet::ClientConfig cc;

@@ -29,6 +29,9 @@ struct ClientConfig {
   double keepalive_s = 1;  ///< unicast keep-alive period
   int cpu = -1;            ///< pin the receiving thread (which runs the per-frame path) to this core
   bool realtime = false;   ///< run that thread SCHED_FIFO (needs root or CAP_SYS_NICE)
+  /// Busy-poll the sockets instead of sleeping in epoll: no wake-up per frame and a core kept
+  /// warm between frames, for the lowest and steadiest latency; costs that core at 100 %.
+  bool spin = false;
 };
 
 struct ClientStats {
