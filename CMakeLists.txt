@@ -92,7 +92,15 @@ target_include_directories(ft_sim PUBLIC include PRIVATE src)
 target_link_libraries(ft_sim PUBLIC ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
 
 # runtime: the real-time tracker (Eigen and the bundle's JSON only, never LibTorch).
-add_library(ft_runtime STATIC src/runtime/tracker.cpp)
+add_library(ft_runtime STATIC src/runtime/tracker.cpp src/runtime/kernels_avx512.cpp)
+# The batch kernels in AVX-512 whatever FINGERTRACK_ARCH says, chosen at run time by CPUID, so
+# that the portable build solves takes at AVX-512 speed where the CPU has it.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  set_source_files_properties(src/runtime/kernels_avx512.cpp PROPERTIES
+    # GCC 12's own AVX-512 headers trip its maybe-uninitialized check (_mm512_undefined_ps).
+    COMPILE_OPTIONS "-march=x86-64-v4;-Wno-maybe-uninitialized;-Wno-uninitialized"
+    COMPILE_DEFINITIONS FINGERTRACK_AVX512_KERNELS)
+endif()
 target_include_directories(ft_runtime PUBLIC include PRIVATE src)
 target_link_libraries(ft_runtime PUBLIC ft_core ft_io)
 # The C API for engines: only the ft_* symbols are exported.

@@ -118,6 +118,7 @@ static void BM_NetworksBatch64(benchmark::State& state) {
     benchmark::DoNotOptimize(joints.data());
   }
   state.counters["ns_per_frame"] = benchmark::Counter(static_cast<double>(state.iterations()) * kChunk, benchmark::Counter::kIsRate | benchmark::Counter::kInvert) ;
+  state.SetLabel(Tracker::batch_instruction_set());
 }
 BENCHMARK(BM_NetworksBatch64);
 
@@ -154,6 +155,7 @@ static void BM_BatchNetworksAllCores(benchmark::State& state) {
       benchmark::DoNotOptimize(joints.data());
     }
   });
+  state.SetLabel(Tracker::batch_instruction_set());
 }
 BENCHMARK(BM_BatchNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
 

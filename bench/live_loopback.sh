@@ -6,16 +6,17 @@
 #   PIN=0 bench/live_loopback.sh ...    without CPU pinning (by default replay runs on core 0,
 #                                        serve and the OSC receiver, at idle priority, on core 1:
 #                                        see docs/performance.md)
-#   SPIN=1 bench/live_loopback.sh ...   serve --spin (busy-polls core 1), the receiver on core 0
+#   SPIN=1 bench/live_loopback.sh ...   serve --spin (busy-polls core 1), the receiver on core 0,
+#                                        busy-polling too (no wake-up inside serve's sendto)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_RUN=${1:-60}; RATE=${2:-240}; HANDS=${3:-right}
 BIN=build/release/fingertrack; SINK=build/release/bench/osc_sink
 DIR=$(mktemp -d /tmp/fingertrack-live.XXXXXX)
 PIN=${PIN:-1}; SPIN=${SPIN:-0}
-SINK_CORE=1; SERVE_OPTS=()
+SINK_CORE=1; SERVE_OPTS=(); SINK_OPTS=()
 # A spinning serve leaves its core to nothing else: the receiver goes beside replay.
-if [ "$SPIN" = 1 ]; then SINK_CORE=0; SERVE_OPTS=(--spin); fi
+if [ "$SPIN" = 1 ]; then SINK_CORE=0; SERVE_OPTS=(--spin); SINK_OPTS=(--spin); fi
 on() { if [ "$PIN" = 1 ] && [ "$(nproc)" -ge 2 ]; then echo "taskset -c $1"; fi; }
 takes=()
 i=0
@@ -28,7 +29,7 @@ for side in ${HANDS//,/ }; do
 done
 # The receiver runs SCHED_IDLE on serve's core: on a shared core its own parsing would
 # otherwise preempt serve inside sendto and be counted as serve's latency.
-$(on $SINK_CORE) $([ "$PIN" = 1 ] && [ "$SPIN" = 0 ] && echo "chrt -i 0") "$SINK" 27590 $((SECONDS_RUN + 8)) > "$DIR/sink.txt" & SINK_PID=$!
+$(on $SINK_CORE) $([ "$PIN" = 1 ] && [ "$SPIN" = 0 ] && echo "chrt -i 0") "$SINK" 27590 $((SECONDS_RUN + 8)) "${SINK_OPTS[@]}" > "$DIR/sink.txt" & SINK_PID=$!
 $(on 0) "$BIN" replay "${takes[@]}" --rate "$RATE" --loop --command-port 27591 --data-port 27592 --duration $((SECONDS_RUN + 6)) > "$DIR/replay.txt" & REPLAY=$!
 for _ in $(seq 600); do grep -q "^replay:" "$DIR/replay.txt" 2>/dev/null && break; sleep 0.1; done  # takes loaded, sockets open
 $(on 1) "$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off "${SERVE_OPTS[@]}" \

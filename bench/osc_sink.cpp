@@ -1,11 +1,13 @@
 // A real OSC receiver for the loopback benchmark (liblo's server), counting bundles and
 // messages without printing them, so the receiver costs the machine little.
-// Usage: osc_sink PORT SECONDS
+// Usage: osc_sink PORT SECONDS [--spin]
+//   --spin: poll without sleeping, so that a sender on another core never has to wake this one
 #include <lo/lo.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 namespace {
 long bundles = 0, messages = 0;
@@ -21,8 +23,9 @@ int on_end(void*) { return 0; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: osc_sink PORT SECONDS\n");
+  const bool spin = argc == 4 && std::string(argv[3]) == "--spin";
+  if (argc != 3 && !spin) {
+    std::fprintf(stderr, "usage: osc_sink PORT SECONDS [--spin]\n");
     return 2;
   }
   lo_server s = lo_server_new(argv[1], nullptr);
@@ -33,7 +36,7 @@ int main(int argc, char** argv) {
   lo_server_add_method(s, nullptr, nullptr, on_msg, nullptr);
   lo_server_add_bundle_handlers(s, on_start, on_end, nullptr);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::atof(argv[2]));
-  while (std::chrono::steady_clock::now() < end) lo_server_recv_noblock(s, 100);
+  while (std::chrono::steady_clock::now() < end) lo_server_recv_noblock(s, spin ? 0 : 100);
   std::printf("osc_sink: received %ld bundles, %ld messages\n", bundles, messages);
   lo_server_free(s);
   return 0;

@@ -35,6 +35,7 @@ set_tests_properties(cli.bad_file PROPERTIES WILL_FAIL FALSE PASS_REGULAR_EXPRES
 ft_test(test_runtime runtime/test_tracker.cpp)
 target_link_libraries(test_runtime PRIVATE ft_runtime ft_torch)
 target_compile_definitions(test_runtime PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_runtime PRIVATE ${PROJECT_SOURCE_DIR}/src)
 enable_language(C)
 add_executable(test_c_api runtime/test_c_api.c)
 target_link_libraries(test_c_api PRIVATE fingertrack_c m)

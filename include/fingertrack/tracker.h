@@ -80,6 +80,9 @@ class Tracker {
   /// one tracker per thread; never allocates, never throws.
   void networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, float scale, Labels* labels,
                       std::array<Eigen::Vector3f, 15>* joints) const noexcept;
+  /// Instruction set networks_batch() uses on this CPU: "avx512" (chosen at run time, also in
+  /// the default build), "avx2" or "generic".
+  static const char* batch_instruction_set() noexcept;
   /// The labeller alone: raw outputs for five candidates in the given order.
   void labeller_only(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
 

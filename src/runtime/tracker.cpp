@@ -10,6 +10,7 @@
 #include "fingertrack/features.h"
 #include "fingertrack/labelling.h"
 #include "fingertrack/topology.h"
+#include "runtime/kernels.h"
 
 namespace ft {
 
@@ -40,6 +41,12 @@ struct FixedMlp {
     act = m.hidden;
     w3p.template topRows<Out>() = w3;
     b3p.template topRows<Out>() = b3;
+  }
+  // The hidden activation; ELU in AVX-512 where the CPU has it (kernels_avx512.cpp), the same values.
+  template <class M>
+  void activate(M& m) const noexcept {
+    if (act == Activation::Elu && kernels::elu_avx512(m.data(), static_cast<int>(m.size()))) return;
+    apply_activation(act, m);
   }
   // y = W x + b as a sum of columns (W column-major). With AVX2 and FMA the outputs stay in
   // registers, eight rows per register, while the columns stream through.
@@ -93,50 +100,11 @@ struct FixedMlp {
   static void dense_batch(const Eigen::Matrix<float, R, C>& w, const Eigen::Matrix<float, R, 1>& b, const Eigen::Matrix<float, C, B>& x,
                           Y&& y) noexcept {
     static_assert(std::decay_t<Y>::RowsAtCompileTime == R && std::decay_t<Y>::ColsAtCompileTime == B);
-#if defined(__AVX512F__)
-    // AVX-512: blocks of 32 rows (two registers) x 4 frames, a 16-row block for the rest.
+    // AVX-512 where the CPU has it, also in the default (AVX2) build: 32 rows x 4 frames in
+    // registers (src/runtime/kernels_avx512.cpp).
     if constexpr (R % 16 == 0 && B % 4 == 0) {
-      for (int f = 0; f < B; f += 4) {
-        const float* x0 = x.data() + C * f;
-        int r = 0;
-        for (; r + 32 <= R; r += 32) {
-          __m512 a00 = _mm512_loadu_ps(b.data() + r), a01 = _mm512_loadu_ps(b.data() + r + 16);
-          __m512 a10 = a00, a11 = a01, a20 = a00, a21 = a01, a30 = a00, a31 = a01;
-          const float* col = w.data() + r;
-#pragma GCC unroll 4
-          for (int c = 0; c < C; ++c, col += R) {
-            const __m512 w0 = _mm512_loadu_ps(col), w1 = _mm512_loadu_ps(col + 16);
-            const __m512 v0 = _mm512_set1_ps(x0[c]), v1 = _mm512_set1_ps(x0[C + c]);
-            const __m512 v2 = _mm512_set1_ps(x0[2 * C + c]), v3 = _mm512_set1_ps(x0[3 * C + c]);
-            a00 = _mm512_fmadd_ps(w0, v0, a00), a01 = _mm512_fmadd_ps(w1, v0, a01);
-            a10 = _mm512_fmadd_ps(w0, v1, a10), a11 = _mm512_fmadd_ps(w1, v1, a11);
-            a20 = _mm512_fmadd_ps(w0, v2, a20), a21 = _mm512_fmadd_ps(w1, v2, a21);
-            a30 = _mm512_fmadd_ps(w0, v3, a30), a31 = _mm512_fmadd_ps(w1, v3, a31);
-          }
-          float* out = y.data() + R * f + r;
-          _mm512_storeu_ps(out, a00), _mm512_storeu_ps(out + 16, a01);
-          _mm512_storeu_ps(out + R, a10), _mm512_storeu_ps(out + R + 16, a11);
-          _mm512_storeu_ps(out + 2 * R, a20), _mm512_storeu_ps(out + 2 * R + 16, a21);
-          _mm512_storeu_ps(out + 3 * R, a30), _mm512_storeu_ps(out + 3 * R + 16, a31);
-        }
-        for (; r < R; r += 16) {
-          __m512 a0 = _mm512_loadu_ps(b.data() + r), a1 = a0, a2 = a0, a3 = a0;
-          const float* col = w.data() + r;
-#pragma GCC unroll 4
-          for (int c = 0; c < C; ++c, col += R) {
-            const __m512 w0 = _mm512_loadu_ps(col);
-            a0 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[c]), a0);
-            a1 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[C + c]), a1);
-            a2 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[2 * C + c]), a2);
-            a3 = _mm512_fmadd_ps(w0, _mm512_set1_ps(x0[3 * C + c]), a3);
-          }
-          float* out = y.data() + R * f + r;
-          _mm512_storeu_ps(out, a0), _mm512_storeu_ps(out + R, a1), _mm512_storeu_ps(out + 2 * R, a2), _mm512_storeu_ps(out + 3 * R, a3);
-        }
-      }
-      return;
+      if (kernels::dense_batch_avx512(w.data(), b.data(), x.data(), y.data(), R, C, B)) return;
     }
-#endif
 #if defined(__AVX2__) && defined(__FMA__)
     if constexpr (R % 16 == 0 && B % 4 == 0) {
       for (int f = 0; f < B; f += 4) {
@@ -173,11 +141,11 @@ struct FixedMlp {
   void forward_batch(const Eigen::Matrix<float, 15, B>& x, Eigen::Matrix<float, Out, B>& y, Eigen::Matrix<float, kH, B>& h,
                      Eigen::Matrix<float, kH, B>& g, float* pad) const noexcept {
     dense_batch(w0, b0, x, h);
-    apply_activation(act, h);
+    activate(h);
     dense_batch(w1, b1, h, g);
-    apply_activation(act, g);
+    activate(g);
     dense_batch(w2, b2, g, h);
-    apply_activation(act, h);
+    activate(h);
     if constexpr (Out % 16 == 0) {
       dense_batch(w3, b3, h, y);
     } else {
@@ -193,11 +161,11 @@ struct FixedMlp {
   void forward(const V15& x, Eigen::Matrix<float, Out, 1>& y) const noexcept {
     VH h, g;
     dense(w0, b0, x, h);
-    apply_activation(act, h);
+    activate(h);
     dense(w1, b1, h, g);
-    apply_activation(act, g);
+    activate(g);
     dense(w2, b2, g, h);
-    apply_activation(act, h);
+    activate(h);
     if constexpr (Out % 8 == 0) {
       dense(w3, b3, h, y);
     } else {
@@ -426,6 +394,15 @@ void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, 
   m.scale = scale;
   m.pose_from(xs, joints);
   m.scale = s;
+}
+
+const char* Tracker::batch_instruction_set() noexcept {
+  if (kernels::have_avx512()) return "avx512";
+#if defined(__AVX2__) && defined(__FMA__)
+  return "avx2";
+#else
+  return "generic";
+#endif
 }
 
 void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, float scale, Labels* labels,

@@ -14,6 +14,7 @@
 #include "fingertrack/topology.h"
 #include "fingertrack/tracker.h"
 #include "fingertrack/train/trainer.h"
+#include "runtime/kernels.h"
 #include "test_util.h"
 
 // Counts every heap allocation of the process, to prove the per-frame path makes none.
@@ -164,6 +165,41 @@ TEST(Tracker, NetworksBatchMatchesOneAtATime) {
     EXPECT_EQ(l.finger_of_slot, lb[i].finger_of_slot) << i;
     for (int k = 0; k < 15; ++k) EXPECT_LT((j[k] - jb[i][k]).cwiseAbs().maxCoeff(), 1e-5f) << i << " " << k;
   }
+}
+
+TEST(Tracker, Avx512KernelsAgreeWithPlainProducts) {
+  // Chosen at run time by CPUID, also in the default build: on a CPU with AVX-512 they must be
+  // in use, and every shape they take must give W x + b.
+  RecordProperty("batch_instruction_set", Tracker::batch_instruction_set());
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  if (!__builtin_cpu_supports("avx512f")) GTEST_SKIP() << "this CPU has no AVX-512";
+#else
+  GTEST_SKIP() << "not x86-64";
+#endif
+  EXPECT_STREQ(Tracker::batch_instruction_set(), "avx512");
+  std::mt19937 rng(9);
+  std::normal_distribution<float> nd;
+  for (auto [rows, cols] : {std::pair{64, 15}, {64, 64}, {16, 64}, {32, 64}, {48, 64}}) {
+    const int frames = 12;
+    Eigen::MatrixXf w(rows, cols), x(cols, frames), y(rows, frames);
+    Eigen::VectorXf b(rows);
+    for (float* v : {w.data(), x.data(), b.data()})
+      for (long i = 0, n = v == w.data() ? w.size() : v == x.data() ? x.size() : b.size(); i < n; ++i) v[i] = nd(rng);
+    ASSERT_TRUE(kernels::dense_batch_avx512(w.data(), b.data(), x.data(), y.data(), rows, cols, frames)) << rows << "x" << cols;
+    const Eigen::MatrixXf want = (w * x).colwise() + b;
+    EXPECT_LT((y - want).cwiseAbs().maxCoeff(), 1e-4f) << rows << "x" << cols;
+  }
+  Eigen::MatrixXf w(40, 64), x(64, 4), y(40, 4);
+  Eigen::VectorXf b(40);
+  EXPECT_FALSE(kernels::dense_batch_avx512(w.data(), b.data(), x.data(), y.data(), 40, 64, 4));  // not a shape it has
+  EXPECT_FALSE(kernels::dense_batch_avx512(w.data(), b.data(), x.data(), y.data(), 64, 64, 3));  // frames not a multiple of 4
+  // ELU: the values of the Eigen path that training and evaluation use, over the whole range.
+  Eigen::VectorXf e = Eigen::VectorXf::LinSpaced(4096, -100.0f, 20.0f), want = e;
+  apply_activation(Activation::Elu, want);
+  ASSERT_TRUE(kernels::elu_avx512(e.data(), static_cast<int>(e.size())));
+  for (long i = 0; i < e.size(); ++i) EXPECT_NEAR(e[i], want[i], 1e-7f * std::max(1.0f, std::abs(want[i]))) << i;
+  EXPECT_FALSE(kernels::elu_avx512(e.data(), 15));
 }
 
 TEST(Tracker, PerFramePathDoesNotAllocate) {
