@@ -2,13 +2,21 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(FT_FIXTURES "${PROJECT_SOURCE_DIR}/../shared/fixtures")
+# ASan and UBSan make the training and labelling tests several times slower.
+if(FINGERTRACK_SANITIZE)
+  set(FT_TIMEOUT 1200)
+  set(FT_CLI_TIMEOUT 600)
+else()
+  set(FT_TIMEOUT 300)
+  set(FT_CLI_TIMEOUT 120)
+endif()
 
 function(ft_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ft_sim ft_io ft_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE FT_FIXTURES="${FT_FIXTURES}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${FT_TIMEOUT})
 endfunction()
 
 ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp)
@@ -49,14 +57,14 @@ ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp)
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME live.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
-set_tests_properties(live.cli PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "3 passed, 0 failed")
+set_tests_properties(live.cli PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT} PASS_REGULAR_EXPRESSION "3 passed, 0 failed")
 
 # The browser hand in headless Chromium (playwright-core from web/node_modules; scripts/build-web).
 add_test(NAME web.synth_take COMMAND ${FT_BIN} synth --layout live5 --seconds 20 --seed 21 -o ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d)
 set_tests_properties(web.synth_take PROPERTIES FIXTURES_SETUP web_take)
 add_test(NAME web.viewer COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.test.mjs ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d
          ${CMAKE_CURRENT_BINARY_DIR}/viewer.png 25600 25601)
-set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT 120 PASS_REGULAR_EXPRESSION " passed, 0 failed")
+set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT ${FT_CLI_TIMEOUT} PASS_REGULAR_EXPRESSION " passed, 0 failed")
 
 # Labelling by reference on the real Qualisys capture with its labels stripped.
 if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
