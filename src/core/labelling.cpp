@@ -55,17 +55,25 @@ void assignment_costs(const float* z, std::array<std::array<float, 5>, 5>& cost)
 }
 
 Labels decode_assignment(const float* z) noexcept {
-  std::array<std::array<float, 5>, 5> cost;
-  assignment_costs(z, cost);
+  // Every one-to-one assignment takes one entry of each row, so the rows' log-sum-exp terms of
+  // the costs are the same for all of them: the best assignment is the one with the largest
+  // sum of logits, and each slot's probability is its softmax, exp(z - max) / sum. No log.
+  std::array<std::array<float, 5>, 5> neg;
+  Eigen::Array<float, 32, 1> v;
+  float mx[5];
+  for (int s = 0; s < 5; ++s) {
+    mx[s] = z[5 * s];
+    for (int f = 1; f < 5; ++f) mx[s] = std::max(mx[s], z[5 * s + f]);
+    for (int f = 0; f < 5; ++f) v[5 * s + f] = z[5 * s + f] - mx[s], neg[s][f] = -v[5 * s + f];
+  }
+  v.tail<7>().setConstant(-100.0f);
+  const Eigen::Array<float, 32, 1> e = v.exp();
   Labels l;
-  l.finger_of_slot = best_assignment5(cost);
-  // The five probabilities exp(-cost) in one vectorised exp.
-  Eigen::Array<float, 8, 1> c = Eigen::Array<float, 8, 1>::Zero();
-  for (int s = 0; s < 5; ++s) c[s] = -cost[s][l.finger_of_slot[s]];
-  c = c.exp();
+  l.finger_of_slot = best_assignment5(neg);
   l.min_confidence = 1;
   for (int s = 0; s < 5; ++s) {
-    l.confidence[s] = c[s];
+    const float sum = e[5 * s] + e[5 * s + 1] + e[5 * s + 2] + e[5 * s + 3] + e[5 * s + 4];
+    l.confidence[s] = e[5 * s + l.finger_of_slot[s]] / sum;
     l.min_confidence = std::min(l.min_confidence, l.confidence[s]);
   }
   return l;

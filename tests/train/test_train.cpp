@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <algorithm>
+#include <cmath>
 
 #include <opencv2/dnn.hpp>
 #include <random>
@@ -122,6 +124,32 @@ TEST(Bundle, RoundTripAndClearErrors) {
   b.pose = random_net({15, 64, 44}, Activation::Elu, 6);
   write_bundle(dir + "/m2", b);
   ft::test::expect_error([&] { read_bundle(dir + "/m2"); }, {"pose estimator must map 15 inputs to 45 outputs"});
+}
+
+TEST(Labelling, AssignmentDecodingIsTheMinimumCostPermutation) {
+  // Decoding skips the costs' log-sum-exp (the same for every permutation): it must still pick
+  // the permutation of least total -log softmax, with the softmax as confidence.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<float> u(-8, 8);
+  std::array<int, 5> perm{0, 1, 2, 3, 4};
+  for (int t = 0; t < 300; ++t) {
+    float z[25];
+    for (float& v : z) v = u(rng);
+    std::array<std::array<float, 5>, 5> cost;
+    assignment_costs(z, cost);
+    const Labels l = decode_assignment(z);
+    auto total = [&](const std::array<int, 5>& p) {
+      double c = 0;
+      for (int s = 0; s < 5; ++s) c += cost[s][p[s]];
+      return c;
+    };
+    std::sort(perm.begin(), perm.end());
+    double best = 1e30;
+    do best = std::min(best, total(perm));
+    while (std::next_permutation(perm.begin(), perm.end()));
+    EXPECT_NEAR(total(l.finger_of_slot), best, 1e-4) << t;
+    for (int s = 0; s < 5; ++s) EXPECT_NEAR(l.confidence[s], std::exp(-cost[s][l.finger_of_slot[s]]), 1e-5f) << t;
+  }
 }
 
 TEST(Labelling, DecodingAlwaysGivesAPermutation) {
