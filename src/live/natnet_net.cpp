@@ -158,14 +158,16 @@ struct Client::Impl {
 
   void recv_cmd() {
     cmd.async_receive_from(asio::buffer(cmd_buf), cmd_from, [this](boost::system::error_code ec, size_t n) {
-      if (ec == asio::error::operation_aborted) return;
+      // Closed by stop(): a completion queued before the close must not re-arm a receive on the
+      // closed socket, which would fail at once, forever (a busy loop that stop() never joined).
+      if (ec == asio::error::operation_aborted || !cmd.is_open()) return;
       if (!ec) handle(cmd_buf.data(), n, Clock::now());
       recv_cmd();
     });
   }
   void recv_data() {
     data.async_receive_from(asio::buffer(data_buf), data_from, [this](boost::system::error_code ec, size_t n) {
-      if (ec == asio::error::operation_aborted) return;
+      if (ec == asio::error::operation_aborted || !data.is_open()) return;  // as recv_cmd
       if (!ec) handle(data_buf.data(), n, Clock::now());
       recv_data();
     });
@@ -462,7 +464,7 @@ struct ReplayServer::Impl {
 
   void recv() {
     cmd.async_receive_from(asio::buffer(buf), from, [this](boost::system::error_code ec, size_t n) {
-      if (ec == asio::error::operation_aborted) return;
+      if (ec == asio::error::operation_aborted || !cmd.is_open()) return;  // closed by stop(): no re-arming
       if (!ec) handle(n);
       recv();
     });

@@ -181,7 +181,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
 void WebServer::Impl::accept() {
   acceptor.async_accept([self = shared_from_this()](beast::error_code ec, tcp::socket sock) {
-    if (ec == asio::error::operation_aborted) return;
+    if (ec == asio::error::operation_aborted || !self->acceptor.is_open()) return;  // closed by stop()
     if (!ec) std::make_shared<HttpSession>(std::move(sock), self)->run();
     self->accept();
   });
