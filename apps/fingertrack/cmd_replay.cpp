@@ -1,5 +1,6 @@
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <thread>
 
@@ -58,8 +59,13 @@ void add_replay(CLI::App& app, Runner& run) {
                   sc.multicast ? ("to multicast " + sc.multicast_group + ":" + std::to_string(sc.data_port) + " via " + sc.bind).c_str()
                                : "to each connected client (unicast)");
       std::fflush(stdout);
-      std::signal(SIGINT, [](int) { g_stop = true; });
-      std::signal(SIGTERM, [](int) { g_stop = true; });
+      // The first Ctrl-C stops cleanly (report written, sockets closed); a second one exits at once.
+      std::signal(SIGINT, [](int) {
+        if (g_stop.exchange(true)) std::_Exit(130);
+      });
+      std::signal(SIGTERM, [](int) {
+        if (g_stop.exchange(true)) std::_Exit(143);
+      });
       const auto t0 = std::chrono::steady_clock::now();
       while (!g_stop && !server.finished()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -1,5 +1,6 @@
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -136,8 +137,13 @@ void add_serve(CLI::App& app, Runner& run) {
                   cfg.http_port >= 0 ? (", browser hand at http://" + cfg.http_bind + ":" + std::to_string(service.http_port()) + "/").c_str() : "");
       if (const auto ts = service.thread_setup(); !ts.empty()) std::printf("serve: NatNet thread %s\n", ts.c_str());
       std::fflush(stdout);
-      std::signal(SIGINT, [](int) { g_stop = true; });
-      std::signal(SIGTERM, [](int) { g_stop = true; });
+      // The first Ctrl-C stops cleanly (report written, sockets closed); a second one exits at once.
+      std::signal(SIGINT, [](int) {
+        if (g_stop.exchange(true)) std::_Exit(130);
+      });
+      std::signal(SIGTERM, [](int) {
+        if (g_stop.exchange(true)) std::_Exit(143);
+      });
       const auto t0 = std::chrono::steady_clock::now();
       auto next_line = t0 + std::chrono::seconds(1);
       while (!g_stop) {
