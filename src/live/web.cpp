@@ -109,7 +109,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket s, std::shared_ptr<WebServer::Impl> server) : stream_(std::move(s)), server_(std::move(server)) {}
+  // A weak reference: pending handlers live in the server's io_context, and a strong one from
+  // them back to the server would be a cycle that is never freed.
+  HttpSession(tcp::socket s, std::weak_ptr<WebServer::Impl> server) : stream_(std::move(s)), server_(std::move(server)) {}
   void run() { read(); }
 
  private:
@@ -144,7 +146,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     reply(std::move(res));
   }
   void handle() {
-    auto& s = *server_;
+    const auto sp = server_.lock();
+    if (!sp) return;
+    auto& s = *sp;
     std::string target(req_.target());
     if (const auto q = target.find('?'); q != std::string::npos) target.resize(q);
     if (websocket::is_upgrade(req_)) {
@@ -172,7 +176,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   beast::tcp_stream stream_;
-  std::shared_ptr<WebServer::Impl> server_;
+  std::weak_ptr<WebServer::Impl> server_;
   beast::flat_buffer buf_;
   http::request<http::string_body> req_;
 };
@@ -180,10 +184,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 }  // namespace
 
 void WebServer::Impl::accept() {
-  acceptor.async_accept([self = shared_from_this()](beast::error_code ec, tcp::socket sock) {
-    if (ec == asio::error::operation_aborted || !self->acceptor.is_open()) return;  // closed by stop()
-    if (!ec) std::make_shared<HttpSession>(std::move(sock), self)->run();
-    self->accept();
+  // `this`, not a shared_ptr: the handler lives in this->io and dies with it, never after.
+  acceptor.async_accept([this](beast::error_code ec, tcp::socket sock) {
+    if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;  // closed by stop()
+    if (!ec) std::make_shared<HttpSession>(std::move(sock), weak_from_this())->run();
+    accept();
   });
 }
 
@@ -227,7 +232,8 @@ uint16_t WebServer::port() const { return impl_->bound_port; }
 
 void WebServer::publish(std::string text) {
   auto msg = std::make_shared<const std::string>(std::move(text));
-  asio::post(impl_->io, [self = impl_, msg] {
+  // The raw pointer: a handler still queued at stop() dies with the io_context inside Impl.
+  asio::post(impl_->io, [self = impl_.get(), msg] {
     std::vector<std::shared_ptr<WsSession>> s;
     {
       std::lock_guard lk(self->mu);

@@ -321,10 +321,11 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
   svc.start();
   std::this_thread::sleep_for(1500ms);
-  const auto status = nlohmann::json::parse(svc.status_json());
   const std::string http = http_get(svc.http_port(), "/status");
   const std::string missing = http_get(svc.http_port(), "/nope");
   svc.stop();
+  // After stop(): while running, a frame may be in flight (counted in, not yet out).
+  const auto status = nlohmann::json::parse(svc.status_json());
   server.stop();
   lo_server_thread_free(st);
 
