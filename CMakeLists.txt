@@ -85,6 +85,7 @@ add_library(ft_sim
   src/sim/hand_model.cpp
   src/sim/poses.cpp
   src/sim/motion.cpp
+  src/sim/calibration.cpp
   src/sim/markers.cpp
   src/sim/stats.cpp
   src/sim/bvh_export.cpp)

@@ -21,7 +21,7 @@ endfunction()
 
 ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp)
 ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp)
-ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_stats.cpp)
+ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_stats.cpp sim/test_calibration.cpp)
 target_link_libraries(test_sim PRIVATE ft_render)
 ft_test(test_train train/test_train.cpp)
 target_link_libraries(test_train PRIVATE ft_train opencv_dnn opencv_core)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "fingertrack/sim/poses.h"
 
@@ -49,7 +50,17 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
   m.target.resize(n);
 
   auto log_uniform = [&](double lo, double hi) { return lo * std::pow(hi / lo, u(rng)); };
+  const KeyPose* hold = nullptr;
+  for (const auto& k : lib)
+    if (k.name == opt.hold_pose) hold = &k;
+  if (!opt.hold_pose.empty() && !hold) throw std::invalid_argument("unknown key pose '" + opt.hold_pose + "'");
   auto pick_target = [&](std::string& name) {
+    if (hold) {  // held again and again, never quite the same
+      name = hold->name;
+      Dof q = hold->q;
+      for (auto& v : q) v += 1 * kDeg * n01(rng);
+      return apply_couplings(q);
+    }
     if (u(rng) < opt.key_pose_share) {
       const auto& k = lib[static_cast<size_t>(u(rng) * lib.size()) % lib.size()];
       name = k.name;
@@ -65,7 +76,7 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
   std::string cur_name = "relaxed";
   Dof cur = lib[2].q;
   for (const auto& k : lib)
-    if (k.name == "relaxed") cur = k.q;
+    if (k.name == (hold ? hold->name : std::string("relaxed"))) cur = k.q;
   size_t f = 0;
   while (f < n) {
     std::string next_name;

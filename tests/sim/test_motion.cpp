@@ -1,4 +1,6 @@
 #include <gtest/gtest.h>
+#include <cmath>
+#include <stdexcept>
 
 #include "fingertrack/sim/motion.h"
 
@@ -96,4 +98,19 @@ TEST(Motion, HoldsCarryPhysiologicalTremor) {
     if (m.target[f] == m.target[f - 1] && f + 1 < m.q.size() && m.target[f + 1] == m.target[f])
       max_step = std::max(max_step, std::abs(m.q[f][dof_index(2, 1)] - m.q[f - 1][dof_index(2, 1)]));
   EXPECT_GT(max_step, 0.0);
+}
+
+TEST(Motion, HoldPoseKeepsOnePoseAndRefusesUnknownNames) {
+  const auto h = nominal_hand(0.19);
+  MotionOptions o;
+  o.seconds = 4;
+  o.hold_pose = "flat";
+  const Motion m = generate_motion(h, o);
+  for (const auto& t : m.target) EXPECT_EQ(t, "flat");
+  double worst = 0;  // the flat pose, held with small variations (degrees)
+  for (const auto& q : m.q)
+    for (double v : q) worst = std::max(worst, std::abs(v) * 180 / M_PI);
+  EXPECT_LT(worst, 10.0);
+  o.hold_pose = "no-such-pose";
+  EXPECT_THROW(generate_motion(h, o), std::invalid_argument);
 }

@@ -16,6 +16,7 @@ struct MotionOptions {
   double min_transition = 0.15, max_transition = 2.0;  ///< s
   double min_hold = 0.1, max_hold = 1.2;               ///< s
   double key_pose_share = 0.6;  ///< fraction of targets taken from the key-pose library
+  std::string hold_pose;        ///< non-empty: every target is this key pose (e.g. "flat", a calibration take)
   double tremor_deg = 0.02;     ///< physiological tremor amplitude per joint (8-12 Hz): ~10 um at the tip
   double drift_deg = 0.7;       ///< slow postural drift of each joint (sd)
   Vec3 volume_centre{0, 1.1, 0};     ///< Motive's default world is y-up, metres
