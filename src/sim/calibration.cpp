@@ -54,19 +54,12 @@ Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose
   Fit fit;
   fit.body_T_hand = start;
   fit.length = std::clamp(observed / k, 0.12, 0.26);
+  const auto model = flat_tips(fit.length, side);
+  std::array<int, 5> finger_of_rank{0, 1, 2, 3, 4};
+  std::sort(finger_of_rank.begin(), finger_of_rank.end(), [&](int a, int b) { return model[a].z() < model[b].z(); });
+  const std::vector<Vec3> model_v(model.begin(), model.end());
   for (int it = 0; it < 6; ++it) {
     const Pose hand_T_body = fit.body_T_hand.inverse();
-    std::vector<double> radii;
-    radii.reserve(tips.size());
-    for (const auto& fr : tips) {
-      double r = 0;
-      for (const auto& p : fr) r = std::max(r, (hand_T_body * p).norm());
-      radii.push_back(r);
-    }
-    fit.scale = hand_scale_from_radii(radii);
-    const auto model = flat_tips(fit.length, side);
-    std::array<int, 5> finger_of_rank{0, 1, 2, 3, 4};
-    std::sort(finger_of_rank.begin(), finger_of_rank.end(), [&](int a, int b) { return model[a].z() < model[b].z(); });
     std::array<Vec3, 5> mean;
     mean.fill(Vec3::Zero());
     for (const auto& fr : tips) {
@@ -77,11 +70,21 @@ Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose
       for (int r = 0; r < 5; ++r) mean[finger_of_rank[r]] += fr[idx[r]];
     }
     for (auto& m : mean) m /= static_cast<double>(tips.size());
-    const RigidFit rf = fit_rigid(std::vector<Vec3>(model.begin(), model.end()), std::vector<Vec3>(mean.begin(), mean.end()));
+    const RigidFit rf = fit_rigid(model_v, std::vector<Vec3>(mean.begin(), mean.end()));
     if (!rf.ok) break;
     fit.body_T_hand = rf.world_T_body;
     fit.rms = rf.rms;
   }
+  // The scale as the live system measures it, from the hand origin found.
+  const Pose hand_T_body = fit.body_T_hand.inverse();
+  std::vector<double> radii;
+  radii.reserve(tips.size());
+  for (const auto& fr : tips) {
+    double r = 0;
+    for (const auto& p : fr) r = std::max(r, (hand_T_body * p).norm());
+    radii.push_back(r);
+  }
+  fit.scale = hand_scale_from_radii(radii);
   return fit;
 }
 

@@ -184,8 +184,10 @@ TEST(Tracker, Avx512KernelsAgreeWithPlainProducts) {
     const int frames = 12;
     Eigen::MatrixXf w(rows, cols), x(cols, frames), y(rows, frames);
     Eigen::VectorXf b(rows);
-    for (float* v : {w.data(), x.data(), b.data()})
-      for (long i = 0, n = v == w.data() ? w.size() : v == x.data() ? x.size() : b.size(); i < n; ++i) v[i] = nd(rng);
+    auto fill = [&](float* p, long n) {
+      for (long i = 0; i < n; ++i) p[i] = nd(rng);
+    };
+    fill(w.data(), w.size()), fill(x.data(), x.size()), fill(b.data(), b.size());
     ASSERT_TRUE(kernels::dense_batch_avx512(w.data(), b.data(), x.data(), y.data(), rows, cols, frames)) << rows << "x" << cols;
     const Eigen::MatrixXf want = (w * x).colwise() + b;
     EXPECT_LT((y - want).cwiseAbs().maxCoeff(), 1e-4f) << rows << "x" << cols;
