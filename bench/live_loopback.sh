@@ -16,7 +16,7 @@ DIR=$(mktemp -d /tmp/fingertrack-live.XXXXXX)
 PIN=${PIN:-1}; SPIN=${SPIN:-0}
 SINK_CORE=1; SERVE_OPTS=(); SINK_OPTS=()
 # A spinning serve leaves its core to nothing else: the receiver goes beside replay.
-if [ "$SPIN" = 1 ]; then SINK_CORE=0; SERVE_OPTS=(--spin); SINK_OPTS=(--spin); fi
+if [ "$SPIN" = 1 ]; then SINK_CORE=0; SERVE_OPTS=(--spin --warm-period "${WARM:-100}"); SINK_OPTS=(--spin); fi
 on() { if [ "$PIN" = 1 ] && [ "$(nproc)" -ge 2 ]; then echo "taskset -c $1"; fi; }
 takes=()
 i=0

@@ -20,7 +20,7 @@ struct ServeArgs {
                       transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
   std::vector<std::string> replay;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
-  double scale = 0, duration = 0, rate = 0;
+  double scale = 0, duration = 0, rate = 0, warm_period = 100;
   bool smooth = false, quiet = false, realtime = false, spin = false;
   int cpu = -1;
 };
@@ -64,6 +64,8 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--cpu", a->cpu, "pin the thread that receives and tracks frames to this core");
   c->add_flag("--realtime", a->realtime, "run that thread SCHED_FIFO, so no other process preempts a frame (root or CAP_SYS_NICE)");
   c->add_flag("--spin", a->spin, "busy-poll the NatNet sockets: no wake-up per frame, the lowest latency; keeps one core at 100 %");
+  c->add_option("--warm-period", a->warm_period, "with --spin: run the networks on the last frame every this many microseconds between frames, to keep them in the caches (0: off)")
+      ->check(CLI::NonNegativeNumber);
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
     run = [a]() {
@@ -79,6 +81,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.natnet.cpu = a->cpu;
       cfg.natnet.realtime = a->realtime;
       cfg.natnet.spin = a->spin;
+      cfg.natnet.idle_period_us = a->warm_period;
       const auto sides = split(a->hands), bodies = split(a->bodies);
       if (sides.empty()) throw std::invalid_argument("--hands: name at least one hand (right or left)");
       if (!bodies.empty() && bodies.size() != sides.size())

@@ -64,6 +64,10 @@ class Tracker {
 
   /// One frame. Never allocates, never throws, never writes NaN.
   void process(const FrameInput& in, FrameOutput& out) noexcept;
+  /// Runs the networks on the last frame's fingertips and discards the result: no state
+  /// changes. A busy-polling service calls it between frames (on the thread that calls
+  /// process()) so that the weights and the code stay in the caches; never allocates.
+  void warm() const noexcept;
   /// Forgets the history (next frame starts afresh).
   void reset() noexcept;
   const TrackerConfig& config() const noexcept;

@@ -55,6 +55,7 @@ struct Client::Impl {
   std::array<uint8_t, kMaxPacket> cmd_buf{}, data_buf{};
   std::thread thread;
   FrameCallback cb;
+  IdleCallback idle;
   Frame frame;  // reused: no allocation per frame once its vectors are large enough
   std::vector<uint8_t> out;
 
@@ -192,9 +193,10 @@ struct Client::Impl {
 Client::Client(ClientConfig cfg) : impl_(std::make_unique<Impl>()) { impl_->cfg = std::move(cfg); }
 Client::~Client() { stop(); }
 
-void Client::start(FrameCallback cb) {
+void Client::start(FrameCallback cb, IdleCallback idle) {
   auto& m = *impl_;
   m.cb = std::move(cb);
+  m.idle = std::move(idle);
   m.transport = m.cfg.transport;
   const auto local = v4(m.cfg.local, "local interface");
   m.server_ep = udp::endpoint(v4(m.cfg.server, "NatNet server"), m.cfg.command_port);
@@ -219,7 +221,15 @@ void Client::start(FrameCallback cb) {
   m.thread = std::thread([&m] {
     m.setup_thread();
     if (m.cfg.spin) {
-      while (!m.io.stopped()) m.io.poll();  // stops by itself once stop() has closed the sockets
+      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(m.cfg.idle_period_us));
+      auto next_idle = Clock::now();
+      while (!m.io.stopped()) {  // stops by itself once stop() has closed the sockets
+        if (m.io.poll() > 0 || !m.idle) continue;
+        if (const auto now = Clock::now(); now >= next_idle) {
+          m.idle();
+          next_idle = now + period;
+        }
+      }
     } else {
       m.io.run();
     }

@@ -332,7 +332,7 @@ struct Service::Impl {
       ha.push_back({{"side", cfg.hands[k].side}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
     }
     j["hands"] = ha;
-    if (osc) j["osc"] = {{"target", cfg.osc}, {"bundles_sent", osc->sent()}, {"errors", osc->errors()}};
+    if (osc) j["osc"] = {{"target", cfg.osc}, {"bundles_sent", osc->sent()}, {"errors", osc->errors()}, {"warm_sends", osc->warmed()}};
     j["viewers"] = web ? web->viewers() : 0;
     j["rss_mb"] = resident_mb();
     const auto si = client.server_info();
@@ -359,7 +359,15 @@ void Service::start() {
     m.web->start();
   }
   if (m.cfg.use_natnet) {
-    m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); });
+    // While busy-polling, keep the networks and the kernel's UDP send path in the caches
+    // between frames (Tracker::warm, OscSender::warm).
+    natnet::IdleCallback warm;
+    if (m.cfg.natnet.spin && m.cfg.natnet.idle_period_us > 0)
+      warm = [&m] {
+        for (const auto& t : m.trackers) t.warm();
+        if (m.osc) m.osc->warm();
+      };
+    m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); }, std::move(warm));
     m.from_replay = m.client.server_info().app_name == "fingertrack replay";
   }
   m.started = m.window_start = natnet::Clock::now();

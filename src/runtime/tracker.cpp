@@ -396,6 +396,13 @@ void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, 
   m.scale = s;
 }
 
+void Tracker::warm() const noexcept {
+  Labels l;
+  std::array<Eigen::Vector3f, 15> j;
+  networks(impl_->tip, impl_->scale, l, j);
+  asm volatile("" : : "r"(j.data()), "r"(&l) : "memory");  // the results count as used
+}
+
 const char* Tracker::batch_instruction_set() noexcept {
   if (kernels::have_avx512()) return "avx512";
 #if defined(__AVX2__) && defined(__FMA__)

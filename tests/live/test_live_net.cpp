@@ -60,13 +60,18 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
   cc.command_port = ports.command;
   cc.data_port = ports.data;
   cc.spin = spin;
+  cc.idle_period_us = 500;
   natnet::Client client(cc);
   std::mutex mu;
   std::vector<natnet::Frame> got;
-  client.start([&](const natnet::Frame& f, natnet::Clock::time_point) {
-    std::lock_guard lk(mu);
-    if (got.size() < 200) got.push_back(f);
-  });
+  std::atomic<long> idle{0};
+  const auto t0 = natnet::Clock::now();
+  client.start(
+      [&](const natnet::Frame& f, natnet::Clock::time_point) {
+        std::lock_guard lk(mu);
+        if (got.size() < 200) got.push_back(f);
+      },
+      [&] { ++idle; });
   EXPECT_EQ(client.server_info().app_name, "fingertrack replay");
   EXPECT_EQ(client.server_info().natnet.str(), version);
   EXPECT_EQ(client.transport(), multicast ? natnet::Transport::Multicast : natnet::Transport::Unicast);
@@ -79,7 +84,15 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
     if (got.size() >= 200) break;
   }
   client.stop();
+  const double elapsed_us = std::chrono::duration<double, std::micro>(natnet::Clock::now() - t0).count();
   server.stop();
+  // The idle callback runs only while busy-polling, at most once per period.
+  if (spin) {
+    EXPECT_GT(idle.load(), 10);
+    EXPECT_LE(idle.load(), elapsed_us / cc.idle_period_us + 2);
+  } else {
+    EXPECT_EQ(idle.load(), 0);
+  }
   std::lock_guard lk(mu);
   ASSERT_GE(got.size(), 200u);
   // Frames are consecutive and carry the take: one rigid body and the take's visible tips.
@@ -274,6 +287,113 @@ TEST(LiveOsc, BundleCarriesEveryJointAndFlag) {
   EXPECT_EQ(inbox.ints["/fingertrack/right/body"], (std::vector<int>{1}));
   EXPECT_EQ(inbox.ints["/fingertrack/left/body"], (std::vector<int>{0}));
   EXPECT_EQ(inbox.floats.count("/fingertrack/left/joint/Pinky_Tip"), 1u);
+}
+
+// The datagram serve sends is byte for byte the bundle liblo's own API builds from the same
+// values (the sender rewrites arguments in place), in Motive's frame and mirrored for Unity.
+lo_message osc_floats(std::initializer_list<float> fs, std::initializer_list<int> is = {}) {
+  lo_message m = lo_message_new();
+  for (float f : fs) lo_message_add_float(m, f);
+  for (int i : is) lo_message_add_int32(m, i);
+  return m;
+}
+
+TEST(LiveOsc, DatagramIsLibloSerialisationOfTheFrame) {
+  for (const auto frame : {live::OscFrame::Motive, live::OscFrame::Unity}) {
+    boost::asio::io_context io;
+    boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
+    live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"left", "right"}, frame);
+    const float sx = frame == live::OscFrame::Unity ? -1.f : 1.f;
+    std::vector<live::HandState> hands(2);
+    hands[0].side = "left";
+    std::vector<std::string> paths;  // lo_bundle_add_message keeps the path pointers
+    paths.reserve(64);
+    lo_bundle want = lo_bundle_new(LO_TT_IMMEDIATE);
+    auto add = [&](const std::string& path, lo_message m) { paths.push_back(path), lo_bundle_add_message(want, paths.back().c_str(), m); };
+    for (int round = 0; round < 3; ++round) {  // later frames overwrite every argument of earlier ones
+      for (size_t k = 0; k < hands.size(); ++k) {
+        auto& h = hands[k];
+        for (int j = 0; j < kJoints; ++j) h.out.joints[j] = Eigen::Vector3f(0.01f * j + k + round, -0.25f * j, 1e-3f * j * j - round);
+        h.out.confidence = {0.1f * round, 0.2f, 0.3f + k, 0.4f, 0.5f};
+        h.out.flags = round == 2 ? kFlagBodyLost | kFlagTipOccluded : 0;
+        h.out.finger_flags = {0, static_cast<uint32_t>(round), 0, kFlagTipOccluded, 7};
+        h.body_valid = round != 1;
+        h.world_T_body = {Quat(Eigen::AngleAxisd(0.3 + round, Vec3(1, 2, 3).normalized())), Vec3(0.1 * round, 1.2, -0.3 - k)};
+      }
+      ASSERT_TRUE(osc.send(1000 + round, 4.25 + round, hands));
+    }
+    lo_message header = lo_message_new();
+    lo_message_add_int32(header, 1002);
+    lo_message_add_float(header, 6.25f);
+    lo_message_add_int32(header, 2);
+    add("/fingertrack/frame", header);
+    for (const auto& h : hands) {
+      const std::string base = "/fingertrack/" + h.side + "/";
+      lo_message js = lo_message_new();
+      for (const auto& p : h.out.joints) lo_message_add_float(js, sx * p.x()), lo_message_add_float(js, p.y()), lo_message_add_float(js, p.z());
+      add(base + "joints", js);
+      const auto& b = h.world_T_body;
+      add(base + "body", osc_floats({sx * float(b.t.x()), float(b.t.y()), float(b.t.z()), float(b.q.x()), sx * float(b.q.y()), sx * float(b.q.z()), float(b.q.w())},
+                                     {h.body_valid ? 1 : 0}));
+      const auto& c = h.out.confidence;
+      add(base + "confidence", osc_floats({c[0], c[1], c[2], c[3], c[4]}));
+      const auto& ff = h.out.finger_flags;
+      add(base + "flags", osc_floats({}, {int(h.out.flags), int(ff[0]), int(ff[1]), int(ff[2]), int(ff[3]), int(ff[4])}));
+      for (int j = 0; j < kJoints; ++j) {
+        const auto& p = h.out.joints[j];
+        add(base + "joint/" + joint_name(j), osc_floats({sx * p.x(), p.y(), p.z()}));
+      }
+    }
+    std::vector<char> expect(lo_bundle_length(want));
+    size_t len = expect.size();
+    ASSERT_NE(lo_bundle_serialise(want, expect.data(), &len), nullptr);
+    lo_bundle_free_recursive(want);
+    std::vector<char> got(65536);
+    for (int round = 0; round < 3; ++round) got.resize(sock.receive(boost::asio::buffer(got.data(), 65536)));
+    EXPECT_EQ(got.size(), expect.size());
+    EXPECT_TRUE(got == expect) << "the last datagram differs from liblo's serialisation (frame " << int(frame) << ")";
+    EXPECT_EQ(osc.sent(), 3u);
+    EXPECT_EQ(osc.errors(), 0u);
+  }
+}
+
+// warm() exercises the send path without sending anything to the target.
+TEST(LiveOsc, WarmSendsNothingToTheTarget) {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
+  live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"right"});
+  std::vector<live::HandState> hands(1);
+  for (int k = 0; k < 1000; ++k) osc.warm();  // more than a socket buffer holds: it is drained
+  EXPECT_EQ(osc.warmed(), 1000u);
+  EXPECT_EQ(osc.sent(), 0u);
+  boost::system::error_code ec;
+  EXPECT_EQ(sock.available(ec), 0u);
+  ASSERT_TRUE(osc.send(7, 0.5, hands));
+  std::vector<char> got(65536);
+  got.resize(sock.receive(boost::asio::buffer(got)));
+  EXPECT_GT(got.size(), 16u);
+  EXPECT_EQ(sock.available(ec), 0u);  // exactly the one bundle
+  EXPECT_EQ(osc.errors(), 0u);
+}
+
+// Nobody listens yet (a game engine not started): the connected socket's "port unreachable" is
+// no error, and bundles arrive once a receiver binds the port.
+TEST(LiveOsc, ReceiverStartedLaterGetsBundles) {
+  uint16_t port;
+  {
+    boost::asio::io_context io;
+    boost::asio::ip::udp::socket probe(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
+    port = probe.local_endpoint().port();
+  }
+  live::OscSender osc("127.0.0.1:" + std::to_string(port), {"right"});
+  std::vector<live::HandState> hands(1);
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(osc.send(k, k / 240.0, hands)) << "send " << k;
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), port));
+  EXPECT_TRUE(osc.send(5, 5 / 240.0, hands));
+  std::vector<char> got(65536);
+  EXPECT_GT(sock.receive(boost::asio::buffer(got)), 0u);
+  EXPECT_EQ(osc.errors(), 0u);
 }
 
 TEST(LiveOsc, BadTargetsAreRefused) {

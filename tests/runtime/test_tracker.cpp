@@ -222,6 +222,37 @@ TEST(Tracker, PerFramePathDoesNotAllocate) {
   EXPECT_EQ(g_allocs.load() - before, 0);
 }
 
+// warm() between frames (what a busy-polling serve does) changes nothing a frame returns, and
+// allocates nothing either.
+TEST(Tracker, WarmBetweenFramesChangesNoOutput) {
+  const auto s = live_take(78, 3);
+  const auto& t = s.capture.take;
+  TrackerConfig cfg;
+  cfg.smoothing = true;  // the filter's state must not move either
+  Tracker plain(model(), cfg), warmed(model(), cfg);
+  std::vector<float> m;
+  m.reserve(3 * t.markers.size());
+  FrameOutput a, b;
+  size_t compared = 0;
+  const long before = g_allocs.load();
+  for (size_t f = 0; f < t.frames; ++f) {
+    m.clear();
+    for (const auto& mk : t.markers)
+      if (!mk.labelled && finite(mk.p[f])) m.insert(m.end(), {float(mk.p[f].x()), float(mk.p[f].y()), float(mk.p[f].z())});
+    const FrameInput in{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], m.data(), static_cast<int>(m.size() / 3)};
+    plain.process(in, a);
+    for (int k = 0; k < 1 + static_cast<int>(f % 3); ++k) warmed.warm();
+    warmed.process(in, b);
+    ASSERT_EQ(a.flags, b.flags) << "frame " << f;
+    ASSERT_EQ(a.marker_of_finger, b.marker_of_finger) << "frame " << f;
+    ASSERT_EQ(a.confidence, b.confidence) << "frame " << f;
+    for (int j = 0; j < 20; ++j) ASSERT_EQ(a.joints[j], b.joints[j]) << "frame " << f << " joint " << j;
+    ++compared;
+  }
+  EXPECT_EQ(g_allocs.load() - before, 0);
+  EXPECT_EQ(compared, t.frames);
+}
+
 TEST(Tracker, TracksSimulatedHandsBothSides) {
   for (int side : {0, 1}) {
     const auto r = track(live_take(300 + side, 20, side), TrackerConfig{});

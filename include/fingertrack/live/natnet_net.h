@@ -32,6 +32,9 @@ struct ClientConfig {
   /// Busy-poll the sockets instead of sleeping in epoll: no wake-up per frame and a core kept
   /// warm between frames, for the lowest and steadiest latency; costs that core at 100 %.
   bool spin = false;
+  /// While spinning, the idle callback (Client::start) runs when no datagram is waiting, at
+  /// most once per this period (0: never): a frame that arrives meanwhile waits for it (~2 us).
+  double idle_period_us = 100;
 };
 
 struct ClientStats {
@@ -46,6 +49,8 @@ struct ClientStats {
 
 /// Called on the client's thread for every new frame, with the time its datagram was read.
 using FrameCallback = std::function<void(const Frame&, Clock::time_point received)>;
+/// Called on the client's thread between frames when it busy-polls (ClientConfig::spin).
+using IdleCallback = std::function<void()>;
 
 class Client {
  public:
@@ -54,9 +59,10 @@ class Client {
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
 
-  /// Connects (NAT_CONNECT, server info, model definitions) and starts streaming to cb.
+  /// Connects (NAT_CONNECT, server info, model definitions) and starts streaming to cb;
+  /// idle, when given, runs between frames while spinning (see ClientConfig::idle_period_us).
   /// Throws std::runtime_error when no server answers within connect_timeout_s.
-  void start(FrameCallback cb);
+  void start(FrameCallback cb, IdleCallback idle = {});
   void stop();
   ServerInfo server_info() const;
   ModelDef model_def() const;

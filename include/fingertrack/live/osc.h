@@ -34,13 +34,18 @@ class OscSender {
   /// Sends one bundle. The messages are built once; per frame only their arguments change.
   /// Returns false when the socket refused the datagram (counted in errors()).
   bool send(int32_t frame_number, double timestamp, const std::vector<HandState>& hands);
+  /// Sends the last bundle to a loopback socket of the sender's own, and drains it: between
+  /// frames of a busy-polling serve, this keeps the kernel's UDP send path in the caches.
+  /// Nothing reaches the target; counted in warmed(), not in sent().
+  void warm() noexcept;
   uint64_t errors() const { return errors_; }
+  uint64_t warmed() const { return warmed_; }
   uint64_t sent() const { return sent_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  uint64_t errors_ = 0, sent_ = 0;
+  uint64_t errors_ = 0, sent_ = 0, warmed_ = 0;
 };
 
 }  // namespace ft::live
