@@ -29,16 +29,21 @@ grep -q " /fingertrack/frame ifi " osc.txt || fail "no frame header"
 grep -q " /fingertrack/right/flags iiiiii " osc.txt || fail "no flags"
 echo "multicast: $frames frames, $(grep -c ' /fingertrack/frame ' osc.txt) OSC bundles received by oscdump"
 
-# Unicast, as Motive's Unicast setting: the client follows the server info; NatNet 3.0.
+# Unicast, as Motive's Unicast setting: the client follows the server info; NatNet 3.0. serve
+# busy-polls with warm-ups (the OSC target need not listen: warm-ups never reach it).
 "$BIN" replay right.c3d --unicast --natnet-version 3.0 --rate 240 --loop --command-port 25593 --data-port 25594 --duration 6 > replay2.txt & REPLAY=$!
 sleep 0.5
-"$BIN" serve --natnet 127.0.0.1 --command-port 25593 --data-port 25594 --http off --duration 2 --quiet --report report2.json > serve2.txt
+"$BIN" serve --natnet 127.0.0.1 --command-port 25593 --data-port 25594 --http off --duration 2 --quiet --report report2.json \
+  --spin --warm-period 200 --osc 127.0.0.1:25597 > serve2.txt
 kill $REPLAY 2>/dev/null || true; wait 2>/dev/null || true
 grep -q '"transport":"unicast"' report2.json || fail "not unicast: $(cat report2.json)"
 grep -q '"natnet":"3.0"' report2.json || fail "not NatNet 3.0"
 frames=$(sed -n 's/.*"frames_in":\([0-9]*\).*/\1/p' report2.json)
 [ "${frames:-0}" -gt 300 ] || fail "unicast: only ${frames:-0} frames"
-echo "unicast: $frames frames"
+grep -q '"thread":"busy-polling"' report2.json || fail "not busy-polling: $(cat report2.json)"
+warm=$(sed -n 's/.*"warm_sends":\([0-9]*\).*/\1/p' report2.json)
+[ "${warm:-0}" -gt 1000 ] || fail "spinning: only ${warm:-0} warm-ups in 2 s"
+echo "unicast: $frames frames, $warm warm-ups"
 
 # Errors a user can make.
 if "$BIN" serve --natnet 127.0.0.1 --command-port 25595 --data-port 25596 --http off --duration 1 > none.txt 2>&1; then fail "serve without a server succeeded"; fi

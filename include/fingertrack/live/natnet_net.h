@@ -33,7 +33,7 @@ struct ClientConfig {
   /// warm between frames, for the lowest and steadiest latency; costs that core at 100 %.
   bool spin = false;
   /// While spinning, the idle callback (Client::start) runs when no datagram is waiting, at
-  /// most once per this period (0: never): a frame that arrives meanwhile waits for it (~2 us).
+  /// most once per this period (0: never): a frame that arrives meanwhile waits for it.
   double idle_period_us = 100;
 };
 
