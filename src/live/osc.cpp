@@ -165,7 +165,7 @@ void OscSender::warm() noexcept {
   // The same datagram through the same socket to our own port: udp_sendmsg, the loopback
   // device and the receive path run as for a frame (an explicit address on a connected UDP
   // socket is allowed); then drained, so the socket never fills.
-  if (::sendto(m.fd, m.wire.data(), m.wire.size(), 0, reinterpret_cast<const sockaddr*>(&m.warm_to), sizeof m.warm_to) > 0) ++warmed_;
+  if (::sendto(m.fd, m.wire.data(), m.wire.size(), 0, reinterpret_cast<const sockaddr*>(&m.warm_to), sizeof m.warm_to) > 0) bump(warmed_);
   char b[16];
   while (::recv(m.warm_fd, b, sizeof b, MSG_DONTWAIT) > 0) {
   }
@@ -201,10 +201,10 @@ bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<H
   // on the next send, which then did not go out: send it again.
   if (n < 0 && errno == ECONNREFUSED) n = ::send(m.fd, w, m.wire.size(), 0);
   if (n != static_cast<ssize_t>(m.wire.size())) {
-    ++errors_;
+    bump(errors_);
     return false;
   }
-  ++sent_;
+  bump(sent_);
   return true;
 }
 

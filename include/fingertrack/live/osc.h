@@ -1,6 +1,7 @@
 // OSC output (liblo): one bundle per mocap frame, addresses documented in docs/live.md.
 #pragma once
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -38,14 +39,16 @@ class OscSender {
   /// frames of a busy-polling serve, this keeps the kernel's UDP send path in the caches.
   /// Nothing reaches the target; counted in warmed(), not in sent().
   void warm() noexcept;
-  uint64_t errors() const { return errors_; }
-  uint64_t warmed() const { return warmed_; }
-  uint64_t sent() const { return sent_; }
+  uint64_t errors() const { return errors_.load(std::memory_order_relaxed); }
+  uint64_t warmed() const { return warmed_.load(std::memory_order_relaxed); }
+  uint64_t sent() const { return sent_.load(std::memory_order_relaxed); }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  uint64_t errors_ = 0, sent_ = 0, warmed_ = 0;
+  // Written by the sending thread only, read by the status thread.
+  static void bump(std::atomic<uint64_t>& c) noexcept { c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed); }
+  std::atomic<uint64_t> errors_{0}, sent_{0}, warmed_{0};
 };
 
 }  // namespace ft::live
