@@ -66,8 +66,9 @@ struct OscSender::Impl {
   };
   std::vector<HandArgs> hands;
 
-  int warm_fd = -1;  // a loopback socket of our own that warm() sends to
-  sockaddr_in warm_to{};
+  int warm_fd = -1;  // a loopback socket of our own (the target's address family) that warm() sends to
+  sockaddr_storage warm_to{};
+  socklen_t warm_len = 0;
   ~Impl() {
     if (fd >= 0) ::close(fd);
     if (warm_fd >= 0) ::close(warm_fd);
@@ -86,19 +87,28 @@ OscSender::OscSender(const std::string& target, const std::vector<std::string>& 
   addrinfo hints{}, *res = nullptr;
   hints.ai_socktype = SOCK_DGRAM;
   if (getaddrinfo(host.c_str(), port.c_str(), &hints, &res) != 0 || !res) throw std::invalid_argument("OSC target '" + target + "': cannot resolve " + host);
-  m.fd = ::socket(res->ai_family, SOCK_DGRAM, 0);
+  const int family = res->ai_family;
+  m.fd = ::socket(family, SOCK_DGRAM, 0);
   // A connected UDP socket sends without a route lookup per datagram; connect() only records
   // the destination, so it succeeds whether or not anything listens there yet.
   const int rc = m.fd < 0 ? -1 : ::connect(m.fd, res->ai_addr, res->ai_addrlen);
   freeaddrinfo(res);
   if (m.fd < 0) throw std::runtime_error("OSC: cannot open a UDP socket");
   if (rc != 0) throw std::runtime_error("OSC target '" + target + "': " + std::strerror(errno));
-  m.warm_fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK, 0);
-  m.warm_to.sin_family = AF_INET;
-  m.warm_to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t wl = sizeof m.warm_to;
-  if (m.warm_fd < 0 || ::bind(m.warm_fd, reinterpret_cast<const sockaddr*>(&m.warm_to), sizeof m.warm_to) != 0 ||
-      ::getsockname(m.warm_fd, reinterpret_cast<sockaddr*>(&m.warm_to), &wl) != 0)
+  if (family == AF_INET6) {
+    auto& a = reinterpret_cast<sockaddr_in6&>(m.warm_to);
+    a.sin6_family = AF_INET6;
+    a.sin6_addr = in6addr_loopback;
+    m.warm_len = sizeof a;
+  } else {
+    auto& a = reinterpret_cast<sockaddr_in&>(m.warm_to);
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    m.warm_len = sizeof a;
+  }
+  m.warm_fd = ::socket(family, SOCK_DGRAM | SOCK_NONBLOCK, 0);
+  if (m.warm_fd < 0 || ::bind(m.warm_fd, reinterpret_cast<const sockaddr*>(&m.warm_to), m.warm_len) != 0 ||
+      ::getsockname(m.warm_fd, reinterpret_cast<sockaddr*>(&m.warm_to), &m.warm_len) != 0)
     throw std::runtime_error(std::string("OSC: cannot open a loopback socket for warm(): ") + std::strerror(errno));
 
   // The bundle, built and serialised by liblo once. Paths must outlive the bundle.
@@ -165,7 +175,7 @@ void OscSender::warm() noexcept {
   // The same datagram through the same socket to our own port: udp_sendmsg, the loopback
   // device and the receive path run as for a frame (an explicit address on a connected UDP
   // socket is allowed); then drained, so the socket never fills.
-  if (::sendto(m.fd, m.wire.data(), m.wire.size(), 0, reinterpret_cast<const sockaddr*>(&m.warm_to), sizeof m.warm_to) > 0) bump(warmed_);
+  if (::sendto(m.fd, m.wire.data(), m.wire.size(), 0, reinterpret_cast<const sockaddr*>(&m.warm_to), m.warm_len) > 0) bump(warmed_);
   char b[16];
   while (::recv(m.warm_fd, b, sizeof b, MSG_DONTWAIT) > 0) {
   }

@@ -357,23 +357,33 @@ TEST(LiveOsc, DatagramIsLibloSerialisationOfTheFrame) {
   }
 }
 
-// warm() exercises the send path without sending anything to the target.
+// warm() exercises the send path without sending anything to the target, over IPv4 and IPv6
+// (where the machine has ::1).
 TEST(LiveOsc, WarmSendsNothingToTheTarget) {
-  boost::asio::io_context io;
-  boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
-  live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"right"});
-  std::vector<live::HandState> hands(1);
-  for (int k = 0; k < 1000; ++k) osc.warm();  // more than a socket buffer holds: it is drained
-  EXPECT_EQ(osc.warmed(), 1000u);
-  EXPECT_EQ(osc.sent(), 0u);
-  boost::system::error_code ec;
-  EXPECT_EQ(sock.available(ec), 0u);
-  ASSERT_TRUE(osc.send(7, 0.5, hands));
-  std::vector<char> got(65536);
-  got.resize(sock.receive(boost::asio::buffer(got)));
-  EXPECT_GT(got.size(), 16u);
-  EXPECT_EQ(sock.available(ec), 0u);  // exactly the one bundle
-  EXPECT_EQ(osc.errors(), 0u);
+  for (const std::string host : {"127.0.0.1", "::1"}) {
+    boost::asio::io_context io;
+    boost::asio::ip::udp::socket sock(io);
+    boost::system::error_code ec;
+    sock.open(host == "::1" ? boost::asio::ip::udp::v6() : boost::asio::ip::udp::v4(), ec);
+    if (!ec) sock.bind(boost::asio::ip::udp::endpoint(boost::asio::ip::make_address(host), 0), ec);
+    if (ec && host == "::1") {
+      std::printf("no IPv6 loopback here (%s): IPv4 only\n", ec.message().c_str());
+      continue;
+    }
+    ASSERT_FALSE(ec) << ec.message();
+    live::OscSender osc(host + ":" + std::to_string(sock.local_endpoint().port()), {"right"});
+    std::vector<live::HandState> hands(1);
+    for (int k = 0; k < 1000; ++k) osc.warm();  // more than a socket buffer holds: it is drained
+    EXPECT_EQ(osc.warmed(), 1000u) << host;
+    EXPECT_EQ(osc.sent(), 0u);
+    EXPECT_EQ(sock.available(ec), 0u) << host;
+    ASSERT_TRUE(osc.send(7, 0.5, hands)) << host;
+    std::vector<char> got(65536);
+    got.resize(sock.receive(boost::asio::buffer(got)));
+    EXPECT_GT(got.size(), 16u);
+    EXPECT_EQ(sock.available(ec), 0u) << host;  // exactly the one bundle
+    EXPECT_EQ(osc.errors(), 0u) << host;
+  }
 }
 
 // Nobody listens yet (a game engine not started): the connected socket's "port unreachable" is
