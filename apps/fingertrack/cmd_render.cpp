@@ -37,15 +37,11 @@ void add_render(CLI::App& app, Runner& run) {
           const auto h = sim::nominal_hand(L, sim::parse_side(a->side));
           const auto lib = sim::key_poses(h);
           for (const auto& name : a->poses) {
-            bool found = false;
-            for (const auto& k : lib)
-              if (k.name == name) {
-                char t[96];
-                std::snprintf(t, sizeof t, "%s, %.1f cm", name.c_str(), L * 100);
-                views.push_back({t, h, k.q, true});
-                found = true;
-              }
-            if (!found) throw std::invalid_argument("unknown key pose '" + name + "'");
+            const sim::KeyPose* k = sim::find_key_pose(lib, name);
+            if (!k) throw std::invalid_argument("unknown key pose '" + name + "'");
+            char t[96];
+            std::snprintf(t, sizeof t, "%s, %.1f cm", name.c_str(), L * 100);
+            views.push_back({t, h, k->q, true});
           }
         }
         render::hand_grid_png(a->out, views, a->cols);

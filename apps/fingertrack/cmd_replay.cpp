@@ -1,6 +1,3 @@
-#include <atomic>
-#include <csignal>
-#include <cstdlib>
 #include <cstdio>
 #include <thread>
 
@@ -11,7 +8,6 @@
 namespace ft::cli {
 
 namespace {
-std::atomic<bool> g_stop{false};
 struct ReplayArgs {
   std::vector<std::string> takes;
   double rate = 0, duration = 0;
@@ -59,15 +55,9 @@ void add_replay(CLI::App& app, Runner& run) {
                   sc.multicast ? ("to multicast " + sc.multicast_group + ":" + std::to_string(sc.data_port) + " via " + sc.bind).c_str()
                                : "to each connected client (unicast)");
       std::fflush(stdout);
-      // The first Ctrl-C stops cleanly (report written, sockets closed); a second one exits at once.
-      std::signal(SIGINT, [](int) {
-        if (g_stop.exchange(true)) std::_Exit(130);
-      });
-      std::signal(SIGTERM, [](int) {
-        if (g_stop.exchange(true)) std::_Exit(143);
-      });
+      const auto& stop = stop_on_signals();
       const auto t0 = std::chrono::steady_clock::now();
-      while (!g_stop && !server.finished()) {
+      while (!stop && !server.finished()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         if (a->duration > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= a->duration) break;
       }

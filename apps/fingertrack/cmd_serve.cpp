@@ -1,6 +1,3 @@
-#include <atomic>
-#include <csignal>
-#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +11,6 @@
 namespace ft::cli {
 
 namespace {
-std::atomic<bool> g_stop{false};
 struct ServeArgs {
   std::string natnet, model, osc, osc_frame = "motive", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
                       transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
@@ -64,7 +60,7 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--cpu", a->cpu, "pin the thread that receives and tracks frames to this core");
   c->add_flag("--realtime", a->realtime, "run that thread SCHED_FIFO, so no other process preempts a frame (root or CAP_SYS_NICE)");
   c->add_flag("--spin", a->spin, "busy-poll the NatNet sockets: no wake-up per frame, the lowest latency; keeps one core at 100 %");
-  c->add_option("--warm-period", a->warm_period, "with --spin: run the networks on the last frame every this many microseconds between frames, to keep them in the caches (0: off)")
+  c->add_option("--warm-period", a->warm_period, "with --spin: every this many microseconds between frames, run the networks on the last frame and send its bundle to a loopback socket of our own, to keep them in the caches (0: off)")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
@@ -140,16 +136,10 @@ void add_serve(CLI::App& app, Runner& run) {
                   cfg.http_port >= 0 ? (", browser hand at http://" + cfg.http_bind + ":" + std::to_string(service.http_port()) + "/").c_str() : "");
       if (const auto ts = service.thread_setup(); !ts.empty()) std::printf("serve: NatNet thread %s\n", ts.c_str());
       std::fflush(stdout);
-      // The first Ctrl-C stops cleanly (report written, sockets closed); a second one exits at once.
-      std::signal(SIGINT, [](int) {
-        if (g_stop.exchange(true)) std::_Exit(130);
-      });
-      std::signal(SIGTERM, [](int) {
-        if (g_stop.exchange(true)) std::_Exit(143);
-      });
+      const auto& stop = stop_on_signals();
       const auto t0 = std::chrono::steady_clock::now();
       auto next_line = t0 + std::chrono::seconds(1);
-      while (!g_stop) {
+      while (!stop) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
         const auto now = std::chrono::steady_clock::now();
         if (now >= next_line) {

@@ -1,6 +1,9 @@
 // Subcommands of the fingertrack CLI.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
 #include <functional>
 
 namespace ft::cli {
@@ -19,5 +22,19 @@ void add_solve(CLI::App& app, Runner& run);
 void add_calibrate(CLI::App& app, Runner& run);
 void add_replay(CLI::App& app, Runner& run);
 void add_serve(CLI::App& app, Runner& run);
+
+/// For the long-running commands (serve, replay): installs the SIGINT/SIGTERM handlers and
+/// returns the flag they set. The first signal asks for a clean stop (report written, sockets
+/// closed); a second one exits at once.
+inline const std::atomic<bool>& stop_on_signals() {
+  static std::atomic<bool> stop{false};
+  std::signal(SIGINT, [](int) {
+    if (stop.exchange(true)) std::_Exit(130);
+  });
+  std::signal(SIGTERM, [](int) {
+    if (stop.exchange(true)) std::_Exit(143);
+  });
+  return stop;
+}
 
 }  // namespace ft::cli

@@ -17,11 +17,10 @@ namespace {
 // The five fingertip markers of a nominal hand held flat, in the hand frame.
 std::array<Vec3, 5> flat_tips(double length, Side side) {
   const HandParams h = nominal_hand(length, side);
-  Dof q{};
-  for (const auto& k : key_poses(h))
-    if (k.name == "flat") q = k.q;
+  const auto lib = key_poses(h);
+  const KeyPose* flat = find_key_pose(lib, "flat");
   HandState st;
-  forward_kinematics(h, q, st);
+  forward_kinematics(h, flat ? flat->q : Dof{}, st);
   std::array<double, kJoints> slide{};
   std::array<Vec3, kJoints> mk;
   skin_markers(h, st, slide, mk);

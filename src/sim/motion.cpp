@@ -50,9 +50,7 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
   m.target.resize(n);
 
   auto log_uniform = [&](double lo, double hi) { return lo * std::pow(hi / lo, u(rng)); };
-  const KeyPose* hold = nullptr;
-  for (const auto& k : lib)
-    if (k.name == opt.hold_pose) hold = &k;
+  const KeyPose* hold = opt.hold_pose.empty() ? nullptr : find_key_pose(lib, opt.hold_pose);
   if (!opt.hold_pose.empty() && !hold) throw std::invalid_argument("unknown key pose '" + opt.hold_pose + "'");
   auto pick_target = [&](std::string& name) {
     if (hold) {  // held again and again, never quite the same
@@ -73,10 +71,8 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
   };
 
   // Finger timeline.
-  std::string cur_name = "relaxed";
-  Dof cur = lib[2].q;
-  for (const auto& k : lib)
-    if (k.name == (hold ? hold->name : std::string("relaxed"))) cur = k.q;
+  const KeyPose* start = hold ? hold : find_key_pose(lib, "relaxed");
+  Dof cur = start ? start->q : lib[2].q;
   size_t f = 0;
   while (f < n) {
     std::string next_name;
@@ -94,7 +90,6 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
       m.target[f] = next_name;
     }
     cur = next;
-    cur_name = next_name;
   }
 
   // Tremor and slow postural drift on every joint.

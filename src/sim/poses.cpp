@@ -58,6 +58,12 @@ Dof to_dof(const Spec& s) {
 }
 }  // namespace
 
+const KeyPose* find_key_pose(const std::vector<KeyPose>& lib, const std::string& name) {
+  for (const auto& k : lib)
+    if (k.name == name) return &k;
+  return nullptr;
+}
+
 std::vector<std::string> key_pose_names() {
   std::vector<std::string> n;
   for (const auto& s : specs()) n.emplace_back(s.name);

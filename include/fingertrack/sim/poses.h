@@ -17,6 +17,9 @@ struct KeyPose {
 /// for one hand; pinches and grips bring the thumb to its target by IK for this hand's size.
 std::vector<KeyPose> key_poses(const HandParams& h);
 
+/// The key pose of that name in lib, or nullptr.
+const KeyPose* find_key_pose(const std::vector<KeyPose>& lib, const std::string& name);
+
 /// Names of the key poses, in library order.
 std::vector<std::string> key_pose_names();
 
