@@ -33,24 +33,16 @@ if(FINGERTRACK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The fuzz preset (clang, libFuzzer + ASan/UBSan) builds only the NatNet decoder's fuzz target.
+# The fuzz preset (clang, libFuzzer + ASan/UBSan) builds the readers and the NatNet decoders
+# with coverage instrumentation and one libFuzzer target per reader (scripts/fuzz runs them).
 option(FINGERTRACK_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
 if(FINGERTRACK_FUZZ)
-  add_library(ft_live_proto src/live/natnet.cpp)
-  target_include_directories(ft_live_proto PUBLIC include)
-  target_compile_options(ft_live_proto PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
-  add_executable(fuzz_natnet tests/live/fuzz_natnet.cpp)
-  target_compile_options(fuzz_natnet PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_natnet PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fuzz_natnet PRIVATE ft_live_proto)
-  return()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # core: geometry, topology, takes. Eigen only.
 add_library(ft_core
@@ -58,6 +50,7 @@ add_library(ft_core
   src/core/take.cpp
   src/core/rigid.cpp
   src/core/error.cpp
+  src/core/input.cpp
   src/core/features.cpp
   src/core/mlp.cpp
   src/core/assignment.cpp
@@ -75,10 +68,29 @@ add_library(ft_io
   src/io/text.cpp
   src/io/formats.cpp
   src/io/truth.cpp
-  src/io/bundle.cpp)
+  src/io/bundle.cpp
+  src/io/json_field.cpp)
 target_include_directories(ft_io PUBLIC include PRIVATE src)
 target_compile_definitions(ft_io PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(ft_io PUBLIC ft_core PRIVATE nlohmann_json::nlohmann_json)
+
+# The NatNet wire format and frame sequencing alone (fuzzed on their own; live builds on them).
+add_library(ft_live_proto src/live/natnet.cpp src/live/sequencer.cpp)
+target_include_directories(ft_live_proto PUBLIC include)
+
+set(FT_FUZZ_TARGETS natnet c3d motive_csv qualisys_tsv bvh bundle calibration)
+if(FINGERTRACK_FUZZ)
+  foreach(t ${FT_FUZZ_TARGETS})
+    add_executable(fuzz_${t} tests/fuzz/fuzz_${t}.cpp)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(fuzz_${t} PRIVATE ft_io ft_core ft_live_proto nlohmann_json::nlohmann_json)
+  endforeach()
+  return()
+endif()
+
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # sim: hand model, motion, markers.
 add_library(ft_sim
@@ -115,8 +127,6 @@ target_link_libraries(fingertrack_c PRIVATE ft_runtime -Wl,--exclude-libs,ALL)
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
-add_library(ft_live_proto src/live/natnet.cpp)  # the wire format alone (fuzzed on its own)
-target_include_directories(ft_live_proto PUBLIC include)
 add_library(ft_live
   src/live/natnet_net.cpp
   src/live/osc.cpp

@@ -20,7 +20,8 @@ function(ft_test name)
 endfunction()
 
 ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp)
-ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp)
+ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp io/test_hostile_input.cpp)
+target_compile_definitions(test_io PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_stats.cpp sim/test_calibration.cpp)
 target_link_libraries(test_sim PRIVATE ft_render)
 ft_test(test_train train/test_train.cpp)
@@ -31,14 +32,15 @@ target_include_directories(test_train SYSTEM PRIVATE /usr/include/opencv4)
 set(FT_BIN $<TARGET_FILE:fingertrack>)
 set(CLI_DIR ${CMAKE_CURRENT_BINARY_DIR}/cli)
 file(MAKE_DIRECTORY ${CLI_DIR})
-add_test(NAME cli.help COMMAND ${FT_BIN} --help)
-set_tests_properties(cli.help PROPERTIES PASS_REGULAR_EXPRESSION "synth.*info.*render.*stats|synth")
 add_test(NAME cli.synth_help COMMAND ${FT_BIN} synth --help)
 set_tests_properties(cli.synth_help PROPERTIES PASS_REGULAR_EXPRESSION "--layout.*--seconds")
 add_test(NAME cli.synth_info COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR} -DFIXTURES=${FT_FIXTURES}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_roundtrip.cmake)
-add_test(NAME cli.bad_file COMMAND ${FT_BIN} info ${CMAKE_CURRENT_SOURCE_DIR}/apps/not_a_take.c3d)
-set_tests_properties(cli.bad_file PROPERTIES WILL_FAIL FALSE PASS_REGULAR_EXPRESSION "not_a_take.c3d: byte 1: not a C3D file")
+# Help, exit statuses and bad input of every kind (it replaces a help test and a bad-file test
+# whose expressions passed whatever the exit status).
+add_test(NAME cli.input_errors COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/input-errors -DSRC=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_input_errors.cmake)
+set_tests_properties(cli.input_errors PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 ft_test(test_runtime runtime/test_tracker.cpp)
 target_link_libraries(test_runtime PRIVATE ft_runtime ft_torch)
@@ -53,7 +55,7 @@ add_test(NAME runtime.no_torch COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:fing
 add_test(NAME example_track_c COMMAND example_track_c ${PROJECT_SOURCE_DIR}/models/default)
 set_tests_properties(example_track_c PROPERTIES PASS_REGULAR_EXPRESSION "Pinky_Tip")
 
-ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp)
+ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp live/test_sequencer.cpp live/test_hostile_net.cpp)
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME live.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
@@ -72,3 +74,22 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
            -o ${CLI_DIR}/qualisys-relabelled.csv)
   set_tests_properties(cli.label_reference_qualisys PROPERTIES PASS_REGULAR_EXPRESSION "against the stripped labels: (100\\.000|99\\.9[0-9]*) %")
 endif()
+
+# Every reader's fuzz target, run briefly without libFuzzer (tests/fuzz/standalone_main.cpp):
+# the seeds and every input that once failed are replayed, then random mutations of them.
+# scripts/fuzz runs the same targets under libFuzzer for hours (docs/reliability.md).
+set(FT_FUZZ_SEEDS_natnet ${FT_FIXTURES}/natnet)
+set(FT_FUZZ_SEEDS_c3d ${FT_FIXTURES}/c3d/my-motion.c3d)
+set(FT_FUZZ_SEEDS_motive_csv ${FT_FIXTURES}/motive-csv/sample_optitrack_take_v1.21.csv)
+foreach(t ${FT_FUZZ_TARGETS})
+  add_executable(fuzz_${t}_run fuzz/fuzz_${t}.cpp fuzz/standalone_main.cpp)
+  target_link_libraries(fuzz_${t}_run PRIVATE ft_io ft_core ft_live_proto nlohmann_json::nlohmann_json)
+  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${t})
+  foreach(s ${FT_FUZZ_SEEDS_${t}})
+    if(EXISTS ${s})
+      list(APPEND inputs ${s})
+    endif()
+  endforeach()
+  add_test(NAME fuzz.${t} COMMAND fuzz_${t}_run --seconds 3 ${inputs})
+  set_tests_properties(fuzz.${t} PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
+endforeach()

@@ -14,7 +14,7 @@ namespace {
 struct ServeArgs {
   std::string natnet, model, osc, osc_frame = "motive", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
                       transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
-  std::vector<std::string> replay;
+  std::vector<std::string> replay, allow_origins;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
   double scale = 0, duration = 0, rate = 0, warm_period = 100;
   bool smooth = false, quiet = false, realtime = false, spin = false;
@@ -41,6 +41,9 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--osc-frame", a->osc_frame, "coordinates in OSC: motive (right-handed, y up) or unity (x mirrored)")->check(CLI::IsMember({"motive", "unity"}));
   c->add_option("--http", a->http, "port of the browser hand and /status, 0 for any free port, or off");
   c->add_option("--bind", a->bind, "address the web server listens on (127.0.0.1: this machine only)");
+  c->add_option("--allow-origin", a->allow_origins,
+                "pages of this origin (http://HOST[:PORT]) may open the viewer's WebSocket too; by default only pages this server serves may")
+      ->delimiter(',');
   c->add_option("--hands", a->hands, "hands to track, in rigid-body order: right, left or right,left");
   c->add_option("--rigid-bodies", a->bodies, "rigid body per hand (names or ids, comma-separated); default: the first, second, ... of the stream");
   c->add_option("--local", a->local, "local interface for the NatNet sockets and the multicast group");
@@ -88,6 +91,9 @@ void add_serve(CLI::App& app, Runner& run) {
       if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
       if (!calib.empty()) {
         const auto cf = read_calibration(calib);
+        for (const auto& s : sides)
+          if (!cf.side.empty() && cf.side != s)
+            throw std::invalid_argument(calib + ": calibrated on a " + cf.side + " hand, but serve tracks a " + s + " hand (--hands " + a->hands + ")");
         cfg.tracker.hand_T_body = cf.hand_T_body;
         cfg.tracker.scale = cf.scale;
       }
@@ -96,6 +102,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.osc = a->osc;
       cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
       cfg.http_bind = a->bind;
+      cfg.allow_origins = a->allow_origins;
       if (a->http == "off") cfg.http_port = -1;
       else {
         try {
@@ -162,7 +169,7 @@ void add_serve(CLI::App& app, Runner& run) {
       const auto st = service.status();
       std::printf("serve: %llu frames in, %llu out, %llu dropped; latency p50 %.0f us, p99 %.0f us, max %.0f us; rss %.1f MB\n",
                   static_cast<unsigned long long>(st.frames_in), static_cast<unsigned long long>(st.frames_out),
-                  static_cast<unsigned long long>(st.missing_frames + st.bad_packets), st.p50_us, st.p99_us, st.max_us, st.rss_mb);
+                  static_cast<unsigned long long>(st.dropped), st.p50_us, st.p99_us, st.max_us, st.rss_mb);
       return 0;
     };
   });

@@ -125,6 +125,8 @@ void add_solve(CLI::App& app, Runner& run) {
       if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
       if (!calib.empty()) {
         const auto c = read_calibration(calib);
+        if (!c.side.empty() && c.side != (cfg.left ? "left" : "right"))
+          throw std::invalid_argument(calib + ": calibrated on a " + c.side + " hand, but " + a->in + " is solved as a " + (cfg.left ? "left" : "right") + " hand");
         cfg.hand_T_body = c.hand_T_body;
         cfg.scale = c.scale;
       }
@@ -192,12 +194,15 @@ void add_solve(CLI::App& app, Runner& run) {
                   flag_count[0], flag_count[2], flag_count[3], flag_count[4], flag_count[5], flag_count[6]);
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       // Simulated input: score against the ground truth beside it.
-      if (std::filesystem::exists(truth_json_path(a->in))) {
-        const Truth truth = read_truth(a->in);
+      if (const auto truth = truth_for_scoring(a->in)) {
+        if (truth->points.frames != in.frames)
+          throw FormatError(truth_c3d_path(a->in), "", "holds " + std::to_string(truth->points.frames) + " frames, the take " + std::to_string(in.frames));
         double err = 0, err_tips = 0;
         size_t n = 0, nt = 0;
         for (int j = 0; j < kJoints; ++j) {
-          const auto& tm = truth.points.markers[*truth.points.find_marker("TM_" + joint_name(j))];
+          const auto ti = truth->points.find_marker("TM_" + joint_name(j));
+          if (!ti) throw FormatError(truth_c3d_path(a->in), "", "no point TM_" + joint_name(j));
+          const auto& tm = truth->points.markers[*ti];
           for (size_t f = 0; f < in.frames; ++f) {
             if (!finite(out.markers[j].p[f])) continue;
             const double d = (out.markers[j].p[f] - tm.p[f]).norm();
@@ -205,8 +210,10 @@ void add_solve(CLI::App& app, Runner& run) {
             else err += d, ++n;
           }
         }
-        std::printf("against the ground truth: %.2f mm per predicted joint (%.3f cm per frame), fingertips %.2f mm\n",
-                    n ? err / n * 1000 : 0.0, n ? err / n * 15 * 100 : 0.0, nt ? err_tips / nt * 1000 : 0.0);
+        if (n == 0) std::printf("against the ground truth: no joint was predicted in any frame (see the flags), nothing to score\n");
+        else
+          std::printf("against the ground truth: %.2f mm per predicted joint (%.3f cm per frame), fingertips %.2f mm\n", err / n * 1000,
+                      err / n * 15 * 100, nt ? err_tips / nt * 1000 : 0.0);
       }
       return 0;
     };

@@ -26,7 +26,7 @@ void add_synth(CLI::App& app, Runner& run) {
                                "Simulate a capture: a random hand of the population moving through key poses and random "
                                "poses, seen by a mocap system (noise, occlusions, ghosts). Writes the take (.c3d or .csv; "
                                ".bvh writes the skeleton animation) and its ground truth beside it "
-                               "(<stem>.truth.json, <stem>.truth.c3d).");
+                               "(<file>.truth.json, <file>.truth.c3d, e.g. take.c3d.truth.json, bound to this take by a fingerprint).");
   c->add_option("--layout", a->layout, "train20 (all 20 markers, labelled) or live5 (five fingertips, unlabelled cloud)")
       ->check(CLI::IsMember({"train20", "live5"}));
   c->add_option("--seconds", a->seconds, "length of the take (s)")->check(CLI::PositiveNumber);

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "fingertrack/json_field.h"
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/sweep.h"
 #include "train_common.h"
@@ -20,40 +21,61 @@ struct TrainArgs {
   uint64_t seed = 1;
 };
 
-void apply_config(const std::string& path, train::BundleOptions& o) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(path + ": byte " + std::to_string(e.byte) + ": " + e.what());
+// Unknown keys are errors: a misspelt "epoch" must not train with the default silently.
+void only_keys(const JsonField& f, std::initializer_list<const char*> keys) {
+  for (const auto& [k, v] : f.json().items()) {
+    bool known = false;
+    for (const char* x : keys) known |= k == x;
+    if (!known) {
+      std::string list;
+      for (const char* x : keys) list += (list.empty() ? "" : ", ") + std::string(x);
+      f.fail("unknown key '" + k + "' (known: " + list + ")");
+    }
   }
+}
+
+void apply_config(const std::string& path, train::BundleOptions& o) {
+  const nlohmann::json doc = read_json_file(path, "a training configuration");
+  const JsonField j(path, doc);
+  if (!doc.is_object()) j.fail("expected an object");
+  only_keys(j, {"pose", "labeller", "augment", "labeller_kind"});
   auto net = [&](const char* key, train::TrainConfig& c) {
-    if (!j.contains(key)) return;
-    const auto& n = j[key];
-    if (n.contains("hidden")) c.hidden = n["hidden"].get<std::vector<int>>();
-    if (n.contains("activation")) c.activation = parse_activation(n["activation"]);
-    if (n.contains("optimizer")) c.optimizer = n["optimizer"];
-    if (n.contains("lr")) c.lr = n["lr"];
-    if (n.contains("batch")) c.batch = n["batch"];
-    if (n.contains("epochs")) c.max_epochs = n["epochs"];
-    if (n.contains("seconds")) c.seconds = n["seconds"];
-    if (n.contains("reshuffle")) c.reshuffle = n["reshuffle"];
-    if (n.contains("seed")) c.seed = n["seed"];
+    if (!j.has(key)) return;
+    const JsonField n = j[key];
+    only_keys(n, {"hidden", "activation", "optimizer", "lr", "batch", "epochs", "seconds", "reshuffle", "seed"});
+    if (n.has("hidden")) {
+      c.hidden.clear();
+      for (size_t i = 0; i < n["hidden"].size(); ++i) c.hidden.push_back(static_cast<int>(n["hidden"][i].integer(1, 4096)));
+    }
+    if (n.has("activation")) try {
+        c.activation = parse_activation(n["activation"].string());
+      } catch (const std::invalid_argument& e) {
+        n["activation"].fail(e.what());
+      }
+    if (n.has("optimizer")) c.optimizer = n["optimizer"].one_of({"adam", "adagrad", "sgd", "rmsprop"});
+    if (n.has("lr")) c.lr = n["lr"].number(1e-9, 10);
+    if (n.has("batch")) c.batch = static_cast<int>(n["batch"].integer(0, 1 << 24));
+    if (n.has("epochs")) c.max_epochs = static_cast<int>(n["epochs"].integer(0, 1 << 30));
+    if (n.has("seconds")) c.seconds = n["seconds"].number(0, 1e7);
+    if (n.has("reshuffle")) c.reshuffle = n["reshuffle"].boolean();
+    if (n.has("seed")) c.seed = static_cast<uint64_t>(n["seed"].integer(0, INT64_MAX));
   };
   net("pose", o.pose);
   net("labeller", o.labeller);
-  if (j.contains("augment")) {
-    const auto& a = j["augment"];
-    o.augment.tip_noise = a.value("tip_noise_m", o.augment.tip_noise);
-    o.augment.body_jitter_m = a.value("body_jitter_m", o.augment.body_jitter_m);
-    o.augment.body_jitter_rad = a.value("body_jitter_rad", o.augment.body_jitter_rad);
-    o.augment.mount_m = a.value("mount_m", o.augment.mount_m);
-    o.augment.mount_rad = a.value("mount_rad", o.augment.mount_rad);
-    o.augment.scale_error = a.value("scale_error", o.augment.scale_error);
+  if (j.has("augment")) {
+    const JsonField a = j["augment"];
+    only_keys(a, {"tip_noise_m", "body_jitter_m", "body_jitter_rad", "mount_m", "mount_rad", "scale_error"});
+    auto get = [&](const char* k, double& v, double hi) {
+      if (a.has(k)) v = a[k].number(0, hi);
+    };
+    get("tip_noise_m", o.augment.tip_noise, 0.1);
+    get("body_jitter_m", o.augment.body_jitter_m, 0.1);
+    get("body_jitter_rad", o.augment.body_jitter_rad, 1);
+    get("mount_m", o.augment.mount_m, 0.1);
+    get("mount_rad", o.augment.mount_rad, 1);
+    get("scale_error", o.augment.scale_error, 1);
   }
-  if (j.contains("labeller_kind")) o.labeller_kind = j["labeller_kind"];
+  if (j.has("labeller_kind")) o.labeller_kind = j["labeller_kind"].one_of({"codes", "assignment", "both"});
 }
 }  // namespace
 
@@ -80,15 +102,6 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--seed", a->seed, "seed for data splits, simulation and initialisation");
   c->callback([a, &run]() {
     run = [a]() {
-      if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
-      auto sources = load_sources(a->takes, a->side);
-      if (a->sim.hands > 0) {
-        std::fprintf(stderr, "simulating %d hands x %d takes x %.0f s\n", a->sim.hands, a->sim.takes_per_hand, a->sim.seconds);
-        auto sim = simulated_sources(a->sim, a->seed);
-        for (auto& s : sim) sources.push_back(std::move(s));
-      }
-      const auto samples = train::collect_samples(sources);
-      std::fprintf(stderr, "%zu frames from %zu takes, %zu persons\n", samples.size(), sources.size(), samples.persons.size());
       train::BundleOptions o;
       o.seed = a->seed;
       o.split = train::parse_split(a->split);
@@ -107,7 +120,16 @@ void add_train(CLI::App& app, Runner& run) {
       o.augment.mount_m = 0.002;
       o.augment.mount_rad = 0.02;
       o.augment.scale_error = 0.03;
-      if (!a->config.empty()) apply_config(a->config, o);
+      if (!a->config.empty()) apply_config(a->config, o);  // before the takes: a bad config fails at once
+      if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
+      auto sources = load_sources(a->takes, a->side);
+      if (a->sim.hands > 0) {
+        std::fprintf(stderr, "simulating %d hands x %d takes x %.0f s\n", a->sim.hands, a->sim.takes_per_hand, a->sim.seconds);
+        auto sim = simulated_sources(a->sim, a->seed);
+        for (auto& s : sim) sources.push_back(std::move(s));
+      }
+      const auto samples = train::collect_samples(sources);
+      std::fprintf(stderr, "%zu frames from %zu takes, %zu persons\n", samples.size(), sources.size(), samples.persons.size());
       std::filesystem::create_directories(a->out);
       o.curves_dir = a->out;
       auto r = train::train_bundle(samples, o);

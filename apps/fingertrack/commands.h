@@ -4,7 +4,12 @@
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
+#include <cstdio>
 #include <functional>
+#include <optional>
+
+#include "fingertrack/error.h"
+#include "fingertrack/truth.h"
 
 namespace ft::cli {
 
@@ -22,6 +27,18 @@ void add_solve(CLI::App& app, Runner& run);
 void add_calibrate(CLI::App& app, Runner& run);
 void add_replay(CLI::App& app, Runner& run);
 void add_serve(CLI::App& app, Runner& run);
+
+/// The simulator's ground truth beside a take, for scoring: nullopt when there is none, or
+/// when the one there belongs to another take or is malformed (said on stderr: never scored).
+inline std::optional<Truth> truth_for_scoring(const std::string& take_path) {
+  if (!has_truth(take_path)) return std::nullopt;
+  try {
+    return read_truth(take_path);
+  } catch (const FormatError& e) {
+    std::fprintf(stderr, "fingertrack: not scored against the ground truth: %s\n", e.what());
+    return std::nullopt;
+  }
+}
 
 /// For the long-running commands (serve, replay): installs the SIGINT/SIGTERM handlers and
 /// returns the flag they set. The first signal asks for a clean stop (report written, sockets

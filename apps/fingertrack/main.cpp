@@ -23,14 +23,23 @@ int main(int argc, char** argv) {
   ft::cli::add_calibrate(app, run);
   ft::cli::add_replay(app, run);
   ft::cli::add_serve(app, run);
+  app.footer(
+      "Exit status: 0 done; 1 failed while running (a port taken, no NatNet server answered, a write failed); "
+      "2 bad input (the command line, or a file, model, calibration or configuration that cannot be used: the message "
+      "names it, with the line, byte or key); 130/143 stopped by a second Ctrl-C/SIGTERM.");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e);  // prints help, the version or the usage error
+    return rc == 0 ? 0 : 2;
   }
   try {
     return run();
   } catch (const ft::FormatError& e) {
+    std::cerr << "fingertrack: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    // Values that cannot be used: a missing rigid body, an unknown side, a bad address.
     std::cerr << "fingertrack: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

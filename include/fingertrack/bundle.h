@@ -20,15 +20,18 @@ struct ModelBundle {
 
 /// Writes dir/model.json (creates dir).
 void write_bundle(const std::string& dir, const ModelBundle& b);
-/// Reads dir/model.json; errors name the file and what is wrong.
+/// Reads dir/model.json, checking every field (shapes, finite weights of sane magnitude, known
+/// activations); errors name the file and the key.
 ModelBundle read_bundle(const std::string& dir);
 
 /// calibration.json from `fingertrack calibrate`: the rigid body's mounting and the hand scale.
 struct CalibrationFile {
   Pose hand_T_body;
   double scale = 0;  ///< metres
+  std::string side;  ///< "left" or "right" when the file says, else empty
 };
-/// Reads a calibration file; errors name the file and the missing or malformed key.
+/// Reads a calibration file, checking every field (a unit quaternion, a translation within a
+/// metre, a plausible scale, a known side); errors name the file and the key.
 CalibrationFile read_calibration(const std::string& path);
 
 /// The directory of the shipped default model: $FINGERTRACK_MODEL, else models/default

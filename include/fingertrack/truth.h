@@ -1,6 +1,6 @@
-// Ground truth stored beside a simulated take: <stem>.truth.json (hand, labels,
-// joint angles, options) and <stem>.truth.c3d (joint centres, true marker positions,
-// the canonical hand frame).
+// Ground truth stored beside a simulated take: <file>.truth.json (hand, labels, joint angles,
+// options, and the fingerprint of the take it belongs to) and <file>.truth.c3d (joint
+// centres, true marker positions, the canonical hand frame), e.g. take.c3d.truth.json.
 #pragma once
 #include <map>
 #include <string>
@@ -19,12 +19,21 @@ struct Truth {
   std::vector<std::vector<float>> dof;  ///< joint angles per frame (radians)
 };
 
-/// "<dir>/<stem>.truth.json" and "<dir>/<stem>.truth.c3d" for a take path.
+/// "<take>.truth.json" and "<take>.truth.c3d" for a take path (the whole file name, so takes
+/// that differ only in their extension keep truths of their own).
 std::string truth_json_path(const std::string& take_path);
 std::string truth_c3d_path(const std::string& take_path);
+/// Whether a ground truth lies beside the take (read_truth still checks that it is the take's).
+bool has_truth(const std::string& take_path);
 
+/// Size and a hash of 16 blocks of 64 KiB spread over the file, "BYTES:HEX".
+std::string take_fingerprint(const std::string& take_path);
+
+/// Writes the truth of the take at take_path, which must have been written already: its
+/// fingerprint is recorded.
 void write_truth(const std::string& take_path, const Truth& t);
-/// Reads the truth of a take; throws FormatError when absent or malformed.
+/// Reads the truth of a take; throws FormatError when absent, malformed or written for
+/// another file (fingerprint or frame count differ).
 Truth read_truth(const std::string& take_path);
 
 }  // namespace ft

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fingertrack/error.h"
+#include "fingertrack/json_field.h"
 
 #ifndef FT_SOURCE_DIR
 #define FT_SOURCE_DIR "."
@@ -33,26 +34,35 @@ nlohmann::json net_to_json(const MlpWeights& w) {
   return j;
 }
 
-MlpWeights net_from_json(const nlohmann::json& j) {
+// Weights far beyond what training produces mean a corrupt file: a network whose products
+// overflow float gives infinite outputs and NaN confidences on every frame.
+constexpr double kMaxWeight = 1e6;
+
+MlpWeights net_from_json(const JsonField& j) {
   MlpWeights w;
-  w.hidden = parse_activation(j.at("activation").get<std::string>());
+  try {
+    w.hidden = parse_activation(j["activation"].string());
+  } catch (const std::invalid_argument& e) {
+    j["activation"].fail(e.what());
+  }
+  const JsonField layers = j["layers"];
   long prev = -1;
-  for (const auto& lj : j.at("layers")) {
-    const long out = lj.at("out"), in = lj.at("in");
-    if (prev >= 0 && in != prev) throw std::invalid_argument("layer sizes do not chain");
-    const auto wv = lj.at("w").get<std::vector<float>>();
-    const auto bv = lj.at("b").get<std::vector<float>>();
-    if (static_cast<long>(wv.size()) != out * in || static_cast<long>(bv.size()) != out)
-      throw std::invalid_argument("layer weights do not match its sizes");
+  for (size_t i = 0; i < layers.size(); ++i) {
+    const JsonField lj = layers[i];
+    const long out = lj["out"].integer(1, 4096), in = lj["in"].integer(1, 4096);
+    if (prev >= 0 && in != prev) lj["in"].fail(std::to_string(in) + " inputs, but the layer before has " + std::to_string(prev) + " outputs");
+    const auto wv = lj["w"].floats(static_cast<size_t>(out * in), kMaxWeight);
+    const auto bv = lj["b"].floats(static_cast<size_t>(out), kMaxWeight);
     DenseLayer d;
     d.w.resize(out, in);
+    // Row-major (out x in), as torch and ONNX store it.
     for (long r = 0; r < out; ++r)
       for (long c = 0; c < in; ++c) d.w(r, c) = wv[static_cast<size_t>(r * in + c)];
     d.b = Eigen::Map<const Eigen::VectorXf>(bv.data(), out);
     w.layers.push_back(std::move(d));
     prev = out;
   }
-  if (w.layers.empty()) throw std::invalid_argument("network has no layers");
+  if (w.layers.empty()) layers.fail("the network has no layers");
   return w;
 }
 }  // namespace
@@ -68,41 +78,40 @@ void write_bundle(const std::string& dir, const ModelBundle& b) {
   j["labeller"] = net_to_json(b.labeller);
   j["labeller"]["kind"] = labeller_kind_name(b.labeller_kind);
   j["pose"] = net_to_json(b.pose);
-  j["info"] = nlohmann::json::parse(b.info_json);
+  j["info"] = nlohmann::json::parse(b.info_json);  // written by us: valid JSON
   const std::string path = dir + "/model.json";
   std::ofstream out(path);
   if (!out) fail_file(path, "cannot create file");
-  out << j.dump(1) << '\n';
+  out << json_dump(j, 1) << '\n';
   if (!out) fail_file(path, "write failed");
 }
 
 ModelBundle read_bundle(const std::string& dir) {
   const std::string path = dir + "/model.json";
-  std::ifstream in(path);
-  if (!in) fail_file(path, "no model bundle here (expected model.json written by 'fingertrack train')");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, "byte " + std::to_string(e.byte), e.what());
-  }
+  if (!std::filesystem::exists(path)) fail_file(path, "no model bundle here (expected model.json written by 'fingertrack train')");
+  const nlohmann::json doc = read_json_file(path, "a model bundle");
+  const JsonField j(path, doc);
   ModelBundle b;
+  const std::string format = j["format"].string();
+  if (format != "fingertrack-model 1") j["format"].fail("unknown bundle format '" + format + "' (this build reads 'fingertrack-model 1')");
+  b.features = j["features"].one_of({"spherical"});
+  b.default_scale = j["default_scale_m"].number(0.03, 0.5);
   try {
-    if (j.at("format") != "fingertrack-model 1") fail_file(path, "unknown bundle format " + j.at("format").dump());
-    b.features = j.at("features");
-    b.default_scale = j.at("default_scale_m");
-    b.labeller_kind = parse_labeller_kind(j.at("labeller").at("kind"));
-    b.labeller = net_from_json(j.at("labeller"));
-    b.pose = net_from_json(j.at("pose"));
-    b.info_json = j.value("info", nlohmann::json::object()).dump();
-  } catch (const nlohmann::json::exception& e) {
-    fail_file(path, std::string("malformed bundle: ") + e.what());
+    b.labeller_kind = parse_labeller_kind(j["labeller"]["kind"].string());
   } catch (const std::invalid_argument& e) {
-    fail_file(path, std::string("malformed bundle: ") + e.what());
+    j["labeller"]["kind"].fail(e.what());
+  }
+  b.labeller = net_from_json(j["labeller"]);
+  b.pose = net_from_json(j["pose"]);
+  if (j.has("info")) {
+    if (!j["info"].json().is_object()) j["info"].fail("expected an object");
+    b.info_json = json_dump(j["info"].json());
   }
   if (b.labeller.inputs() != 15 || b.labeller.outputs() != labeller_outputs(b.labeller_kind))
-    fail_file(path, "labeller must map 15 inputs to " + std::to_string(labeller_outputs(b.labeller_kind)) + " outputs");
-  if (b.pose.inputs() != 15 || b.pose.outputs() != 45) fail_file(path, "pose estimator must map 15 inputs to 45 outputs");
+    j["labeller"].fail("must map 15 inputs to " + std::to_string(labeller_outputs(b.labeller_kind)) + " outputs, has " +
+                       std::to_string(b.labeller.inputs()) + " to " + std::to_string(b.labeller.outputs()));
+  if (b.pose.inputs() != 15 || b.pose.outputs() != 45)
+    j["pose"].fail("must map 15 inputs to 45 outputs, has " + std::to_string(b.pose.inputs()) + " to " + std::to_string(b.pose.outputs()));
   return b;
 }
 
@@ -114,21 +123,19 @@ std::string default_model_dir() {
 }
 
 CalibrationFile read_calibration(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) fail_file(path, "cannot open");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-    CalibrationFile c;
-    const auto& q = j.at("hand_T_body").at("q_xyzw");
-    const auto& t = j.at("hand_T_body").at("t");
-    c.hand_T_body = {quat_from_xyzw(q.at(0), q.at(1), q.at(2), q.at(3)).normalized(), Vec3(t.at(0), t.at(1), t.at(2))};
-    c.scale = j.at("scale_m");
-    if (!(c.scale > 0) || !std::isfinite(c.scale)) fail_file(path, "scale_m must be a positive number of metres");
-    return c;
-  } catch (const nlohmann::json::exception& e) {
-    fail_file(path, std::string("not a calibration file: ") + e.what());
-  }
+  const nlohmann::json doc = read_json_file(path, "a calibration file");
+  const JsonField j(path, doc);
+  CalibrationFile c;
+  const JsonField q = j["hand_T_body"]["q_xyzw"];
+  const auto qv = q.numbers(4, -2, 2);
+  const double norm = std::sqrt(qv[0] * qv[0] + qv[1] * qv[1] + qv[2] * qv[2] + qv[3] * qv[3]);
+  // calibrate writes unit quaternions to 16 digits; anything else is not a rotation we wrote.
+  if (std::abs(norm - 1) > 1e-3) q.fail("not a unit quaternion (norm " + json_dump(norm) + ")");
+  const auto tv = j["hand_T_body"]["t"].numbers(3, -1, 1);  // metres: a mounting within a metre of the hand
+  c.hand_T_body = {quat_from_xyzw(qv[0], qv[1], qv[2], qv[3]).normalized(), Vec3(tv[0], tv[1], tv[2])};
+  c.scale = j["scale_m"].number(0.03, 0.5);
+  if (j.has("side")) c.side = j["side"].one_of({"left", "right"});
+  return c;
 }
 
 }  // namespace ft

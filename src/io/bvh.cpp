@@ -19,6 +19,9 @@ size_t Bvh::channel_count() const {
 
 namespace {
 
+// A token as an error message quotes it: a corrupt file may hold one of megabytes.
+std::string quoted(const std::string& t) { return "'" + (t.size() > 40 ? t.substr(0, 37) + "..." : t) + "'"; }
+
 struct Tokens {
   std::string path;
   std::vector<std::pair<std::string, size_t>> tok;  // token, line
@@ -32,13 +35,13 @@ struct Tokens {
   void expect(const char* s) {
     const size_t l = line();
     const auto& t = next(s);
-    if (t != s) fail_at_line(path, l, "expected '" + std::string(s) + "', found '" + t + "'");
+    if (t != s) fail_at_line(path, l, "expected '" + std::string(s) + "', found " + quoted(t));
   }
   double number(const char* what) {
     const size_t l = line();
     const auto& t = next(what);
     double v;
-    if (!io::parse_double(t, v) || !std::isfinite(v)) fail_at_line(path, l, std::string(what) + ": '" + t + "' is not a number");
+    if (!io::parse_double(t, v) || !std::isfinite(v)) fail_at_line(path, l, std::string(what) + ": " + quoted(t) + " is not a number");
     return v;
   }
 };
@@ -49,41 +52,61 @@ bool valid_channel(const std::string& c) {
   return false;
 }
 
-void parse_joint(Tokens& t, Bvh& b, int parent, bool end_site, const std::string& name) {
-  BvhJoint j;
-  j.name = name;
-  j.parent = parent;
-  j.end_site = end_site;
-  t.expect("{");
-  t.expect("OFFSET");
-  for (int a = 0; a < 3; ++a) j.offset[a] = t.number("OFFSET value");
-  const int me = static_cast<int>(b.joints.size());
-  if (!end_site) {
-    t.expect("CHANNELS");
-    const size_t l = t.line();
-    const double n = t.number("channel count");
-    if (n < 0 || n > 6 || n != std::floor(n)) fail_at_line(t.path, l, "channel count must be 0 to 6");
-    for (int c = 0; c < static_cast<int>(n); ++c) {
-      const size_t cl = t.line();
-      const auto& ch = t.next("a channel name");
-      if (!valid_channel(ch)) fail_at_line(t.path, cl, "unknown channel '" + ch + "'");
-      j.channels.push_back(ch);
+// A hand has 25 joints, a full body with fingers about 70; more is not a skeleton for us, and
+// positions take frames x joints x 24 bytes.
+constexpr size_t kMaxJoints = 100000;
+constexpr uint64_t kMaxPoints = 1ull << 28;
+
+// One ROOT and everything below it. Iterative, with the open joints on a stack of our own:
+// nesting depth costs heap, never the call stack (20,000 nested JOINTs crashed a recursive parser).
+void parse_root(Tokens& t, Bvh& b, const std::string& root_name) {
+  struct Open {
+    int joint;
+    bool end_site;
+  };
+  std::vector<Open> open;
+  auto begin_joint = [&](int parent, bool end_site, const std::string& name) {
+    if (b.joints.size() >= kMaxJoints) fail_at_line(t.path, t.line(), "more than " + std::to_string(kMaxJoints) + " joints: not a skeleton fingertrack reads");
+    BvhJoint j;
+    j.name = name;
+    j.parent = parent;
+    j.end_site = end_site;
+    t.expect("{");
+    t.expect("OFFSET");
+    for (int a = 0; a < 3; ++a) j.offset[a] = t.number("OFFSET value");
+    if (!end_site) {
+      t.expect("CHANNELS");
+      const size_t l = t.line();
+      const double n = t.number("channel count");
+      if (n < 0 || n > 6 || n != std::floor(n)) fail_at_line(t.path, l, "channel count must be 0 to 6");
+      for (int c = 0; c < static_cast<int>(n); ++c) {
+        const size_t cl = t.line();
+        const auto& ch = t.next("a channel name");
+        if (!valid_channel(ch)) fail_at_line(t.path, cl, "unknown channel " + quoted(ch));
+        j.channels.push_back(ch);
+      }
     }
-  }
-  b.joints.push_back(j);
-  while (true) {
+    open.push_back({static_cast<int>(b.joints.size()), end_site});
+    b.joints.push_back(std::move(j));
+  };
+  begin_joint(-1, false, root_name);
+  while (!open.empty()) {
     const size_t l = t.line();
     const std::string& k = t.next("JOINT, End or '}'");
-    if (k == "}") break;
-    if (end_site) fail_at_line(t.path, l, "an End Site cannot have children");
+    if (k == "}") {
+      open.pop_back();
+      continue;
+    }
+    const Open top = open.back();
+    if (top.end_site) fail_at_line(t.path, l, "an End Site cannot have children");
     if (k == "JOINT") {
       const std::string child = t.next("a joint name");
-      parse_joint(t, b, me, false, child);
+      begin_joint(top.joint, false, child);
     } else if (k == "End") {
       t.expect("Site");
-      parse_joint(t, b, me, true, b.joints[me].name + "_End");
+      begin_joint(top.joint, true, b.joints[top.joint].name + "_End");
     } else {
-      fail_at_line(t.path, l, "expected JOINT, End Site or '}', found '" + k + "'");
+      fail_at_line(t.path, l, "expected JOINT, End Site or '}', found " + quoted(k));
     }
   }
 }
@@ -118,7 +141,7 @@ Bvh read_bvh(const std::string& path) {
   while (!t.done()) {
     t.expect("ROOT");
     const std::string name = t.next("a root name");
-    parse_joint(t, b, -1, false, name);
+    parse_root(t, b, name);
   }
   if (b.joints.empty()) fail_at_line(path, motion_line, "no ROOT joint");
   size_t ch = 0;
@@ -135,7 +158,12 @@ Bvh read_bvh(const std::string& path) {
     ++l;
     return v;
   };
+  const size_t frames_line = l + 1;
   const double frames = header_value("Frames:");
+  if (!(frames >= 0) || frames != std::floor(frames) || frames > 1e9) fail_at_line(path, frames_line, "Frames: must be a whole number of frames");
+  if (static_cast<uint64_t>(frames) * b.joints.size() > kMaxPoints)
+    fail_at_line(path, frames_line, std::to_string(static_cast<uint64_t>(frames)) + " frames of " + std::to_string(b.joints.size()) +
+                                        " joints: more than the " + std::to_string(kMaxPoints) + " joint positions fingertrack reads from one BVH");
   b.frame_time = header_value("Frame Time:");
   if (!(b.frame_time > 0)) fail_at_line(path, l, "Frame Time must be positive");
   for (; l < lines.size(); ++l) {
@@ -145,11 +173,13 @@ Bvh read_bvh(const std::string& path) {
     std::string w;
     while (ss >> w) {
       double v;
-      if (!io::parse_double(w, v) || !std::isfinite(v)) fail_at_line(path, l + 1, "'" + w + "' is not a number");
+      if (!io::parse_double(w, v) || !std::isfinite(v)) fail_at_line(path, l + 1, quoted(w) + " is not a number");
       row.push_back(v);
     }
     if (row.size() != ch)
       fail_at_line(path, l + 1, "motion row has " + std::to_string(row.size()) + " values, the hierarchy has " + std::to_string(ch) + " channels");
+    if (b.motion.size() == static_cast<size_t>(frames))
+      fail_at_line(path, l + 1, "more motion rows than the " + std::to_string(static_cast<size_t>(frames)) + " that Frames: says");
     b.motion.push_back(std::move(row));
   }
   if (static_cast<size_t>(frames) != b.motion.size())

@@ -10,6 +10,7 @@
 
 #include "fingertrack/error.h"
 #include "fingertrack/formats.h"
+#include "fingertrack/input.h"
 #include "fingertrack/rigid.h"
 #include "fingertrack/topology.h"
 
@@ -20,6 +21,7 @@ namespace {
 enum class Proc { Intel = 84, Dec = 85, Mips = 86 };
 
 struct Param {
+  std::string name;               // "GROUP:NAME", for errors
   int8_t type = 0;                // -1 char, 1 byte, 2 int16, 4 float
   std::vector<int> dims;
   std::vector<uint8_t> data;      // raw bytes in file order
@@ -132,13 +134,30 @@ std::vector<std::string> strings(const Param& p) {
   return out;
 }
 
+size_t count(const Param& p);
+
+// Value i of a numeric parameter: one with fewer values is an error, never the bytes of the
+// parameter after it.
 double number(const Reader& r, const Param& p, size_t i = 0) {
+  if (p.type != -1 && i >= count(p))
+    fail_at_byte(r.path(), p.offset, "parameter " + p.name + " holds " + std::to_string(count(p)) + " values, value " + std::to_string(i + 1) + " is needed");
   switch (p.type) {
     case 1: return p.data.at(i);
     case 2: return r.i16(p.offset + 2 * i);
     case 4: return r.f32(p.offset + 4 * i);
     default: fail_at_byte(r.path(), p.offset, "parameter is text where a number was expected");
   }
+}
+
+// A parameter used as a 16-bit unsigned count or block number: C3D stores them in signed
+// words, and values above 32767 wrap, as every reader takes them. A float must hold a whole
+// number from 0 to 65535 (converting anything else to an integer is undefined).
+uint16_t word(const Reader& r, const Param& p, size_t i = 0) {
+  const double v = number(r, p, i);
+  if (p.type == 2) return static_cast<uint16_t>(static_cast<int>(v));
+  if (!(v >= 0 && v <= 65535) || v != std::floor(v))
+    fail_at_byte(r.path(), p.offset, "parameter " + p.name + " is " + std::to_string(v) + ", not a whole number from 0 to 65535");
+  return static_cast<uint16_t>(v);
 }
 
 size_t count(const Param& p) {
@@ -197,7 +216,8 @@ Params read_params(const Reader& r, uint64_t start) {
   for (auto& pd : pending) {
     auto g = groups.find(pd.gid);
     const std::string gname = g == groups.end() ? "GROUP" + std::to_string(pd.gid) : g->second;
-    out.p[gname + ":" + pd.name] = std::move(pd.p);
+    pd.p.name = gname + ":" + pd.name;
+    out.p[pd.p.name] = std::move(pd.p);
   }
   return out;
 }
@@ -213,9 +233,9 @@ double unit_scale(const std::string& file, const std::string& u) {
 }  // namespace
 
 Take read_c3d(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const uint64_t file_size = check_input_file(path, kMaxBinaryTakeBytes, "a C3D file");
+  std::ifstream in(path, std::ios::binary);
   if (!in) fail_file(path, "cannot open file");
-  const uint64_t file_size = static_cast<uint64_t>(in.tellg());
   if (file_size < 512) fail_at_byte(path, file_size, "file is shorter than the 512-byte C3D header");
   // The header and parameter blocks stay in memory; the frames are read chunk by chunk below.
   Reader r(path, read_bytes(in, path, 0, 512), 0, file_size);
@@ -240,22 +260,22 @@ Take read_c3d(const std::string& path) {
 
   const int npoints = static_cast<uint16_t>(r.i16(2));
   const int analog_per_frame = static_cast<uint16_t>(r.i16(4));
-  int first = static_cast<uint16_t>(r.i16(6));
-  int last = static_cast<uint16_t>(r.i16(8));
+  int64_t first = static_cast<uint16_t>(r.i16(6));  // 64 bits: TRIAL's 32-bit frame numbers never overflow
+  int64_t last = static_cast<uint16_t>(r.i16(8));
   double scale = r.f32(12);
   int data_start = static_cast<uint16_t>(r.i16(16));
   double rate = r.f32(20);
   if (auto p = P.get("POINT", "SCALE")) scale = number(r, *p);
   if (auto p = P.get("POINT", "RATE")) rate = number(r, *p);
-  if (auto p = P.get("POINT", "DATA_START")) data_start = static_cast<uint16_t>(number(r, *p));
-  if (auto p = P.get("POINT", "USED"); p && static_cast<int>(static_cast<uint16_t>(number(r, *p))) != npoints)
-    fail_at_byte(path, p->offset, "POINT:USED (" + std::to_string(static_cast<uint16_t>(number(r, *p))) +
+  if (auto p = P.get("POINT", "DATA_START")) data_start = word(r, *p);
+  if (auto p = P.get("POINT", "USED"); p && word(r, *p) != npoints)
+    fail_at_byte(path, p->offset, "POINT:USED (" + std::to_string(word(r, *p)) +
                                       ") disagrees with the header's point count (" + std::to_string(npoints) + ")");
   // Long takes overflow the header's 16-bit frame numbers; TRIAL holds 32-bit ones.
   if (auto s = P.get("TRIAL", "ACTUAL_START_FIELD"), e = P.get("TRIAL", "ACTUAL_END_FIELD");
       s && e && count(*s) >= 2 && count(*e) >= 2 && s->type == 2 && e->type == 2) {
-    first = static_cast<int>(static_cast<uint16_t>(number(r, *s, 0)) | static_cast<uint32_t>(static_cast<uint16_t>(number(r, *s, 1))) << 16);
-    last = static_cast<int>(static_cast<uint16_t>(number(r, *e, 0)) | static_cast<uint32_t>(static_cast<uint16_t>(number(r, *e, 1))) << 16);
+    first = word(r, *s, 0) | static_cast<int64_t>(word(r, *s, 1)) << 16;
+    last = word(r, *e, 0) | static_cast<int64_t>(word(r, *e, 1)) << 16;
   }
   if (!(rate > 0) || !std::isfinite(rate)) fail_at_byte(path, 20, "point rate is " + std::to_string(rate) + ", not positive");
   if (scale == 0 || !std::isfinite(scale)) fail_at_byte(path, 12, "point scale factor is 0 or not finite");
@@ -300,7 +320,7 @@ Take read_c3d(const std::string& path) {
              (is_float ? "float" : "integer") + ")";
   t.rate = rate;
   t.frames = frames;
-  t.start_time = (first - 1) / rate;
+  t.start_time = static_cast<double>(first - 1) / rate;
   t.meta["units"] = units;
   t.meta["first_frame"] = std::to_string(first);
   if (analog_per_frame) t.meta["analog_values_per_frame"] = std::to_string(analog_per_frame);

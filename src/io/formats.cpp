@@ -5,6 +5,7 @@
 
 #include "fingertrack/bvh.h"
 #include "fingertrack/error.h"
+#include "fingertrack/input.h"
 #include "fingertrack/rigid.h"
 #include "fingertrack/topology.h"
 
@@ -20,6 +21,7 @@ std::string extension(const std::string& path) {
 }
 
 std::string sniff(const std::string& path) {
+  check_input_file(path, UINT64_MAX, "a take");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail_file(path, "cannot open file");
   char head[32] = {};

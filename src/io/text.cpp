@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "fingertrack/error.h"
+#include "fingertrack/input.h"
 
 namespace ft::io {
 
@@ -40,6 +41,7 @@ bool parse_double(std::string_view s, double& out) {
 }
 
 std::vector<std::string> read_lines(const std::string& path) {
+  check_input_file(path, kMaxTextTakeBytes, "a text take");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail_file(path, "cannot open file");
   std::vector<std::string> lines;

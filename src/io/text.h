@@ -12,7 +12,8 @@ std::vector<std::string> split(std::string_view line, char sep, bool quotes = fa
 std::string_view trim(std::string_view s);
 /// Parses a whole cell as a number; false when it is not one.
 bool parse_double(std::string_view s, double& out);
-/// Reads every line of a file; throws FormatError when it cannot be opened.
+/// Reads every line of a regular file of at most kMaxTextTakeBytes; throws FormatError when it
+/// cannot be opened or is not such a file.
 std::vector<std::string> read_lines(const std::string& path);
 
 }  // namespace ft::io

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <sstream>
 
+#include "fingertrack/utf8.h"
+
 static_assert(std::endian::native == std::endian::little, "NatNet is little-endian; this code assumes a little-endian host");
 
 namespace ft::natnet {
@@ -30,6 +32,15 @@ Version Version::parse(const std::string& s) {
 }
 
 namespace {
+
+// Text from the wire is untrusted: invalid UTF-8 becomes U+FFFD and control characters '?',
+// so that names reach JSON writers, logs and terminals as harmless text. Valid names (all of
+// Motive's) are left untouched, without a copy.
+void clean_text(std::string& s) {
+  make_valid_utf8(s);
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+}
 
 // Bounds-checked little-endian reader over one packet.
 class Reader {
@@ -79,6 +90,7 @@ class Reader {
     const size_t n = static_cast<const uint8_t*>(nul) - start;
     std::string s(reinterpret_cast<const char*>(start), n);
     pos_ += n + 1;
+    clean_text(s);
     return s;
   }
   void cstring_into(std::string& s, const char* what) {
@@ -88,6 +100,7 @@ class Reader {
     const size_t n = static_cast<const uint8_t*>(nul) - start;
     s.assign(reinterpret_cast<const char*>(start), n);
     pos_ += n + 1;
+    clean_text(s);
   }
   void skip(size_t n, const char* what) {
     need(n, what);
@@ -552,6 +565,7 @@ ServerInfo decode_server_info(std::span<const uint8_t> packet) {
     const auto* p = packet.data() + r.pos();
     const void* nul = std::memchr(p, 0, 256);
     s.app_name.assign(reinterpret_cast<const char*>(p), nul ? static_cast<const uint8_t*>(nul) - p : 256);
+    clean_text(s.app_name);
     r.skip(256, "server name");
   }
   for (auto& b : s.app_version) b = r.get<uint8_t>("server version");
@@ -591,6 +605,7 @@ Sender decode_sender(std::span<const uint8_t> packet) {
   const auto* p = packet.data() + 4;
   const void* nul = std::memchr(p, 0, name_len);
   s.name.assign(reinterpret_cast<const char*>(p), nul ? static_cast<const uint8_t*>(nul) - p : name_len);
+  clean_text(s.name);
   r.skip(name_len, "sender name");
   if (r.left() >= 8) {
     for (auto& b : s.app_version) b = r.get<uint8_t>("app version");
@@ -612,7 +627,9 @@ std::string decode_string(std::span<const uint8_t> packet) {
   const Header h = read_header(packet);
   const auto* p = packet.data() + 4;
   const void* nul = std::memchr(p, 0, h.size);
-  return std::string(reinterpret_cast<const char*>(p), nul ? static_cast<const uint8_t*>(nul) - p : h.size);
+  std::string s(reinterpret_cast<const char*>(p), nul ? static_cast<const uint8_t*>(nul) - p : h.size);
+  clean_text(s);
+  return s;
 }
 
 void encode_string(MessageId id, const std::string& s, std::vector<uint8_t>& out) {

@@ -18,6 +18,7 @@
 #include <sched.h>
 #include <thread>
 
+#include "fingertrack/live/sequencer.h"
 #include "fingertrack/topology.h"
 
 namespace ft::natnet {
@@ -51,6 +52,7 @@ struct Client::Impl {
   udp::socket cmd{io};
   udp::socket data{io};
   udp::endpoint server_ep, cmd_from, data_from;
+  asio::ip::address server_addr;  // datagrams from anywhere else are not the server's
   asio::steady_timer timer{io};
   std::array<uint8_t, kMaxPacket> cmd_buf{}, data_buf{};
   std::thread thread;
@@ -67,7 +69,7 @@ struct Client::Impl {
   ClientStats st;
   Transport transport = Transport::Auto;
   Version version{3, 0, 0, 0};  // guarded by mu
-  int64_t last_frame = -1;
+  FrameSequencer sequencer;
   std::string thread_setup;
 
   // Affinity and real-time priority for the thread that runs the per-frame path.
@@ -102,19 +104,37 @@ struct Client::Impl {
     cmd.send_to(asio::buffer(out), server_ep, 0, ec);
   }
 
-  void handle(const uint8_t* p, size_t n, Clock::time_point t) {
+  enum class Socket { Command, Data };
+
+  // One datagram: from the server (its address, any port: Motive sends frames from its data
+  // socket and answers from its command socket), of a kind this socket may carry.
+  void handle(const uint8_t* p, size_t n, Clock::time_point t, const udp::endpoint& from, Socket on) {
     bool deliver = false;
     {
       std::lock_guard lk(mu);
       ++st.packets;
+      if (from.address() != server_addr) {
+        ++st.foreign_packets;
+        if (st.last_foreign != from.address().to_string()) st.last_foreign = from.address().to_string();
+        return;
+      }
       try {
         const std::span<const uint8_t> pkt(p, n);
         const Header h = read_header(pkt);
+        // The data port carries frames only (a server's info there would change the version);
+        // replies come from the server's command port, frames may come from any of its ports.
+        if (on == Socket::Data && h.id != kFrameOfData) throw NatNetError(0, "message id " + std::to_string(h.id) + " on the data port, which carries only frames");
+        if (h.id != kFrameOfData && from != server_ep)
+          throw NatNetError(0, "message id " + std::to_string(h.id) + " from port " + std::to_string(from.port()) + ", not the server's command port " +
+                                   std::to_string(server_ep.port()));
         switch (h.id) {
           case kServerInfo: {
-            info = decode_server_info(pkt);
-            if (!info.natnet.supported()) throw NatNetError(264, "server speaks NatNet " + info.natnet.str() + ", which is not supported");
+            ServerInfo si = decode_server_info(pkt);
+            if (!si.natnet.supported())
+              throw NatNetError(264, "server " + si.app_name + " speaks NatNet " + si.natnet.str() + ", which is not supported (2.0 to 4.1)");
+            info = std::move(si);
             version = info.natnet;
+            sequencer.set_clock(version.at_least(3, 0) ? static_cast<double>(info.clock_frequency) : 0);
             if (transport == Transport::Auto) transport = info.multicast ? Transport::Multicast : Transport::Unicast;
             have_info = true;
             cv.notify_all();
@@ -128,13 +148,13 @@ struct Client::Impl {
           case kFrameOfData: {
             if (!have_info) break;  // cannot decode before the version is known
             decode_frame(pkt, version, frame);
-            const int64_t fn = frame.frame_number;
-            if (last_frame >= 0 && fn <= last_frame && last_frame - fn < 1000) {
-              ++st.duplicate_frames;  // e.g. the same frame by multicast and unicast
-              break;
-            }
-            if (last_frame >= 0 && fn > last_frame + 1 && fn - last_frame < 100000) st.missing_frames += fn - last_frame - 1;
-            last_frame = fn;
+            const FrameVerdict v = sequencer.next(frame.frame_number, frame.stamp_transmit, frame.timestamp);
+            const auto& ss = sequencer.stats();
+            st.missing_frames = ss.missing;
+            st.duplicate_frames = ss.duplicates;
+            st.stale_frames = ss.stale;
+            st.resyncs = ss.resyncs;
+            if (v != FrameVerdict::Deliver) break;
             ++st.frames;
             if (frame.params & 2) send(kRequestModelDef);  // tracked models changed
             deliver = true;
@@ -162,14 +182,14 @@ struct Client::Impl {
       // Closed by stop(): a completion queued before the close must not re-arm a receive on the
       // closed socket, which would fail at once, forever (a busy loop that stop() never joined).
       if (ec == asio::error::operation_aborted || !cmd.is_open()) return;
-      if (!ec) handle(cmd_buf.data(), n, Clock::now());
+      if (!ec) handle(cmd_buf.data(), n, Clock::now(), cmd_from, Socket::Command);
       recv_cmd();
     });
   }
   void recv_data() {
     data.async_receive_from(asio::buffer(data_buf), data_from, [this](boost::system::error_code ec, size_t n) {
       if (ec == asio::error::operation_aborted || !data.is_open()) return;  // as recv_cmd
-      if (!ec) handle(data_buf.data(), n, Clock::now());
+      if (!ec) handle(data_buf.data(), n, Clock::now(), data_from, Socket::Data);
       recv_data();
     });
   }
@@ -200,6 +220,7 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
   m.transport = m.cfg.transport;
   const auto local = v4(m.cfg.local, "local interface");
   m.server_ep = udp::endpoint(v4(m.cfg.server, "NatNet server"), m.cfg.command_port);
+  m.server_addr = m.server_ep.address();
   m.cmd.open(udp::v4());
   m.cmd.set_option(asio::socket_base::receive_buffer_size(4 << 20));
   m.cmd.bind(udp::endpoint(local, 0));
@@ -209,9 +230,13 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
     m.data.set_option(asio::socket_base::reuse_address(true));
     m.data.set_option(asio::socket_base::receive_buffer_size(4 << 20));
     boost::system::error_code ec;
-    m.data.bind(udp::endpoint(asio::ip::address_v4::any(), m.cfg.data_port), ec);
-    if (ec) throw std::runtime_error("cannot bind the NatNet data port " + std::to_string(m.cfg.data_port) + ": " + ec.message());
-    m.data.set_option(asio::ip::multicast::join_group(v4(m.cfg.multicast_group, "multicast group"), local), ec);
+    // Bound to the group, not to every address: unicast datagrams sent to this port from
+    // anywhere never reach the socket; the group is joined on the local interface only.
+    const auto group = v4(m.cfg.multicast_group, "multicast group");
+    if (!group.is_multicast()) throw std::invalid_argument("multicast group '" + m.cfg.multicast_group + "' is not a multicast address");
+    m.data.bind(udp::endpoint(group, m.cfg.data_port), ec);
+    if (ec) throw std::runtime_error("cannot bind the NatNet data port " + m.cfg.multicast_group + ":" + std::to_string(m.cfg.data_port) + ": " + ec.message());
+    m.data.set_option(asio::ip::multicast::join_group(group, local), ec);
     if (ec) throw std::runtime_error("cannot join multicast group " + m.cfg.multicast_group + " on " + m.cfg.local + ": " + ec.message());
     m.recv_data();
   }

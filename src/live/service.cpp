@@ -12,6 +12,7 @@
 #include <thread>
 #include <unistd.h>
 
+#include "fingertrack/json_field.h"
 #include "fingertrack/live/web.h"
 #include "fingertrack/topology.h"
 
@@ -90,7 +91,7 @@ std::string solved_take_json(const Take& take, const std::string& name, double m
   }
   j["frames"] = frames;
   j["body"] = bodies;
-  return j.dump();
+  return json_dump(j);
 }
 
 double resident_mb() {
@@ -253,7 +254,7 @@ struct Service::Impl {
     for (const auto& h : cfg.hands) sides.push_back(h.side);
     j["hands"] = sides;
     j["version"] = "0.1.0";
-    return j.dump();
+    return json_dump(j);
   }
 
   void publish_loop() {
@@ -266,44 +267,53 @@ struct Service::Impl {
     while (!stopping) {
       next += std::chrono::duration_cast<natnet::Clock::duration>(period);
       std::this_thread::sleep_until(next);
-      int32_t frame;
-      double t;
-      {
-        std::lock_guard lk(mu);
-        if (snap_seq == seen) continue;
-        seen = snap_seq;
-        hs = snap_hands;
-        mk = snap_markers;
-        frame = snap_frame;
-        t = snap_time;
+      try {
+        publish_once(seen, tick, hs, mk);
+      } catch (const std::exception& e) {
+        // A thread that throws ends the process: log and go on with the next frame.
+        std::fprintf(stderr, "serve: viewer update failed: %s\n", e.what());
       }
-      nlohmann::json j;
-      j["type"] = "frame";
-      j["frame"] = frame;
-      j["t"] = t;
-      auto ha = nlohmann::json::array();
-      for (const auto& h : hs) {
-        nlohmann::json o;
-        o["side"] = h.side;
-        o["body"] = {{"p", {r4(h.world_T_body.t.x()), r4(h.world_T_body.t.y()), r4(h.world_T_body.t.z())}},
-                     {"q", {h.world_T_body.q.x(), h.world_T_body.q.y(), h.world_T_body.q.z(), h.world_T_body.q.w()}},
-                     {"valid", h.body_valid}};
-        auto js = nlohmann::json::array();
-        for (const auto& p : h.out.joints) js.push_back({r4(p.x()), r4(p.y()), r4(p.z())});
-        o["joints"] = js;
-        o["confidence"] = h.out.confidence;
-        o["flags"] = flags_json(h.out.flags);
-        o["finger_flags"] = h.out.finger_flags;
-        o["marker_of_finger"] = h.out.marker_of_finger;
-        ha.push_back(o);
-      }
-      j["hands"] = ha;
-      auto ma = nlohmann::json::array();
-      for (size_t i = 0; i + 2 < mk.size(); i += 3) ma.push_back({r4(mk[i]), r4(mk[i + 1]), r4(mk[i + 2])});
-      j["markers"] = ma;
-      if (tick++ % 15 == 0) j["status"] = nlohmann::json::parse(status_json());
-      web->publish(j.dump());
     }
+  }
+
+  void publish_once(uint64_t& seen, int& tick, std::vector<HandState>& hs, std::vector<float>& mk) {
+    int32_t frame;
+    double t;
+    {
+      std::lock_guard lk(mu);
+      if (snap_seq == seen) return;
+      seen = snap_seq;
+      hs = snap_hands;
+      mk = snap_markers;
+      frame = snap_frame;
+      t = snap_time;
+    }
+    nlohmann::json j;
+    j["type"] = "frame";
+    j["frame"] = frame;
+    j["t"] = t;
+    auto ha = nlohmann::json::array();
+    for (const auto& h : hs) {
+      nlohmann::json o;
+      o["side"] = h.side;
+      o["body"] = {{"p", {r4(h.world_T_body.t.x()), r4(h.world_T_body.t.y()), r4(h.world_T_body.t.z())}},
+                   {"q", {h.world_T_body.q.x(), h.world_T_body.q.y(), h.world_T_body.q.z(), h.world_T_body.q.w()}},
+                   {"valid", h.body_valid}};
+      auto js = nlohmann::json::array();
+      for (const auto& p : h.out.joints) js.push_back({r4(p.x()), r4(p.y()), r4(p.z())});
+      o["joints"] = js;
+      o["confidence"] = h.out.confidence;
+      o["flags"] = flags_json(h.out.flags);
+      o["finger_flags"] = h.out.finger_flags;
+      o["marker_of_finger"] = h.out.marker_of_finger;
+      ha.push_back(o);
+    }
+    j["hands"] = ha;
+    auto ma = nlohmann::json::array();
+    for (size_t i = 0; i + 2 < mk.size(); i += 3) ma.push_back({r4(mk[i]), r4(mk[i + 1]), r4(mk[i + 2])});
+    j["markers"] = ma;
+    if (tick++ % 15 == 0) j["status"] = nlohmann::json::parse(status_json());
+    web->publish(json_dump(j));
   }
 
   std::string status_json() const {
@@ -312,11 +322,17 @@ struct Service::Impl {
     std::lock_guard lk(mu);
     j["frames_in"] = cs.frames;
     j["frames_out"] = frames_out;
-    j["dropped"] = cs.missing_frames + cs.bad_packets;
+    // Dropped: frames of the server's stream that were not tracked (lost on the way, or out of
+    // sequence); garbage and foreign datagrams are not frames of the stream and count apart.
+    j["dropped"] = cs.missing_frames + cs.stale_frames;
     j["missing_frames"] = cs.missing_frames;
-    j["bad_packets"] = cs.bad_packets;
+    j["stale_frames"] = cs.stale_frames;
     j["duplicate_frames"] = cs.duplicate_frames;
+    j["resyncs"] = cs.resyncs;
+    j["bad_packets"] = cs.bad_packets;
+    j["foreign_packets"] = cs.foreign_packets;
     if (!cs.last_error.empty()) j["last_packet_error"] = cs.last_error;
+    if (!cs.last_foreign.empty()) j["last_foreign_address"] = cs.last_foreign;
     const double up = std::chrono::duration<double>(natnet::Clock::now() - started).count();
     j["uptime_s"] = up;
     const double win = std::chrono::duration<double>(natnet::Clock::now() - window_start).count();
@@ -334,12 +350,17 @@ struct Service::Impl {
     j["hands"] = ha;
     if (osc) j["osc"] = {{"target", cfg.osc}, {"bundles_sent", osc->sent()}, {"errors", osc->errors()}, {"warm_sends", osc->warmed()}};
     j["viewers"] = web ? web->viewers() : 0;
+    if (web) {
+      const auto ws = web->stats();
+      j["web"] = {{"requests", ws.requests},           {"connections", ws.connections},          {"refused_connections", ws.refused_connections},
+                  {"refused_requests", ws.refused_requests}, {"refused_origins", ws.refused_origins}, {"oversized_messages", ws.oversized_messages}};
+    }
     j["rss_mb"] = resident_mb();
     const auto si = client.server_info();
     if (const auto ts = client.thread_setup(); !ts.empty()) j["thread"] = ts;
     j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
                    {"address", cfg.natnet.server}};
-    return j.dump();
+    return json_dump(j);
   }
 };
 
@@ -354,8 +375,13 @@ void Service::start() {
     m.osc = std::make_unique<OscSender>(m.cfg.osc, sides, m.cfg.osc_frame);
   }
   if (m.cfg.http_port >= 0) {
-    m.web = std::make_unique<WebServer>(WebConfig{m.cfg.http_bind, static_cast<uint16_t>(m.cfg.http_port), m.cfg.web_root, m.cfg.solved_json},
-                                        [&m] { return m.status_json(); }, m.hello());
+    WebConfig wc;
+    wc.bind = m.cfg.http_bind;
+    wc.port = static_cast<uint16_t>(m.cfg.http_port);
+    wc.root = m.cfg.web_root;
+    wc.solved = m.cfg.solved_json;
+    wc.allow_origins = m.cfg.allow_origins;
+    m.web = std::make_unique<WebServer>(wc, [&m] { return m.status_json(); }, m.hello());
     m.web->start();
   }
   if (m.cfg.use_natnet) {
@@ -393,6 +419,7 @@ ServiceStatus Service::status() const {
   s.frames_out = m.frames_out;
   s.bad_packets = cs.bad_packets;
   s.missing_frames = cs.missing_frames;
+  s.dropped = cs.missing_frames + cs.stale_frames;
   s.uptime_s = std::chrono::duration<double>(natnet::Clock::now() - m.started).count();
   s.p50_us = m.all.percentile(0.5);
   s.p99_us = m.all.percentile(0.99);
@@ -418,7 +445,7 @@ std::string Service::status_line() {
     }
     std::snprintf(line, sizeof line, "frames in %llu out %llu dropped %llu | %.0f Hz | latency p50 %.0f us p99 %.0f us max %.0f us%s | rss %.1f MB",
                   static_cast<unsigned long long>(cs.frames), static_cast<unsigned long long>(m.frames_out),
-                  static_cast<unsigned long long>(cs.missing_frames + cs.bad_packets), win > 0 ? m.window_frames / win : 0.0,
+                  static_cast<unsigned long long>(cs.missing_frames + cs.stale_frames), win > 0 ? m.window_frames / win : 0.0,
                   m.window.percentile(0.5), m.window.percentile(0.99), m.window.max_us(), conf.c_str(), resident_mb());
     m.window.clear();
     m.window_frames = 0;

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "fingertrack/formats.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/truth.h"
 #include "test_util.h"
@@ -12,8 +13,9 @@ TEST(Truth, WrittenBesideTheTakeAndReadBack) {
   o.motion.seconds = 0.5;
   o.capture.layout = Layout::Live5;
   const auto s = sim::synthesize(o);
+  write_take(dir + "/take.c3d", s.capture.take);
   write_truth(dir + "/take.c3d", s.capture.truth);
-  EXPECT_EQ(truth_json_path(dir + "/take.c3d"), dir + "/take.truth.json");
+  EXPECT_EQ(truth_json_path(dir + "/take.c3d"), dir + "/take.c3d.truth.json");
   const Truth t = read_truth(dir + "/take.c3d");
   EXPECT_EQ(t.labels, s.capture.truth.labels);
   ASSERT_EQ(t.dof.size(), s.capture.truth.dof.size());
@@ -34,7 +36,7 @@ TEST(Truth, WrittenBesideTheTakeAndReadBack) {
 
 TEST(Truth, MissingTruthIsAClearError) {
   const auto dir = ft::test::temp_dir();
-  ft::test::expect_error([&] { read_truth(dir + "/none.c3d"); }, {"none.truth.json", "no ground truth"});
-  ft::test::write_text(dir + "/x.truth.json", "{\"hand\": ");
-  ft::test::expect_error([&] { read_truth(dir + "/x.c3d"); }, {"x.truth.json"});
+  ft::test::expect_error([&] { read_truth(dir + "/none.c3d"); }, {"none.c3d.truth.json", "no ground truth"});
+  ft::test::write_text(dir + "/x.c3d.truth.json", "{\"hand\": ");
+  ft::test::expect_error([&] { read_truth(dir + "/x.c3d"); }, {"x.c3d.truth.json", "line 1"});
 }

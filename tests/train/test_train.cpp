@@ -120,10 +120,10 @@ TEST(Bundle, RoundTripAndClearErrors) {
   ft::test::expect_error([&] { read_bundle(dir + "/none"); }, {"model.json", "no model bundle"});
   std::string text = ft::test::read_text(dir + "/m/model.json");
   ft::test::write_text(dir + "/m/model.json", text.substr(0, text.size() / 2));
-  ft::test::expect_error([&] { read_bundle(dir + "/m"); }, {"model.json", "byte"});
+  ft::test::expect_error([&] { read_bundle(dir + "/m"); }, {"model.json", "line ", "column "});
   b.pose = random_net({15, 64, 44}, Activation::Elu, 6);
   write_bundle(dir + "/m2", b);
-  ft::test::expect_error([&] { read_bundle(dir + "/m2"); }, {"pose estimator must map 15 inputs to 45 outputs"});
+  ft::test::expect_error([&] { read_bundle(dir + "/m2"); }, {"key 'pose'", "must map 15 inputs to 45 outputs, has 15 to 44"});
 }
 
 TEST(Labelling, AssignmentDecodingIsTheMinimumCostPermutation) {

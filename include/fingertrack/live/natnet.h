@@ -2,7 +2,8 @@
 // Little-endian, packed. Every packet is [uint16 message id][uint16 payload bytes][payload].
 // Quaternions on the wire are x, y, z, w; positions metres. Decoding checks every count and
 // length against the packet and throws NatNetError with the byte offset; it never reads past
-// the buffer.
+// the buffer. Every string is decoded as untrusted bytes: invalid UTF-8 becomes U+FFFD and
+// control characters '?', so no name from the network can break a JSON writer or a terminal.
 #pragma once
 #include <array>
 #include <cstdint>

@@ -21,7 +21,8 @@ Transport parse_transport(const std::string& s);
 
 struct ClientConfig {
   std::string server = "127.0.0.1";  ///< Motive's address (command port)
-  std::string local = "127.0.0.1";   ///< interface for the command socket and the multicast group
+  std::string local = "127.0.0.1";   ///< interface of the command socket and of the multicast membership
+  // Only datagrams from the server's address are read; the data socket is bound to the group.
   std::string multicast_group = kMulticastGroup;
   uint16_t command_port = kCommandPort, data_port = kDataPort;
   Transport transport = Transport::Auto;  ///< auto: whatever the server's info says
@@ -38,13 +39,17 @@ struct ClientConfig {
 };
 
 struct ClientStats {
-  uint64_t packets = 0;         ///< datagrams received
-  uint64_t frames = 0;          ///< frames decoded and handed on
-  uint64_t bad_packets = 0;     ///< truncated, oversized or garbled: counted and skipped
-  uint64_t missing_frames = 0;  ///< gaps in the frame numbers (lost on the network)
-  uint64_t duplicate_frames = 0;
+  uint64_t packets = 0;          ///< datagrams received
+  uint64_t frames = 0;           ///< frames decoded and handed on
+  uint64_t bad_packets = 0;      ///< from the server but truncated, oversized, garbled or on the wrong port: counted and skipped
+  uint64_t foreign_packets = 0;  ///< from another address than the server's: ignored unread
+  uint64_t missing_frames = 0;   ///< frames skipped in the server's numbering (lost on the network); see FrameSequencer
+  uint64_t duplicate_frames = 0; ///< the same frame again (e.g. by multicast and unicast)
+  uint64_t stale_frames = 0;     ///< out of sequence and not confirmed (late, or forged): not handed on
+  uint64_t resyncs = 0;          ///< new frame numberings followed (take looped or scrubbed, server restarted)
   uint64_t model_defs = 0;
-  std::string last_error;
+  std::string last_error;        ///< of the last bad packet
+  std::string last_foreign;      ///< address of the last foreign datagram
 };
 
 /// Called on the client's thread for every new frame, with the time its datagram was read.

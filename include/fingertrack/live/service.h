@@ -48,11 +48,13 @@ struct ServiceConfig {
   std::string web_root;  ///< directory with index.html and dist/
   double web_rate = 60;  ///< frames per second pushed to browsers
   std::string solved_json;  ///< a solved take for the viewer's scrubber (see solved_take_json)
+  std::vector<std::string> allow_origins;  ///< origins besides the server's own whose pages may open the WebSocket
 };
 
 /// Counters and figures of a running service; status_json() renders them.
 struct ServiceStatus {
   uint64_t frames_in = 0, frames_out = 0, bad_packets = 0, missing_frames = 0;
+  uint64_t dropped = 0;  ///< frames of the stream not tracked: missing + stale (see ClientStats)
   double uptime_s = 0, rate_hz = 0, rss_mb = 0;
   double p50_us = 0, p99_us = 0, max_us = 0;
 };
