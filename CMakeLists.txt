@@ -54,7 +54,8 @@ add_library(ft_core
   src/core/features.cpp
   src/core/mlp.cpp
   src/core/assignment.cpp
-  src/core/labelling.cpp)
+  src/core/labelling.cpp
+  src/core/label_filter.cpp)
 target_include_directories(ft_core PUBLIC include PRIVATE src)
 target_link_libraries(ft_core PUBLIC Eigen3::Eigen)
 
@@ -96,6 +97,7 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 add_library(ft_sim
   src/sim/hand_model.cpp
   src/sim/poses.cpp
+  src/sim/grasps.cpp
   src/sim/motion.cpp
   src/sim/calibration.cpp
   src/sim/markers.cpp
@@ -105,7 +107,7 @@ target_include_directories(ft_sim PUBLIC include PRIVATE src)
 target_link_libraries(ft_sim PUBLIC ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
 
 # runtime: the real-time tracker (Eigen and the bundle's JSON only, never LibTorch).
-add_library(ft_runtime STATIC src/runtime/tracker.cpp src/runtime/kernels_avx512.cpp)
+add_library(ft_runtime STATIC src/runtime/tracker.cpp src/runtime/side.cpp src/runtime/kernels_avx512.cpp)
 # The batch kernels in AVX-512 whatever FINGERTRACK_ARCH says, chosen at run time by CPUID, so
 # that the portable build solves takes at AVX-512 speed where the CPU has it.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -158,7 +160,7 @@ add_library(ft_train
   src/train/offline_label.cpp
   src/train/reference_label.cpp)
 target_include_directories(ft_train PUBLIC include PRIVATE src)
-target_link_libraries(ft_train PUBLIC ft_io ft_sim ft_core ft_torch PRIVATE nlohmann_json::nlohmann_json onnx onnx_proto protobuf::libprotobuf)
+target_link_libraries(ft_train PUBLIC ft_io ft_sim ft_core ft_runtime ft_torch PRIVATE nlohmann_json::nlohmann_json onnx onnx_proto protobuf::libprotobuf)
 
 add_executable(fingertrack
   apps/fingertrack/main.cpp

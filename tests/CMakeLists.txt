@@ -19,7 +19,7 @@ function(ft_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${FT_TIMEOUT})
 endfunction()
 
-ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp)
+ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp core/test_label_filter.cpp)
 ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp io/test_hostile_input.cpp)
 target_compile_definitions(test_io PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_stats.cpp sim/test_calibration.cpp)

@@ -41,8 +41,10 @@ void add_eval(CLI::App& app, Runner& run) {
             s.left = named.left;
             how = "from the take's names";
           } else {
-            s.left = train::detect_side(b, s) == "left";
-            how = "detected from the geometry";
+            const auto d = train::detect_side(b, s);
+            if (!d.decided()) throw std::invalid_argument(a->takes[i] + ": which hand it is was " + d.describe() + ": give --side left or --side right");
+            s.left = d.side == "left";
+            how = "from the fingertips: " + d.describe();
           }
         }
         sides.push_back(a->takes[i] + ": " + (s.left ? "left" : "right") + " (" + how + ")");

@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "fingertrack/render.h"
+#include "fingertrack/sim/grasps.h"
 #include "fingertrack/sim/poses.h"
 #include "fingertrack/truth.h"
 
@@ -24,7 +25,7 @@ void add_render(CLI::App& app, Runner& run) {
                                          "draws the joint-angle histograms of a simulated take (from its ground truth).");
   c->add_option("what", a->what, "poses or histograms")->check(CLI::IsMember({"poses", "histograms"}));
   c->add_option("--take", a->take, "for histograms: a take written by 'synth'");
-  c->add_option("--poses", a->poses, "key poses to draw")->delimiter(',');
+  c->add_option("--poses", a->poses, "key poses to draw, or grasps as FAMILY:SIZE_CM (cylinder, sphere, handle, tool, pinch, tripod, lateral), e.g. cylinder:6,pinch:2")->delimiter(',');
   c->add_option("--hand-lengths", a->lengths, "hand lengths in metres; each pose is drawn for each")->delimiter(',');
   c->add_option("--side", a->side, "left or right")->check(CLI::IsMember({"left", "right"}));
   c->add_option("--cols", a->cols, "pictures per row")->check(CLI::PositiveNumber);
@@ -37,9 +38,23 @@ void add_render(CLI::App& app, Runner& run) {
           const auto h = sim::nominal_hand(L, sim::parse_side(a->side));
           const auto lib = sim::key_poses(h);
           for (const auto& name : a->poses) {
+            char t[128];
+            if (const auto colon = name.find(':'); colon != std::string::npos) {
+              // A grasp: FAMILY:SIZE_CM.
+              double size_cm = 0;
+              try {
+                size_cm = std::stod(name.substr(colon + 1));
+              } catch (const std::exception&) {
+                throw std::invalid_argument("--poses '" + name + "': expected FAMILY:SIZE_CM, e.g. cylinder:6");
+              }
+              std::mt19937_64 rng(1);
+              const auto g = sim::make_grasp(h, sim::parse_grasp_family(name.substr(0, colon)), size_cm / 100, rng);
+              std::snprintf(t, sizeof t, "%s, hand %.1f cm", g.name.c_str(), L * 100);
+              views.push_back({t, h, g.q, true});
+              continue;
+            }
             const sim::KeyPose* k = sim::find_key_pose(lib, name);
             if (!k) throw std::invalid_argument("unknown key pose '" + name + "'");
-            char t[96];
             std::snprintf(t, sizeof t, "%s, %.1f cm", name.c_str(), L * 100);
             views.push_back({t, h, k->q, true});
           }

@@ -18,6 +18,7 @@ struct ServeArgs {
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
   double scale = 0, duration = 0, rate = 0, warm_period = 100;
   bool smooth = false, quiet = false, realtime = false, spin = false;
+  double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
   int cpu = -1;
 };
 std::vector<std::string> split(const std::string& s) {
@@ -53,7 +54,9 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--data-port", a->data_port, "NatNet data port");
   c->add_option("--calibration", a->calibration, "calibration.json (default: MODEL/calibration.json if present)");
   c->add_option("--scale", a->scale, "hand scale (m); default: the calibration's, else estimated online");
-  c->add_flag("--smooth", a->smooth, "One Euro filter on the joints");
+  c->add_flag("--smooth", a->smooth, "One Euro filter on the predicted joints, relative to the hand (no lag behind the hand's motion)");
+  c->add_option("--smooth-min-cutoff", a->smooth_min_cutoff, "with --smooth: the filter's cutoff at rest (Hz; lower: smoother, more lag)")->check(CLI::PositiveNumber);
+  c->add_option("--smooth-beta", a->smooth_beta, "with --smooth: how fast the cutoff rises with the joints' speed (Hz per m/s; higher: less lag)")->check(CLI::NonNegativeNumber);
   c->add_option("--rate", a->rate, "with --replay: frames per second (default: the take's)");
   c->add_option("--natnet-version", a->version, "with --replay: the bitstream version");
   c->add_option("--duration", a->duration, "stop after this many seconds");
@@ -99,6 +102,8 @@ void add_serve(CLI::App& app, Runner& run) {
       }
       if (a->scale > 0) cfg.tracker.scale = a->scale;
       cfg.tracker.smoothing = a->smooth;
+      cfg.tracker.oe_min_cutoff = a->smooth_min_cutoff;
+      cfg.tracker.oe_beta = a->smooth_beta;
       cfg.osc = a->osc;
       cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
       cfg.http_bind = a->bind;

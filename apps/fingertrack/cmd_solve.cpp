@@ -5,11 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.h"
 #include "fingertrack/bvh.h"
 #include "fingertrack/features.h"
 #include "fingertrack/formats.h"
+#include "fingertrack/side.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/tracker.h"
 #include "fingertrack/truth.h"
@@ -20,17 +22,46 @@ namespace {
 struct SolveArgs {
   std::string in, out, model, side = "auto", calibration, body = "Hand";
   double scale = 0;
-  bool smoothing = false;
+  bool smoothing = false, strip = false, online = false;
+  double smoothing_min_cutoff = TrackerConfig{}.oe_min_cutoff, smoothing_beta = TrackerConfig{}.oe_beta;
+};
+
+// The tracker's labels against the truth: per fingertip observation, and the runs of
+// consecutive frames in which a finger took a wrong marker (what a user sees as a swap).
+struct LabelScore {
+  std::array<size_t, kFingers> right{}, total{}, run{}, longest{};
+  size_t runs = 0, long_runs = 0;  // wrong runs; those over a quarter of a second
+  size_t long_frames = 0;          // frames of a quarter second at the take's rate
+  void add(int finger, bool ok) {
+    ++total[finger];
+    if (ok) {
+      ++right[finger];
+      end(finger);
+    } else if (run[finger]++ == 0) {
+      ++runs;
+    }
+  }
+  void end(int finger) {
+    if (run[finger] > long_frames) ++long_runs;
+    longest[finger] = std::max(longest[finger], run[finger]);
+    run[finger] = 0;
+  }
+  void print(double rate) {
+    for (int f = 0; f < kFingers; ++f) end(f);
+    size_t r = 0, n = 0, worst = 0;
+    for (int f = 0; f < kFingers; ++f) r += right[f], n += total[f], worst = std::max(worst, longest[f]);
+    std::printf("labels against the truth: %.3f %% of %zu fingertip observations right; %zu wrong runs, %zu longer than 0.25 s, the longest %zu frames (%.2f s)\n",
+                n ? 100.0 * r / n : 0.0, n, runs, long_runs, worst, worst / rate);
+    std::printf("  per finger:");
+    for (int f = 0; f < kFingers; ++f) std::printf(" %s %.2f %%", std::string(finger_name(f)).c_str(), total[f] ? 100.0 * right[f] / total[f] : 0.0);
+    std::printf("\n");
+  }
 };
 
 const char* flag_names(uint32_t f, std::string& buf) {
   buf.clear();
-  static const std::pair<uint32_t, const char*> names[] = {
-      {kFlagBodyLost, "body_lost"}, {kFlagBodyJump, "body_jump"}, {kFlagTipOccluded, "tip_occluded"},
-      {kFlagExtraCandidates, "extra_candidates"}, {kFlagLowConfidence, "low_confidence"}, {kFlagOutOfRange, "out_of_range"},
-      {kFlagNotInitialised, "not_initialised"}, {kFlagFromHistory, "from_history"}};
-  for (const auto& [bit, n] : names)
-    if (f & bit) buf += (buf.empty() ? "" : "|") + std::string(n);
+  for (int b = 0; b < kTrackerFlags; ++b)
+    if (f & (1u << b)) buf += (buf.empty() ? "" : "|") + std::string(tracker_flag_name(b));
   return buf.c_str();
 }
 
@@ -72,19 +103,33 @@ class AliveTracks {
   size_t next_ = 0;
 };
 
-// Scale of the take for batch solving: the rule of features.h over every frame with five candidates.
-double take_scale(const Take& t, const RigidBodyTrack& body, const Pose& body_T_hand) {
-  std::vector<double> radii;
+// Offline labels whose margin over the best other labelling of a frame is below this are
+// flagged ambiguous (score units of label_filter.h: a couple of frames of clear evidence).
+constexpr float kAmbiguousMargin = 2.0f;
+
+// Every frame with exactly five candidates: their positions in the hand frame (as measured),
+// for the take's scale (the rule of features.h) and its side (side.h).
+std::vector<std::array<Vec3, 5>> five_tip_frames(const Take& t, const RigidBodyTrack& body, const Pose& body_T_hand) {
+  std::vector<std::array<Vec3, 5>> out;
   AliveTracks tracks(t);
-  std::vector<double> r;
+  std::array<Vec3, 5> tips;
   for (size_t f = 0; f < t.frames; ++f) {
     const auto& alive = tracks.at(f);
     if (!body.valid[f]) continue;
     const Pose h = (body.world_T_body[f] * body_T_hand).inverse();
-    r.clear();
+    int n = 0;
     for (size_t i : alive)
-      if (finite(t.markers[i].p[f])) r.push_back((h * t.markers[i].p[f]).norm());
-    if (r.size() == 5) radii.push_back(*std::max_element(r.begin(), r.end()));
+      if (finite(t.markers[i].p[f]) && n++ < 5) tips[n - 1] = h * t.markers[i].p[f];
+    if (n == 5) out.push_back(tips);
+  }
+  return out;
+}
+double take_scale(const std::vector<std::array<Vec3, 5>>& frames) {
+  std::vector<double> radii;
+  for (const auto& tips : frames) {
+    double r = 0;
+    for (const auto& p : tips) r = std::max(r, p.norm());
+    radii.push_back(r);
   }
   return hand_scale_from_radii(radii);
 }
@@ -98,11 +143,19 @@ void add_solve(CLI::App& app, Runner& run) {
   c->add_option("input", a->in, "live5 take: unlabelled fingertip markers and the hand's rigid body")->required();
   c->add_option("-o,--output", a->out, "output: .c3d or .csv (all 20 joints labelled, the input kept), or .bvh (a hand skeleton animation, centimetres, Blender imports it)")->required();
   c->add_option("--model", a->model, "model directory (default: models/default)");
-  c->add_option("--side", a->side, "left, right or auto (from the take's names, else right)")->check(CLI::IsMember({"left", "right", "auto"}));
+  c->add_option("--side", a->side, "left, right, auto (from the take's names, else from the fingertips; an error when they do not decide) or detect (from the fingertips only)")
+      ->check(CLI::IsMember({"left", "right", "auto", "detect"}));
   c->add_option("--calibration", a->calibration, "calibration.json from 'fingertrack calibrate' (default: MODEL/calibration.json if present)");
   c->add_option("--scale", a->scale, "hand scale (m); default: estimated from the take");
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body");
-  c->add_flag("--smooth", a->smoothing, "One Euro filter on the joints");
+  c->add_flag("--smooth", a->smoothing, "One Euro filter on the predicted joints, relative to the hand (no lag behind the hand's motion)");
+  c->add_option("--smooth-min-cutoff", a->smoothing_min_cutoff, "with --smooth: the filter's cutoff at rest (Hz; lower: smoother, more lag)")->check(CLI::PositiveNumber);
+  c->add_option("--smooth-beta", a->smoothing_beta, "with --smooth: how fast the cutoff rises with the joints' speed (Hz per m/s; higher: less lag)")->check(CLI::NonNegativeNumber);
+  c->add_flag("--online", a->online,
+              "label frame by frame from what came before, exactly as serve does live; default: from the whole take (a second pass "
+              "with the labels the whole take supports best, frames it leaves ambiguous flagged)");
+  c->add_flag("--strip-labels", a->strip,
+              "the take's labelled fingertips (e.g. Thumb_Tip, little_tip) go to the tracker as an unlabelled cloud, and its labels are scored against their names");
   c->callback([a, &run]() {
     run = [a]() {
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
@@ -110,28 +163,74 @@ void add_solve(CLI::App& app, Runner& run) {
       ReadOptions ro;
       ro.rigid_body_name = a->body;
       Take in = read_take(a->in, ro);
+      // Which finger each track truly is: the stripped names, or the simulator's ground truth.
+      std::vector<int> truth_finger(in.markers.size(), -1);
+      if (a->strip) {
+        size_t stripped = 0;
+        for (size_t i = 0; i < in.markers.size(); ++i)
+          if (const auto j = joint_from_label(in.markers[i].name); in.markers[i].labelled && j && joint_level(*j) == kTipLevel) {
+            in.markers[i].labelled = false;
+            truth_finger[i] = joint_finger(*j);
+            ++stripped;
+          }
+        if (stripped == 0) throw std::invalid_argument(a->in + ": --strip-labels: no marker is labelled as a fingertip (<Finger>_Tip)");
+      }
+      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in);
+      if (truth)
+        for (size_t i = 0; i < in.markers.size(); ++i)
+          if (const auto t = truth->labels.find(in.markers[i].name); t != truth->labels.end())
+            if (const auto j = joint_from_label(t->second); j && joint_level(*j) == kTipLevel) truth_finger[i] = joint_finger(*j);
+      const bool score_labels = std::any_of(truth_finger.begin(), truth_finger.end(), [](int f) { return f >= 0; });
+      LabelScore labels;
+      labels.long_frames = static_cast<size_t>(0.25 * in.rate);
       const auto bi = in.find_rigid_body(a->body);
       if (!bi) throw std::invalid_argument(a->in + ": no rigid body '" + a->body + "'");
       const auto& body = in.rigid_bodies[*bi];
       TrackerConfig cfg;
       cfg.smoothing = a->smoothing;
-      if (a->side == "auto") {
-        const auto it = in.meta.find("hand_side");
-        cfg.left = it != in.meta.end() && it->second == "left";
+      cfg.oe_min_cutoff = a->smoothing_min_cutoff;
+      cfg.oe_beta = a->smoothing_beta;
+      std::string side_how = "given";
+      std::string calib = a->calibration;
+      if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
+      std::optional<CalibrationFile> cal;
+      if (!calib.empty()) {
+        cal = read_calibration(calib);
+        cfg.hand_T_body = cal->hand_T_body;
+        cfg.scale = cal->scale;
+      }
+      const auto five = five_tip_frames(in, body, cfg.hand_T_body.inverse());
+      if (a->scale > 0) cfg.scale = a->scale;
+      if (!(cfg.scale > 0)) cfg.scale = take_scale(five);
+      if (a->side == "auto" || a->side == "detect") {
+        // The take's names, else its fingertips; never a silent guess.
+        if (const auto it = in.meta.find("hand_side"); a->side == "auto" && it != in.meta.end() && (it->second == "left" || it->second == "right")) {
+          cfg.left = it->second == "left";
+          side_how = "from the take's names";
+        } else {
+          // The tracker through the take as either hand (side.h).
+          std::optional<AliveTracks> at;
+          std::vector<float> b2;
+          const auto d = decide_side(
+              bundle, cfg, in.frames,
+              [&](size_t f) {
+                if (f == 0) at.emplace(in);
+                b2.clear();
+                for (size_t i : at->at(f))
+                  if (const Vec3& p = in.markers[i].p[f]; finite(p)) b2.insert(b2.end(), {float(p.x()), float(p.y()), float(p.z())});
+                return FrameInput{in.start_time + f / in.rate, body.valid[f] != 0, body.world_T_body[f], b2.data(), static_cast<int>(b2.size() / 3)};
+              },
+              static_cast<size_t>(std::max(1.0, in.rate)));
+          if (!d.decided())
+            throw std::invalid_argument(a->in + ": which hand it is was " + d.describe() + ": give --side left or --side right");
+          cfg.left = d.side == "left";
+          side_how = "from the fingertips: " + d.describe().substr(d.side.size() + 2, d.describe().size() - d.side.size() - 3);
+        }
       } else {
         cfg.left = a->side == "left";
       }
-      std::string calib = a->calibration;
-      if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
-      if (!calib.empty()) {
-        const auto c = read_calibration(calib);
-        if (!c.side.empty() && c.side != (cfg.left ? "left" : "right"))
-          throw std::invalid_argument(calib + ": calibrated on a " + c.side + " hand, but " + a->in + " is solved as a " + (cfg.left ? "left" : "right") + " hand");
-        cfg.hand_T_body = c.hand_T_body;
-        cfg.scale = c.scale;
-      }
-      if (a->scale > 0) cfg.scale = a->scale;
-      if (!(cfg.scale > 0)) cfg.scale = take_scale(in, body, cfg.hand_T_body.inverse());
+      if (cal && !cal->side.empty() && cal->side != (cfg.left ? "left" : "right"))
+        throw std::invalid_argument(calib + ": calibrated on a " + cal->side + " hand, but " + a->in + " is solved as a " + (cfg.left ? "left" : "right") + " hand");
       if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
       Tracker tracker(bundle, cfg);
 
@@ -154,16 +253,47 @@ void add_solve(CLI::App& app, Runner& run) {
       std::vector<float> buf;
       FrameOutput fo;
       std::string names;
-      std::array<size_t, 9> flag_count{};
+      std::array<size_t, kTrackerFlags> flag_count{};
       double tracker_s = 0;
+      std::vector<size_t> buf_track;  // the track of each marker handed to the tracker
+      // The markers of frame f, as a cloud (tracks visits frames in order).
+      auto cloud = [&](AliveTracks& tracks, size_t f) {
+        buf.clear();
+        buf_track.clear();
+        for (size_t i : tracks.at(f))
+          if (const Vec3& p = in.markers[i].p[f]; finite(p)) {
+            buf.insert(buf.end(), {float(p.x()), float(p.y()), float(p.z())});
+            buf_track.push_back(i);
+          }
+        return FrameInput{in.start_time + f / in.rate, body.valid[f] != 0, body.world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
+      };
+      // Offline: a first pass records what each frame told the label filter; the labels the
+      // whole take supports best (Viterbi over the 120 labellings) then drive the second pass.
+      std::vector<uint8_t> perms;
+      std::vector<float> margins;
+      if (!a->online) {
+        std::vector<LabelStep> steps(in.frames);
+        AliveTracks tracks(in);
+        Tracker first(bundle, cfg);
+        const auto t0 = std::chrono::steady_clock::now();
+        for (size_t f = 0; f < in.frames; ++f) {
+          first.process(cloud(tracks, f), fo);
+          steps[f] = first.last_label_step();
+        }
+        label_viterbi(cfg.labels, steps, perms, margins);
+        tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
       AliveTracks tracks(in);
       for (size_t f = 0; f < in.frames; ++f) {
-        buf.clear();
-        for (size_t i : tracks.at(f))
-          if (const Vec3& p = in.markers[i].p[f]; finite(p)) buf.insert(buf.end(), {float(p.x()), float(p.y()), float(p.z())});
-        FrameInput fi{in.start_time + f / in.rate, body.valid[f] != 0, body.world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
+        const FrameInput fi = cloud(tracks, f);
         const auto t0 = std::chrono::steady_clock::now();
-        tracker.process(fi, fo);
+        if (a->online) {
+          tracker.process(fi, fo);
+        } else {
+          tracker.process_labelled(fi, perms[f], fo);
+          // Where the whole take fits another labelling almost as well, say so.
+          if (margins[f] < kAmbiguousMargin && !(fo.flags & kFlagNotInitialised)) fo.flags |= kFlagAmbiguous;
+        }
         tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
         world_T_hand[f] = last_hand;
@@ -175,9 +305,20 @@ void add_solve(CLI::App& app, Runner& run) {
             p_hand[f][j] = h * out.markers[j].p[f];
           }
         }
-        for (int b = 0; b < 8; ++b) flag_count[b] += (fo.flags >> b) & 1;
+        for (int b = 0; b < kTrackerFlags; ++b) flag_count[b] += (fo.flags >> b) & 1;
+        if (score_labels && !(fo.flags & kFlagNotInitialised)) {
+          // Every finger whose true marker is in view: did it take that marker?
+          for (int fi = 0; fi < kFingers; ++fi) {
+            bool visible = false;
+            for (size_t k = 0; k < buf_track.size() && !visible; ++k) visible = truth_finger[buf_track[k]] == fi;
+            if (!visible) continue;
+            const int mk = fo.marker_of_finger[fi];
+            const bool ok = mk >= 0 && truth_finger[buf_track[static_cast<size_t>(mk)]] == fi;
+            labels.add(fi, ok);
+          }
+        }
         char line[256];
-        std::snprintf(line, sizeof line, "%zu,%.6f,0x%02x,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n", f, fi.time, fo.flags, flag_names(fo.flags, names),
+        std::snprintf(line, sizeof line, "%zu,%.6f,0x%03x,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n", f, fi.time, fo.flags, flag_names(fo.flags, names),
                       fo.confidence[0], fo.confidence[1], fo.confidence[2], fo.confidence[3], fo.confidence[4]);
         fl << line;
       }
@@ -188,13 +329,15 @@ void add_solve(CLI::App& app, Runner& run) {
       const bool bvh = a->out.size() > 4 && a->out.substr(a->out.size() - 4) == ".bvh";
       if (bvh) write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
       else write_take(a->out, out);
-      std::printf("solved %zu frames (%s hand, scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,
-                  cfg.left ? "left" : "right", cfg.scale * 1000, tracker_s / in.frames * 1e6, in.frames / tracker_s);
-      std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised\n",
-                  flag_count[0], flag_count[2], flag_count[3], flag_count[4], flag_count[5], flag_count[6]);
+      std::printf("solved %zu frames (%s hand, %s; scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,
+                  cfg.left ? "left" : "right", side_how.c_str(), cfg.scale * 1000, tracker_s / in.frames * 1e6, in.frames / tracker_s);
+      std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",
+                  flag_count[0], flag_count[2], flag_count[3], flag_count[4], flag_count[5], flag_count[6], flag_count[8],
+                  a->online ? "online" : "whole-take");
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
+      if (score_labels) labels.print(in.rate);
       // Simulated input: score against the ground truth beside it.
-      if (const auto truth = truth_for_scoring(a->in)) {
+      if (truth) {
         if (truth->points.frames != in.frames)
           throw FormatError(truth_c3d_path(a->in), "", "holds " + std::to_string(truth->points.frames) + " frames, the take " + std::to_string(in.frames));
         double err = 0, err_tips = 0;

@@ -14,7 +14,7 @@ struct SynthArgs {
   std::vector<double> centre, volume;
   std::string layout = "train20", side, out, pose;
   double seconds = 60, rate = 240, hand_length = 0, noise_mm = 0.2, occlusion = 0.2, ghosts = 0.3;
-  double mount_mm = 0, mount_deg = 0, slide = 1.0;
+  double mount_mm = 0, mount_deg = 0, slide = 1.0, grasps = -1;
   uint64_t seed = 1;
   bool unlabelled = false;
 };
@@ -45,6 +45,8 @@ void add_synth(CLI::App& app, Runner& run) {
   c->add_option("--centre", a->centre, "centre of the volume the hand moves in: X,Y,Z (m, y up; default 0,1.1,0)")->expected(3)->delimiter(',');
   c->add_option("--volume", a->volume, "half size of that volume: X,Y,Z (m; default 0.5,0.3,0.5)")->expected(3)->delimiter(',');
   c->add_option("--pose", a->pose, "hold this key pose throughout (e.g. flat: a calibration take for 'fingertrack calibrate')");
+  c->add_option("--grasps", a->grasps, "share of the poses that are grasps of objects: cylinders, spheres, handles, tools, pinches, tripods, lateral pinches (1: grasps only, the hard cases)")
+      ->check(CLI::Range(0.0, 1.0));
   c->add_flag("--unlabelled", a->unlabelled, "deliver train20 as an unlabelled marker cloud too (input for 'label')");
   c->add_option("-o,--output", a->out, "output take: .c3d, .csv (Motive 1.23) or .bvh")->required();
   c->callback([a, &run]() {
@@ -54,6 +56,7 @@ void add_synth(CLI::App& app, Runner& run) {
       o.motion.rate = a->rate;
       o.motion.seed = a->seed;
       o.motion.hold_pose = a->pose;
+      if (a->grasps >= 0) o.motion.grasp_share = a->grasps;
       if (!a->centre.empty()) o.motion.volume_centre = Vec3(a->centre[0], a->centre[1], a->centre[2]);
       if (!a->volume.empty()) o.motion.volume_half_size = Vec3(a->volume[0], a->volume[1], a->volume[2]);
       o.population.fixed_length = a->hand_length;

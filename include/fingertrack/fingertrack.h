@@ -38,6 +38,7 @@ extern "C" {
 #define FT_FLAG_OUT_OF_RANGE 32u
 #define FT_FLAG_NOT_INITIALISED 64u
 #define FT_FLAG_FROM_HISTORY 128u
+#define FT_FLAG_AMBIGUOUS 256u  /* offline (solve): the whole take fits another labelling of this frame almost as well */
 
 typedef struct ft_tracker ft_tracker;
 

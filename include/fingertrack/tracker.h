@@ -9,6 +9,7 @@
 
 #include "fingertrack/bundle.h"
 #include "fingertrack/geometry.h"
+#include "fingertrack/label_filter.h"
 #include "fingertrack/labelling.h"
 
 namespace ft {
@@ -23,8 +24,12 @@ enum TrackerFlag : uint32_t {
   kFlagLowConfidence = 1u << 4,    ///< the labeller is unsure
   kFlagOutOfRange = 1u << 5,       ///< inputs unlike the training data; the output is held or clamped
   kFlagNotInitialised = 1u << 6,   ///< no hand seen yet: joints are at the hand's origin
-  kFlagFromHistory = 1u << 7,      ///< labels kept from the previous frame over the labeller's
+  kFlagFromHistory = 1u << 7,      ///< labels kept from the history over the labeller's
+  kFlagAmbiguous = 1u << 8,        ///< offline: the whole take fits another labelling of this frame almost as well
 };
+inline constexpr int kTrackerFlags = 9;
+/// Name of flag bit b (0 to kTrackerFlags - 1): "body_lost", ..., "ambiguous"; "?" beyond.
+const char* tracker_flag_name(int bit) noexcept;
 
 struct TrackerConfig {
   double scale = 0;             ///< hand scale (m); 0: the bundle's default
@@ -34,8 +39,11 @@ struct TrackerConfig {
   int hold_frames = 240;        ///< how long an occluded tip or a lost body is held (frames)
   double body_jump = 0.15;      ///< a rigid-body step larger than this (m) is flagged
   float min_confidence = 0.5f;  ///< below this the labeller is "unsure"
-  bool smoothing = false;       ///< One Euro filter on the output joints
-  double oe_min_cutoff = 1.0, oe_beta = 0.05, oe_d_cutoff = 1.0;  ///< One Euro parameters (Hz, s/m, Hz)
+  LabelModel labels;            ///< how the labeller's evidence and the track history decide the labels (label_filter.h)
+  bool smoothing = false;       ///< One Euro filter on the predicted joints, in the hand frame (no lag behind the hand)
+  /// One Euro parameters (Hz, s/m, Hz), for joints relative to the hand: a 5 Hz floor and a
+  /// cutoff that rises 50 Hz per m/s (simulated 20 s take: jitter / 8.5, error + 2 %).
+  double oe_min_cutoff = 5.0, oe_beta = 50.0, oe_d_cutoff = 1.0;
 };
 
 struct FrameInput {
@@ -64,6 +72,12 @@ class Tracker {
 
   /// One frame. Never allocates, never throws, never writes NaN.
   void process(const FrameInput& in, FrameOutput& out) noexcept;
+  /// One frame with its labels decided elsewhere (offline, by label_viterbi over the steps a
+  /// first pass recorded): track k is finger permutations()[perm][k]. The tracks, the history
+  /// and everything else are as process() would make them.
+  void process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept;
+  /// What the last frame told the label filter (its evidence, swaps and refills).
+  const LabelStep& last_label_step() const noexcept;
   /// Runs the networks on the last frame's fingertips and discards the result: no state
   /// changes. A busy-polling service calls it between frames (on the thread that calls
   /// process()) so that the weights and the code stay in the caches; never allocates.
@@ -91,6 +105,7 @@ class Tracker {
   void labeller_only(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
 
  private:
+  void run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -38,6 +38,10 @@ std::optional<int> joint_from_label(std::string_view label) {
   const auto name = strip_prefix(label);
   for (int j = 0; j < kJoints; ++j)
     if (iequals(name, joint_name(j))) return j;
+  // "Little" is the other name of the pinky (Qualisys and clinical usage: little_tip).
+  if (name.size() > 7 && iequals(name.substr(0, 7), "little_"))
+    for (int l = 0; l < kLevels; ++l)
+      if (iequals(name.substr(7), joint_name(joint_index(4, l)).substr(6))) return joint_index(4, l);
   return std::nullopt;
 }
 

@@ -197,7 +197,6 @@ void write_bvh(const std::string& path, const Bvh& b) {
     for (int d = from_depth; d >= to_depth; --d) out << std::string(2 * d, ' ') << "}\n";
   };
   int prev_depth = -1;
-  char buf[128];
   for (size_t i = 0; i < b.joints.size(); ++i) {
     const auto& j = b.joints[i];
     depth[i] = j.parent < 0 ? 0 : depth[j.parent] + 1;
@@ -206,9 +205,7 @@ void write_bvh(const std::string& path, const Bvh& b) {
     if (j.parent < 0) out << "ROOT " << j.name << "\n";
     else if (j.end_site) out << ind << "End Site\n";
     else out << ind << "JOINT " << j.name << "\n";
-    out << ind << "{\n";
-    std::snprintf(buf, sizeof buf, "%s  OFFSET %.6f %.6f %.6f\n", ind.c_str(), j.offset.x(), j.offset.y(), j.offset.z());
-    out << buf;
+    out << ind << "{\n" << ind << "  OFFSET " << io::fixed(j.offset.x(), 6) << ' ' << io::fixed(j.offset.y(), 6) << ' ' << io::fixed(j.offset.z(), 6) << '\n';
     if (!j.end_site) {
       out << ind << "  CHANNELS " << j.channels.size();
       for (const auto& c : j.channels) out << ' ' << c;
@@ -218,14 +215,13 @@ void write_bvh(const std::string& path, const Bvh& b) {
   }
   close_to(prev_depth, 0);
   out << "MOTION\nFrames: " << b.motion.size() << "\n";
-  std::snprintf(buf, sizeof buf, "Frame Time: %.8f\n", b.frame_time);
-  out << buf;
+  out << "Frame Time: " << io::fixed(b.frame_time, 8) << '\n';
   std::string line;
   for (const auto& row : b.motion) {
     line.clear();
     for (size_t k = 0; k < row.size(); ++k) {
-      const int n = std::snprintf(buf, sizeof buf, k ? " %.6f" : "%.6f", row[k]);
-      line.append(buf, static_cast<size_t>(n));
+      if (k) line.push_back(' ');
+      io::append_fixed(line, row[k], 6);
     }
     line.push_back('\n');
     out << line;

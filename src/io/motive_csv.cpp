@@ -244,8 +244,7 @@ void write_motive_csv(const std::string& path, const Take& take) {
   std::ofstream out(path);
   if (!out) fail_file(path, "cannot create file");
   const std::string take_name = take.meta.count("take_name") ? take.meta.at("take_name") : "fingertrack";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6f", take.rate);
+  const std::string buf = io::fixed(take.rate, 6);
   out << "Format Version,1.23,Take Name," << take_name << ",Take Notes,,Capture Frame Rate," << buf
       << ",Export Frame Rate," << buf << ",Capture Start Time,,Capture Start Frame,0,Total Frames in Take,"
       << take.frames << ",Total Exported Frames," << take.frames
@@ -279,10 +278,7 @@ void write_motive_csv(const std::string& path, const Take& take) {
   std::string line;
   auto num = [&](double v) {
     line.push_back(',');
-    if (!std::isfinite(v)) return;
-    char b[32];
-    const int n = std::snprintf(b, sizeof b, "%.6f", v);
-    line.append(b, static_cast<size_t>(n));
+    if (std::isfinite(v)) io::append_fixed(line, v, 6);
   };
   auto gap = [&](int n) { line.append(static_cast<size_t>(n), ','); };
   for (size_t f = 0; f < take.frames; ++f) {

@@ -32,6 +32,18 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
+void append_fixed(std::string& out, double v, int decimals) {
+  char b[400];  // DBL_MAX has 309 digits before the point
+  const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::fixed, decimals);
+  if (r.ec == std::errc()) out.append(b, r.ptr);
+}
+
+std::string fixed(double v, int decimals) {
+  std::string s;
+  append_fixed(s, v, decimals);
+  return s;
+}
+
 bool parse_double(std::string_view s, double& out) {
   s = trim(s);
   if (s.empty()) return false;

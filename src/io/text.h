@@ -12,6 +12,11 @@ std::vector<std::string> split(std::string_view line, char sep, bool quotes = fa
 std::string_view trim(std::string_view s);
 /// Parses a whole cell as a number; false when it is not one.
 bool parse_double(std::string_view s, double& out);
+/// Appends v in fixed notation with the given decimals, whatever its magnitude (1e300 has 300
+/// digits: a fixed-size buffer would truncate it or, worse, be read past).
+void append_fixed(std::string& out, double v, int decimals);
+/// v in fixed notation (as append_fixed).
+std::string fixed(double v, int decimals);
 /// Reads every line of a regular file of at most kMaxTextTakeBytes; throws FormatError when it
 /// cannot be opened or is not such a file.
 std::vector<std::string> read_lines(const std::string& path);

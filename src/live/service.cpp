@@ -20,14 +20,10 @@ namespace ft::live {
 
 namespace {
 constexpr int kMaxMarkers = 256;
-const char* flag_name(int bit) {
-  static const char* names[] = {"body_lost", "body_jump", "tip_occluded", "extra_candidates", "low_confidence", "out_of_range", "not_initialised", "from_history"};
-  return bit < 8 ? names[bit] : "?";
-}
 nlohmann::json flags_json(uint32_t f) {
   auto j = nlohmann::json::array();
-  for (int b = 0; b < 8; ++b)
-    if (f & (1u << b)) j.push_back(flag_name(b));
+  for (int b = 0; b < kTrackerFlags; ++b)
+    if (f & (1u << b)) j.push_back(tracker_flag_name(b));
   return j;
 }
 double r4(double x) { return std::round(x * 1e4) / 1e4; }  // 0.1 mm is plenty for a viewer

@@ -6,6 +6,13 @@
 #include "fingertrack/fingertrack.h"
 #include "fingertrack/tracker.h"
 
+// The public flags are the tracker's: one definition, checked here.
+static_assert(FT_FLAG_BODY_LOST == ft::kFlagBodyLost && FT_FLAG_BODY_JUMP == ft::kFlagBodyJump && FT_FLAG_TIP_OCCLUDED == ft::kFlagTipOccluded &&
+              FT_FLAG_EXTRA_CANDIDATES == ft::kFlagExtraCandidates && FT_FLAG_LOW_CONFIDENCE == ft::kFlagLowConfidence &&
+              FT_FLAG_OUT_OF_RANGE == ft::kFlagOutOfRange && FT_FLAG_NOT_INITIALISED == ft::kFlagNotInitialised &&
+              FT_FLAG_FROM_HISTORY == ft::kFlagFromHistory && FT_FLAG_AMBIGUOUS == ft::kFlagAmbiguous && ft::kTrackerFlags == 9,
+              "FT_FLAG_* in fingertrack.h must match ft::TrackerFlag");
+
 struct ft_tracker {
   ft::Tracker tracker;
   ft::FrameOutput out;

@@ -8,6 +8,7 @@
 
 #include "fingertrack/assignment.h"
 #include "fingertrack/features.h"
+#include "fingertrack/label_filter.h"
 #include "fingertrack/labelling.h"
 #include "fingertrack/topology.h"
 #include "runtime/kernels.h"
@@ -230,11 +231,18 @@ struct Tracker::Impl {
   Pose world_T_hand;
   Vec3 last_body_t{0, 0, 0};
   int body_age = 0;
-  std::array<Eigen::Vector3f, 5> tip{};      // last tip per finger, hand frame (right-handed)
-  std::array<int, 5> tip_age{};              // frames since seen; > hold: unknown
+  // Five tracks (continuity only) and which finger each is (the label filter's belief).
+  std::array<Eigen::Vector3f, 5> tip{};      // last position per track, hand frame (right-handed)
+  std::array<int, 5> tip_age{};              // frames since seen; > hold: dead (to be taken up anew)
+  std::array<double, 5> seen_time{};         // when each track last had a marker (s)
+  LabelFilter filter;
+  std::array<int, 5> finger_of_track{0, 1, 2, 3, 4};
+  uint8_t pending_refill = 0;                // tracks taken up anew whose labels no labeller has seen yet
+  std::array<double, 5> settle_until{};      // a track taken up anew trades labels cheaply until then (time, s)
+  LabelStep last_step;                       // what the last frame told the filter
   bool have_joints = false;
   std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)
-  std::array<OneEuro, 60> euro{};
+  std::array<OneEuro, 45> euro{};  // the 15 predicted joints, hand frame
   // Online hand scale (when none is given): the 95th percentile of the largest fingertip
   // radius over the last frames with exactly five candidates (features.h's rule). Sampled at
   // most 240 times a second, so that the window spans the same ~17 s at 1000 Hz as at 240 Hz
@@ -368,6 +376,11 @@ void Tracker::reset() noexcept {
   m.have_joints = false;
   m.body_age = 0;
   m.tip_age.fill(1 << 20);
+  m.filter = LabelFilter(m.cfg.labels);
+  m.finger_of_track = {0, 1, 2, 3, 4};
+  m.pending_refill = 0;
+  m.settle_until.fill(-1e300);
+  m.seen_time.fill(-1e300);
   m.radii_n = m.radii_pos = m.since_update = 0;
   m.last_radius_time = -1e300;
   if (m.adaptive) m.scale = m.default_scale;
@@ -443,8 +456,19 @@ void Tracker::labeller_only(const std::array<Eigen::Vector3f, 5>& c, float scale
   impl_->scale = s;
 }
 
-void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
+const char* tracker_flag_name(int bit) noexcept {
+  static const char* names[kTrackerFlags] = {"body_lost",      "body_jump",       "tip_occluded", "extra_candidates", "low_confidence",
+                                             "out_of_range",   "not_initialised", "from_history", "ambiguous"};
+  return bit >= 0 && bit < kTrackerFlags ? names[bit] : "?";
+}
+
+void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, out); }
+void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, out); }
+const LabelStep& Tracker::last_label_step() const noexcept { return impl_->last_step; }
+
+void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept {
   auto& m = *impl_;
+  m.last_step = LabelStep{};
   const auto& cfg = m.cfg;
   out.flags = 0;
   out.finger_flags.fill(0);
@@ -484,146 +508,190 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
     ++nc;
   }
 
-  // 3. Which candidate is which finger: history first, the labeller for the rest.
+  // 3. Which candidate is which finger. Each of the five tracks keeps its marker by continuity
+  // (no finger in it); the labeller's evidence and the track history then decide, through the
+  // label filter, which track is which finger (label_filter.h).
   const float gate = static_cast<float>(cfg.continuity_gate);
-  std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
-  bool fresh[5];
-  int n_fresh = 0;
-  for (int f = 0; f < 5; ++f) n_fresh += (fresh[f] = m.tip_age[f] <= cfg.hold_frames);
+  // Seconds since track k last had a marker (frames at 240 Hz when the caller gives no times).
+  auto unseen = [&](int k) {
+    const double dt = in.time - m.seen_time[k];
+    return dt >= 0 && dt < 1e6 ? dt : m.tip_age[k] / 240.0;
+  };
+  std::array<int, 5> cand_of{-1, -1, -1, -1, -1};  // candidate per track
+  std::array<float, 5> cont_conf{};
+  bool alive[5];
+  int n_alive = 0;
+  for (int k = 0; k < 5; ++k) n_alive += (alive[k] = m.tip_age[k] <= cfg.hold_frames);
   if (nc > 5) out.flags |= kFlagExtraCandidates;
-
+  bool used_c[kMaxCandidates] = {};
+  if (n_alive > 0) {
+    // Continuity: each track takes the nearest candidate within a gate that widens while it
+    // is unseen (closest pairs first); a track with none is held, a ghost stays unused.
+    // The gate widens with the time unseen at a fast fingertip's speed in the hand (0.2 m/s),
+    // up to 8 cm: the same at any frame rate.
+    std::array<float, 5 * kMaxCandidates> dist;
+    for (int k = 0; k < 5; ++k) {
+      const float g = std::min(gate + 0.2f * static_cast<float>(unseen(k)), 0.08f);
+      for (int c = 0; c < nc; ++c) dist[static_cast<size_t>(k * nc + c)] = alive[k] ? (m.cand[c] - m.tip[k]).norm() / g : 2.0f;
+    }
+    bool done_k[5] = {};
+    for (int it = 0; it < 5; ++it) {
+      float best = 1.0f;
+      int bk = -1, bc = -1;
+      for (int k = 0; k < 5; ++k)
+        for (int c = 0; c < nc; ++c)
+          if (!done_k[k] && !used_c[c] && dist[static_cast<size_t>(k * nc + c)] < best) best = dist[static_cast<size_t>(k * nc + c)], bk = k, bc = c;
+      if (bk < 0) break;
+      done_k[bk] = used_c[bc] = true;
+      cand_of[bk] = bc;
+      cont_conf[bk] = 1.0f - 0.5f * best;
+    }
+  }
+  // How plausible it is that continuity took one track's marker for another's and the other's
+  // for the one: the cost of the exchanged pairing over the chosen one, in a motion model of sd
+  // 3 mm + 0.15 m/s x the time unseen (up to 3 cm). Two tracks that both have a marker now may
+  // have traded them; so may a track that takes a marker again after being unseen and one that
+  // has none, at that moment only (the marker may be the other's, as when two hidden tips come
+  // back one by one). Not at every frame of an occlusion: swaps compounding frame after frame
+  // rotated labels with no evidence at all.
+  LabelStep step;
+  auto assoc = [&](int k, int c) {
+    const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(k)), 0.03f);
+    return (m.cand[c] - m.tip[k]).squaredNorm() / (2 * sd * sd);
+  };
+  for (int q = 0; q < kPairs; ++q) {
+    const auto [i, j] = track_pair(q);
+    const int a = cand_of[i], b = cand_of[j];
+    if (!alive[i] || !alive[j] || (a < 0 && b < 0)) continue;
+    float d;
+    if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
+    else if (a >= 0 && m.tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
+    else if (b >= 0 && m.tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
+    else continue;
+    // A swap this implausible never beats the other transitions: left out (it costs time).
+    if (d < 50) step.swap[q] = std::max(d, 0.0f);
+  }
+  // Tracks taken up anew are still settling: their labels trade cheaply while evidence gathers.
+  for (int q = 0; q < kPairs; ++q) {
+    const auto [i, j] = track_pair(q);
+    if (alive[i] && alive[j] && (in.time < m.settle_until[i] || in.time < m.settle_until[j]))
+      step.swap[q] = std::min(step.swap[q], cfg.labels.settle_swap);
+  }
+  // Dead tracks are taken up anew from the candidates nobody claimed: those the labeller is
+  // surest of, with the live tracks' markers (at most 8 candidates considered).
+  int matched = 0;
+  for (int k = 0; k < 5; ++k) matched += cand_of[k] >= 0;
+  if (n_alive < 5) {
+    int un[kMaxCandidates];
+    int nu = 0;
+    for (int c = 0; c < nc; ++c)
+      if (!used_c[c]) un[nu++] = c;
+    const int missing = 5 - matched;
+    nu = std::min(nu, 8);
+    if (missing > 0 && nu >= missing) {
+      std::array<int, 5> slots{}, missing_track{};
+      int ns = 0, nm = 0;
+      for (int k = 0; k < 5; ++k) {
+        if (cand_of[k] >= 0) slots[ns++] = cand_of[k];
+        else missing_track[nm++] = k;
+      }
+      std::array<int, 5> comb{}, trial = slots, best = slots;
+      for (int k = 0; k < missing; ++k) comb[k] = k;
+      float best_conf = -1;
+      for (;;) {
+        for (int k = 0; k < missing; ++k) trial[matched + k] = un[comb[k]];
+        std::array<Eigen::Vector3f, 5> c;
+        for (int k = 0; k < 5; ++k) c[k] = m.cand[trial[k]];
+        float raw[25];
+        m.labeller_raw(c, raw);
+        const Labels l = decode_labels(m.kind, raw);
+        float sum = 0;
+        for (float v : l.confidence) sum += v;
+        if (sum > best_conf) best_conf = sum, best = trial;
+        int k = missing - 1;  // next combination of `missing` out of nu
+        while (k >= 0 && comb[k] == nu - missing + k) --k;
+        if (k < 0) break;
+        ++comb[k];
+        for (int q = k + 1; q < missing; ++q) comb[q] = comb[q - 1] + 1;
+      }
+      for (int k = 0; k < missing; ++k) {
+        const int t = missing_track[k];
+        cand_of[t] = best[matched + k];
+        cont_conf[t] = 0;
+        m.pending_refill |= static_cast<uint8_t>(1u << t);
+        m.settle_until[t] = in.time + cfg.labels.settle_s;
+      }
+      matched = 5;
+    }
+  }
+  // The labeller's evidence: on the five tracks' markers, a hidden tip at its held position
+  // (as the pose estimator takes it), the evidence counting for the tracks in view only; so
+  // that a stretch with a tip or two hidden is not a stretch without evidence.
+  std::array<int, 5> lab_finger_of_track{};
   V15 lab_x;
-  std::array<int, 5> lab_finger{};
-  bool lab_used = false;
-  // Labels the five candidates in slot_cand with the labeller, the history adding a cost
-  // for every candidate far from a finger's last tip.
-  auto label_five = [&](const std::array<int, 5>& slot_cand) {
+  const bool complete = matched == 5;
+  bool all_alive = true;
+  for (int k = 0; k < 5; ++k) all_alive = all_alive && (cand_of[k] >= 0 || alive[k]);
+  const bool observed = all_alive && matched >= 3;
+  if (observed) {
     std::array<Eigen::Vector3f, 5> slots;
-    for (int k = 0; k < 5; ++k) slots[k] = m.cand[slot_cand[k]];
+    for (int k = 0; k < 5; ++k) slots[k] = cand_of[k] >= 0 ? m.cand[cand_of[k]] : m.tip[k];
     float raw[25];
     Impl::features(slots, m.scale, lab_x);
     m.labeller_from(lab_x, raw);
     const Labels l = decode_labels(m.kind, raw);
-    std::array<std::array<float, 5>, 5> cost;
-    if (m.kind == LabellerKind::Assignment) assignment_costs(raw, cost);
+    if (m.kind == LabellerKind::Assignment) {
+      assignment_costs(raw, step.cost);
+    } else {
+      for (int k = 0; k < 5; ++k)
+        for (int f = 0; f < 5; ++f) step.cost[k][f] = std::abs(raw[k] - kCodes[f]) / 0.1f;
+    }
     for (int k = 0; k < 5; ++k)
-      for (int f = 0; f < 5; ++f) {
-        float c = m.kind == LabellerKind::Assignment ? cost[k][f] : std::abs(raw[k] - kCodes[f]) / 0.1f;
-        if (fresh[f]) {
-          const float dd = std::min((slots[k] - m.tip[f]).norm() / gate, 3.0f);
-          c += 2.0f * dd * dd;
-        }
-        cost[k][f] = c;
-      }
-    const auto a = best_assignment5(cost);
-    bool differs = false;
-    lab_used = true;
-    for (int k = 0; k < 5; ++k) {
-      lab_finger[k] = a[k];
-      chosen[a[k]] = slot_cand[k];
-      out.confidence[a[k]] = l.confidence[k];
-      differs = differs || a[k] != l.finger_of_slot[k];
-    }
-    if (differs) out.flags |= kFlagFromHistory;
-    if (l.min_confidence < cfg.min_confidence && !differs) out.flags |= kFlagLowConfidence;
-  };
-
-  if (n_fresh > 0) {
-    // Continuity: each finger takes the nearest candidate within a gate that widens while
-    // the finger is unseen; a finger with none is held (occluded), a ghost stays unused.
-    std::array<float, 5 * kMaxCandidates> dist;
-    for (int f = 0; f < 5; ++f)
-      for (int c = 0; c < nc; ++c) {
-        const float g = gate + 0.002f * std::min(m.tip_age[f], 40);
-        const float d = fresh[f] ? (m.cand[c] - m.tip[f]).norm() : 0.5f;
-        dist[static_cast<size_t>(f * nc + c)] = d / g;  // gate-relative
-      }
-    // Greedy nearest pairs (5 x N is small): the closest pair first.
-    bool used_c[kMaxCandidates] = {};
-    bool done_f[5] = {};
-    for (int it = 0; it < 5; ++it) {
-      float best = 1.0f;
-      int bf = -1, bc = -1;
-      for (int f = 0; f < 5; ++f)
-        for (int c = 0; c < nc; ++c)
-          if (!done_f[f] && !used_c[c] && dist[static_cast<size_t>(f * nc + c)] < best) best = dist[static_cast<size_t>(f * nc + c)], bf = f, bc = c;
-      if (bf < 0) break;
-      done_f[bf] = true;
-      used_c[bc] = true;
-      chosen[bf] = bc;
-      out.confidence[bf] = 1.0f - 0.5f * best;
-    }
-    int matched = 0;
-    std::array<int, 5> slot_cand{};
-    for (int f = 0; f < 5; ++f)
-      if (chosen[f] >= 0) slot_cand[matched++] = chosen[f];
-    // All five seen: let the labeller confirm or correct the continuity.
-    if (matched == 5) {
-      label_five(slot_cand);
-    } else if (n_fresh < 5) {
-      // Fingers unseen for longer than the hold are looked for among the candidates no
-      // finger claimed: the labeller picks the likeliest, the history keeps the others.
-      int un[kMaxCandidates];
-      int nu = 0;
-      for (int c = 0; c < nc; ++c)
-        if (!used_c[c]) un[nu++] = c;
-      const int missing = 5 - matched;
-      nu = std::min(nu, 8);
-      if (nu >= missing) {
-        std::array<int, 5> comb{}, trial = slot_cand, best = slot_cand;
-        for (int k = 0; k < missing; ++k) comb[k] = k;
-        float best_conf = -1;
-        for (;;) {
-          for (int k = 0; k < missing; ++k) trial[matched + k] = un[comb[k]];
-          std::array<Eigen::Vector3f, 5> c;
-          for (int k = 0; k < 5; ++k) c[k] = m.cand[trial[k]];
-          float raw[25];
-          m.labeller_raw(c, raw);
-          const Labels l = decode_labels(m.kind, raw);
-          float sum = 0;
-          for (float v : l.confidence) sum += v;
-          if (sum > best_conf) best_conf = sum, best = trial;
-          int k = missing - 1;  // next combination of `missing` out of nu
-          while (k >= 0 && comb[k] == nu - missing + k) --k;
-          if (k < 0) break;
-          ++comb[k];
-          for (int q = k + 1; q < missing; ++q) comb[q] = comb[q - 1] + 1;
-        }
-        label_five(best);
-      }
-    }
-  } else if (nc >= 5) {
-    // No history: the five candidates the labeller is surest of.
-    float best_conf = -1;
-    std::array<int, 5> comb{0, 1, 2, 3, 4}, best{0, 1, 2, 3, 4};
-    const int limit = std::min(nc, 8);
-    if (limit > 5)
-      for (comb[0] = 0; comb[0] < limit; ++comb[0])
-        for (comb[1] = comb[0] + 1; comb[1] < limit; ++comb[1])
-          for (comb[2] = comb[1] + 1; comb[2] < limit; ++comb[2])
-            for (comb[3] = comb[2] + 1; comb[3] < limit; ++comb[3])
-              for (comb[4] = comb[3] + 1; comb[4] < limit; ++comb[4]) {
-                std::array<Eigen::Vector3f, 5> c;
-                for (int k = 0; k < 5; ++k) c[k] = m.cand[comb[k]];
-                float raw[25];
-                m.labeller_raw(c, raw);
-                const Labels l = decode_labels(m.kind, raw);
-                float sum = 0;
-                for (float v : l.confidence) sum += v;
-                if (sum > best_conf) best_conf = sum, best = comb;
-              }
-    label_five(best);
+      if (cand_of[k] < 0) step.cost[k].fill(0);  // a held tip says nothing of itself
+    step.observed = true;
+    step.refilled = m.pending_refill;
+    m.pending_refill = 0;
+    lab_finger_of_track = l.finger_of_slot;
+    for (int k = 0; k < 5; ++k)
+      if (cand_of[k] >= 0 && l.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
   }
+  m.last_step = step;
+  if (forced_perm >= 0 && forced_perm < kPerms) {
+    const auto& perm = permutations()[forced_perm];
+    for (int k = 0; k < 5; ++k) m.finger_of_track[k] = perm[k];
+  } else if (n_alive > 0 || observed) {
+    const auto& perm = permutations()[m.filter.update(step)];
+    for (int k = 0; k < 5; ++k) m.finger_of_track[k] = perm[k];
+  }
+  std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
+  std::array<int, 5> track_of_finger{};
+  bool differs = false;
+  for (int k = 0; k < 5; ++k) {
+    const int f = m.finger_of_track[k];
+    track_of_finger[f] = k;
+    chosen[f] = cand_of[k];
+    const bool seen = observed && cand_of[k] >= 0;
+    differs = differs || (seen && f != lab_finger_of_track[k]);
+    // What the labeller says of the finger the track is given (its probability; for codes,
+    // 1 - the distance to the code in half spacings), else the continuity's confidence.
+    out.confidence[f] = !seen ? cont_conf[k]
+                        : m.kind == LabellerKind::Assignment ? std::exp(-step.cost[k][f])
+                                                             : std::clamp(1.0f - step.cost[k][f], 0.0f, 1.0f);
+  }
+  if (differs) out.flags |= kFlagFromHistory;
+  // The evidence so far does not decide (live only: offline, the caller flags what the whole take leaves ambiguous).
+  if (forced_perm < 0 && observed && m.filter.margin() < 1.0f) out.flags |= kFlagLowConfidence;
 
   // 4. Tips in finger order: observed, or held from their last state.
   std::array<Eigen::Vector3f, 5> tips;
   bool any_unknown = false;
   for (int f = 0; f < 5; ++f) {
+    const int k = track_of_finger[f];
     if (chosen[f] >= 0) {
       tips[f] = m.cand[chosen[f]];
       out.marker_of_finger[f] = m.cand_index[chosen[f]];
-    } else if (fresh[f]) {
-      tips[f] = m.tip[f];
+    } else if (alive[k]) {
+      tips[f] = m.tip[k];
       out.finger_flags[f] |= kFlagTipOccluded;
       out.flags |= kFlagTipOccluded;
     } else {
@@ -646,23 +714,22 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
       m.last_radius_time = in.time;
     }
   }
-  for (int f = 0; f < 5; ++f) {
-    if (chosen[f] >= 0) {
-      m.tip[f] = tips[f];
-      m.tip_age[f] = 0;
+  for (int k = 0; k < 5; ++k) {
+    if (cand_of[k] >= 0) {
+      m.tip[k] = m.cand[cand_of[k]];
+      m.tip_age[k] = 0;
+      m.seen_time[k] = in.time;
     } else {
-      ++m.tip_age[f];
+      ++m.tip_age[k];
     }
   }
 
   // 5. The pose estimator; implausible outputs are replaced by the last good ones.
   std::array<Eigen::Vector3f, 15> j;
-  bool all_seen = lab_used;
-  for (int f = 0; f < 5; ++f) all_seen = all_seen && chosen[f] >= 0;
-  if (all_seen) {
+  if (observed && complete) {
     // The labeller's features, reordered by finger: no second transform.
     V15 x;
-    for (int k = 0; k < 5; ++k) x.segment<3>(3 * lab_finger[k]) = lab_x.segment<3>(3 * k);
+    for (int k = 0; k < 5; ++k) x.segment<3>(3 * m.finger_of_track[k]) = lab_x.segment<3>(3 * k);
     m.pose_from(x, j);
   } else {
     m.pose_raw(tips, j);
@@ -681,6 +748,13 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
   for (int f = 0; f < 5; ++f)
     if (out.confidence[f] < cfg.min_confidence) out.finger_flags[f] |= kFlagLowConfidence;
 
+  // Smoothing in the hand frame: the jitter of the predictions relative to the hand goes, the
+  // hand's own motion (the rigid body) passes unfiltered, so nothing lags behind it; measured
+  // fingertips stay as measured.
+  if (cfg.smoothing)
+    for (int k = 0; k < 15; ++k)
+      for (int a = 0; a < 3; ++a) j[k][a] = static_cast<float>(m.euro[3 * k + a].filter(j[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
+
   // 6. Back to the world.
   const auto& pj = predicted_joints();
   const Mat3 r = m.world_T_hand.rotation();
@@ -694,10 +768,6 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept {
                                                       in.markers[3 * m.cand_index[chosen[f]] + 2])
                                     : to_world(tips[f]);
   }
-  if (cfg.smoothing)
-    for (int k = 0; k < 20; ++k)
-      for (int a = 0; a < 3; ++a)
-        out.joints[k][a] = static_cast<float>(m.euro[3 * k + a].filter(out.joints[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
 }
 
 }  // namespace ft

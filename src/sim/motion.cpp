@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "fingertrack/sim/grasps.h"
 #include "fingertrack/sim/poses.h"
 
 namespace ft::sim {
@@ -59,6 +60,11 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
       for (auto& v : q) v += 1 * kDeg * n01(rng);
       return apply_couplings(q);
     }
+    if (opt.grasp_share > 0 && u(rng) < opt.grasp_share) {
+      const Grasp g = random_grasp(h, rng);
+      name = "grasp " + g.name;
+      return g.q;
+    }
     if (u(rng) < opt.key_pose_share) {
       const auto& k = lib[static_cast<size_t>(u(rng) * lib.size()) % lib.size()];
       name = k.name;
@@ -84,7 +90,8 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
       for (int d = 0; d < kDof; ++d) m.q[f][d] = cur[d] + s * (next[d] - cur[d]);
       m.target[f] = next_name;
     }
-    const size_t nh = static_cast<size_t>(opt.rate * (opt.min_hold + (opt.max_hold - opt.min_hold) * u(rng)));
+    const double max_hold = next_name.rfind("grasp ", 0) == 0 ? std::max(opt.max_hold, opt.grasp_hold) : opt.max_hold;
+    const size_t nh = static_cast<size_t>(opt.rate * (opt.min_hold + (max_hold - opt.min_hold) * u(rng)));
     for (size_t i = 0; i < nh && f < n; ++i, ++f) {
       m.q[f] = next;
       m.target[f] = next_name;

@@ -35,25 +35,24 @@ ErrorSummary summarize_errors(const PoseSamples& s, const std::vector<std::array
   return e;
 }
 
-std::string detect_side(const ModelBundle& b, const TakeSource& src) {
-  double best = -1;
-  std::string side = "right";
-  for (const bool left : {false, true}) {
-    TakeSource s = src;
-    s.left = left;
-    PoseSamples ps = collect_samples({s});
-    std::vector<size_t> idx;
-    for (size_t i = 0; i < ps.size(); i += std::max<size_t>(1, ps.size() / 300)) idx.push_back(i);
-    ps = ps.subset(idx);
-    Eigen::MatrixXf x, yc, ycl;
-    std::mt19937_64 rng(1);
-    labeller_matrices(ps, rng, x, yc, ycl);
-    const auto l = run_labeller(b, x);
-    double c = 0;
-    for (const auto& li : l) c += std::accumulate(li.confidence.begin(), li.confidence.end(), 0.0);
-    if (c > best) best = c, side = left ? "left" : "right";
-  }
-  return side;
+SideDecision detect_side(const ModelBundle& b, const TakeSource& src) {
+  // The tips as measured (collected as a right hand, nothing mirrored), handed to the tracker
+  // as a cloud in the hand frame.
+  TakeSource s = src;
+  s.left = false;
+  const PoseSamples ps = collect_samples({s});
+  TrackerConfig cfg;
+  cfg.scale = ps.size() ? ps.scale[0] : b.default_scale;
+  std::vector<float> m(15);
+  const double rate = std::max(1.0, src.take.rate);
+  return decide_side(
+      b, cfg, ps.size(),
+      [&](size_t i) {
+        for (int k = 0; k < 5; ++k)
+          for (int a = 0; a < 3; ++a) m[3 * k + a] = static_cast<float>(ps.tips[i][k][a]);
+        return FrameInput{static_cast<double>(i) / rate, true, Pose{}, m.data(), 5};
+      },
+      static_cast<size_t>(rate));
 }
 
 EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed) {

@@ -56,6 +56,7 @@ sim::Synth live_take(uint64_t seed, double seconds, int side = 0, double occlusi
 
 struct Run {
   double mm_per_joint = 0, label_acc = 0;
+  double jitter_mm = 0;  // mean |second difference| of the predicted joints relative to the rigid body
   size_t frames = 0, nan = 0;
   uint32_t flags_seen = 0;
 };
@@ -70,9 +71,11 @@ Run track(const sim::Synth& s, TrackerConfig cfg, const std::function<void(size_
   std::vector<std::string> names;
   const auto& body = t.rigid_bodies[0];
   Run r;
-  double err = 0;
-  size_t nj = 0, right = 0, labelled = 0;
+  double err = 0, jit = 0;
+  size_t nj = 0, right = 0, labelled = 0, njit = 0;
   const auto& pj = predicted_joints();
+  std::array<std::array<Vec3, 15>, 3> hist{};  // the last three frames, body frame
+  size_t run_len = 0;
   for (size_t f = 0; f < t.frames; ++f) {
     buf.clear();
     names.clear();
@@ -87,8 +90,16 @@ Run track(const sim::Synth& s, TrackerConfig cfg, const std::function<void(size_
     tr.process(in, out);
     r.flags_seen |= out.flags;
     for (const auto& j : out.joints) r.nan += !j.allFinite();
-    if (out.flags & (kFlagNotInitialised | kFlagBodyLost)) continue;
+    if (out.flags & (kFlagNotInitialised | kFlagBodyLost)) {
+      run_len = 0;
+      continue;
+    }
     ++r.frames;
+    const Pose bh = body.world_T_body[f].inverse();
+    hist[0] = hist[1], hist[1] = hist[2];
+    for (int k = 0; k < 15; ++k) hist[2][k] = bh * out.joints[pj[k]].cast<double>();
+    if (++run_len >= 3)
+      for (int k = 0; k < 15; ++k) jit += (hist[2][k] - 2 * hist[1][k] + hist[0][k]).norm(), ++njit;
     for (int k = 0; k < 15; ++k) {
       const auto& tm = truth.points.markers[*truth.points.find_marker("TM_" + joint_name(pj[k]))];
       err += (out.joints[pj[k]].cast<double>() - tm.p[f]).norm();
@@ -102,6 +113,7 @@ Run track(const sim::Synth& s, TrackerConfig cfg, const std::function<void(size_
     }
   }
   r.mm_per_joint = nj ? err / nj * 1000 : 0;
+  r.jitter_mm = njit ? jit / njit * 1000 : 0;
   r.label_acc = labelled ? static_cast<double>(right) / labelled : 0;
   return r;
 }
@@ -358,6 +370,19 @@ TEST(Tracker, LostRigidBodyAndNonsenseNeverGiveNaN) {
   in.markers = far;
   tr.process(in, out);
   for (const auto& j : out.joints) EXPECT_TRUE(j.allFinite());
+}
+
+// The One Euro filter works in the hand frame: it takes the jitter out of the predicted joints
+// without lagging behind the hand (it used to filter world positions: 3.1 -> 25 mm per joint).
+TEST(Tracker, SmoothingReducesJitterWithoutLag) {
+  const auto s = live_take(4250, 20, 0, 0.2, 0.3);
+  TrackerConfig smooth;
+  smooth.smoothing = true;
+  const auto raw = track(s, TrackerConfig{}), sm = track(s, smooth);
+  std::printf("raw %.3f mm/joint, jitter %.4f mm; smoothed %.3f mm/joint, jitter %.4f mm\n", raw.mm_per_joint, raw.jitter_mm, sm.mm_per_joint, sm.jitter_mm);
+  EXPECT_LT(sm.jitter_mm, 0.7 * raw.jitter_mm);
+  EXPECT_LT(sm.mm_per_joint, 1.05 * raw.mm_per_joint);
+  EXPECT_EQ(sm.nan, 0u);
 }
 
 TEST(Tracker, RefusesNetworksOfOtherSizes) {

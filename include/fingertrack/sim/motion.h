@@ -15,7 +15,9 @@ struct MotionOptions {
   uint64_t seed = 1;
   double min_transition = 0.15, max_transition = 2.0;  ///< s
   double min_hold = 0.1, max_hold = 1.2;               ///< s
-  double key_pose_share = 0.6;  ///< fraction of targets taken from the key-pose library
+  double key_pose_share = 0.6;  ///< fraction of the other targets taken from the key-pose library
+  double grasp_share = 0;       ///< fraction of targets that are grasps of objects (sim/grasps.h); 1: grasps only
+  double grasp_hold = 1.5;      ///< a grasp is held longer, up to this (s): the object is being used
   std::string hold_pose;        ///< non-empty: every target is this key pose (e.g. "flat", a calibration take)
   double tremor_deg = 0.02;     ///< physiological tremor amplitude per joint (8-12 Hz): ~10 um at the tip
   double drift_deg = 0.7;       ///< slow postural drift of each joint (sd)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "fingertrack/bundle.h"
+#include "fingertrack/side.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/train/dataset.h"
 
@@ -25,9 +26,9 @@ struct EvalReport {
   std::vector<std::string> sides;  ///< per take: the side used and how it was found
 };
 
-/// Detects a take's side from its geometry: the side whose (mirrored) tips the labeller
-/// labels with the higher mean confidence. Returns "left" or "right".
-std::string detect_side(const ModelBundle& b, const TakeSource& s);
+/// Decides a take's side from its fingertips (side.h: the side whose labeller explains them
+/// decisively better); undecided when they do not tell.
+SideDecision detect_side(const ModelBundle& b, const TakeSource& s);
 
 /// Evaluates the bundle on the samples (already in right-hand frames). seed: tip shuffling.
 EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed);

@@ -1,0 +1,88 @@
+// Labelling with memory: which of five tracked fingertips is which finger, decided from the
+// evidence of every frame so far (live) or of the whole take (offline), not frame by frame.
+//
+// The state is one of the 120 permutations "track k is finger perm[k]". Each frame adds
+//   - the labeller's evidence: -w * sum_k min(cost[k][perm[k]], max_cost) (cost = -log p of the
+//     labeller, capped so that no single frame is decisive, and weighted down because its
+//     errors persist over neighbouring frames);
+// and allows these transitions from the frame before:
+//   - nothing changes: free;
+//   - tracks i and j trade identities: swap_base + swap[i][j], where swap[i][j] says how
+//     plausible it is that the continuity took i's marker for j's and j's for i's this frame
+//     (tips that pass close to each other: small; far apart: large);
+//   - tracks taken up anew (after being unseen longer than the hold) may be any fingers the
+//     others leave: refill_cost;
+//   - anything else: change_cost, so that evidence that keeps contradicting a wrong state
+//     undoes it within change_cost / (w * margin) frames.
+// Live, the best permutation after each frame is taken (max-product filtering); offline, the
+// best sequence of permutations over the whole take (Viterbi), with each frame's margin against
+// the best sequence that labels it otherwise. Neither allocates per frame.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace ft {
+
+inline constexpr int kPerms = 120;
+inline constexpr int kPairs = 10;  ///< pairs of five tracks
+
+/// The 120 permutations (perm[k]: finger of track k), in lexicographic order; index 0 is the identity.
+const std::array<std::array<uint8_t, 5>, kPerms>& permutations() noexcept;
+/// Index of a permutation given as finger of track (each 0-4 once).
+int permutation_index(const std::array<int, 5>& finger_of_track) noexcept;
+/// The tracks of pair p (0-9): (0,1), (0,2), ... (3,4).
+std::array<int, 2> track_pair(int p) noexcept;
+
+struct LabelModel {
+  float evidence_weight = 0.35f;  ///< w: the labeller's -log p per frame, scaled
+  float max_cost = 6.0f;          ///< -log p per track is capped here: an overconfident labeller (a ghost among the
+                                  ///< tips) must not outweigh the history in one frame (as an outlier share of e^-6 would)
+  float swap_base = 3.0f;         ///< cost of two tracks trading identities, beyond the association's
+  float change_cost = 200.0f;     ///< any other change of labels: markers do not change fingers by themselves
+  float refill_cost = 0.5f;       ///< labels of tracks taken up anew
+  float settle_swap = 1.0f;       ///< while a track taken up anew settles (settle_s), it trades identities at this cost
+  double settle_s = 0.2;          ///< how long that lasts (s)
+};
+
+/// What one frame says about the labels of the five tracks.
+struct LabelStep {
+  bool observed = false;                         ///< the labeller ran on the five tracks
+  std::array<std::array<float, 5>, 5> cost{};    ///< cost[track][finger]: the labeller's -log p
+  std::array<float, kPairs> swap{};              ///< per pair: how implausible a swap of the two is (>= 0; infinity: impossible)
+  uint8_t refilled = 0;                          ///< bit k: track k taken up anew this frame
+  LabelStep() { swap.fill(std::numeric_limits<float>::infinity()); }
+};
+
+/// Live: the belief over the 120 permutations, updated frame by frame.
+class LabelFilter {
+ public:
+  explicit LabelFilter(const LabelModel& m = {}) noexcept : m_(m) { reset(); }
+  /// Forgets everything: every permutation equally likely.
+  void reset() noexcept;
+  /// Adds one frame; returns the best permutation now.
+  int update(const LabelStep& step) noexcept;
+  int best() const noexcept { return best_; }
+  /// Score of the best permutation minus that of the runner-up (0: undecided).
+  float margin() const noexcept { return margin_; }
+  const std::array<float, kPerms>& scores() const noexcept { return s_; }
+  const LabelModel& model() const noexcept { return m_; }
+
+ private:
+  LabelModel m_;
+  std::array<float, kPerms> s_{};
+  int best_ = 0;
+  float margin_ = 0;
+};
+
+/// One transition and observation of the model: next[p] from prev (max-product), with
+/// from[p] the permutation it came from. Shared by the filter and the offline pass.
+void label_step(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
+                std::array<uint8_t, kPerms>* from) noexcept;
+
+/// Offline: the best sequence of permutations for the steps of a whole take (Viterbi), and per
+/// frame the margin of that sequence over the best one that labels the frame otherwise.
+void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin);
+
+}  // namespace ft

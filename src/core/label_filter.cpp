@@ -1,0 +1,178 @@
+#include "fingertrack/label_filter.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ft {
+
+namespace {
+
+struct Tables {
+  std::array<std::array<uint8_t, 5>, kPerms> perm{};
+  std::array<std::array<uint8_t, kPairs>, kPerms> swapped{};  // the permutation with pair q's fingers exchanged
+  std::array<std::array<int, 2>, kPairs> pair{};
+  std::array<uint16_t, 3125> index_of{};  // by sum perm[k] * 5^k
+  Tables() {
+    std::array<uint8_t, 5> p{0, 1, 2, 3, 4};
+    int n = 0;
+    do perm[n++] = p;
+    while (std::next_permutation(p.begin(), p.end()));
+    int q = 0;
+    for (int i = 0; i < 5; ++i)
+      for (int j = i + 1; j < 5; ++j) pair[q++] = {i, j};
+    for (int k = 0; k < kPerms; ++k) index_of[code(perm[k])] = static_cast<uint16_t>(k);
+    for (int k = 0; k < kPerms; ++k)
+      for (int r = 0; r < kPairs; ++r) {
+        auto s = perm[k];
+        std::swap(s[pair[r][0]], s[pair[r][1]]);
+        swapped[k][r] = static_cast<uint8_t>(index_of[code(s)]);
+      }
+  }
+  static int code(const std::array<uint8_t, 5>& p) {
+    int c = 0;
+    for (int k = 4; k >= 0; --k) c = c * 5 + p[k];
+    return c;
+  }
+};
+
+const Tables& tables() noexcept {
+  static const Tables t;
+  return t;
+}
+
+constexpr float kNegInf = -std::numeric_limits<float>::infinity();
+
+// The transitions alone: next[p] = best over the sources of p of prev[source] - cost.
+void transition(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
+                std::array<uint8_t, kPerms>* from) noexcept {
+  const Tables& t = tables();
+  int bi = 0;
+  for (int p = 1; p < kPerms; ++p)
+    if (prev[p] > prev[bi]) bi = p;
+  const float any = prev[bi] - m.change_cost;
+  // Tracks taken up anew: the best source agreeing with p on the other tracks.
+  std::array<float, 3125> kept_best;
+  std::array<uint8_t, 3125> kept_arg;
+  const uint8_t refill = step.refilled & 31;
+  auto key = [&](int p) {
+    int c = 0;
+    for (int k = 4; k >= 0; --k) c = c * 5 + ((refill >> k) & 1 ? 0 : t.perm[p][k]);
+    return c;
+  };
+  if (refill) {
+    for (int p = 0; p < kPerms; ++p) kept_best[key(p)] = kNegInf;
+    for (int p = 0; p < kPerms; ++p)
+      if (const int k = key(p); prev[p] > kept_best[k]) kept_best[k] = prev[p], kept_arg[k] = static_cast<uint8_t>(p);
+  }
+  for (int p = 0; p < kPerms; ++p) {
+    float v = prev[p];
+    int src = p;
+    for (int q = 0; q < kPairs; ++q) {
+      if (!std::isfinite(step.swap[q])) continue;
+      const int s = t.swapped[p][q];
+      const float c = prev[s] - m.swap_base - step.swap[q];
+      if (c > v) v = c, src = s;
+    }
+    if (any > v) v = any, src = bi;
+    if (refill) {
+      const int k = key(p);
+      if (const float c = kept_best[k] - m.refill_cost; c > v) v = c, src = kept_arg[k];
+    }
+    next[p] = v;
+    if (from) (*from)[p] = static_cast<uint8_t>(src);
+  }
+}
+
+void observe(const LabelModel& m, const LabelStep& step, std::array<float, kPerms>& s) noexcept {
+  if (!step.observed) return;
+  const Tables& t = tables();
+  for (int p = 0; p < kPerms; ++p) {
+    float c = 0;
+    for (int k = 0; k < 5; ++k) c += std::min(step.cost[k][t.perm[p][k]], m.max_cost);
+    s[p] -= m.evidence_weight * c;
+  }
+}
+
+// Scores relative to their best, so that they stay small over any length of take.
+void normalise(std::array<float, kPerms>& s) noexcept {
+  const float mx = *std::max_element(s.begin(), s.end());
+  if (std::isfinite(mx))
+    for (auto& v : s) v -= mx;
+}
+
+}  // namespace
+
+const std::array<std::array<uint8_t, 5>, kPerms>& permutations() noexcept { return tables().perm; }
+
+int permutation_index(const std::array<int, 5>& f) noexcept {
+  std::array<uint8_t, 5> p;
+  for (int k = 0; k < 5; ++k) p[k] = static_cast<uint8_t>(f[k]);
+  return tables().index_of[Tables::code(p)];
+}
+
+std::array<int, 2> track_pair(int p) noexcept { return tables().pair[p]; }
+
+void label_step(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
+                std::array<uint8_t, kPerms>* from) noexcept {
+  transition(m, prev, step, next, from);
+  observe(m, step, next);
+  normalise(next);
+}
+
+void LabelFilter::reset() noexcept {
+  s_.fill(0);
+  best_ = 0;
+  margin_ = 0;
+}
+
+int LabelFilter::update(const LabelStep& step) noexcept {
+  std::array<float, kPerms> next;
+  label_step(m_, s_, step, next, nullptr);
+  s_ = next;
+  best_ = 0;
+  for (int p = 1; p < kPerms; ++p)
+    if (s_[p] > s_[best_]) best_ = p;
+  float second = kNegInf;
+  for (int p = 0; p < kPerms; ++p)
+    if (p != best_) second = std::max(second, s_[p]);
+  margin_ = s_[best_] - second;
+  return best_;
+}
+
+void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin) {
+  const size_t n = steps.size();
+  best.assign(n, 0);
+  margin.assign(n, 0);
+  if (n == 0) return;
+  std::vector<std::array<float, kPerms>> alpha(n);
+  std::vector<std::array<uint8_t, kPerms>> from(n);
+  std::array<float, kPerms> start{};
+  observe(m, steps[0], start);
+  normalise(start);
+  alpha[0] = start;
+  for (size_t t = 1; t < n; ++t) label_step(m, alpha[t - 1], steps[t], alpha[t], &from[t]);
+  int p = static_cast<int>(std::max_element(alpha[n - 1].begin(), alpha[n - 1].end()) - alpha[n - 1].begin());
+  for (size_t t = n; t-- > 0;) {
+    best[t] = static_cast<uint8_t>(p);
+    if (t > 0) p = from[t][p];
+  }
+  // Margins from the max-marginals alpha + beta; beta runs backwards through the same
+  // (symmetric) transitions: beta_t = transition(beta_{t+1} + evidence_{t+1}).
+  std::array<float, kPerms> beta{}, tmp;
+  for (size_t t = n; t-- > 0;) {
+    float on = kNegInf, off = kNegInf;
+    for (int q = 0; q < kPerms; ++q) {
+      const float v = alpha[t][q] + beta[q];
+      if (q == best[t]) on = v;
+      else off = std::max(off, v);
+    }
+    margin[t] = on - off;
+    if (t == 0) break;
+    tmp = beta;
+    observe(m, steps[t], tmp);
+    transition(m, tmp, steps[t], beta, nullptr);
+    normalise(beta);
+  }
+}
+
+}  // namespace ft

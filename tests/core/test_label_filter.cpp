@@ -1,0 +1,148 @@
+// The label filter: which of five tracks is which finger, from evidence over time.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "fingertrack/label_filter.h"
+
+namespace ft {
+namespace {
+
+// A frame in which the labeller says "track k is finger want[k]" with the given certainty.
+LabelStep says(const std::array<int, 5>& want, float sure = 8.0f) {
+  LabelStep s;
+  s.observed = true;
+  for (int k = 0; k < 5; ++k)
+    for (int f = 0; f < 5; ++f) s.cost[k][f] = f == want[k] ? 0.0f : sure;
+  return s;
+}
+const std::array<int, 5> kId{0, 1, 2, 3, 4}, kSwap12{0, 2, 1, 3, 4}, kShift{0, 2, 3, 4, 1};
+
+int index_of(const std::array<int, 5>& p) { return permutation_index(p); }
+
+TEST(LabelFilter, PermutationTables) {
+  const auto& P = permutations();
+  std::set<std::array<uint8_t, 5>> seen(P.begin(), P.end());
+  EXPECT_EQ(seen.size(), 120u);
+  EXPECT_EQ(index_of(kId), 0);
+  for (int p = 0; p < kPerms; ++p) {
+    std::array<int, 5> f;
+    for (int k = 0; k < 5; ++k) f[k] = P[p][k];
+    EXPECT_EQ(index_of(f), p);
+  }
+  std::set<std::pair<int, int>> pairs;
+  for (int q = 0; q < kPairs; ++q) {
+    const auto [i, j] = track_pair(q);
+    EXPECT_LT(i, j);
+    pairs.insert({i, j});
+  }
+  EXPECT_EQ(pairs.size(), 10u);
+}
+
+TEST(LabelFilter, FollowsConsistentEvidence) {
+  LabelFilter f;
+  for (int t = 0; t < 5; ++t) f.update(says(kSwap12));
+  EXPECT_EQ(f.best(), index_of(kSwap12));
+  EXPECT_GT(f.margin(), 5.0f);
+}
+
+// Tracks that never came close: a labeller that suddenly says otherwise is not believed at
+// once (markers do not change fingers by themselves), only if it keeps saying so.
+TEST(LabelFilter, WithoutAmbiguityLabelsHaveInertia) {
+  const LabelModel m;
+  LabelFilter f(m);
+  for (int t = 0; t < 50; ++t) f.update(says(kId));
+  int frames = 0;
+  while (f.best() == index_of(kId) && frames < 1000) f.update(says(kSwap12)), ++frames;
+  // Two tracks' evidence flips (each capped): change_cost / (w * 2 * max_cost) frames at least.
+  const float per_frame = m.evidence_weight * 2 * m.max_cost;
+  EXPECT_GE(frames, static_cast<int>(m.change_cost / per_frame) - 1);
+  EXPECT_LE(frames, static_cast<int>(m.change_cost / per_frame) + 3);
+  EXPECT_EQ(f.best(), index_of(kSwap12));  // and then it does follow
+}
+
+// The same evidence where the two tracks passed close to each other: followed within a frame or two.
+TEST(LabelFilter, AmbiguousTracksSwapQuickly) {
+  LabelFilter f;
+  for (int t = 0; t < 50; ++t) f.update(says(kId));
+  int frames = 0;
+  while (f.best() == index_of(kId) && frames < 100) {
+    LabelStep s = says(kSwap12);
+    s.swap[4] = 0.5f;  // pair (1, 2)
+    f.update(s);
+    ++frames;
+  }
+  EXPECT_LE(frames, 2);
+  EXPECT_EQ(f.best(), index_of(kSwap12));
+}
+
+// A ghost among the tips: one frame of a confident labeller saying "shifted by one" changes nothing.
+TEST(LabelFilter, OneConfidentWrongFrameChangesNothing) {
+  LabelFilter f;
+  for (int t = 0; t < 50; ++t) f.update(says(kId));
+  for (int t = 0; t < 3; ++t) f.update(says(kShift, 100.0f));  // extreme costs are capped
+  EXPECT_EQ(f.best(), index_of(kId));
+}
+
+// Tracks taken up anew get whatever labels the evidence gives them, at once; the others keep theirs.
+TEST(LabelFilter, RefilledTracksTakeTheEvidencesLabels) {
+  LabelFilter f;
+  for (int t = 0; t < 50; ++t) f.update(says(kId));
+  LabelStep s = says(kSwap12);
+  s.refilled = 0b00110;  // tracks 1 and 2
+  f.update(s);
+  EXPECT_EQ(f.best(), index_of(kSwap12));
+  // Not a way to change the labels of tracks that were not taken up anew.
+  LabelFilter g;
+  for (int t = 0; t < 50; ++t) g.update(says(kId));
+  LabelStep r = says(kShift);
+  r.refilled = 0b00001;  // only track 0: the shift concerns tracks 1-4
+  g.update(r);
+  EXPECT_EQ(g.best(), index_of(kId));
+}
+
+TEST(LabelFilter, HeldTipsGiveNoEvidence) {
+  LabelFilter f;
+  for (int t = 0; t < 20; ++t) f.update(says(kId));
+  LabelStep none;
+  const float before = f.margin();
+  for (int t = 0; t < 100; ++t) f.update(none);
+  EXPECT_EQ(f.best(), 0);                   // nothing is decided without evidence
+  EXPECT_LE(f.margin(), before + 1e-4f);    // and nothing grows surer
+  EXPECT_NEAR(f.margin(), before, 1e-3);
+}
+
+// Offline, the evidence after an ambiguous moment decides it. Two tracks pass near each other
+// while hidden from the labeller (no evidence) and really trade identities; once they part, a
+// weak labeller says so. Live, that weak evidence must first pay for the swap: frames late.
+// Offline, the swap is placed where they met.
+TEST(LabelFilter, ViterbiUsesWhatComesAfter) {
+  std::vector<LabelStep> steps;
+  for (int t = 0; t < 40; ++t) steps.push_back(says(kId));
+  for (int t = 0; t < 5; ++t) {
+    LabelStep s;  // not observed
+    s.swap[4] = 8.0f;  // a swap of tracks 1 and 2 was possible, not likely
+    steps.push_back(s);
+  }
+  for (int t = 0; t < 120; ++t) steps.push_back(says(kSwap12, 1.0f));
+  LabelFilter live;
+  int live_wrong = 0;
+  for (size_t t = 0; t < steps.size(); ++t) {
+    const int b = live.update(steps[t]);
+    if (t >= 45 && b != index_of(kSwap12)) ++live_wrong;
+  }
+  std::vector<uint8_t> best;
+  std::vector<float> margin;
+  label_viterbi(LabelModel{}, steps, best, margin);
+  int offline_wrong = 0;
+  for (size_t t = 0; t < steps.size(); ++t) offline_wrong += (t < 40 && best[t] != 0) || (t >= 45 && best[t] != index_of(kSwap12));
+  EXPECT_GT(live_wrong, 10);
+  EXPECT_EQ(offline_wrong, 0);
+  // Where the tracks met, either labelling fits what was seen: small margins; elsewhere large.
+  EXPECT_LT(margin[42], margin[10]);
+  EXPECT_GT(margin[10], 10.0f);
+  EXPECT_GT(margin[100], 10.0f);
+}
+
+}  // namespace
+}  // namespace ft
