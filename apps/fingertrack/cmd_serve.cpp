@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,7 @@ namespace ft::cli {
 
 namespace {
 struct ServeArgs {
-  std::string natnet, model, osc, osc_frame = "motive", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
+  std::string natnet, model, osc, osc_frame = "motive", osc_points = "centres", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
                       transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
   std::vector<std::string> replay, allow_origins;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
@@ -39,6 +40,8 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--replay", a->replay, "instead of --natnet: replay these takes in-process (looping) and track them")->excludes(src);
   c->add_option("--model", a->model, "model directory (default: models/default)");
   c->add_option("--osc", a->osc, "send OSC bundles to HOST:PORT (see docs/live.md for the addresses)");
+  c->add_option("--osc-points", a->osc_points, "what OSC and the browser get as joints: centres (joint centres where the model predicts them, else markers) or markers")
+      ->check(CLI::IsMember({"centres", "markers"}));
   c->add_option("--osc-frame", a->osc_frame, "coordinates in OSC: motive (right-handed, y up) or unity (x mirrored)")->check(CLI::IsMember({"motive", "unity"}));
   c->add_option("--http", a->http, "port of the browser hand and /status, 0 for any free port, or off");
   c->add_option("--bind", a->bind, "address the web server listens on (127.0.0.1: this machine only)");
@@ -106,6 +109,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.tracker.oe_beta = a->smooth_beta;
       cfg.osc = a->osc;
       cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
+      cfg.osc_points = a->osc_points == "markers" ? live::OscPoints::Markers : live::OscPoints::Centres;
       cfg.http_bind = a->bind;
       cfg.allow_origins = a->allow_origins;
       if (a->http == "off") cfg.http_port = -1;
@@ -137,7 +141,13 @@ void add_serve(CLI::App& app, Runner& run) {
         sc.loop = true;
         sc.multicast = cfg.natnet.transport != natnet::Transport::Unicast;
         std::vector<Take> takes;
-        for (const auto& t : a->replay) takes.push_back(read_take(t));
+        for (const auto& t : a->replay) {
+          takes.push_back(read_take(t));
+          // Motive streams labelled markers as such, and the trackers take only the unlabelled ones.
+          const auto& m = takes.back().markers;
+          if (std::none_of(m.begin(), m.end(), [](const MarkerTrack& k) { return !k.labelled; }))
+            throw std::invalid_argument(t + ": no unlabelled markers to track: replay a live5 take (synth --layout live5), or a take of unlabelled fingertips");
+        }
         replay = std::make_unique<natnet::ReplayServer>(sc, std::make_shared<const natnet::TakeStream>(std::move(takes)));
         replay->start();
       }

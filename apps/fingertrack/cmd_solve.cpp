@@ -22,6 +22,7 @@ namespace {
 struct SolveArgs {
   std::string in, out, model, side = "auto", calibration, body = "Hand";
   double scale = 0;
+  std::string points = "markers";
   bool smoothing = false, strip = false, online = false;
   double smoothing_min_cutoff = TrackerConfig{}.oe_min_cutoff, smoothing_beta = TrackerConfig{}.oe_beta;
 };
@@ -151,6 +152,10 @@ void add_solve(CLI::App& app, Runner& run) {
   c->add_flag("--smooth", a->smoothing, "One Euro filter on the predicted joints, relative to the hand (no lag behind the hand's motion)");
   c->add_option("--smooth-min-cutoff", a->smoothing_min_cutoff, "with --smooth: the filter's cutoff at rest (Hz; lower: smoother, more lag)")->check(CLI::PositiveNumber);
   c->add_option("--smooth-beta", a->smoothing_beta, "with --smooth: how fast the cutoff rises with the joints' speed (Hz per m/s; higher: less lag)")->check(CLI::NonNegativeNumber);
+  c->add_option("--points", a->points,
+                "what the output's <Finger>_<Joint> points are: markers (skin markers, as a 20-marker capture records them) or centres "
+                "(joint centres, to drive a skeleton; models trained on simulated hands predict them). BVH takes centres when the model has them")
+      ->check(CLI::IsMember({"markers", "centres"}));
   c->add_flag("--online", a->online,
               "label frame by frame from what came before, exactly as serve does live; default: from the whole take (a second pass "
               "with the labels the whole take supports best, frames it leaves ambiguous flagged)");
@@ -175,6 +180,11 @@ void add_solve(CLI::App& app, Runner& run) {
           }
         if (stripped == 0) throw std::invalid_argument(a->in + ": --strip-labels: no marker is labelled as a fingertip (<Finger>_Tip)");
       }
+      // The tracker reads only the unlabelled cloud; a fully labelled take would give 'not
+      // initialised' in every frame.
+      if (std::none_of(in.markers.begin(), in.markers.end(), [](const MarkerTrack& m) { return !m.labelled; }))
+        throw std::invalid_argument(a->in + ": no unlabelled markers: solve tracks the unlabelled fingertip markers of a live5 take; " +
+                                    "for a take whose fingertips are labelled (e.g. Thumb_Tip) add --strip-labels");
       const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in);
       if (truth)
         for (size_t i = 0; i < in.markers.size(); ++i)
@@ -233,6 +243,24 @@ void add_solve(CLI::App& app, Runner& run) {
         throw std::invalid_argument(calib + ": calibrated on a " + cal->side + " hand, but " + a->in + " is solved as a " + (cfg.left ? "left" : "right") + " hand");
       if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
       Tracker tracker(bundle, cfg);
+      if (a->points == "centres" && !bundle.has_centres())
+        throw std::invalid_argument(dir + ": this model predicts skin markers only (trained on takes without joint centres): --points markers, or a model trained on simulated hands");
+      const bool centres = a->points == "centres";
+      const bool bvh_centres = bundle.has_centres();  // a skeleton is driven with centres where there are any
+      // Scoring against a simulated take's ground truth: skin markers (TM_) and joint centres (JC_).
+      std::array<const MarkerTrack*, kJoints> true_marker{}, true_centre{};
+      if (truth) {
+        if (truth->points.frames != in.frames)
+          throw FormatError(truth_c3d_path(a->in), "", "holds " + std::to_string(truth->points.frames) + " frames, the take " + std::to_string(in.frames));
+        for (int j = 0; j < kJoints; ++j) {
+          const auto tm = truth->points.find_marker("TM_" + joint_name(j)), jc = truth->points.find_marker("JC_" + joint_name(j));
+          if (!tm || !jc) throw FormatError(truth_c3d_path(a->in), "", "no point TM_/JC_" + joint_name(j));
+          true_marker[j] = &truth->points.markers[*tm];
+          true_centre[j] = &truth->points.markers[*jc];
+        }
+      }
+      double err_m = 0, err_tips = 0, err_c = 0;
+      size_t n_m = 0, n_tips = 0, n_c = 0;
 
       Take out;
       out.rate = in.rate;
@@ -301,9 +329,16 @@ void add_solve(CLI::App& app, Runner& run) {
           valid[f] = 1;
           const Pose h = last_hand.inverse();
           for (int j = 0; j < kJoints; ++j) {
-            out.markers[j].p[f] = fo.joints[j].cast<double>();
-            p_hand[f][j] = h * out.markers[j].p[f];
+            out.markers[j].p[f] = (centres ? fo.centres[j] : fo.joints[j]).cast<double>();
+            p_hand[f][j] = h * (bvh_centres ? fo.centres[j] : fo.joints[j]).cast<double>();
           }
+          if (truth)
+            for (int j = 0; j < kJoints; ++j) {
+              const double d = (fo.joints[j].cast<double>() - true_marker[j]->p[f]).norm();
+              if (joint_level(j) == kTipLevel) err_tips += d, ++n_tips;
+              else err_m += d, ++n_m;
+              if (fo.has_centres) err_c += (fo.centres[j].cast<double>() - true_centre[j]->p[f]).norm(), ++n_c;
+            }
         }
         for (int b = 0; b < kTrackerFlags; ++b) flag_count[b] += (fo.flags >> b) & 1;
         if (score_labels && !(fo.flags & kFlagNotInitialised)) {
@@ -336,28 +371,15 @@ void add_solve(CLI::App& app, Runner& run) {
                   a->online ? "online" : "whole-take");
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       if (score_labels) labels.print(in.rate);
-      // Simulated input: score against the ground truth beside it.
+      // Simulated input: scored against the ground truth beside it.
       if (truth) {
-        if (truth->points.frames != in.frames)
-          throw FormatError(truth_c3d_path(a->in), "", "holds " + std::to_string(truth->points.frames) + " frames, the take " + std::to_string(in.frames));
-        double err = 0, err_tips = 0;
-        size_t n = 0, nt = 0;
-        for (int j = 0; j < kJoints; ++j) {
-          const auto ti = truth->points.find_marker("TM_" + joint_name(j));
-          if (!ti) throw FormatError(truth_c3d_path(a->in), "", "no point TM_" + joint_name(j));
-          const auto& tm = truth->points.markers[*ti];
-          for (size_t f = 0; f < in.frames; ++f) {
-            if (!finite(out.markers[j].p[f])) continue;
-            const double d = (out.markers[j].p[f] - tm.p[f]).norm();
-            if (joint_level(j) == kTipLevel) err_tips += d, ++nt;
-            else err += d, ++n;
-          }
-        }
-        if (n == 0) std::printf("against the ground truth: no joint was predicted in any frame (see the flags), nothing to score\n");
+        if (n_m == 0) std::printf("against the ground truth: no joint was predicted in any frame (see the flags), nothing to score\n");
         else
-          std::printf("against the ground truth: %.2f mm per predicted joint (%.3f cm per frame), fingertips %.2f mm\n", err / n * 1000,
-                      err / n * 15 * 100, nt ? err_tips / nt * 1000 : 0.0);
+          std::printf("against the ground truth: %.2f mm per predicted joint (%.3f cm per frame), fingertips %.2f mm (skin markers)\n",
+                      err_m / n_m * 1000, err_m / n_m * 15 * 100, n_tips ? err_tips / n_tips * 1000 : 0.0);
+        if (n_c) std::printf("against the ground truth: %.2f mm per joint centre (all 20)\n", err_c / n_c * 1000);
       }
+      if (bvh) std::printf("the BVH's joints are %s\n", bvh_centres ? "joint centres" : "skin markers (this model predicts no joint centres)");
       return 0;
     };
   });

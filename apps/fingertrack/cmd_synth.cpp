@@ -15,7 +15,7 @@ struct SynthArgs {
   std::string layout = "train20", side, out, pose;
   double seconds = 60, rate = 240, hand_length = 0, noise_mm = 0.2, occlusion = 0.2, ghosts = 0.3;
   double mount_mm = 0, mount_deg = 0, slide = 1.0, grasps = -1;
-  uint64_t seed = 1;
+  uint64_t seed = 1, hand_seed = 0;
   bool unlabelled = false;
 };
 }  // namespace
@@ -32,6 +32,7 @@ void add_synth(CLI::App& app, Runner& run) {
   c->add_option("--seconds", a->seconds, "length of the take (s)")->check(CLI::PositiveNumber);
   c->add_option("--rate", a->rate, "frame rate (Hz)")->check(CLI::Range(1.0, 10000.0));
   c->add_option("--seed", a->seed, "random seed; the same seed gives the same take");
+  c->add_option("--hand-seed", a->hand_seed, "draw the hand from this seed instead (the same person in takes of other motions; names the person in the take)");
   c->add_option("--hand-length", a->hand_length, "hand length, wrist crease to middle fingertip, in metres (0.14-0.23); default: drawn from the population")
       ->check(CLI::Range(0.10, 0.30));
   c->add_option("--side", a->side, "left or right; default: drawn at random")->check(CLI::IsMember({"left", "right"}));
@@ -55,6 +56,7 @@ void add_synth(CLI::App& app, Runner& run) {
       o.motion.seconds = a->seconds;
       o.motion.rate = a->rate;
       o.motion.seed = a->seed;
+      o.hand_seed = a->hand_seed;
       o.motion.hold_pose = a->pose;
       if (a->grasps >= 0) o.motion.grasp_share = a->grasps;
       if (!a->centre.empty()) o.motion.volume_centre = Vec3(a->centre[0], a->centre[1], a->centre[2]);

@@ -1,4 +1,5 @@
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -13,8 +14,9 @@ namespace ft::cli {
 
 namespace {
 struct TrainArgs {
-  std::vector<std::string> takes;
-  std::string out, config, split = "frames", labeller = "both", side = "auto";
+  std::vector<std::string> takes, persons;
+  std::string out, config, split = "frames", labeller = "both", side = "auto", augment = "auto";
+  bool baseline = false;
   double budget = 120, test_fraction = 0.2;
   int threads = 1;
   SimulationArgs sim;
@@ -42,7 +44,7 @@ void apply_config(const std::string& path, train::BundleOptions& o) {
   auto net = [&](const char* key, train::TrainConfig& c) {
     if (!j.has(key)) return;
     const JsonField n = j[key];
-    only_keys(n, {"hidden", "activation", "optimizer", "lr", "batch", "epochs", "seconds", "reshuffle", "seed"});
+    only_keys(n, {"hidden", "activation", "optimizer", "lr", "lr_end", "batch", "epochs", "seconds", "reshuffle", "seed"});
     if (n.has("hidden")) {
       c.hidden.clear();
       for (size_t i = 0; i < n["hidden"].size(); ++i) c.hidden.push_back(static_cast<int>(n["hidden"][i].integer(1, 4096)));
@@ -54,6 +56,7 @@ void apply_config(const std::string& path, train::BundleOptions& o) {
       }
     if (n.has("optimizer")) c.optimizer = n["optimizer"].one_of({"adam", "adagrad", "sgd", "rmsprop"});
     if (n.has("lr")) c.lr = n["lr"].number(1e-9, 10);
+    if (n.has("lr_end")) c.lr_end = n["lr_end"].number(0, 1);
     if (n.has("batch")) c.batch = static_cast<int>(n["batch"].integer(0, 1 << 24));
     if (n.has("epochs")) c.max_epochs = static_cast<int>(n["epochs"].integer(0, 1 << 30));
     if (n.has("seconds")) c.seconds = n["seconds"].number(0, 1e7);
@@ -91,6 +94,13 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--test-fraction", a->test_fraction, "share held out for testing");
   c->add_option("--labeller", a->labeller, "codes (the paper's), assignment (5x5 scores) or both (keep the better)")
       ->check(CLI::IsMember({"codes", "assignment", "both"}));
+  c->add_option("--augment", a->augment,
+                "auto (a lab's own takes: chosen by validation on a held-out take among none, half and the default; simulated hands: "
+                "the default), default (noise, jitter, mounting and scale errors of simulated hands) or none")
+      ->check(CLI::IsMember({"auto", "default", "none"}));
+  c->add_flag("--baseline", a->baseline, "also train a plain MLP (3 x 64 ELU on hand-frame positions) on the same split and time, and compare");
+  c->add_option("--persons", a->persons, "who each take shows, in the order of the takes (A,B,...): counted and split by (--split hand) only where named")
+      ->delimiter(',');
   c->add_option("--side", a->side, "left, right or auto (from the take's names)")->check(CLI::IsMember({"left", "right", "auto"}));
   c->add_option("--threads", a->threads, "LibTorch threads");
   c->add_option("--simulate-hands", a->sim.hands, "train on this many simulated hands of the population as well (right and left)");
@@ -99,6 +109,8 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--simulate-occlusion", a->sim.occlusion, "occlusion bursts per marker per second in the simulated takes");
   c->add_option("--simulate-hand-length", a->sim.hand_length, "fixed hand length of the simulated hands (m)");
   c->add_flag("--simulate-right-only", a->sim.right_only, "simulate right hands only");
+  c->add_option("--simulate-grasps", a->sim.grasps, "share of the simulated poses that are grasps of objects (cylinders, spheres, handles, tools, pinches)")
+      ->check(CLI::Range(0.0, 1.0));
   c->add_option("--seed", a->seed, "seed for data splits, simulation and initialisation");
   c->callback([a, &run]() {
     run = [a]() {
@@ -120,16 +132,40 @@ void add_train(CLI::App& app, Runner& run) {
       o.augment.mount_m = 0.002;
       o.augment.mount_rad = 0.02;
       o.augment.scale_error = 0.03;
+      if (a->augment == "none") o.augment = train::Augment{};
       if (!a->config.empty()) apply_config(a->config, o);  // before the takes: a bad config fails at once
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
       auto sources = load_sources(a->takes, a->side);
+      if (!a->persons.empty()) {
+        if (a->persons.size() != sources.size())
+          throw std::invalid_argument("--persons names " + std::to_string(a->persons.size()) + " persons for " + std::to_string(sources.size()) + " takes");
+        for (size_t i = 0; i < sources.size(); ++i) sources[i].person = a->persons[i];
+      }
       if (a->sim.hands > 0) {
         std::fprintf(stderr, "simulating %d hands x %d takes x %.0f s\n", a->sim.hands, a->sim.takes_per_hand, a->sim.seconds);
         auto sim = simulated_sources(a->sim, a->seed);
         for (auto& s : sim) sources.push_back(std::move(s));
       }
       const auto samples = train::collect_samples(sources);
-      std::fprintf(stderr, "%zu frames from %zu takes, %zu persons\n", samples.size(), sources.size(), samples.persons.size());
+      size_t named = 0;
+      for (const auto& p : samples.persons) named += !p.empty();
+      const bool unnamed = std::any_of(sources.begin(), sources.end(), [](const train::TakeSource& s) { return s.person.empty(); });
+      std::fprintf(stderr, "%zu frames from %zu takes, %zu persons named%s%s\n", samples.size(), sources.size(), named,
+                   unnamed ? " (some takes do not say who they are: --persons)" : "", samples.has_centres() ? ", with joint centres" : "");
+      // Joint centres known (simulated hands): a third network predicts them, from part of the pose budget.
+      if (samples.has_centres()) {
+        o.centres = o.pose;
+        o.centres.seconds = 0.4 * o.pose.seconds;
+        o.pose.seconds -= o.centres.seconds;
+        o.train_centres = true;
+      }
+      // A lab's own takes: the augmentation meant for simulated hands may not fit them (it lost
+      // to no augmentation on real takes); the held-out take decides.
+      if (a->augment == "auto" && a->sim.hands == 0 && sources.size() >= 2) {
+        o.choose_augment = true;
+        o.choose_seconds = 0.1 * o.pose.seconds;
+      }
+      o.baseline = a->baseline;
       std::filesystem::create_directories(a->out);
       o.curves_dir = a->out;
       auto r = train::train_bundle(samples, o);
@@ -141,13 +177,21 @@ void add_train(CLI::App& app, Runner& run) {
       write_bundle(a->out, r.bundle);
       train::write_onnx(a->out + "/labeller.onnx", r.bundle.labeller, "fingertrack_labeller");
       train::write_onnx(a->out + "/pose.onnx", r.bundle.pose, "fingertrack_pose");
+      if (r.bundle.has_centres()) train::write_onnx(a->out + "/centres.onnx", r.bundle.centres, "fingertrack_centres");
       // A labeller that was not trained reports a negative accuracy.
       auto pct = [](double a) { return a < 0 ? std::string("not trained") : std::to_string(a * 100).substr(0, 7) + " %"; };
       std::printf("held-out labelling: codes %s, assignment %s -> kept %s\n", pct(r.codes_accuracy).c_str(), pct(r.assignment_accuracy).c_str(),
                   labeller_kind_name(r.bundle.labeller_kind).c_str());
       std::printf("%zu training frames, %zu test frames\n", r.train_samples, r.test_samples);
       print_report(r.test);
-      std::printf("wrote %s/model.json, labeller.onnx, pose.onnx, curve-*.csv\n", a->out.c_str());
+      if (r.centres_mm >= 0) std::printf("joint centres, held out: %.3f mm per joint (true labels)\n", r.centres_mm);
+      for (const auto& t : r.augment_trials)
+        std::printf("augmentation %-5s %.3f mm per joint on a held-out take of the training part%s\n", t.name.c_str(), t.validation_mm,
+                    &t == &r.augment_trials.front() ? "  <- kept" : "");
+      if (r.baseline_mm >= 0)
+        std::printf("plain MLP baseline: %.3f mm per joint on the test part; the pose estimator (true labels): %.3f mm: %s\n", r.baseline_mm,
+                    r.test.true_labels.mm_per_joint, r.test.true_labels.mm_per_joint <= r.baseline_mm ? "better" : "WORSE");
+      std::printf("wrote %s/model.json, labeller.onnx, pose.onnx%s, curve-*.csv\n", a->out.c_str(), r.bundle.has_centres() ? ", centres.onnx" : "");
       return 0;
     };
   });

@@ -1,5 +1,7 @@
 #include "train_common.h"
 
+#include "commands.h"
+
 #include <cstdio>
 #include <random>
 
@@ -9,9 +11,25 @@
 
 namespace ft::cli {
 
+namespace {
+// The joint centres of a ground truth (JC_<joint> of its points), nothing else.
+Take centres_of(const Take& points) {
+  Take c;
+  c.frames = points.frames;
+  c.rate = points.rate;
+  for (const auto& m : points.markers)
+    if (m.name.rfind("JC_", 0) == 0) c.markers.push_back(m);
+  return c;
+}
+}  // namespace
+
 std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, const std::string& side) {
   std::vector<train::TakeSource> out;
-  for (const auto& f : files) out.push_back(train::make_source(read_take(f), side));
+  for (const auto& f : files) {
+    out.push_back(train::make_source(read_take(f), side));
+    // A simulated take's joint centres come with its ground truth.
+    if (const auto truth = truth_for_scoring(f)) out.back().centres = centres_of(truth->points);
+  }
   return out;
 }
 
@@ -30,6 +48,7 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
       sim::CaptureOptions co;
       co.occlusion = a.occlusion;
       co.seed = rng();
+      mo.grasp_share = a.grasps;
       const auto motion = sim::generate_motion(hand, mo);
       auto cap = sim::simulate_capture(hand, motion, co);
       cap.take.meta["person"] = "sim-hand-" + std::to_string(seed) + "-" + std::to_string(i);
@@ -38,6 +57,7 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
                     hand.hand_length * 100);
       cap.take.source = name;
       out.push_back(train::make_source(std::move(cap.take), hand.side == sim::Side::Left ? "left" : "right"));
+      out.back().centres = centres_of(cap.truth.points);
     }
   }
   return out;
@@ -53,6 +73,7 @@ void print_report(const train::EvalReport& r) {
   for (int f = 0; f < kFingers; ++f)
     std::printf("%-10s %15.3f%% %20.3f %20.3f\n", std::string(finger_name(f)).c_str(), r.finger_label_accuracy[f] * 100,
                 r.end_to_end.finger_mm[f], r.true_labels.finger_mm[f]);
+  if (r.centres_mm >= 0) std::printf("joint centres, end to end: %.3f mm per joint (all 20)\n", r.centres_mm);
   for (const auto& s : r.sides) std::printf("side: %s\n", s.c_str());
 }
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "fingertrack/train/dataset.h"
+#include "fingertrack/sim/motion.h"
 #include "fingertrack/train/evaluate.h"
 
 namespace ft::cli {
@@ -16,6 +17,7 @@ struct SimulationArgs {
   double seconds = 30;       ///< per take
   double occlusion = 0.2;    ///< occlusion bursts per marker per second
   double hand_length = 0;    ///< > 0: every hand this long (m)
+  double grasps = sim::MotionOptions{}.grasp_share;  ///< share of the poses that are grasps of objects
   bool right_only = false;
 };
 /// Simulated labelled train20 takes.

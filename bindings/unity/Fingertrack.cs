@@ -24,12 +24,14 @@ namespace Fingertrack
         [MarshalAs(UnmanagedType.ByValArray, SizeConst = 5)] public float[] confidence;
         [MarshalAs(UnmanagedType.ByValArray, SizeConst = 5)] public uint[] fingerFlags;
         public uint flags;
+        [MarshalAs(UnmanagedType.ByValArray, SizeConst = 60)] public float[] centres;  // joint centres (the skeleton's)
+        public int hasCentres;                                                          // 1: the model predicts them
     }
 
     public static class Native
     {
         const string Lib = "fingertrack";
-        public const int Version = (0 << 16) | (1 << 8) | 0;  // FT_VERSION of the header this file matches
+        public const int Version = (0 << 16) | (2 << 8) | 0;  // FT_VERSION of the header this file matches
         [DllImport(Lib)] public static extern int ft_check_version(int headerVersion);
         [DllImport(Lib)] static extern IntPtr ft_last_error();
         [DllImport(Lib)] public static extern void ft_default_options(ref Options o);
@@ -45,8 +47,10 @@ namespace Fingertrack
     public sealed class HandTracker : IDisposable
     {
         IntPtr handle;
-        Frame frame = new Frame { joints = new float[60], confidence = new float[5], fingerFlags = new uint[5] };
-        public readonly Vector3[] Joints = new Vector3[20];
+        Frame frame = new Frame { joints = new float[60], confidence = new float[5], fingerFlags = new uint[5], centres = new float[60] };
+        public readonly Vector3[] Joints = new Vector3[20];   // skin markers
+        public readonly Vector3[] Centres = new Vector3[20];  // joint centres (equal to Joints when the model has none)
+        public bool HasCentres => frame.hasCentres != 0;
 
         public HandTracker(string modelDir, bool leftHand)
         {
@@ -64,7 +68,10 @@ namespace Fingertrack
             if (Native.ft_tracker_process(handle, time, bodyValid ? 1 : 0, bodyPosition, bodyXyzw, markers, count, ref frame) != 0)
                 throw new Exception(Native.LastError());
             for (int j = 0; j < 20; ++j)  // right-handed (Motive) to left-handed (Unity): flip z
+            {
                 Joints[j] = new Vector3(frame.joints[3 * j], frame.joints[3 * j + 1], -frame.joints[3 * j + 2]);
+                Centres[j] = new Vector3(frame.centres[3 * j], frame.centres[3 * j + 1], -frame.centres[3 * j + 2]);
+            }
             return frame.flags;
         }
 

@@ -13,6 +13,10 @@ struct ModelBundle {
   LabellerKind labeller_kind = LabellerKind::Assignment;
   MlpWeights labeller;
   MlpWeights pose;
+  /// Optional: the 20 joint centres (joint_index order, over the scale) from the same inputs as
+  /// the pose estimator; no layers when the bundle predicts skin markers only.
+  MlpWeights centres;
+  bool has_centres() const { return !centres.layers.empty(); }
   std::string features = "spherical";  ///< (r/scale, azimuth/pi, elevation/(pi/2)) per marker, hand frame, right hand
   double default_scale = 0.15;         ///< hand scale (m) used until a calibration or the take gives one
   std::string info_json = "{}";        ///< training configuration, provenance, measured errors

@@ -19,7 +19,7 @@ extern "C" {
 #endif
 
 #define FT_VERSION_MAJOR 0
-#define FT_VERSION_MINOR 1
+#define FT_VERSION_MINOR 2
 #define FT_VERSION_PATCH 0
 #define FT_VERSION ((FT_VERSION_MAJOR << 16) | (FT_VERSION_MINOR << 8) | FT_VERSION_PATCH)
 
@@ -51,10 +51,12 @@ typedef struct ft_options {
 } ft_options;
 
 typedef struct ft_frame {
-  float joints[60];        /* 20 joints, x y z, world frame */
+  float joints[60];        /* 20 joints as skin markers, x y z, world frame (the tips: the measured markers) */
   float confidence[5];     /* per finger, 0..1 */
   unsigned finger_flags[5];
   unsigned flags;
+  float centres[60];       /* 20 joint centres (the tips: the end of the bone), to drive a skeleton; */
+  int has_centres;         /* 1 when the model predicts them (trained on simulated hands), else 0 and centres = joints */
 } ft_frame;
 
 /* Library version as FT_VERSION encodes it. */

@@ -55,7 +55,11 @@ struct FrameInput {
 };
 
 struct FrameOutput {
-  std::array<Eigen::Vector3f, 20> joints;  ///< world, metres, joint_index order (15 predicted + 5 tips)
+  std::array<Eigen::Vector3f, 20> joints;  ///< skin markers: world, metres, joint_index order (15 predicted + the 5 measured tips)
+  /// Joint centres (world, joint_index order, the tips' ends of bone included) when the model
+  /// predicts them (has_centres); what a skeleton is driven with.
+  std::array<Eigen::Vector3f, 20> centres;
+  bool has_centres = false;
   std::array<float, 5> confidence{};       ///< per finger, 0..1
   std::array<uint32_t, 5> finger_flags{};
   std::array<int, 5> marker_of_finger{};   ///< index into the input markers, -1 when held
@@ -64,7 +68,8 @@ struct FrameOutput {
 
 class Tracker {
  public:
-  /// Throws std::invalid_argument when the bundle's networks are not 15-64-64-64-{25|5} and 15-64-64-64-45.
+  /// Throws std::invalid_argument when the bundle's networks are not 15-64-64-64-{25|5},
+  /// 15-64-64-64-45 and (optional) 15-64-64-64-60.
   Tracker(const ModelBundle& bundle, const TrackerConfig& cfg);
   ~Tracker();
   Tracker(Tracker&&) noexcept;

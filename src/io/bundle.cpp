@@ -78,6 +78,7 @@ void write_bundle(const std::string& dir, const ModelBundle& b) {
   j["labeller"] = net_to_json(b.labeller);
   j["labeller"]["kind"] = labeller_kind_name(b.labeller_kind);
   j["pose"] = net_to_json(b.pose);
+  if (b.has_centres()) j["centres"] = net_to_json(b.centres);
   j["info"] = nlohmann::json::parse(b.info_json);  // written by us: valid JSON
   const std::string path = dir + "/model.json";
   std::ofstream out(path);
@@ -103,6 +104,7 @@ ModelBundle read_bundle(const std::string& dir) {
   }
   b.labeller = net_from_json(j["labeller"]);
   b.pose = net_from_json(j["pose"]);
+  if (j.has("centres")) b.centres = net_from_json(j["centres"]);
   if (j.has("info")) {
     if (!j["info"].json().is_object()) j["info"].fail("expected an object");
     b.info_json = json_dump(j["info"].json());
@@ -112,6 +114,8 @@ ModelBundle read_bundle(const std::string& dir) {
                        std::to_string(b.labeller.inputs()) + " to " + std::to_string(b.labeller.outputs()));
   if (b.pose.inputs() != 15 || b.pose.outputs() != 45)
     j["pose"].fail("must map 15 inputs to 45 outputs, has " + std::to_string(b.pose.inputs()) + " to " + std::to_string(b.pose.outputs()));
+  if (b.has_centres() && (b.centres.inputs() != 15 || b.centres.outputs() != 60))
+    j["centres"].fail("must map 15 inputs to 60 outputs (20 joint centres), has " + std::to_string(b.centres.inputs()) + " to " + std::to_string(b.centres.outputs()));
   return b;
 }
 

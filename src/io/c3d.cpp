@@ -129,6 +129,8 @@ std::vector<std::string> strings(const Param& p) {
   const size_t len = static_cast<size_t>(p.dims[0]);
   size_t count = 1;
   for (size_t i = 1; i < p.dims.size(); ++i) count *= static_cast<size_t>(p.dims[i]);
+  // read_params stored exactly len * count bytes; a zero-length string array has no entries.
+  if (len == 0 || len * count > p.data.size()) return out;
   for (size_t i = 0; i < count; ++i)
     out.push_back(rtrim(std::string(p.data.begin() + i * len, p.data.begin() + (i + 1) * len)));
   return out;
@@ -198,7 +200,11 @@ Params read_params(const Reader& r, uint64_t start) {
       p.type = static_cast<int8_t>(r.u8(q++));
       if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4)
         fail_at_byte(r.path(), q - 1, "parameter '" + name + "' has unknown data type " + std::to_string(p.type));
+      // The C3D manual allows at most 7 dimensions; more, with each up to 255, would overflow
+      // the element count and leave it disagreeing with the bytes read.
       const int nd = r.u8(q++);
+      if (nd > 7)
+        fail_at_byte(r.path(), q - 1, "parameter '" + name + "' has " + std::to_string(nd) + " dimensions, at most 7 are allowed");
       size_t n = 1;
       for (int i = 0; i < nd; ++i) {
         p.dims.push_back(r.u8(q++));

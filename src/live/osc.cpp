@@ -58,6 +58,7 @@ struct OscSender::Impl {
   int fd = -1;
   std::vector<char> wire;  // the serialised bundle; frames rewrite its arguments in place
   OscFrame frame = OscFrame::Motive;
+  OscPoints points = OscPoints::Centres;
   // Offset in wire of the first argument of each message.
   size_t header = 0;
   struct HandArgs {
@@ -75,7 +76,9 @@ struct OscSender::Impl {
   }
 };
 
-OscSender::OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame) : impl_(std::make_unique<Impl>()) {
+OscSender::OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame, OscPoints points)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->points = points;
   const auto colon = target.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == target.size())
     throw std::invalid_argument("OSC target '" + target + "': expected HOST:PORT, e.g. 127.0.0.1:9000");
@@ -190,8 +193,9 @@ bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<H
   for (size_t k = 0; k < m.hands.size() && k < hands.size(); ++k) {
     const auto& hs = hands[k];
     const auto& ha = m.hands[k];
+    const bool centres = m.points == OscPoints::Centres && hs.out.has_centres;
     for (int j = 0; j < kJoints; ++j) {
-      const Eigen::Vector3f& p = hs.out.joints[j];
+      const Eigen::Vector3f& p = centres ? hs.out.centres[j] : hs.out.joints[j];
       const float v[3] = {sx * p.x(), p.y(), p.z()};
       for (int c = 0; c < 3; ++c) {
         put_f(w + ha.joints + 4 * (3 * j + c), v[c]);

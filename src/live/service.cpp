@@ -121,7 +121,9 @@ struct Service::Impl {
   double snap_time = 0;
   uint64_t snap_seq = 0;
 
-  Impl(ServiceConfig c, const ModelBundle& bundle) : cfg(std::move(c)), client(cfg.natnet) {
+  bool has_centres = false;
+
+  Impl(ServiceConfig c, const ModelBundle& bundle) : cfg(std::move(c)), client(cfg.natnet), has_centres(bundle.has_centres()) {
     if (cfg.hands.empty()) throw std::invalid_argument("serve: no hand to track");
     for (const auto& h : cfg.hands) {
       if (h.side != "right" && h.side != "left") throw std::invalid_argument("hand '" + h.side + "': expected right or left");
@@ -231,6 +233,9 @@ struct Service::Impl {
     }
   }
 
+  // What the joint outputs (OSC, the viewer) carry.
+  std::string points_name() const { return has_centres && cfg.osc_points == OscPoints::Centres ? "centres" : "markers"; }
+
   std::string hello() const {
     nlohmann::json j;
     j["type"] = "hello";
@@ -249,6 +254,7 @@ struct Service::Impl {
     auto sides = nlohmann::json::array();
     for (const auto& h : cfg.hands) sides.push_back(h.side);
     j["hands"] = sides;
+    j["points"] = points_name();
     j["version"] = "0.1.0";
     return json_dump(j);
   }
@@ -296,7 +302,8 @@ struct Service::Impl {
                    {"q", {h.world_T_body.q.x(), h.world_T_body.q.y(), h.world_T_body.q.z(), h.world_T_body.q.w()}},
                    {"valid", h.body_valid}};
       auto js = nlohmann::json::array();
-      for (const auto& p : h.out.joints) js.push_back({r4(p.x()), r4(p.y()), r4(p.z())});
+      const bool centres = h.out.has_centres && cfg.osc_points == OscPoints::Centres;
+      for (const auto& p : centres ? h.out.centres : h.out.joints) js.push_back({r4(p.x()), r4(p.y()), r4(p.z())});
       o["joints"] = js;
       o["confidence"] = h.out.confidence;
       o["flags"] = flags_json(h.out.flags);
@@ -344,7 +351,9 @@ struct Service::Impl {
       ha.push_back({{"side", cfg.hands[k].side}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
     }
     j["hands"] = ha;
-    if (osc) j["osc"] = {{"target", cfg.osc}, {"bundles_sent", osc->sent()}, {"errors", osc->errors()}, {"warm_sends", osc->warmed()}};
+    if (osc)
+      j["osc"] = {{"target", cfg.osc},           {"bundles_sent", osc->sent()}, {"errors", osc->errors()}, {"warm_sends", osc->warmed()},
+                  {"points", points_name()}};
     j["viewers"] = web ? web->viewers() : 0;
     if (web) {
       const auto ws = web->stats();
@@ -368,7 +377,7 @@ void Service::start() {
   if (!m.cfg.osc.empty()) {
     std::vector<std::string> sides;
     for (const auto& h : m.cfg.hands) sides.push_back(h.side);
-    m.osc = std::make_unique<OscSender>(m.cfg.osc, sides, m.cfg.osc_frame);
+    m.osc = std::make_unique<OscSender>(m.cfg.osc, sides, m.cfg.osc_frame, m.cfg.osc_points);
   }
   if (m.cfg.http_port >= 0) {
     WebConfig wc;

@@ -104,7 +104,11 @@ int ft_tracker_process(ft_tracker* t, double time, int body_valid, const float* 
   in.marker_count = marker_count;
   t->tracker.process(in, t->out);
   for (int j = 0; j < 20; ++j)
-    for (int a = 0; a < 3; ++a) out->joints[3 * j + a] = t->out.joints[j][a];
+    for (int a = 0; a < 3; ++a) {
+      out->joints[3 * j + a] = t->out.joints[j][a];
+      out->centres[3 * j + a] = t->out.has_centres ? t->out.centres[j][a] : t->out.joints[j][a];
+    }
+  out->has_centres = t->out.has_centres ? 1 : 0;
   for (int f = 0; f < 5; ++f) out->confidence[f] = t->out.confidence[f], out->finger_flags[f] = t->out.finger_flags[f];
   out->flags = t->out.flags;
   return FT_OK;

@@ -213,7 +213,7 @@ struct BatchScratch {
   Eigen::Matrix<float, 5, kBatch> yc;
   Eigen::Matrix<float, 25, kBatch> ya;
   Eigen::Matrix<float, 45, kBatch> yp;
-  Eigen::Matrix<float, 48, kBatch> pad;  // padded output layers
+  Eigen::Matrix<float, 64, kBatch> pad;  // padded output layers (up to the 60 joint-centre outputs)
 };
 
 struct Tracker::Impl {
@@ -223,6 +223,8 @@ struct Tracker::Impl {
   FixedMlp<5> codes;
   FixedMlp<25> assign;
   FixedMlp<45> pose;
+  FixedMlp<60> centres;  // the 20 joint centres, when the bundle has them
+  bool has_centres = false;
   float scale = 0.15f, default_scale = 0.15f;
   Pose body_T_hand;
 
@@ -242,7 +244,9 @@ struct Tracker::Impl {
   LabelStep last_step;                       // what the last frame told the filter
   bool have_joints = false;
   std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)
-  std::array<OneEuro, 45> euro{};  // the 15 predicted joints, hand frame
+  std::array<Eigen::Vector3f, 20> centres_h{};  // and joint centres
+  std::array<OneEuro, 45> euro{};    // the 15 predicted joints, hand frame
+  std::array<OneEuro, 60> euro_c{};  // the 20 joint centres
   // Online hand scale (when none is given): the 95th percentile of the largest fingertip
   // radius over the last frames with exactly five candidates (features.h's rule). Sampled at
   // most 240 times a second, so that the window spans the same ~17 s at 1000 Hz as at 240 Hz
@@ -332,6 +336,11 @@ struct Tracker::Impl {
     pose.forward(x, y);
     for (int k = 0; k < 15; ++k) j[k] = y.segment<3>(3 * k) * scale;
   }
+  void centres_from(const V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept {
+    Eigen::Matrix<float, 60, 1> y;
+    centres.forward(x, y);
+    for (int k = 0; k < 20; ++k) c[k] = y.segment<3>(3 * k) * scale;
+  }
   void pose_raw(const std::array<Eigen::Vector3f, 5>& t, std::array<Eigen::Vector3f, 15>& j) const noexcept {
     V15 x;
     features(t, scale, x);
@@ -358,6 +367,10 @@ Tracker::Tracker(const ModelBundle& b, const TrackerConfig& cfg) : impl_(std::ma
   if (m.kind == LabellerKind::Codes) m.codes.load(b.labeller, "labeller");
   else m.assign.load(b.labeller, "labeller");
   m.pose.load(b.pose, "pose estimator");
+  if (b.has_centres()) {
+    m.centres.load(b.centres, "joint-centres network");
+    m.has_centres = true;
+  }
   m.scale = static_cast<float>(cfg.scale > 0 ? cfg.scale : b.default_scale);
   m.adaptive = !(cfg.scale > 0);
   m.default_scale = m.scale;
@@ -385,6 +398,7 @@ void Tracker::reset() noexcept {
   m.last_radius_time = -1e300;
   if (m.adaptive) m.scale = m.default_scale;
   for (auto& e : m.euro) e = OneEuro{};
+  for (auto& e : m.euro_c) e = OneEuro{};
 }
 
 void Tracker::pose_only(const std::array<Eigen::Vector3f, 5>& t, float scale, std::array<Eigen::Vector3f, 15>& j) const noexcept {
@@ -474,6 +488,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   out.finger_flags.fill(0);
   out.marker_of_finger.fill(-1);
   out.confidence.fill(0);
+  out.has_centres = m.has_centres;
 
   // 1. The hand frame from the rigid body (held for a while when it is lost).
   if (in.body_valid && in.world_T_body.q.coeffs().allFinite() && finite(in.world_T_body.t)) {
@@ -489,6 +504,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   if (!m.have_body || m.body_age > cfg.hold_frames) {
     const Vec3 o = m.have_body ? m.world_T_hand.t : Vec3::Zero();
     for (auto& j : out.joints) j = o.cast<float>();
+    out.centres = out.joints;
     out.flags |= kFlagNotInitialised;
     return;
   }
@@ -624,18 +640,15 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
       matched = 5;
     }
   }
-  // The labeller's evidence: on the five tracks' markers, a hidden tip at its held position
-  // (as the pose estimator takes it), the evidence counting for the tracks in view only; so
-  // that a stretch with a tip or two hidden is not a stretch without evidence.
+  // The labeller's evidence, when all five tracks have a marker. (With a hidden tip at its held
+  // position the labeller's view of the others is skewed: measured on the hard cases, such
+  // partial evidence did slightly worse than none.)
   std::array<int, 5> lab_finger_of_track{};
   V15 lab_x;
-  const bool complete = matched == 5;
-  bool all_alive = true;
-  for (int k = 0; k < 5; ++k) all_alive = all_alive && (cand_of[k] >= 0 || alive[k]);
-  const bool observed = all_alive && matched >= 3;
+  const bool observed = matched == 5;
   if (observed) {
     std::array<Eigen::Vector3f, 5> slots;
-    for (int k = 0; k < 5; ++k) slots[k] = cand_of[k] >= 0 ? m.cand[cand_of[k]] : m.tip[k];
+    for (int k = 0; k < 5; ++k) slots[k] = m.cand[cand_of[k]];
     float raw[25];
     Impl::features(slots, m.scale, lab_x);
     m.labeller_from(lab_x, raw);
@@ -646,8 +659,6 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
       for (int k = 0; k < 5; ++k)
         for (int f = 0; f < 5; ++f) step.cost[k][f] = std::abs(raw[k] - kCodes[f]) / 0.1f;
     }
-    for (int k = 0; k < 5; ++k)
-      if (cand_of[k] < 0) step.cost[k].fill(0);  // a held tip says nothing of itself
     step.observed = true;
     step.refilled = m.pending_refill;
     m.pending_refill = 0;
@@ -702,6 +713,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     // Never seen all five fingers: nothing to estimate from yet.
     const Vec3 o = m.world_T_hand.t;
     for (auto& j : out.joints) j = o.cast<float>();
+    out.centres = out.joints;
     out.flags |= kFlagNotInitialised;
     return;
   }
@@ -724,25 +736,32 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     }
   }
 
-  // 5. The pose estimator; implausible outputs are replaced by the last good ones.
+  // 5. The pose estimator (and the joint centres); implausible outputs are replaced by the last good ones.
   std::array<Eigen::Vector3f, 15> j;
-  if (observed && complete) {
+  std::array<Eigen::Vector3f, 20> c;
+  V15 x;
+  if (observed) {
     // The labeller's features, reordered by finger: no second transform.
-    V15 x;
     for (int k = 0; k < 5; ++k) x.segment<3>(3 * m.finger_of_track[k]) = lab_x.segment<3>(3 * k);
-    m.pose_from(x, j);
   } else {
-    m.pose_raw(tips, j);
+    Impl::features(tips, m.scale, x);
   }
+  m.pose_from(x, j);
+  if (m.has_centres) m.centres_from(x, c);
   bool in_range = true;
   for (const auto& t : tips) in_range = in_range && t.norm() < 1.4f * s && t.norm() > 0.3f * s;
   if (!in_range || !m.plausible(j)) {
     out.flags |= kFlagOutOfRange;
-    if (m.have_joints) j = m.joints_h;
-    else
+    if (m.have_joints) {
+      j = m.joints_h;
+      c = m.centres_h;
+    } else {
       for (auto& p : j) p = p.allFinite() ? Eigen::Vector3f(p.cwiseMax(-1.6f * s).cwiseMin(1.6f * s)) : Eigen::Vector3f::Zero();
+      for (auto& p : c) p = p.allFinite() ? Eigen::Vector3f(p.cwiseMax(-1.6f * s).cwiseMin(1.6f * s)) : Eigen::Vector3f::Zero();
+    }
   } else {
     m.joints_h = j;
+    m.centres_h = c;
     m.have_joints = true;
   }
   for (int f = 0; f < 5; ++f)
@@ -751,9 +770,13 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   // Smoothing in the hand frame: the jitter of the predictions relative to the hand goes, the
   // hand's own motion (the rigid body) passes unfiltered, so nothing lags behind it; measured
   // fingertips stay as measured.
-  if (cfg.smoothing)
+  if (cfg.smoothing) {
     for (int k = 0; k < 15; ++k)
       for (int a = 0; a < 3; ++a) j[k][a] = static_cast<float>(m.euro[3 * k + a].filter(j[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
+    if (m.has_centres)
+      for (int k = 0; k < 20; ++k)
+        for (int a = 0; a < 3; ++a) c[k][a] = static_cast<float>(m.euro_c[3 * k + a].filter(c[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
+  }
 
   // 6. Back to the world.
   const auto& pj = predicted_joints();
@@ -768,6 +791,8 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
                                                       in.markers[3 * m.cand_index[chosen[f]] + 2])
                                     : to_world(tips[f]);
   }
+  if (m.has_centres)
+    for (int k = 0; k < 20; ++k) out.centres[k] = to_world(c[k]);
 }
 
 }  // namespace ft

@@ -297,12 +297,17 @@ Synth synthesize(const SynthOptions& opt) {
   Synth s;
   std::mt19937_64 rng(opt.motion.seed);
   s.hand = sample_hand(rng, opt.population);
+  if (opt.hand_seed) {
+    std::mt19937_64 hr(opt.hand_seed);
+    s.hand = sample_hand(hr, opt.population);
+  }
   MotionOptions mo = opt.motion;
   mo.seed = rng();
   s.motion = generate_motion(s.hand, mo);
   CaptureOptions co = opt.capture;
   co.seed = rng();
   s.capture = simulate_capture(s.hand, s.motion, co);
+  if (opt.hand_seed) s.capture.take.meta["person"] = "sim-hand-" + std::to_string(opt.hand_seed);
   return s;
 }
 

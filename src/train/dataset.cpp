@@ -55,8 +55,9 @@ TakeSource make_source(Take take, const std::string& side) {
     }
     s.left = left;
   }
+  // Who it is, only when the take says so: a take per person would count persons that are not.
   const auto p = take.meta.find("person");
-  s.person = p != take.meta.end() ? p->second : take.source;
+  s.person = p != take.meta.end() ? p->second : "";
   s.take = std::move(take);
   return s;
 }
@@ -92,6 +93,7 @@ PoseSamples PoseSamples::subset(const std::vector<size_t>& idx) const {
     o.take.push_back(take[i]);
     o.person.push_back(person[i]);
     o.frame.push_back(frame[i]);
+    if (has_centres()) o.centres.push_back(centres[i]);
   }
   return o;
 }
@@ -100,9 +102,22 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
   PoseSamples out;
   std::map<std::string, int> person_ids;
   const auto& pj = predicted_joints();
+  // Centres only when every source knows them (the networks learn from all samples or none).
+  bool centres = !sources.empty();
+  for (const auto& s : sources) centres = centres && !s.centres.markers.empty();
   for (size_t t = 0; t < sources.size(); ++t) {
     const auto& s = sources[t];
     const Columns c = find_columns(s, true);
+    std::array<int, kJoints> jc{};
+    if (centres) {
+      if (s.centres.frames != s.take.frames)
+        throw std::invalid_argument(s.take.source + ": its joint centres have " + std::to_string(s.centres.frames) + " frames, the take " + std::to_string(s.take.frames));
+      for (int j = 0; j < kJoints; ++j) {
+        const auto m = s.centres.find_marker("JC_" + joint_name(j));
+        if (!m) throw std::invalid_argument(s.take.source + ": its joint centres lack JC_" + joint_name(j));
+        jc[j] = static_cast<int>(*m);
+      }
+    }
     const double scale = take_hand_scale(s);
     auto [it, added] = person_ids.emplace(s.person, static_cast<int>(out.persons.size()));
     if (added) out.persons.push_back(s.person);
@@ -110,7 +125,7 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
     for (size_t f = 0; f < s.take.frames; ++f) {
       if (!b.valid[f]) continue;
       bool all = true;
-      for (int j = 0; j < kJoints && all; ++j) all = finite(s.take.markers[c.joint[j]].p[f]);
+      for (int j = 0; j < kJoints && all; ++j) all = finite(s.take.markers[c.joint[j]].p[f]) && (!centres || finite(s.centres.markers[jc[j]].p[f]));
       if (!all) continue;
       const Pose h = world_T_hand(s, b, f).inverse();
       std::array<Vec3, kTips> tips;
@@ -119,6 +134,11 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
       for (int k = 0; k < kPredicted; ++k) joints[k] = to_right_hand(h * s.take.markers[c.joint[pj[k]]].p[f], s.left);
       out.tips.push_back(tips);
       out.joints.push_back(joints);
+      if (centres) {
+        std::array<Vec3, kJoints> cs;
+        for (int j = 0; j < kJoints; ++j) cs[j] = to_right_hand(h * s.centres.markers[jc[j]].p[f], s.left);
+        out.centres.push_back(cs);
+      }
       out.scale.push_back(static_cast<float>(scale));
       out.take.push_back(static_cast<int>(t));
       out.person.push_back(it->second);
@@ -148,6 +168,10 @@ void split_samples(const PoseSamples& s, Split how, double frac, uint64_t seed, 
     test.assign(idx.begin(), idx.begin() + static_cast<long>(nt));
     train.assign(idx.begin() + static_cast<long>(nt), idx.end());
   } else {
+    if (how == Split::ByHand)
+      for (size_t i = 0; i < s.size(); ++i)
+        if (s.persons[static_cast<size_t>(s.person[i])].empty())
+          throw std::invalid_argument("a split by hand needs takes that say who they are: some do not ('person' in the file, or train --persons A,B,...); or split by take");
     const auto& key = how == Split::ByTake ? s.take : s.person;
     const int groups = key.empty() ? 0 : *std::max_element(key.begin(), key.end()) + 1;
     if (groups < 2) throw std::invalid_argument(std::string("a split by ") + (how == Split::ByTake ? "take" : "hand") +
@@ -158,11 +182,13 @@ void split_samples(const PoseSamples& s, Split how, double frac, uint64_t seed, 
 }
 
 namespace {
-void fill(const std::array<Vec3, kTips>& tips, const std::array<Vec3, kPredicted>& joints, double scale, float* x, float* y) {
+// Features of the tips, and targets (the points over the scale): the 15 joints, or the 20 centres.
+template <size_t N>
+void fill(const std::array<Vec3, kTips>& tips, const std::array<Vec3, N>& points, double scale, float* x, float* y) {
   for (int k = 0; k < kTips; ++k) marker_to_features(tips[k], scale, x + 3 * k);
   if (y)
-    for (int k = 0; k < kPredicted; ++k)
-      for (int a = 0; a < 3; ++a) y[3 * k + a] = static_cast<float>(joints[k][a] / scale);
+    for (size_t k = 0; k < N; ++k)
+      for (int a = 0; a < 3; ++a) y[3 * k + a] = static_cast<float>(points[k][a] / scale);
 }
 }  // namespace
 
@@ -172,11 +198,18 @@ void pose_matrices(const PoseSamples& s, Eigen::MatrixXf& x, Eigen::MatrixXf& y)
   for (size_t i = 0; i < s.size(); ++i) fill(s.tips[i], s.joints[i], s.scale[i], x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
 }
 
+void centre_matrices(const PoseSamples& s, Eigen::MatrixXf& x, Eigen::MatrixXf& y) {
+  if (!s.has_centres()) throw std::invalid_argument("the samples carry no joint centres");
+  x.resize(kFeatures, static_cast<long>(s.size()));
+  y.resize(3 * kJoints, static_cast<long>(s.size()));
+  for (size_t i = 0; i < s.size(); ++i) fill(s.tips[i], s.centres[i], s.scale[i], x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
+}
+
 namespace {
 // One augmented draw of a sample: the same rigid error moves tips and joints (a hand frame that is
 // off by a little), noise moves the tips only, and the scale estimate is off by a factor.
-void augment_one(const Augment& a, std::mt19937_64& rng, std::array<Vec3, kTips>& tips, std::array<Vec3, kPredicted>& joints,
-                 double& scale) {
+template <size_t N>
+void augment_one(const Augment& a, std::mt19937_64& rng, std::array<Vec3, kTips>& tips, std::array<Vec3, N>& joints, double& scale) {
   std::normal_distribution<double> n(0, 1);
   if (a.mount_m > 0 || a.mount_rad > 0 || a.body_jitter_m > 0 || a.body_jitter_rad > 0) {
     const Quat q = small_rotation(rng, std::hypot(a.mount_rad, a.body_jitter_rad));
@@ -201,6 +234,19 @@ void pose_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt1993
     double scale = s.scale[i];
     augment_one(a, rng, tips, joints, scale);
     fill(tips, joints, scale, x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
+  }
+}
+
+void centre_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x, Eigen::MatrixXf& y) {
+  if (!s.has_centres()) throw std::invalid_argument("the samples carry no joint centres");
+  x.resize(kFeatures, static_cast<long>(s.size()));
+  y.resize(3 * kJoints, static_cast<long>(s.size()));
+  for (size_t i = 0; i < s.size(); ++i) {
+    auto tips = s.tips[i];
+    auto centres = s.centres[i];
+    double scale = s.scale[i];
+    augment_one(a, rng, tips, centres, scale);
+    fill(tips, centres, scale, x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
   }
 }
 

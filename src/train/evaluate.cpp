@@ -76,6 +76,12 @@ EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed) {
   r.label_accuracy = s.size() ? static_cast<double>(right) / (5.0 * s.size()) : 0;
   for (int f = 0; f < kFingers; ++f) r.finger_label_accuracy[f] = s.size() ? static_cast<double>(fr[f]) / s.size() : 0;
   r.end_to_end = summarize_errors(s, p.joints);
+  if (s.has_centres() && !p.centres.empty()) {
+    double sum = 0;
+    for (size_t i = 0; i < s.size(); ++i)
+      for (int j = 0; j < kJoints; ++j) sum += (p.centres[i][j] - s.centres[i][j]).norm();
+    r.centres_mm = sum / (s.size() * kJoints) * 1000;
+  }
   const auto t = predict(b, shuffled, s.scale, &truth);
   r.true_labels = summarize_errors(s, t.joints);
   return r;
@@ -98,6 +104,7 @@ std::string report_json(const EvalReport& r) {
   for (auto it = e.begin(); it != e.end(); ++it) j[it.key()] = it.value();
   j["true_labels"] = errs(r.true_labels);
   j["sides"] = r.sides;
+  if (r.centres_mm >= 0) j["centres_mm_per_joint"] = r.centres_mm;
   return j.dump();
 }
 

@@ -35,6 +35,12 @@ BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3,
   for (long i = 0; i < n; ++i)
     for (int k = 0; k < kPredicted; ++k)
       p.joints[static_cast<size_t>(i)][k] = y.block<3, 1>(3 * k, i).cast<double>() * scale[static_cast<size_t>(i)];
+  if (b.has_centres()) {
+    const Eigen::MatrixXf c = mlp_forward(b.centres, xs);
+    p.centres.resize(static_cast<size_t>(n));
+    for (long i = 0; i < n; ++i)
+      for (int k = 0; k < kJoints; ++k) p.centres[static_cast<size_t>(i)][k] = c.block<3, 1>(3 * k, i).cast<double>() * scale[static_cast<size_t>(i)];
+  }
   return p;
 }
 

@@ -28,6 +28,14 @@ Metric cm_per_frame_metric(const PoseSamples& test, const Eigen::MatrixXf& xt) {
   };
 }
 
+// Mean distance (mm) of predicted joint centres (60 x N, over the scale) from the samples'.
+double centres_mm(const PoseSamples& s, const Eigen::MatrixXf& pred) {
+  double sum = 0;
+  for (size_t i = 0; i < s.size(); ++i)
+    for (int j = 0; j < kJoints; ++j) sum += (pred.block<3, 1>(3 * j, static_cast<long>(i)).cast<double>() * s.scale[i] - s.centres[i][j]).norm();
+  return s.size() ? sum / (s.size() * kJoints) * 1000 : 0;
+}
+
 double label_accuracy(const ModelBundle& b, const Eigen::MatrixXf& x, const Eigen::MatrixXf& ycls) {
   const auto l = run_labeller(b, x);
   size_t right = 0;
@@ -42,6 +50,67 @@ nlohmann::json cfg_json(const TrainConfig& c) {
           {"seed", c.seed}, {"threads", c.threads}};
 }
 }  // namespace
+
+std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double seconds,
+                                                            uint64_t seed) {
+  std::vector<BundleResult::AugmentTrial> trials;
+  std::vector<size_t> tr, va;
+  try {
+    split_samples(train, Split::ByTake, 0.2, seed, tr, va);
+  } catch (const std::invalid_argument&) {
+    return trials;  // one take: nothing to validate on
+  }
+  const PoseSamples fit = train.subset(tr), val = train.subset(va);
+  Eigen::MatrixXf x, y, xv, yv;
+  pose_matrices(fit, x, y);
+  pose_matrices(val, xv, yv);
+  Augment light = given;  // half of every error
+  light.tip_noise /= 2, light.body_jitter_m /= 2, light.body_jitter_rad /= 2, light.mount_m /= 2, light.mount_rad /= 2, light.scale_error /= 2;
+  for (const auto& [name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}}) {
+    TrainConfig c = pose;
+    c.seconds = seconds;
+    c.name = "pose, augmentation " + name;
+    c.verbose = false;
+    EpochData data = nullptr;
+    if (a.any()) data = [&, a](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { pose_matrices_augmented(fit, a, rng, ex, ey); };
+    const auto r = train_mlp(x, y, c, cm_per_frame_metric(val, xv), data);
+    const auto e = pose_errors(val, mlp_forward(r.weights, xv));
+    double sum = 0;
+    for (double v : e) sum += v;
+    trials.push_back({name, a, sum / (e.size() * kPredicted) * 1000});
+    std::fprintf(stderr, "augmentation %s: %.3f mm per joint on the held-out take\n", name.c_str(), trials.back().validation_mm);
+  }
+  std::stable_sort(trials.begin(), trials.end(), [](const auto& p, const auto& q) { return p.validation_mm < q.validation_mm; });
+  return trials;
+}
+
+double plain_mlp_mm(const PoseSamples& train, const PoseSamples& test, const TrainConfig& pose, uint64_t seed) {
+  // Hand-frame positions in and out (metres), no normalisation, no features, no augmentation.
+  auto mats = [](const PoseSamples& s, Eigen::MatrixXf& x, Eigen::MatrixXf& y) {
+    x.resize(15, static_cast<long>(s.size()));
+    y.resize(45, static_cast<long>(s.size()));
+    for (size_t i = 0; i < s.size(); ++i) {
+      for (int k = 0; k < kTips; ++k) x.block<3, 1>(3 * k, static_cast<long>(i)) = s.tips[i][k].cast<float>();
+      for (int k = 0; k < kPredicted; ++k) y.block<3, 1>(3 * k, static_cast<long>(i)) = s.joints[i][k].cast<float>();
+    }
+  };
+  Eigen::MatrixXf x, y, xt, yt;
+  mats(train, x, y);
+  mats(test, xt, yt);
+  auto mm = [&](const MlpWeights& w) { return static_cast<double>((mlp_forward(w, xt) - yt).colwise().norm().sum()) / static_cast<double>(xt.cols()); };
+  TrainConfig c = pose;
+  c.hidden = {64, 64, 64};
+  c.activation = Activation::Elu;
+  c.name = "plain MLP (baseline)";
+  c.seed = seed;
+  const auto r = train_mlp(x, y, c, mm);
+  // Mean distance per joint: the sum over 15 joints of each sample, over samples and joints.
+  double sum = 0;
+  const Eigen::MatrixXf p = mlp_forward(r.weights, xt);
+  for (long i = 0; i < p.cols(); ++i)
+    for (int k = 0; k < kPredicted; ++k) sum += (p.block<3, 1>(3 * k, i) - yt.block<3, 1>(3 * k, i)).norm();
+  return sum / (static_cast<double>(p.cols()) * kPredicted) * 1000;
+}
 
 BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   std::vector<size_t> tr, te;
@@ -61,14 +130,40 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   pose_matrices(train, x, y);
   pose_matrices(test, xt, yt);
   const Metric pose_metric = cm_per_frame_metric(test, xt);
-  EpochData aug_pose = nullptr;
-  if (o.augment.any())
-    aug_pose = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { pose_matrices_augmented(train, o.augment, rng, ex, ey); };
+  Augment augment = o.augment;
   TrainConfig pc = o.pose;
+  if (o.choose_augment) {
+    res.augment_trials = choose_augmentation(train, o.pose, o.augment, o.choose_seconds, o.seed);
+    if (!res.augment_trials.empty()) {
+      augment = res.augment_trials.front().augment;
+      pc.seconds = std::max(1.0, pc.seconds - o.choose_seconds * static_cast<double>(res.augment_trials.size()));
+    }
+  }
+  res.augment = augment;
+  EpochData aug_pose = nullptr;
+  if (augment.any())
+    aug_pose = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { pose_matrices_augmented(train, augment, rng, ex, ey); };
   pc.name = "pose";
   auto pr = train_mlp(x, y, pc, pose_metric, aug_pose);
   b.pose = pr.weights;
   res.runs.push_back({"pose", pr});
+
+  // Joint centres (when the samples carry them): the same inputs, 20 centres out.
+  if (o.train_centres && train.has_centres() && test.has_centres()) {
+    Eigen::MatrixXf cx, cy, cxt, cyt;
+    centre_matrices(train, cx, cy);
+    centre_matrices(test, cxt, cyt);
+    const Metric metric = [&test, &cxt](const MlpWeights& w) { return centres_mm(test, mlp_forward(w, cxt)); };
+    EpochData aug = nullptr;
+    if (o.augment.any())
+      aug = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { centre_matrices_augmented(train, o.augment, rng, ex, ey); };
+    TrainConfig cc = o.centres;
+    cc.name = "centres";
+    auto cr = train_mlp(cx, cy, cc, metric, aug);
+    b.centres = cr.weights;
+    res.centres_mm = centres_mm(test, mlp_forward(b.centres, cxt));
+    res.runs.push_back({"centres", cr});
+  }
 
   // Labellers: shuffled tips in; a fresh shuffle every epoch.
   std::mt19937_64 rng(o.seed + 7);
@@ -105,22 +200,36 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     }
   }
   res.test = evaluate(b, test, o.seed + 11);
+  if (o.baseline) res.baseline_mm = plain_mlp_mm(train, test, o.pose, o.seed);
   if (!o.curves_dir.empty())
     for (const auto& [name, r] : res.runs)
-      write_curve_csv(o.curves_dir + "/curve-" + name + ".csv", r, name == "pose" ? "test_cm_per_frame" : "test_label_error");
+      write_curve_csv(o.curves_dir + "/curve-" + name + ".csv", r,
+                      name == "pose" ? "test_cm_per_frame" : name == "centres" ? "test_mm_per_centre" : "test_label_error");
 
   nlohmann::json info;
   info["pose_training"] = cfg_json(o.pose);
   info["labeller_training"] = cfg_json(o.labeller);
+  if (res.centres_mm >= 0) {
+    info["centres_training"] = cfg_json(o.centres);
+    info["held_out_centres_mm_per_joint"] = res.centres_mm;
+  }
   info["labeller_kind_selected"] = labeller_kind_name(b.labeller_kind);
   info["held_out_label_accuracy"] = {{"codes", res.codes_accuracy}, {"assignment", res.assignment_accuracy}};
-  info["augmentation"] = {{"tip_noise_m", o.augment.tip_noise}, {"body_jitter_m", o.augment.body_jitter_m},
-                          {"body_jitter_rad", o.augment.body_jitter_rad}, {"mount_m", o.augment.mount_m},
-                          {"mount_rad", o.augment.mount_rad}, {"scale_error", o.augment.scale_error}};
+  auto aug_json = [](const Augment& a) {
+    return nlohmann::json{{"tip_noise_m", a.tip_noise}, {"body_jitter_m", a.body_jitter_m}, {"body_jitter_rad", a.body_jitter_rad},
+                          {"mount_m", a.mount_m},        {"mount_rad", a.mount_rad},         {"scale_error", a.scale_error}};
+  };
+  info["augmentation"] = aug_json(augment);
+  for (const auto& t : res.augment_trials)
+    info["augmentation_trials"].push_back({{"name", t.name}, {"augment", aug_json(t.augment)}, {"validation_mm_per_joint", t.validation_mm}});
+  if (res.baseline_mm >= 0) info["plain_mlp_baseline_mm_per_joint"] = res.baseline_mm;
   info["split"] = o.split == Split::RandomFrames ? "frames" : o.split == Split::ByTake ? "take" : "hand";
   info["train_samples"] = res.train_samples;
   info["test_samples"] = res.test_samples;
-  info["persons"] = all.persons;
+  nlohmann::json named = nlohmann::json::array();
+  for (const auto& p : all.persons)
+    if (!p.empty()) named.push_back(p);
+  info["persons"] = named;  // only those the takes name
   info["test_report"] = nlohmann::json::parse(report_json(res.test));
   for (const auto& [name, r] : res.runs) info["runs"][name] = {{"epochs", r.epochs}, {"seconds", r.seconds}};
   b.info_json = info.dump();

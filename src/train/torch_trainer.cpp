@@ -1,4 +1,5 @@
 // The only translation unit that includes LibTorch (slow to compile): keep it small.
+#include <cmath>
 #include <torch/torch.h>
 
 #include <chrono>
@@ -120,6 +121,14 @@ TrainResult train_mlp(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, const 
     }
   };
   while (true) {
+    if (cfg.lr_end != 1.0) {
+      // Cosine decay over the share of the budget used so far.
+      double done = 0;
+      if (cfg.seconds > 0) done = std::max(done, elapsed() / cfg.seconds);
+      if (cfg.max_epochs > 0) done = std::max(done, static_cast<double>(r.epochs) / cfg.max_epochs);
+      const double f = cfg.lr_end + (1 - cfg.lr_end) * 0.5 * (1 + std::cos(M_PI * std::min(1.0, done)));
+      for (auto& g : opt->param_groups()) g.options().set_lr(cfg.lr * f);
+    }
     if (epoch_data) {
       epoch_data(rng, xe, ye);
       X = rows(xe);

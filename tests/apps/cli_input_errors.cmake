@@ -55,6 +55,12 @@ expect("missing.c3d: cannot open")
 run_rc(0 ${BIN} synth --layout live5 --seconds 2 --seed 3 --side right -o ${DIR}/x.c3d)
 run_rc(2 ${BIN} solve ${DIR}/x.c3d -o ${DIR}/out.c3d --rigid-body Nope)
 expect("no rigid body 'Nope'")
+# A take with every marker labelled (train20) has nothing for the tracker: say so, and how.
+run_rc(0 ${BIN} synth --layout train20 --seconds 1 --seed 3 --side right -o ${DIR}/t20.c3d)
+run_rc(2 ${BIN} solve ${DIR}/t20.c3d -o ${DIR}/out.c3d)
+expect("t20.c3d: no unlabelled markers: .*add --strip-labels")
+run_rc(2 ${BIN} serve --replay ${DIR}/t20.c3d --http off --duration 1)
+expect("t20.c3d: no unlabelled markers to track")
 
 # Models and calibrations checked field by field.
 file(MAKE_DIRECTORY ${DIR}/badmodel)

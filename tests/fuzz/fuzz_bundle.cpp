@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const ft::ModelBundle b = ft::read_bundle(dir.write("model.json", data, size));
     const Eigen::MatrixXf x = Eigen::MatrixXf::Constant(15, 1, 0.5f);
-    for (const auto* net : {&b.labeller, &b.pose}) {
+    for (const auto* net : {&b.labeller, &b.pose, &b.centres}) {
+      if (net->layers.empty()) continue;  // no centres network
       const Eigen::MatrixXf y = ft::mlp_forward(*net, x);
       for (int i = 0; i < y.size(); ++i)
         if (!std::isfinite(y(i))) __builtin_trap();

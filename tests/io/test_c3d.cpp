@@ -153,6 +153,24 @@ TEST(C3d, WrongUnitsAreRefused) {
   expect_error([&] { read_c3d(dir + "/in.c3d"); }, {"POINT:UNITS is 'in'"});
 }
 
+// Found by libFuzzer: 63 dimensions of up to 255 overflowed the element count, and the
+// string reader walked past the bytes it had (tests/fuzz/regressions/c3d/).
+TEST(C3d, TooManyParameterDimensionsAreNamed) {
+  const auto dir = ft::test::temp_dir();
+  write_c3d(dir + "/t.c3d", small_take());
+  auto bytes = ft::test::read_bytes(dir + "/t.c3d");
+  const std::string key = "LABELS";
+  auto it = std::search(bytes.begin() + 512, bytes.end(), key.begin(), key.end());
+  ASSERT_NE(it, bytes.end());
+  // name, 2-byte offset to the next parameter, type, then the dimension count.
+  const size_t nd_at = static_cast<size_t>(it - bytes.begin()) + key.size() + 3;
+  ASSERT_EQ(static_cast<int8_t>(bytes[nd_at - 1]), -1);  // LABELS is text
+  bytes[nd_at] = 63;
+  ft::test::write_bytes(dir + "/dims.c3d", bytes);
+  expect_error([&] { read_c3d(dir + "/dims.c3d"); },
+               {"dims.c3d", "byte " + std::to_string(nd_at), "63 dimensions, at most 7"});
+}
+
 TEST(C3d, GarbageEverywhereNeverCrashes) {
   // Flip each byte of the parameter section in turn: every outcome is a take or a FormatError.
   const auto dir = ft::test::temp_dir();

@@ -34,7 +34,10 @@ int main(int argc, char** argv) {
                           0.14f, 0.97f, 0.02f,  0.12f, 0.97f, 0.045f};
   for (int i = 0; i < 10; ++i) CHECK(ft_tracker_process(t, i / 240.0, 1, pos, q, tips, 5, &out) == FT_OK);
   CHECK((out.flags & FT_FLAG_NOT_INITIALISED) == 0);
-  for (int k = 0; k < 60; ++k) CHECK(isfinite(out.joints[k]));
+  for (int k = 0; k < 60; ++k) CHECK(isfinite(out.joints[k]) && isfinite(out.centres[k]));
+  CHECK(out.has_centres == 0 || out.has_centres == 1);
+  if (!out.has_centres)
+    for (int k = 0; k < 60; ++k) CHECK(out.centres[k] == out.joints[k]);
   /* The thumb tip comes back where it was given (joint 3 = Thumb_Tip). */
   CHECK(fabsf(out.joints[9] - 0.06f) < 1e-6f);
   CHECK(ft_tracker_process(t, 0, 1, pos, NULL, tips, 5, &out) == FT_ERROR_ARGUMENT);

@@ -21,6 +21,9 @@ struct HandState {
 };
 
 enum class OscFrame { Motive, Unity };
+/// Which points the joint messages carry: joint centres where the model predicts them (what a
+/// skeleton is driven with), else and with Markers the skin markers.
+enum class OscPoints { Centres, Markers };
 /// "motive" (right-handed, y up, as streamed) or "unity" (left-handed: x mirrored).
 OscFrame parse_osc_frame(const std::string& s);
 
@@ -28,7 +31,8 @@ class OscSender {
  public:
   /// target "HOST:PORT"; hands are the sides in the order frames will carry them.
   /// Throws std::invalid_argument for a malformed target.
-  OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame = OscFrame::Motive);
+  OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame = OscFrame::Motive,
+            OscPoints points = OscPoints::Centres);
   ~OscSender();
   OscSender(const OscSender&) = delete;
   OscSender& operator=(const OscSender&) = delete;

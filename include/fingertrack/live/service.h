@@ -43,6 +43,7 @@ struct ServiceConfig {
   TrackerConfig tracker;  ///< mounting, scale, smoothing; side comes from the hand
   std::string osc;        ///< HOST:PORT; empty: no OSC
   OscFrame osc_frame = OscFrame::Motive;
+  OscPoints osc_points = OscPoints::Centres;  ///< centres where the model has them
   std::string http_bind = "127.0.0.1";
   int http_port = 8080;  ///< < 0: no web server; 0: any free port
   std::string web_root;  ///< directory with index.html and dist/

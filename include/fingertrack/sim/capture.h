@@ -41,13 +41,15 @@ struct SynthOptions {
   MotionOptions motion;
   CaptureOptions capture;
   PopulationOptions population;
+  uint64_t hand_seed = 0;  ///< > 0: the hand from this seed (the same person in takes of other motions)
 };
 struct Synth {
   HandParams hand;
   Motion motion;
   Capture capture;
 };
-/// Draws a hand, generates a motion and simulates its capture, all from one seed.
+/// Draws a hand, generates a motion and simulates its capture, all from one seed (the hand
+/// from hand_seed when given; the take then names its person "sim-hand-<hand_seed>").
 Synth synthesize(const SynthOptions& opt);
 
 }  // namespace ft::sim

@@ -10,24 +10,32 @@
 
 #include "fingertrack/features.h"
 #include "fingertrack/take.h"
+#include "fingertrack/topology.h"
 
 namespace ft::train {
 
 struct TakeSource {
   Take take;
-  std::string person;      ///< who: splits by hand use it
+  std::string person;      ///< who ("": the take does not say); splits by hand use it
   bool left = false;       ///< mirrored into a right hand
   Pose hand_T_body;        ///< rigid-body mounting (identity: the body frame is the hand frame)
   std::string body = "Hand";
+  /// Joint centres of the take's frames, JC_<Finger>_<Joint> in the world (the simulator's
+  /// ground truth); no markers: not known.
+  Take centres;
 };
 
-/// Builds a TakeSource: side from the take's names/meta ("hand_side", a "Left"/"L_" prefix), person from meta or path.
+/// Builds a TakeSource: side from the take's names/meta ("hand_side", a "Left"/"L_" prefix), person from meta ("" when it does not say).
 TakeSource make_source(Take take, const std::string& side = "auto");
 
 struct PoseSamples {
   std::vector<std::array<Vec3, kTips>> tips;          ///< hand frame, right-handed, metres, finger order
   std::vector<std::array<Vec3, kPredicted>> joints;   ///< hand frame, right-handed, metres
   std::vector<float> scale;                           ///< per sample: its take's hand scale (m)
+  /// The 20 joint centres (joint_index order) per sample, hand frame, right-handed; empty
+  /// unless every source knows them.
+  std::vector<std::array<Vec3, kJoints>> centres;
+  bool has_centres() const { return !tips.empty() && centres.size() == tips.size(); }
   std::vector<int> take, person;                      ///< indices into the source list / person list
   std::vector<size_t> frame;
   std::vector<std::string> persons;
@@ -51,6 +59,8 @@ void split_samples(const PoseSamples& s, Split how, double test_fraction, uint64
 
 /// Network inputs (15 x N) and targets (45 x N) for the pose estimator.
 void pose_matrices(const PoseSamples& s, Eigen::MatrixXf& x, Eigen::MatrixXf& y);
+/// Inputs (15 x N) and targets (60 x N: the 20 joint centres, over the scale) for the centres network.
+void centre_matrices(const PoseSamples& s, Eigen::MatrixXf& x, Eigen::MatrixXf& y);
 
 struct Augment {
   double tip_noise = 0.0;      ///< extra sensor noise sd on the tips (m)
@@ -64,6 +74,8 @@ struct Augment {
 /// pose_matrices of an augmented copy (a fresh draw each call).
 void pose_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x,
                              Eigen::MatrixXf& y);
+/// centre_matrices of an augmented copy (a fresh draw each call).
+void centre_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x, Eigen::MatrixXf& y);
 
 /// The paper's finger codes: thumb 0.1, index 0.3, middle 0.5, ring 0.7, pinky 0.9.
 inline constexpr std::array<float, 5> kFingerCodes{0.1f, 0.3f, 0.5f, 0.7f, 0.9f};

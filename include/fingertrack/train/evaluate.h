@@ -23,6 +23,7 @@ struct EvalReport {
   double label_accuracy = 0;
   std::array<double, kFingers> finger_label_accuracy{};
   ErrorSummary end_to_end, true_labels;
+  double centres_mm = -1;  ///< joint centres, end to end (mm per joint, all 20), when model and samples have them
   std::vector<std::string> sides;  ///< per take: the side used and how it was found
 };
 

@@ -7,12 +7,14 @@
 
 #include "fingertrack/bundle.h"
 #include "fingertrack/features.h"
+#include "fingertrack/topology.h"
 
 namespace ft::train {
 
 struct BatchPrediction {
   std::vector<Labels> labels;                        ///< per frame, per input slot
   std::vector<std::array<Vec3, kPredicted>> joints;  ///< per frame, hand frame (right-handed), metres
+  std::vector<std::array<Vec3, kJoints>> centres;    ///< the 20 joint centres, when the bundle predicts them
 };
 
 /// tips: per frame the five candidates in any order (hand frame, right-handed, metres).

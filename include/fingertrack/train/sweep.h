@@ -12,6 +12,16 @@ namespace ft::train {
 
 struct BundleOptions {
   TrainConfig pose, labeller;
+  TrainConfig centres;        ///< the joint-centres network, when the samples carry centres
+  bool train_centres = false;
+  /// Choose the augmentation by validation: a take of the training part held out, the pose
+  /// estimator trained briefly (choose_seconds each) with each candidate, the best kept. Needs
+  /// two or more training takes; the time comes out of the pose estimator's.
+  bool choose_augment = false;
+  double choose_seconds = 0;
+  /// Also train a plain MLP (3 x 64 ELU, hand-frame positions in and out, no features, no
+  /// augmentation) on the same split for as long as the pose estimator, to compare against.
+  bool baseline = false;
   std::string labeller_kind = "both";  ///< codes, assignment, or both (the better on held-out data is kept)
   Augment augment;
   Split split = Split::RandomFrames;
@@ -24,12 +34,30 @@ struct BundleResult {
   ModelBundle bundle;
   EvalReport test;                     ///< end to end on the held-out samples
   double codes_accuracy = -1, assignment_accuracy = -1;  ///< held-out, -1 when not trained
+  double centres_mm = -1;                                ///< held-out joint-centre error (mm per joint), -1 when not trained
+  struct AugmentTrial {
+    std::string name;
+    Augment augment;
+    double validation_mm = 0;  ///< mm per joint on the held-out take
+  };
+  std::vector<AugmentTrial> augment_trials;  ///< when chosen by validation (the first is the one kept)
+  Augment augment;                           ///< what the pose estimator was trained with
+  double baseline_mm = -1;                   ///< the plain MLP on the test part (mm per joint), -1 when not trained
   std::vector<std::pair<std::string, TrainResult>> runs;
   size_t train_samples = 0, test_samples = 0;
 };
 
-/// Trains the labeller(s) and the pose estimator on the samples and evaluates on the held-out part.
+/// Trains the labeller(s), the pose estimator and (train_centres, with samples that carry them)
+/// the joint-centres network on the samples, and evaluates on the held-out part.
 BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o);
+
+/// The candidates none, half and full (the given augmentation), each used to train the pose
+/// estimator for seconds on the training samples but one take, ranked by the error on that take.
+/// Empty with fewer than two takes.
+std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double seconds,
+                                                            uint64_t seed);
+/// The plain MLP baseline (see BundleOptions::baseline): its error on test, mm per joint.
+double plain_mlp_mm(const PoseSamples& train, const PoseSamples& test, const TrainConfig& pose, uint64_t seed);
 
 /// Writes a learning curve as CSV: seconds, epoch, train_loss, validation.
 void write_curve_csv(const std::string& path, const TrainResult& r, const std::string& val_name);

@@ -20,6 +20,9 @@ struct TrainConfig {
   Activation activation = Activation::Elu;
   std::string optimizer = "adam";  ///< adam, adagrad, sgd, rmsprop
   double lr = 1e-3;
+  /// Learning rate at the end of the budget as a share of lr, reached by a cosine decay over the
+  /// budget (seconds or epochs, whichever ends first); 1: constant, as in the paper.
+  double lr_end = 1.0;
   int batch = 1800;                ///< 0: full batch
   int max_epochs = 0;              ///< 0: no limit
   double seconds = 60;             ///< wall-clock budget; 0: no limit (needs max_epochs)
