@@ -89,7 +89,7 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("takes", a->takes, "labelled train20 takes (.c3d, .csv, .tsv)");
   c->add_option("-o,--output", a->out, "model directory")->required();
   c->add_option("--config", a->config, "JSON with 'pose', 'labeller' (hidden, activation, optimizer, lr, batch, epochs, seconds), 'augment', 'labeller_kind'");
-  c->add_option("--budget-seconds", a->budget, "training time for all networks together (s); split 50 % pose, 25 % per labeller");
+  c->add_option("--budget-seconds", a->budget, "training time for all networks together (s): 50 % pose estimator (60 % with one labeller), the rest for the labellers; with joint centres 40 % of the pose share goes to the centres network");
   c->add_option("--split", a->split, "held-out data: frames (random), take, hand")->check(CLI::IsMember({"frames", "take", "hand"}));
   c->add_option("--test-fraction", a->test_fraction, "share held out for testing");
   c->add_option("--labeller", a->labeller, "codes (the paper's), assignment (5x5 scores) or both (keep the better)")
@@ -163,7 +163,6 @@ void add_train(CLI::App& app, Runner& run) {
       // to no augmentation on real takes); the held-out take decides.
       if (a->augment == "auto" && a->sim.hands == 0 && sources.size() >= 2) {
         o.choose_augment = true;
-        o.choose_seconds = 0.1 * o.pose.seconds;
       }
       o.baseline = a->baseline;
       std::filesystem::create_directories(a->out);

@@ -51,7 +51,7 @@ nlohmann::json cfg_json(const TrainConfig& c) {
 }
 }  // namespace
 
-std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double seconds,
+std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double share,
                                                             uint64_t seed) {
   std::vector<BundleResult::AugmentTrial> trials;
   std::vector<size_t> tr, va;
@@ -68,7 +68,8 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
   light.tip_noise /= 2, light.body_jitter_m /= 2, light.body_jitter_rad /= 2, light.mount_m /= 2, light.mount_rad /= 2, light.scale_error /= 2;
   for (const auto& [name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}}) {
     TrainConfig c = pose;
-    c.seconds = seconds;
+    c.seconds = pose.seconds * share;
+    c.max_epochs = pose.max_epochs > 0 ? std::max(1, static_cast<int>(pose.max_epochs * share)) : 0;
     c.name = "pose, augmentation " + name;
     c.verbose = false;
     EpochData data = nullptr;
@@ -77,7 +78,7 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
     const auto e = pose_errors(val, mlp_forward(r.weights, xv));
     double sum = 0;
     for (double v : e) sum += v;
-    trials.push_back({name, a, sum / (e.size() * kPredicted) * 1000});
+    trials.push_back({name, a, sum / (e.size() * kPredicted) * 1000, std::make_shared<const MlpWeights>(r.weights)});
     std::fprintf(stderr, "augmentation %s: %.3f mm per joint on the held-out take\n", name.c_str(), trials.back().validation_mm);
   }
   std::stable_sort(trials.begin(), trials.end(), [](const auto& p, const auto& q) { return p.validation_mm < q.validation_mm; });
@@ -133,10 +134,13 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   Augment augment = o.augment;
   TrainConfig pc = o.pose;
   if (o.choose_augment) {
-    res.augment_trials = choose_augmentation(train, o.pose, o.augment, o.choose_seconds, o.seed);
+    res.augment_trials = choose_augmentation(train, o.pose, o.augment, o.choose_share, o.seed);
     if (!res.augment_trials.empty()) {
-      augment = res.augment_trials.front().augment;
-      pc.seconds = std::max(1.0, pc.seconds - o.choose_seconds * static_cast<double>(res.augment_trials.size()));
+      const auto& best = res.augment_trials.front();
+      augment = best.augment;
+      pc.init = best.weights;  // the time spent on the winner is not lost
+      if (pc.seconds > 0) pc.seconds = std::max(1.0, pc.seconds * (1 - o.choose_share * static_cast<double>(res.augment_trials.size())));
+      if (pc.max_epochs > 0) pc.max_epochs = std::max(1, pc.max_epochs - static_cast<int>(pc.max_epochs * o.choose_share));
     }
   }
   res.augment = augment;
@@ -155,8 +159,8 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     centre_matrices(test, cxt, cyt);
     const Metric metric = [&test, &cxt](const MlpWeights& w) { return centres_mm(test, mlp_forward(w, cxt)); };
     EpochData aug = nullptr;
-    if (o.augment.any())
-      aug = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { centre_matrices_augmented(train, o.augment, rng, ex, ey); };
+    if (augment.any())
+      aug = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { centre_matrices_augmented(train, augment, rng, ex, ey); };
     TrainConfig cc = o.centres;
     cc.name = "centres";
     auto cr = train_mlp(cx, cy, cc, metric, aug);

@@ -98,6 +98,13 @@ TrainResult train_mlp(const Eigen::MatrixXf& x, const Eigen::MatrixXf& y, const 
   std::mt19937_64 rng(cfg.seed);
   const int out = cfg.loss == Loss::Assignment5 ? 25 : static_cast<int>(y.rows());
   auto net = build(static_cast<int>(x.rows()), cfg.hidden, out, cfg.activation);
+  if (cfg.init) {
+    const auto& w = *cfg.init;
+    bool same = w.hidden == cfg.activation && w.layers.size() == cfg.hidden.size() + 1 && w.inputs() == x.rows() && w.outputs() == out;
+    for (size_t i = 0; same && i < cfg.hidden.size(); ++i) same = w.layers[i].w.rows() == cfg.hidden[i];
+    if (!same) throw std::invalid_argument(cfg.name + ": the starting weights do not have the network's shape");
+    load(net, w);
+  }
   auto opt = make_optimizer(cfg.optimizer, net->parameters(), cfg.lr);
   Eigen::MatrixXf xe = x, ye = y;
   torch::Tensor X = rows(xe), Y = rows(ye);

@@ -239,6 +239,67 @@ TEST(Training, ShortRunLearnsAndPipelineAgreesWithTheNetworks) {
   EXPECT_NE(r.bundle.info_json.find("\"labeller_kind_selected\":\"assignment\""), std::string::npos);
 }
 
+TEST(Training, StartsFromGivenWeightsOfTheSameShapeOnly) {
+  const auto samples = collect_samples(sim_sources(1, 2));
+  Eigen::MatrixXf x, y;
+  pose_matrices(samples, x, y);
+  TrainConfig c;
+  c.seconds = 0;
+  c.max_epochs = 3;
+  c.verbose = false;
+  const auto first = train_mlp(x, y, c, nullptr);
+  // Learning rate 0: the optimiser leaves the starting weights exactly as they were.
+  TrainConfig again = c;
+  again.lr = 0;
+  again.init = std::make_shared<const MlpWeights>(first.weights);
+  const auto same = train_mlp(x, y, again, nullptr);
+  ASSERT_EQ(same.weights.layers.size(), first.weights.layers.size());
+  for (size_t i = 0; i < same.weights.layers.size(); ++i) {
+    EXPECT_EQ(same.weights.layers[i].w, first.weights.layers[i].w) << i;
+    EXPECT_EQ(same.weights.layers[i].b, first.weights.layers[i].b) << i;
+  }
+  TrainConfig other = again;
+  other.hidden = {32, 32};
+  other.name = "pose";
+  ft::test::expect_error([&] { train_mlp(x, y, other, nullptr); }, {"pose", "shape"});
+}
+
+TEST(Training, AugmentationChosenOnAHeldOutTakeAndTrainedOn) {
+  // Four takes of two persons: one take of the training part is held out to choose.
+  auto src = sim_sources(4, 3);
+  const auto samples = collect_samples(src);
+  BundleOptions o;
+  o.split = Split::ByTake;
+  o.test_fraction = 0.25;
+  o.pose.seconds = 0;
+  o.pose.max_epochs = 40;
+  o.pose.batch = 256;
+  o.pose.verbose = false;
+  o.labeller = o.pose;
+  o.labeller.max_epochs = 2;
+  o.labeller_kind = "assignment";
+  o.augment.tip_noise = 0.0002;
+  o.augment.scale_error = 0.03;
+  o.choose_augment = true;
+  const auto r = train_bundle(samples, o);
+  ASSERT_EQ(r.augment_trials.size(), 3u);
+  std::set<std::string> names;
+  for (size_t i = 0; i < r.augment_trials.size(); ++i) {
+    names.insert(r.augment_trials[i].name);
+    EXPECT_GT(r.augment_trials[i].validation_mm, 0);
+    ASSERT_TRUE(r.augment_trials[i].weights);
+    if (i) {
+      EXPECT_LE(r.augment_trials[i - 1].validation_mm, r.augment_trials[i].validation_mm);
+    }
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"none", "half", "full"}));
+  EXPECT_EQ(r.augment.tip_noise, r.augment_trials.front().augment.tip_noise);
+  EXPECT_EQ(r.augment.scale_error, r.augment_trials.front().augment.scale_error);
+  // The kept network went on from the winner's 6 epochs for the remaining 34.
+  EXPECT_EQ(r.runs[0].second.epochs, 34);
+  EXPECT_LT(r.test.true_labels.mm_per_joint, 20.0);
+}
+
 TEST(Hungarian, MatchesBruteForceAndGates) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(0, 1);

@@ -14,11 +14,13 @@ struct BundleOptions {
   TrainConfig pose, labeller;
   TrainConfig centres;        ///< the joint-centres network, when the samples carry centres
   bool train_centres = false;
-  /// Choose the augmentation by validation: a take of the training part held out, the pose
-  /// estimator trained briefly (choose_seconds each) with each candidate, the best kept. Needs
-  /// two or more training takes; the time comes out of the pose estimator's.
+  /// Choose the augmentation by validation: a fifth of the training takes held out, the pose
+  /// estimator trained with each candidate (none, half, full) for choose_share of its budget
+  /// (seconds or epochs), the best kept and trained on from its weights with all training takes
+  /// for the rest. Needs two or more training takes; the time comes out of the pose estimator's
+  /// (with an epoch budget the kept network gets all its epochs, the others come on top).
   bool choose_augment = false;
-  double choose_seconds = 0;
+  double choose_share = 0.15;
   /// Also train a plain MLP (3 x 64 ELU, hand-frame positions in and out, no features, no
   /// augmentation) on the same split for as long as the pose estimator, to compare against.
   bool baseline = false;
@@ -39,6 +41,7 @@ struct BundleResult {
     std::string name;
     Augment augment;
     double validation_mm = 0;  ///< mm per joint on the held-out take
+    std::shared_ptr<const MlpWeights> weights;  ///< what the trial reached (the kept one is trained on)
   };
   std::vector<AugmentTrial> augment_trials;  ///< when chosen by validation (the first is the one kept)
   Augment augment;                           ///< what the pose estimator was trained with
@@ -54,7 +57,7 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o);
 /// The candidates none, half and full (the given augmentation), each used to train the pose
 /// estimator for seconds on the training samples but one take, ranked by the error on that take.
 /// Empty with fewer than two takes.
-std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double seconds,
+std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double share,
                                                             uint64_t seed);
 /// The plain MLP baseline (see BundleOptions::baseline): its error on test, mm per joint.
 double plain_mlp_mm(const PoseSamples& train, const PoseSamples& test, const TrainConfig& pose, uint64_t seed);

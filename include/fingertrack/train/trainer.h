@@ -33,6 +33,9 @@ struct TrainConfig {
   double eval_every = 1.0;         ///< seconds between validation points on the curve
   bool verbose = true;             ///< progress on stderr
   std::string name = "network";
+  /// Start from these weights instead of a random initialisation (same shape), e.g. to go on
+  /// with the winner of a comparison; nullptr: random.
+  std::shared_ptr<const MlpWeights> init;
 };
 
 struct CurvePoint {
