@@ -69,8 +69,12 @@ static void BM_NetworksAndAssignment(benchmark::State& state) {
 BENCHMARK(BM_NetworksAndAssignment);
 
 // The whole per-frame pipeline: hand frame, candidates, history, networks, back to the world.
+// Arg 1: with the One Euro filter (--smooth). The joint centres run when the model has them.
 static void BM_TrackerProcessFrame(benchmark::State& state) {
-  Tracker tr(model(), TrackerConfig{});
+  TrackerConfig cfg;
+  cfg.smoothing = state.range(0) != 0;
+  Tracker tr(model(), cfg);
+  state.SetLabel(model().has_centres() ? "with joint centres" : "no joint centres in the model");
   const auto& f = frames();
   FrameOutput out;
   size_t i = 0;
@@ -81,7 +85,7 @@ static void BM_TrackerProcessFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(out.joints.data());
   }
 }
-BENCHMARK(BM_TrackerProcessFrame);
+BENCHMARK(BM_TrackerProcessFrame)->Arg(0)->Arg(1);
 
 // LibTorch's forward of the same two networks, one frame at a time (batch 1).
 static void BM_LibTorchForwardBatch1(benchmark::State& state) {

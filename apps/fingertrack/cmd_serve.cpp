@@ -20,6 +20,7 @@ struct ServeArgs {
   double scale = 0, duration = 0, rate = 0, warm_period = 100;
   bool smooth = false, quiet = false, realtime = false, spin = false;
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
+  double label_lag_ms = 0;
   int cpu = -1;
 };
 std::vector<std::string> split(const std::string& s) {
@@ -60,6 +61,9 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_flag("--smooth", a->smooth, "One Euro filter on the predicted joints, relative to the hand (no lag behind the hand's motion)");
   c->add_option("--smooth-min-cutoff", a->smooth_min_cutoff, "with --smooth: the filter's cutoff at rest (Hz; lower: smoother, more lag)")->check(CLI::PositiveNumber);
   c->add_option("--smooth-beta", a->smooth_beta, "with --smooth: how fast the cutoff rises with the joints' speed (Hz per m/s; higher: less lag)")->check(CLI::NonNegativeNumber);
+  c->add_option("--label-lag", a->label_lag_ms,
+                "labels with a fixed lag (ms, at most 2000): each frame goes out that much later, labelled with what the frames after it said (solve --online --label-lag gives the same); 0: no lag")
+      ->check(CLI::Range(0.0, 2000.0));
   c->add_option("--rate", a->rate, "with --replay: frames per second (default: the take's)");
   c->add_option("--natnet-version", a->version, "with --replay: the bitstream version");
   c->add_option("--duration", a->duration, "stop after this many seconds");
@@ -107,6 +111,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.tracker.smoothing = a->smooth;
       cfg.tracker.oe_min_cutoff = a->smooth_min_cutoff;
       cfg.tracker.oe_beta = a->smooth_beta;
+      cfg.label_lag_s = a->label_lag_ms / 1000;
       cfg.osc = a->osc;
       cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
       cfg.osc_points = a->osc_points == "markers" ? live::OscPoints::Markers : live::OscPoints::Centres;

@@ -24,6 +24,7 @@ struct SolveArgs {
   double scale = 0;
   std::string points = "markers";
   bool smoothing = false, strip = false, online = false;
+  double label_lag_ms = 0;
   double smoothing_min_cutoff = TrackerConfig{}.oe_min_cutoff, smoothing_beta = TrackerConfig{}.oe_beta;
 };
 
@@ -159,10 +160,16 @@ void add_solve(CLI::App& app, Runner& run) {
   c->add_flag("--online", a->online,
               "label frame by frame from what came before, exactly as serve does live; default: from the whole take (a second pass "
               "with the labels the whole take supports best, frames it leaves ambiguous flagged)");
+  c->add_option("--label-lag", a->label_lag_ms,
+                "with --online: labels with a fixed lag (ms), exactly as serve --label-lag gives them: each frame labelled with what the frames "
+                "up to that much later said")
+      ->check(CLI::Range(0.0, 2000.0));
   c->add_flag("--strip-labels", a->strip,
               "the take's labelled fingertips (e.g. Thumb_Tip, little_tip) go to the tracker as an unlabelled cloud, and its labels are scored against their names");
   c->callback([a, &run]() {
     run = [a]() {
+      if (a->label_lag_ms > 0 && !a->online)
+        throw std::invalid_argument("--label-lag applies to --online: without it the labels already use the whole take");
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
       const auto bundle = read_bundle(dir);
       ReadOptions ro;
@@ -299,7 +306,10 @@ void add_solve(CLI::App& app, Runner& run) {
       // whole take supports best (Viterbi over the 120 labellings) then drive the second pass.
       std::vector<uint8_t> perms;
       std::vector<float> margins;
-      if (!a->online) {
+      // With a label lag the online labels come from the same first pass: the fixed-lag
+      // sequence that serve --label-lag gives (LaggedTracker).
+      const bool lagged = a->online && a->label_lag_ms > 0;
+      if (!a->online || lagged) {
         std::vector<LabelStep> steps(in.frames);
         AliveTracks tracks(in);
         Tracker first(bundle, cfg);
@@ -308,15 +318,23 @@ void add_solve(CLI::App& app, Runner& run) {
           first.process(cloud(tracks, f), fo);
           steps[f] = first.last_label_step();
         }
-        label_viterbi(cfg.labels, steps, perms, margins);
+        if (lagged) {
+          // The lag in frames as the live tracker takes it: from the first two frames' times.
+          const int lag = std::max(1, static_cast<int>(std::lround(a->label_lag_ms / 1000 * in.rate)));
+          label_fixed_lag(cfg.labels, steps, lag, perms);
+        } else {
+          label_viterbi(cfg.labels, steps, perms, margins);
+        }
         tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       AliveTracks tracks(in);
       for (size_t f = 0; f < in.frames; ++f) {
         const FrameInput fi = cloud(tracks, f);
         const auto t0 = std::chrono::steady_clock::now();
-        if (a->online) {
+        if (a->online && !lagged) {
           tracker.process(fi, fo);
+        } else if (lagged) {
+          tracker.process_labelled(fi, perms[f], fo);
         } else {
           tracker.process_labelled(fi, perms[f], fo);
           // Where the whole take fits another labelling almost as well, say so.
@@ -368,7 +386,7 @@ void add_solve(CLI::App& app, Runner& run) {
                   cfg.left ? "left" : "right", side_how.c_str(), cfg.scale * 1000, tracker_s / in.frames * 1e6, in.frames / tracker_s);
       std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",
                   flag_count[0], flag_count[2], flag_count[3], flag_count[4], flag_count[5], flag_count[6], flag_count[8],
-                  a->online ? "online" : "whole-take");
+                  lagged ? ("online, " + std::to_string(static_cast<int>(a->label_lag_ms)) + " ms lag").c_str() : a->online ? "online" : "whole-take");
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       if (score_labels) labels.print(in.rate);
       // Simulated input: scored against the ground truth beside it.

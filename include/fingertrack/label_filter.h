@@ -85,4 +85,9 @@ void label_step(const LabelModel& m, const std::array<float, kPerms>& prev, cons
 /// frame the margin of that sequence over the best one that labels the frame otherwise.
 void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin);
 
+/// Fixed lag: the labels a live tracker with a lag of lag frames gives (LaggedTracker): frame t
+/// from the best sequence through frame t + lag; the last lag frames from the best sequence
+/// through the last frame. lag 0: the live filter's labels.
+void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, int lag, std::vector<uint8_t>& best);
+
 }  // namespace ft

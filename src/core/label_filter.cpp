@@ -176,3 +176,34 @@ void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std
 }
 
 }  // namespace ft
+
+namespace ft {
+
+void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, int lag, std::vector<uint8_t>& best) {
+  const size_t n = steps.size();
+  best.assign(n, 0);
+  if (n == 0) return;
+  const size_t L = static_cast<size_t>(std::max(0, lag));
+  std::vector<std::array<uint8_t, kPerms>> from(n);
+  std::array<float, kPerms> s{}, next{};
+  auto argmax = [&] { return static_cast<int>(std::max_element(s.begin(), s.end()) - s.begin()); };
+  auto trace = [&](size_t t, size_t back) {  // perm at t - back on the best path through t
+    int p = argmax();
+    for (size_t k = 0; k < back; ++k) p = from[t - k][static_cast<size_t>(p)];
+    return p;
+  };
+  for (size_t t = 0; t < n; ++t) {
+    label_step(m, s, steps[t], next, &from[t]);
+    s = next;
+    if (t >= L) best[t - L] = static_cast<uint8_t>(trace(t, L));
+  }
+  // The frames still held at the end: the best sequence through the last frame.
+  int p = argmax();
+  for (size_t t = n; t-- > 0;) {
+    if (t + L < n) break;
+    best[t] = static_cast<uint8_t>(p);
+    p = from[t][static_cast<size_t>(p)];
+  }
+}
+
+}  // namespace ft

@@ -3,6 +3,8 @@
 // WebSocket writes never sit between a frame's arrival and its OSC bundle.
 #include "fingertrack/live/service.h"
 
+#include "fingertrack/lagged_tracker.h"
+
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
@@ -100,7 +102,8 @@ double resident_mb() {
 
 struct Service::Impl {
   ServiceConfig cfg;
-  std::vector<Tracker> trackers;
+  std::vector<Tracker> trackers;         // label_lag_s == 0
+  std::vector<LaggedTracker> lagged;     // label_lag_s > 0
   std::vector<HandState> hands;
   std::vector<int32_t> body_id;  // -1: not resolved yet
   std::vector<float> markers;
@@ -129,7 +132,9 @@ struct Service::Impl {
       if (h.side != "right" && h.side != "left") throw std::invalid_argument("hand '" + h.side + "': expected right or left");
       TrackerConfig tc = cfg.tracker;
       tc.left = h.side == "left";
-      trackers.emplace_back(bundle, tc);
+      // Up to 1000 Hz for the lag's buffer (what Motive streams at most for hands).
+      if (cfg.label_lag_s > 0) lagged.emplace_back(bundle, tc, cfg.label_lag_s, static_cast<int>(std::ceil(cfg.label_lag_s * 1000)) + 1, kMaxMarkers);
+      else trackers.emplace_back(bundle, tc);
       HandState hs;
       hs.side = h.side;
       hands.push_back(hs);
@@ -191,6 +196,9 @@ struct Service::Impl {
         markers.insert(markers.end(), m.begin(), m.end());
       }
     }
+    bool due = true;
+    int32_t out_frame = f.frame_number;
+    double out_time = f.timestamp;
     for (size_t k = 0; k < hands.size(); ++k) {
       HandState& h = hands[k];
       const natnet::RigidBody* rb = nullptr;
@@ -203,9 +211,21 @@ struct Service::Impl {
         else h.body_valid = false;
       }
       const FrameInput in{f.timestamp, h.body_valid, h.world_T_body, markers.data(), static_cast<int>(markers.size() / 3)};
-      trackers[k].process(in, h.out);
+      if (lagged.empty()) {
+        trackers[k].process(in, h.out);
+      } else {
+        // The frame given out is the one the lag ago, with its rigid body, number and time.
+        due = lagged[k].process(in, f.frame_number, h.out);
+        if (due) {
+          h.body_valid = lagged[k].lagged_body_valid();
+          h.world_T_body = lagged[k].lagged_world_T_body();
+          out_frame = static_cast<int32_t>(lagged[k].lagged_tag());
+          out_time = lagged[k].lagged_time();
+        }
+      }
     }
-    if (osc) osc->send(f.frame_number, f.timestamp, hands);
+    if (!due) return;  // still filling the lag
+    if (osc) osc->send(out_frame, out_time, hands);
     const auto sent = natnet::Clock::now();
     const double us = std::chrono::duration<double, std::micro>(sent - received).count();
     std::lock_guard lk(mu);
@@ -226,9 +246,10 @@ struct Service::Impl {
       snap_hands[k].out = hands[k].out;
     }
     if (web) {
-      snap_markers.assign(markers.begin(), markers.end());
-      snap_frame = f.frame_number;
-      snap_time = f.timestamp;
+      if (lagged.empty()) snap_markers.assign(markers.begin(), markers.end());
+      else snap_markers.assign(lagged[0].lagged_markers(), lagged[0].lagged_markers() + 3 * lagged[0].lagged_marker_count());
+      snap_frame = out_frame;
+      snap_time = out_time;
       ++snap_seq;
     }
   }
@@ -325,6 +346,7 @@ struct Service::Impl {
     std::lock_guard lk(mu);
     j["frames_in"] = cs.frames;
     j["frames_out"] = frames_out;
+    j["label_lag_ms"] = cfg.label_lag_s * 1000;
     // Dropped: frames of the server's stream that were not tracked (lost on the way, or out of
     // sequence); garbage and foreign datagrams are not frames of the stream and count apart.
     j["dropped"] = cs.missing_frames + cs.stale_frames;
@@ -396,6 +418,7 @@ void Service::start() {
     if (m.cfg.natnet.spin && m.cfg.natnet.idle_period_us > 0)
       warm = [&m] {
         for (const auto& t : m.trackers) t.warm();
+        for (const auto& t : m.lagged) t.warm();
         if (m.osc) m.osc->warm();
       };
     m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); }, std::move(warm));

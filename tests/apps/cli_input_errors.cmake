@@ -56,6 +56,11 @@ run_rc(0 ${BIN} synth --layout live5 --seconds 2 --seed 3 --side right -o ${DIR}
 run_rc(2 ${BIN} solve ${DIR}/x.c3d -o ${DIR}/out.c3d --rigid-body Nope)
 expect("no rigid body 'Nope'")
 # A take with every marker labelled (train20) has nothing for the tracker: say so, and how.
+# A label lag is for the online labels; the whole-take labels already use every frame.
+run_rc(2 ${BIN} solve ${DIR}/x.c3d -o ${DIR}/lag.c3d --side right --label-lag 100)
+expect("--label-lag applies to --online")
+run_rc(0 ${BIN} solve ${DIR}/x.c3d -o ${DIR}/lag.c3d --side right --online --label-lag 100)
+expect("online, 100 ms lag")
 run_rc(0 ${BIN} synth --layout train20 --seconds 1 --seed 3 --side right -o ${DIR}/t20.c3d)
 run_rc(2 ${BIN} solve ${DIR}/t20.c3d -o ${DIR}/out.c3d)
 expect("t20.c3d: no unlabelled markers: .*add --strip-labels")

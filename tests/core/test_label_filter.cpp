@@ -144,5 +144,38 @@ TEST(LabelFilter, ViterbiUsesWhatComesAfter) {
   EXPECT_GT(margin[100], 10.0f);
 }
 
+// The fixed lag lies between the two: no lag is the live filter, a lag as long as the take is
+// the whole-take Viterbi, and a lag longer than the live filter's wrong run undoes it.
+TEST(LabelFilter, FixedLagBetweenLiveAndWholeTake) {
+  std::vector<LabelStep> steps;
+  for (int t = 0; t < 40; ++t) steps.push_back(says(kId));
+  for (int t = 0; t < 5; ++t) {
+    LabelStep s;
+    s.swap[4] = 8.0f;
+    steps.push_back(s);
+  }
+  for (int t = 0; t < 120; ++t) steps.push_back(says(kSwap12, 1.0f));
+  LabelFilter live;
+  std::vector<uint8_t> live_best, lag0, lag_all, lag30, viterbi;
+  std::vector<float> margin;
+  int last_wrong = -1;
+  for (size_t t = 0; t < steps.size(); ++t) {
+    live_best.push_back(static_cast<uint8_t>(live.update(steps[t])));
+    if (t >= 45 && live_best.back() != index_of(kSwap12)) last_wrong = static_cast<int>(t);
+  }
+  label_fixed_lag(LabelModel{}, steps, 0, lag0);
+  label_fixed_lag(LabelModel{}, steps, static_cast<int>(steps.size()), lag_all);
+  label_viterbi(LabelModel{}, steps, viterbi, margin);
+  EXPECT_EQ(lag0, live_best);
+  EXPECT_EQ(lag_all, viterbi);
+  ASSERT_GT(last_wrong, 45);
+  const int run = last_wrong - 45 + 1;  // the live filter's wrong run after the meeting
+  label_fixed_lag(LabelModel{}, steps, run + 5, lag30);
+  for (size_t t = 45; t < steps.size(); ++t) EXPECT_EQ(lag30[t], index_of(kSwap12)) << t;
+  std::vector<uint8_t> none;
+  label_fixed_lag(LabelModel{}, {}, 10, none);
+  EXPECT_TRUE(none.empty());
+}
+
 }  // namespace
 }  // namespace ft

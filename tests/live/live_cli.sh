@@ -30,11 +30,12 @@ grep -q " /fingertrack/right/flags iiiiii " osc.txt || fail "no flags"
 echo "multicast: $frames frames, $(grep -c ' /fingertrack/frame ' osc.txt) OSC bundles received by oscdump"
 
 # Unicast, as Motive's Unicast setting: the client follows the server info; NatNet 3.0. serve
-# busy-polls with warm-ups (the OSC target need not listen: warm-ups never reach it).
+# busy-polls with warm-ups (the OSC target need not listen: warm-ups never reach it), and
+# labels with a 250 ms lag: every frame but the last 60 (at 240 Hz) goes out.
 "$BIN" replay right.c3d --unicast --natnet-version 3.0 --rate 240 --loop --command-port 25593 --data-port 25594 --duration 6 > replay2.txt & REPLAY=$!
 sleep 0.5
 "$BIN" serve --natnet 127.0.0.1 --command-port 25593 --data-port 25594 --http off --duration 2 --quiet --report report2.json \
-  --spin --warm-period 200 --osc 127.0.0.1:25597 > serve2.txt
+  --spin --warm-period 200 --osc 127.0.0.1:25597 --label-lag 250 > serve2.txt
 kill $REPLAY 2>/dev/null || true; wait 2>/dev/null || true
 grep -q '"transport":"unicast"' report2.json || fail "not unicast: $(cat report2.json)"
 grep -q '"natnet":"3.0"' report2.json || fail "not NatNet 3.0"
@@ -43,7 +44,10 @@ frames=$(sed -n 's/.*"frames_in":\([0-9]*\).*/\1/p' report2.json)
 grep -q '"thread":"busy-polling"' report2.json || fail "not busy-polling: $(cat report2.json)"
 warm=$(sed -n 's/.*"warm_sends":\([0-9]*\).*/\1/p' report2.json)
 [ "${warm:-0}" -gt 1000 ] || fail "spinning: only ${warm:-0} warm-ups in 2 s"
-echo "unicast: $frames frames, $warm warm-ups"
+grep -q '"label_lag_ms":250' report2.json || fail "no label lag in the report: $(cat report2.json)"
+out=$(sed -n 's/.*"frames_out":\([0-9]*\).*/\1/p' report2.json)
+[ "$out" -eq $((frames - 60)) ] || fail "with a 60-frame label lag: $out frames out of $frames"
+echo "unicast: $frames frames, $warm warm-ups, $out out with the label lag"
 
 # Errors a user can make.
 if "$BIN" serve --natnet 127.0.0.1 --command-port 25595 --data-port 25596 --http off --duration 1 > none.txt 2>&1; then fail "serve without a server succeeded"; fi

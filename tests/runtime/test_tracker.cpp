@@ -12,6 +12,7 @@
 #include "fingertrack/features.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/topology.h"
+#include "fingertrack/lagged_tracker.h"
 #include "fingertrack/tracker.h"
 #include "fingertrack/train/trainer.h"
 #include "runtime/kernels.h"
@@ -383,6 +384,94 @@ TEST(Tracker, SmoothingReducesJitterWithoutLag) {
   EXPECT_LT(sm.jitter_mm, 0.7 * raw.jitter_mm);
   EXPECT_LT(sm.mm_per_joint, 1.05 * raw.mm_per_joint);
   EXPECT_EQ(sm.nan, 0u);
+}
+
+// Fixed-lag labels: each frame comes out lag frames later, labelled with what came after it;
+// at least as right as the live labels on grasps (where tips come close), and allocation-free.
+TEST(LaggedTracker, LabelsWithWhatCameAfterWithoutAllocating) {
+  sim::SynthOptions o;
+  o.motion.seconds = 20;
+  o.motion.seed = 4260;
+  o.motion.grasp_share = 1;
+  o.capture.layout = Layout::Live5;
+  const auto s = sim::synthesize(o);
+  const auto& t = s.capture.take;
+  const auto& body = t.rigid_bodies[0];
+  TrackerConfig cfg;
+  cfg.left = s.hand.side == sim::Side::Left;
+  Tracker live(model(), cfg);
+  LaggedTracker lagged(model(), cfg, 0.25, 1024);
+  std::vector<std::vector<float>> clouds(t.frames);
+  std::vector<std::vector<std::string>> names(t.frames);
+  for (size_t f = 0; f < t.frames; ++f)
+    for (const auto& m : t.markers)
+      if (!m.labelled && finite(m.p[f])) {
+        clouds[f].insert(clouds[f].end(), {float(m.p[f].x()), float(m.p[f].y()), float(m.p[f].z())});
+        names[f].push_back(m.name);
+      }
+  auto score = [&](size_t f, const FrameOutput& out, size_t& right, size_t& n) {
+    if (out.flags & kFlagNotInitialised) return;
+    for (int fi = 0; fi < 5; ++fi) {
+      const int mi = out.marker_of_finger[fi];
+      if (mi < 0 || mi >= static_cast<int>(names[f].size())) continue;
+      ++n;
+      right += s.capture.truth.labels.at(names[f][mi]) == joint_name(joint_index(fi, kTipLevel));
+    }
+  };
+  size_t right_live = 0, n_live = 0, right_lag = 0, n_lag = 0, given = 0;
+  long allocs = 0;
+  FrameOutput out_live, out_lag;
+  for (size_t f = 0; f < t.frames; ++f) {
+    const FrameInput in{f / t.rate, body.valid[f] != 0, body.world_T_body[f], clouds[f].data(), static_cast<int>(clouds[f].size() / 3)};
+    live.process(in, out_live);
+    score(f, out_live, right_live, n_live);
+    const long before = g_allocs.load();
+    const bool out = lagged.process(in, static_cast<int64_t>(f), out_lag);
+    allocs += g_allocs.load() - before;
+    if (!out) continue;
+    ++given;
+    // The frame given out is the one 0.25 s (60 frames at 240 Hz) before, its markers with it.
+    ASSERT_EQ(lagged.lagged_tag(), static_cast<int64_t>(f) - 60);
+    EXPECT_DOUBLE_EQ(lagged.lagged_time(), (f - 60) / t.rate);
+    EXPECT_EQ(lagged.lagged_marker_count(), static_cast<int>(clouds[f - 60].size() / 3));
+    score(f - 60, out_lag, right_lag, n_lag);
+  }
+  EXPECT_EQ(lagged.lag_frames(), 60);
+  // solve --online --label-lag: a first pass records the steps, label_fixed_lag gives the
+  // labels, a second pass applies them; the same as the live lagged tracker, frame by frame.
+  {
+    Tracker first(model(), cfg), second(model(), cfg), live_again(model(), cfg);
+    LaggedTracker again(model(), cfg, 0.25, 1024);
+    std::vector<LabelStep> steps;
+    FrameOutput fo, so, lo;
+    for (size_t f = 0; f < t.frames; ++f) {
+      const FrameInput in{f / t.rate, body.valid[f] != 0, body.world_T_body[f], clouds[f].data(), static_cast<int>(clouds[f].size() / 3)};
+      first.process(in, fo);
+      steps.push_back(first.last_label_step());
+    }
+    std::vector<uint8_t> perms;
+    label_fixed_lag(cfg.labels, steps, 60, perms);
+    size_t compared = 0;
+    for (size_t f = 0; f < t.frames; ++f) {
+      const FrameInput in{f / t.rate, body.valid[f] != 0, body.world_T_body[f], clouds[f].data(), static_cast<int>(clouds[f].size() / 3)};
+      if (!again.process(in, static_cast<int64_t>(f), lo)) continue;
+      const size_t g = f - 60;
+      const FrameInput old{g / t.rate, body.valid[g] != 0, body.world_T_body[g], clouds[g].data(), static_cast<int>(clouds[g].size() / 3)};
+      second.process_labelled(old, perms[g], so);
+      ASSERT_EQ(lo.marker_of_finger, so.marker_of_finger) << g;
+      ASSERT_EQ(lo.flags, so.flags) << g;
+      for (int j = 0; j < 20; ++j) ASSERT_EQ(lo.joints[j], so.joints[j]) << g << " " << j;
+      ++compared;
+    }
+    EXPECT_EQ(compared, t.frames - 60);
+  }
+  EXPECT_EQ(given, t.frames - 60);
+  EXPECT_EQ(allocs, 0);
+  const double acc_live = static_cast<double>(right_live) / n_live, acc_lag = static_cast<double>(right_lag) / n_lag;
+  std::printf("grasps, 20 s: live labels %.3f %%, with 0.25 s lag %.3f %%\n", 100 * acc_live, 100 * acc_lag);
+  EXPECT_GE(acc_lag, acc_live - 1e-3);
+  EXPECT_GT(acc_lag, 0.98);
+  ft::test::expect_error([&] { LaggedTracker bad(model(), cfg, 0); }, {"positive"});
 }
 
 TEST(Tracker, RefusesNetworksOfOtherSizes) {

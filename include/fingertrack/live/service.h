@@ -41,6 +41,9 @@ struct ServiceConfig {
   natnet::ClientConfig natnet;
   std::vector<HandSetup> hands{HandSetup{}};
   TrackerConfig tracker;  ///< mounting, scale, smoothing; side comes from the hand
+  /// > 0: labels with this fixed lag (s): each frame goes out that much later, labelled with
+  /// what the frames after it said (LaggedTracker); 0: live labels, no lag.
+  double label_lag_s = 0;
   std::string osc;        ///< HOST:PORT; empty: no OSC
   OscFrame osc_frame = OscFrame::Motive;
   OscPoints osc_points = OscPoints::Centres;  ///< centres where the model has them
