@@ -224,30 +224,31 @@ void augment_one(const Augment& a, std::mt19937_64& rng, std::array<Vec3, kTips>
 }
 }  // namespace
 
-void pose_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x,
-                             Eigen::MatrixXf& y) {
+namespace {
+// Augmented copies of the samples with the targets of one kind (joints or centres), one column each.
+template <class Targets>
+void augmented_matrices(const PoseSamples& s, const std::vector<Targets>& targets, long rows, const Augment& a, std::mt19937_64& rng,
+                        Eigen::MatrixXf& x, Eigen::MatrixXf& y) {
   x.resize(kFeatures, static_cast<long>(s.size()));
-  y.resize(kTargets, static_cast<long>(s.size()));
+  y.resize(rows, static_cast<long>(s.size()));
   for (size_t i = 0; i < s.size(); ++i) {
     auto tips = s.tips[i];
-    auto joints = s.joints[i];
+    auto t = targets[i];
     double scale = s.scale[i];
-    augment_one(a, rng, tips, joints, scale);
-    fill(tips, joints, scale, x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
+    augment_one(a, rng, tips, t, scale);
+    fill(tips, t, scale, x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
   }
+}
+}  // namespace
+
+void pose_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x,
+                             Eigen::MatrixXf& y) {
+  augmented_matrices(s, s.joints, kTargets, a, rng, x, y);
 }
 
 void centre_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x, Eigen::MatrixXf& y) {
   if (!s.has_centres()) throw std::invalid_argument("the samples carry no joint centres");
-  x.resize(kFeatures, static_cast<long>(s.size()));
-  y.resize(3 * kJoints, static_cast<long>(s.size()));
-  for (size_t i = 0; i < s.size(); ++i) {
-    auto tips = s.tips[i];
-    auto centres = s.centres[i];
-    double scale = s.scale[i];
-    augment_one(a, rng, tips, centres, scale);
-    fill(tips, centres, scale, x.col(static_cast<long>(i)).data(), y.col(static_cast<long>(i)).data());
-  }
+  augmented_matrices(s, s.centres, 3 * kJoints, a, rng, x, y);
 }
 
 void labeller_matrices(const PoseSamples& s, std::mt19937_64& rng, Eigen::MatrixXf& x, Eigen::MatrixXf& y_codes,

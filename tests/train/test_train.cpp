@@ -219,16 +219,22 @@ TEST(Dataset, SamplesAreRightHandedHandFramePairs) {
   }, {"at least two takes"});
 }
 
-TEST(Training, ShortRunLearnsAndPipelineAgreesWithTheNetworks) {
-  const auto samples = collect_samples(sim_sources(1, 8));
+// Options for short, reproducible runs: budgets in epochs, the assignment labeller only.
+static BundleOptions epoch_budget(int pose_epochs, int labeller_epochs) {
   BundleOptions o;
   o.pose.seconds = 0;
-  o.pose.max_epochs = 60;
+  o.pose.max_epochs = pose_epochs;
   o.pose.batch = 256;
   o.pose.verbose = false;
   o.labeller = o.pose;
-  o.labeller.max_epochs = 60;
+  o.labeller.max_epochs = labeller_epochs;
   o.labeller_kind = "assignment";
+  return o;
+}
+
+TEST(Training, ShortRunLearnsAndPipelineAgreesWithTheNetworks) {
+  const auto samples = collect_samples(sim_sources(1, 8));
+  BundleOptions o = epoch_budget(60, 60);
   const auto r = train_bundle(samples, o);
   const auto& curve = r.runs[0].second.curve;
   ASSERT_GE(curve.size(), 2u);
@@ -268,16 +274,9 @@ TEST(Training, AugmentationChosenOnAHeldOutTakeAndTrainedOn) {
   // Four takes of two persons: one take of the training part is held out to choose.
   auto src = sim_sources(4, 3);
   const auto samples = collect_samples(src);
-  BundleOptions o;
+  BundleOptions o = epoch_budget(40, 2);
   o.split = Split::ByTake;
   o.test_fraction = 0.25;
-  o.pose.seconds = 0;
-  o.pose.max_epochs = 40;
-  o.pose.batch = 256;
-  o.pose.verbose = false;
-  o.labeller = o.pose;
-  o.labeller.max_epochs = 2;
-  o.labeller_kind = "assignment";
   o.augment.tip_noise = 0.0002;
   o.augment.scale_error = 0.03;
   o.choose_augment = true;
