@@ -28,12 +28,16 @@ ft_test(test_train train/test_train.cpp)
 target_link_libraries(test_train PRIVATE ft_train opencv_dnn opencv_core)
 target_include_directories(test_train SYSTEM PRIVATE /usr/include/opencv4)
 
+# A test that must exit 0 and print what it is expected to print (tests/expect_output.sh).
+function(ft_expect name regex)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/expect_output.sh "${regex}" ${ARGN})
+endfunction()
+
 # The CLI as a user runs it.
 set(FT_BIN $<TARGET_FILE:fingertrack>)
 set(CLI_DIR ${CMAKE_CURRENT_BINARY_DIR}/cli)
 file(MAKE_DIRECTORY ${CLI_DIR})
-add_test(NAME cli.synth_help COMMAND ${FT_BIN} synth --help)
-set_tests_properties(cli.synth_help PROPERTIES PASS_REGULAR_EXPRESSION "--layout.*--seconds")
+ft_expect(cli.synth_help "--layout.*--seconds" ${FT_BIN} synth --help)
 add_test(NAME cli.synth_info COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR} -DFIXTURES=${FT_FIXTURES}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_roundtrip.cmake)
 # Help, exit statuses and bad input of every kind (it replaces a help test and a bad-file test
@@ -49,30 +53,27 @@ target_include_directories(test_runtime PRIVATE ${PROJECT_SOURCE_DIR}/src)
 enable_language(C)
 add_executable(test_c_api runtime/test_c_api.c)
 target_link_libraries(test_c_api PRIVATE fingertrack_c m)
-add_test(NAME c_api COMMAND test_c_api ${PROJECT_SOURCE_DIR}/models/default)
-set_tests_properties(c_api PROPERTIES PASS_REGULAR_EXPRESSION "all checks passed")
+ft_expect(c_api "all checks passed" $<TARGET_FILE:test_c_api> ${PROJECT_SOURCE_DIR}/models/default)
 add_test(NAME runtime.no_torch COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:fingertrack_c> -P ${CMAKE_CURRENT_SOURCE_DIR}/runtime/no_torch.cmake)
-add_test(NAME example_track_c COMMAND example_track_c ${PROJECT_SOURCE_DIR}/models/default)
-set_tests_properties(example_track_c PROPERTIES PASS_REGULAR_EXPRESSION "Pinky_Tip")
+ft_expect(example_track_c "Pinky_Tip" $<TARGET_FILE:example_track_c> ${PROJECT_SOURCE_DIR}/models/default)
 
 ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp live/test_sequencer.cpp live/test_hostile_net.cpp)
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_test(NAME live.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
-set_tests_properties(live.cli PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT} PASS_REGULAR_EXPRESSION "3 passed, 0 failed")
+ft_expect(live.cli "3 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
+set_tests_properties(live.cli PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 # The browser hand in headless Chromium (playwright-core from web/node_modules; scripts/build-web).
 add_test(NAME web.synth_take COMMAND ${FT_BIN} synth --layout live5 --seconds 20 --seed 21 -o ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d)
 set_tests_properties(web.synth_take PROPERTIES FIXTURES_SETUP web_take)
-add_test(NAME web.viewer COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.test.mjs ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d
-         ${CMAKE_CURRENT_BINARY_DIR}/viewer.png 25600 25601)
-set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT ${FT_CLI_TIMEOUT} PASS_REGULAR_EXPRESSION " passed, 0 failed")
+ft_expect(web.viewer " passed, 0 failed" node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.test.mjs ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d
+          ${CMAKE_CURRENT_BINARY_DIR}/viewer.png 25600 25601)
+set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT ${FT_CLI_TIMEOUT})
 
 # Labelling by reference on the real Qualisys capture with its labels stripped.
 if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
-  add_test(NAME cli.label_reference_qualisys COMMAND ${FT_BIN} label ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels
-           -o ${CLI_DIR}/qualisys-relabelled.csv)
-  set_tests_properties(cli.label_reference_qualisys PROPERTIES PASS_REGULAR_EXPRESSION "against the stripped labels: (100\\.000|99\\.9[0-9]*) %")
+  ft_expect(cli.label_reference_qualisys "against the stripped labels: (100\\.000|99\\.9[0-9]*) %" ${FT_BIN} label
+            ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels -o ${CLI_DIR}/qualisys-relabelled.csv)
 endif()
 
 # Every reader's fuzz target, run briefly without libFuzzer (tests/fuzz/standalone_main.cpp):
