@@ -309,7 +309,12 @@ TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
     tr.process(in, out);
     if (f >= 1000) {
       ++after;
-      found += out.marker_of_finger[1] >= 0 && out.marker_of_finger[3] >= 0 && !(out.flags & kFlagNotInitialised);
+      // Found again, and the right markers: the index and ring tips themselves.
+      auto is = [&](int finger, const MarkerTrack& tip) {
+        const int mk = out.marker_of_finger[finger];
+        return mk >= 0 && (Vec3(buf[3 * mk], buf[3 * mk + 1], buf[3 * mk + 2]) - tip.p[f]).norm() < 0.005;
+      };
+      found += is(1, index) && is(3, ring) && !(out.flags & kFlagNotInitialised);
     }
   }
   EXPECT_GT(found, 0.98 * after) << found << " of " << after;
