@@ -306,6 +306,14 @@ void add_solve(CLI::App& app, Runner& run) {
       // whole take supports best (Viterbi over the 120 labellings) then drive the second pass.
       std::vector<uint8_t> perms;
       std::vector<float> margins;
+      // A long take: where it is, every 5 s on stderr.
+      auto last_progress = std::chrono::steady_clock::now();
+      auto progress = [&](const char* pass, size_t f) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_progress < std::chrono::seconds(5)) return;
+        last_progress = now;
+        std::fprintf(stderr, "solve: %s, frame %zu of %zu (%.0f %%)\n", pass, f, in.frames, 100.0 * static_cast<double>(f) / static_cast<double>(in.frames));
+      };
       // With a label lag the online labels come from the same first pass: the fixed-lag
       // sequence that serve --label-lag gives (LaggedTracker).
       const bool lagged = a->online && a->label_lag_ms > 0;
@@ -315,6 +323,7 @@ void add_solve(CLI::App& app, Runner& run) {
         Tracker first(bundle, cfg);
         const auto t0 = std::chrono::steady_clock::now();
         for (size_t f = 0; f < in.frames; ++f) {
+          if ((f & 1023) == 0) progress(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
           first.process(cloud(tracks, f), fo);
           steps[f] = first.last_label_step();
         }
@@ -329,6 +338,7 @@ void add_solve(CLI::App& app, Runner& run) {
       }
       AliveTracks tracks(in);
       for (size_t f = 0; f < in.frames; ++f) {
+        if ((f & 1023) == 0) progress(a->online && !lagged ? "tracking" : "second pass", f);
         const FrameInput fi = cloud(tracks, f);
         const auto t0 = std::chrono::steady_clock::now();
         if (a->online && !lagged) {
