@@ -196,7 +196,9 @@ struct Client::Impl {
   void tick() {
     timer.expires_after(std::chrono::milliseconds(static_cast<int>(cfg.keepalive_s * 1000)));
     timer.async_wait([this](boost::system::error_code ec) {
-      if (ec) return;
+      // A wait that completed before stop() cancelled it still runs: closed sockets say stop,
+      // or the re-armed timer would keep io.run() and stop()'s join waiting for ever.
+      if (ec || !cmd.is_open()) return;
       bool info_known, unicast;
       {
         std::lock_guard lk(mu);
