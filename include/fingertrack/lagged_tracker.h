@@ -6,8 +6,9 @@
 // tells the label filter; the lag one replays the frame lag behind with the labels of the best
 // sequence through the newest frame (the tracks depend on the markers only, so both trackers
 // hold the same tracks). Every buffer is allocated at construction; process() never
-// allocates, never throws. The lag in frames comes from the first two frames' times (240 Hz
-// when they give none).
+// allocates, never throws. The lag in frames comes from the first two frames' times and tags
+// (frame numbers: the interval is their time apart over their numbers apart; 240 Hz when the
+// times give none).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -58,6 +59,7 @@ class LaggedTracker {
   int lag_ = 0;          // frames
   int64_t seen_ = 0;     // frames taken
   double first_time_ = 0;
+  int64_t first_tag_ = 0;
   std::vector<Slot> slots_;                          // cap_ + 1 frames, ring
   std::vector<float> markers_;                       // (cap_ + 1) x max_markers x 3
   std::vector<std::array<uint8_t, kPerms>> from_;    // cap_ + 1 backpointers, ring

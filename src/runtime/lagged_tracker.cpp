@@ -43,10 +43,13 @@ bool LaggedTracker::process(const FrameInput& in, int64_t tag, FrameOutput& out)
   lead_.process(kept, scratch_);
   label_step(model_, scores_, lead_.last_label_step(), next_, &from_[at]);
   scores_ = next_;
-  if (seen_ == 0) first_time_ = in.time;
+  if (seen_ == 0) first_time_ = in.time, first_tag_ = tag;
   if (seen_ == 1) {
+    // The frame interval from the first two frames: their time apart over their numbers apart
+    // (a frame lost in between does not halve the lag).
     const double dt = in.time - first_time_;
-    const double rate = dt > 0 && std::isfinite(dt) ? 1.0 / dt : 240.0;
+    const double frames_apart = tag > first_tag_ ? static_cast<double>(tag - first_tag_) : 1.0;
+    const double rate = dt > 0 && std::isfinite(dt) ? frames_apart / dt : 240.0;
     lag_ = std::clamp(static_cast<int>(std::lround(lag_s_ * rate)), 1, cap_);
   }
   ++seen_;

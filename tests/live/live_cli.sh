@@ -46,7 +46,8 @@ warm=$(sed -n 's/.*"warm_sends":\([0-9]*\).*/\1/p' report2.json)
 [ "${warm:-0}" -gt 1000 ] || fail "spinning: only ${warm:-0} warm-ups in 2 s"
 grep -q '"label_lag_ms":250' report2.json || fail "no label lag in the report: $(cat report2.json)"
 out=$(sed -n 's/.*"frames_out":\([0-9]*\).*/\1/p' report2.json)
-[ "$out" -eq $((frames - 60)) ] || fail "with a 60-frame label lag: $out frames out of $frames"
+# (one frame may be in flight when serve stops: frames_in counts it, frames_out not yet)
+[ "$out" -le $((frames - 60)) ] && [ "$out" -ge $((frames - 61)) ] || fail "with a 60-frame label lag: $out frames out of $frames"
 echo "unicast: $frames frames, $warm warm-ups, $out out with the label lag"
 
 # Errors a user can make.
