@@ -11,6 +11,7 @@
 #include "fingertrack/bvh.h"
 #include "fingertrack/features.h"
 #include "fingertrack/formats.h"
+#include "fingertrack/lagged_tracker.h"
 #include "fingertrack/side.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/tracker.h"
@@ -329,7 +330,7 @@ void add_solve(CLI::App& app, Runner& run) {
         }
         if (lagged) {
           // The lag in frames as the live tracker takes it: from the first two frames' times.
-          const int lag = std::max(1, static_cast<int>(std::lround(a->label_lag_ms / 1000 * in.rate)));
+          const int lag = LaggedTracker::frames_for(a->label_lag_ms / 1000, in.rate, static_cast<int>(in.frames));
           label_fixed_lag(cfg.labels, steps, lag, perms);
         } else {
           label_viterbi(cfg.labels, steps, perms, margins);

@@ -39,6 +39,9 @@ class LaggedTracker {
   const Pose& lagged_world_T_body() const noexcept { return out_body_; }
   /// Keeps the lead tracker's weights in the caches between frames (Tracker::warm).
   void warm() const noexcept { lead_.warm(); }
+  /// Frames a lag of lag_s spans at rate frames per second (at least 1, at most max_frames):
+  /// what process() takes, and what solve --online --label-lag uses for a take's rate.
+  static int frames_for(double lag_s, double rate, int max_frames) noexcept;
   /// The lag in frames (0 until the first two frames have set it).
   int lag_frames() const noexcept { return lag_; }
   /// Forgets everything (the frames still held are dropped).

@@ -16,6 +16,10 @@ LaggedTracker::LaggedTracker(const ModelBundle& bundle, const TrackerConfig& cfg
   reset();
 }
 
+int LaggedTracker::frames_for(double lag_s, double rate, int max_frames) noexcept {
+  return std::clamp(static_cast<int>(std::lround(lag_s * rate)), 1, std::max(1, max_frames));
+}
+
 void LaggedTracker::reset() noexcept {
   lead_.reset();
   lag_tracker_.reset();
@@ -50,7 +54,7 @@ bool LaggedTracker::process(const FrameInput& in, int64_t tag, FrameOutput& out)
     const double dt = in.time - first_time_;
     const double frames_apart = tag > first_tag_ ? static_cast<double>(tag - first_tag_) : 1.0;
     const double rate = dt > 0 && std::isfinite(dt) ? frames_apart / dt : 240.0;
-    lag_ = std::clamp(static_cast<int>(std::lround(lag_s_ * rate)), 1, cap_);
+    lag_ = frames_for(lag_s_, rate, cap_);
   }
   ++seen_;
   if (lag_ == 0 || seen_ <= lag_) return false;
