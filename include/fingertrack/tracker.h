@@ -39,6 +39,13 @@ struct TrackerConfig {
   int hold_frames = 240;        ///< how long an occluded tip or a lost body is held (frames)
   double body_jump = 0.15;      ///< a rigid-body step larger than this (m) is flagged
   float min_confidence = 0.5f;  ///< below this the labeller is "unsure"
+  /// A marker a track takes again (after being unseen) that makes the labeller change its mind
+  /// about the tracks seen all along is left out, the track held, for up to this long (s): the
+  /// ghost test. 0: never.
+  double doubt_newcomer_s = 0.5;
+  /// Markers no track took are followed from frame to frame, and none is taken by a track that
+  /// had a marker of its own beside it (a tip is in one place): ghosts stay out.
+  bool ghost_memory = true;
   LabelModel labels;            ///< how the labeller's evidence and the track history decide the labels (label_filter.h)
   bool smoothing = false;       ///< One Euro filter on the predicted joints, in the hand frame (no lag behind the hand)
   /// One Euro parameters (Hz, s/m, Hz), for joints relative to the hand: a 5 Hz floor and a

@@ -277,11 +277,23 @@ Take read_c3d(const std::string& path) {
   if (auto p = P.get("POINT", "USED"); p && word(r, *p) != npoints)
     fail_at_byte(path, p->offset, "POINT:USED (" + std::to_string(word(r, *p)) +
                                       ") disagrees with the header's point count (" + std::to_string(npoints) + ")");
-  // Long takes overflow the header's 16-bit frame numbers; TRIAL holds 32-bit ones.
+  // Long takes overflow the header's 16-bit frame numbers; TRIAL holds 32-bit ones, else the
+  // count is POINT:LONG_FRAMES (Vicon) or a floating-point POINT:FRAMES (c3d.org's advice). A
+  // count the file is too short for is caught below, before anything is allocated.
   if (auto s = P.get("TRIAL", "ACTUAL_START_FIELD"), e = P.get("TRIAL", "ACTUAL_END_FIELD");
       s && e && count(*s) >= 2 && count(*e) >= 2 && s->type == 2 && e->type == 2) {
     first = word(r, *s, 0) | static_cast<int64_t>(word(r, *s, 1)) << 16;
     last = word(r, *e, 0) | static_cast<int64_t>(word(r, *e, 1)) << 16;
+  } else {
+    const auto* lf = P.get("POINT", "LONG_FRAMES");
+    const auto* pf = P.get("POINT", "FRAMES");
+    const auto* n = lf && count(*lf) >= 1 ? lf : pf && pf->type == 4 && count(*pf) >= 1 ? pf : nullptr;
+    if (n) {
+      const double v = number(r, *n);
+      if (!(v >= 1) || !(v < 4294967296.0) || v != std::floor(v))
+        fail_at_byte(path, n->offset, std::string("POINT:") + (n == lf ? "LONG_FRAMES" : "FRAMES") + " is " + std::to_string(v) + ", not a frame count");
+      if (v > 65535) last = first + static_cast<int64_t>(v) - 1;
+    }
   }
   if (!(rate > 0) || !std::isfinite(rate)) fail_at_byte(path, 20, "point rate is " + std::to_string(rate) + ", not positive");
   if (scale == 0 || !std::isfinite(scale)) fail_at_byte(path, 12, "point scale factor is 0 or not finite");
@@ -329,6 +341,12 @@ Take read_c3d(const std::string& path) {
   t.start_time = static_cast<double>(first - 1) / rate;
   t.meta["units"] = units;
   t.meta["first_frame"] = std::to_string(first);
+  // Which axes a viewer puts across and up the screen (kept, so that a take written back says the same).
+  for (const char* axis : {"X_SCREEN", "Y_SCREEN"})
+    if (auto p = P.get("POINT", axis)) {
+      auto v = strings(*p);
+      if (!v.empty() && !v[0].empty()) t.meta[std::string("c3d.") + axis] = v[0];
+    }
   if (analog_per_frame) t.meta["analog_values_per_frame"] = std::to_string(analog_per_frame);
   for (int i = 0; i < npoints; ++i) {
     MarkerTrack m;
@@ -518,7 +536,19 @@ void write_c3d(const std::string& path, const Take& take, const C3dWriteOptions&
       pt.push_back(p_int(big, "FRAMES", {static_cast<int>(take.frames)}));
     else
       pt.push_back(p_float(big, "FRAMES", {static_cast<float>(take.frames)}));
+    // LONG_FRAMES too beyond 65,535 frames (Vicon's readers look there, others at TRIAL).
+    if (take.frames > 65535) pt.push_back(p_float(big, "LONG_FRAMES", {static_cast<float>(take.frames)}));
     pt.push_back(p_strings("UNITS", {"mm"}));
+    // The screen axes: Motive's world is y up (Mokka and Visual3D otherwise lay it on its side);
+    // a take read from a C3D keeps what its file said.
+    auto meta_or = [&](const char* key, const char* dflt) {
+      auto it = take.meta.find(key);
+      return it != take.meta.end() && (it->second == "+X" || it->second == "-X" || it->second == "+Y" || it->second == "-Y" || it->second == "+Z" || it->second == "-Z")
+                 ? it->second
+                 : std::string(dflt);
+    };
+    pt.push_back(p_strings("X_SCREEN", {meta_or("c3d.X_SCREEN", "+X")}));
+    pt.push_back(p_strings("Y_SCREEN", {meta_or("c3d.Y_SCREEN", "+Y")}));
     add_chunked(pt, "LABELS", labels);
     std::vector<std::string> desc;
     for (const auto& m : take.markers) desc.push_back(m.labelled ? "labelled marker" : "unlabelled marker");

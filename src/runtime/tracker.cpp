@@ -242,6 +242,29 @@ struct Tracker::Impl {
   uint8_t pending_refill = 0;                // tracks taken up anew whose labels no labeller has seen yet
   std::array<double, 5> settle_until{};      // a track taken up anew trades labels cheaply until then (time, s)
   LabelStep last_step;                       // what the last frame told the filter
+  // Doubt about markers a track takes again (TrackerConfig::doubt_newcomer_s): per track, the
+  // finger the labeller gave it at the last frame it saw all five, how many such frames in a
+  // row it said so, and since when (time, frames) a newcomer has been left out.
+  std::array<int8_t, 5> lab_ref{};
+  std::array<int, 5> lab_ref_n{};
+  uint8_t intact = 0;                        // tracks with a marker in every frame since that frame
+  uint8_t unvetted = 0;                      // tracks whose marker came anew and no frame has vetted yet
+  std::array<double, 5> doubt_since{};
+  std::array<int, 5> doubt_frames{};
+  std::array<double, 5> steady_since{};      // since when a track has had a vetted marker without a break
+  std::array<int, 5> steady_frames{};
+  // Time since `since` (s); from frames at 240 Hz when the caller gives no increasing times.
+  static double elapsed(double now, double since, int frames) noexcept { return now > since ? now - since : frames / 240.0; }
+  // Markers no track took last frame (ghosts, mostly), hand and world frame, and per marker the
+  // tracks that had a marker of their own while it was there: it is none of theirs.
+  static constexpr int kSpares = 8;
+  static constexpr float kSpareGate = 0.006f;  // a spare's step from frame to frame (m)
+  std::array<Eigen::Vector3f, kSpares> spare_h{}, spare_w{};
+  std::array<uint8_t, kSpares> spare_not_of{};
+  std::array<double, kSpares> spare_born{};  // when each spare appeared (s), and frames since
+  std::array<int, kSpares> spare_frames{};
+  static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
+  int n_spare = 0;
   bool have_joints = false;
   std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)
   std::array<Eigen::Vector3f, 20> centres_h{};  // and joint centres
@@ -393,6 +416,15 @@ void Tracker::reset() noexcept {
   m.finger_of_track = {0, 1, 2, 3, 4};
   m.pending_refill = 0;
   m.settle_until.fill(-1e300);
+  m.lab_ref.fill(-1);
+  m.lab_ref_n.fill(0);
+  m.intact = 0;
+  m.doubt_since.fill(0);
+  m.doubt_frames.fill(0);
+  m.unvetted = 0;
+  m.steady_since.fill(0);
+  m.steady_frames.fill(0);
+  m.n_spare = 0;
   m.seen_time.fill(-1e300);
   m.radii_n = m.radii_pos = m.since_update = 0;
   m.last_radius_time = -1e300;
@@ -540,6 +572,10 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   for (int k = 0; k < 5; ++k) n_alive += (alive[k] = m.tip_age[k] <= cfg.hold_frames);
   if (nc > 5) out.flags |= kFlagExtraCandidates;
   bool used_c[kMaxCandidates] = {};
+  int8_t spare_of[kMaxCandidates];  // the spare of last frame a candidate continues, or -1
+  std::fill(spare_of, spare_of + nc, int8_t{-1});
+  auto world_of = [&](int c) { return Eigen::Vector3f(in.markers[3 * m.cand_index[c]], in.markers[3 * m.cand_index[c] + 1], in.markers[3 * m.cand_index[c] + 2]); };
+  uint8_t jumped = 0;  // tracks whose marker moved further than 0.4 x the gate since last seen
   if (n_alive > 0) {
     // Continuity: each track takes the nearest candidate within a gate that widens while it
     // is unseen (closest pairs first); a track with none is held, a ghost stays unused.
@@ -549,6 +585,20 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     for (int k = 0; k < 5; ++k) {
       const float g = std::min(gate + 0.2f * static_cast<float>(unseen(k)), 0.08f);
       for (int c = 0; c < nc; ++c) dist[static_cast<size_t>(k * nc + c)] = alive[k] ? (m.cand[c] - m.tip[k]).norm() / g : 2.0f;
+    }
+    // A marker that continues one nobody took last frame is not the tip of a track that had a
+    // marker of its own beside it (a tip is in one place): those tracks do not take it.
+    for (int q = 0; q < (cfg.ghost_memory ? m.n_spare : 0); ++q) {
+      int bc = -1;
+      float bd = Impl::kSpareGate;
+      for (int c = 0; c < nc; ++c) {
+        const float d = std::min((m.cand[c] - m.spare_h[q]).norm(), (world_of(c) - m.spare_w[q]).norm());
+        if (d < bd) bd = d, bc = c;
+      }
+      if (bc < 0) continue;
+      spare_of[bc] = static_cast<int8_t>(q);
+      for (int k = 0; k < 5; ++k)
+        if ((m.spare_not_of[q] >> k & 1) && bd < (m.cand[bc] - m.tip[k]).norm()) dist[static_cast<size_t>(k * nc + bc)] = 2.0f;
     }
     bool done_k[5] = {};
     for (int it = 0; it < 5; ++it) {
@@ -561,42 +611,15 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
       done_k[bk] = used_c[bc] = true;
       cand_of[bk] = bc;
       cont_conf[bk] = 1.0f - 0.5f * best;
+      if (best > 0.4f) jumped |= static_cast<uint8_t>(1u << bk);  // a long step: doubted as a newcomer
     }
   }
-  // How plausible it is that continuity took one track's marker for another's and the other's
-  // for the one: the cost of the exchanged pairing over the chosen one, in a motion model of sd
-  // 3 mm + 0.15 m/s x the time unseen (up to 3 cm). Two tracks that both have a marker now may
-  // have traded them; so may a track that takes a marker again after being unseen and one that
-  // has none, at that moment only (the marker may be the other's, as when two hidden tips come
-  // back one by one). Not at every frame of an occlusion: swaps compounding frame after frame
-  // rotated labels with no evidence at all.
   LabelStep step;
-  auto assoc = [&](int k, int c) {
-    const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(k)), 0.03f);
-    return (m.cand[c] - m.tip[k]).squaredNorm() / (2 * sd * sd);
-  };
-  for (int q = 0; q < kPairs; ++q) {
-    const auto [i, j] = track_pair(q);
-    const int a = cand_of[i], b = cand_of[j];
-    if (!alive[i] || !alive[j] || (a < 0 && b < 0)) continue;
-    float d;
-    if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
-    else if (a >= 0 && m.tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
-    else if (b >= 0 && m.tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
-    else continue;
-    // A swap this implausible never beats the other transitions: left out (it costs time).
-    if (d < 50) step.swap[q] = std::max(d, 0.0f);
-  }
-  // Tracks taken up anew are still settling: their labels trade cheaply while evidence gathers.
-  for (int q = 0; q < kPairs; ++q) {
-    const auto [i, j] = track_pair(q);
-    if (alive[i] && alive[j] && (in.time < m.settle_until[i] || in.time < m.settle_until[j]))
-      step.swap[q] = std::min(step.swap[q], cfg.labels.settle_swap);
-  }
   // Dead tracks are taken up anew from the candidates nobody claimed: those the labeller is
   // surest of, with the live tracks' markers (at most 8 candidates considered).
   int matched = 0;
   for (int k = 0; k < 5; ++k) matched += cand_of[k] >= 0;
+  uint8_t refilled_now = 0;
   if (n_alive < 5) {
     int un[kMaxCandidates];
     int nu = 0;
@@ -634,8 +657,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
         const int t = missing_track[k];
         cand_of[t] = best[matched + k];
         cont_conf[t] = 0;
-        m.pending_refill |= static_cast<uint8_t>(1u << t);
-        m.settle_until[t] = in.time + cfg.labels.settle_s;
+        refilled_now |= static_cast<uint8_t>(1u << t);
       }
       matched = 5;
     }
@@ -645,26 +667,149 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   // partial evidence did slightly worse than none.)
   std::array<int, 5> lab_finger_of_track{};
   V15 lab_x;
-  const bool observed = matched == 5;
+  bool observed = matched == 5;
+  Labels lab;
   if (observed) {
     std::array<Eigen::Vector3f, 5> slots;
     for (int k = 0; k < 5; ++k) slots[k] = m.cand[cand_of[k]];
     float raw[25];
     Impl::features(slots, m.scale, lab_x);
     m.labeller_from(lab_x, raw);
-    const Labels l = decode_labels(m.kind, raw);
+    lab = decode_labels(m.kind, raw);
     if (m.kind == LabellerKind::Assignment) {
       assignment_costs(raw, step.cost);
     } else {
       for (int k = 0; k < 5; ++k)
         for (int f = 0; f < 5; ++f) step.cost[k][f] = std::abs(raw[k] - kCodes[f]) / 0.1f;
     }
+    lab_finger_of_track = lab.finger_of_slot;
+  }
+  // A marker a track takes anew (after being unseen, taken up anew, or after a long step) is
+  // unvetted until a frame with all five shows that the labeller keeps its mind about the tracks
+  // seen all along. One that makes it change its mind about them is more likely a ghost than
+  // the tip: it stays out, and the track is held, for up to doubt_newcomer_s after it was
+  // first doubted. (Hard cases: a ghost beside the tips took the place of an occluded tip, and
+  // the tracks beside it shifted by one finger until it went.) It depends only on the tracks
+  // and the labeller, never on the labels, so a second pass with other labels
+  // (process_labelled) keeps the same tracks.
+  uint8_t doubted = 0, newcomer = 0;
+  for (int k = 0; k < 5; ++k) {
+    if (cand_of[k] < 0) continue;
+    // A marker that was a spare last frame is not the one the track had.
+    if (m.tip_age[k] > 0 || ((refilled_now | jumped) >> k & 1) || spare_of[cand_of[k]] >= 0) newcomer |= static_cast<uint8_t>(1u << k);
+  }
+  m.unvetted |= newcomer;
+  if (observed && cfg.doubt_newcomer_s > 0 && m.unvetted) {
+    bool conflict = false;
+    for (int k = 0; k < 5; ++k)
+      if (!(m.unvetted >> k & 1) && (m.intact >> k & 1) && m.lab_ref_n[k] >= 3 && lab_finger_of_track[k] != m.lab_ref[k]) conflict = true;
+    for (int k = 0; k < 5 && conflict; ++k) {
+      if (!(m.unvetted >> k & 1)) continue;
+      if (m.doubt_frames[k] == 0) m.doubt_since[k] = in.time;
+      if (Impl::elapsed(in.time, m.doubt_since[k], m.doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;  // the labeller may be right after all
+      ++m.doubt_frames[k];
+      doubted |= static_cast<uint8_t>(1u << k);
+      cand_of[k] = -1;
+      --matched;
+    }
+    if (doubted) observed = false;
+  }
+  if (observed) m.unvetted = 0;  // vetted (or doubted long enough)
+  for (int k = 0; k < 5; ++k) {
+    // A track that loses its marker (not to doubt) starts afresh with the next one.
+    if (cand_of[k] < 0 && !(doubted >> k & 1)) m.unvetted &= static_cast<uint8_t>(~(1u << k));
+    if (!(m.unvetted >> k & 1)) m.doubt_frames[k] = 0;
+    // How long each track has had a vetted marker without a break (for the ghost memory).
+    if (cand_of[k] >= 0 && !(m.unvetted >> k & 1)) {
+      if (m.steady_frames[k] == 0) m.steady_since[k] = in.time;
+      ++m.steady_frames[k];
+    } else {
+      m.steady_frames[k] = 0;
+    }
+  }
+  for (int k = 0; k < 5; ++k)
+    if (refilled_now >> k & 1 && cand_of[k] >= 0) {
+      m.pending_refill |= static_cast<uint8_t>(1u << k);
+      m.settle_until[k] = in.time + cfg.labels.settle_s;
+    }
+  if (observed) {
     step.observed = true;
     step.refilled = m.pending_refill;
     m.pending_refill = 0;
-    lab_finger_of_track = l.finger_of_slot;
+    for (int k = 0; k < 5; ++k) {
+      const bool same = lab_finger_of_track[k] == m.lab_ref[k] && !(newcomer >> k & 1);
+      m.lab_ref_n[k] = same ? std::min(m.lab_ref_n[k] + 1, 1000) : 1;
+      m.lab_ref[k] = static_cast<int8_t>(lab_finger_of_track[k]);
+    }
+    m.intact = 0x1f;
     for (int k = 0; k < 5; ++k)
-      if (cand_of[k] >= 0 && l.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
+      if (cand_of[k] >= 0 && lab.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
+  } else {
+    for (int k = 0; k < 5; ++k)
+      if (cand_of[k] < 0) m.intact &= static_cast<uint8_t>(~(1u << k));
+  }
+  // How plausible it is that continuity took one track's marker for another's and the other's
+  // for the one: the cost of the exchanged pairing over the chosen one, in a motion model of sd
+  // 3 mm + 0.15 m/s x the time unseen (up to 3 cm). Two tracks that both have a marker now may
+  // have traded them; so may a track that takes a marker again after being unseen and one that
+  // has none, at that moment only (the marker may be the other's, as when two hidden tips come
+  // back one by one). Not at every frame of an occlusion: swaps compounding frame after frame
+  // rotated labels with no evidence at all.
+  auto assoc = [&](int k, int c) {
+    const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(k)), 0.03f);
+    return (m.cand[c] - m.tip[k]).squaredNorm() / (2 * sd * sd);
+  };
+  for (int q = 0; q < kPairs; ++q) {
+    const auto [i, j] = track_pair(q);
+    const int a = cand_of[i], b = cand_of[j];
+    if (!alive[i] || !alive[j] || (a < 0 && b < 0)) continue;
+    float d;
+    if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
+    else if (a >= 0 && m.tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
+    else if (b >= 0 && m.tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
+    else continue;
+    // A swap this implausible never beats the other transitions: left out (it costs time).
+    if (d < 50) step.swap[q] = std::max(d, 0.0f);
+  }
+  // Tracks taken up anew are still settling: their labels trade cheaply while evidence gathers.
+  for (int q = 0; q < kPairs; ++q) {
+    const auto [i, j] = track_pair(q);
+    if (alive[i] && alive[j] && (in.time < m.settle_until[i] || in.time < m.settle_until[j]))
+      step.swap[q] = std::min(step.swap[q], cfg.labels.settle_swap);
+  }
+  // The spares for the next frame: what no track took now, with the tracks that had a marker
+  // beside it. Only a marker the track had held, vetted, for kSpareProof before the spare
+  // appeared speaks against it: a ghost that filled an occluded tip's place says nothing of the
+  // tip that comes back beside it. A track taken up anew starts without its old exclusions.
+  {
+    uint8_t fresh = 0;
+    std::array<double, 5> steady{};
+    for (int k = 0; k < 5; ++k) {
+      steady[k] = cand_of[k] >= 0 && m.steady_frames[k] > 0 ? Impl::elapsed(in.time, m.steady_since[k], m.steady_frames[k]) : -1.0;
+      if (refilled_now >> k & 1 && cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
+    }
+    bool taken[kMaxCandidates] = {};
+    for (int k = 0; k < 5; ++k)
+      if (cand_of[k] >= 0) taken[cand_of[k]] = true;
+    const auto prev_not_of = m.spare_not_of;
+    const auto prev_born = m.spare_born;
+    const auto prev_frames = m.spare_frames;
+    int n = 0;
+    for (int c = 0; c < nc && n < Impl::kSpares; ++c) {
+      if (taken[c]) continue;
+      const int q = spare_of[c];
+      uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh) : uint8_t{0};
+      m.spare_born[n] = q >= 0 ? prev_born[q] : in.time;
+      m.spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
+      const double age = Impl::elapsed(in.time, m.spare_born[n], m.spare_frames[n]);
+      for (int k = 0; k < 5; ++k)
+        if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof) not_of |= static_cast<uint8_t>(1u << k);
+      m.spare_h[n] = m.cand[c];
+      m.spare_w[n] = world_of(c);
+      m.spare_not_of[n] = not_of;
+      ++n;
+    }
+    m.n_spare = n;
   }
   m.last_step = step;
   if (forced_perm >= 0 && forced_perm < kPerms) {
@@ -701,7 +846,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     if (chosen[f] >= 0) {
       tips[f] = m.cand[chosen[f]];
       out.marker_of_finger[f] = m.cand_index[chosen[f]];
-    } else if (alive[k]) {
+    } else if (alive[k] || (doubted >> k & 1)) {
       tips[f] = m.tip[k];
       out.finger_flags[f] |= kFlagTipOccluded;
       out.flags |= kFlagTipOccluded;

@@ -230,3 +230,45 @@ TEST(C3d, TakesLargerThanOneReadChunkRoundTrip) {
   ft::test::write_bytes(dir + "/cut.c3d", bytes);
   expect_error([&] { read_c3d(dir + "/cut.c3d"); }, {"cut.c3d", "truncated", "byte " + std::to_string(bytes.size())});
 }
+
+TEST(C3d, MoreThan65535FramesFromTrialLongFramesOrFloatFrames) {
+  // 70,000 frames overflow the header's 16-bit frame numbers. Readers find the count in
+  // TRIAL:ACTUAL_*_FIELD, POINT:LONG_FRAMES or a floating-point POINT:FRAMES: the file written
+  // has all three, and each is read when the ones before it are renamed away.
+  const auto dir = ft::test::temp_dir();
+  Take t;
+  t.frames = 70000;
+  t.rate = 1000;
+  MarkerTrack m{"Unlabeled:1", false, std::vector<Vec3>(t.frames)};
+  for (size_t f = 0; f < t.frames; ++f) m.p[f] = Vec3(1e-5 * static_cast<double>(f), 1, 0);
+  t.markers.push_back(std::move(m));
+  write_c3d(dir + "/long.c3d", t);
+  auto bytes = ft::test::read_bytes(dir + "/long.c3d");
+  auto rename = [&](const std::string& from, const std::string& to) {
+    const std::string all(bytes.begin(), bytes.begin() + std::min<size_t>(bytes.size(), 8192));
+    const size_t at = all.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    std::memcpy(bytes.data() + at, to.data(), to.size());
+  };
+  for (int step = 0; step < 3; ++step) {
+    if (step == 1) rename("TRIAL", "TRIAX");
+    if (step == 2) rename("LONG_FRAMES", "LONG_FRAMEZ");
+    ft::test::write_bytes(dir + "/v.c3d", bytes);
+    const Take r = read_c3d(dir + "/v.c3d");
+    ASSERT_EQ(r.frames, t.frames) << "step " << step;
+    EXPECT_NEAR(r.markers[0].p[69999].x(), t.markers[0].p[69999].x(), 1e-6);
+  }
+}
+
+TEST(C3d, ScreenAxesSayYIsUpAndSurviveARoundTrip) {
+  const auto dir = ft::test::temp_dir();
+  Take t = small_take();
+  write_c3d(dir + "/a.c3d", t);
+  const Take a = read_c3d(dir + "/a.c3d");
+  EXPECT_EQ(a.meta.at("c3d.X_SCREEN"), "+X");
+  EXPECT_EQ(a.meta.at("c3d.Y_SCREEN"), "+Y");  // Motive's world: y up
+  // A take from a z-up system keeps its axes when written back.
+  t.meta["c3d.Y_SCREEN"] = "+Z";
+  write_c3d(dir + "/b.c3d", t);
+  EXPECT_EQ(read_c3d(dir + "/b.c3d").meta.at("c3d.Y_SCREEN"), "+Z");
+}

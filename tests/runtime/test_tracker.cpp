@@ -341,18 +341,81 @@ TEST(Tracker, OccludedTipIsHeldAndFlagged) {
 }
 
 TEST(Tracker, GhostsAndOtherMarkersAreRejected) {
-  const auto clean = track(live_take(320, 20, 0, 0.2, 0.0), TrackerConfig{});
   // Ten times the default ghost rate (reflections 5-40 mm from the fingertips, ~60 ms each),
-  // plus five markers of another hand 25 cm away.
-  const auto s = live_take(320, 20, 0, 0.2, 3.0);
-  const auto r = track(s, TrackerConfig{}, [&](size_t f, std::vector<float>& buf) {
-    const Vec3 o = s.motion.world_T_hand[f] * Vec3(0.05, 0, 0.25);
-    for (int k = 0; k < 5; ++k) buf.insert(buf.end(), {float(o.x() + 0.02 * k), float(o.y()), float(o.z())});
-  });
-  EXPECT_EQ(r.nan, 0u);
-  EXPECT_TRUE(r.flags_seen & kFlagExtraCandidates);
-  EXPECT_GT(r.label_acc, 0.98);
-  EXPECT_LT(r.mm_per_joint, 1.5 * clean.mm_per_joint + 1.0);
+  // plus five markers of another hand 25 cm away; six takes, as one take's few long ghosts
+  // decide its figure.
+  double acc = 0, worst = 1;
+  for (uint64_t seed = 320; seed < 326; ++seed) {
+    const auto clean = track(live_take(seed, 20, 0, 0.2, 0.0), TrackerConfig{});
+    const auto s = live_take(seed, 20, 0, 0.2, 3.0);
+    const auto r = track(s, TrackerConfig{}, [&](size_t f, std::vector<float>& buf) {
+      const Vec3 o = s.motion.world_T_hand[f] * Vec3(0.05, 0, 0.25);
+      for (int k = 0; k < 5; ++k) buf.insert(buf.end(), {float(o.x() + 0.02 * k), float(o.y()), float(o.z())});
+    });
+    EXPECT_EQ(r.nan, 0u);
+    EXPECT_TRUE(r.flags_seen & kFlagExtraCandidates);
+    EXPECT_LT(r.mm_per_joint, 1.5 * clean.mm_per_joint + 1.0) << "seed " << seed;
+    acc += r.label_acc / 6;
+    worst = std::min(worst, r.label_acc);
+  }
+  EXPECT_GT(acc, 0.99);
+  EXPECT_GT(worst, 0.97);
+}
+
+// The hard cases' worst runs (docs/real-hands.md): a tip is occluded while a ghost beside
+// another tip lasts a few tenths of a second; the ghost took the occluded finger's place and
+// the fingers beside it shifted by one until it went. The ghost test keeps it out.
+TEST(Tracker, GhostInAnOccludedTipsPlaceShiftsNoFinger) {
+  const auto s = live_take(333, 20, 0, 0, 0);
+  const auto& truth = s.capture.truth.points;
+  const auto& middle = truth.markers[*truth.find_marker("TM_Middle_Tip")];
+  const auto& ring = truth.markers[*truth.find_marker("TM_Ring_Tip")];
+  const auto& t = s.capture.take;
+  auto run = [&](double doubt_s, bool memory) {
+    TrackerConfig cfg;
+    cfg.doubt_newcomer_s = doubt_s;
+    cfg.ghost_memory = memory;
+    Tracker tr(model(), cfg);
+    std::vector<float> buf;
+    size_t in_episode = 0, shifted = 0, ghost_used = 0;
+    for (size_t f = 0; f < t.frames; ++f) {
+      // Every 2 s from 2 s on: a ghost 7 mm from the middle tip (moving with it) for 0.4 s,
+      // and the ring tip hidden from the frame after the ghost came until it goes.
+      const size_t phase = f % 480;
+      const bool episode = f >= 480 && phase < 96;
+      buf.clear();
+      for (const auto& m : t.markers) {
+        if (m.labelled || !finite(m.p[f])) continue;
+        if (episode && phase >= 1 && (m.p[f] - ring.p[f]).norm() < 0.005) continue;
+        buf.insert(buf.end(), {float(m.p[f].x()), float(m.p[f].y()), float(m.p[f].z())});
+      }
+      const Vec3 ghost = middle.p[f] + Vec3(0.004, -0.004, 0.004);
+      if (episode) buf.insert(buf.end(), {float(ghost.x()), float(ghost.y()), float(ghost.z())});
+      FrameInput in{f / t.rate, true, t.rigid_bodies[0].world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
+      FrameOutput out;
+      tr.process(in, out);
+      if (!episode) continue;
+      ++in_episode;
+      auto at = [&](int finger) {
+        const int mk = out.marker_of_finger[finger];
+        return mk < 0 ? Vec3(1e9, 0, 0) : Vec3(buf[3 * mk], buf[3 * mk + 1], buf[3 * mk + 2]);
+      };
+      shifted += (at(2) - middle.p[f]).norm() > 0.002;  // the middle finger not on its own tip
+      for (int k = 0; k < 5; ++k) ghost_used += (at(k) - ghost).norm() < 1e-4;
+    }
+    return std::array<double, 2>{double(shifted) / in_episode, double(ghost_used) / in_episode};
+  };
+  const auto with = run(TrackerConfig{}.doubt_newcomer_s, true);
+  EXPECT_LT(with[0], 0.01) << "middle finger off its tip in " << with[0] * 100 << " % of the ghost's frames";
+  EXPECT_LT(with[1], 0.01) << "ghost used in " << with[1] * 100 << " %";
+  // Either test alone keeps the fingers in place (the ghost memory also keeps the ghost out).
+  const auto doubt_only = run(TrackerConfig{}.doubt_newcomer_s, false), memory_only = run(0, true);
+  EXPECT_LT(doubt_only[0], 0.01) << doubt_only[0] * 100 << " %";
+  EXPECT_LT(memory_only[0], 0.01) << memory_only[0] * 100 << " %";
+  EXPECT_LT(memory_only[1], 0.01) << memory_only[1] * 100 << " %";
+  // The scenario is the one the test exists for: without either the fingers shift.
+  const auto without = run(0, false);
+  EXPECT_GT(without[0], 0.2) << "without the ghost tests: " << without[0] * 100 << " %";
 }
 
 TEST(Tracker, LostRigidBodyAndNonsenseNeverGiveNaN) {
