@@ -26,7 +26,7 @@ void add_replay(CLI::App& app, Runner& run) {
   c->add_option("takes", a->takes, "takes to stream (C3D, Motive CSV, Qualisys TSV), e.g. a live5 take from 'fingertrack synth'")->required();
   c->add_option("--rate", a->rate, "frames per second (default: the take's rate)")->check(CLI::Range(1.0, 10000.0));
   c->add_flag("--loop", a->loop, "start again at the end");
-  c->add_option("--natnet-version", a->version, "bitstream version: 2.x, 3.0, 3.1, 4.0 or 4.1 (clients may change it with 'Bitstream,X.Y')");
+  c->add_option("--natnet-version", a->version, "bitstream version: 2.x, 3.x or 4.x (4.2 and later with the rigid bodies' rotation offsets; clients may change it with 'Bitstream,X.Y')");
   c->add_option("--bind", a->bind, "address of the command socket and the multicast interface (127.0.0.1: this machine only)");
   c->add_option("--multicast-group", a->group, "multicast group of the frames");
   c->add_option("--command-port", a->command_port, "command port (Motive: 1510)");

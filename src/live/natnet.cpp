@@ -27,7 +27,7 @@ Version Version::parse(const std::string& s) {
     throw std::invalid_argument("NatNet version '" + s + "': expected MAJOR.MINOR, e.g. 3.0 or 4.1");
   v.major = static_cast<uint8_t>(ma);
   v.minor = static_cast<uint8_t>(mi);
-  if (!v.supported()) throw std::invalid_argument("NatNet version " + s + " is not supported (2.0 to 4.1)");
+  if (!v.supported()) throw std::invalid_argument("NatNet version " + s + " is not supported (2.0 to 4.x)");
   return v;
 }
 
@@ -172,7 +172,9 @@ size_t block_end(Reader& r, const Version& v, const char* what) {
   if (n < 0 || static_cast<size_t>(n) > r.left()) throw NatNetError(at, std::string(what) + " " + std::to_string(n) + " does not fit in the " + std::to_string(r.left()) + " bytes left");
   return r.pos() + static_cast<size_t>(n);
 }
-void check_block_end(const Reader& r, size_t end, const char* what) {
+void check_block_end(Reader& r, const Version& v, size_t end, const char* what) {
+  // A later 4.x may append fields to a block's elements: its byte count says where it ends.
+  if (end && v.beyond_known() && r.pos() < end) r.skip(end - r.pos(), what);
   if (end && r.pos() != end)
     throw NatNetError(r.pos(), std::string(what) + " ends at byte " + std::to_string(r.pos()) + " but its byte count says " + std::to_string(end));
 }
@@ -184,7 +186,7 @@ void read_block(Reader& r, const Version& v, const char* count_what, size_t min_
   const size_t end = block_end(r, v, block_what);
   out.resize(n);
   for (auto& x : out) each(x);
-  check_block_end(r, end, block_what);
+  check_block_end(r, v, end, block_what);
 }
 
 void read_rigid_body(Reader& r, const Version& v, RigidBody& b) {
@@ -436,6 +438,7 @@ RigidBodyDesc read_rigid_body_desc(Reader& r, const Version& v) {
   d.id = r.get<int32_t>("rigid body id");
   d.parent_id = r.get<int32_t>("rigid body parent id");
   d.offset = r.vec3("rigid body offset");
+  if (v.at_least(4, 2)) d.rotation_xyzw = r.quat("rigid body rotation offset");
   if (v.at_least(3, 0)) {
     const size_t n = r.count("rigid body marker count", 16 + (v.at_least(4, 0) ? 1 : 0));
     d.markers.resize(n);
@@ -451,6 +454,7 @@ void write_rigid_body_desc(Writer& w, const Version& v, const RigidBodyDesc& d) 
   w.put(d.id);
   w.put(d.parent_id);
   w.floats(d.offset.data(), 3);
+  if (v.at_least(4, 2)) w.floats(d.rotation_xyzw.data(), 4);
   if (v.at_least(3, 0)) {
     w.put<int32_t>(static_cast<int32_t>(d.markers.size()));
     for (const auto& m : d.markers) w.floats(m.offset.data(), 3);
@@ -523,6 +527,7 @@ void decode_model_def(std::span<const uint8_t> packet, const Version& v, ModelDe
         ++m.other_datasets;
         break;
     }
+    if (end && v.beyond_known() && r.pos() < end) r.skip(end - r.pos(), "dataset");  // fields of a later 4.x
     if (end && r.pos() != end) throw NatNetError(r.pos(), "dataset " + std::to_string(i) + " ends at byte " + std::to_string(r.pos()) + " but its byte count says " + std::to_string(end));
   }
 }

@@ -131,7 +131,7 @@ struct Client::Impl {
           case kServerInfo: {
             ServerInfo si = decode_server_info(pkt);
             if (!si.natnet.supported())
-              throw NatNetError(264, "server " + si.app_name + " speaks NatNet " + si.natnet.str() + ", which is not supported (2.0 to 4.1)");
+              throw NatNetError(264, "server " + si.app_name + " speaks NatNet " + si.natnet.str() + ", which is not supported (2.0 to 4.x)");
             info = std::move(si);
             version = info.natnet;
             sequencer.set_clock(version.at_least(3, 0) ? static_cast<double>(info.clock_frequency) : 0);
@@ -170,7 +170,8 @@ struct Client::Impl {
         }
       } catch (const std::exception& e) {
         ++st.bad_packets;
-        st.last_error = e.what();
+        // Named with the server's version: a layout this client reads otherwise shows here.
+        st.last_error = have_info ? "NatNet " + version.str() + " (" + info.app_name + "): " + e.what() : std::string(e.what());
       }
     }
     // The frame is only touched on this thread; the callback runs without the lock.
@@ -263,10 +264,18 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
   });
   std::unique_lock lk(m.mu);
   if (!m.cv.wait_for(lk, std::chrono::duration<double>(m.cfg.connect_timeout_s), [&] { return m.have_info; })) {
+    // Say why it may be: what did come, else the usual causes.
+    std::string why;
+    if (m.st.bad_packets > 0) why = "; its answers could not be used: " + m.st.last_error;
+    else if (m.st.foreign_packets > 0) why = "; packets came from " + m.st.last_foreign + " instead (is --server that machine's address?)";
+    else
+      why = "; check that Motive streams (Streaming pane: Broadcast Frame Data on, Local Interface the address this machine reaches), "
+            "that --server is that address and --local this machine's address on that network, and that no firewall drops UDP " +
+            std::to_string(m.cfg.command_port) + "/" + std::to_string(m.cfg.data_port);
     lk.unlock();
     stop();
     throw std::runtime_error("no NatNet server answered at " + m.cfg.server + ":" + std::to_string(m.cfg.command_port) + " within " +
-                             std::to_string(static_cast<int>(m.cfg.connect_timeout_s)) + " s");
+                             std::to_string(static_cast<int>(m.cfg.connect_timeout_s)) + " s" + why);
   }
   lk.unlock();
   asio::post(m.io, [&m] { m.send(kRequestModelDef); });

@@ -10,9 +10,10 @@ trap 'kill $(jobs -p) 2>/dev/null || true' EXIT INT TERM
 "$BIN" synth --layout live5 --seconds 10 --seed 11 --side right -o right.c3d >/dev/null
 "$BIN" synth --layout live5 --seconds 10 --seed 12 --side left -o left.c3d >/dev/null
 
-# Multicast (Motive's default), two hands, NatNet 4.1.
+# Multicast (Motive's default), two hands, NatNet 4.3 (Motive 3's: rotation offsets in the
+# model definitions, 4.1's byte counts).
 timeout 60 oscdump -L 25590 > osc.txt & OSC=$!
-"$BIN" replay right.c3d left.c3d --rate 480 --loop --command-port 25591 --data-port 25592 --duration 8 > replay.txt & REPLAY=$!
+"$BIN" replay right.c3d left.c3d --natnet-version 4.3 --rate 480 --loop --command-port 25591 --data-port 25592 --duration 8 > replay.txt & REPLAY=$!
 sleep 0.5
 "$BIN" serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592 --hands right,left --osc 127.0.0.1:25590 --http off \
   --duration 3 --report report.json > serve.txt
@@ -22,6 +23,7 @@ grep -q "frames in [0-9]* out [0-9]* dropped 0" serve.txt || fail "no status lin
 frames=$(sed -n 's/.*"frames_in":\([0-9]*\).*/\1/p' report.json)
 [ "${frames:-0}" -gt 1000 ] || fail "only ${frames:-0} frames in"
 grep -q '"dropped":0' report.json || fail "frames dropped: $(cat report.json)"
+grep -q '"natnet":"4.3"' report.json || fail "not NatNet 4.3: $(cat report.json)"
 grep -q '"transport":"multicast"' report.json || fail "not multicast"
 grep -q " /fingertrack/right/joints f\{60\} " osc.txt || fail "no /fingertrack/right/joints with 60 floats in oscdump's output"
 grep -q " /fingertrack/left/joint/Index_Tip fff " osc.txt || fail "no left Index_Tip"

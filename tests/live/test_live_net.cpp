@@ -114,6 +114,8 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
 }
 
 TEST(LiveNet, MulticastNatNet41) { stream_and_check("4.1", true, {25510, 25511}); }
+TEST(LiveNet, MulticastNatNet43) { stream_and_check("4.3", true, {25650, 25651}); }
+TEST(LiveNet, UnicastNatNet42) { stream_and_check("4.2", false, {25660, 25661}); }
 TEST(LiveNet, MulticastNatNet30) { stream_and_check("3.0", true, {25520, 25521}); }
 TEST(LiveNet, UnicastNatNet30) { stream_and_check("3.0", false, {25530, 25531}); }
 TEST(LiveNet, UnicastNatNet22) { stream_and_check("2.2", false, {25540, 25541}); }
@@ -131,7 +133,41 @@ TEST(LiveNet, NoServerIsAClearError) {
     FAIL() << "connected to nobody";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no NatNet server answered at 127.0.0.1:25550"), std::string::npos) << e.what();
+    // With the likely causes: Motive's streaming settings, the addresses, a firewall.
+    EXPECT_NE(std::string(e.what()).find("Local Interface"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("firewall drops UDP 25550/25551"), std::string::npos) << e.what();
   }
+}
+
+// A server of a NatNet this client cannot read (5.0) is named with its version, not a timeout
+// that says nothing.
+TEST(LiveNet, AnUnsupportedServerVersionIsNamed) {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket server(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address_v4("127.0.0.1"), 25670));
+  std::thread answer([&] {
+    std::array<uint8_t, 2048> buf;
+    boost::asio::ip::udp::endpoint from;
+    server.receive_from(boost::asio::buffer(buf), from);  // the client's NAT_CONNECT
+    natnet::ServerInfo si;
+    si.app_name = "Motive";
+    si.natnet.major = 5;
+    si.natnet.minor = 0;
+    std::vector<uint8_t> out;
+    natnet::encode_server_info(si, out);
+    server.send_to(boost::asio::buffer(out), from);
+  });
+  natnet::ClientConfig cc;
+  cc.command_port = 25670;
+  cc.data_port = 25671;
+  cc.connect_timeout_s = 0.5;
+  natnet::Client client(cc);
+  try {
+    client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
+    FAIL() << "took a NatNet 5.0 server";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("server Motive speaks NatNet 5.0, which is not supported (2.0 to 4.x)"), std::string::npos) << e.what();
+  }
+  answer.join();
 }
 
 TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {

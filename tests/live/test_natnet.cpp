@@ -162,7 +162,7 @@ TEST_P(NatNetVersions, FrameAndModelDefRoundTrip) {
   }
 
   ModelDef m;
-  m.rigid_bodies = {{"Hand", 1, -1, {0, 0, 0}, {{{0.01f, 0, 0}, 0, "Hand1"}, {{0, 0.01f, 0}, 0, "Hand2"}}}};
+  m.rigid_bodies = {{"Hand", 1, -1, {0, 0, 0}, {0, 0.6f, 0, 0.8f}, {{{0.01f, 0, 0}, 0, "Hand1"}, {{0, 0.01f, 0}, 0, "Hand2"}}}};
   m.marker_sets = {{"all", {"a", "b"}}};
   m.skeletons = {{"Skel", 4, {m.rigid_bodies[0]}}};
   encode_model_def(m, v, p);
@@ -174,11 +174,75 @@ TEST_P(NatNetVersions, FrameAndModelDefRoundTrip) {
   if (v.at_least(4, 0)) {
     EXPECT_EQ(n.rigid_bodies[0].markers[1].name, "Hand2");
   }
+  // 4.2 added the rotation offset; before, it reads as the identity.
+  EXPECT_FLOAT_EQ(n.rigid_bodies[0].rotation_xyzw[1], v.at_least(4, 2) ? 0.6f : 0.f);
+  EXPECT_FLOAT_EQ(n.rigid_bodies[0].rotation_xyzw[3], v.at_least(4, 2) ? 0.8f : 1.f);
+  EXPECT_FLOAT_EQ(n.skeletons.at(0).bones.at(0).rotation_xyzw[1], v.at_least(4, 2) ? 0.6f : 0.f);
+  std::vector<uint8_t> p3;
+  encode_model_def(n, v, p3);
+  EXPECT_EQ(p, p3);
   EXPECT_EQ(n.marker_sets.at(0).marker_names.at(1), "b");
   EXPECT_EQ(n.skeletons.at(0).bones.size(), 1u);
 }
 
-INSTANTIATE_TEST_SUITE_P(All, NatNetVersions, ::testing::Values("2.0", "2.6", "2.9", "2.11", "3.0", "3.1", "4.0", "4.1"));
+INSTANTIATE_TEST_SUITE_P(All, NatNetVersions, ::testing::Values("2.0", "2.6", "2.9", "2.11", "3.0", "3.1", "4.0", "4.1", "4.2", "4.3", "4.7"));
+
+TEST(NatNet, VersionsSupportedAreTwoToAnyFour) {
+  EXPECT_NO_THROW(Version::parse("4.3"));
+  EXPECT_NO_THROW(Version::parse("4.9"));
+  EXPECT_THROW(Version::parse("5.0"), std::invalid_argument);
+  EXPECT_THROW(Version::parse("1.9"), std::invalid_argument);
+  EXPECT_FALSE(Version::parse("4.3").beyond_known());
+  EXPECT_TRUE(Version::parse("4.4").beyond_known());
+}
+
+// A later 4.x may append fields to what a block or dataset holds; its byte counts say where
+// each ends, so this decoder skips what it does not know. 4.3 and before stay strict.
+TEST(NatNet, LaterFourXFieldsAreSkippedByTheirByteCounts) {
+  const Version v43 = Version::parse("4.3"), v45 = Version::parse("4.5");
+  ModelDef m;
+  m.rigid_bodies = {{"Hand", 1, -1, {0.1f, 0, 0}, {0, 0, 0, 1}, {{{0.01f, 0, 0}, 0, "Hand1"}}}};
+  m.marker_sets = {{"all", {"a", "b"}}};
+  std::vector<uint8_t> p;
+  encode_model_def(m, v43, p);
+  // Insert 6 unknown bytes at the end of the first dataset (the rigid body) and grow its byte
+  // count and the packet's size to match, as a 4.5 server that added a field would.
+  const size_t count_at = 4 + 4 + 4;  // header, dataset count, type
+  int32_t bytes;
+  std::memcpy(&bytes, p.data() + count_at, 4);
+  const size_t end = count_at + 4 + static_cast<size_t>(bytes);
+  p.insert(p.begin() + static_cast<long>(end), {1, 2, 3, 4, 5, 6});
+  bytes += 6;
+  std::memcpy(p.data() + count_at, &bytes, 4);
+  const uint16_t size = static_cast<uint16_t>(p.size() - 4);
+  std::memcpy(p.data() + 2, &size, 2);
+  ModelDef n;
+  decode_model_def(p, v45, n);
+  ASSERT_EQ(n.rigid_bodies.size(), 1u);
+  EXPECT_EQ(n.rigid_bodies[0].markers.at(0).name, "Hand1");
+  EXPECT_EQ(n.marker_sets.at(0).marker_names.at(1), "b");
+  try {
+    decode_model_def(p, v43, n);
+    FAIL() << "4.3 took a dataset longer than its layout";
+  } catch (const NatNetError& e) {
+    EXPECT_NE(std::string(e.what()).find("byte count"), std::string::npos) << e.what();
+  }
+  // The same in a frame's block: two unknown bytes after the marker sets.
+  Frame f = sample_frame();
+  encode_frame(f, v43, p);
+  // Frame number (4), marker set count (4), marker set byte count (4), then the sets.
+  std::memcpy(&bytes, p.data() + 4 + 8, 4);
+  p.insert(p.begin() + static_cast<long>(4 + 12 + bytes), {9, 9});
+  bytes += 2;
+  std::memcpy(p.data() + 4 + 8, &bytes, 4);
+  const uint16_t fsize = static_cast<uint16_t>(p.size() - 4);
+  std::memcpy(p.data() + 2, &fsize, 2);
+  Frame g;
+  decode_frame(p, v45, g);
+  EXPECT_EQ(g.frame_number, 42);
+  EXPECT_EQ(g.rigid_bodies.at(0).id, 3);
+  EXPECT_THROW(decode_frame(p, v43, g), NatNetError);
+}
 
 TEST(NatNet, ByteCountsOf41AreChecked) {
   const Version v41 = Version::parse("4.1");

@@ -1,4 +1,5 @@
-// NatNet wire protocol (OptiTrack Motive): packets to and from structs, versions 2.x–4.1.
+// NatNet wire protocol (OptiTrack Motive): packets to and from structs, versions 2.0–4.x (4.2 and
+// 4.3 as the SDK's published clients read them; a later 4.x by 4.1's byte counts).
 // Little-endian, packed. Every packet is [uint16 message id][uint16 payload bytes][payload].
 // Quaternions on the wire are x, y, z, w; positions metres. Decoding checks every count and
 // length against the packet and throws NatNetError with the byte offset; it never reads past
@@ -54,7 +55,11 @@ struct Version {
   std::string str() const;
   /// "3.0", "4.1", ...; throws std::invalid_argument for anything else or an unsupported version.
   static Version parse(const std::string& s);
-  bool supported() const { return at_least(2, 0) && !at_least(4, 2); }
+  /// 2.0 to any 4.x: what 4.4 and later add is skipped by 4.1's byte counts.
+  bool supported() const { return at_least(2, 0) && major <= 4; }
+  /// Newer than the newest layout known here (4.3): trailing fields inside a byte-counted
+  /// block or dataset are skipped rather than refused.
+  bool beyond_known() const { return at_least(4, 4); }
 };
 
 struct MarkerSet {
@@ -164,6 +169,7 @@ struct RigidBodyDesc {
   std::string name;
   int32_t id = 0, parent_id = -1;
   std::array<float, 3> offset{};
+  std::array<float, 4> rotation_xyzw{0, 0, 0, 1};  ///< 4.2+: the rotation offset (x, y, z, w)
   std::vector<RigidBodyMarkerDesc> markers;  ///< 3.0+
 };
 struct MarkerSetDesc {
