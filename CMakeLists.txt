@@ -182,6 +182,29 @@ target_link_libraries(fingertrack PRIVATE ft_live ft_runtime ft_train ft_sim ft_
 
 add_subdirectory(examples)
 
+# The Python module (pybind11 from Debian): build/<preset>/python/fingertrack*.so, imported
+# with PYTHONPATH=build/<preset>/python.
+# (Not in the sanitizer build: an ASan module cannot be imported into an uninstrumented python3.)
+if(FINGERTRACK_SANITIZE)
+  set(ft_python_default OFF)
+else()
+  set(ft_python_default ON)
+endif()
+option(FINGERTRACK_PYTHON "Build the Python module (needs pybind11-dev, python3-dev)" ${ft_python_default})
+if(FINGERTRACK_PYTHON)
+  # Debian's python3 (its numpy is the one scripts/deps installs), not whatever python3 a
+  # version manager puts first on PATH.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(fingertrack_py python/fingertrack_module.cpp)
+  set_target_properties(fingertrack_py PROPERTIES OUTPUT_NAME fingertrack LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+  target_link_libraries(fingertrack_py PRIVATE ft_runtime ft_io)
+endif()
+
 if(FINGERTRACK_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

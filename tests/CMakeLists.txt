@@ -94,3 +94,15 @@ foreach(t ${FT_FUZZ_TARGETS})
   add_test(NAME fuzz.${t} COMMAND fuzz_${t}_run --seconds 3 ${inputs})
   set_tests_properties(fuzz.${t} PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 endforeach()
+
+# The Python module, with Debian's python3 and numpy: the same frames as solve --online, batch
+# solving, errors; and the example script on a simulated take.
+if(FINGERTRACK_PYTHON)
+  add_test(NAME python.module COMMAND ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_fingertrack.py)
+  set_tests_properties(python.module PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;FINGERTRACK=${FT_BIN}" TIMEOUT ${FT_CLI_TIMEOUT})
+  add_test(NAME python.example_synth COMMAND ${FT_BIN} synth --layout live5 --seconds 5 --seed 31 --side left -o ${CMAKE_CURRENT_BINARY_DIR}/python-example.c3d)
+  set_tests_properties(python.example_synth PROPERTIES FIXTURES_SETUP python_take)
+  ft_expect(python.example "Pinky +PIP angle: mean [0-9.]+ deg" ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/track_python.py
+            ${CMAKE_CURRENT_BINARY_DIR}/python-example.c3d --side left -o ${CMAKE_CURRENT_BINARY_DIR}/python-example.npy)
+  set_tests_properties(python.example PROPERTIES FIXTURES_REQUIRED python_take ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()

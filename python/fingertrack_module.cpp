@@ -1,0 +1,317 @@
+// The Python module `fingertrack` over the real-time tracker (pybind11, numpy arrays in and
+// out). Frames in the world of the take or of Motive: metres, quaternions x, y, z, w (converted
+// to Eigen's w-first order here, at the boundary). A Tracker gives frame by frame exactly what
+// `serve` and `solve --online` give for the same model, side, scale and calibration.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/error.h"
+#include "fingertrack/formats.h"
+#include "fingertrack/topology.h"
+#include "fingertrack/tracker.h"
+
+namespace py = pybind11;
+using namespace ft;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// One frame's result, as numpy arrays (copies: a result outlives the next frame).
+struct Result {
+  py::array_t<double> joints, centres;
+  py::array_t<int> marker_of_finger;
+  py::array_t<float> confidence;
+  py::array_t<uint32_t> finger_flags;
+  uint32_t flags = 0;
+  bool has_centres = false;
+};
+
+std::string shape_of(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+void need_shape(const py::array& a, std::initializer_list<py::ssize_t> shape, const char* what) {
+  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  size_t i = 0;
+  for (py::ssize_t n : shape) {
+    ok = ok && (n < 0 || a.shape(static_cast<py::ssize_t>(i)) == n);
+    ++i;
+  }
+  if (!ok) throw py::value_error(std::string(what) + " has shape " + shape_of(a) + ", expected " + [&] {
+                                   std::string s = "(";
+                                   size_t k = 0;
+                                   for (py::ssize_t n : shape) s += (k++ ? ", " : "") + (n < 0 ? std::string("N") : std::to_string(n));
+                                   return s + (shape.size() == 1 ? ",)" : ")");
+                                 }());
+}
+
+Pose pose_from(const Array& pos, const Array& quat_xyzw) {
+  need_shape(pos, {3}, "body_pos");
+  need_shape(quat_xyzw, {4}, "body_quat_xyzw");
+  const double* p = pos.data();
+  const double* q = quat_xyzw.data();
+  Pose t;
+  t.t = Vec3(p[0], p[1], p[2]);
+  t.q = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);  // x y z w -> Eigen's w x y z
+  const double n = t.q.norm();
+  if (std::isfinite(n) && n > 0) t.q.normalize();
+  return t;
+}
+
+class PyTracker {
+ public:
+  PyTracker(const std::optional<std::string>& model, const std::string& side, double scale, const std::optional<std::string>& calibration,
+            bool smooth) {
+    if (side != "right" && side != "left") throw py::value_error("side must be 'right' or 'left', not '" + side + "'");
+    const std::string dir = model ? *model : default_model_dir();
+    bundle_ = read_bundle(dir);
+    TrackerConfig cfg;
+    cfg.left = side == "left";
+    cfg.smoothing = smooth;
+    std::string calib = calibration ? *calibration : "";
+    if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
+    if (!calib.empty()) {
+      const CalibrationFile c = read_calibration(calib);
+      if (!c.side.empty() && c.side != side) throw py::value_error(calib + ": calibrated on a " + c.side + " hand, not a " + side + " one");
+      cfg.hand_T_body = c.hand_T_body;
+      cfg.scale = c.scale;
+    }
+    if (scale > 0) cfg.scale = scale;
+    if (!std::isfinite(scale) || scale < 0) throw py::value_error("scale must be a positive number of metres, or 0 to estimate it");
+    tracker_ = std::make_unique<Tracker>(bundle_, cfg);
+    side_ = side;
+  }
+
+  Result process(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, double time_s, bool body_valid) {
+    if (markers.ndim() == 2 && markers.shape(0) == 0) {
+      buf_.clear();
+    } else {
+      need_shape(markers, {-1, 3}, "markers");
+      const double* m = markers.data();
+      buf_.assign(static_cast<size_t>(markers.shape(0) * 3), 0.f);
+      for (size_t i = 0; i < buf_.size(); ++i) buf_[i] = static_cast<float>(m[i]);
+    }
+    FrameInput in{time_s, body_valid, pose_from(body_pos, body_quat_xyzw), buf_.data(), static_cast<int>(buf_.size() / 3)};
+    FrameOutput out;
+    tracker_->process(in, out);
+    return to_result(out);
+  }
+
+  /// Every frame of a take at once (online labels, as process() frame by frame): markers
+  /// (F, M, 3) with NaN where a marker is not seen, the body (F, 3), (F, 4), times (F,) and
+  /// optionally which frames have the body (F,).
+  py::dict solve(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times, std::optional<py::array_t<bool>> valid) {
+    need_shape(markers, {-1, -1, 3}, "markers");
+    const py::ssize_t nf = markers.shape(0), nm = markers.shape(1);
+    need_shape(body_pos, {nf, 3}, "body_pos");
+    need_shape(body_quat_xyzw, {nf, 4}, "body_quat_xyzw");
+    need_shape(times, {nf}, "times");
+    if (valid) need_shape(*valid, {nf}, "body_valid");
+    py::array_t<double> joints({nf, py::ssize_t{20}, py::ssize_t{3}}), centres({nf, py::ssize_t{20}, py::ssize_t{3}});
+    py::array_t<int> mof({nf, py::ssize_t{5}});
+    py::array_t<float> conf({nf, py::ssize_t{5}});
+    py::array_t<uint32_t> flags(nf);
+    auto J = joints.mutable_unchecked<3>();
+    auto C = centres.mutable_unchecked<3>();
+    auto M = mof.mutable_unchecked<2>();
+    auto K = conf.mutable_unchecked<2>();
+    auto F = flags.mutable_unchecked<1>();
+    const auto mk = markers.unchecked<3>();
+    const auto bp = body_pos.unchecked<2>();
+    const auto bq = body_quat_xyzw.unchecked<2>();
+    const auto tm = times.unchecked<1>();
+    std::vector<int> index;  // the marker column of each cloud entry
+    bool has_centres = false;
+    FrameOutput out;
+    for (py::ssize_t f = 0; f < nf; ++f) {
+      buf_.clear();
+      index.clear();
+      for (py::ssize_t i = 0; i < nm; ++i) {
+        const double x = mk(f, i, 0), y = mk(f, i, 1), z = mk(f, i, 2);
+        if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) continue;
+        buf_.insert(buf_.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
+        index.push_back(static_cast<int>(i));
+      }
+      Pose p;
+      p.t = Vec3(bp(f, 0), bp(f, 1), bp(f, 2));
+      p.q = Eigen::Quaterniond(bq(f, 3), bq(f, 0), bq(f, 1), bq(f, 2));
+      if (const double n = p.q.norm(); std::isfinite(n) && n > 0) p.q.normalize();
+      const bool ok = valid ? valid->at(f) : true;
+      FrameInput in{tm(f), ok, p, buf_.data(), static_cast<int>(buf_.size() / 3)};
+      tracker_->process(in, out);
+      for (int j = 0; j < 20; ++j)
+        for (int a = 0; a < 3; ++a) J(f, j, a) = out.joints[j][a], C(f, j, a) = out.has_centres ? out.centres[j][a] : NAN;
+      // Marker columns of the input array (not of the frame's cloud), -1 where held.
+      for (int k = 0; k < 5; ++k) M(f, k) = out.marker_of_finger[k] >= 0 ? index[static_cast<size_t>(out.marker_of_finger[k])] : -1, K(f, k) = out.confidence[k];
+      F(f) = out.flags;
+      has_centres = out.has_centres;
+    }
+    py::dict d;
+    d["joints"] = joints;
+    d["centres"] = has_centres ? py::object(centres) : py::none();
+    d["marker_of_finger"] = mof;
+    d["confidence"] = conf;
+    d["flags"] = flags;
+    return d;
+  }
+
+  void reset() { tracker_->reset(); }
+  const std::string& side() const { return side_; }
+  double scale() const { return tracker_->config().scale; }
+
+ private:
+  Result to_result(const FrameOutput& out) const {
+    Result r;
+    r.joints = py::array_t<double>({py::ssize_t{20}, py::ssize_t{3}});
+    auto J = r.joints.mutable_unchecked<2>();
+    for (int j = 0; j < 20; ++j)
+      for (int a = 0; a < 3; ++a) J(j, a) = out.joints[j][a];
+    r.has_centres = out.has_centres;
+    r.centres = py::array_t<double>({py::ssize_t{20}, py::ssize_t{3}});
+    auto C = r.centres.mutable_unchecked<2>();
+    for (int j = 0; j < 20; ++j)
+      for (int a = 0; a < 3; ++a) C(j, a) = out.has_centres ? out.centres[j][a] : NAN;
+    r.marker_of_finger = py::array_t<int>(5);
+    r.confidence = py::array_t<float>(5);
+    r.finger_flags = py::array_t<uint32_t>(5);
+    for (int k = 0; k < 5; ++k) {
+      r.marker_of_finger.mutable_at(k) = out.marker_of_finger[k];
+      r.confidence.mutable_at(k) = out.confidence[k];
+      r.finger_flags.mutable_at(k) = out.finger_flags[k];
+    }
+    r.flags = out.flags;
+    return r;
+  }
+
+  ModelBundle bundle_;
+  std::unique_ptr<Tracker> tracker_;
+  std::vector<float> buf_;
+  std::string side_;
+};
+
+// A take as numpy arrays: markers (F, M, 3) in metres with NaN where unseen.
+py::dict read_take_py(const std::string& path, const std::string& rigid_body) {
+  ReadOptions o;
+  o.rigid_body_name = rigid_body;
+  const Take t = read_take(path, o);
+  const auto nf = static_cast<py::ssize_t>(t.frames), nm = static_cast<py::ssize_t>(t.markers.size());
+  py::array_t<double> markers({nf, nm, py::ssize_t{3}});
+  auto M = markers.mutable_unchecked<3>();
+  py::list names;
+  py::array_t<bool> labelled(nm);
+  for (py::ssize_t i = 0; i < nm; ++i) {
+    const auto& m = t.markers[static_cast<size_t>(i)];
+    names.append(m.name);
+    labelled.mutable_at(i) = m.labelled;
+    for (py::ssize_t f = 0; f < nf; ++f)
+      for (int a = 0; a < 3; ++a) M(f, i, a) = m.p[static_cast<size_t>(f)][a];
+  }
+  py::dict bodies;
+  for (const auto& b : t.rigid_bodies) {
+    py::array_t<double> pos({nf, py::ssize_t{3}}), quat({nf, py::ssize_t{4}}), err(nf);
+    py::array_t<bool> valid(nf);
+    auto P = pos.mutable_unchecked<2>();
+    auto Q = quat.mutable_unchecked<2>();
+    for (py::ssize_t f = 0; f < nf; ++f) {
+      const Pose& p = b.world_T_body[static_cast<size_t>(f)];
+      for (int a = 0; a < 3; ++a) P(f, a) = p.t[a];
+      Q(f, 0) = p.q.x(), Q(f, 1) = p.q.y(), Q(f, 2) = p.q.z(), Q(f, 3) = p.q.w();
+      valid.mutable_at(f) = b.valid[static_cast<size_t>(f)] != 0;
+      err.mutable_at(f) = static_cast<size_t>(f) < b.mean_error.size() ? b.mean_error[static_cast<size_t>(f)] : NAN;
+    }
+    py::dict d;
+    d["pos"] = pos;
+    d["quat_xyzw"] = quat;
+    d["valid"] = valid;
+    d["mean_error"] = err;
+    bodies[py::str(b.name)] = d;
+  }
+  py::array_t<double> times(nf);
+  for (py::ssize_t f = 0; f < nf; ++f) times.mutable_at(f) = t.start_time + static_cast<double>(f) / t.rate;
+  py::dict meta;
+  for (const auto& [k, v] : t.meta) meta[py::str(k)] = v;
+  py::dict d;
+  d["rate"] = t.rate;
+  d["frames"] = t.frames;
+  d["times"] = times;
+  d["names"] = names;
+  d["labelled"] = labelled;
+  d["markers"] = markers;
+  d["rigid_bodies"] = bodies;
+  d["format"] = t.format;
+  d["meta"] = meta;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(fingertrack, m) {
+  m.doc() = "fingertrack: all fingers of a hand from five fingertip markers and a rigid body (the real-time tracker, in Python)";
+  py::list joints, flags;
+  for (int j = 0; j < kJoints; ++j) joints.append(joint_name(j));
+  for (int b = 0; b < kTrackerFlags; ++b) flags.append(tracker_flag_name(b));
+  m.attr("JOINT_NAMES") = py::tuple(joints);
+  m.attr("FLAG_NAMES") = py::tuple(flags);
+  m.attr("__version__") = "0.1.0";
+  m.def("default_model_dir", &default_model_dir, "The shipped default model's directory ($FINGERTRACK_MODEL overrides).");
+
+  py::class_<Result>(m, "Frame", "One frame's result: joints (20, 3) world metres in JOINT_NAMES order, ...")
+      .def_readonly("joints", &Result::joints, "(20, 3) skin markers, world metres, rows in JOINT_NAMES order")
+      .def_property_readonly(
+          "centres", [](const Result& r) -> py::object { return r.has_centres ? py::object(r.centres) : py::none(); },
+          "(20, 3) joint centres (what drives a skeleton), or None when the model has none")
+      .def_readonly("marker_of_finger", &Result::marker_of_finger, "(5,) the row of the markers given per finger (thumb..little), -1 where held")
+      .def_readonly("confidence", &Result::confidence, "(5,) per finger, 0..1")
+      .def_readonly("finger_flags", &Result::finger_flags, "(5,) flag bits per finger")
+      .def_readonly("flags", &Result::flags, "flag bits of the frame (bit b is FLAG_NAMES[b])")
+      .def_property_readonly(
+          "flag_names", [](const Result& r) {
+            py::list l;
+            for (int b = 0; b < kTrackerFlags; ++b)
+              if (r.flags & (1u << b)) l.append(tracker_flag_name(b));
+            return l;
+          },
+          "the names of the frame's flags");
+
+  py::class_<PyTracker>(m, "Tracker", "The real-time tracker of one hand: unlabelled markers and the rigid body in, 20 joints out.")
+      .def(py::init<const std::optional<std::string>&, const std::string&, double, const std::optional<std::string>&, bool>(), py::arg("model") = py::none(),
+           py::arg("side") = "right", py::arg("scale") = 0.0, py::arg("calibration") = py::none(), py::arg("smooth") = false,
+           "model: a model directory (None: the default model); side: 'right' or 'left'; scale: the hand scale in metres (0: from the "
+           "calibration, else estimated online as serve does); calibration: calibration.json (default: MODEL/calibration.json if present)")
+      .def("process", &PyTracker::process, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("time_s"),
+           py::arg("body_valid") = true, "One frame: markers (N, 3) world metres in any order, the rigid body's position (3,) and quaternion (x, y, z, w); returns a Frame")
+      .def("solve", &PyTracker::solve, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("times"), py::arg("body_valid") = py::none(),
+           "Every frame of a take (online, as process() frame by frame): markers (F, M, 3) with NaN where unseen; returns a dict of arrays "
+           "joints (F, 20, 3), centres, marker_of_finger (F, 5) as columns of markers, confidence (F, 5), flags (F,)")
+      .def("reset", &PyTracker::reset, "Forget the history: the next frame starts afresh")
+      .def_property_readonly("side", &PyTracker::side)
+      .def_property_readonly("scale", &PyTracker::scale, "the configured scale (m); 0 while estimated online");
+
+  m.def("read_take", &read_take_py, py::arg("path"), py::arg("rigid_body") = "Hand",
+        "Read a take (C3D, Motive CSV, Qualisys TSV, BVH) as numpy arrays: markers (F, M, 3) metres with NaN where unseen, names, labelled, "
+        "times, rate, rigid_bodies {name: pos (F, 3), quat_xyzw (F, 4), valid (F,), mean_error (F,)}");
+
+  // The library's errors as Python's: a bad file, model or calibration (FormatError, naming the
+  // file and the line, byte or key) and bad arguments as ValueError; the rest as RuntimeError.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const FormatError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+}

@@ -1,0 +1,111 @@
+"""Tests of the Python module: the same frames as `solve --online`, batch equal to frame by frame,
+clear errors. Run by ctest with PYTHONPATH=<build>/python and FINGERTRACK=<build>/fingertrack."""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+import fingertrack as ft
+
+BIN = os.environ["FINGERTRACK"]
+
+
+def run(*args):
+    subprocess.run([BIN, *args], check=True, stdout=subprocess.DEVNULL)
+
+
+def cloud(take, f):
+    """The unlabelled markers seen in frame f, in the file's order (what solve hands the tracker)."""
+    cols = [i for i in range(len(take["names"])) if not take["labelled"][i] and np.all(np.isfinite(take["markers"][f, i]))]
+    return take["markers"][f, cols], cols
+
+
+class Module(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="fingertrack-python-")
+        cls.take_path = os.path.join(cls.dir, "left.c3d")
+        run("synth", "--layout", "live5", "--seconds", "4", "--seed", "7", "--side", "left", "-o", cls.take_path)
+        cls.scale = 0.18
+        cls.solved = os.path.join(cls.dir, "solved.csv")
+        run("solve", cls.take_path, "-o", cls.solved, "--side", "left", "--online", "--scale", str(cls.scale))
+        cls.take = ft.read_take(cls.take_path)
+
+    def test_joint_names_are_solves(self):
+        self.assertEqual(len(ft.JOINT_NAMES), 20)
+        out = ft.read_take(self.solved)
+        for name in ft.JOINT_NAMES:
+            self.assertIn(name, out["names"], name)
+        self.assertIn("flags", dir(ft.Tracker().process(np.zeros((0, 3)), np.zeros(3), np.array([0, 0, 0, 1.0]), 0.0)))
+
+    def test_read_take(self):
+        t = self.take
+        self.assertEqual(t["markers"].shape[0], t["frames"])
+        self.assertEqual(t["markers"].shape[1:], (len(t["names"]), 3))
+        self.assertAlmostEqual(t["rate"], 240.0)
+        body = t["rigid_bodies"]["Hand"]
+        self.assertEqual(body["pos"].shape, (t["frames"], 3))
+        self.assertTrue(np.allclose(np.linalg.norm(body["quat_xyzw"], axis=1), 1.0))
+        self.assertTrue(np.isnan(t["markers"]).any())  # occluded frames are NaN, not zeros
+
+    def test_frames_are_solve_online(self):
+        """Frame by frame, the module gives what solve --online wrote (to the CSV's precision)."""
+        t, out = self.take, ft.read_take(self.solved)
+        body = t["rigid_bodies"]["Hand"]
+        tr = ft.Tracker(side="left", scale=self.scale)
+        cols = [out["names"].index(n) for n in ft.JOINT_NAMES]
+        worst, compared = 0.0, 0
+        for f in range(t["frames"]):
+            m, _ = cloud(t, f)
+            r = tr.process(m, body["pos"][f], body["quat_xyzw"][f], t["times"][f], bool(body["valid"][f]))
+            self.assertEqual(r.joints.shape, (20, 3))
+            expect = out["markers"][f, cols]
+            if np.all(np.isfinite(expect)):
+                worst = max(worst, float(np.max(np.abs(r.joints - expect))))
+                compared += 1
+        self.assertGreater(compared, 0.9 * t["frames"])
+        self.assertLess(worst, 2e-6, f"largest difference {worst * 1000:.4f} mm")
+
+    def test_batch_equals_frame_by_frame(self):
+        t = self.take
+        body = t["rigid_bodies"]["Hand"]
+        unl = ~t["labelled"]
+        batch = ft.Tracker(side="left").solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], t["times"], body["valid"])
+        unl_cols = np.flatnonzero(unl)
+        one = ft.Tracker(side="left")
+        for f in range(t["frames"]):
+            m, cols = cloud(t, f)
+            r = one.process(m, body["pos"][f], body["quat_xyzw"][f], t["times"][f], bool(body["valid"][f]))
+            np.testing.assert_array_equal(r.joints, batch["joints"][f])
+            self.assertEqual(r.flags, batch["flags"][f])
+            # marker_of_finger: rows of the frame's cloud vs columns of the array given
+            for k in range(5):
+                row = r.marker_of_finger[k]
+                self.assertEqual(-1 if row < 0 else int(np.flatnonzero(unl_cols == cols[row])[0]), batch["marker_of_finger"][f, k])
+        self.assertEqual(batch["joints"].shape, (t["frames"], 20, 3))
+        self.assertIsNotNone(batch["centres"])
+        # Labels found: most frames have all five fingertips from markers.
+        self.assertGreater(np.mean(np.all(batch["marker_of_finger"] >= 0, axis=1)), 0.5)
+
+    def test_errors_are_clear(self):
+        with self.assertRaisesRegex(ValueError, "side must be 'right' or 'left'"):
+            ft.Tracker(side="up")
+        tr = ft.Tracker()
+        with self.assertRaisesRegex(ValueError, r"markers has shape \(4,\), expected \(N, 3\)"):
+            tr.process(np.zeros(4), np.zeros(3), np.array([0, 0, 0, 1.0]), 0.0)
+        with self.assertRaisesRegex(ValueError, r"body_quat_xyzw has shape \(3,\)"):
+            tr.process(np.zeros((5, 3)), np.zeros(3), np.zeros(3), 0.0)
+        bad = os.path.join(self.dir, "bad.c3d")
+        with open(bad, "wb") as f:
+            f.write(b"\x02\x50" + b"\0" * 100)
+        with self.assertRaisesRegex(ValueError, "bad.c3d"):
+            ft.read_take(bad)
+        with self.assertRaisesRegex(ValueError, "nowhere"):
+            ft.Tracker(model=os.path.join(self.dir, "nowhere"))
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
