@@ -176,7 +176,8 @@ add_executable(fingertrack
   apps/fingertrack/cmd_solve.cpp
   apps/fingertrack/cmd_calibrate.cpp
   apps/fingertrack/cmd_replay.cpp
-  apps/fingertrack/cmd_serve.cpp)
+  apps/fingertrack/cmd_serve.cpp
+  apps/fingertrack/cmd_discover.cpp)
 target_compile_definitions(fingertrack PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fingertrack PRIVATE ft_live ft_runtime ft_train ft_sim ft_io ft_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 

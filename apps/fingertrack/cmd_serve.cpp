@@ -13,7 +13,7 @@ namespace ft::cli {
 
 namespace {
 struct ServeArgs {
-  std::string natnet, model, osc, osc_frame = "motive", osc_points = "centres", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local = "127.0.0.1",
+  std::string natnet, model, osc, osc_frame = "motive", osc_points = "centres", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local,
                       transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
   std::vector<std::string> replay, allow_origins;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
@@ -51,7 +51,7 @@ void add_serve(CLI::App& app, Runner& run) {
       ->delimiter(',');
   c->add_option("--hands", a->hands, "hands to track, in rigid-body order: right, left or right,left");
   c->add_option("--rigid-bodies", a->bodies, "rigid body per hand (names or ids, comma-separated); default: the first, second, ... of the stream");
-  c->add_option("--local", a->local, "local interface for the NatNet sockets and the multicast group");
+  c->add_option("--local", a->local, "local interface for the NatNet sockets and the multicast group (default: the address this machine reaches the NatNet server from; 127.0.0.1 for a server on this machine)");
   c->add_option("--transport", a->transport, "auto (as the server says), multicast or unicast")->check(CLI::IsMember({"auto", "multicast", "unicast"}));
   c->add_option("--multicast-group", a->group, "NatNet multicast group");
   c->add_option("--command-port", a->command_port, "NatNet command port");

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   ft::cli::add_calibrate(app, run);
   ft::cli::add_replay(app, run);
   ft::cli::add_serve(app, run);
+  ft::cli::add_discover(app, run);
   app.footer(
       "Exit status: 0 done; 1 failed while running (a port taken, no NatNet server answered, a write failed); "
       "2 bad input (the command line, or a file, model, calibration or configuration that cannot be used: the message "

@@ -213,6 +213,62 @@ struct Client::Impl {
   }
 };
 
+std::string local_address_towards(const std::string& host) {
+  boost::system::error_code ec;
+  const auto addr = asio::ip::make_address_v4(host, ec);
+  if (ec) throw std::runtime_error("NatNet server '" + host + "' is not an IPv4 address");
+  if (addr.is_loopback()) return "127.0.0.1";
+  asio::io_context io;
+  udp::socket s(io);
+  s.open(udp::v4(), ec);
+  if (!ec) s.connect(udp::endpoint(addr, kCommandPort), ec);  // UDP: chooses the route, sends nothing
+  if (ec) throw std::runtime_error("no route to the NatNet server " + host + ": " + ec.message() + " (give --local)");
+  return s.local_endpoint().address().to_string();
+}
+
+std::vector<DiscoveredServer> discover(const DiscoverConfig& cfg) {
+  asio::io_context io;
+  udp::socket s(io);
+  boost::system::error_code ec;
+  const auto local = asio::ip::make_address_v4(cfg.local, ec);
+  if (ec) throw std::runtime_error("local interface '" + cfg.local + "' is not an IPv4 address");
+  const auto to = asio::ip::make_address_v4(cfg.broadcast, ec);
+  if (ec) throw std::runtime_error("broadcast address '" + cfg.broadcast + "' is not an IPv4 address");
+  s.open(udp::v4());
+  s.set_option(asio::socket_base::broadcast(true));
+  s.bind(udp::endpoint(local, 0), ec);
+  if (ec) throw std::runtime_error("cannot bind to " + cfg.local + ": " + ec.message());
+  Sender me;
+  me.name = "fingertrack discover";
+  me.natnet_version = {4, 3, 0, 0};
+  std::vector<uint8_t> out;
+  encode_sender(kDiscovery, me, out);
+  s.send_to(asio::buffer(out), udp::endpoint(to, cfg.command_port), 0, ec);
+  if (ec) throw std::runtime_error("cannot send a discovery to " + cfg.broadcast + ":" + std::to_string(cfg.command_port) + ": " + ec.message());
+  s.non_blocking(true);
+  std::vector<DiscoveredServer> found;
+  std::vector<uint8_t> buf(kMaxPacket);
+  const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(cfg.wait_s));
+  while (Clock::now() < until) {
+    udp::endpoint from;
+    const size_t n = s.receive_from(asio::buffer(buf), from, 0, ec);
+    if (ec == asio::error::would_block) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    if (ec) break;
+    try {
+      DiscoveredServer d{from.address().to_string(), from.port(), decode_server_info(std::span<const uint8_t>(buf.data(), n))};
+      bool seen = false;
+      for (const auto& e : found) seen = seen || (e.address == d.address && e.command_port == d.command_port);
+      if (!seen) found.push_back(std::move(d));
+    } catch (const NatNetError&) {
+      // not a server's info: someone else's datagram
+    }
+  }
+  return found;
+}
+
 Client::Client(ClientConfig cfg) : impl_(std::make_unique<Impl>()) { impl_->cfg = std::move(cfg); }
 Client::~Client() { stop(); }
 
@@ -221,6 +277,7 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
   m.cb = std::move(cb);
   m.idle = std::move(idle);
   m.transport = m.cfg.transport;
+  if (m.cfg.local.empty()) m.cfg.local = local_address_towards(m.cfg.server);
   const auto local = v4(m.cfg.local, "local interface");
   m.server_ep = udp::endpoint(v4(m.cfg.server, "NatNet server"), m.cfg.command_port);
   m.server_addr = m.server_ep.address();
@@ -275,7 +332,7 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
     lk.unlock();
     stop();
     throw std::runtime_error("no NatNet server answered at " + m.cfg.server + ":" + std::to_string(m.cfg.command_port) + " within " +
-                             std::to_string(static_cast<int>(m.cfg.connect_timeout_s)) + " s" + why);
+                             std::to_string(static_cast<int>(m.cfg.connect_timeout_s)) + " s (local interface " + m.cfg.local + ")" + why);
   }
   lk.unlock();
   asio::post(m.io, [&m] { m.send(kRequestModelDef); });

@@ -15,6 +15,10 @@ trap 'kill $(jobs -p) 2>/dev/null || true' EXIT INT TERM
 timeout 60 oscdump -L 25590 > osc.txt & OSC=$!
 "$BIN" replay right.c3d left.c3d --natnet-version 4.3 --rate 480 --loop --command-port 25591 --data-port 25592 --duration 8 > replay.txt & REPLAY=$!
 sleep 0.5
+# discover finds it (sent to the host, as --broadcast allows) and says how to connect.
+"$BIN" discover --broadcast 127.0.0.1 --command-port 25591 --wait 0.5 > discover.txt || fail "discover found nothing: $(cat discover.txt)"
+grep -q "127.0.0.1:25591  fingertrack replay .* NatNet 4.3  multicast 239.255.42.99, data port 25592" discover.txt || fail "discover: $(cat discover.txt)"
+grep -q "fingertrack serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592" discover.txt || fail "discover gave no serve command"
 "$BIN" serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592 --hands right,left --osc 127.0.0.1:25590 --http off \
   --duration 3 --report report.json > serve.txt
 kill $OSC $REPLAY 2>/dev/null || true; wait 2>/dev/null || true

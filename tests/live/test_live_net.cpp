@@ -139,6 +139,12 @@ TEST(LiveNet, NoServerIsAClearError) {
   }
 }
 
+TEST(LiveNet, LocalInterfaceFromTheRoute) {
+  EXPECT_EQ(natnet::local_address_towards("127.0.0.1"), "127.0.0.1");
+  EXPECT_EQ(natnet::local_address_towards("127.3.2.1"), "127.0.0.1");
+  EXPECT_THROW(natnet::local_address_towards("motive.local"), std::runtime_error);
+}
+
 // A server of a NatNet this client cannot read (5.0) is named with its version, not a timeout
 // that says nothing.
 TEST(LiveNet, AnUnsupportedServerVersionIsNamed) {

@@ -21,7 +21,9 @@ Transport parse_transport(const std::string& s);
 
 struct ClientConfig {
   std::string server = "127.0.0.1";  ///< Motive's address (command port)
-  std::string local = "127.0.0.1";   ///< interface of the command socket and of the multicast membership
+  /// Interface of the command socket and of the multicast membership; empty: the address this
+  /// machine reaches the server from (local_address_towards), 127.0.0.1 for a local server.
+  std::string local;
   // Only datagrams from the server's address are read; the data socket is bound to the group.
   std::string multicast_group = kMulticastGroup;
   uint16_t command_port = kCommandPort, data_port = kDataPort;
@@ -56,6 +58,26 @@ struct ClientStats {
 using FrameCallback = std::function<void(const Frame&, Clock::time_point received)>;
 /// Called on the client's thread between frames when it busy-polls (ClientConfig::spin).
 using IdleCallback = std::function<void()>;
+
+/// The local address the routing table would send datagrams to host from (a UDP socket
+/// connected, nothing sent); throws std::runtime_error naming host when there is no route.
+std::string local_address_towards(const std::string& host);
+
+/// A server that answered a discovery broadcast.
+struct DiscoveredServer {
+  std::string address;  ///< where the answer came from
+  uint16_t command_port = 0;
+  ServerInfo info;
+};
+struct DiscoverConfig {
+  std::string broadcast = "255.255.255.255";  ///< where NAT_DISCOVERY goes (a subnet's broadcast, or one host)
+  std::string local = "0.0.0.0";              ///< the interface it goes out of
+  uint16_t command_port = kCommandPort;
+  double wait_s = 2;                          ///< how long answers are collected
+};
+/// Sends NAT_DISCOVERY (as the SDK's clients do) and lists the servers that answer with their
+/// info; answers that do not decode are left out. Throws std::runtime_error when it cannot send.
+std::vector<DiscoveredServer> discover(const DiscoverConfig& cfg);
 
 class Client {
  public:
