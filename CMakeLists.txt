@@ -89,23 +89,6 @@ if(FINGERTRACK_FUZZ)
   return()
 endif()
 
-find_package(CLI11 REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-
-# sim: hand model, motion, markers.
-add_library(ft_sim
-  src/sim/hand_model.cpp
-  src/sim/poses.cpp
-  src/sim/grasps.cpp
-  src/sim/motion.cpp
-  src/sim/calibration.cpp
-  src/sim/markers.cpp
-  src/sim/stats.cpp
-  src/sim/bvh_export.cpp)
-target_include_directories(ft_sim PUBLIC include PRIVATE src)
-target_link_libraries(ft_sim PUBLIC ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
-
 # runtime: the real-time tracker (Eigen and the bundle's JSON only, never LibTorch).
 add_library(ft_runtime STATIC src/runtime/tracker.cpp src/runtime/lagged_tracker.cpp src/runtime/side.cpp src/runtime/kernels_avx512.cpp)
 # The batch kernels in AVX-512 whatever FINGERTRACK_ARCH says, chosen at run time by CPUID, so
@@ -123,7 +106,44 @@ add_library(fingertrack_c SHARED src/runtime/c_api.cpp)
 set_target_properties(fingertrack_c PROPERTIES OUTPUT_NAME fingertrack CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(fingertrack_c PUBLIC include)
+target_compile_definitions(fingertrack_c PRIVATE FINGERTRACK_BUILDING)  # dllexport on Windows; consumers get dllimport
 target_link_libraries(fingertrack_c PRIVATE ft_runtime -Wl,--exclude-libs,ALL)
+
+# Installed: the library, its header, the default model (found from the library's own place:
+# PREFIX/share/fingertrack beside PREFIX/lib); the full build adds the CLI, the viewer and the
+# Python module below.
+include(GNUInstallDirs)
+install(TARGETS fingertrack_c LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES include/fingertrack/fingertrack.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/fingertrack)
+install(FILES models/default/model.json models/default/labeller.onnx models/default/pose.onnx models/default/centres.onnx
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/fingertrack/models/default)
+
+# Game engines and Windows: libfingertrack and the C example alone, with Eigen and
+# nlohmann-json only (no LibTorch, Boost, liblo, Cairo, CLI11, Chromium).
+option(FINGERTRACK_RUNTIME_ONLY "Build only libfingertrack (the C API): Eigen and nlohmann-json" OFF)
+if(FINGERTRACK_RUNTIME_ONLY)
+  add_subdirectory(examples)
+  return()
+endif()
+
+
+
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+
+# sim: hand model, motion, markers.
+add_library(ft_sim
+  src/sim/hand_model.cpp
+  src/sim/poses.cpp
+  src/sim/grasps.cpp
+  src/sim/motion.cpp
+  src/sim/calibration.cpp
+  src/sim/markers.cpp
+  src/sim/stats.cpp
+  src/sim/bvh_export.cpp)
+target_include_directories(ft_sim PUBLIC include PRIVATE src)
+target_link_libraries(ft_sim PUBLIC ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
 
 # live: NatNet client and replay server, OSC (liblo), HTTP/WebSocket (Boost.Beast), the serve loop.
 find_package(Boost 1.74 REQUIRED)
@@ -180,6 +200,10 @@ add_executable(fingertrack
   apps/fingertrack/cmd_discover.cpp)
 target_compile_definitions(fingertrack PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(fingertrack PRIVATE ft_live ft_runtime ft_train ft_sim ft_io ft_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS fingertrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The built viewer only (scripts/build-web), never its sources or node_modules.
+install(FILES web/index.html DESTINATION ${CMAKE_INSTALL_DATADIR}/fingertrack/web)
+install(DIRECTORY web/dist/ DESTINATION ${CMAKE_INSTALL_DATADIR}/fingertrack/web/dist OPTIONAL FILES_MATCHING PATTERN "*.js" PATTERN "*.css")
 
 add_subdirectory(examples)
 
@@ -204,6 +228,7 @@ if(FINGERTRACK_PYTHON)
   pybind11_add_module(fingertrack_py python/fingertrack_module.cpp)
   set_target_properties(fingertrack_py PROPERTIES OUTPUT_NAME fingertrack LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
   target_link_libraries(fingertrack_py PRIVATE ft_runtime ft_io)
+  install(TARGETS fingertrack_py LIBRARY DESTINATION lib/python3/dist-packages)
 endif()
 
 if(FINGERTRACK_BUILD_TESTS)

@@ -266,6 +266,7 @@ PYBIND11_MODULE(fingertrack, m) {
   m.attr("FLAG_NAMES") = py::tuple(flags);
   m.attr("__version__") = "0.1.0";
   m.def("default_model_dir", &default_model_dir, "The shipped default model's directory ($FINGERTRACK_MODEL overrides).");
+  m.def("installed_data_dir", &installed_data_dir, "PREFIX/share/fingertrack of an installed copy, or '' in a build tree.");
 
   py::class_<Result>(m, "Frame", "One frame's result: joints (20, 3) world metres in JOINT_NAMES order, ...")
       .def_readonly("joints", &Result::joints, "(20, 3) skin markers, world metres, rows in JOINT_NAMES order")

@@ -106,3 +106,9 @@ if(FINGERTRACK_PYTHON)
             ${CMAKE_CURRENT_BINARY_DIR}/python-example.c3d --side left -o ${CMAKE_CURRENT_BINARY_DIR}/python-example.npy)
   set_tests_properties(python.example PROPERTIES FIXTURES_REQUIRED python_take ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
+
+# Install rules and the runtime-only build (tests/install_check.sh).
+find_program(FT_CC NAMES cc gcc)
+ft_expect(install.check "install check passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/install-check ${Python_EXECUTABLE})
+set_tests_properties(install.check PROPERTIES TIMEOUT 900)

@@ -126,7 +126,9 @@ void add_serve(CLI::App& app, Runner& run) {
         }
         if (cfg.http_port < 0 || cfg.http_port > 65535) throw std::invalid_argument("--http " + a->http + ": not a port");
       }
-      cfg.web_root = a->web.empty() ? std::string(FT_SOURCE_DIR) + "/web" : a->web;
+      // The viewer: --web, else an installed copy's, else the source tree's.
+      const std::string inst = installed_data_dir();
+      cfg.web_root = !a->web.empty() ? a->web : !inst.empty() && std::filesystem::exists(inst + "/web/dist/app.js") ? inst + "/web" : std::string(FT_SOURCE_DIR) + "/web";
       if (cfg.http_port >= 0 && !std::filesystem::exists(cfg.web_root + "/dist/app.js"))
         std::fprintf(stderr, "serve: the viewer is not built (%s/dist/app.js missing): run scripts/build-web; /status still works\n", cfg.web_root.c_str());
 

@@ -38,8 +38,12 @@ struct CalibrationFile {
 /// metre, a plausible scale, a known side); errors name the file and the key.
 CalibrationFile read_calibration(const std::string& path);
 
-/// The directory of the shipped default model: $FINGERTRACK_MODEL, else models/default
-/// beside the executable's source tree (compiled in), else ./models/default.
+/// The directory of the shipped default model: $FINGERTRACK_MODEL, else an installed copy
+/// (PREFIX/share/fingertrack/models/default beside the binary or library that runs), else
+/// models/default of the source tree it was built from (compiled in), else ./models/default.
 std::string default_model_dir();
+/// PREFIX/share/fingertrack of an installed copy (found from the binary or library that runs),
+/// or "" when this one is not installed.
+std::string installed_data_dir();
 
 }  // namespace ft

@@ -13,7 +13,11 @@ extern "C" {
 #endif
 
 #if defined(_WIN32)
+#if defined(FINGERTRACK_BUILDING)
 #define FT_API __declspec(dllexport)
+#else
+#define FT_API __declspec(dllimport) /* a consumer of fingertrack.dll */
+#endif
 #else
 #define FT_API __attribute__((visibility("default")))
 #endif

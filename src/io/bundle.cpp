@@ -1,5 +1,7 @@
 #include "fingertrack/bundle.h"
 
+#include <dlfcn.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -119,8 +121,29 @@ ModelBundle read_bundle(const std::string& dir) {
   return b;
 }
 
+std::string installed_data_dir() {
+  // The file this code was loaded from (the executable, libfingertrack.so or the Python
+  // module): an installed one finds its data in PREFIX/share/fingertrack beside PREFIX/bin|lib.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&installed_data_dir), &info) && info.dli_fname) {
+    std::error_code ec;
+    const auto self = std::filesystem::canonical(info.dli_fname, ec);
+    // PREFIX/bin/x, PREFIX/lib/x.so, PREFIX/lib/<arch>/x.so, PREFIX/lib/python3/dist-packages/x.so
+    auto dir = self.parent_path();
+    for (int up = 0; !ec && up < 3 && dir.has_relative_path(); ++up) {
+      dir = dir.parent_path();
+      const auto share = dir / "share" / "fingertrack";
+      std::error_code missing;  // set when it is not there: not an error here
+      if (std::filesystem::is_directory(share, missing)) return share.string();
+    }
+  }
+  return "";
+}
+
 std::string default_model_dir() {
   if (const char* e = std::getenv("FINGERTRACK_MODEL")) return e;
+  if (const std::string inst = installed_data_dir(); !inst.empty() && std::filesystem::exists(inst + "/models/default/model.json"))
+    return inst + "/models/default";
   const std::string src = std::string(FT_SOURCE_DIR) + "/models/default";
   if (std::filesystem::exists(src + "/model.json")) return src;
   return "models/default";
