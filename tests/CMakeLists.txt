@@ -111,4 +111,4 @@ endif()
 find_program(FT_CC NAMES cc gcc)
 ft_expect(install.check "install check passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/install-check ${Python_EXECUTABLE})
-set_tests_properties(install.check PROPERTIES TIMEOUT 900)
+set_tests_properties(install.check PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)

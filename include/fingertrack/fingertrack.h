@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 #define FT_VERSION_MAJOR 0
-#define FT_VERSION_MINOR 2
+#define FT_VERSION_MINOR 3
 #define FT_VERSION_PATCH 0
 #define FT_VERSION ((FT_VERSION_MAJOR << 16) | (FT_VERSION_MINOR << 8) | FT_VERSION_PATCH)
 
@@ -45,6 +45,7 @@ extern "C" {
 #define FT_FLAG_AMBIGUOUS 256u  /* offline (solve): the whole take fits another labelling of this frame almost as well */
 
 typedef struct ft_tracker ft_tracker;
+typedef struct ft_model ft_model; /* the networks of a model directory: immutable, shared by trackers (1.3) */
 
 typedef struct ft_options {
   int left_hand;           /* 0 right, 1 left */
@@ -71,8 +72,15 @@ FT_API int ft_check_version(int header_version);
 FT_API const char* ft_last_error(void);
 /* Fills options with the defaults. */
 FT_API void ft_default_options(ft_options* options);
-/* Creates a tracker from a model directory (NULL: the default model). */
+/* Creates a tracker from a model directory (NULL: the default model), with a model of its own. */
 FT_API int ft_tracker_create(const char* model_dir, const ft_options* options, ft_tracker** out);
+/* Loads a model directory (NULL: the default model) once, to share: any number of trackers
+ * (one per hand, on any threads) on one model. A model may be freed while trackers made from
+ * it live: they keep it. (Since 0.3.) */
+FT_API int ft_model_load(const char* model_dir, ft_model** out);
+FT_API void ft_model_free(ft_model* model);
+/* Creates a tracker on a shared model: only its state is new. (Since 0.3.) */
+FT_API int ft_tracker_create_with_model(const ft_model* model, const ft_options* options, ft_tracker** out);
 FT_API void ft_tracker_free(ft_tracker* tracker);
 /* One frame: body_valid, the rigid body's position (3) and rotation (x y z w), and
  * marker_count unlabelled markers (3 floats each). Allocation-free. */

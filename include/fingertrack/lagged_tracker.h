@@ -25,6 +25,8 @@ class LaggedTracker {
   /// for the lead tracker too, so both see the same frames). Throws std::invalid_argument on
   /// bad sizes and as Tracker does.
   LaggedTracker(const ModelBundle& bundle, const TrackerConfig& cfg, double lag_s, int max_frames = 2048, int max_markers = 256);
+  /// The same on a shared model (both of its trackers use it).
+  LaggedTracker(std::shared_ptr<const TrackerModel> model, const TrackerConfig& cfg, double lag_s, int max_frames = 2048, int max_markers = 256);
 
   /// Takes frame `in` (with a caller's tag, e.g. its frame number); when a frame lag behind is
   /// due, writes it to out with its tag and time and returns true. The markers of out refer to

@@ -73,11 +73,35 @@ struct FrameOutput {
   uint32_t flags = 0;
 };
 
-class Tracker {
+/// The networks of a bundle, checked and laid out for the per-frame path once, then never
+/// written: one model serves any number of Trackers (one per hand), from any threads.
+class TrackerModel {
  public:
   /// Throws std::invalid_argument when the bundle's networks are not 15-64-64-64-{25|5},
   /// 15-64-64-64-45 and (optional) 15-64-64-64-60.
+  explicit TrackerModel(const ModelBundle& bundle);
+  ~TrackerModel();
+  TrackerModel(const TrackerModel&) = delete;
+  TrackerModel& operator=(const TrackerModel&) = delete;
+  /// A model to share.
+  static std::shared_ptr<const TrackerModel> load(const ModelBundle& bundle);
+  bool has_centres() const noexcept;
+  double default_scale() const noexcept;  ///< metres
+  struct Nets;  ///< internal (tracker.cpp)
+  const Nets& nets() const noexcept { return *nets_; }
+
+ private:
+  std::unique_ptr<Nets> nets_;
+};
+
+/// One hand's tracker: its state (tracks, label belief, filters, scale) on a shared model.
+class Tracker {
+ public:
+  /// A tracker with a model of its own. Throws std::invalid_argument as TrackerModel does.
   Tracker(const ModelBundle& bundle, const TrackerConfig& cfg);
+  /// A tracker on a shared model (the model stays alive while any tracker holds it).
+  Tracker(std::shared_ptr<const TrackerModel> model, const TrackerConfig& cfg);
+  const std::shared_ptr<const TrackerModel>& model() const noexcept;
   ~Tracker();
   Tracker(Tracker&&) noexcept;
   Tracker& operator=(Tracker&&) noexcept;

@@ -128,13 +128,14 @@ struct Service::Impl {
 
   Impl(ServiceConfig c, const ModelBundle& bundle) : cfg(std::move(c)), client(cfg.natnet), has_centres(bundle.has_centres()) {
     if (cfg.hands.empty()) throw std::invalid_argument("serve: no hand to track");
+    const auto model = TrackerModel::load(bundle);  // one model, every hand's tracker on it
     for (const auto& h : cfg.hands) {
       if (h.side != "right" && h.side != "left") throw std::invalid_argument("hand '" + h.side + "': expected right or left");
       TrackerConfig tc = cfg.tracker;
       tc.left = h.side == "left";
       // Up to 1000 Hz for the lag's buffer (what Motive streams at most for hands).
-      if (cfg.label_lag_s > 0) lagged.emplace_back(bundle, tc, cfg.label_lag_s, static_cast<int>(std::ceil(cfg.label_lag_s * 1000)) + 1, kMaxMarkers);
-      else trackers.emplace_back(bundle, tc);
+      if (cfg.label_lag_s > 0) lagged.emplace_back(model, tc, cfg.label_lag_s, static_cast<int>(std::ceil(cfg.label_lag_s * 1000)) + 1, kMaxMarkers);
+      else trackers.emplace_back(model, tc);
       HandState hs;
       hs.side = h.side;
       hands.push_back(hs);

@@ -1,4 +1,5 @@
 #include <exception>
+#include <memory>
 #include <new>
 #include <string>
 
@@ -16,6 +17,9 @@ static_assert(FT_FLAG_BODY_LOST == ft::kFlagBodyLost && FT_FLAG_BODY_JUMP == ft:
 struct ft_tracker {
   ft::Tracker tracker;
   ft::FrameOutput out;
+};
+struct ft_model {
+  std::shared_ptr<const ft::TrackerModel> model;
 };
 
 namespace {
@@ -46,7 +50,8 @@ extern "C" {
 int ft_version(void) { return FT_VERSION; }
 
 int ft_check_version(int header_version) {
-  if (header_version >> 8 != FT_VERSION >> 8)
+  // Same major; a program built against an older minor (fewer calls) runs on a newer library.
+  if (header_version >> 16 != FT_VERSION >> 16 || (header_version >> 8 & 0xff) > (FT_VERSION >> 8 & 0xff))
     return fail(FT_ERROR_VERSION, "header version " + std::to_string(header_version) + " does not match library " + std::to_string(FT_VERSION));
   return FT_OK;
 }
@@ -58,30 +63,60 @@ void ft_default_options(ft_options* o) {
   *o = ft_options{};
 }
 
+namespace {
+ft::TrackerConfig config_from(const ft_options* options) {
+  ft::TrackerConfig cfg;
+  if (options) {
+    cfg.left = options->left_hand != 0;
+    cfg.scale = options->scale;
+    cfg.smoothing = options->smoothing != 0;
+    const float* q = options->mount_xyzw;
+    if (q[0] != 0 || q[1] != 0 || q[2] != 0 || q[3] != 0) cfg.hand_T_body.q = ft::quat_from_xyzw(q[0], q[1], q[2], q[3]).normalized();
+    cfg.hand_T_body.t = ft::Vec3(options->mount_t[0], options->mount_t[1], options->mount_t[2]);
+  }
+  return cfg;
+}
+// Reads and checks a model directory; FT_ERROR_MODEL with the reason when it cannot be used.
+int load_model(const char* model_dir, std::shared_ptr<const ft::TrackerModel>& model) {
+  try {
+    model = ft::TrackerModel::load(ft::read_bundle(model_dir ? model_dir : ft::default_model_dir()));
+  } catch (const std::exception& e) {
+    return fail(FT_ERROR_MODEL, e.what());
+  }
+  return FT_OK;
+}
+}  // namespace
+
+int ft_model_load(const char* model_dir, ft_model** out) {
+  if (!out) return fail(FT_ERROR_ARGUMENT, "ft_model_load: out is NULL");
+  *out = nullptr;
+  return guarded([&] {
+    std::shared_ptr<const ft::TrackerModel> m;
+    if (const int rc = load_model(model_dir, m); rc != FT_OK) return rc;
+    *out = new ft_model{std::move(m)};
+    return FT_OK;
+  });
+}
+
+void ft_model_free(ft_model* m) { delete m; }
+
+int ft_tracker_create_with_model(const ft_model* model, const ft_options* options, ft_tracker** out) {
+  if (!out) return fail(FT_ERROR_ARGUMENT, "ft_tracker_create_with_model: out is NULL");
+  *out = nullptr;
+  if (!model) return fail(FT_ERROR_ARGUMENT, "ft_tracker_create_with_model: model is NULL");
+  return guarded([&] {
+    *out = new ft_tracker{ft::Tracker(model->model, config_from(options)), {}};
+    return FT_OK;
+  });
+}
+
 int ft_tracker_create(const char* model_dir, const ft_options* options, ft_tracker** out) {
   if (!out) return fail(FT_ERROR_ARGUMENT, "ft_tracker_create: out is NULL");
   *out = nullptr;
   return guarded([&] {
-    ft::ModelBundle b;
-    try {
-      b = ft::read_bundle(model_dir ? model_dir : ft::default_model_dir());
-    } catch (const std::exception& e) {
-      return fail(FT_ERROR_MODEL, e.what());
-    }
-    ft::TrackerConfig cfg;
-    if (options) {
-      cfg.left = options->left_hand != 0;
-      cfg.scale = options->scale;
-      cfg.smoothing = options->smoothing != 0;
-      const float* q = options->mount_xyzw;
-      if (q[0] != 0 || q[1] != 0 || q[2] != 0 || q[3] != 0) cfg.hand_T_body.q = ft::quat_from_xyzw(q[0], q[1], q[2], q[3]).normalized();
-      cfg.hand_T_body.t = ft::Vec3(options->mount_t[0], options->mount_t[1], options->mount_t[2]);
-    }
-    try {
-      *out = new ft_tracker{ft::Tracker(b, cfg), {}};
-    } catch (const std::invalid_argument& e) {
-      return fail(FT_ERROR_MODEL, e.what());
-    }
+    std::shared_ptr<const ft::TrackerModel> m;
+    if (const int rc = load_model(model_dir, m); rc != FT_OK) return rc;
+    *out = new ft_tracker{ft::Tracker(std::move(m), config_from(options)), {}};
     return FT_OK;
   });
 }

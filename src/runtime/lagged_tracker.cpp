@@ -7,7 +7,10 @@
 namespace ft {
 
 LaggedTracker::LaggedTracker(const ModelBundle& bundle, const TrackerConfig& cfg, double lag_s, int max_frames, int max_markers)
-    : lead_(bundle, cfg), lag_tracker_(bundle, cfg), model_(cfg.labels), lag_s_(lag_s), cap_(max_frames), max_markers_(max_markers) {
+    : LaggedTracker(TrackerModel::load(bundle), cfg, lag_s, max_frames, max_markers) {}
+
+LaggedTracker::LaggedTracker(std::shared_ptr<const TrackerModel> model, const TrackerConfig& cfg, double lag_s, int max_frames, int max_markers)
+    : lead_(model, cfg), lag_tracker_(model, cfg), model_(cfg.labels), lag_s_(lag_s), cap_(max_frames), max_markers_(max_markers) {
   if (!(lag_s > 0) || !std::isfinite(lag_s)) throw std::invalid_argument("label lag: expected a positive number of seconds");
   if (max_frames < 1 || max_markers < 5) throw std::invalid_argument("label lag: buffer of at least 1 frame and 5 markers expected");
   slots_.resize(static_cast<size_t>(cap_) + 1);

@@ -206,6 +206,56 @@ Vec3 mirror_if(const Vec3& p, bool left) { return left ? mirror_z(p) : p; }
 
 }  // namespace
 
+// The model: networks checked and laid out once, never written after construction.
+struct TrackerModel::Nets {
+  LabellerKind kind = LabellerKind::Assignment;
+  FixedMlp<5> codes;
+  FixedMlp<25> assign;
+  FixedMlp<45> pose;
+  FixedMlp<60> centres;  // the 20 joint centres, when the bundle has them
+  bool has_centres = false;
+  float default_scale = 0.15f;
+
+  void labeller_from(const Eigen::Matrix<float, 15, 1>& x, float* out) const noexcept {
+    if (kind == LabellerKind::Codes) {
+      Eigen::Matrix<float, 5, 1> y;
+      codes.forward(x, y);
+      for (int i = 0; i < 5; ++i) out[i] = y[i];
+    } else {
+      Eigen::Matrix<float, 25, 1> y;
+      assign.forward(x, y);
+      for (int i = 0; i < 25; ++i) out[i] = y[i];
+    }
+  }
+  void pose_from(const Eigen::Matrix<float, 15, 1>& x, std::array<Eigen::Vector3f, 15>& j, float scale) const noexcept {
+    Eigen::Matrix<float, 45, 1> y;
+    pose.forward(x, y);
+    for (int k = 0; k < 15; ++k) j[k] = y.segment<3>(3 * k) * scale;
+  }
+  void centres_from(const Eigen::Matrix<float, 15, 1>& x, std::array<Eigen::Vector3f, 20>& c, float scale) const noexcept {
+    Eigen::Matrix<float, 60, 1> y;
+    centres.forward(x, y);
+    for (int k = 0; k < 20; ++k) c[k] = y.segment<3>(3 * k) * scale;
+  }
+};
+
+TrackerModel::TrackerModel(const ModelBundle& b) : nets_(std::make_unique<Nets>()) {
+  auto& n = *nets_;
+  n.kind = b.labeller_kind;
+  if (n.kind == LabellerKind::Codes) n.codes.load(b.labeller, "labeller");
+  else n.assign.load(b.labeller, "labeller");
+  n.pose.load(b.pose, "pose estimator");
+  if (b.has_centres()) {
+    n.centres.load(b.centres, "joint-centres network");
+    n.has_centres = true;
+  }
+  n.default_scale = static_cast<float>(b.default_scale);
+}
+TrackerModel::~TrackerModel() = default;
+std::shared_ptr<const TrackerModel> TrackerModel::load(const ModelBundle& b) { return std::make_shared<const TrackerModel>(b); }
+bool TrackerModel::has_centres() const noexcept { return nets_->has_centres; }
+double TrackerModel::default_scale() const noexcept { return nets_->default_scale; }
+
 constexpr int kBatch = 64;
 struct BatchScratch {
   Eigen::Matrix<float, 15, kBatch> x, xs;
@@ -219,11 +269,9 @@ struct BatchScratch {
 struct Tracker::Impl {
   TrackerConfig cfg;
   std::unique_ptr<BatchScratch> batch = std::make_unique<BatchScratch>();
-  LabellerKind kind;
-  FixedMlp<5> codes;
-  FixedMlp<25> assign;
-  FixedMlp<45> pose;
-  FixedMlp<60> centres;  // the 20 joint centres, when the bundle has them
+  std::shared_ptr<const TrackerModel> model;  // shared, immutable
+  const TrackerModel::Nets* nets = nullptr;   // model's, for the per-frame path
+  LabellerKind kind = LabellerKind::Assignment;
   bool has_centres = false;
   float scale = 0.15f, default_scale = 0.15f;
   Pose body_T_hand;
@@ -338,37 +386,14 @@ struct Tracker::Impl {
     r = (x < 0.0).select(M_PI - r, r);
     return (y < 0.0).select(-r, r);
   }
-  void labeller_from(const V15& x, float* out) const noexcept {
-    if (kind == LabellerKind::Codes) {
-      Eigen::Matrix<float, 5, 1> y;
-      codes.forward(x, y);
-      for (int i = 0; i < 5; ++i) out[i] = y[i];
-    } else {
-      Eigen::Matrix<float, 25, 1> y;
-      assign.forward(x, y);
-      for (int i = 0; i < 25; ++i) out[i] = y[i];
-    }
-  }
+  void labeller_from(const V15& x, float* out) const noexcept { nets->labeller_from(x, out); }
   void labeller_raw(const std::array<Eigen::Vector3f, 5>& c, float* out) const noexcept {
     V15 x;
     features(c, scale, x);
     labeller_from(x, out);
   }
-  void pose_from(const V15& x, std::array<Eigen::Vector3f, 15>& j) const noexcept {
-    Eigen::Matrix<float, 45, 1> y;
-    pose.forward(x, y);
-    for (int k = 0; k < 15; ++k) j[k] = y.segment<3>(3 * k) * scale;
-  }
-  void centres_from(const V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept {
-    Eigen::Matrix<float, 60, 1> y;
-    centres.forward(x, y);
-    for (int k = 0; k < 20; ++k) c[k] = y.segment<3>(3 * k) * scale;
-  }
-  void pose_raw(const std::array<Eigen::Vector3f, 5>& t, std::array<Eigen::Vector3f, 15>& j) const noexcept {
-    V15 x;
-    features(t, scale, x);
-    pose_from(x, j);
-  }
+  void pose_from(const V15& x, std::array<Eigen::Vector3f, 15>& j) const noexcept { nets->pose_from(x, j, scale); }
+  void centres_from(const V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept { nets->centres_from(x, c, scale); }
 
   bool plausible(const std::array<Eigen::Vector3f, 15>& j) const noexcept {
     for (const auto& p : j)
@@ -383,18 +408,17 @@ struct Tracker::Impl {
   }
 };
 
-Tracker::Tracker(const ModelBundle& b, const TrackerConfig& cfg) : impl_(std::make_unique<Impl>()) {
+Tracker::Tracker(const ModelBundle& b, const TrackerConfig& cfg) : Tracker(TrackerModel::load(b), cfg) {}
+
+Tracker::Tracker(std::shared_ptr<const TrackerModel> model, const TrackerConfig& cfg) : impl_(std::make_unique<Impl>()) {
+  if (!model) throw std::invalid_argument("Tracker: no model");
   auto& m = *impl_;
   m.cfg = cfg;
-  m.kind = b.labeller_kind;
-  if (m.kind == LabellerKind::Codes) m.codes.load(b.labeller, "labeller");
-  else m.assign.load(b.labeller, "labeller");
-  m.pose.load(b.pose, "pose estimator");
-  if (b.has_centres()) {
-    m.centres.load(b.centres, "joint-centres network");
-    m.has_centres = true;
-  }
-  m.scale = static_cast<float>(cfg.scale > 0 ? cfg.scale : b.default_scale);
+  m.model = std::move(model);
+  m.nets = &m.model->nets();
+  m.kind = m.nets->kind;
+  m.has_centres = m.nets->has_centres;
+  m.scale = static_cast<float>(cfg.scale > 0 ? cfg.scale : m.nets->default_scale);
   m.adaptive = !(cfg.scale > 0);
   m.default_scale = m.scale;
   m.body_T_hand = cfg.hand_T_body.inverse();
@@ -434,10 +458,9 @@ void Tracker::reset() noexcept {
 }
 
 void Tracker::pose_only(const std::array<Eigen::Vector3f, 5>& t, float scale, std::array<Eigen::Vector3f, 15>& j) const noexcept {
-  const float s = impl_->scale;
-  impl_->scale = scale;
-  impl_->pose_raw(t, j);
-  impl_->scale = s;
+  V15 x;
+  Impl::features(t, scale, x);
+  impl_->nets->pose_from(x, j, scale);
 }
 
 void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, Labels& labels,
@@ -449,10 +472,7 @@ void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, 
   m.labeller_from(x, raw);
   labels = decode_labels(m.kind, raw);
   for (int k = 0; k < 5; ++k) xs.segment<3>(3 * labels.finger_of_slot[k]) = x.segment<3>(3 * k);
-  const float s = m.scale;
-  m.scale = scale;
-  m.pose_from(xs, joints);
-  m.scale = s;
+  m.nets->pose_from(xs, joints, scale);
 }
 
 void Tracker::warm() const noexcept {
@@ -482,25 +502,26 @@ void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, 
       Impl::features(cand[start + std::min(i, k - 1)], scale, x);
       b.x.col(i) = x;
     }
-    if (m.kind == LabellerKind::Codes) m.codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
-    else m.assign.forward_batch(b.x, b.ya, b.h, b.g, b.pad.data());
+    if (m.kind == LabellerKind::Codes) m.nets->codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
+    else m.nets->assign.forward_batch(b.x, b.ya, b.h, b.g, b.pad.data());
     for (int i = 0; i < kBatch; ++i) {
       const Labels l = decode_labels(m.kind, m.kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data());
       for (int s = 0; s < 5; ++s) b.xs.block<3, 1>(3 * l.finger_of_slot[s], i) = b.x.block<3, 1>(3 * s, i);
       if (i < k) labels[start + i] = l;
     }
-    m.pose.forward_batch(b.xs, b.yp, b.h, b.g, b.pad.data());
+    m.nets->pose.forward_batch(b.xs, b.yp, b.h, b.g, b.pad.data());
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < 15; ++j) joints[start + i][j] = b.yp.block<3, 1>(3 * j, i) * scale;
   }
 }
 
 void Tracker::labeller_only(const std::array<Eigen::Vector3f, 5>& c, float scale, float* out) const noexcept {
-  const float s = impl_->scale;
-  impl_->scale = scale;
-  impl_->labeller_raw(c, out);
-  impl_->scale = s;
+  V15 x;
+  Impl::features(c, scale, x);
+  impl_->nets->labeller_from(x, out);
 }
+
+const std::shared_ptr<const TrackerModel>& Tracker::model() const noexcept { return impl_->model; }
 
 const char* tracker_flag_name(int bit) noexcept {
   static const char* names[kTrackerFlags] = {"body_lost",      "body_jump",       "tip_occluded", "extra_candidates", "low_confidence",

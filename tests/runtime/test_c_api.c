@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
   CHECK(argc == 2);
   CHECK(ft_check_version(FT_VERSION) == FT_OK);
   CHECK(ft_check_version(FT_VERSION + (1 << 16)) == FT_ERROR_VERSION);
+  /* A program built against an older minor version runs on this library; a newer one does not. */
+  CHECK(ft_check_version(FT_VERSION - (1 << 8)) == FT_OK);
+  CHECK(ft_check_version(FT_VERSION + (1 << 8)) == FT_ERROR_VERSION);
   CHECK(strstr(ft_last_error(), "does not match") != NULL);
   ft_tracker* t = NULL;
   CHECK(ft_tracker_create("/nonexistent/model", NULL, &t) == FT_ERROR_MODEL);
@@ -43,6 +46,26 @@ int main(int argc, char** argv) {
   CHECK(ft_tracker_process(t, 0, 1, pos, NULL, tips, 5, &out) == FT_ERROR_ARGUMENT);
   CHECK(ft_tracker_process(NULL, 0, 1, pos, q, tips, 5, &out) == FT_ERROR_ARGUMENT);
   CHECK(ft_tracker_reset(t) == FT_OK);
+
+  /* One shared model, two hands' trackers on it: each gives what a tracker with its own model
+   * gives; the model may be freed first (the trackers keep it). */
+  ft_model* model = NULL;
+  CHECK(ft_model_load("/nonexistent/model", &model) == FT_ERROR_MODEL && model == NULL);
+  CHECK(ft_model_load(argv[1], &model) == FT_OK && model != NULL);
+  ft_tracker *a = NULL, *b = NULL;
+  CHECK(ft_tracker_create_with_model(NULL, &o, &a) == FT_ERROR_ARGUMENT);
+  CHECK(ft_tracker_create_with_model(model, &o, &a) == FT_OK);
+  CHECK(ft_tracker_create_with_model(model, &o, &b) == FT_OK);
+  ft_model_free(model);
+  ft_frame fa, fb;
+  for (int i = 0; i < 10; ++i) {
+    CHECK(ft_tracker_process(t, i / 240.0, 1, pos, q, tips, 5, &out) == FT_OK);
+    CHECK(ft_tracker_process(a, i / 240.0, 1, pos, q, tips, 5, &fa) == FT_OK);
+    CHECK(ft_tracker_process(b, i / 240.0, 1, pos, q, tips, 5, &fb) == FT_OK);
+  }
+  CHECK(memcmp(&out, &fa, sizeof out) == 0 && memcmp(&fa, &fb, sizeof fa) == 0);
+  ft_tracker_free(a);
+  ft_tracker_free(b);
   ft_tracker_free(t);
   printf("C API: all checks passed\n");
   return 0;

@@ -2,6 +2,8 @@
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #include <gtest/gtest.h>
 
+#include <thread>
+
 #include <random>
 
 #include <atomic>
@@ -540,6 +542,49 @@ TEST(LaggedTracker, LabelsWithWhatCameAfterWithoutAllocating) {
   EXPECT_GE(acc_lag, acc_live - 1e-3);
   EXPECT_GT(acc_lag, 0.98);
   ft::test::expect_error([&] { LaggedTracker bad(model(), cfg, 0); }, {"positive"});
+}
+
+// MuJoCo's mjModel/mjData split: trackers on one shared model hold only state, and give what
+// trackers with models of their own give, also from two threads at once.
+TEST(Tracker, TrackersOnOneModelEqualTrackersOnTheirOwn) {
+  const auto s = live_take(341, 4, 0, 0.2, 0.3);
+  const auto shared = TrackerModel::load(::model());
+  const auto& t = s.capture.take;
+  auto frames = [&](Tracker& tr) {
+    std::vector<std::array<Eigen::Vector3f, 20>> joints;
+    std::vector<float> buf;
+    FrameOutput out;
+    for (size_t f = 0; f < t.frames; ++f) {
+      buf.clear();
+      for (const auto& m : t.markers)
+        if (!m.labelled && finite(m.p[f])) buf.insert(buf.end(), {float(m.p[f].x()), float(m.p[f].y()), float(m.p[f].z())});
+      tr.process(FrameInput{f / t.rate, true, t.rigid_bodies[0].world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)}, out);
+      joints.push_back(out.joints);
+    }
+    return joints;
+  };
+  Tracker own(::model(), TrackerConfig{});
+  const auto expect = frames(own);
+  Tracker a(shared, TrackerConfig{}), b(shared, TrackerConfig{});
+  EXPECT_EQ(a.model().get(), b.model().get());
+  std::vector<std::array<Eigen::Vector3f, 20>> ja, jb;
+  std::thread ta([&] { ja = frames(a); }), tb([&] { jb = frames(b); });
+  ta.join();
+  tb.join();
+  ASSERT_EQ(ja.size(), expect.size());
+  for (size_t f = 0; f < expect.size(); ++f)
+    for (int j = 0; j < 20; ++j) {
+      ASSERT_EQ(ja[f][j], expect[f][j]) << "frame " << f;
+      ASSERT_EQ(jb[f][j], expect[f][j]) << "frame " << f;
+    }
+  // The networks alone are pure: the same inputs at another scale change nothing after.
+  std::array<Eigen::Vector3f, 15> p1, p2, p3;
+  std::array<Eigen::Vector3f, 5> tips{Eigen::Vector3f(0.15f, 0, 0.04f), {0.17f, 0, 0.01f}, {0.18f, 0, 0}, {0.17f, 0, -0.02f}, {0.15f, 0, -0.04f}};
+  a.pose_only(tips, 0.18f, p1);
+  a.pose_only(tips, 0.12f, p2);
+  a.pose_only(tips, 0.18f, p3);
+  EXPECT_EQ(p1, p3);
+  EXPECT_NE(p1, p2);
 }
 
 TEST(Tracker, RefusesNetworksOfOtherSizes) {
