@@ -57,17 +57,21 @@ void need_shape(const py::array& a, std::initializer_list<py::ssize_t> shape, co
                                  }());
 }
 
+// Position and quaternion x, y, z, w -> Eigen's w-first order, normalised where it can be.
+Pose pose_xyzw(double px, double py, double pz, double qx, double qy, double qz, double qw) {
+  Pose t;
+  t.t = Vec3(px, py, pz);
+  t.q = Eigen::Quaterniond(qw, qx, qy, qz);
+  if (const double n = t.q.norm(); std::isfinite(n) && n > 0) t.q.normalize();
+  return t;
+}
+
 Pose pose_from(const Array& pos, const Array& quat_xyzw) {
   need_shape(pos, {3}, "body_pos");
   need_shape(quat_xyzw, {4}, "body_quat_xyzw");
   const double* p = pos.data();
   const double* q = quat_xyzw.data();
-  Pose t;
-  t.t = Vec3(p[0], p[1], p[2]);
-  t.q = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);  // x y z w -> Eigen's w x y z
-  const double n = t.q.norm();
-  if (std::isfinite(n) && n > 0) t.q.normalize();
-  return t;
+  return pose_xyzw(p[0], p[1], p[2], q[0], q[1], q[2], q[3]);
 }
 
 class PyTracker {
@@ -144,10 +148,7 @@ class PyTracker {
         buf_.insert(buf_.end(), {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)});
         index.push_back(static_cast<int>(i));
       }
-      Pose p;
-      p.t = Vec3(bp(f, 0), bp(f, 1), bp(f, 2));
-      p.q = Eigen::Quaterniond(bq(f, 3), bq(f, 0), bq(f, 1), bq(f, 2));
-      if (const double n = p.q.norm(); std::isfinite(n) && n > 0) p.q.normalize();
+      const Pose p = pose_xyzw(bp(f, 0), bp(f, 1), bp(f, 2), bq(f, 0), bq(f, 1), bq(f, 2), bq(f, 3));
       const bool ok = valid ? valid->at(f) : true;
       FrameInput in{tm(f), ok, p, buf_.data(), static_cast<int>(buf_.size() / 3)};
       tracker_->process(in, out);
