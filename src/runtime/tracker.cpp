@@ -271,8 +271,6 @@ struct Tracker::Impl {
   std::unique_ptr<BatchScratch> batch = std::make_unique<BatchScratch>();
   std::shared_ptr<const TrackerModel> model;  // shared, immutable
   const TrackerModel::Nets* nets = nullptr;   // model's, for the per-frame path
-  LabellerKind kind = LabellerKind::Assignment;
-  bool has_centres = false;
   float scale = 0.15f, default_scale = 0.15f;
   Pose body_T_hand;
 
@@ -416,8 +414,6 @@ Tracker::Tracker(std::shared_ptr<const TrackerModel> model, const TrackerConfig&
   m.cfg = cfg;
   m.model = std::move(model);
   m.nets = &m.model->nets();
-  m.kind = m.nets->kind;
-  m.has_centres = m.nets->has_centres;
   m.scale = static_cast<float>(cfg.scale > 0 ? cfg.scale : m.nets->default_scale);
   m.adaptive = !(cfg.scale > 0);
   m.default_scale = m.scale;
@@ -470,7 +466,7 @@ void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, 
   Impl::features(cand, scale, x);
   float raw[25];
   m.labeller_from(x, raw);
-  labels = decode_labels(m.kind, raw);
+  labels = decode_labels(m.nets->kind, raw);
   for (int k = 0; k < 5; ++k) xs.segment<3>(3 * labels.finger_of_slot[k]) = x.segment<3>(3 * k);
   m.nets->pose_from(xs, joints, scale);
 }
@@ -502,10 +498,10 @@ void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, 
       Impl::features(cand[start + std::min(i, k - 1)], scale, x);
       b.x.col(i) = x;
     }
-    if (m.kind == LabellerKind::Codes) m.nets->codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
+    if (m.nets->kind == LabellerKind::Codes) m.nets->codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
     else m.nets->assign.forward_batch(b.x, b.ya, b.h, b.g, b.pad.data());
     for (int i = 0; i < kBatch; ++i) {
-      const Labels l = decode_labels(m.kind, m.kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data());
+      const Labels l = decode_labels(m.nets->kind, m.nets->kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data());
       for (int s = 0; s < 5; ++s) b.xs.block<3, 1>(3 * l.finger_of_slot[s], i) = b.x.block<3, 1>(3 * s, i);
       if (i < k) labels[start + i] = l;
     }
@@ -541,7 +537,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   out.finger_flags.fill(0);
   out.marker_of_finger.fill(-1);
   out.confidence.fill(0);
-  out.has_centres = m.has_centres;
+  out.has_centres = m.nets->has_centres;
 
   // 1. The hand frame from the rigid body (held for a while when it is lost).
   if (in.body_valid && in.world_T_body.q.coeffs().allFinite() && finite(in.world_T_body.t)) {
@@ -664,7 +660,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
         for (int k = 0; k < 5; ++k) c[k] = m.cand[trial[k]];
         float raw[25];
         m.labeller_raw(c, raw);
-        const Labels l = decode_labels(m.kind, raw);
+        const Labels l = decode_labels(m.nets->kind, raw);
         float sum = 0;
         for (float v : l.confidence) sum += v;
         if (sum > best_conf) best_conf = sum, best = trial;
@@ -696,8 +692,8 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     float raw[25];
     Impl::features(slots, m.scale, lab_x);
     m.labeller_from(lab_x, raw);
-    lab = decode_labels(m.kind, raw);
-    if (m.kind == LabellerKind::Assignment) {
+    lab = decode_labels(m.nets->kind, raw);
+    if (m.nets->kind == LabellerKind::Assignment) {
       assignment_costs(raw, step.cost);
     } else {
       for (int k = 0; k < 5; ++k)
@@ -852,7 +848,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     // What the labeller says of the finger the track is given (its probability; for codes,
     // 1 - the distance to the code in half spacings), else the continuity's confidence.
     out.confidence[f] = !seen ? cont_conf[k]
-                        : m.kind == LabellerKind::Assignment ? std::exp(-step.cost[k][f])
+                        : m.nets->kind == LabellerKind::Assignment ? std::exp(-step.cost[k][f])
                                                              : std::clamp(1.0f - step.cost[k][f], 0.0f, 1.0f);
   }
   if (differs) out.flags |= kFlagFromHistory;
@@ -913,7 +909,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     Impl::features(tips, m.scale, x);
   }
   m.pose_from(x, j);
-  if (m.has_centres) m.centres_from(x, c);
+  if (m.nets->has_centres) m.centres_from(x, c);
   bool in_range = true;
   for (const auto& t : tips) in_range = in_range && t.norm() < 1.4f * s && t.norm() > 0.3f * s;
   if (!in_range || !m.plausible(j)) {
@@ -939,7 +935,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   if (cfg.smoothing) {
     for (int k = 0; k < 15; ++k)
       for (int a = 0; a < 3; ++a) j[k][a] = static_cast<float>(m.euro[3 * k + a].filter(j[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
-    if (m.has_centres)
+    if (m.nets->has_centres)
       for (int k = 0; k < 20; ++k)
         for (int a = 0; a < 3; ++a) c[k][a] = static_cast<float>(m.euro_c[3 * k + a].filter(c[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
   }
@@ -957,7 +953,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
                                                       in.markers[3 * m.cand_index[chosen[f]] + 2])
                                     : to_world(tips[f]);
   }
-  if (m.has_centres)
+  if (m.nets->has_centres)
     for (int k = 0; k < 20; ++k) out.centres[k] = to_world(c[k]);
 }
 
