@@ -40,6 +40,8 @@ asio::ip::address_v4 v4(const std::string& s, const char* what) {
   if (ec) throw std::invalid_argument(std::string(what) + " '" + s + "' is not an IPv4 address");
   return a;
 }
+// What a server of a newer NatNet than this client reads is asked to stream (unicast only).
+constexpr Version kAskedBitstream{4, 1, 0, 0};
 uint64_t now_ns() { return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count(); }
 }  // namespace
 
@@ -68,7 +70,12 @@ struct Client::Impl {
   ModelDef def;
   ClientStats st;
   Transport transport = Transport::Auto;
-  Version version{3, 0, 0, 0};  // guarded by mu
+  Version version{3, 0, 0, 0};  // guarded by mu; the bitstream the frames are decoded with
+  // A server of a NatNet this client cannot read (5.x) is asked, in unicast, for bitstream 4.1
+  // as the SDK's clients ask ("Bitstream,4.1", then "Bitstream" to read back what it streams).
+  enum class Ask { None, Set, Query, Refused } ask = Ask::None;
+  ServerInfo asked_info;  // the server's info while the request is pending
+  std::string refusal;    // why the server's bitstream could not be used, for the timeout
   FrameSequencer sequencer;
   std::string thread_setup;
 
@@ -104,6 +111,61 @@ struct Client::Impl {
     cmd.send_to(asio::buffer(out), server_ep, 0, ec);
   }
 
+  void send_request(const std::string& command) {
+    encode_string(kRequest, command, out);
+    boost::system::error_code ec;
+    cmd.send_to(asio::buffer(out), server_ep, 0, ec);
+  }
+
+  // The server's info, or its answer to a bitstream request, makes the stream readable.
+  void accept_server(ServerInfo si, const Version& stream) {
+    info = std::move(si);
+    version = stream;
+    sequencer.set_clock(version.at_least(3, 0) ? static_cast<double>(info.clock_frequency) : 0);
+    if (transport == Transport::Auto) transport = info.multicast && ask == Ask::None ? Transport::Multicast : Transport::Unicast;
+    have_info = true;
+    cv.notify_all();
+  }
+
+  // Answers to the bitstream request (command port, server's address checked by handle()).
+  void on_bitstream_answer(std::span<const uint8_t> pkt, const Header& h) {
+    const std::string base = "server " + asked_info.app_name + " speaks NatNet " + asked_info.natnet.str() + ", which is not supported (2.0 to 4.x)";
+    if (h.id == kUnrecognizedRequest) {
+      ask = Ask::Refused;
+      refusal = base + ", and it refused the request for bitstream " + kAskedBitstream.str() + " (unrecognised request)";
+      return;
+    }
+    if (ask == Ask::Set) {
+      // Motive answers a command with a 4-byte status (0: done) or a string.
+      if (h.size == 4) {
+        int32_t status;
+        std::memcpy(&status, pkt.data() + 4, 4);
+        if (status != 0) {
+          ask = Ask::Refused;
+          refusal = base + ", and it refused the request for bitstream " + kAskedBitstream.str() + " (status " + std::to_string(status) + ")";
+          return;
+        }
+      }
+      ask = Ask::Query;
+      send_request("Bitstream");
+      return;
+    }
+    const std::string answer = decode_string(pkt);
+    Version now{0, 0, 0, 0};
+    if (answer.rfind("Bitstream,", 0) == 0) {
+      try {
+        now = Version::parse(answer.substr(10));
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    if (!now.supported()) {
+      ask = Ask::Refused;
+      refusal = base + "; asked for bitstream " + kAskedBitstream.str() + ", it answered '" + answer.substr(0, 60) + "'";
+      return;
+    }
+    accept_server(asked_info, now);
+  }
+
   enum class Socket { Command, Data };
 
   // One datagram: from the server (its address, any port: Motive sends frames from its data
@@ -130,14 +192,22 @@ struct Client::Impl {
         switch (h.id) {
           case kServerInfo: {
             ServerInfo si = decode_server_info(pkt);
-            if (!si.natnet.supported())
-              throw NatNetError(264, "server " + si.app_name + " speaks NatNet " + si.natnet.str() + ", which is not supported (2.0 to 4.x)");
-            info = std::move(si);
-            version = info.natnet;
-            sequencer.set_clock(version.at_least(3, 0) ? static_cast<double>(info.clock_frequency) : 0);
-            if (transport == Transport::Auto) transport = info.multicast ? Transport::Multicast : Transport::Unicast;
-            have_info = true;
-            cv.notify_all();
+            if (have_info) break;  // an answer to a repeated connect: nothing new
+            if (!si.natnet.supported()) {
+              const std::string base = "server " + si.app_name + " speaks NatNet " + si.natnet.str() + ", which is not supported (2.0 to 4.x)";
+              const bool unicast = transport == Transport::Unicast || (transport == Transport::Auto && !si.multicast);
+              if (!unicast)
+                throw NatNetError(264, base + "; in unicast fingertrack asks such a server for bitstream " + kAskedBitstream.str() +
+                                           ": set Motive's Transmission Type to Unicast (or --transport unicast)");
+              if (ask == Ask::Refused) throw NatNetError(264, refusal);
+              // Asked again on every repeated connect until it answers (a datagram may be lost).
+              asked_info = std::move(si);
+              ask = Ask::Set;
+              refusal = base + ", and it did not answer the request for bitstream " + kAskedBitstream.str();
+              send_request("Bitstream," + kAskedBitstream.str());
+              break;
+            }
+            accept_server(std::move(si), si.natnet);
             break;
           }
           case kModelDef:
@@ -161,9 +231,11 @@ struct Client::Impl {
             break;
           }
           case kResponse:
+          case kUnrecognizedRequest:
+            if (!have_info && (ask == Ask::Set || ask == Ask::Query)) on_bitstream_answer(pkt, h);
+            break;
           case kMessageString:
           case kEchoResponse:
-          case kUnrecognizedRequest:
             break;
           default:
             throw NatNetError(0, "unexpected message id " + std::to_string(h.id));
@@ -323,7 +395,8 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
   if (!m.cv.wait_for(lk, std::chrono::duration<double>(m.cfg.connect_timeout_s), [&] { return m.have_info; })) {
     // Say why it may be: what did come, else the usual causes.
     std::string why;
-    if (m.st.bad_packets > 0) why = "; its answers could not be used: " + m.st.last_error;
+    if (!m.refusal.empty()) why = "; " + m.refusal;
+    else if (m.st.bad_packets > 0) why = "; its answers could not be used: " + m.st.last_error;
     else if (m.st.foreign_packets > 0) why = "; packets came from " + m.st.last_foreign + " instead (is --server that machine's address?)";
     else
       why = "; check that Motive streams (Streaming pane: Broadcast Frame Data on, Local Interface the address this machine reaches), "
@@ -369,6 +442,10 @@ ClientStats Client::stats() const {
 std::string Client::thread_setup() const {
   std::lock_guard lk(impl_->mu);
   return impl_->thread_setup;
+}
+Version Client::stream_version() const {
+  std::lock_guard lk(impl_->mu);
+  return impl_->version;
 }
 Transport Client::transport() const {
   std::lock_guard lk(impl_->mu);

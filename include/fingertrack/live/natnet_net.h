@@ -96,6 +96,9 @@ class Client {
   ClientStats stats() const;
   /// Transport in use after the handshake.
   Transport transport() const;
+  /// The bitstream frames are decoded with: the server's NatNet, or 4.1 when a server of a
+  /// newer one was asked for it in unicast (server_info().natnet stays what the server speaks).
+  Version stream_version() const;
   /// What became of the cpu/realtime requests ("" when none was made), e.g. a refusal.
   std::string thread_setup() const;
 
