@@ -28,7 +28,8 @@ void BM_DecodeMotiveFrame(benchmark::State& st) {
 }
 BENCHMARK(BM_DecodeMotiveFrame);
 
-// One OSC bundle per frame to a UDP socket on loopback that nobody reads but the kernel.
+// One frame's OSC bundles to a UDP socket on loopback that nobody reads but the kernel; args:
+// hands, largest datagram (1472: unfragmented on a 1,500-byte MTU; 4096: OscJack's buffer).
 void BM_OscBundle(benchmark::State& st) {
   boost::asio::io_context io;
   boost::asio::ip::udp::socket sink(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
@@ -36,7 +37,9 @@ void BM_OscBundle(benchmark::State& st) {
   const auto port = std::to_string(sink.local_endpoint().port());
   std::vector<std::string> sides = {"right", "left"};
   sides.resize(st.range(0));
-  ft::live::OscSender osc("127.0.0.1:" + port, sides);
+  ft::live::OscConfig cfg{"127.0.0.1:" + port, sides};
+  cfg.max_datagram = static_cast<size_t>(st.range(1));
+  ft::live::OscSender osc(cfg);
   std::vector<ft::live::HandState> hands(sides.size());
   std::array<char, 65536> buf;
   int32_t n = 0;
@@ -51,7 +54,8 @@ void BM_OscBundle(benchmark::State& st) {
     }
   }
   st.counters["errors"] = static_cast<double>(osc.errors());
+  st.counters["bundles"] = static_cast<double>(osc.bundles_per_frame());
 }
-BENCHMARK(BM_OscBundle)->Arg(1)->Arg(2);
+BENCHMARK(BM_OscBundle)->Args({1, 1472})->Args({2, 1472})->Args({1, 4096})->Args({2, 4096});
 
 }  // namespace

@@ -19,7 +19,7 @@ function(ft_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${FT_TIMEOUT})
 endfunction()
 
-ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp core/test_label_filter.cpp)
+ft_test(test_core core/test_topology.cpp core/test_rigid.cpp core/test_take.cpp core/test_label_filter.cpp core/test_joint_frames.cpp)
 ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp io/test_hostile_input.cpp)
 target_compile_definitions(test_io PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_stats.cpp sim/test_calibration.cpp)
@@ -105,6 +105,17 @@ if(FINGERTRACK_PYTHON)
   ft_expect(python.example "Pinky +PIP angle: mean [0-9.]+ deg" ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/track_python.py
             ${CMAKE_CURRENT_BINARY_DIR}/python-example.c3d --side left -o ${CMAKE_CURRENT_BINARY_DIR}/python-example.npy)
   set_tests_properties(python.example PROPERTIES FIXTURES_REQUIRED python_take ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
+endif()
+
+# The Unity binding (bindings/unity) under Debian's Mono against libfingertrack: struct layout,
+# OptiTrack plugin axes, no allocation per frame, the sample MonoBehaviour.
+find_program(FT_MCS mcs)
+find_program(FT_MONO mono)
+if(FT_MCS AND FT_MONO)
+  ft_expect(unity.binding "unity binding: all checks passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/unity/run_binding_test.sh ${PROJECT_SOURCE_DIR}
+            $<TARGET_FILE_DIR:fingertrack_c> ${PROJECT_SOURCE_DIR}/models/default ${CMAKE_CURRENT_BINARY_DIR}/unity)
+else()
+  message(WARNING "no Mono (mcs, mono): the Unity binding test is not built; scripts/deps installs mono-mcs and mono-runtime")
 endif()
 
 # Install rules and the runtime-only build (tests/install_check.sh).

@@ -28,6 +28,14 @@ cc -o "$work/track_c" "$src/examples/track_c.c" -I "$work/rt-prefix/include" -L 
 (cd "$work" && LD_LIBRARY_PATH="$libdir" ./track_c > track_c.txt) || { cat "$work/track_c.txt"; fail "the C example against the installed library"; }
 grep -q "Pinky_Tip" "$work/track_c.txt" || fail "the C example printed no joints: $(cat "$work/track_c.txt")"
 echo "runtime-only: built, installed, a C program tracked with the installed default model"
+# The Unity binding against the runtime-only library, as a game engine loads it.
+if command -v mcs > /dev/null && command -v mono > /dev/null; then
+  bash "$src/tests/unity/run_binding_test.sh" "$src" "$libdir" "$work/rt-prefix/share/fingertrack/models/default" "$work/unity" > "$work/unity.txt" \
+    || { cat "$work/unity.txt"; fail "the Unity binding against the runtime-only library"; }
+  echo "runtime-only: the Unity binding (Mono) tracked with the installed library and model"
+else
+  fail "no Mono (mcs, mono) to check the Unity binding: scripts/deps installs mono-mcs and mono-runtime"
+fi
 # 2. The full build, installed.
 cmake --install "$full" --prefix "$work/prefix" > /dev/null
 [ -x "$work/prefix/bin/fingertrack" ] || fail "no installed CLI"

@@ -21,7 +21,8 @@ struct ServeArgs {
   bool smooth = false, quiet = false, realtime = false, spin = false;
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
   double label_lag_ms = 0;
-  int cpu = -1;
+  int cpu = -1, osc_every = 1;
+  size_t osc_max_bytes = 1472;
 };
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
@@ -40,9 +41,13 @@ void add_serve(CLI::App& app, Runner& run) {
   auto* src = c->add_option("--natnet", a->natnet, "address of the NatNet server (Motive), e.g. 127.0.0.1");
   c->add_option("--replay", a->replay, "instead of --natnet: replay these takes in-process (looping) and track them")->excludes(src);
   c->add_option("--model", a->model, "model directory (default: models/default)");
-  c->add_option("--osc", a->osc, "send OSC bundles to HOST:PORT (see docs/live.md for the addresses)");
+  c->add_option("--osc", a->osc, "send OSC bundles to HOST:PORT (addresses in docs/osc.md)");
   c->add_option("--osc-points", a->osc_points, "what OSC and the browser get as joints: centres (joint centres where the model predicts them, else markers) or markers")
       ->check(CLI::IsMember({"centres", "markers"}));
+  c->add_option("--osc-every", a->osc_every, "send OSC for every Nth frame only (e.g. 4: 60 Hz of a 240 Hz stream)")->check(CLI::PositiveNumber);
+  c->add_option("--osc-max-bytes", a->osc_max_bytes,
+                 "largest OSC datagram: 1472 (default) crosses a 1,500-byte MTU unfragmented; 4096 sends a hand per bundle, for a receiver on this machine (OscJack reads up to 4,096)")
+      ->check(CLI::Range(size_t(700), size_t(65507)));
   c->add_option("--osc-frame", a->osc_frame, "coordinates in OSC: motive (right-handed, y up) or unity (x mirrored)")->check(CLI::IsMember({"motive", "unity"}));
   c->add_option("--http", a->http, "port of the browser hand and /status, 0 for any free port, or off");
   c->add_option("--bind", a->bind, "address the web server listens on (127.0.0.1: this machine only)");
@@ -114,6 +119,8 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.label_lag_s = a->label_lag_ms / 1000;
       cfg.osc = a->osc;
       cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
+      cfg.osc_every = a->osc_every;
+      cfg.osc_max_bytes = a->osc_max_bytes;
       cfg.osc_points = a->osc_points == "markers" ? live::OscPoints::Markers : live::OscPoints::Centres;
       cfg.http_bind = a->bind;
       cfg.allow_origins = a->allow_origins;

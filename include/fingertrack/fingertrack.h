@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 #define FT_VERSION_MAJOR 0
-#define FT_VERSION_MINOR 3
+#define FT_VERSION_MINOR 4
 #define FT_VERSION_PATCH 0
 #define FT_VERSION ((FT_VERSION_MAJOR << 16) | (FT_VERSION_MINOR << 8) | FT_VERSION_PATCH)
 
@@ -87,6 +87,11 @@ FT_API void ft_tracker_free(ft_tracker* tracker);
 FT_API int ft_tracker_process(ft_tracker* tracker, double time, int body_valid, const float* body_position,
                               const float* body_xyzw, const float* markers, int marker_count, ft_frame* out);
 FT_API int ft_tracker_reset(ft_tracker* tracker);
+/* (0.4) Rotations (x y z w, 4 floats each, joint order) of the bones that start at each of 20
+ * joints given as 60 floats (e.g. ft_frame.centres), in the joints' frame: x along the bone to the
+ * next joint, y towards the back of the hand, z = x cross y; a tip takes its last bone's. What
+ * serve sends over OSC (docs/osc.md). Allocation-free. */
+FT_API int ft_bone_rotations(const float* joints, int left_hand, float* out_xyzw);
 
 #ifdef __cplusplus
 }

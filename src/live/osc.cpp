@@ -1,6 +1,6 @@
-// OSC bundles with liblo. liblo builds the bundle once, with every message and argument, and
-// serialises it; the byte offset of each message's arguments in that datagram is recorded, and
-// each frame only rewrites those big-endian 4-byte arguments and sends the datagram on a
+// OSC bundles with liblo. liblo builds the bundles once, with every message and argument, and
+// serialises them; the byte offset of each message's arguments in those datagrams is recorded,
+// and each frame only rewrites those big-endian arguments and sends the datagrams on a
 // connected socket. (liblo's lo_send_bundle allocates per message and per send, 6.7 us a
 // bundle; re-serialising our messages every frame cost 2-5 us of the 8-10 us a frame takes in
 // serve; a connected socket skips the route lookup of every sendto.)
@@ -10,12 +10,17 @@
 #include <arpa/inet.h>
 #include <netdb.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
+#include "fingertrack/joint_frames.h"
 #include "fingertrack/topology.h"
 
 namespace ft::live {
@@ -46,26 +51,47 @@ uint32_t get_u32(const std::vector<char>& w, size_t at) {
 }
 size_t padded(size_t n) { return (n + 4) & ~size_t(3); }  // a string and its NUL, to a multiple of 4
 
-lo_message make(int floats, int ints) {
-  lo_message m = lo_message_new();
-  for (int i = 0; i < floats; ++i) lo_message_add_float(m, 0.f);
-  for (int i = 0; i < ints; ++i) lo_message_add_int32(m, 0);
-  return m;
+// One message of the scheme: its address and argument types (OSC type tags without the ',').
+struct Msg {
+  std::string path, types;
+  size_t size() const {  // as an element of a bundle: size prefix, padded path and tags, arguments
+    size_t args = 0;
+    for (char c : types) args += c == 't' ? 8 : 4;
+    return 4 + padded(path.size()) + padded(types.size() + 1) + args;
+  }
+};
+
+// OSC time tag (NTP: seconds since 1900 and a 32-bit fraction) of the wall clock now.
+inline void put_timetag_now(char* p) noexcept {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const uint64_t secs = static_cast<uint64_t>(ns / 1000000000) + 2208988800ull;
+  const uint64_t frac = (static_cast<uint64_t>(ns % 1000000000) << 32) / 1000000000ull;
+  put_u32(p, static_cast<uint32_t>(secs));
+  put_u32(p + 4, static_cast<uint32_t>(frac));
 }
 }  // namespace
 
 struct OscSender::Impl {
+  OscConfig cfg;
   int fd = -1;
-  std::vector<char> wire;  // the serialised bundle; frames rewrite its arguments in place
-  OscFrame frame = OscFrame::Motive;
-  OscPoints points = OscPoints::Centres;
-  // Offset in wire of the first argument of each message.
-  size_t header = 0;
-  struct HandArgs {
-    size_t joints, body, confidence, flags;
-    std::array<size_t, kJoints> joint;
+  std::vector<Msg> msgs;
+  std::vector<std::vector<char>> wires;  // the serialised bundles; frames rewrite their arguments in place
+  struct Slot {
+    size_t wire, at;  // which bundle, offset of the message's first argument in it
   };
-  std::vector<HandArgs> hands;
+  std::vector<Slot> slot;  // per message
+  size_t frame_msg = 0, time_msg = 0;
+  struct HandMsgs {
+    bool left = false;
+    size_t body = 0, body_rot = 0, flags = 0;
+    std::array<size_t, kFingers> finger{};
+    std::array<size_t, kJoints> pos{}, rot{};
+  };
+  std::vector<HandMsgs> hands;
+  uint64_t calls = 0;
+  // All bundles of a frame go out in one sendmmsg() (one system call, not one per bundle).
+  std::vector<iovec> iov;
+  std::vector<mmsghdr> mm;
 
   int warm_fd = -1;  // a loopback socket of our own (the target's address family) that warm() sends to
   sockaddr_storage warm_to{};
@@ -74,19 +100,72 @@ struct OscSender::Impl {
     if (fd >= 0) ::close(fd);
     if (warm_fd >= 0) ::close(warm_fd);
   }
+  char* arg(size_t msg) noexcept { return wires[slot[msg].wire].data() + slot[msg].at; }
+  size_t add(std::string path, std::string types) {
+    msgs.push_back({std::move(path), std::move(types)});
+    return msgs.size() - 1;
+  }
 };
 
 OscSender::OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame, OscPoints points)
-    : impl_(std::make_unique<Impl>()) {
-  impl_->points = points;
+    : OscSender(OscConfig{target, hands, frame, points}) {}
+
+OscSender::OscSender(OscConfig cfg) : impl_(std::make_unique<Impl>()) {
+  auto& m = *impl_;
+  const std::string target = cfg.target;
+  if (cfg.every < 1) throw std::invalid_argument("OSC: send every " + std::to_string(cfg.every) + " frames: expected 1 or more");
   const auto colon = target.rfind(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == target.size())
     throw std::invalid_argument("OSC target '" + target + "': expected HOST:PORT, e.g. 127.0.0.1:9000");
   const std::string host = target.substr(0, colon), port = target.substr(colon + 1);
   for (char c : port)
     if (c < '0' || c > '9') throw std::invalid_argument("OSC target '" + target + "': port '" + port + "' is not a number");
-  auto& m = *impl_;
-  m.frame = frame;
+  for (const auto& h : cfg.hands)
+    if (h != "right" && h != "left") throw std::invalid_argument("OSC: hand '" + h + "': expected right or left");
+  m.cfg = std::move(cfg);
+
+  // The scheme (docs/osc.md), in groups that stay in one bundle: the frame, then per hand its
+  // body and flags, then per finger its confidence, flags and joints.
+  std::vector<std::vector<size_t>> groups;
+  m.frame_msg = m.add("/fingertrack/frame", "iiii");  // frame, hands, timestamp s, µs
+  m.time_msg = m.add("/fingertrack/time", "t");       // wall clock when sent
+  groups.push_back({m.frame_msg, m.time_msg});
+  for (const auto& h : m.cfg.hands) {
+    Impl::HandMsgs hm;
+    hm.left = h == "left";
+    const std::string base = "/fingertrack/" + h + "/";
+    hm.body = m.add(base + "body", "fff");
+    hm.body_rot = m.add(base + "body/rot", "ffff");
+    hm.flags = m.add(base + "flags", "i");
+    groups.push_back({hm.body, hm.body_rot, hm.flags});
+    for (int f = 0; f < kFingers; ++f) {
+      hm.finger[f] = m.add(base + "finger/" + std::string(finger_name(f)), "fi");
+      std::vector<size_t> g{hm.finger[f]};
+      for (int k = 0; k < kLevels; ++k) {
+        const int j = joint_index(f, k);
+        hm.pos[j] = m.add(base + "joint/" + joint_name(j), "fff");
+        hm.rot[j] = m.add(base + "joint/" + joint_name(j) + "/rot", "ffff");
+        g.push_back(hm.pos[j]);
+        g.push_back(hm.rot[j]);
+      }
+      groups.push_back(std::move(g));
+    }
+    m.hands.push_back(hm);
+  }
+  // Groups packed in order into bundles of at most max_datagram bytes ("#bundle", time tag).
+  std::vector<std::vector<size_t>> bundles;
+  size_t fill = 0;
+  for (const auto& g : groups) {
+    size_t bytes = 0;
+    for (size_t i : g) bytes += m.msgs[i].size();
+    if (16 + bytes > m.cfg.max_datagram)
+      throw std::invalid_argument("OSC: datagrams of at most " + std::to_string(m.cfg.max_datagram) + " bytes cannot hold " + m.msgs[g[0]].path + " and its messages (" +
+                                  std::to_string(16 + bytes) + " bytes)");
+    if (bundles.empty() || fill + bytes > m.cfg.max_datagram) bundles.emplace_back(), fill = 16;
+    bundles.back().insert(bundles.back().end(), g.begin(), g.end());
+    fill += bytes;
+  }
+
   addrinfo hints{}, *res = nullptr;
   hints.ai_socktype = SOCK_DGRAM;
   if (getaddrinfo(host.c_str(), port.c_str(), &hints, &res) != 0 || !res) throw std::invalid_argument("OSC target '" + target + "': cannot resolve " + host);
@@ -114,71 +193,66 @@ OscSender::OscSender(const std::string& target, const std::vector<std::string>& 
       ::getsockname(m.warm_fd, reinterpret_cast<sockaddr*>(&m.warm_to), &m.warm_len) != 0)
     throw std::runtime_error(std::string("OSC: cannot open a loopback socket for warm(): ") + std::strerror(errno));
 
-  // The bundle, built and serialised by liblo once. Paths must outlive the bundle.
-  std::vector<std::string> paths{"/fingertrack/frame"};
-  for (const auto& h : hands) {
-    for (const char* s : {"joints", "body", "confidence", "flags"}) paths.push_back("/fingertrack/" + h + "/" + s);
-    for (int j = 0; j < kJoints; ++j) paths.push_back("/fingertrack/" + h + "/joint/" + joint_name(j));
+  // Each bundle built and serialised by liblo once; then walked (OSC 1.0: "#bundle", time tag,
+  // size-prefixed messages of padded path, padded type tag, arguments) to record where each
+  // message's arguments start.
+  m.slot.resize(m.msgs.size());
+  for (size_t b = 0; b < bundles.size(); ++b) {
+    lo_bundle bundle = lo_bundle_new(LO_TT_IMMEDIATE);
+    for (size_t i : bundles[b]) {
+      lo_message msg = lo_message_new();
+      for (char c : m.msgs[i].types) {
+        if (c == 'i') lo_message_add_int32(msg, 0);
+        else if (c == 'f') lo_message_add_float(msg, 0.f);
+        else lo_message_add_timetag(msg, LO_TT_IMMEDIATE);
+      }
+      lo_bundle_add_message(bundle, m.msgs[i].path.c_str(), msg);  // the path must outlive the bundle: msgs does
+    }
+    std::vector<char> wire(lo_bundle_length(bundle));
+    size_t len = wire.size();
+    const bool ok = lo_bundle_serialise(bundle, wire.data(), &len) != nullptr && len == wire.size();
+    lo_bundle_free_recursive(bundle);  // frees the messages too
+    if (!ok) throw std::runtime_error("OSC: liblo could not serialise a bundle");
+    size_t at = 16;
+    for (size_t i : bundles[b]) {
+      if (at + 4 > len) throw std::logic_error("OSC: bundle shorter than its messages");
+      const size_t size = get_u32(wire, at), msg = at + 4;
+      const char* path = wire.data() + msg;
+      const size_t tt = msg + padded(std::strlen(path));
+      if (path != m.msgs[i].path || wire.data() + tt != "," + m.msgs[i].types)
+        throw std::logic_error("OSC: unexpected layout of liblo's bundle at message " + m.msgs[i].path);
+      m.slot[i] = {b, tt + padded(m.msgs[i].types.size() + 1)};
+      at = msg + size;
+    }
+    if (at != len) throw std::logic_error("OSC: bundle longer than its messages");
+    m.wires.push_back(std::move(wire));
   }
-  lo_bundle bundle = lo_bundle_new(LO_TT_IMMEDIATE);
-  std::vector<std::string> types;  // what each message's type tag must read, to check the walk below
-  auto add = [&](lo_message msg) {
-    lo_bundle_add_message(bundle, paths[types.size()].c_str(), msg);
-    types.push_back(std::string(",") + lo_message_get_types(msg));
-  };
-  lo_message header = lo_message_new();  // i frame, f timestamp, i hands
-  lo_message_add_int32(header, 0);
-  lo_message_add_float(header, 0.f);
-  lo_message_add_int32(header, static_cast<int32_t>(hands.size()));
-  add(header);
-  for (size_t k = 0; k < hands.size(); ++k) {
-    add(make(3 * kJoints, 0));  // joints
-    add(make(7, 1));            // body: position, quaternion, valid
-    add(make(kFingers, 0));     // confidence
-    add(make(0, 1 + kFingers)); // flags: hand, then per finger
-    for (int j = 0; j < kJoints; ++j) add(make(3, 0));
-  }
-  m.wire.resize(lo_bundle_length(bundle));
-  size_t len = m.wire.size();
-  const bool ok = lo_bundle_serialise(bundle, m.wire.data(), &len) != nullptr && len == m.wire.size();
-  lo_bundle_free_recursive(bundle);  // frees the messages too
-  if (!ok) throw std::runtime_error("OSC: liblo could not serialise the bundle");
-
-  // Walk the datagram (OSC 1.0: "#bundle", time tag, then size-prefixed messages of padded
-  // path, padded type tag, arguments) and record where each message's arguments start.
-  std::vector<size_t> args;
-  size_t at = 16;
-  for (size_t i = 0; i < types.size(); ++i) {
-    if (at + 4 > len) throw std::logic_error("OSC: bundle shorter than its messages");
-    const size_t size = get_u32(m.wire, at), msg = at + 4;
-    const char* path = m.wire.data() + msg;
-    const size_t tt = msg + padded(std::strlen(path));
-    if (path != paths[i] || m.wire.data() + tt != types[i]) throw std::logic_error("OSC: unexpected layout of liblo's bundle at message " + paths[i]);
-    args.push_back(tt + padded(types[i].size()));
-    at = msg + size;
-  }
-  if (at != len) throw std::logic_error("OSC: bundle longer than its messages");
-  size_t i = 0;
-  m.header = args[i++];
-  for (size_t k = 0; k < hands.size(); ++k) {
-    Impl::HandArgs ha;
-    ha.joints = args[i++];
-    ha.body = args[i++];
-    ha.confidence = args[i++];
-    ha.flags = args[i++];
-    for (int j = 0; j < kJoints; ++j) ha.joint[j] = args[i++];
-    m.hands.push_back(ha);
+  m.iov.resize(m.wires.size());
+  m.mm.resize(m.wires.size());
+  for (size_t b = 0; b < m.wires.size(); ++b) {
+    m.iov[b] = {m.wires[b].data(), m.wires[b].size()};
+    m.mm[b] = {};
+    m.mm[b].msg_hdr.msg_iov = &m.iov[b];
+    m.mm[b].msg_hdr.msg_iovlen = 1;
   }
 }
 
 OscSender::~OscSender() = default;
 
+size_t OscSender::bundles_per_frame() const { return impl_->wires.size(); }
+size_t OscSender::largest_bundle() const {
+  size_t n = 0;
+  for (const auto& w : impl_->wires) n = std::max(n, w.size());
+  return n;
+}
+
 void OscSender::warm() noexcept {
   auto& m = *impl_;
-  // The same datagram through the same socket to our own port: udp_sendmsg, the loopback
+  // The first bundle through the same socket to our own port: udp_sendmsg, the loopback
   // device and the receive path run as for a frame (an explicit address on a connected UDP
   // socket is allowed); then drained, so the socket never fills.
-  if (::sendto(m.fd, m.wire.data(), m.wire.size(), 0, reinterpret_cast<const sockaddr*>(&m.warm_to), m.warm_len) > 0) bump(warmed_);
+  const auto& w = m.wires.front();
+  if (::sendto(m.fd, w.data(), w.size(), 0, reinterpret_cast<const sockaddr*>(&m.warm_to), m.warm_len) > 0) bump(warmed_);
   char b[16];
   while (::recv(m.warm_fd, b, sizeof b, MSG_DONTWAIT) > 0) {
   }
@@ -186,39 +260,75 @@ void OscSender::warm() noexcept {
 
 bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<HandState>& hands) {
   auto& m = *impl_;
-  char* w = m.wire.data();
-  const float sx = m.frame == OscFrame::Unity ? -1.f : 1.f;  // Unity: mirror x (left-handed, y up)
-  put_i(w + m.header, frame_number);
-  put_f(w + m.header + 4, static_cast<float>(timestamp));
+  if (m.calls++ % static_cast<uint64_t>(m.cfg.every) != 0) {
+    bump(skipped_);
+    return true;
+  }
+  // Unity: x mirrored (left-handed, y up), rotations as OptiTrack's Unity plugin gives them
+  // (-qx, qy, qz, -qw): the same rotation as the mirror (qx, -qy, -qz, qw), the same numbers
+  // as the plugin.
+  const bool unity = m.cfg.frame == OscFrame::Unity;
+  const float sx = unity ? -1.f : 1.f;
+  auto put_q = [unity](char* p, float x, float y, float z, float w) noexcept {
+    const float v[4] = {unity ? -x : x, y, z, unity ? -w : w};
+    for (int c = 0; c < 4; ++c) put_f(p + 4 * c, v[c]);
+  };
+  {
+    char* a = m.arg(m.frame_msg);
+    put_i(a, frame_number);
+    put_i(a + 4, static_cast<int32_t>(m.hands.size()));
+    // Motive's timestamp as whole seconds and microseconds: exact for 68 years of uptime,
+    // where a float32 loses a 240 Hz frame after ~10 hours.
+    int64_t us = std::isfinite(timestamp) && timestamp > 0 && timestamp < 2e9 ? static_cast<int64_t>(std::llround(timestamp * 1e6)) : 0;
+    put_i(a + 8, static_cast<int32_t>(us / 1000000));
+    put_i(a + 12, static_cast<int32_t>(us % 1000000));
+    put_timetag_now(m.arg(m.time_msg));
+  }
   for (size_t k = 0; k < m.hands.size() && k < hands.size(); ++k) {
     const auto& hs = hands[k];
-    const auto& ha = m.hands[k];
-    const bool centres = m.points == OscPoints::Centres && hs.out.has_centres;
-    for (int j = 0; j < kJoints; ++j) {
-      const Eigen::Vector3f& p = centres ? hs.out.centres[j] : hs.out.joints[j];
-      const float v[3] = {sx * p.x(), p.y(), p.z()};
-      for (int c = 0; c < 3; ++c) {
-        put_f(w + ha.joints + 4 * (3 * j + c), v[c]);
-        put_f(w + ha.joint[j] + 4 * c, v[c]);
-      }
-    }
+    const auto& hm = m.hands[k];
     const Pose& b = hs.world_T_body;
-    const float v[7] = {sx * float(b.t.x()), float(b.t.y()), float(b.t.z()), float(b.q.x()), sx * float(b.q.y()), sx * float(b.q.z()), float(b.q.w())};
-    for (int c = 0; c < 7; ++c) put_f(w + ha.body + 4 * c, v[c]);
-    put_i(w + ha.body + 28, hs.body_valid ? 1 : 0);
-    for (int c = 0; c < kFingers; ++c) put_f(w + ha.confidence + 4 * c, hs.out.confidence[c]);
-    put_i(w + ha.flags, static_cast<int32_t>(hs.out.flags));
-    for (int c = 0; c < kFingers; ++c) put_i(w + ha.flags + 4 * (1 + c), static_cast<int32_t>(hs.out.finger_flags[c]));
+    char* a = m.arg(hm.body);
+    put_f(a, sx * float(b.t.x())), put_f(a + 4, float(b.t.y())), put_f(a + 8, float(b.t.z()));
+    put_q(m.arg(hm.body_rot), float(b.q.x()), float(b.q.y()), float(b.q.z()), float(b.q.w()));
+    put_i(m.arg(hm.flags), static_cast<int32_t>(hs.out.flags));
+    for (int f = 0; f < kFingers; ++f) {
+      char* fa = m.arg(hm.finger[f]);
+      put_f(fa, hs.out.confidence[f]);
+      put_i(fa + 4, static_cast<int32_t>(hs.out.finger_flags[f]));
+    }
+    const bool centres = m.cfg.points == OscPoints::Centres && hs.out.has_centres;
+    const auto& pts = centres ? hs.out.centres : hs.out.joints;
+    const auto rot = bone_rotations(pts, hm.left);
+    for (int j = 0; j < kJoints; ++j) {
+      char* pa = m.arg(hm.pos[j]);
+      put_f(pa, sx * pts[j].x()), put_f(pa + 4, pts[j].y()), put_f(pa + 8, pts[j].z());
+      put_q(m.arg(hm.rot[j]), rot[j].x(), rot[j].y(), rot[j].z(), rot[j].w());
+    }
   }
-  ssize_t n = ::send(m.fd, w, m.wire.size(), 0);
-  // A connected socket reports an earlier datagram's ICMP "port unreachable" (no receiver yet)
-  // on the next send, which then did not go out: send it again.
-  if (n < 0 && errno == ECONNREFUSED) n = ::send(m.fd, w, m.wire.size(), 0);
-  if (n != static_cast<ssize_t>(m.wire.size())) {
-    bump(errors_);
+  const unsigned total = static_cast<unsigned>(m.mm.size());
+  unsigned done = 0;
+  bool retried = false;
+  while (done < total) {
+    const int n = ::sendmmsg(m.fd, m.mm.data() + done, total - done, 0);
+    if (n > 0) {
+      done += static_cast<unsigned>(n);
+      continue;
+    }
+    // A connected socket reports an earlier datagram's ICMP "port unreachable" (no receiver
+    // yet) on the next send, which then did not go out: send it again, once.
+    if (n < 0 && errno == ECONNREFUSED && !retried) {
+      retried = true;
+      continue;
+    }
+    break;
+  }
+  bump(sent_, done);
+  if (done < total) {
+    bump(errors_, total - done);
     return false;
   }
-  bump(sent_);
+  bump(frames_);
   return true;
 }
 

@@ -375,7 +375,15 @@ struct Service::Impl {
     }
     j["hands"] = ha;
     if (osc)
-      j["osc"] = {{"target", cfg.osc},           {"bundles_sent", osc->sent()}, {"errors", osc->errors()}, {"warm_sends", osc->warmed()},
+      j["osc"] = {{"target", cfg.osc},
+                  {"frames_sent", osc->frames()},
+                  {"bundles_sent", osc->sent()},
+                  {"frames_skipped", osc->skipped()},
+                  {"every", cfg.osc_every},
+                  {"bundles_per_frame", osc->bundles_per_frame()},
+                  {"largest_bundle_bytes", osc->largest_bundle()},
+                  {"errors", osc->errors()},
+                  {"warm_sends", osc->warmed()},
                   {"points", points_name()}};
     j["viewers"] = web ? web->viewers() : 0;
     if (web) {
@@ -386,7 +394,7 @@ struct Service::Impl {
     j["rss_mb"] = resident_mb();
     const auto si = client.server_info();
     if (const auto ts = client.thread_setup(); !ts.empty()) j["thread"] = ts;
-    j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
+    j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"bitstream", client.stream_version().str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
                    {"address", cfg.natnet.server}};
     return json_dump(j);
   }
@@ -400,7 +408,7 @@ void Service::start() {
   if (!m.cfg.osc.empty()) {
     std::vector<std::string> sides;
     for (const auto& h : m.cfg.hands) sides.push_back(h.side);
-    m.osc = std::make_unique<OscSender>(m.cfg.osc, sides, m.cfg.osc_frame, m.cfg.osc_points);
+    m.osc = std::make_unique<OscSender>(OscConfig{m.cfg.osc, sides, m.cfg.osc_frame, m.cfg.osc_points, m.cfg.osc_every, m.cfg.osc_max_bytes});
   }
   if (m.cfg.http_port >= 0) {
     WebConfig wc;

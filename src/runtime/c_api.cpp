@@ -5,6 +5,7 @@
 
 #include "fingertrack/bundle.h"
 #include "fingertrack/fingertrack.h"
+#include "fingertrack/joint_frames.h"
 #include "fingertrack/tracker.h"
 
 // The public flags are the tracker's: one definition, checked here.
@@ -152,6 +153,20 @@ int ft_tracker_process(ft_tracker* t, double time, int body_valid, const float* 
 int ft_tracker_reset(ft_tracker* t) {
   if (!t) return fail(FT_ERROR_ARGUMENT, "ft_tracker_reset: tracker is NULL");
   t->tracker.reset();
+  return FT_OK;
+}
+
+int ft_bone_rotations(const float* joints, int left_hand, float* out) {
+  if (!joints || !out) return fail(FT_ERROR_ARGUMENT, "ft_bone_rotations: joints or out is NULL");
+  std::array<Eigen::Vector3f, 20> p;
+  for (int j = 0; j < 20; ++j) p[j] = Eigen::Vector3f(joints[3 * j], joints[3 * j + 1], joints[3 * j + 2]);
+  const auto r = ft::bone_rotations(p, left_hand != 0);
+  for (int j = 0; j < 20; ++j) {
+    out[4 * j] = r[j].x();
+    out[4 * j + 1] = r[j].y();
+    out[4 * j + 2] = r[j].z();
+    out[4 * j + 3] = r[j].w();
+  }
   return FT_OK;
 }
 

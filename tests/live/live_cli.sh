@@ -29,11 +29,16 @@ frames=$(sed -n 's/.*"frames_in":\([0-9]*\).*/\1/p' report.json)
 grep -q '"dropped":0' report.json || fail "frames dropped: $(cat report.json)"
 grep -q '"natnet":"4.3"' report.json || fail "not NatNet 4.3: $(cat report.json)"
 grep -q '"transport":"multicast"' report.json || fail "not multicast"
-grep -q " /fingertrack/right/joints f\{60\} " osc.txt || fail "no /fingertrack/right/joints with 60 floats in oscdump's output"
+grep -q " /fingertrack/right/joint/Thumb_CMC fff " osc.txt || fail "no /fingertrack/right/joint/Thumb_CMC in oscdump's output"
 grep -q " /fingertrack/left/joint/Index_Tip fff " osc.txt || fail "no left Index_Tip"
-grep -q " /fingertrack/frame ifi " osc.txt || fail "no frame header"
-grep -q " /fingertrack/right/flags iiiiii " osc.txt || fail "no flags"
-echo "multicast: $frames frames, $(grep -c ' /fingertrack/frame ' osc.txt) OSC bundles received by oscdump"
+grep -q " /fingertrack/left/joint/Index_Tip/rot ffff " osc.txt || fail "no left Index_Tip rotation"
+grep -q " /fingertrack/frame iiii " osc.txt || fail "no frame header"
+grep -q " /fingertrack/time t " osc.txt || fail "no time tag"
+grep -q " /fingertrack/right/flags i " osc.txt || fail "no flags"
+grep -q " /fingertrack/right/finger/Pinky fi " osc.txt || fail "no finger message"
+grep -q '"largest_bundle_bytes":[0-9]\{3,4\}' report.json || fail "no bundle size in the report"
+sed -n 's/.*"largest_bundle_bytes":\([0-9]*\).*/\1/p' report.json | awk '$1 > 1472 { exit 1 }' || fail "a bundle over 1,472 bytes"
+echo "multicast: $frames frames, $(grep -c ' /fingertrack/frame ' osc.txt) OSC frames received by oscdump"
 
 # Unicast, as Motive's Unicast setting: the client follows the server info; NatNet 3.0. serve
 # busy-polls with warm-ups (the OSC target need not listen: warm-ups never reach it), and

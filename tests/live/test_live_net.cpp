@@ -5,11 +5,18 @@
 
 #include <utility>  // Boost 1.74 Asio uses std::exchange without including it (C++20)
 #include <boost/asio.hpp>
+#include <algorithm>
+#include <arpa/inet.h>
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <cstring>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "fingertrack/bundle.h"
+#include "fingertrack/joint_frames.h"
 #include "fingertrack/live/natnet_net.h"
 #include "fingertrack/live/osc.h"
 #include "fingertrack/live/service.h"
@@ -171,9 +178,133 @@ TEST(LiveNet, AnUnsupportedServerVersionIsNamed) {
     client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
     FAIL() << "took a NatNet 5.0 server";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("server Motive speaks NatNet 5.0, which is not supported (2.0 to 4.x)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("server Motive speaks NatNet 5.0, which is not supported (2.0 to 4.x); in unicast fingertrack asks"), std::string::npos) << e.what();
   }
   answer.join();
+}
+
+// A fake Motive of NatNet 5.0 in unicast: answers a connect with its info, a bitstream
+// request as told (accept: a 4-byte status 0 and then "Bitstream,4.1" when asked; else
+// unrecognised), model definitions, and once switched streams 4.1 frames to the client.
+struct FakeNewServer {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket s;
+  std::thread th;
+  std::atomic<bool> stop{false};
+  std::vector<std::string> requests;  // what the client asked, in order (read after join)
+  FakeNewServer(uint16_t port, bool accept)
+      : s(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address_v4("127.0.0.1"), port)) {
+    s.non_blocking(true);
+    th = std::thread([this, accept] {
+      std::array<uint8_t, 4096> buf;
+      std::vector<uint8_t> out;
+      boost::asio::ip::udp::endpoint from, client;
+      natnet::Version streams{5, 0, 0, 0};
+      int32_t frame = 0;
+      auto next = std::chrono::steady_clock::now();
+      while (!stop) {
+        boost::system::error_code ec;
+        const size_t n = s.receive_from(boost::asio::buffer(buf), from, 0, ec);
+        if (!ec) {
+          const std::span<const uint8_t> pkt(buf.data(), n);
+          const auto h = natnet::read_header(pkt);
+          out.clear();
+          if (h.id == natnet::kConnect) {
+            natnet::ServerInfo si;
+            si.app_name = "Motive";
+            si.natnet = {5, 0, 0, 0};
+            si.multicast = false;
+            natnet::encode_server_info(si, out);
+            client = from;
+          } else if (h.id == natnet::kRequest) {
+            const std::string c = natnet::decode_string(pkt);
+            requests.push_back(c);
+            if (!accept) {
+              natnet::encode_empty(natnet::kUnrecognizedRequest, out);
+            } else if (c == "Bitstream,4.1") {
+              streams = {4, 1, 0, 0};
+              const int32_t ok = 0;
+              natnet::encode_empty(natnet::kResponse, out);
+              out.resize(8);
+              out[2] = 4;
+              std::memcpy(out.data() + 4, &ok, 4);
+            } else if (c == "Bitstream") {
+              natnet::encode_string(natnet::kResponse, "Bitstream," + streams.str(), out);
+            }
+          } else if (h.id == natnet::kRequestModelDef && streams.major == 4) {
+            natnet::encode_model_def(natnet::ModelDef{}, streams, out);
+          }
+          if (!out.empty()) s.send_to(boost::asio::buffer(out), from, 0, ec);
+        }
+        if (streams.major == 4 && client.port() != 0 && std::chrono::steady_clock::now() >= next) {
+          natnet::Frame f;
+          f.frame_number = ++frame;
+          f.timestamp = frame / 240.0;
+          f.stamp_transmit = static_cast<uint64_t>(frame) * 4166667;
+          natnet::RigidBody b;
+          b.id = 1;
+          b.pos = {0.1f, 0.2f, 0.3f};
+          f.rigid_bodies.push_back(b);
+          natnet::encode_frame(f, streams, out);
+          s.send_to(boost::asio::buffer(out), client, 0, ec);
+          next += 4ms;
+        }
+        if (ec == boost::asio::error::would_block) std::this_thread::sleep_for(200us);
+      }
+    });
+  }
+  void finish() {
+    stop = true;
+    if (th.joinable()) th.join();
+  }
+  ~FakeNewServer() { finish(); }
+};
+
+// Unicast to a server of a newer NatNet than this client reads: it asks for bitstream 4.1, as
+// the SDK's clients do, reads back what the server streams, and tracks its frames.
+TEST(LiveNet, ANewerServerIsAskedForBitstream41InUnicast) {
+  FakeNewServer server(25672, true);
+  natnet::ClientConfig cc;
+  cc.command_port = 25672;
+  cc.data_port = 25673;
+  cc.connect_timeout_s = 3;
+  natnet::Client client(cc);
+  std::atomic<int> frames{0};
+  std::atomic<float> x{0};
+  client.start([&](const natnet::Frame& f, natnet::Clock::time_point) {
+    if (!f.rigid_bodies.empty()) x = f.rigid_bodies[0].pos[0];
+    ++frames;
+  });
+  for (int i = 0; i < 200 && frames < 20; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_GE(frames.load(), 20);
+  EXPECT_FLOAT_EQ(x.load(), 0.1f);
+  EXPECT_EQ(client.server_info().natnet.str(), "5.0");
+  EXPECT_EQ(client.stream_version().str(), "4.1");
+  EXPECT_EQ(client.transport(), natnet::Transport::Unicast);
+  EXPECT_EQ(client.stats().bad_packets, 0u) << client.stats().last_error;
+  client.stop();
+  server.finish();
+  ASSERT_GE(server.requests.size(), 2u);
+  EXPECT_EQ(server.requests[0], "Bitstream,4.1");
+  EXPECT_EQ(server.requests[1], "Bitstream");
+}
+
+// A newer server that does not take the request is named, with what it answered.
+TEST(LiveNet, ANewerServerThatRefusesTheBitstreamIsNamed) {
+  FakeNewServer server(25674, false);
+  natnet::ClientConfig cc;
+  cc.command_port = 25674;
+  cc.data_port = 25675;
+  cc.connect_timeout_s = 0.5;
+  natnet::Client client(cc);
+  try {
+    client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
+    FAIL() << "took a NatNet 5.0 server that refused the bitstream";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("server Motive speaks NatNet 5.0, which is not supported (2.0 to 4.x), and it refused the request for bitstream 4.1 (unrecognised request)"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
@@ -297,7 +428,24 @@ int on_bundle_start(lo_timetag, void* user) {
 }
 int on_bundle_end(void*) { return 0; }
 
-TEST(LiveOsc, BundleCarriesEveryJointAndFlag) {
+// A hand whose values differ per joint, hand and round, so that a misplaced argument shows.
+void fill_hands(std::vector<live::HandState>& hands, int round) {
+  for (size_t k = 0; k < hands.size(); ++k) {
+    auto& h = hands[k];
+    for (int j = 0; j < kJoints; ++j) {
+      h.out.joints[j] = Eigen::Vector3f(0.01f * j + k + round, -0.25f * j, 1e-3f * j * j - round);
+      h.out.centres[j] = h.out.joints[j] + Eigen::Vector3f(0.001f, 0.002f * j, -0.003f);
+    }
+    h.out.has_centres = true;
+    h.out.confidence = {0.1f * round, 0.2f, 0.3f + k, 0.4f, 0.5f};
+    h.out.flags = round == 2 ? kFlagBodyLost | kFlagTipOccluded : 0;
+    h.out.finger_flags = {0, static_cast<uint32_t>(round), 0, kFlagTipOccluded, 7};
+    h.body_valid = round != 1;
+    h.world_T_body = {Quat(Eigen::AngleAxisd(0.3 + round, Vec3(1, 2, 3).normalized())), Vec3(0.1 * round, 1.2, -0.3 - double(k))};
+  }
+}
+
+TEST(LiveOsc, BundlesCarryEveryJointAndFlag) {
   OscInbox inbox;
   lo_server_thread st = lo_server_thread_new("25570", nullptr);
   ASSERT_NE(st, nullptr);
@@ -313,26 +461,29 @@ TEST(LiveOsc, BundleCarriesEveryJointAndFlag) {
   hands[0].out.finger_flags[2] = kFlagTipOccluded;
   hands[0].body_valid = true;
   hands[0].world_T_body.t = Vec3(0.1, 1.2, 0.3);
-  for (int k = 0; k < 3; ++k) ASSERT_TRUE(osc.send(100 + k, 1.5 + k, hands));
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(osc.send(100 + k, 3600.5 + k + 0.25e-6, hands));
   std::this_thread::sleep_for(200ms);
   lo_server_thread_free(st);
   std::lock_guard lk(inbox.mu);
-  EXPECT_EQ(inbox.bundles, 3);
-  EXPECT_EQ(inbox.ints["/fingertrack/frame"], (std::vector<int>{102, 2}));
-  EXPECT_FLOAT_EQ(inbox.floats["/fingertrack/frame"].at(0), 3.5f);
-  ASSERT_EQ(inbox.floats["/fingertrack/right/joints"].size(), 60u);
-  EXPECT_FLOAT_EQ(inbox.floats["/fingertrack/right/joints"][3 * 7], 0.07f);
+  EXPECT_EQ(inbox.bundles, 3 * static_cast<int>(osc.bundles_per_frame()));
+  EXPECT_EQ(osc.frames(), 3u);
+  // Timestamp as seconds and microseconds: exact where a float would be off by 0.1 ms.
+  EXPECT_EQ(inbox.ints["/fingertrack/frame"], (std::vector<int>{102, 2, 3602, 500000}));
   EXPECT_EQ(inbox.floats["/fingertrack/right/joint/Index_DIP"], (std::vector<float>{0.06f, 1.0f, -0.5f}));
-  EXPECT_EQ(inbox.floats["/fingertrack/right/confidence"], (std::vector<float>{0.9f, 0.8f, 0.7f, 0.6f, 0.5f}));
-  EXPECT_EQ(inbox.ints["/fingertrack/right/flags"], (std::vector<int>{int(kFlagTipOccluded), 0, 0, int(kFlagTipOccluded), 0, 0}));
-  EXPECT_FLOAT_EQ(inbox.floats["/fingertrack/right/body"].at(1), 1.2f);
-  EXPECT_EQ(inbox.ints["/fingertrack/right/body"], (std::vector<int>{1}));
-  EXPECT_EQ(inbox.ints["/fingertrack/left/body"], (std::vector<int>{0}));
+  EXPECT_EQ(inbox.floats["/fingertrack/right/joint/Index_DIP/rot"].size(), 4u);
+  EXPECT_EQ(inbox.floats["/fingertrack/right/finger/Ring"], (std::vector<float>{0.6f}));
+  EXPECT_EQ(inbox.ints["/fingertrack/right/finger/Middle"], (std::vector<int>{int(kFlagTipOccluded)}));
+  EXPECT_EQ(inbox.ints["/fingertrack/right/flags"], (std::vector<int>{int(kFlagTipOccluded)}));
+  EXPECT_EQ(inbox.floats["/fingertrack/right/body"], (std::vector<float>{0.1f, 1.2f, 0.3f}));
+  EXPECT_EQ(inbox.floats["/fingertrack/right/body/rot"], (std::vector<float>{0, 0, 0, 1}));
   EXPECT_EQ(inbox.floats.count("/fingertrack/left/joint/Pinky_Tip"), 1u);
+  EXPECT_EQ(inbox.floats.count("/fingertrack/left/joint/Pinky_Tip/rot"), 1u);
 }
 
-// The datagram serve sends is byte for byte the bundle liblo's own API builds from the same
-// values (the sender rewrites arguments in place), in Motive's frame and mirrored for Unity.
+// The datagrams serve sends are byte for byte the bundles liblo's own API builds from the
+// same values (the sender rewrites arguments in place), in Motive's frame and mirrored for
+// Unity as OptiTrack's Unity plugin mirrors (x and the quaternion's x and w negated); every
+// datagram fits a 1,500-byte MTU unfragmented.
 lo_message osc_floats(std::initializer_list<float> fs, std::initializer_list<int> is = {}) {
   lo_message m = lo_message_new();
   for (float f : fs) lo_message_add_float(m, f);
@@ -340,63 +491,207 @@ lo_message osc_floats(std::initializer_list<float> fs, std::initializer_list<int
   return m;
 }
 
-TEST(LiveOsc, DatagramIsLibloSerialisationOfTheFrame) {
+TEST(LiveOsc, DatagramsAreLibloSerialisationsOfTheFrame) {
   for (const auto frame : {live::OscFrame::Motive, live::OscFrame::Unity}) {
     boost::asio::io_context io;
     boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
     live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"left", "right"}, frame);
-    const float sx = frame == live::OscFrame::Unity ? -1.f : 1.f;
+    const bool unity = frame == live::OscFrame::Unity;
+    const float sx = unity ? -1.f : 1.f;
     std::vector<live::HandState> hands(2);
     hands[0].side = "left";
-    std::vector<std::string> paths;  // lo_bundle_add_message keeps the path pointers
-    paths.reserve(64);
-    lo_bundle want = lo_bundle_new(LO_TT_IMMEDIATE);
-    auto add = [&](const std::string& path, lo_message m) { paths.push_back(path), lo_bundle_add_message(want, paths.back().c_str(), m); };
     for (int round = 0; round < 3; ++round) {  // later frames overwrite every argument of earlier ones
-      for (size_t k = 0; k < hands.size(); ++k) {
-        auto& h = hands[k];
-        for (int j = 0; j < kJoints; ++j) h.out.joints[j] = Eigen::Vector3f(0.01f * j + k + round, -0.25f * j, 1e-3f * j * j - round);
-        h.out.confidence = {0.1f * round, 0.2f, 0.3f + k, 0.4f, 0.5f};
-        h.out.flags = round == 2 ? kFlagBodyLost | kFlagTipOccluded : 0;
-        h.out.finger_flags = {0, static_cast<uint32_t>(round), 0, kFlagTipOccluded, 7};
-        h.body_valid = round != 1;
-        h.world_T_body = {Quat(Eigen::AngleAxisd(0.3 + round, Vec3(1, 2, 3).normalized())), Vec3(0.1 * round, 1.2, -0.3 - k)};
-      }
+      fill_hands(hands, round);
       ASSERT_TRUE(osc.send(1000 + round, 4.25 + round, hands));
     }
-    lo_message header = lo_message_new();
-    lo_message_add_int32(header, 1002);
-    lo_message_add_float(header, 6.25f);
-    lo_message_add_int32(header, 2);
+    const size_t per_frame = osc.bundles_per_frame();
+    EXPECT_EQ(per_frame, 5u);  // the frame and a hand's body, then fingers two and two per bundle
+    EXPECT_LE(osc.largest_bundle(), 1472u);
+    std::vector<std::vector<char>> got;
+    std::vector<char> buf(65536);
+    for (size_t i = 0; i < 3 * per_frame; ++i) got.emplace_back(buf.begin(), buf.begin() + sock.receive(boost::asio::buffer(buf)));
+    got.erase(got.begin(), got.end() - per_frame);  // the last frame's
+
+    // What liblo serialises for the last frame's values, message by message in the same order.
+    std::vector<std::string> paths;
+    paths.reserve(256);
+    std::vector<std::pair<std::string, lo_message>> msgs;
+    auto add = [&](const std::string& path, lo_message m) { msgs.emplace_back(path, m); };
+    lo_message header = osc_floats({}, {1002, 2, 6, 250000});
     add("/fingertrack/frame", header);
+    lo_message time = lo_message_new();
+    lo_message_add_timetag(time, LO_TT_IMMEDIATE);  // the wall clock: compared apart
+    add("/fingertrack/time", time);
+    auto q4 = [&](float x, float y, float z, float w) { return unity ? osc_floats({-x, y, z, -w}) : osc_floats({x, y, z, w}); };
     for (const auto& h : hands) {
       const std::string base = "/fingertrack/" + h.side + "/";
-      lo_message js = lo_message_new();
-      for (const auto& p : h.out.joints) lo_message_add_float(js, sx * p.x()), lo_message_add_float(js, p.y()), lo_message_add_float(js, p.z());
-      add(base + "joints", js);
       const auto& b = h.world_T_body;
-      add(base + "body", osc_floats({sx * float(b.t.x()), float(b.t.y()), float(b.t.z()), float(b.q.x()), sx * float(b.q.y()), sx * float(b.q.z()), float(b.q.w())},
-                                     {h.body_valid ? 1 : 0}));
-      const auto& c = h.out.confidence;
-      add(base + "confidence", osc_floats({c[0], c[1], c[2], c[3], c[4]}));
-      const auto& ff = h.out.finger_flags;
-      add(base + "flags", osc_floats({}, {int(h.out.flags), int(ff[0]), int(ff[1]), int(ff[2]), int(ff[3]), int(ff[4])}));
-      for (int j = 0; j < kJoints; ++j) {
-        const auto& p = h.out.joints[j];
-        add(base + "joint/" + joint_name(j), osc_floats({sx * p.x(), p.y(), p.z()}));
+      add(base + "body", osc_floats({sx * float(b.t.x()), float(b.t.y()), float(b.t.z())}));
+      add(base + "body/rot", q4(float(b.q.x()), float(b.q.y()), float(b.q.z()), float(b.q.w())));
+      add(base + "flags", osc_floats({}, {int(h.out.flags)}));
+      const auto rot = bone_rotations(h.out.centres, h.side == "left");
+      for (int f = 0; f < kFingers; ++f) {
+        add(base + "finger/" + std::string(finger_name(f)), osc_floats({h.out.confidence[f]}, {int(h.out.finger_flags[f])}));
+        for (int k = 0; k < kLevels; ++k) {
+          const int j = joint_index(f, k);
+          const auto& p = h.out.centres[j];  // centres: the model has them
+          add(base + "joint/" + joint_name(j), osc_floats({sx * p.x(), p.y(), p.z()}));
+          add(base + "joint/" + joint_name(j) + "/rot", q4(rot[j].x(), rot[j].y(), rot[j].z(), rot[j].w()));
+        }
       }
     }
-    std::vector<char> expect(lo_bundle_length(want));
-    size_t len = expect.size();
-    ASSERT_NE(lo_bundle_serialise(want, expect.data(), &len), nullptr);
-    lo_bundle_free_recursive(want);
-    std::vector<char> got(65536);
-    for (int round = 0; round < 3; ++round) got.resize(sock.receive(boost::asio::buffer(got.data(), 65536)));
-    EXPECT_EQ(got.size(), expect.size());
-    EXPECT_TRUE(got == expect) << "the last datagram differs from liblo's serialisation (frame " << int(frame) << ")";
-    EXPECT_EQ(osc.sent(), 3u);
+    // Split as the sender splits: walk its datagrams' message counts.
+    size_t next = 0;
+    for (size_t d = 0; d < got.size(); ++d) {
+      lo_bundle want = lo_bundle_new(LO_TT_IMMEDIATE);
+      size_t at = 16, count = 0;
+      while (at < got[d].size()) {
+        uint32_t size;
+        std::memcpy(&size, got[d].data() + at, 4);
+        at += 4 + ntohl(size);
+        ++count;
+      }
+      for (size_t i = 0; i < count; ++i, ++next) {
+        ASSERT_LT(next, msgs.size());
+        paths.push_back(msgs[next].first);
+        lo_bundle_add_message(want, paths.back().c_str(), msgs[next].second);
+      }
+      std::vector<char> expect(lo_bundle_length(want));
+      size_t len = expect.size();
+      ASSERT_NE(lo_bundle_serialise(want, expect.data(), &len), nullptr);
+      lo_bundle_free_recursive(want);
+      if (d == 0) {  // the time tag argument: the wall clock, within a minute of now
+        const std::string tpath = "/fingertrack/time";
+        const auto it = std::search(got[d].begin(), got[d].end(), tpath.begin(), tpath.end());
+        ASSERT_NE(it, got[d].end());
+        const size_t targ = static_cast<size_t>(it - got[d].begin()) + 20 + 4;  // padded path (20), ",t\0\0"
+        uint32_t secs;
+        std::memcpy(&secs, got[d].data() + targ, 4);
+        const double unix_now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+        EXPECT_NEAR(double(ntohl(secs)) - 2208988800.0, unix_now, 60.0);
+        std::copy(expect.begin() + static_cast<long>(targ), expect.begin() + static_cast<long>(targ) + 8, got[d].begin() + static_cast<long>(targ));
+      }
+      EXPECT_TRUE(got[d] == expect) << "datagram " << d << " differs from liblo's serialisation (frame " << int(frame) << ")";
+      EXPECT_LE(got[d].size(), 1472u);
+    }
+    EXPECT_EQ(next, msgs.size()) << "messages left over";
+    EXPECT_EQ(osc.sent(), 3 * per_frame);
     EXPECT_EQ(osc.errors(), 0u);
   }
+}
+
+// A receiver as Unity users write one: OscJack's parser (keijiro/OscJack, OscPacketParser and
+// OscDataHandle) ported line by line. It knows the tags i, f, s and b only, skips a bundle's time tag,
+// and binds at most 4 floats (Vector4) per address. Every message must read there as it was sent.
+struct OscJackStyleReceiver {
+  std::map<std::string, std::vector<float>> values;  // GetElementAsFloat of every element
+  static int read_int(const std::vector<uint8_t>& b, size_t o) { return (b[o] << 24) + (b[o + 1] << 16) + (b[o + 2] << 8) + b[o + 3]; }
+  static float read_float(const std::vector<uint8_t>& b, size_t o) {
+    const uint32_t u = (uint32_t(b[o]) << 24) | (uint32_t(b[o + 1]) << 16) | (uint32_t(b[o + 2]) << 8) | b[o + 3];
+    float f;
+    std::memcpy(&f, &u, 4);
+    return f;
+  }
+  static size_t align4(size_t n) { return (n + 3) & ~size_t(3); }
+  static size_t string_size(const std::vector<uint8_t>& b, size_t o) {
+    size_t n = 0;
+    while (b[o + n] != 0) ++n;
+    return align4(o + n + 1) - o;
+  }
+  void scan(const std::vector<uint8_t>& b, size_t offset, size_t length) {
+    const size_t next = offset + length;
+    const std::string address(reinterpret_cast<const char*>(b.data() + offset));
+    offset += align4(address.size() + 1);
+    if (address == "#bundle") {
+      offset += 8;
+      while (offset < next) {
+        const size_t n = static_cast<size_t>(read_int(b, offset));
+        offset += 4;
+        scan(b, offset, n);
+        offset += n;
+      }
+      return;
+    }
+    std::vector<char> tags;
+    ++offset;  // ','
+    while (true) {
+      const char t = static_cast<char>(b[offset]);
+      if (t != 'i' && t != 'f' && t != 's' && t != 'b') break;
+      tags.push_back(t);
+      ++offset;
+    }
+    offset += string_size(b, offset);
+    auto& v = values[address];
+    v.clear();
+    for (char t : tags) {
+      if (t == 'f') v.push_back(read_float(b, offset));
+      else if (t == 'i') v.push_back(static_cast<float>(read_int(b, offset)));
+      if (t == 'i' || t == 'f') offset += 4;
+      else if (t == 's') offset += string_size(b, offset);
+      else offset += 4 + static_cast<size_t>(read_int(b, offset));
+    }
+  }
+};
+
+TEST(LiveOsc, AnOscJackStyleReceiverReadsEveryMessage) {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
+  live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"right", "left"}, live::OscFrame::Unity);
+  std::vector<live::HandState> hands(2);
+  hands[1].side = "left";
+  fill_hands(hands, 2);
+  ASSERT_TRUE(osc.send(77, 12.5, hands));
+  OscJackStyleReceiver rx;
+  std::vector<uint8_t> buf(65536);
+  for (size_t d = 0; d < osc.bundles_per_frame(); ++d) {
+    const size_t n = sock.receive(boost::asio::buffer(buf));
+    rx.scan(std::vector<uint8_t>(buf.begin(), buf.begin() + static_cast<long>(n)), 0, n);
+  }
+  size_t bound = 0;
+  for (const auto& [address, v] : rx.values) {
+    if (address == "/fingertrack/time") continue;  // a 't' time tag: OscJack sees no element, and reads on
+    EXPECT_GE(v.size(), 1u) << address;
+    EXPECT_LE(v.size(), 4u) << address << ": more than a Vector4 binds";
+    ++bound;
+  }
+  EXPECT_EQ(bound, 1u + 2 * (3 + kFingers + 2 * kJoints));
+  EXPECT_EQ(rx.values["/fingertrack/frame"], (std::vector<float>{77, 2, 12, 500000}));
+  const auto& p = hands[1].out.centres[joint_index(1, 3)];
+  EXPECT_EQ(rx.values["/fingertrack/left/joint/Index_Tip"], (std::vector<float>{-p.x(), p.y(), p.z()}));
+  const auto rot = bone_rotations(hands[1].out.centres, true);
+  const auto& q = rot[joint_index(1, 3)];
+  EXPECT_EQ(rx.values["/fingertrack/left/joint/Index_Tip/rot"], (std::vector<float>{-q.x(), q.y(), q.z(), -q.w()}));
+  EXPECT_EQ(rx.values["/fingertrack/right/finger/Ring"], (std::vector<float>{0.4f, float(kFlagTipOccluded)}));
+}
+
+// --osc-every N: the first of every N frames goes out, the others are counted as skipped.
+TEST(LiveOsc, EveryNthFrameIsSent) {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
+  live::OscConfig cfg;
+  cfg.target = "127.0.0.1:" + std::to_string(sock.local_endpoint().port());
+  cfg.hands = {"right"};
+  cfg.every = 4;
+  live::OscSender osc(cfg);
+  std::vector<live::HandState> hands(1);
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(osc.send(k, k / 240.0, hands));
+  EXPECT_EQ(osc.frames(), 3u);  // frames 0, 4, 8
+  EXPECT_EQ(osc.skipped(), 7u);
+  std::vector<uint8_t> buf(65536);
+  std::vector<int> numbers;
+  boost::system::error_code ec;
+  while (sock.available(ec) > 0) {
+    const size_t n = sock.receive(boost::asio::buffer(buf));
+    OscJackStyleReceiver rx;
+    rx.scan(std::vector<uint8_t>(buf.begin(), buf.begin() + static_cast<long>(n)), 0, n);
+    if (rx.values.count("/fingertrack/frame")) numbers.push_back(static_cast<int>(rx.values["/fingertrack/frame"][0]));
+  }
+  EXPECT_EQ(numbers, (std::vector<int>{0, 4, 8}));
+  EXPECT_THROW(live::OscSender(live::OscConfig{cfg.target, {"right"}, live::OscFrame::Motive, live::OscPoints::Centres, 0}), std::invalid_argument);
+  EXPECT_THROW(live::OscSender(live::OscConfig{cfg.target, {"up"}}), std::invalid_argument);
+  live::OscConfig tiny = cfg;
+  tiny.max_datagram = 400;  // less than a finger's messages
+  EXPECT_THROW(live::OscSender{tiny}, std::invalid_argument);
 }
 
 // warm() exercises the send path without sending anything to the target, over IPv4 and IPv6
@@ -421,9 +716,8 @@ TEST(LiveOsc, WarmSendsNothingToTheTarget) {
     EXPECT_EQ(sock.available(ec), 0u) << host;
     ASSERT_TRUE(osc.send(7, 0.5, hands)) << host;
     std::vector<char> got(65536);
-    got.resize(sock.receive(boost::asio::buffer(got)));
-    EXPECT_GT(got.size(), 16u);
-    EXPECT_EQ(sock.available(ec), 0u) << host;  // exactly the one bundle
+    for (size_t d = 0; d < osc.bundles_per_frame(); ++d) EXPECT_GT(sock.receive(boost::asio::buffer(got)), 16u);
+    EXPECT_EQ(sock.available(ec), 0u) << host;  // exactly the frame's bundles
     EXPECT_EQ(osc.errors(), 0u) << host;
   }
 }

@@ -43,6 +43,23 @@ int main(int argc, char** argv) {
     for (int k = 0; k < 60; ++k) CHECK(out.centres[k] == out.joints[k]);
   /* The thumb tip comes back where it was given (joint 3 = Thumb_Tip). */
   CHECK(fabsf(out.joints[9] - 0.06f) < 1e-6f);
+  /* Bone rotations of the frame's centres: unit quaternions whose x axis points along each bone
+   * (Index_MCP = joint 4 towards Index_PIP = joint 5). */
+  float rot[80];
+  CHECK(ft_bone_rotations(out.centres, 0, rot) == FT_OK);
+  for (int j = 0; j < 20; ++j) {
+    const float* r = rot + 4 * j;
+    CHECK(fabsf(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3] - 1.f) < 1e-4f);
+  }
+  {
+    const float *r = rot + 16, *a = out.centres + 12, *b = out.centres + 15;
+    const float x = r[0], y = r[1], z = r[2], w = r[3];
+    const float ax[3] = {1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)}; /* R e_x */
+    const float d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    const float n = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    CHECK(n > 0 && fabsf((ax[0] * d[0] + ax[1] * d[1] + ax[2] * d[2]) / n - 1.f) < 1e-4f);
+  }
+  CHECK(ft_bone_rotations(NULL, 0, rot) == FT_ERROR_ARGUMENT);
   CHECK(ft_tracker_process(t, 0, 1, pos, NULL, tips, 5, &out) == FT_ERROR_ARGUMENT);
   CHECK(ft_tracker_process(NULL, 0, 1, pos, q, tips, 5, &out) == FT_ERROR_ARGUMENT);
   CHECK(ft_tracker_reset(t) == FT_OK);

@@ -47,6 +47,8 @@ struct ServiceConfig {
   std::string osc;        ///< HOST:PORT; empty: no OSC
   OscFrame osc_frame = OscFrame::Motive;
   OscPoints osc_points = OscPoints::Centres;  ///< centres where the model has them
+  int osc_every = 1;      ///< OSC: every Nth frame
+  size_t osc_max_bytes = 1472;  ///< OSC: largest datagram
   std::string http_bind = "127.0.0.1";
   int http_port = 8080;  ///< < 0: no web server; 0: any free port
   std::string web_root;  ///< directory with index.html and dist/
