@@ -8,6 +8,7 @@
 #                                        see docs/performance.md)
 #   SPIN=1 bench/live_loopback.sh ...   serve --spin (busy-polls core 1), the receiver on core 0,
 #                                        busy-polling too (no wake-up inside serve's sendto)
+#   SERVE_EXTRA="--osc-max-bytes 4096" bench/live_loopback.sh ...   more options for serve
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_RUN=${1:-60}; RATE=${2:-240}; HANDS=${3:-right}
@@ -32,7 +33,7 @@ done
 $(on $SINK_CORE) $([ "$PIN" = 1 ] && [ "$SPIN" = 0 ] && echo "chrt -i 0") "$SINK" 27590 $((SECONDS_RUN + 8)) "${SINK_OPTS[@]}" > "$DIR/sink.txt" & SINK_PID=$!
 $(on 0) "$BIN" replay "${takes[@]}" --rate "$RATE" --loop --command-port 27591 --data-port 27592 --duration $((SECONDS_RUN + 6)) > "$DIR/replay.txt" & REPLAY=$!
 for _ in $(seq 600); do grep -q "^replay:" "$DIR/replay.txt" 2>/dev/null && break; sleep 0.1; done  # takes loaded, sockets open
-$(on 1) "$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off "${SERVE_OPTS[@]}" \
+$(on 1) "$BIN" serve --natnet 127.0.0.1 --command-port 27591 --data-port 27592 --hands "$HANDS" --osc 127.0.0.1:27590 --http off "${SERVE_OPTS[@]}" ${SERVE_EXTRA:-} \
   --duration "$SECONDS_RUN" --report "$DIR/report.json" > "$DIR/serve.txt"
 wait $REPLAY $SINK_PID
 echo "== $SECONDS_RUN s at $RATE Hz, hands $HANDS, pinned: $PIN, spin: $SPIN (work dir $DIR)"

@@ -118,6 +118,19 @@ else()
   message(WARNING "no Mono (mcs, mono): the Unity binding test is not built; scripts/deps installs mono-mcs and mono-runtime")
 endif()
 
+# solve's BVH imported into Debian's Blender in background mode: bones, frames, every joint
+# against the solve's C3D of the same take (tests/blender/check_bvh.py).
+find_program(FT_BLENDER blender)
+if(FT_BLENDER AND FINGERTRACK_PYTHON)
+  set(BL ${CMAKE_CURRENT_BINARY_DIR}/blender)
+  add_test(NAME blender.solve COMMAND bash -c "mkdir -p ${BL} && ${FT_BIN} synth --layout live5 --seconds 5 --seed 41 --side right -o ${BL}/t.c3d && ${FT_BIN} solve ${BL}/t.c3d -o ${BL}/s.bvh --side right && ${FT_BIN} solve ${BL}/t.c3d -o ${BL}/s.c3d --side right --points centres")
+  set_tests_properties(blender.solve PROPERTIES FIXTURES_SETUP blender_take TIMEOUT ${FT_CLI_TIMEOUT})
+  ft_expect(blender.bvh "blender check passed" ${FT_BLENDER} -b --factory-startup --python ${CMAKE_CURRENT_SOURCE_DIR}/blender/check_bvh.py -- ${BL}/s.bvh ${BL}/s.c3d)
+  set_tests_properties(blender.bvh PROPERTIES FIXTURES_REQUIRED blender_take ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python" TIMEOUT ${FT_CLI_TIMEOUT})
+else()
+  message(WARNING "no Blender (or no Python module): the BVH import test is not built; scripts/deps installs blender")
+endif()
+
 # Install rules and the runtime-only build (tests/install_check.sh).
 find_program(FT_CC NAMES cc gcc)
 ft_expect(install.check "install check passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}

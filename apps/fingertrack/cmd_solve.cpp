@@ -144,7 +144,7 @@ void add_solve(CLI::App& app, Runner& run) {
                                         "fingertips and estimates the 15 hidden joints of every frame. Writes all 20 joints "
                                         "labelled (.c3d or .csv) or a hand skeleton (.bvh), and <stem>.flags.csv with per-frame flags and confidences.");
   c->add_option("input", a->in, "live5 take: unlabelled fingertip markers and the hand's rigid body")->required();
-  c->add_option("-o,--output", a->out, "output: .c3d or .csv (all 20 joints labelled, the input kept), or .bvh (a hand skeleton animation, centimetres, Blender imports it)")->required();
+  c->add_option("-o,--output", a->out, "output: .c3d or .csv (all 20 joints labelled, the input kept), or .bvh (a hand skeleton animation, centimetres: import into Blender with scale 0.01, see README)")->required();
   c->add_option("--model", a->model, "model directory (default: models/default)");
   c->add_option("--side", a->side, "left, right, auto (from the take's names, else from the fingertips; an error when they do not decide) or detect (from the fingertips only)")
       ->check(CLI::IsMember({"left", "right", "auto", "detect"}));

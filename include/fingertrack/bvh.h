@@ -40,9 +40,11 @@ Take bvh_to_take(const Bvh& bvh, double unit_m, const std::string& source = "");
 namespace ft {
 
 /// A hand skeleton animation from joint positions (what 'solve' estimates): root "Hand" moves
-/// with world_T_hand; each finger is a chain base -> ... -> tip whose rest offsets are the
-/// median positions (base) and segment lengths over the frames; each joint's rotation is the
-/// smallest rotation turning its bone from the parent's x axis onto the observed direction.
+/// with world_T_hand; each finger is a chain base -> ... -> tip (a joint too, with a short End
+/// Site) whose rest offsets are the median positions (base) and segment lengths over the
+/// frames; each joint's rotation is the smallest rotation turning its bone from the parent's x
+/// axis onto the observed direction, and its position channels give its translation from its
+/// parent in that frame (replacing the rest OFFSET), so that every joint is reproduced exactly.
 /// p_hand: the 20 joints in the hand frame per frame (joint_index order); frames with valid 0
 /// repeat the last good pose. unit: file units per metre (100: centimetres).
 Bvh hand_bvh_from_positions(const std::vector<Pose>& world_T_hand, const std::vector<std::array<Vec3, 20>>& p_hand,

@@ -243,7 +243,9 @@ std::vector<std::vector<Vec3>> bvh_positions(const Bvh& b) {
         const auto& ch = j.channels[c];
         const double v = row[j.first_channel + c];
         if (ch[1] == 'p') {
-          trans[ch[0] - 'X'] += v;  // translation relative to the rest offset, as Blender reads it
+          // A position channel replaces the OFFSET's component (the joint's translation from its
+          // parent), as Blender's importer and MotionBuilder read it.
+          trans[ch[0] - 'X'] = v;
         } else {
           rot = rot * axis_rot(ch[0], v);
         }
@@ -269,11 +271,12 @@ Take bvh_to_take(const Bvh& b, double unit_m, const std::string& source) {
   t.frames = b.motion.size();
   const auto pos = bvh_positions(b);
   for (size_t i = 0; i < b.joints.size(); ++i) {
-    // An End Site has no name in BVH; below a finger's last joint it is the fingertip.
+    // An End Site has no name in BVH; below a finger's last joint it is the fingertip (solve's
+    // BVHs before the tip became a joint), below a tip the end of the tip's stub bone.
     std::string name = b.joints[i].name;
     if (b.joints[i].end_site && b.joints[i].parent >= 0)
-      if (const auto j = joint_from_label(b.joints[b.joints[i].parent].name); j && joint_level(*j) == kTipLevel - 1)
-        name = joint_name(*j + 1);
+      if (const auto j = joint_from_label(b.joints[b.joints[i].parent].name); j)
+        name = joint_level(*j) == kTipLevel - 1 ? joint_name(*j + 1) : joint_name(*j) + "_End";
     MarkerTrack m{name, true, std::vector<Vec3>(t.frames)};
     for (size_t f = 0; f < t.frames; ++f) m.p[f] = pos[f][i] * unit_m;
     t.markers.push_back(std::move(m));

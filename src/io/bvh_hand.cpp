@@ -42,16 +42,24 @@ Bvh hand_bvh_from_positions(const std::vector<Pose>& world_T_hand, const std::ve
   }
   Bvh b;
   b.frame_time = 1.0 / rate;
-  const std::vector<std::string> rot{"Zrotation", "Xrotation", "Yrotation"};
-  b.joints.push_back({"Hand", -1, Vec3::Zero(), {"Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"}, false, 0});
+  // Every finger joint has position channels besides its rotation: they give the joint's
+  // translation from its parent in the parent's frame (replacing the OFFSET, which is the rest
+  // pose, as Blender reads them), so the file gives back the solve's positions exactly even where
+  // a bone's predicted length varies from frame to frame; the tip is a joint of its own
+  // (positions only) with a short End Site, so that it keeps its name.
+  const std::vector<std::string> pos_rot{"Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation"};
+  const std::vector<std::string> pos{"Xposition", "Yposition", "Zposition"};
+  constexpr double kTipStub = 0.005;  // metres: the tip bone viewers draw
+  b.joints.push_back({"Hand", -1, Vec3::Zero(), pos_rot, false, 0});
+  std::array<std::array<Vec3, kLevels>, kFingers> rest;
   for (int f = 0; f < kFingers; ++f) {
     int parent = 0;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 off = k == 0 ? base[f] : Vec3(len[f][k - 1], 0, 0);
-      b.joints.push_back({joint_name(joint_index(f, k)), parent, off * unit, rot, false, 0});
+    for (int k = 0; k < kLevels; ++k) {
+      rest[f][k] = k == 0 ? base[f] : Vec3(len[f][k - 1], 0, 0);
+      b.joints.push_back({joint_name(joint_index(f, k)), parent, rest[f][k] * unit, k < kTipLevel ? pos_rot : pos, false, 0});
       parent = static_cast<int>(b.joints.size()) - 1;
     }
-    b.joints.push_back({joint_name(joint_index(f, kTipLevel)), parent, Vec3(len[f][2], 0, 0) * unit, {}, true, 0});
+    b.joints.push_back({"", parent, Vec3(kTipStub, 0, 0) * unit, {}, true, 0});
   }
   size_t ch = 0;
   for (auto& j : b.joints) j.first_channel = ch, ch += j.channels.size();
@@ -66,8 +74,13 @@ Bvh hand_bvh_from_positions(const std::vector<Pose>& world_T_hand, const std::ve
     const Vec3 e = zxy_degrees(w.rotation());
     row = {w.t.x() * unit, w.t.y() * unit, w.t.z() * unit, e[0], e[1], e[2]};
     for (int f = 0; f < kFingers; ++f) {
-      Mat3 parent = Mat3::Identity();
-      for (int k = 0; k < 3; ++k) {
+      Mat3 parent = Mat3::Identity();  // the frame the joint's offset is given in (hand frame first)
+      for (int k = 0; k < kLevels; ++k) {
+        // Position channels: the joint's translation from its parent, in the parent's frame.
+        const Vec3 from = k == 0 ? Vec3::Zero() : p[src][joint_index(f, k - 1)];
+        const Vec3 local_t = parent.transpose() * (p[src][joint_index(f, k)] - from);
+        row.insert(row.end(), {local_t.x() * unit, local_t.y() * unit, local_t.z() * unit});
+        if (k == kTipLevel) break;
         Vec3 d = p[src][joint_index(f, k + 1)] - p[src][joint_index(f, k)];
         Mat3 local = Mat3::Identity();
         if (d.norm() > 1e-9) {

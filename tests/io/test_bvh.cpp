@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "fingertrack/bvh.h"
 #include "fingertrack/formats.h"
 #include "fingertrack/sim/bvh_export.h"
@@ -86,18 +88,33 @@ TEST(Bvh, ErrorsNameTheLine) {
   expect_error([&] { read_bvh(dir + "/ch.bvh"); }, {"line 5", "unknown channel 'Wposition'"});
 }
 
+// A joint's position channels replace its OFFSET (as Blender's importer reads them): a joint
+// 10 units along x at rest whose Xposition is 3 lies at x = 3.
+TEST(Bvh, PositionChannelsReplaceTheOffset) {
+  const auto dir = ft::test::temp_dir();
+  ft::test::write_text(dir + "/p.bvh",
+                       "HIERARCHY\nROOT Root\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition Zposition\n"
+                       "  JOINT A\n  {\n    OFFSET 10 0 0\n    CHANNELS 3 Xposition Yposition Zposition\n    End Site\n    {\n      OFFSET 0 5 0\n    }\n  }\n}\n"
+                       "MOTION\nFrames: 1\nFrame Time: 0.01\n1 0 0 3 2 0\n");
+  const Take t = bvh_to_take(read_bvh(dir + "/p.bvh"), 1.0);
+  EXPECT_NEAR((t.markers[*t.find_marker("A")].p[0] - Vec3(4, 2, 0)).norm(), 0, 1e-12);
+}
+
 TEST(Bvh, SkeletonFromJointPositionsReproducesThem) {
-  // Joint positions from the hand model (rigid segments): the reconstruction is exact up to
-  // the rounding of the file (and the base offsets, constant in the model).
+  // Joint positions from the hand model with 2 mm of noise on each (as a network's, whose bone
+  // lengths and bases vary from frame to frame): the reconstruction is exact up to the
+  // rounding of the file.
   const auto dir = ft::test::temp_dir();
   for (auto side : {sim::Side::Right, sim::Side::Left}) {
     auto h = sim::nominal_hand(0.18, side);
     const auto m = short_motion(h);
     std::vector<std::array<Vec3, 20>> p(m.q.size());
     sim::HandState st;
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0, 0.002);  // a network's positions: bone lengths vary per frame
     for (size_t f = 0; f < m.q.size(); ++f) {
       sim::forward_kinematics(h, m.q[f], st);
-      for (int j = 0; j < kJoints; ++j) p[f][j] = st.joint[j];
+      for (int j = 0; j < kJoints; ++j) p[f][j] = st.joint[j] + Vec3(noise(rng), noise(rng), noise(rng));
     }
     std::vector<uint8_t> valid(m.q.size(), 1);
     write_bvh(dir + "/solved.bvh", hand_bvh_from_positions(m.world_T_hand, p, valid, 120));
