@@ -67,7 +67,63 @@ try {
     return n;
   });
   check('the hand is drawn', drawn > 500, `${drawn} hand pixels`);
+  // The skinned hand (the default view): built, shown, and its bones on the frame's joints.
+  const skin = await page.evaluate(() => {
+    const st = window.__ft, f = st.lastFrame;
+    return st.hands.map((H, k) => {
+      if (!H.skin) return { built: false };
+      const J = f.hands[k].joints;
+      let worst = 0;
+      for (let fi = 0; fi < 5; fi++)
+        for (let s = 0; s < 3; s++) {
+          const b = H.skin.bones[3 * fi + s].position, p = J[4 * fi + s];
+          worst = Math.max(worst, Math.hypot(b.x - p[0], b.y - p[1], b.z - p[2]));
+        }
+      return { built: true, visible: H.skin.mesh.visible, vertices: H.skin.mesh.geometry.attributes.position.count, worst,
+               spheres: H.joints.filter((m) => m.visible).length, side: H.side };
+    });
+  });
+  for (const h of skin) {
+    check(`skinned ${h.side} hand built and shown`, h.built && h.visible && h.vertices > 1000, JSON.stringify(h));
+    check(`skinned ${h.side} hand's bones on the joints`, h.built && h.worst < 1e-6, `${h.worst} m`);
+    check(`spheres hidden in the mesh view (${h.side})`, h.spheres === 0, `${h.spheres} shown`);
+  }
+  // Skin-coloured pixels (hue 10-40°, saturated): the mesh is drawn.
+  const skinPixels = async () => page.evaluate(() => {
+    const c = document.querySelector('#view canvas');
+    const k = document.createElement('canvas');
+    k.width = c.width; k.height = c.height;
+    const g = k.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, k.width, k.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      const r = d[i], gg = d[i + 1], b = d[i + 2];
+      if (r > gg && gg > b && r - b > 40 && r > 90) n++;
+    }
+    return n;
+  });
+  const meshPixels = await skinPixels();
+  check('the hand mesh is drawn', meshPixels > 500, `${meshPixels} skin-coloured pixels`);
   await page.screenshot({ path: shot });
+  // Switched to the spheres and cylinders: the mesh goes, the spheres come.
+  await page.selectOption('#viewmode', 'skeleton');
+  await page.waitForTimeout(300);
+  const sk = await page.evaluate(() => window.__ft.hands.map((H) => ({ mesh: H.skin && H.skin.mesh.visible, spheres: H.joints.filter((m) => m.visible).length })));
+  check('skeleton view: spheres shown, mesh hidden', sk.every((h) => !h.mesh && h.spheres === 20), JSON.stringify(sk));
+  const skelPixels = await skinPixels();
+  check('skeleton view draws no skin', skelPixels < meshPixels / 4, `${skelPixels} skin-coloured pixels (mesh view ${meshPixels})`);
+  await page.screenshot({ path: shot.replace(/\.png$/, '-skeleton.png') });
+  await page.selectOption('#viewmode', 'mesh');
+  // The timeline under the scrubber: confidence colours for the frames so far.
+  const tlPixels = await page.evaluate(() => {
+    const c = document.getElementById('timeline');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.max(d[i], d[i + 1], d[i + 2]) - Math.min(d[i], d[i + 1], d[i + 2]) > 60) n++;
+    return { n, w: c.width, h: c.height };
+  });
+  check('timeline of confidences drawn', tlPixels.n > tlPixels.w * 5, JSON.stringify(tlPixels));
   check('no page errors', errors.length === 0, errors.join('; '));
   // Scrubbing back through the history shows an older frame.
   await page.click('#play');

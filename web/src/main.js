@@ -3,11 +3,13 @@
 // `fingertrack serve`; a scrubber moves back through the last minute or through a solved take.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { buildSkinnedHand } from './skinhand.js';
 
 const state = {
   hello: null, hands: [], frames: 0, lastFrame: null, status: null,
   history: [], historyMax: 3600, // 60 s at the server's 60 Hz push rate
   solved: null, playing: true, source: 'live', cursor: 0,
+  view: 'mesh', // 'mesh' (the skinned hand), 'skeleton' (spheres and cylinders) or 'both'
 };
 window.__ft = state; // for tests and the console
 
@@ -70,8 +72,9 @@ function makeHand(side) {
   markers.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
   g.add(markers);
   scene.add(g);
-  return { side, g, joints, bones, body, markers };
+  return { side, g, joints, bones, body, markers, skin: null };
 }
+const skinMaterial = new THREE.MeshStandardMaterial({ color: 0xe0ac8a, roughness: 0.62, metalness: 0.0 });
 
 const tmpA = new THREE.Vector3(), tmpB = new THREE.Vector3(), tmpC = new THREE.Color(), tmpM = new THREE.Matrix4();
 const centre = new THREE.Vector3(0, 1.1, 0);
@@ -94,6 +97,16 @@ function show(frame) {
       bn.m.scale.set(0.0035, 0.0035, Math.max(len, 1e-6));
       bn.m.lookAt(tmpB);
     }
+    // The skinned hand: built from the first tracked frame, then its bones follow the joints.
+    const tracked = !(h.flags || []).includes('not_initialised');
+    if (!H.skin && tracked) {
+      H.skin = buildSkinnedHand(h.joints, H.side === 'left', skinMaterial);
+      if (H.skin) H.g.add(H.skin.mesh);
+    }
+    const meshShown = state.view !== 'skeleton', skeletonShown = state.view !== 'mesh' || !H.skin;
+    if (H.skin) H.skin.mesh.visible = meshShown && tracked && H.skin.update(h.joints);
+    H.joints.forEach((m) => { m.visible = skeletonShown; });
+    H.bones.forEach((bn) => { bn.m.visible = skeletonShown; });
     H.body.position.set(...h.body.p);
     H.body.quaternion.set(...h.body.q);
     H.body.visible = h.body.valid;
@@ -169,7 +182,47 @@ function syncSlider() {
 pos.addEventListener('input', () => { state.playing = false; playBtn.textContent = 'Play'; state.cursor = Number(pos.value); showCursor(); });
 playBtn.addEventListener('click', () => { state.playing = !state.playing; playBtn.textContent = state.playing ? 'Pause' : 'Play'; syncSlider(); });
 source.addEventListener('change', () => { state.source = source.value; state.cursor = 0; state.playing = state.source === 'live'; playBtn.textContent = state.playing ? 'Pause' : 'Play'; showCursor(); });
-function showCursor() { const f = frames()[state.cursor]; show(f); renderHands(f); syncSlider(); }
+function showCursor() { const f = frames()[state.cursor]; show(f); renderHands(f); syncSlider(); drawTimeline(); }
+document.getElementById('viewmode').addEventListener('change', (e) => { state.view = e.target.value; showCursor(); });
+
+// ---- timeline: confidences and flags of the frames the scrubber moves through ----------------
+const timeline = document.getElementById('timeline');
+const tl = timeline.getContext('2d');
+function drawTimeline() {
+  const W = Math.max(1, timeline.clientWidth), Hh = Math.max(1, timeline.clientHeight);
+  if (timeline.width !== W || timeline.height !== Hh) { timeline.width = W; timeline.height = Hh; }
+  tl.fillStyle = '#1b1e24';
+  tl.fillRect(0, 0, W, Hh);
+  const fs = frames();
+  if (!fs.length) return;
+  const row = (Hh - 2) / 6;
+  for (let x = 0; x < W; x++) {
+    const f = fs[Math.min(fs.length - 1, Math.floor((x / W) * fs.length))];
+    if (!f || !f.hands || !f.hands.length) continue;
+    for (let g = 0; g < 5; g++) {
+      let c = 1;
+      f.hands.forEach((h) => { c = Math.min(c, h.confidence ? h.confidence[g] : 1); });
+      tl.fillStyle = confColor(c, tmpC).getStyle();
+      tl.fillRect(x, g * row, 1, row - 1);
+    }
+    const names = f.hands.flatMap((h) => h.flags || []);
+    if (names.length) {
+      tl.fillStyle = names.includes('not_initialised') ? '#6a7480' : '#f0a040';
+      tl.fillRect(x, 5 * row, 1, row);
+    }
+  }
+  const cx = ((state.cursor + 0.5) / fs.length) * W;
+  tl.fillStyle = '#ffffff';
+  tl.fillRect(Math.round(cx) - 1, 0, 2, Hh);
+}
+timeline.addEventListener('click', (e) => {
+  const fs = frames();
+  if (!fs.length) return;
+  state.playing = false; playBtn.textContent = 'Play';
+  state.cursor = Math.min(fs.length - 1, Math.floor((e.offsetX / timeline.clientWidth) * fs.length));
+  showCursor();
+});
+window.addEventListener('resize', drawTimeline);
 
 // A solved take (serve --solved FILE), if the server has one.
 fetch('solved').then((r) => (r.ok ? r.json() : null)).then((take) => {
@@ -211,6 +264,7 @@ function connect() {
     if (state.history.length > state.historyMax) { state.history.shift(); if (!state.playing) state.cursor = Math.max(0, state.cursor - 1); }
     if (state.source === 'live' && state.playing) { show(msg); if (state.frames % 6 === 0) renderHands(msg); }
     syncSlider();
+    if (state.frames % 15 === 0) drawTimeline();
   };
 }
 connect();
