@@ -131,6 +131,16 @@ else()
   message(WARNING "no Blender (or no Python module): the BVH import test is not built; scripts/deps installs blender")
 endif()
 
+# The runtime for Windows: cross-compiled with MinGW-w64 into fingertrack.dll (nothing POSIX-only).
+find_program(FT_MINGW_CXX x86_64-w64-mingw32-g++-posix)
+if(FT_MINGW_CXX)
+  ft_expect(runtime.windows_cross "windows cross build passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/runtime/windows_cross.sh ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/windows-cross)
+  set_tests_properties(runtime.windows_cross PROPERTIES TIMEOUT 900)
+else()
+  message(WARNING "no MinGW-w64 (x86_64-w64-mingw32-g++-posix): the Windows cross build is not tested; scripts/deps installs it")
+endif()
+
 # Install rules and the runtime-only build (tests/install_check.sh).
 find_program(FT_CC NAMES cc gcc)
 ft_expect(install.check "install check passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/install_check.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}

@@ -1,5 +1,6 @@
 #include "fingertrack/features.h"
 
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 
@@ -21,12 +22,12 @@ const std::array<int, kPredicted>& predicted_joints() {
 void marker_to_features(const Vec3& p, double scale, float* out) {
   const double r = p.norm();
   out[0] = static_cast<float>(r / scale);
-  out[1] = static_cast<float>(std::atan2(p.z(), p.x()) / M_PI);
-  out[2] = static_cast<float>((r > 0 ? std::asin(std::clamp(p.y() / r, -1.0, 1.0)) : 0.0) / (M_PI / 2));
+  out[1] = static_cast<float>(std::atan2(p.z(), p.x()) / std::numbers::pi);
+  out[2] = static_cast<float>((r > 0 ? std::asin(std::clamp(p.y() / r, -1.0, 1.0)) : 0.0) / (std::numbers::pi / 2));
 }
 
 Vec3 features_to_marker(const float* in, double scale) {
-  const double r = in[0] * scale, az = in[1] * M_PI, el = in[2] * (M_PI / 2);
+  const double r = in[0] * scale, az = in[1] * std::numbers::pi, el = in[2] * (std::numbers::pi / 2);
   return {r * std::cos(el) * std::cos(az), r * std::sin(el), r * std::cos(el) * std::sin(az)};
 }
 

@@ -3,7 +3,9 @@
 #include <cstdint>
 #include <stdexcept>
 #if defined(__linux__)
+#if defined(__linux__)
 #include <sys/mman.h>
+#endif
 #endif
 
 #include "fingertrack/topology.h"

@@ -1,12 +1,18 @@
 #include "fingertrack/bundle.h"
 
+#if defined(_WIN32)
+#define WIN32_LEAN_AND_MEAN
+#include <windows.h>
+#else
 #include <dlfcn.h>
+#endif
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "fingertrack/error.h"
 #include "fingertrack/json_field.h"
@@ -122,12 +128,25 @@ ModelBundle read_bundle(const std::string& dir) {
 }
 
 std::string installed_data_dir() {
-  // The file this code was loaded from (the executable, libfingertrack.so or the Python
-  // module): an installed one finds its data in PREFIX/share/fingertrack beside PREFIX/bin|lib.
+  // The file this code was loaded from (the executable, libfingertrack.so, fingertrack.dll or
+  // the Python module): an installed one finds its data in PREFIX/share/fingertrack beside
+  // PREFIX/bin|lib.
+  std::filesystem::path file;
+#if defined(_WIN32)
+  HMODULE module = nullptr;
+  if (GetModuleHandleExW(GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS | GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT,
+                         reinterpret_cast<LPCWSTR>(&installed_data_dir), &module)) {
+    std::vector<wchar_t> name(32768);  // the longest path Windows has
+    const DWORD n = GetModuleFileNameW(module, name.data(), static_cast<DWORD>(name.size()));
+    if (n > 0 && n < name.size()) file = std::filesystem::path(std::wstring(name.data(), n));
+  }
+#else
   Dl_info info{};
-  if (dladdr(reinterpret_cast<const void*>(&installed_data_dir), &info) && info.dli_fname) {
+  if (dladdr(reinterpret_cast<const void*>(&installed_data_dir), &info) && info.dli_fname) file = info.dli_fname;
+#endif
+  if (!file.empty()) {
     std::error_code ec;
-    const auto self = std::filesystem::canonical(info.dli_fname, ec);
+    const auto self = std::filesystem::canonical(file, ec);
     // PREFIX/bin/x, PREFIX/lib/x.so, PREFIX/lib/<arch>/x.so, PREFIX/lib/python3/dist-packages/x.so
     auto dir = self.parent_path();
     for (int up = 0; !ec && up < 3 && dir.has_relative_path(); ++up) {

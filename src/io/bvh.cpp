@@ -1,5 +1,6 @@
 #include "fingertrack/bvh.h"
 
+#include <numbers>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -112,7 +113,7 @@ void parse_root(Tokens& t, Bvh& b, const std::string& root_name) {
 }
 
 Mat3 axis_rot(char axis, double deg) {
-  const double a = deg * M_PI / 180.0;
+  const double a = deg * std::numbers::pi / 180.0;
   const Vec3 ax = axis == 'X' ? Vec3::UnitX() : axis == 'Y' ? Vec3::UnitY() : Vec3::UnitZ();
   return Eigen::AngleAxisd(a, ax).toRotationMatrix();
 }

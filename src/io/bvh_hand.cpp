@@ -1,3 +1,4 @@
+#include <numbers>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -15,7 +16,7 @@ double median(std::vector<double> v) {
 }
 
 // R = Rz(a) Rx(b) Ry(c): the channel order "Zrotation Xrotation Yrotation", in degrees.
-Vec3 zxy_degrees(const Mat3& r) { return r.eulerAngles(2, 0, 1) * (180.0 / M_PI); }
+Vec3 zxy_degrees(const Mat3& r) { return r.eulerAngles(2, 0, 1) * (180.0 / std::numbers::pi); }
 }  // namespace
 
 Bvh hand_bvh_from_positions(const std::vector<Pose>& world_T_hand, const std::vector<std::array<Vec3, 20>>& p,

@@ -1,5 +1,6 @@
 #include "fingertrack/tracker.h"
 
+#include <numbers>
 #include <immintrin.h>
 
 #include <algorithm>
@@ -182,7 +183,7 @@ struct FixedMlp {
 struct OneEuro {
   double x = 0, dx = 0, t = -1;
   static double alpha(double cutoff, double dt) {
-    const double tau = 1.0 / (2 * M_PI * cutoff);
+    const double tau = 1.0 / (2 * std::numbers::pi * cutoff);
     return 1.0 / (1.0 + tau / dt);
   }
   double filter(double v, double time, double min_cutoff, double beta, double d_cutoff) noexcept {
@@ -360,8 +361,8 @@ struct Tracker::Impl {
     const A16 ang = atan2_vec(num, den);
     for (int s = 0; s < 5; ++s) {
       x[3 * s] = static_cast<float>(r[s] / scale);
-      x[3 * s + 1] = static_cast<float>(ang[s] * (1.0 / M_PI));
-      x[3 * s + 2] = static_cast<float>(ang[8 + s] * (2.0 / M_PI));
+      x[3 * s + 1] = static_cast<float>(ang[s] * (1.0 / std::numbers::pi));
+      x[3 * s + 2] = static_cast<float>(ang[8 + s] * (2.0 / std::numbers::pi));
     }
   }
   // atan2 on 16 lanes: Cephes' double atan (rational 4/5, relative error ~1e-16) after reducing
@@ -379,9 +380,9 @@ struct Tracker::Impl {
     const A q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
                 1.945506571482613964425e2;
     A r = t * (z * p / q) + t;
-    r = big.select(r + (M_PI / 4 + 0.5 * 6.123233995736765886130e-17), r);
-    r = (ay > ax).select(M_PI / 2 - r, r);
-    r = (x < 0.0).select(M_PI - r, r);
+    r = big.select(r + (std::numbers::pi / 4 + 0.5 * 6.123233995736765886130e-17), r);
+    r = (ay > ax).select(std::numbers::pi / 2 - r, r);
+    r = (x < 0.0).select(std::numbers::pi - r, r);
     return (y < 0.0).select(-r, r);
   }
   void labeller_from(const V15& x, float* out) const noexcept { nets->labeller_from(x, out); }

@@ -810,13 +810,13 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   EXPECT_GT(inbox.bundles, 300);
   // Both hands tracked: the tips in OSC sit within a hand's reach of their rigid body.
   for (const char* side : {"right", "left"}) {
-    const auto& j = inbox.floats[std::string("/fingertrack/") + side + "/joints"];
-    const auto& b = inbox.floats[std::string("/fingertrack/") + side + "/body"];
-    ASSERT_EQ(j.size(), 60u) << side;
-    ASSERT_EQ(b.size(), 7u) << side;
+    const std::string base = std::string("/fingertrack/") + side + "/";
+    const auto& b = inbox.floats[base + "body"];
+    ASSERT_EQ(b.size(), 3u) << side;
     for (int t = 0; t < kFingers; ++t) {
-      const int k = joint_index(t, kTipLevel);
-      const double d = std::hypot(j[3 * k] - b[0], j[3 * k + 1] - b[1], j[3 * k + 2] - b[2]);
+      const auto& j = inbox.floats[base + "joint/" + joint_name(joint_index(t, kTipLevel))];
+      ASSERT_EQ(j.size(), 3u) << side << " finger " << t;
+      const double d = std::hypot(j[0] - b[0], j[1] - b[1], j[2] - b[2]);
       EXPECT_LT(d, 0.25) << side << " finger " << t;
     }
   }
