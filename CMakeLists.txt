@@ -32,6 +32,13 @@ if(FINGERTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The tsan preset: ThreadSanitizer for the runtime's tests (trackers of several threads on one
+# shared model; the C API's threads). test_runtime links no LibTorch, so nothing uninstrumented runs.
+option(FINGERTRACK_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
+if(FINGERTRACK_SANITIZE_THREAD)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 
 # The fuzz preset (clang, libFuzzer + ASan/UBSan) builds the readers and the NatNet decoders
 # with coverage instrumentation and one libFuzzer target per reader (scripts/fuzz runs them).

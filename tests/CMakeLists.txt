@@ -26,6 +26,7 @@ ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cp
 target_link_libraries(test_sim PRIVATE ft_render)
 ft_test(test_train train/test_train.cpp)
 target_link_libraries(test_train PRIVATE ft_train opencv_dnn opencv_core)
+target_compile_definitions(test_train PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_train SYSTEM PRIVATE /usr/include/opencv4)
 
 # A test that must exit 0 and print what it is expected to print (tests/expect_output.sh).
@@ -47,7 +48,7 @@ add_test(NAME cli.input_errors COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${
 set_tests_properties(cli.input_errors PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 ft_test(test_runtime runtime/test_tracker.cpp)
-target_link_libraries(test_runtime PRIVATE ft_runtime ft_torch)
+target_link_libraries(test_runtime PRIVATE ft_runtime)  # golden data stored: no LibTorch
 target_compile_definitions(test_runtime PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_runtime PRIVATE ${PROJECT_SOURCE_DIR}/src)
 enable_language(C)

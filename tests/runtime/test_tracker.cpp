@@ -16,8 +16,8 @@
 #include "fingertrack/topology.h"
 #include "fingertrack/lagged_tracker.h"
 #include "fingertrack/tracker.h"
-#include "fingertrack/train/trainer.h"
 #include "runtime/kernels.h"
+#include "golden.h"
 #include "test_util.h"
 
 // Counts every heap allocation of the process, to prove the per-frame path makes none.
@@ -122,33 +122,29 @@ Run track(const sim::Synth& s, TrackerConfig cfg, const std::function<void(size_
 }
 }  // namespace
 
-// Agreement within 1e-5, relative for outputs larger than 1 (float rounding of large logits).
+// Agreement within 1e-5 (pose: relative for outputs larger than 1; labeller: relative to the
+// sample's largest logit) with LibTorch's outputs stored in tests/data/runtime_golden.json
+// (test_train checks those against LibTorch; this test links no LibTorch).
 TEST(Tracker, GoldenAgainstLibTorchOnStoredInputs) {
-  // Stored inputs: the fingertips of a fixed simulated take (seed 4242), in the hand frame.
-  const auto s = live_take(4242, 2, 0, 0, 0);
+  const test::Golden g = test::read_golden(test::golden_path());
+  ASSERT_EQ(g.model_fingerprint, test::file_fingerprint(std::string(FT_SOURCE_DIR) + "/models/default/model.json"))
+      << "golden data of another model: regenerate them (tests/golden.h)";
+  ASSERT_EQ(g.tips.size(), 100u);
   Tracker tr(model(), TrackerConfig{});
-  const auto& truth = s.capture.truth.points;
-  // The same scale on both sides: the tracker takes it as a float.
-  const float sc = static_cast<float>(model().default_scale);
-  Eigen::MatrixXf x(15, 100);
-  std::vector<std::array<Eigen::Vector3f, 5>> tips(100);
-  for (int i = 0; i < 100; ++i) {
-    const Pose h = s.motion.world_T_hand[static_cast<size_t>(i) * 4].inverse();
-    for (int f = 0; f < 5; ++f) {
-      tips[i][f] = (h * truth.markers[*truth.find_marker("TM_" + joint_name(joint_index(f, 3)))].p[static_cast<size_t>(i) * 4]).cast<float>();
-      marker_to_features(tips[i][f].cast<double>(), sc, x.col(i).data() + 3 * f);
-    }
-  }
-  const Eigen::MatrixXf pose_ref = train::torch_forward(model().pose, x);
-  const Eigen::MatrixXf lab_ref = train::torch_forward(model().labeller, x);
-  for (int i = 0; i < 100; ++i) {
+  const float sc = static_cast<float>(g.scale);
+  for (size_t n = 0; n < g.tips.size(); ++n) {
+    const long i = static_cast<long>(n);
     std::array<Eigen::Vector3f, 15> j;
-    tr.pose_only(tips[i], sc, j);
+    tr.pose_only(g.tips[n], sc, j);
     for (int k = 0; k < 15; ++k)
-      for (int a = 0; a < 3; ++a) ASSERT_NEAR(j[k][a] / sc, pose_ref(3 * k + a, i), 1e-5 * std::max(1.0f, std::abs(pose_ref(3 * k + a, i))));
+      for (int a = 0; a < 3; ++a) ASSERT_NEAR(j[k][a] / sc, g.pose(3 * k + a, i), 1e-5 * std::max(1.0f, std::abs(g.pose(3 * k + a, i))));
     float raw[25];
-    tr.labeller_only(tips[i], sc, raw);
-    for (int k = 0; k < labeller_outputs(model().labeller_kind); ++k) ASSERT_NEAR(raw[k], lab_ref(k, i), 1e-5 * std::max(1.0f, std::abs(lab_ref(k, i))));
+    tr.labeller_only(g.tips[n], sc, raw);
+    // The labeller's logits reach ~30: float rounding of the large activations carries through
+    // the layers into every output of that sample, so relative to the sample's largest logit.
+    const int nk = labeller_outputs(model().labeller_kind);
+    const float big = std::max(1.0f, g.labeller.col(i).head(nk).cwiseAbs().maxCoeff());
+    for (int k = 0; k < nk; ++k) ASSERT_NEAR(raw[k], g.labeller(k, i), 1e-5 * big) << "sample " << n << ", output " << k;
   }
 }
 

@@ -21,6 +21,7 @@
 #include "fingertrack/train/reference_label.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/train/trainer.h"
+#include "golden.h"
 #include "test_util.h"
 
 using namespace ft;
@@ -77,6 +78,58 @@ TEST(Golden, EigenForwardMatchesLibTorchForEveryActivation) {
     const Eigen::MatrixXf e = mlp_forward(w, x), t = torch_forward(w, x);
     EXPECT_LT((e - t).cwiseAbs().maxCoeff(), 1e-5f) << activation_name(a);
   }
+}
+
+// The golden data test_runtime checks the runtime against are LibTorch's outputs for the
+// default model: recomputed here from the stored features and compared. FT_WRITE_GOLDEN=1
+// writes the file anew (after retraining the default model): fingertips of a fixed simulated
+// take (seed 4242), 100 frames.
+TEST(Golden, StoredRuntimeGoldenDataIsLibTorchs) {
+  const std::string dir = std::string(FT_SOURCE_DIR) + "/models/default";
+  const ModelBundle b = read_bundle(dir);
+  if (const char* w = std::getenv("FT_WRITE_GOLDEN"); w && std::string(w) == "1") {
+    sim::SynthOptions o;
+    o.motion.seconds = 2;
+    o.motion.rate = 240;
+    o.motion.seed = 4242;
+    o.population.side = 0;
+    o.capture.layout = Layout::Live5;
+    o.capture.occlusion = 0;
+    o.capture.ghosts = 0;
+    const auto s = sim::synthesize(o);
+    const auto& truth = s.capture.truth.points;
+    test::Golden g;
+    g.model_fingerprint = test::file_fingerprint(dir + "/model.json");
+    g.scale = static_cast<float>(b.default_scale);
+    g.features.resize(15, 100);
+    for (int i = 0; i < 100; ++i) {
+      const Pose h = s.motion.world_T_hand[static_cast<size_t>(i) * 4].inverse();
+      std::array<Eigen::Vector3f, 5> tips;
+      for (int f = 0; f < 5; ++f) {
+        tips[f] = (h * truth.markers[*truth.find_marker("TM_" + joint_name(joint_index(f, 3)))].p[static_cast<size_t>(i) * 4]).cast<float>();
+        marker_to_features(tips[f].cast<double>(), static_cast<float>(g.scale), g.features.col(i).data() + 3 * f);
+      }
+      g.tips.push_back(tips);
+    }
+    g.pose = torch_forward(b.pose, g.features);
+    g.labeller = torch_forward(b.labeller, g.features);
+    test::write_golden(test::golden_path(), g);
+    std::printf("wrote %s\n", test::golden_path().c_str());
+  }
+  const test::Golden g = test::read_golden(test::golden_path());
+  ASSERT_EQ(g.model_fingerprint, test::file_fingerprint(dir + "/model.json"))
+      << "the default model changed since the golden data were written: FT_WRITE_GOLDEN=1 tests/test_train --gtest_filter=Golden.StoredRuntimeGoldenDataIsLibTorchs";
+  ASSERT_EQ(g.tips.size(), 100u);
+  // The stored features are the tips' (core's feature transform), and LibTorch gives the
+  // stored outputs for them.
+  for (size_t i = 0; i < g.tips.size(); ++i) {
+    float x[15];
+    for (int f = 0; f < 5; ++f) marker_to_features(g.tips[i][f].cast<double>(), static_cast<float>(g.scale), x + 3 * f);
+    for (int k = 0; k < 15; ++k) ASSERT_FLOAT_EQ(x[k], g.features(k, static_cast<long>(i)));
+  }
+  const Eigen::MatrixXf pose = torch_forward(b.pose, g.features), lab = torch_forward(b.labeller, g.features);
+  EXPECT_LT((pose - g.pose).cwiseAbs().maxCoeff(), 1e-6f);
+  EXPECT_LT((lab - g.labeller).cwiseAbs().maxCoeff(), 1e-5f * std::max(1.0f, g.labeller.cwiseAbs().maxCoeff()));
 }
 
 TEST(Onnx, ExportPassesTheCheckerAndOpenCvRunsIt) {
