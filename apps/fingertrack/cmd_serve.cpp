@@ -17,7 +17,7 @@ struct ServeArgs {
                       transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
   std::vector<std::string> replay, allow_origins;
   uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
-  double scale = 0, duration = 0, rate = 0, warm_period = 100;
+  double scale = 0, duration = 0, rate = 0, warm_period = 100, wake_ahead = natnet::ClientConfig{}.wake_ahead_us;
   bool smooth = false, quiet = false, realtime = false, spin = false;
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
   double label_lag_ms = 0;
@@ -78,7 +78,10 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--cpu", a->cpu, "pin the thread that receives and tracks frames to this core");
   c->add_flag("--realtime", a->realtime, "run that thread SCHED_FIFO, so no other process preempts a frame (root or CAP_SYS_NICE)");
   c->add_flag("--spin", a->spin, "busy-poll the NatNet sockets: no wake-up per frame, the lowest latency; keeps one core at 100 %");
-  c->add_option("--warm-period", a->warm_period, "with --spin: every this many microseconds between frames, run the networks on the last frame and send its bundle to a loopback socket of our own, to keep them in the caches (0: off)")
+  c->add_option("--wake-ahead", a->wake_ahead,
+                "without --spin: sleep until this many microseconds before the next frame is due, then poll with warm-ups until it comes (0: sleep until the datagram wakes serve)")
+      ->check(CLI::Range(0.0, 100000.0));
+  c->add_option("--warm-period", a->warm_period, "with --spin or --wake-ahead: every this many microseconds while polling between frames, run the networks on the last frame and send its bundle to a loopback socket of our own, to keep them in the caches (0: off)")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
@@ -96,6 +99,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.natnet.realtime = a->realtime;
       cfg.natnet.spin = a->spin;
       cfg.natnet.idle_period_us = a->warm_period;
+      cfg.natnet.wake_ahead_us = a->wake_ahead;
       const auto sides = split(a->hands), bodies = split(a->bodies);
       if (sides.empty()) throw std::invalid_argument("--hands: name at least one hand (right or left)");
       if (!bodies.empty() && bodies.size() != sides.size())

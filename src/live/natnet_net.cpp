@@ -18,6 +18,10 @@
 #include <sched.h>
 #include <thread>
 
+#include <atomic>
+#include <sys/prctl.h>
+#include <time.h>
+
 #include "fingertrack/live/sequencer.h"
 #include "fingertrack/topology.h"
 
@@ -56,6 +60,7 @@ struct Client::Impl {
   udp::endpoint server_ep, cmd_from, data_from;
   asio::ip::address server_addr;  // datagrams from anywhere else are not the server's
   asio::steady_timer timer{io};
+  asio::steady_timer wake{io};  // the wake-ahead loop's alarm
   std::array<uint8_t, kMaxPacket> cmd_buf{}, data_buf{};
   std::thread thread;
   FrameCallback cb;
@@ -78,6 +83,12 @@ struct Client::Impl {
   std::string refusal;    // why the server's bitstream could not be used, for the timeout
   FrameSequencer sequencer;
   std::string thread_setup;
+  // The wake-ahead schedule (client thread only): the frames' period and when the next is due.
+  Clock::time_point last_arrival{}, due{};
+  double period_s = 0, last_ts = 0, offset_s = 0;
+  bool have_offset = false;
+  bool sleeping = false;  // in the wake-ahead loop's sleep: a frame now finds the thread cold
+  std::atomic<uint64_t> missed{0}, cold{0};
 
   // Affinity and real-time priority for the thread that runs the per-frame path.
   void setup_thread() {
@@ -96,6 +107,11 @@ struct Client::Impl {
       what += std::string(what.empty() ? "" : ", ") + (rc == 0 ? "SCHED_FIFO priority 20" : std::string("SCHED_FIFO refused (") + std::strerror(rc) + ")");
     }
     if (cfg.spin) what += std::string(what.empty() ? "" : ", ") + "busy-polling";
+    else if (cfg.wake_ahead_us > 0) {
+      // Timers of this thread fire within 1 µs of when asked (Linux's default slack is 50 µs).
+      prctl(PR_SET_TIMERSLACK, 1000UL, 0, 0, 0);
+      what += std::string(what.empty() ? "" : ", ") + "sleeping, polling from " + std::to_string(static_cast<int>(cfg.wake_ahead_us)) + " us before each frame is due";
+    }
     std::lock_guard lk(mu);
     thread_setup = what;
   }
@@ -109,6 +125,32 @@ struct Client::Impl {
     }
     boost::system::error_code ec;
     cmd.send_to(asio::buffer(out), server_ep, 0, ec);
+  }
+
+  // When the next frame is due, for the wake-ahead window: on the sender's clock (the frames'
+  // timestamps) mapped to ours by the smallest delay seen (a frame read late, because this
+  // thread was asleep or busy, must not push the schedule late); from arrivals where the
+  // timestamps say nothing (NatNet before 2.7 sends a float, or a take without time).
+  void schedule(Clock::time_point t) {
+    const double at = std::chrono::duration<double>(t.time_since_epoch()).count(), ts = frame.timestamp;
+    const double dts = ts - last_ts;
+    last_ts = ts;
+    if (dts > 2e-4 && dts < 0.1) {
+      period_s = period_s > 0 ? 0.95 * period_s + 0.05 * dts : dts;
+      // The delay may rise slowly (1 µs a frame: clocks drift) and falls at once.
+      offset_s = have_offset ? std::min(at - ts, offset_s + 1e-6) : at - ts;
+      have_offset = true;
+      due = Clock::time_point(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ts + period_s + offset_s)));
+    } else {
+      if (last_arrival != Clock::time_point{}) {
+        const double dt = std::chrono::duration<double>(t - last_arrival).count();
+        if (dt > 2e-4 && dt < 0.1) period_s = period_s > 0 ? 0.95 * period_s + 0.05 * dt : dt;
+      }
+      have_offset = false;
+      if (period_s > 0) due = t + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(period_s));
+    }
+    last_arrival = t;
+    if (sleeping) cold.store(cold.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
   }
 
   void send_request(const std::string& command) {
@@ -246,6 +288,7 @@ struct Client::Impl {
         st.last_error = have_info ? "NatNet " + version.str() + " (" + info.app_name + "): " + e.what() : std::string(e.what());
       }
     }
+    if (deliver) schedule(t);
     // The frame is only touched on this thread; the callback runs without the lock.
     if (deliver && cb) cb(frame, t);
   }
@@ -387,6 +430,36 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
           next_idle = now + period;
         }
       }
+    } else if (m.cfg.wake_ahead_us > 0) {
+      // Sleep until shortly before the next frame is due, then poll (with warm-ups) until it
+      // comes: the caches and the CPU are awake when it does.
+      const auto ahead = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(m.cfg.wake_ahead_us));
+      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(m.cfg.idle_period_us));
+      Clock::time_point next_idle{};
+      while (!m.io.stopped() && m.cmd.is_open()) {  // stop() closes the sockets on this thread
+        const auto now = Clock::now();
+        if (m.due == Clock::time_point{} || now + ahead < m.due) {
+          // A timer (timerfd: to the microsecond) rather than run_one_for, whose epoll timeout
+          // is rounded up to whole milliseconds: a window opened up to 1 ms late is missed.
+          m.wake.expires_at(m.due == Clock::time_point{} ? now + std::chrono::milliseconds(50) : m.due - ahead);
+          m.wake.async_wait([](boost::system::error_code) {});
+          m.sleeping = true;
+          m.io.run_one();
+          m.sleeping = false;
+          next_idle = {};  // a warm-up first thing in the next window
+          continue;
+        }
+        if (m.io.poll() > 0) continue;
+        if (now > m.due + ahead) {  // no frame: back to sleeping until a datagram comes
+          m.due = {};
+          m.missed.store(m.missed.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+          continue;
+        }
+        if (m.idle && m.cfg.idle_period_us > 0 && now >= next_idle) {
+          m.idle();
+          next_idle = now + period;
+        }
+      }
     } else {
       m.io.run();
     }
@@ -419,6 +492,7 @@ void Client::stop() {
   asio::post(m.io, [&m] {
     if (m.transport == Transport::Unicast) m.send(kDisconnect);
     m.timer.cancel();
+    m.wake.cancel();
     boost::system::error_code ec;
     m.cmd.close(ec);
     m.data.close(ec);
@@ -443,6 +517,17 @@ std::string Client::thread_setup() const {
   std::lock_guard lk(impl_->mu);
   return impl_->thread_setup;
 }
+double Client::thread_cpu_seconds() const {
+  auto& m = *impl_;
+  if (!m.thread.joinable()) return 0;
+  clockid_t id;
+  timespec ts{};
+  if (pthread_getcpuclockid(const_cast<std::thread&>(m.thread).native_handle(), &id) != 0 || clock_gettime(id, &ts) != 0) return 0;
+  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
+}
+uint64_t Client::missed_windows() const { return impl_->missed.load(std::memory_order_relaxed); }
+uint64_t Client::cold_frames() const { return impl_->cold.load(std::memory_order_relaxed); }
+
 Version Client::stream_version() const {
   std::lock_guard lk(impl_->mu);
   return impl_->version;
@@ -657,11 +742,18 @@ struct ReplayServer::Impl {
     Frame f;
     std::vector<uint8_t> pkt;
     int32_t number = 0;
+    // Frames on the camera clock, as Motive sends them: sleep until shortly before each is due
+    // (timer slack 1 µs), then wait the rest out on the CPU; a sleep alone wakes this thread
+    // tens to hundreds of microseconds late on a loaded or virtual machine.
+    prctl(PR_SET_TIMERSLACK, 1000UL, 0, 0, 0);
+    const auto spin_for = std::chrono::microseconds(200);
     for (uint64_t k = 0; !stopping; ++k) {
       size_t i = k % stream->frames();
       if (!cfg.loop && k >= stream->frames()) break;
       const auto due = t0 + std::chrono::duration_cast<Clock::duration>(period * static_cast<double>(k));
-      std::this_thread::sleep_until(due);
+      std::this_thread::sleep_until(due - spin_for);
+      while (Clock::now() < due && !stopping) {
+      }
       stream->fill(i, f);
       f.frame_number = ++number;
       f.timestamp = static_cast<double>(k) / rate;

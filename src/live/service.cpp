@@ -3,6 +3,8 @@
 // WebSocket writes never sit between a frame's arrival and its OSC bundle.
 #include "fingertrack/live/service.h"
 
+#include <sys/resource.h>
+
 #include "fingertrack/lagged_tracker.h"
 
 #include <cmath>
@@ -394,6 +396,15 @@ struct Service::Impl {
     j["rss_mb"] = resident_mb();
     const auto si = client.server_info();
     if (const auto ts = client.thread_setup(); !ts.empty()) j["thread"] = ts;
+    // CPU: the frame thread's (what --spin keeps at 100 %) and the whole process's, over the uptime.
+    {
+      rusage ru{};
+      getrusage(RUSAGE_SELF, &ru);
+      const double proc = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+      const double thr = client.thread_cpu_seconds();
+      j["cpu"] = {{"frame_thread_s", thr}, {"frame_thread_percent", up > 0 ? 100 * thr / up : 0.0}, {"process_s", proc}, {"process_percent", up > 0 ? 100 * proc / up : 0.0},
+                  {"mode", cfg.natnet.spin ? "spin" : cfg.natnet.wake_ahead_us > 0 ? "wake-ahead" : "sleep"}, {"missed_windows", client.missed_windows()}, {"cold_frames", client.cold_frames()}};
+    }
     j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"bitstream", client.stream_version().str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
                    {"address", cfg.natnet.server}};
     return json_dump(j);
@@ -424,7 +435,7 @@ void Service::start() {
     // While busy-polling, keep the networks and the kernel's UDP send path in the caches
     // between frames (Tracker::warm, OscSender::warm).
     natnet::IdleCallback warm;
-    if (m.cfg.natnet.spin && m.cfg.natnet.idle_period_us > 0)
+    if ((m.cfg.natnet.spin || m.cfg.natnet.wake_ahead_us > 0) && m.cfg.natnet.idle_period_us > 0)
       warm = [&m] {
         for (const auto& t : m.trackers) t.warm();
         for (const auto& t : m.lagged) t.warm();

@@ -68,6 +68,9 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
   cc.data_port = ports.data;
   cc.spin = spin;
   cc.idle_period_us = 500;
+  // Without spinning: the multicast cases wake ahead of each frame (the default), the unicast
+  // ones sleep until the datagram comes.
+  cc.wake_ahead_us = multicast ? 400 : 0;
   natnet::Client client(cc);
   std::mutex mu;
   std::vector<natnet::Frame> got;
@@ -93,10 +96,17 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
   client.stop();
   const double elapsed_us = std::chrono::duration<double, std::micro>(natnet::Clock::now() - t0).count();
   server.stop();
-  // The idle callback runs only while busy-polling, at most once per period.
+  // The idle callback runs only while polling, at most once per period: all the time when
+  // spinning, in the window before each frame when waking ahead (once at its start, then per
+  // period), never when sleeping.
   if (spin) {
     EXPECT_GT(idle.load(), 10);
     EXPECT_LE(idle.load(), elapsed_us / cc.idle_period_us + 2);
+  } else if (cc.wake_ahead_us > 0) {
+    const double windows = static_cast<double>(client.stats().frames + client.missed_windows()) + 2;
+    EXPECT_GT(idle.load(), 100);
+    EXPECT_LE(idle.load(), windows * (2 * cc.wake_ahead_us / cc.idle_period_us + 1));
+    EXPECT_LT(client.cold_frames(), client.stats().frames / 2) << "most frames should find the thread awake";
   } else {
     EXPECT_EQ(idle.load(), 0);
   }

@@ -38,6 +38,12 @@ struct ClientConfig {
   /// While spinning, the idle callback (Client::start) runs when no datagram is waiting, at
   /// most once per this period (0: never): a frame that arrives meanwhile waits for it.
   double idle_period_us = 100;
+  /// Without spin: sleep until this long before the next frame is due (from the period of the
+  /// frames so far), then poll with the idle callback's warm-ups until it comes: the latency of
+  /// spinning for a fraction of its CPU. A frame that does not come within that long past its
+  /// time ends the window (sleep until the next datagram). 0: sleep in epoll until a datagram
+  /// wakes the thread.
+  double wake_ahead_us = 400;
 };
 
 struct ClientStats {
@@ -56,7 +62,8 @@ struct ClientStats {
 
 /// Called on the client's thread for every new frame, with the time its datagram was read.
 using FrameCallback = std::function<void(const Frame&, Clock::time_point received)>;
-/// Called on the client's thread between frames when it busy-polls (ClientConfig::spin).
+/// Called on the client's thread between frames while it polls (ClientConfig::spin, or the
+/// wake-ahead window).
 using IdleCallback = std::function<void()>;
 
 /// The local address the routing table would send datagrams to host from (a UDP socket
@@ -101,6 +108,12 @@ class Client {
   Version stream_version() const;
   /// What became of the cpu/realtime requests ("" when none was made), e.g. a refusal.
   std::string thread_setup() const;
+  /// CPU time the receiving thread (the per-frame path) has used, in seconds.
+  double thread_cpu_seconds() const;
+  /// Wake-ahead windows (ClientConfig::wake_ahead_us) that ended without a frame, and frames
+  /// that came while the thread slept (before their window).
+  uint64_t missed_windows() const;
+  uint64_t cold_frames() const;
 
  private:
   struct Impl;
