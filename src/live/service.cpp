@@ -442,9 +442,17 @@ void Service::start() {
         if (m.osc) m.osc->warm();
       };
     m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); }, std::move(warm));
-    m.from_replay = m.client.server_info().app_name == "fingertrack replay";
+    {
+      // Frames already flow: the frame thread reads this under the lock (ThreadSanitizer).
+      const bool replay = m.client.server_info().app_name == "fingertrack replay";
+      std::lock_guard lk(m.mu);
+      m.from_replay = replay;
+    }
   }
-  m.started = m.window_start = natnet::Clock::now();
+  {
+    std::lock_guard lk(m.mu);  // the web server's threads read them in status_json
+    m.started = m.window_start = natnet::Clock::now();
+  }
   if (m.web) m.web_thread = std::thread([&m] { m.publish_loop(); });
 }
 

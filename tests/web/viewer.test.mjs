@@ -50,8 +50,9 @@ try {
   check('abstract hand: 20 joints and the bones', s.joints === 20 && s.bones >= 15, `${s.joints} joints, ${s.bones} bones`);
   check('status panel shows every hand', s.hands === takes.length, `${s.hands} hands`);
   await page.waitForTimeout(500);
-  // Pixels that are neither background nor grid: the spheres and cylinders of the hand.
-  const drawn = await page.evaluate(() => {
+  // Pixels of the 3-D view of a kind: 'hand' (neither background nor grid: whatever draws the
+  // hand) or 'skin' (skin-coloured: hue 10-40°, saturated).
+  const viewPixels = (kind) => page.evaluate((kind) => {
     const c = document.querySelector('#view canvas');
     const k = document.createElement('canvas');
     k.width = c.width; k.height = c.height;
@@ -62,10 +63,11 @@ try {
     for (let i = 0; i < d.length; i += 4) {
       const r = d[i], gg = d[i + 1], b = d[i + 2];
       const sat = Math.max(r, gg, b) - Math.min(r, gg, b);
-      if (sat > 40 || Math.max(r, gg, b) > 150) n++;
+      if (kind === 'hand' ? sat > 40 || Math.max(r, gg, b) > 150 : r > gg && gg > b && r - b > 40 && r > 90) n++;
     }
     return n;
-  });
+  }, kind);
+  const drawn = await viewPixels('hand');
   check('the hand is drawn', drawn > 500, `${drawn} hand pixels`);
   // The skinned hand (the default view): built, shown, and its bones on the frame's joints.
   const skin = await page.evaluate(() => {
@@ -88,22 +90,7 @@ try {
     check(`skinned ${h.side} hand's bones on the joints`, h.built && h.worst < 1e-6, `${h.worst} m`);
     check(`spheres hidden in the mesh view (${h.side})`, h.spheres === 0, `${h.spheres} shown`);
   }
-  // Skin-coloured pixels (hue 10-40°, saturated): the mesh is drawn.
-  const skinPixels = async () => page.evaluate(() => {
-    const c = document.querySelector('#view canvas');
-    const k = document.createElement('canvas');
-    k.width = c.width; k.height = c.height;
-    const g = k.getContext('2d');
-    g.drawImage(c, 0, 0);
-    const d = g.getImageData(0, 0, k.width, k.height).data;
-    let n = 0;
-    for (let i = 0; i < d.length; i += 4) {
-      const r = d[i], gg = d[i + 1], b = d[i + 2];
-      if (r > gg && gg > b && r - b > 40 && r > 90) n++;
-    }
-    return n;
-  });
-  const meshPixels = await skinPixels();
+  const meshPixels = await viewPixels('skin');
   check('the hand mesh is drawn', meshPixels > 500, `${meshPixels} skin-coloured pixels`);
   await page.screenshot({ path: shot });
   // Switched to the spheres and cylinders: the mesh goes, the spheres come.
@@ -111,7 +98,7 @@ try {
   await page.waitForTimeout(300);
   const sk = await page.evaluate(() => window.__ft.hands.map((H) => ({ mesh: H.skin && H.skin.mesh.visible, spheres: H.joints.filter((m) => m.visible).length })));
   check('skeleton view: spheres shown, mesh hidden', sk.every((h) => !h.mesh && h.spheres === 20), JSON.stringify(sk));
-  const skelPixels = await skinPixels();
+  const skelPixels = await viewPixels('skin');
   check('skeleton view draws no skin', skelPixels < meshPixels / 4, `${skelPixels} skin-coloured pixels (mesh view ${meshPixels})`);
   await page.screenshot({ path: shot.replace(/\.png$/, '-skeleton.png') });
   await page.selectOption('#viewmode', 'mesh');
