@@ -16,6 +16,7 @@
 #include "fingertrack/bundle.h"
 #include "fingertrack/error.h"
 #include "fingertrack/formats.h"
+#include "fingertrack/joint_frames.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/tracker.h"
 
@@ -301,6 +302,22 @@ PYBIND11_MODULE(fingertrack, m) {
       .def_property_readonly("side", &PyTracker::side)
       .def_property_readonly("scale", &PyTracker::scale, "the configured scale (m); 0 while estimated online");
 
+  m.def(
+      "bone_rotations",
+      [](py::array_t<double, py::array::c_style | py::array::forcecast> joints, bool left) {
+        need_shape(joints, {kJoints, 3}, "joints");
+        const auto J = joints.unchecked<2>();
+        std::array<Eigen::Vector3f, kJoints> p;
+        for (int j = 0; j < kJoints; ++j) p[j] = Eigen::Vector3f(float(J(j, 0)), float(J(j, 1)), float(J(j, 2)));
+        const auto r = bone_rotations(p, left);
+        py::array_t<double> out({py::ssize_t{kJoints}, py::ssize_t{4}});
+        auto O = out.mutable_unchecked<2>();
+        for (int j = 0; j < kJoints; ++j) O(j, 0) = r[j].x(), O(j, 1) = r[j].y(), O(j, 2) = r[j].z(), O(j, 3) = r[j].w();
+        return out;
+      },
+      py::arg("joints"), py::arg("left") = false,
+      "Rotations (20, 4) x y z w of the bones that start at each joint of joints (20, 3) (e.g. a Frame's centres): x along the bone to "
+      "the next joint, y towards the back of the hand, z = x cross y; a tip takes its last bone's (what OSC sends, docs/osc.md)");
   m.def("read_take", &read_take_py, py::arg("path"), py::arg("rigid_body") = "Hand",
         "Read a take (C3D, Motive CSV, Qualisys TSV, BVH) as numpy arrays: markers (F, M, 3) metres with NaN where unseen, names, labelled, "
         "times, rate, rigid_bodies {name: pos (F, 3), quat_xyzw (F, 4), valid (F,), mean_error (F,)}");

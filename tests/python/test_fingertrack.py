@@ -39,7 +39,28 @@ class Module(unittest.TestCase):
         out = ft.read_take(self.solved)
         for name in ft.JOINT_NAMES:
             self.assertIn(name, out["names"], name)
-        self.assertIn("flags", dir(ft.Tracker().process(np.zeros((0, 3)), np.zeros(3), np.array([0, 0, 0, 1.0]), 0.0)))
+        # Nothing seen yet: the frame says so by name.
+        empty = ft.Tracker().process(np.zeros((0, 3)), np.zeros(3), np.array([0, 0, 0, 1.0]), 0.0)
+        self.assertIn("not_initialised", empty.flag_names)
+        self.assertEqual(empty.flags & (1 << ft.FLAG_NAMES.index("not_initialised")), 1 << ft.FLAG_NAMES.index("not_initialised"))
+
+    def test_bone_rotations_point_along_the_bones(self):
+        out = ft.read_take(self.solved)
+        rows = [out["names"].index(n) for n in ft.JOINT_NAMES]
+        frame = next(f for f in range(out["markers"].shape[0]) if np.all(np.isfinite(out["markers"][f, rows])))
+        J = out["markers"][frame, rows]
+        q = ft.bone_rotations(J)
+        self.assertEqual(q.shape, (20, 4))
+        np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1, atol=1e-5)
+        for j in range(20):
+            if j % 4 == 3:
+                continue  # a tip: its last bone's rotation
+            x, y, z, w = q[j]
+            axis = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])  # R e_x
+            bone = J[j + 1] - J[j]
+            self.assertGreater(axis @ bone / np.linalg.norm(bone), 0.9999, ft.JOINT_NAMES[j])
+        with self.assertRaisesRegex(ValueError, r"joints has shape \(5, 3\), expected \(20, 3\)"):
+            ft.bone_rotations(np.zeros((5, 3)))
 
     def test_read_take(self):
         t = self.take
