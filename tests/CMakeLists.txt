@@ -112,7 +112,9 @@ endif()
 # OptiTrack plugin axes, no allocation per frame, the sample MonoBehaviour.
 find_program(FT_MCS mcs)
 find_program(FT_MONO mono)
-if(FT_MCS AND FT_MONO)
+if(FINGERTRACK_SANITIZE OR FINGERTRACK_SANITIZE_THREAD)
+  # Mono cannot load a sanitizer-instrumented library (the sanitizer runtime must come first).
+elseif(FT_MCS AND FT_MONO)
   ft_expect(unity.binding "unity binding: all checks passed" bash ${CMAKE_CURRENT_SOURCE_DIR}/unity/run_binding_test.sh ${PROJECT_SOURCE_DIR}
             $<TARGET_FILE_DIR:fingertrack_c> ${PROJECT_SOURCE_DIR}/models/default ${CMAKE_CURRENT_BINARY_DIR}/unity)
 else()
