@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/bvh.h"
 #include "fingertrack/features.h"
 #include "fingertrack/formats.h"
@@ -307,14 +308,9 @@ void add_solve(CLI::App& app, Runner& run) {
       // whole take supports best (Viterbi over the 120 labellings) then drive the second pass.
       std::vector<uint8_t> perms;
       std::vector<float> margins;
-      // A long take: where it is, every 5 s on stderr.
-      auto last_progress = std::chrono::steady_clock::now();
-      auto progress = [&](const char* pass, size_t f) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_progress < std::chrono::seconds(5)) return;
-        last_progress = now;
-        std::fprintf(stderr, "solve: %s, frame %zu of %zu (%.0f %%)\n", pass, f, in.frames, 100.0 * static_cast<double>(f) / static_cast<double>(in.frames));
-      };
+      // A long take: where it is, how fast, how long still (on a terminal only).
+      Progress shown("solve", in.frames);
+      auto progress = [&](const char* pass, size_t f) { shown.step(pass, f); };
       // With a label lag the online labels come from the same first pass: the fixed-lag
       // sequence that serve --label-lag gives (LaggedTracker).
       const bool lagged = a->online && a->label_lag_ms > 0;
@@ -386,6 +382,7 @@ void add_solve(CLI::App& app, Runner& run) {
                       fo.confidence[0], fo.confidence[1], fo.confidence[2], fo.confidence[3], fo.confidence[4]);
         fl << line;
       }
+      shown.finish();
       // Everything recorded stays in the output; moved, not copied (a long take is gigabytes).
       for (auto& m : in.markers) out.markers.push_back(std::move(m));
       in.markers.clear();
