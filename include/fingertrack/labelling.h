@@ -10,6 +10,9 @@ enum class LabellerKind {
   Codes,       ///< the paper's: 5 outputs, one finger code (0.1 … 0.9) per input slot
   Assignment,  ///< ours: 5 x 5 logits (slot-major), softmax over fingers per slot
 };
+/// The paper's finger codes, the Codes labeller's targets: thumb 0.1, index 0.3, middle 0.5,
+/// ring 0.7, pinky 0.9 (the one definition: training, decoding and the tracker use it).
+inline constexpr std::array<float, 5> kFingerCodes{0.1f, 0.3f, 0.5f, 0.7f, 0.9f};
 LabellerKind parse_labeller_kind(const std::string& s);
 std::string labeller_kind_name(LabellerKind k);
 /// Number of network outputs of a labeller kind.

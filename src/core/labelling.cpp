@@ -10,7 +10,6 @@
 namespace ft {
 
 namespace {
-constexpr std::array<float, 5> kCodes{0.1f, 0.3f, 0.5f, 0.7f, 0.9f};
 }
 
 LabellerKind parse_labeller_kind(const std::string& s) {
@@ -24,7 +23,7 @@ std::string labeller_kind_name(LabellerKind k) { return k == LabellerKind::Codes
 Labels decode_codes(const float* out) noexcept {
   std::array<std::array<float, 5>, 5> cost;
   for (int s = 0; s < 5; ++s)
-    for (int f = 0; f < 5; ++f) cost[s][f] = std::abs(out[s] - kCodes[f]);
+    for (int f = 0; f < 5; ++f) cost[s][f] = std::abs(out[s] - kFingerCodes[f]);
   Labels l;
   l.finger_of_slot = best_assignment5(cost);
   l.min_confidence = 1;

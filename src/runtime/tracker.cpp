@@ -20,7 +20,6 @@ namespace {
 
 constexpr int kH = 64;
 constexpr int kMaxCandidates = 32;
-constexpr std::array<float, 5> kCodes{0.1f, 0.3f, 0.5f, 0.7f, 0.9f};
 using V15 = Eigen::Matrix<float, 15, 1>;
 using VH = Eigen::Matrix<float, kH, 1>;
 
@@ -698,7 +697,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
       assignment_costs(raw, step.cost);
     } else {
       for (int k = 0; k < 5; ++k)
-        for (int f = 0; f < 5; ++f) step.cost[k][f] = std::abs(raw[k] - kCodes[f]) / 0.1f;
+        for (int f = 0; f < 5; ++f) step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
     }
     lab_finger_of_track = lab.finger_of_slot;
   }

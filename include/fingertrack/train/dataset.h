@@ -2,6 +2,7 @@
 // in the canonical hand frame of a right hand (left hands mirrored), normalised by the
 // hand scale the live system computes (features.h).
 #pragma once
+#include "fingertrack/labelling.h"  // kFingerCodes
 #include <Eigen/Core>
 #include <array>
 #include <random>
@@ -76,9 +77,6 @@ void pose_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt1993
                              Eigen::MatrixXf& y);
 /// centre_matrices of an augmented copy (a fresh draw each call).
 void centre_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x, Eigen::MatrixXf& y);
-
-/// The paper's finger codes: thumb 0.1, index 0.3, middle 0.5, ring 0.7, pinky 0.9.
-inline constexpr std::array<float, 5> kFingerCodes{0.1f, 0.3f, 0.5f, 0.7f, 0.9f};
 
 /// Labeller pairs: each sample's tips in a random order. y_codes: 5 x N finger codes (paper);
 /// y_class: 5 x N finger indices of each input slot (assignment labeller).
