@@ -435,18 +435,28 @@ void Client::start(FrameCallback cb, IdleCallback idle) {
       // comes: the caches and the CPU are awake when it does.
       const auto ahead = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(m.cfg.wake_ahead_us));
       const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::micro>(m.cfg.idle_period_us));
-      Clock::time_point next_idle{};
+      Clock::time_point next_idle{}, armed{};
       while (!m.io.stopped() && m.cmd.is_open()) {  // stop() closes the sockets on this thread
         const auto now = Clock::now();
         if (m.due == Clock::time_point{} || now + ahead < m.due) {
-          // A timer (timerfd: to the microsecond) rather than run_one_for, whose epoll timeout
-          // is rounded up to whole milliseconds: a window opened up to 1 ms late is missed.
-          m.wake.expires_at(m.due == Clock::time_point{} ? now + std::chrono::milliseconds(50) : m.due - ahead);
-          m.wake.async_wait([](boost::system::error_code) {});
+          next_idle = {};  // a warm-up first thing in the next window
           m.sleeping = true;
+          // Datagrams already waiting (a burst) are handled at once, without touching the alarm.
+          if (m.io.poll() > 0) {
+            m.sleeping = false;
+            continue;
+          }
+          // The alarm: a timer (timerfd: to the microsecond) rather than run_one_for, whose epoll
+          // timeout is rounded up to whole milliseconds (a window opened up to 1 ms late is
+          // missed); set again only when the frame's time moved.
+          const auto at = m.due == Clock::time_point{} ? now + std::chrono::milliseconds(50) : m.due - ahead;
+          if (at != armed) {
+            m.wake.expires_at(at);
+            m.wake.async_wait([](boost::system::error_code) {});
+            armed = at;
+          }
           m.io.run_one();
           m.sleeping = false;
-          next_idle = {};  // a warm-up first thing in the next window
           continue;
         }
         if (m.io.poll() > 0) continue;
