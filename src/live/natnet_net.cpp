@@ -249,7 +249,8 @@ struct Client::Impl {
               send_request("Bitstream," + kAskedBitstream.str());
               break;
             }
-            accept_server(std::move(si), si.natnet);
+            const Version stream = si.natnet;  // read before si is moved from
+            accept_server(std::move(si), stream);
             break;
           }
           case kModelDef:
