@@ -77,17 +77,9 @@ class AliveTracks {
   explicit AliveTracks(const Take& t) : span_(t.markers.size(), {1, 0}) {
     for (size_t i = 0; i < t.markers.size(); ++i) {
       if (t.markers[i].labelled) continue;
+      // The stored span holds every visible frame (take.h): no need to look at the others.
       const auto& p = t.markers[i].p;
-      for (size_t f = 0; f < t.frames; ++f)
-        if (finite(p[f])) {
-          span_[i].first = f;
-          break;
-        }
-      for (size_t f = t.frames; f-- > span_[i].first;)
-        if (finite(p[f])) {
-          span_[i].second = f;
-          break;
-        }
+      if (p.stored()) span_[i] = {p.first_stored(), p.end_stored() - 1};
       if (span_[i].first <= span_[i].second) by_first_.push_back(i);
     }
     std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return span_[a].first < span_[b].first; });
@@ -194,7 +186,7 @@ void add_solve(CLI::App& app, Runner& run) {
       if (std::none_of(in.markers.begin(), in.markers.end(), [](const MarkerTrack& m) { return !m.labelled; }))
         throw std::invalid_argument(a->in + ": no unlabelled markers: solve tracks the unlabelled fingertip markers of a live5 take; " +
                                     "for a take whose fingertips are labelled (e.g. Thumb_Tip) add --strip-labels");
-      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in);
+      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in, false);  // the joint angles are not scored
       if (truth)
         for (size_t i = 0; i < in.markers.size(); ++i)
           if (const auto t = truth->labels.find(in.markers[i].name); t != truth->labels.end())
@@ -277,14 +269,16 @@ void add_solve(CLI::App& app, Runner& run) {
       out.start_time = in.start_time;
       out.meta = in.meta;
       out.meta["solved_by"] = "fingertrack solve, model " + dir;
-      for (int j = 0; j < kJoints; ++j) out.markers.push_back({joint_name(j), true, std::vector<Vec3>(in.frames, nan_vec())});
+      for (int j = 0; j < kJoints; ++j) out.markers.push_back({joint_name(j), true, TrackPoints(in.frames)});
       const std::string flags_path = a->out.substr(0, a->out.rfind('.')) + ".flags.csv";
       std::ofstream fl(flags_path);
       fl << "frame,time_s,flags,names,conf_thumb,conf_index,conf_middle,conf_ring,conf_pinky\n";
-      // For BVH: the joints in the hand frame and the hand's pose, per frame.
-      std::vector<Pose> world_T_hand(in.frames);
-      std::vector<std::array<Vec3, 20>> p_hand(in.frames);
-      std::vector<uint8_t> valid(in.frames, 0);
+      // For BVH: the joints in the hand frame and the hand's pose, per frame (only then: a
+      // long take's would be most of the memory solve needs).
+      const bool bvh = a->out.size() > 4 && a->out.substr(a->out.size() - 4) == ".bvh";
+      std::vector<Pose> world_T_hand(bvh ? in.frames : 0);
+      std::vector<std::array<Vec3, 20>> p_hand(bvh ? in.frames : 0);
+      std::vector<uint8_t> valid(bvh ? in.frames : 0, 0);
       const Pose body_T_hand = cfg.hand_T_body.inverse();
       Pose last_hand;
       std::vector<float> buf;
@@ -349,13 +343,13 @@ void add_solve(CLI::App& app, Runner& run) {
         }
         tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
-        world_T_hand[f] = last_hand;
+        if (bvh) world_T_hand[f] = last_hand;
         if (!(fo.flags & kFlagNotInitialised)) {
-          valid[f] = 1;
-          const Pose h = last_hand.inverse();
-          for (int j = 0; j < kJoints; ++j) {
-            out.markers[j].p[f] = (centres ? fo.centres[j] : fo.joints[j]).cast<double>();
-            p_hand[f][j] = h * (bvh_centres ? fo.centres[j] : fo.joints[j]).cast<double>();
+          for (int j = 0; j < kJoints; ++j) out.markers[j].p.set(f, (centres ? fo.centres[j] : fo.joints[j]).cast<double>());
+          if (bvh) {
+            valid[f] = 1;
+            const Pose h = last_hand.inverse();
+            for (int j = 0; j < kJoints; ++j) p_hand[f][j] = h * (bvh_centres ? fo.centres[j] : fo.joints[j]).cast<double>();
           }
           if (truth)
             for (int j = 0; j < kJoints; ++j) {
@@ -387,7 +381,6 @@ void add_solve(CLI::App& app, Runner& run) {
       for (auto& m : in.markers) out.markers.push_back(std::move(m));
       in.markers.clear();
       out.rigid_bodies = std::move(in.rigid_bodies);
-      const bool bvh = a->out.size() > 4 && a->out.substr(a->out.size() - 4) == ".bvh";
       if (bvh) write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
       else write_take(a->out, out);
       std::printf("solved %zu frames (%s hand, %s; scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,

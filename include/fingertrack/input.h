@@ -7,8 +7,11 @@
 
 namespace ft {
 
-/// Largest text take (Motive CSV, Qualisys TSV, BVH) read: text readers hold the lines in memory.
+/// Largest text take read whole (Qualisys TSV, BVH): those readers hold the lines in memory.
 inline constexpr uint64_t kMaxTextTakeBytes = 4ull << 30;
+/// Largest text take read line by line (Motive CSV): memory follows the markers seen, not the
+/// file's size, so only the binary takes' bound applies.
+inline constexpr uint64_t kMaxStreamedTextTakeBytes = 1ull << 40;
 /// Largest JSON document read (model bundle, calibration, ground truth, training config).
 inline constexpr uint64_t kMaxJsonBytes = 512ull << 20;
 /// Largest binary take (C3D) read: the format's own counts bound it further.

@@ -12,7 +12,9 @@ namespace ft {
 
 /// Reads and parses a JSON document (a regular file of at most kMaxJsonBytes); throws
 /// FormatError naming the file and the line and column of a syntax error or an out-of-range number.
-nlohmann::json read_json_file(const std::string& path, const std::string& what);
+/// skip: top-level keys whose values are not kept (parsed and checked, never built: a 10-minute
+/// take's ground truth holds 144,000 rows of joint angles that scoring does not need).
+nlohmann::json read_json_file(const std::string& path, const std::string& what, std::initializer_list<const char*> skip = {});
 
 /// dump() that never throws on strings that are not UTF-8 (they come from files and the
 /// network): invalid bytes become U+FFFD.

@@ -1,6 +1,8 @@
 // A take: markers and rigid bodies over frames at a fixed rate. Lengths in metres.
 #pragma once
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <map>
 #include <optional>
 #include <string>
@@ -10,18 +12,79 @@
 
 namespace ft {
 
+/// A marker's positions over a take's frames, stored only from its first to its last visible
+/// frame. A Motive-style cloud gives every re-acquired marker a track of its own: stored densely,
+/// a 10-minute take of 1,567 such tracks held 5.4 GB, almost all of it NaN. Reading a frame
+/// outside the stored span gives NaN; writes go through set() so that a read never stores.
+class TrackPoints {
+ public:
+  class const_iterator {
+   public:
+    using value_type = Vec3;
+    using difference_type = std::ptrdiff_t;
+    using reference = const Vec3&;
+    using pointer = const Vec3*;
+    using iterator_category = std::forward_iterator_tag;
+    const_iterator() = default;
+    const_iterator(const TrackPoints* t, size_t f) : t_(t), f_(f) {}
+    reference operator*() const { return (*t_)[f_]; }
+    const_iterator& operator++() { return ++f_, *this; }
+    const_iterator operator++(int) { auto c = *this; ++f_; return c; }
+    bool operator==(const const_iterator& o) const { return f_ == o.f_; }
+
+   private:
+    const TrackPoints* t_ = nullptr;
+    size_t f_ = 0;
+  };
+
+  TrackPoints() = default;
+  /// frames frames, none visible.
+  explicit TrackPoints(size_t frames) : size_(frames) {}
+  /// From one position per frame (NaN where not seen); only the visible span is kept.
+  TrackPoints(const std::vector<Vec3>& dense);  // NOLINT: a dense vector is a track
+
+  /// Number of frames (visible or not).
+  size_t size() const noexcept { return size_; }
+  bool empty() const noexcept { return size_ == 0; }
+  /// Position at frame f; NaN where the marker was not seen (and for f ≥ size()).
+  const Vec3& operator[](size_t f) const noexcept {
+    const size_t k = f - first_;  // wraps for f < first_
+    return k < data_.size() ? data_[k] : missing();
+  }
+  /// Sets frame f (< size()); a NaN outside the stored span stores nothing.
+  void set(size_t f, const Vec3& p);
+  /// Appends one frame.
+  void push_back(const Vec3& p) { set(size_++, p); }
+  /// Makes the track frames long; frames added are not visible.
+  void resize(size_t frames);
+  /// First stored frame, size() when nothing was ever seen.
+  size_t first_stored() const noexcept { return data_.empty() ? size_ : first_; }
+  /// One past the last stored frame, 0 when nothing was ever seen.
+  size_t end_stored() const noexcept { return data_.empty() ? 0 : first_ + data_.size(); }
+  /// Positions held in memory (the span from the first to the last visible frame).
+  size_t stored() const noexcept { return data_.size(); }
+  /// Frees the room grown beyond the stored span (after reading a take).
+  void shrink_to_fit() { data_.shrink_to_fit(); }
+  /// One position per frame.
+  std::vector<Vec3> dense() const;
+  const_iterator begin() const { return {this, 0}; }
+  const_iterator end() const { return {this, size_}; }
+
+ private:
+  static const Vec3& missing() noexcept;
+  size_t size_ = 0;
+  size_t first_ = 0;
+  std::vector<Vec3> data_;
+};
+
 /// One marker trajectory. An unlabelled marker (Motive's "Unlabeled:N") is a track
 /// of its own for as long as the system keeps its ID.
 struct MarkerTrack {
   std::string name;
   bool labelled = true;
-  std::vector<Vec3> p;  ///< world coordinates in metres; NaN where occluded
+  TrackPoints p;  ///< world coordinates in metres; NaN where occluded
 
   size_t visible_frames() const;
-  /// Reserves room for a track of frames positions. A long one goes on transparent huge pages
-  /// where the kernel offers them: a 10-minute take of 1,500 tracks is 5 GB, and with 4 KB pages
-  /// reading it spent more time in page faults and TLB misses than in decoding.
-  void reserve(size_t frames);
   /// Number of runs of occluded frames that lie between visible frames.
   size_t gap_count() const;
 };

@@ -33,7 +33,8 @@ std::string take_fingerprint(const std::string& take_path);
 /// fingerprint is recorded.
 void write_truth(const std::string& take_path, const Truth& t);
 /// Reads the truth of a take; throws FormatError when absent, malformed or written for
-/// another file (fingerprint or frame count differ).
-Truth read_truth(const std::string& take_path);
+/// another file (fingerprint or frame count differ). Without with_dof the joint angles are
+/// left out (dof stays empty): scoring a long take needs only the labels and the points.
+Truth read_truth(const std::string& take_path, bool with_dof = true);
 
 }  // namespace ft

@@ -1,39 +1,73 @@
 #include "fingertrack/take.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
-#if defined(__linux__)
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-#endif
+#include <string>
 
 #include "fingertrack/topology.h"
 
 namespace ft {
 
-void MarkerTrack::reserve(size_t frames) {
-  p.reserve(frames);
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  // Only the whole 2 MB pages inside the buffer; a hint, ignored where THP is off.
-  constexpr uintptr_t k2M = uintptr_t{2} << 20;
-  const uintptr_t a = (reinterpret_cast<uintptr_t>(p.data()) + k2M - 1) & ~(k2M - 1);
-  const uintptr_t e = (reinterpret_cast<uintptr_t>(p.data()) + p.capacity() * sizeof(Vec3)) & ~(k2M - 1);
-  if (e > a) madvise(reinterpret_cast<void*>(a), e - a, MADV_HUGEPAGE);
-#endif
+const Vec3& TrackPoints::missing() noexcept {
+  static const Vec3 m = nan_vec();
+  return m;
+}
+
+TrackPoints::TrackPoints(const std::vector<Vec3>& dense) : size_(dense.size()) {
+  size_t a = 0, b = dense.size();
+  while (a < b && !finite(dense[a])) ++a;
+  while (b > a && !finite(dense[b - 1])) --b;
+  first_ = a;
+  data_.assign(dense.begin() + static_cast<std::ptrdiff_t>(a), dense.begin() + static_cast<std::ptrdiff_t>(b));
+}
+
+void TrackPoints::set(size_t f, const Vec3& p) {
+  if (f >= size_) throw std::out_of_range("TrackPoints::set: frame " + std::to_string(f) + " of " + std::to_string(size_));
+  const size_t k = f - first_;
+  if (k < data_.size()) {
+    data_[k] = p;
+    return;
+  }
+  if (!finite(p)) return;  // outside the span: already NaN
+  if (data_.empty()) {
+    first_ = f;
+    data_.push_back(p);
+  } else if (f >= first_ + data_.size()) {
+    data_.resize(f - first_, nan_vec());
+    data_.push_back(p);
+  } else {  // before the span: rare (tracks are written in frame order)
+    data_.insert(data_.begin(), first_ - f, nan_vec());
+    first_ = f;
+    data_[0] = p;
+  }
+}
+
+void TrackPoints::resize(size_t frames) {
+  if (frames < size_) {
+    if (frames <= first_) data_.clear(), first_ = 0;
+    else if (first_ + data_.size() > frames) data_.resize(frames - first_);
+  }
+  size_ = frames;
+}
+
+std::vector<Vec3> TrackPoints::dense() const {
+  std::vector<Vec3> d(size_, nan_vec());
+  std::copy(data_.begin(), data_.end(), d.begin() + static_cast<std::ptrdiff_t>(first_));
+  return d;
 }
 
 size_t MarkerTrack::visible_frames() const {
   size_t n = 0;
-  for (const auto& v : p) n += finite(v);
+  for (size_t f = p.first_stored(); f < p.end_stored(); ++f) n += finite(p[f]);
   return n;
 }
 
 size_t MarkerTrack::gap_count() const {
   size_t gaps = 0;
   bool seen = false, in_gap = false;
-  for (const auto& v : p) {
-    if (finite(v)) {
+  for (size_t f = p.first_stored(); f < p.end_stored(); ++f) {
+    if (finite(p[f])) {
       if (seen && in_gap) ++gaps;
       seen = true;
       in_gap = false;

@@ -278,8 +278,8 @@ Take bvh_to_take(const Bvh& b, double unit_m, const std::string& source) {
     if (b.joints[i].end_site && b.joints[i].parent >= 0)
       if (const auto j = joint_from_label(b.joints[b.joints[i].parent].name); j)
         name = joint_level(*j) == kTipLevel - 1 ? joint_name(*j + 1) : joint_name(*j) + "_End";
-    MarkerTrack m{name, true, std::vector<Vec3>(t.frames)};
-    for (size_t f = 0; f < t.frames; ++f) m.p[f] = pos[f][i] * unit_m;
+    MarkerTrack m{name, true, TrackPoints(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f) m.p.set(f, pos[f][i] * unit_m);
     t.markers.push_back(std::move(m));
   }
   t.meta["bvh_unit_m"] = std::to_string(unit_m);

@@ -352,7 +352,7 @@ Take read_c3d(const std::string& path) {
     MarkerTrack m;
     m.name = labels[i];
     m.labelled = !(iequals(m.name.substr(0, std::min<size_t>(m.name.size(), 9)), "Unlabeled"));
-    m.reserve(frames);  // filled in frame order below, never zeroed first
+    m.p.resize(frames);  // filled in frame order below; only the visible span is stored
     t.markers.push_back(std::move(m));
   }
   const double ps = std::abs(scale);
@@ -382,7 +382,7 @@ Take read_c3d(const std::string& path) {
             x = d.i16_unchecked(at) * ps, y = d.i16_unchecked(at + 2) * ps, z = d.i16_unchecked(at + 4) * ps, res = d.i16_unchecked(at + 6);
           }
           // A negative residual word marks a point as not seen in this frame.
-          track.push_back(res < 0 ? nan_vec() : Vec3(x, y, z) * to_m);
+          if (res >= 0) track.set(f, Vec3(x, y, z) * to_m);
         }
       }
     }

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "fingertrack/json_field.h"
 
 #include <cmath>
@@ -36,10 +37,16 @@ std::string shown(const nlohmann::json& j) {
 }
 }  // namespace
 
-nlohmann::json read_json_file(const std::string& path, const std::string& what) {
+nlohmann::json read_json_file(const std::string& path, const std::string& what, std::initializer_list<const char*> skip) {
   const std::string text = read_input_file(path, kMaxJsonBytes, what);
   try {
-    return nlohmann::json::parse(text);
+    if (skip.size() == 0) return nlohmann::json::parse(text);
+    // A key of the top-level object (depth 1) named in skip is discarded with its value.
+    return nlohmann::json::parse(text, [&](int depth, nlohmann::json::parse_event_t ev, nlohmann::json& v) {
+      if (ev != nlohmann::json::parse_event_t::key || depth != 1 || !v.is_string()) return true;
+      const auto& k = v.get_ref<const std::string&>();
+      return std::none_of(skip.begin(), skip.end(), [&](const char* s) { return k == s; });
+    });
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte counts from 1 and points just past the offending character.
     throw FormatError(path, line_col(text, e.byte ? e.byte - 1 : 0), without_prefix(e.what()));

@@ -8,6 +8,7 @@
 
 #include "fingertrack/error.h"
 #include "fingertrack/formats.h"
+#include "fingertrack/input.h"
 #include "fingertrack/topology.h"
 #include "text.h"
 
@@ -33,9 +34,11 @@ struct MarkerCols {
 }  // namespace
 
 Take read_motive_csv(const std::string& path) {
-  const auto lines = io::read_lines(path);
-  if (lines.empty()) fail_file(path, "file is empty");
-  const auto meta_cells = io::split(lines[0], ',');
+  // Line by line: a long take's CSV is gigabytes, and its rows go straight into the tracks.
+  io::LineReader lines(path, kMaxStreamedTextTakeBytes, "a text take");
+  std::string line;
+  if (!lines.next(line)) fail_file(path, "file is empty");
+  const auto meta_cells = io::split(line, ',');
   std::map<std::string, std::string> meta;
   for (size_t i = 0; i + 1 < meta_cells.size(); i += 2) meta[std::string(io::trim(meta_cells[i]))] = std::string(io::trim(meta_cells[i + 1]));
   if (!meta.count("Format Version")) fail_at_line(path, 1, "no 'Format Version' field: not a Motive CSV export");
@@ -70,20 +73,18 @@ Take read_motive_csv(const std::string& path) {
   const std::string rot = meta.count("Rotation Type") ? meta["Rotation Type"] : "Quaternion";
 
   // Header rows: everything between the blank line and the "Frame" row.
-  size_t li = 1;
-  while (li < lines.size() && io::trim(lines[li]).empty()) ++li;
   std::vector<std::vector<std::string>> head;
-  size_t axis_line = 0;
-  for (; li < lines.size(); ++li) {
-    auto cells = io::split(lines[li], ',', true);
+  size_t axis_line = 0;  // 0-based, as the line numbers below add 1
+  while (lines.next(line)) {
+    if (head.empty() && io::trim(line).empty()) continue;
+    auto cells = io::split(line, ',', true);
+    head.push_back(cells);
     if (!cells.empty() && iequals(io::trim(cells[0]), "Frame")) {
-      axis_line = li;
-      head.push_back(cells);
+      axis_line = lines.line_number() - 1;
       break;
     }
-    head.push_back(cells);
   }
-  if (axis_line == 0) fail_at_line(path, lines.size(), "no header row starting with 'Frame' found");
+  if (axis_line == 0) fail_at_line(path, lines.line_number(), "no header row starting with 'Frame' found");
   if (head.size() < 4) fail_at_line(path, axis_line + 1, "expected type, name, ID and property rows above the 'Frame' row");
   const auto& types = head[0];
   const auto& names = head[1];
@@ -145,97 +146,119 @@ Take read_motive_csv(const std::string& path) {
   for (const auto& [k, m] : markers)
     if (m.x < 0 || m.y < 0 || m.z < 0) fail_at_line(path, axis_line + 1, "marker '" + k.substr(k.find('|') + 1) + "' lacks X, Y or Z");
 
-  // Data rows.
-  std::vector<std::vector<double>> rows;
-  std::vector<size_t> row_line;
-  double first_time = 0;
-  for (size_t l = axis_line + 1; l < lines.size(); ++l) {
-    if (io::trim(lines[l]).empty()) continue;
-    auto cells = io::split(lines[l], ',');
-    std::vector<double> vals(ncols, kNaN);
-    double fr = 0;
-    if (cells.empty() || !io::parse_double(cells[0], fr))
-      fail_at_line(path, l + 1, "frame number '" + (cells.empty() ? std::string() : cells[0]) + "' is not a number");
-    if (cells.size() > ncols + 1)
-      fail_at_line(path, l + 1, "row has " + std::to_string(cells.size()) + " cells, the header " + std::to_string(ncols));
-    for (size_t c = 1; c < std::min(cells.size(), ncols); ++c) {
-      if (io::trim(cells[c]).empty()) continue;
-      if (!io::parse_double(cells[c], vals[c]) || !std::isfinite(vals[c]))
-        fail_at_line(path, l + 1, "column " + std::to_string(c + 1) + " ('" + cols[c].name + " " + cols[c].prop + " " +
-                                      cols[c].axis + "'): '" + cells[c] + "' is not a number");
-    }
-    if (rows.empty()) first_time = vals.size() > 1 && std::isfinite(vals[1]) ? vals[1] : 0.0;
-    rows.push_back(std::move(vals));
-    row_line.push_back(l + 1);
-  }
-  if (meta.count("Total Exported Frames")) {
-    double n = 0;
-    if (io::parse_double(meta["Total Exported Frames"], n) && static_cast<size_t>(n) != rows.size())
-      fail_at_line(path, lines.size(), "file is truncated or padded: the header says " + meta["Total Exported Frames"] +
-                                           " frames, the file holds " + std::to_string(rows.size()));
-  }
-  t.frames = rows.size();
-  t.start_time = first_time;
-
+  // The tracks, filled row by row.
+  struct MarkerIn {
+    MarkerCols c;
+    size_t track;
+  };
+  struct BodyIn {
+    BodyCols c;
+    RigidBodyTrack b;
+  };
+  struct DefIn {  // an expected ("Rigid Body Marker") position, averaged in its body's frame
+    MarkerCols c;
+    size_t body;
+    std::string name;
+    Vec3 sum = Vec3::Zero();
+    size_t n = 0;
+  };
+  std::vector<MarkerIn> mins;
   for (const auto& key : marker_order) {
     const auto& mc = markers.at(key);
     if (iequals(mc.type, "Rigid Body Marker") || iequals(mc.type, "Bone Marker")) continue;  // used for definitions below
     MarkerTrack m;
     m.name = key.substr(key.find('|') + 1);
     m.labelled = !starts_with_ci(m.name, "Unlabeled") && !starts_with_ci(m.name, "Unlabelled");
-    m.reserve(t.frames);
-    m.p.resize(t.frames);
-    for (size_t f = 0; f < t.frames; ++f) {
-      const auto& r = rows[f];
-      const Vec3 p(r[mc.x], r[mc.y], r[mc.z]);
-      m.p[f] = finite(p) ? Vec3(p * to_m) : nan_vec();
-    }
+    mins.push_back({mc, t.markers.size()});
     t.markers.push_back(std::move(m));
   }
+  std::vector<BodyIn> bins;
+  std::vector<DefIn> defs;
   for (const auto& name : body_order) {
-    const auto& bc = bodies.at(name);
-    RigidBodyTrack b;
-    b.name = name;
-    b.origin = "file";
+    BodyIn bi{bodies.at(name), {}};
+    bi.b.name = name;
+    bi.b.origin = "file";
     double idv = 0;
-    if (io::parse_double(bc.id, idv)) b.id = static_cast<int>(idv);
-    b.world_T_body.resize(t.frames);
-    b.valid.assign(t.frames, 0);
-    b.mean_error.assign(t.frames, kNaN);
-    for (size_t f = 0; f < t.frames; ++f) {
-      const auto& r = rows[f];
-      const Eigen::Vector4d q(r[bc.qx], r[bc.qy], r[bc.qz], r[bc.qw]);
-      const Vec3 p(r[bc.px], r[bc.py], r[bc.pz]);
-      if (!q.allFinite() || !finite(p)) continue;
-      if (std::abs(q.norm() - 1.0) > 1e-3)
-        fail_at_line(path, row_line[f], "rigid body '" + name + "' quaternion has norm " + std::to_string(q.norm()) + ", not 1");
-      b.world_T_body[f] = {quat_from_xyzw(q[0], q[1], q[2], q[3]).normalized(), p * to_m};
-      b.valid[f] = 1;
-      if (bc.err >= 0 && std::isfinite(r[bc.err])) b.mean_error[f] = r[bc.err] * to_m;
-    }
-    // Definition: the expected ("Rigid Body Marker") positions, taken into the body frame.
+    if (io::parse_double(bi.c.id, idv)) bi.b.id = static_cast<int>(idv);
     for (const auto& key : marker_order) {
       const auto& mc = markers.at(key);
       const std::string mname = key.substr(key.find('|') + 1);
       if (!(iequals(mc.type, "Rigid Body Marker") || iequals(mc.type, "Bone Marker"))) continue;
       if (!starts_with_ci(mname, name + "_")) continue;
-      Vec3 sum = Vec3::Zero();
-      int n = 0;
-      for (size_t f = 0; f < t.frames; ++f) {
-        const auto& r = rows[f];
-        const Vec3 p = Vec3(r[mc.x], r[mc.y], r[mc.z]) * to_m;
-        if (!b.valid[f] || !finite(p)) continue;
-        sum += b.world_T_body[f].inverse() * p;
-        ++n;
-      }
-      if (n == 0) continue;
-      // Motive names the expected marker "<Body>_<k>" and the measured one "<Body>:Marker<k>".
-      const std::string k = mname.substr(name.size() + 1);
-      const bool digits = !k.empty() && k.find_first_not_of("0123456789") == std::string::npos;
-      b.definition.push_back({digits ? "Marker" + k : k, sum / n});
+      defs.push_back({mc, bins.size(), mname});
     }
-    t.rigid_bodies.push_back(std::move(b));
+    bins.push_back(std::move(bi));
   }
+
+  // Data rows.
+  std::vector<double> r(ncols, kNaN);
+  size_t frames = 0;
+  double first_time = 0;
+  while (lines.next(line)) {
+    if (io::trim(line).empty()) continue;
+    const size_t ln = lines.line_number();
+    auto cells = io::split(line, ',');
+    std::fill(r.begin(), r.end(), kNaN);
+    double fr = 0;
+    if (cells.empty() || !io::parse_double(cells[0], fr))
+      fail_at_line(path, ln, "frame number '" + (cells.empty() ? std::string() : cells[0]) + "' is not a number");
+    if (cells.size() > ncols + 1)
+      fail_at_line(path, ln, "row has " + std::to_string(cells.size()) + " cells, the header " + std::to_string(ncols));
+    for (size_t c = 1; c < std::min(cells.size(), ncols); ++c) {
+      if (io::trim(cells[c]).empty()) continue;
+      if (!io::parse_double(cells[c], r[c]) || !std::isfinite(r[c]))
+        fail_at_line(path, ln, "column " + std::to_string(c + 1) + " ('" + cols[c].name + " " + cols[c].prop + " " +
+                                   cols[c].axis + "'): '" + cells[c] + "' is not a number");
+    }
+    if (frames == 0) first_time = r.size() > 1 && std::isfinite(r[1]) ? r[1] : 0.0;
+    const size_t f = frames++;
+    for (auto& mi : mins) {
+      auto& p = t.markers[mi.track].p;
+      p.resize(frames);
+      const Vec3 v(r[mi.c.x], r[mi.c.y], r[mi.c.z]);
+      if (finite(v)) p.set(f, Vec3(v * to_m));
+    }
+    for (auto& bi : bins) {
+      auto& b = bi.b;
+      const auto& bc = bi.c;
+      b.world_T_body.emplace_back();
+      b.valid.push_back(0);
+      b.mean_error.push_back(kNaN);
+      const Eigen::Vector4d q(r[bc.qx], r[bc.qy], r[bc.qz], r[bc.qw]);
+      const Vec3 p(r[bc.px], r[bc.py], r[bc.pz]);
+      if (!q.allFinite() || !finite(p)) continue;
+      if (std::abs(q.norm() - 1.0) > 1e-3)
+        fail_at_line(path, ln, "rigid body '" + b.name + "' quaternion has norm " + std::to_string(q.norm()) + ", not 1");
+      b.world_T_body[f] = {quat_from_xyzw(q[0], q[1], q[2], q[3]).normalized(), p * to_m};
+      b.valid[f] = 1;
+      if (bc.err >= 0 && std::isfinite(r[bc.err])) b.mean_error[f] = r[bc.err] * to_m;
+    }
+    for (auto& d : defs) {
+      const auto& b = bins[d.body].b;
+      const Vec3 p = Vec3(r[d.c.x], r[d.c.y], r[d.c.z]) * to_m;
+      if (!b.valid[f] || !finite(p)) continue;
+      d.sum += b.world_T_body[f].inverse() * p;
+      ++d.n;
+    }
+  }
+  if (meta.count("Total Exported Frames")) {
+    double n = 0;
+    if (io::parse_double(meta["Total Exported Frames"], n) && static_cast<size_t>(n) != frames)
+      fail_at_line(path, lines.line_number(), "file is truncated or padded: the header says " + meta["Total Exported Frames"] +
+                                                  " frames, the file holds " + std::to_string(frames));
+  }
+  t.frames = frames;
+  t.start_time = first_time;
+  for (auto& m : t.markers) m.p.shrink_to_fit();
+  for (const auto& d : defs) {
+    if (d.n == 0) continue;
+    // Motive names the expected marker "<Body>_<k>" and the measured one "<Body>:Marker<k>".
+    auto& b = bins[d.body].b;
+    const std::string k = d.name.substr(b.name.size() + 1);
+    const bool digits = !k.empty() && k.find_first_not_of("0123456789") == std::string::npos;
+    b.definition.push_back({digits ? "Marker" + k : k, d.sum / static_cast<double>(d.n)});
+  }
+  for (auto& bi : bins) t.rigid_bodies.push_back(std::move(bi.b));
   return t;
 }
 

@@ -1,5 +1,8 @@
 // Small helpers for the text formats: splitting and strict number parsing with locations.
 #pragma once
+#include <cstddef>
+#include <cstdint>
+#include <fstream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,5 +23,21 @@ std::string fixed(double v, int decimals);
 /// Reads every line of a regular file of at most kMaxTextTakeBytes; throws FormatError when it
 /// cannot be opened or is not such a file.
 std::vector<std::string> read_lines(const std::string& path);
+
+/// Reads a regular file line by line ('\r' of CRLF stripped), counting lines from 1: a take of
+/// many gigabytes is never held whole.
+class LineReader {
+ public:
+  /// Opens path after check_input_file(path, max_bytes, what); throws FormatError.
+  LineReader(const std::string& path, uint64_t max_bytes, const std::string& what);
+  /// The next line into line; false at the end of the file.
+  bool next(std::string& line);
+  /// Number of the line last read (0 before the first).
+  size_t line_number() const { return line_; }
+
+ private:
+  std::ifstream in_;
+  size_t line_ = 0;
+};
 
 }  // namespace ft::io

@@ -75,10 +75,10 @@ void write_truth(const std::string& take_path, const Truth& t) {
   write_c3d(truth_c3d_path(take_path), t.points);
 }
 
-Truth read_truth(const std::string& take_path) {
+Truth read_truth(const std::string& take_path, bool with_dof) {
   const std::string jp = truth_json_path(take_path);
   if (!std::filesystem::exists(jp)) fail_file(jp, "no ground truth beside " + take_path);
-  const nlohmann::json doc = read_json_file(jp, "a ground-truth file");
+  const nlohmann::json doc = with_dof ? read_json_file(jp, "a ground-truth file") : read_json_file(jp, "a ground-truth file", {"dof_mrad"});
   const JsonField j(jp, doc);
   if (const auto f = j["format"].string(); f != "fingertrack-truth 2")
     j["format"].fail("'" + f + "' is not 'fingertrack-truth 2' (ground truth written before it was bound to its take: run synth again)");
@@ -92,12 +92,14 @@ Truth read_truth(const std::string& take_path) {
     t.options_json = json_dump(j["options"].json());
     t.labels = j["labels"].json().get<std::map<std::string, std::string>>();
     t.dof_names = j["dof_names"].json().get<std::vector<std::string>>();
-    const JsonField rows = j["dof_mrad"];
-    t.dof.resize(rows.size());
-    for (size_t f = 0; f < t.dof.size(); ++f) {
-      const JsonField r = rows[f];
-      t.dof[f].resize(r.size());
-      for (size_t d = 0; d < t.dof[f].size(); ++d) t.dof[f][d] = static_cast<float>(r[d].integer(-100000, 100000)) / 1000.0f;
+    if (with_dof) {
+      const JsonField rows = j["dof_mrad"];
+      t.dof.resize(rows.size());
+      for (size_t f = 0; f < t.dof.size(); ++f) {
+        const JsonField r = rows[f];
+        t.dof[f].resize(r.size());
+        for (size_t d = 0; d < t.dof[f].size(); ++d) t.dof[f][d] = static_cast<float>(r[d].integer(-100000, 100000)) / 1000.0f;
+      }
     }
   } catch (const nlohmann::json::exception& e) {
     fail_file(jp, std::string("malformed ground truth: ") + e.what());

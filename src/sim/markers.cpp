@@ -39,13 +39,13 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
   Take& truth = cap.truth.points;
   truth.rate = m.rate;
   truth.frames = n;
-  for (int j = 0; j < kJoints; ++j) truth.markers.push_back({"JC_" + joint_name(j), true, std::vector<Vec3>(n)});
-  truth.markers.push_back({"JC_Wrist", true, std::vector<Vec3>(n)});
-  for (int j = 0; j < kJoints; ++j) truth.markers.push_back({"TM_" + joint_name(j), true, std::vector<Vec3>(n)});
+  for (int j = 0; j < kJoints; ++j) truth.markers.push_back({"JC_" + joint_name(j), true, TrackPoints(n)});
+  truth.markers.push_back({"JC_Wrist", true, TrackPoints(n)});
+  for (int j = 0; j < kJoints; ++j) truth.markers.push_back({"TM_" + joint_name(j), true, TrackPoints(n)});
   // The canonical hand frame as three virtual points, so its pose survives any file.
   const std::array<std::pair<const char*, Vec3>, 3> frame_pts{
       {{"O", Vec3::Zero()}, {"X", Vec3(0.05, 0, 0)}, {"Y", Vec3(0, 0.05, 0)}}};
-  for (const auto& [name, p] : frame_pts) truth.markers.push_back({std::string("HandFrame:") + name, true, std::vector<Vec3>(n)});
+  for (const auto& [name, p] : frame_pts) truth.markers.push_back({std::string("HandFrame:") + name, true, TrackPoints(n)});
   RigidBodyTrack frame_body;
   frame_body.name = "HandFrame";
   frame_body.origin = "truth";
@@ -76,11 +76,11 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
     const Pose& w = m.world_T_hand[f];
     for (int j = 0; j < kJoints; ++j) {
       clean[f][j] = w * mk[j];
-      truth.markers[j].p[f] = w * st.joint[j];
-      truth.markers[kJoints + 1 + j].p[f] = clean[f][j];
+      truth.markers[j].p.set(f, w * st.joint[j]);
+      truth.markers[kJoints + 1 + j].p.set(f, clean[f][j]);
     }
-    truth.markers[kJoints].p[f] = w * st.wrist;
-    for (size_t k = 0; k < frame_pts.size(); ++k) truth.markers[2 * kJoints + 1 + k].p[f] = w * frame_pts[k].second;
+    truth.markers[kJoints].p.set(f, w * st.wrist);
+    for (size_t k = 0; k < frame_pts.size(); ++k) truth.markers[2 * kJoints + 1 + k].p.set(f, w * frame_pts[k].second);
     const Pose world_T_body = w * h.hand_T_body;
     for (size_t k = 0; k < nb; ++k) body_clean[f][k] = world_T_body * h.body_markers[k].p_body;
   }
@@ -196,18 +196,18 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
   int next_id = opt.first_id;
   if (!cloud) {
     for (int j : joints) {
-      MarkerTrack tr{joint_name(j), true, std::vector<Vec3>(n, nan_vec())};
+      MarkerTrack tr{joint_name(j), true, TrackPoints(n)};
       for (const auto& s : segs)
         if (s.source == j)
-          for (size_t g = s.start; g < s.end; ++g) tr.p[g] = s.p[g - s.start];
+          for (size_t g = s.start; g < s.end; ++g) tr.p.set(g, s.p[g - s.start]);
       cap.truth.labels[tr.name] = tr.name;
       t.markers.push_back(std::move(tr));
     }
   }
   for (const auto& s : segs) {
     if (!cloud && s.source >= 0) continue;
-    MarkerTrack tr{"Unlabeled:" + std::to_string(next_id++), false, std::vector<Vec3>(n, nan_vec())};
-    for (size_t g = s.start; g < s.end; ++g) tr.p[g] = s.p[g - s.start];
+    MarkerTrack tr{"Unlabeled:" + std::to_string(next_id++), false, TrackPoints(n)};
+    for (size_t g = s.start; g < s.end; ++g) tr.p.set(g, s.p[g - s.start]);
     cap.truth.labels[tr.name] = s.source >= 0 ? joint_name(s.source) : "ghost";
     t.markers.push_back(std::move(tr));
   }

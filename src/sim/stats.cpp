@@ -61,7 +61,7 @@ RealismStats realism_stats(const Take& t, const std::string& body_name) {
   }
   const size_t k = std::max<size_t>(1, static_cast<size_t>(std::lround(0.02 * t.rate)));
   const double h = k / t.rate;
-  auto deriv = [&](const std::vector<Vec3>& p, std::vector<double>& speed, std::vector<double>& acc) {
+  auto deriv = [&](const auto& p, std::vector<double>& speed, std::vector<double>& acc) {
     for (size_t i = k; i + k < p.size(); ++i) {
       const Vec3 a = p[i - k], b = p[i], c = p[i + k];
       speed.push_back((c - a).norm() / (2 * h) * 1000);

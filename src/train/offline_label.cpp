@@ -215,7 +215,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
   // Each track takes its majority label; disagreeing stretches of a track are split off.
   Take out = in;
   std::vector<MarkerTrack> labelled(kJoints);
-  for (int j = 0; j < kJoints; ++j) labelled[j] = {joint_name(j), true, std::vector<Vec3>(in.frames, nan_vec())};
+  for (int j = 0; j < kJoints; ++j) labelled[j] = {joint_name(j), true, TrackPoints(in.frames)};
   std::vector<MarkerTrack> rest;
   // Tracks claim labels in order of how sure they are; a label already held by an
   // overlapping track goes to the claimant's next choice, else its frames are labelled singly.
@@ -259,16 +259,16 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
     const int label = track_choice[i];
     const auto& src = in.markers[i];
     const bool agree = label >= 0;
-    MarkerTrack left_over{src.name, false, std::vector<Vec3>(in.frames, nan_vec())};
+    MarkerTrack left_over{src.name, false, TrackPoints(in.frames)};
     bool any_left = false;
     for (size_t f = 0; f < in.frames; ++f) {
       if (!finite(src.p[f])) continue;
       const int l = agree ? label : frame_label[i][f];
       if (l >= 0 && !finite(labelled[l].p[f])) {
-        labelled[l].p[f] = src.p[f];
+        labelled[l].p.set(f, src.p[f]);
       } else {
         if (l >= 0) res.unresolved.push_back(f);  // two tracks claim one joint
-        left_over.p[f] = src.p[f];
+        left_over.p.set(f, src.p[f]);
         any_left = true;
       }
     }

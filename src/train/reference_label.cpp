@@ -51,8 +51,8 @@ Take strip_labels(const Take& in, std::map<std::string, std::string>* truth) {
     while (f < in.frames) {
       while (f < in.frames && !finite(m.p[f])) ++f;
       if (f >= in.frames) break;
-      MarkerTrack t{"Unlabeled:" + std::to_string(next++), false, std::vector<Vec3>(in.frames, nan_vec())};
-      while (f < in.frames && finite(m.p[f])) t.p[f] = m.p[f], ++f;
+      MarkerTrack t{"Unlabeled:" + std::to_string(next++), false, TrackPoints(in.frames)};
+      while (f < in.frames && finite(m.p[f])) t.p.set(f, m.p[f]), ++f;
       if (truth) (*truth)[t.name] = m.name;
       out.markers.push_back(std::move(t));
     }
@@ -198,7 +198,7 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
   res.take = in;
   res.take.markers.clear();
   std::vector<MarkerTrack> out(nl);
-  for (int l = 0; l < nl; ++l) out[l] = {names[l], true, std::vector<Vec3>(in.frames, nan_vec())};
+  for (int l = 0; l < nl; ++l) out[l] = {names[l], true, TrackPoints(in.frames)};
   for (const auto& m : in.markers)
     if (m.labelled) res.take.markers.push_back(m);
   std::vector<MarkerTrack> leftover;
@@ -210,13 +210,13 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
       if (finite(m.p[f])) ++n, ++votes[given[f][k] + 1];
     const size_t best = static_cast<size_t>(std::max_element(votes.begin() + 1, votes.end()) - votes.begin());
     const bool whole = n && votes[best] >= opt.min_agreement * n;
-    MarkerTrack rest{m.name, false, std::vector<Vec3>(in.frames, nan_vec())};
+    MarkerTrack rest{m.name, false, TrackPoints(in.frames)};
     bool any_rest = false;
     for (size_t f = 0; f < in.frames; ++f) {
       if (!finite(m.p[f])) continue;
       const int l = whole ? static_cast<int>(best) - 1 : given[f][k];
-      if (l >= 0 && !finite(out[l].p[f])) out[l].p[f] = m.p[f];
-      else rest.p[f] = m.p[f], any_rest = true;
+      if (l >= 0 && !finite(out[l].p[f])) out[l].p.set(f, m.p[f]);
+      else rest.p.set(f, m.p[f]), any_rest = true;
     }
     res.track_label[m.name] = whole ? names[best - 1] : "";
     if (any_rest) leftover.push_back(std::move(rest));  // nothing recorded is dropped

@@ -64,8 +64,8 @@ TEST(SolveRigidBody, FromNamedMarkersOfATake) {
     const Pose p{Quat(Eigen::AngleAxisd(0.02 * f, Vec3::UnitY())), Vec3(0.01 * f, 1, 0)};
     for (size_t k = 0; k < 4; ++k) t.markers[k].p.push_back(p * kBody[k]);
   }
-  t.markers[1].p[10] = nan_vec();
-  t.markers[2].p[10] = nan_vec();
+  t.markers[1].p.set(10, nan_vec());
+  t.markers[2].p.set(10, nan_vec());
   const auto body = solve_rigid_body(t, "Hand", names);
   EXPECT_EQ(body.valid_frames(), 49u);
   EXPECT_FALSE(body.valid[10]);

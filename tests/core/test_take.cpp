@@ -5,7 +5,7 @@
 using namespace ft;
 
 TEST(MarkerTrack, CountsVisibleFramesAndGaps) {
-  MarkerTrack m{"Index_Tip", true, {nan_vec(), Vec3(0, 0, 0), nan_vec(), nan_vec(), Vec3(1, 0, 0), nan_vec(), Vec3(2, 0, 0), nan_vec()}};
+  MarkerTrack m{"Index_Tip", true, std::vector<Vec3>{nan_vec(), Vec3(0, 0, 0), nan_vec(), nan_vec(), Vec3(1, 0, 0), nan_vec(), Vec3(2, 0, 0), nan_vec()}};
   EXPECT_EQ(m.visible_frames(), 3u);
   EXPECT_EQ(m.gap_count(), 2u);  // leading and trailing occlusion are not gaps
 }
@@ -13,11 +13,70 @@ TEST(MarkerTrack, CountsVisibleFramesAndGaps) {
 TEST(Take, FindsMarkersByLabelAndChecksLengths) {
   Take t;
   t.frames = 2;
-  t.markers.push_back({"Hand:Index_PIP", true, {Vec3::Zero(), Vec3::Zero()}});
+  t.markers.push_back({"Hand:Index_PIP", true, std::vector<Vec3>{Vec3::Zero(), Vec3::Zero()}});
   EXPECT_EQ(t.find_marker("index_pip"), 0u);
   EXPECT_EQ(t.find_marker("Other:Index_PIP"), 0u);
   EXPECT_FALSE(t.find_marker("Index_DIP"));
   EXPECT_NO_THROW(t.check_consistent());
-  t.markers[0].p.pop_back();
+  t.markers[0].p.resize(1);
   EXPECT_THROW(t.check_consistent(), std::logic_error);
+}
+
+TEST(TrackPoints, StoresOnlyFromTheFirstToTheLastVisibleFrame) {
+  TrackPoints p(1000);
+  EXPECT_EQ(p.size(), 1000u);
+  EXPECT_EQ(p.stored(), 0u);
+  EXPECT_FALSE(finite(p[0]));
+  EXPECT_FALSE(finite(p[999]));
+  EXPECT_FALSE(finite(p[5000]));  // past the end reads as not seen, never out of bounds
+  p.set(500, nan_vec());           // not seen outside the span: nothing stored
+  EXPECT_EQ(p.stored(), 0u);
+  p.set(400, Vec3(1, 2, 3));
+  p.set(410, Vec3(4, 5, 6));
+  EXPECT_EQ(p.stored(), 11u);
+  EXPECT_EQ(p.first_stored(), 400u);
+  EXPECT_EQ(p.end_stored(), 411u);
+  EXPECT_EQ(p[400], Vec3(1, 2, 3));
+  EXPECT_FALSE(finite(p[405]));  // the gap inside the span
+  EXPECT_EQ(p[410], Vec3(4, 5, 6));
+  p.set(398, Vec3(7, 8, 9));  // before the span: it grows to the front
+  EXPECT_EQ(p.first_stored(), 398u);
+  EXPECT_EQ(p[398], Vec3(7, 8, 9));
+  EXPECT_FALSE(finite(p[399]));
+  EXPECT_EQ(p[400], Vec3(1, 2, 3));
+  EXPECT_THROW(p.set(1000, Vec3::Zero()), std::out_of_range);
+  // Truncating keeps what lies before the new end.
+  p.resize(405);
+  EXPECT_EQ(p.size(), 405u);
+  EXPECT_EQ(p.end_stored(), 405u);
+  EXPECT_EQ(p[400], Vec3(1, 2, 3));
+  p.resize(300);
+  EXPECT_EQ(p.stored(), 0u);
+  EXPECT_EQ(p.first_stored(), 300u);
+}
+
+TEST(TrackPoints, DenseVectorsRoundTripAndIterateOverEveryFrame) {
+  const std::vector<Vec3> d{nan_vec(), nan_vec(), Vec3(1, 0, 0), nan_vec(), Vec3(2, 0, 0), nan_vec()};
+  const TrackPoints p(d);
+  EXPECT_EQ(p.size(), 6u);
+  EXPECT_EQ(p.stored(), 3u);  // frames 2..4
+  const auto back = p.dense();
+  ASSERT_EQ(back.size(), d.size());
+  size_t f = 0, n = 0;
+  for (const Vec3& v : p) {
+    EXPECT_EQ(finite(v), finite(d[f]));
+    if (finite(v)) {
+      EXPECT_EQ(v, d[f]);
+      ++n;
+    }
+    EXPECT_EQ(finite(back[f]), finite(d[f]));
+    ++f;
+  }
+  EXPECT_EQ(f, 6u);
+  EXPECT_EQ(n, 2u);
+  TrackPoints q;
+  for (const auto& v : d) q.push_back(v);
+  EXPECT_EQ(q.size(), 6u);
+  EXPECT_EQ(q.stored(), 3u);
+  EXPECT_EQ(q[4], Vec3(2, 0, 0));
 }

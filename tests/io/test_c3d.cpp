@@ -102,7 +102,7 @@ TEST(C3d, IntegerAndBigEndianStorageReadBack) {
 TEST(C3d, IntegerStorageRefusesPointsOutOfRange) {
   const auto dir = ft::test::temp_dir();
   Take a = small_take();
-  a.markers[0].p[0] = Vec3(4.0, 0, 0);  // 4 m does not fit 16 bits at 0.1 mm
+  a.markers[0].p.set(0, Vec3(4.0, 0, 0));  // 4 m does not fit 16 bits at 0.1 mm
   C3dWriteOptions integer;
   integer.integer = true;
   expect_error([&] { write_c3d(dir + "/x.c3d", a, integer); }, {"does not fit integer storage"});
@@ -216,9 +216,9 @@ TEST(C3d, TakesLargerThanOneReadChunkRoundTrip) {
   t.frames = 13000;
   t.rate = 1000;
   for (int i = 0; i < 120; ++i) {
-    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, std::vector<Vec3>(t.frames)};
+    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, TrackPoints(t.frames)};
     for (size_t f = 0; f < t.frames; ++f)
-      m.p[f] = (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5);
+      m.p.set(f, (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5));
     t.markers.push_back(std::move(m));
   }
   write_c3d(dir + "/big.c3d", t);
@@ -239,8 +239,8 @@ TEST(C3d, MoreThan65535FramesFromTrialLongFramesOrFloatFrames) {
   Take t;
   t.frames = 70000;
   t.rate = 1000;
-  MarkerTrack m{"Unlabeled:1", false, std::vector<Vec3>(t.frames)};
-  for (size_t f = 0; f < t.frames; ++f) m.p[f] = Vec3(1e-5 * static_cast<double>(f), 1, 0);
+  MarkerTrack m{"Unlabeled:1", false, TrackPoints(t.frames)};
+  for (size_t f = 0; f < t.frames; ++f) m.p.set(f, Vec3(1e-5 * static_cast<double>(f), 1, 0));
   t.markers.push_back(std::move(m));
   write_c3d(dir + "/long.c3d", t);
   auto bytes = ft::test::read_bytes(dir + "/long.c3d");
