@@ -6,6 +6,7 @@
 #include <map>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/formats.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/train/offline_label.h"
@@ -151,7 +152,10 @@ void add_label(CLI::App& app, Runner& run) {
       train::LabelOptions o;
       o.body = a->body;
       o.left = a->side == "left";
+      Progress shown("label", in.frames);
+      o.on_frame = [&](size_t f) { shown.step("fitting the hand model", f); };
       const auto r = train::label_take(in, o);
+      shown.finish();
       write_take(a->out, r.take);
       const std::string flags = a->out.substr(0, a->out.rfind('.')) + ".flags.csv";
       std::ofstream fl(flags);

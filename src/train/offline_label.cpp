@@ -160,6 +160,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
     bool have = false;
     sim::Dof q{}, q_prev{};
     for (size_t f = 0; f < in.frames; ++f) {
+      if ((f & 1023) == 0 && opt.on_frame) opt.on_frame(f);
       observations(f, obs, track);
       if (obs.size() < 6) {
         have = false;

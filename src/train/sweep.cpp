@@ -306,10 +306,17 @@ void run_sweep(std::vector<SweepRun>& runs, uint64_t seed, int threads) {
   pose_matrices(train, x, y);
   pose_matrices(test, xt, yt);
   const Metric metric = cm_per_frame_metric(test, xt);
+  // Each run trains for its budget: what is left is the sum of the budgets still to come.
+  double left_s = 0;
+  for (const auto& r : runs) left_s += r.cfg.seconds;
+  size_t k = 0;
   for (auto& r : runs) {
     r.cfg.threads = threads;
     r.cfg.seed = seed;
-    std::fprintf(stderr, "sweep: %s (%zu training, %zu test frames, %.0f s)\n", r.name.c_str(), train.size(), test.size(), r.cfg.seconds);
+    std::fprintf(stderr, "sweep: run %zu of %zu (%.0f %%, about %.0f s left): %s (%zu training, %zu test frames, %.0f s)\n", k + 1, runs.size(),
+                 100.0 * static_cast<double>(k) / static_cast<double>(runs.size()), left_s, r.name.c_str(), train.size(), test.size(), r.cfg.seconds);
+    left_s -= r.cfg.seconds;
+    ++k;
     r.result = train_mlp(x, y, r.cfg, metric);
     r.final_cm = r.result.curve.back().val;
     std::fprintf(stderr, "sweep: %s -> %.3f cm per frame after %d epochs\n", r.name.c_str(), r.final_cm, r.result.epochs);

@@ -3,6 +3,7 @@
 // prediction through the previous frame's pose), seeded from the key poses it recognises;
 // each marker track then takes the label most of its frames agree on.
 #pragma once
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -17,6 +18,9 @@ struct LabelOptions {
   double gate = 0.02;          ///< a marker farther than this from every model marker stays unlabelled (m)
   double reseed_rms = 0.008;   ///< re-seed when the fit is worse than this (m)
   double min_agreement = 0.8;  ///< a track whose frames agree less than this is split at label changes
+  /// Called every 1,024 frames of each fitting pass with the frame reached (a long take's
+  /// progress on the terminal); may be empty.
+  std::function<void(size_t frame)> on_frame;
 };
 
 struct LabelResult {
