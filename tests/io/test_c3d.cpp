@@ -272,3 +272,37 @@ TEST(C3d, ScreenAxesSayYIsUpAndSurviveARoundTrip) {
   write_c3d(dir + "/b.c3d", t);
   EXPECT_EQ(read_c3d(dir + "/b.c3d").meta.at("c3d.Y_SCREEN"), "+Z");
 }
+
+// A Motive-style cloud: a marker seen for a moment of a long take. Read back, each track holds
+// only its visible span (take.h), in C3D and in Motive CSV alike, and every frame reads the same.
+TEST(SparseTracks, ReadersStoreOnlyTheSpanAMarkerWasSeen) {
+  Take t;
+  t.rate = 240;
+  t.frames = 20000;
+  MarkerTrack a{"Unlabeled:1", false, TrackPoints(t.frames)};
+  MarkerTrack b{"Unlabeled:2", false, TrackPoints(t.frames)};
+  for (size_t f = 100; f < 200; ++f) a.p.set(f, Vec3(0.001 * static_cast<double>(f), 1, 0));
+  a.p.set(150, nan_vec());  // a gap inside the span is kept as NaN
+  for (size_t f = 19990; f < 20000; ++f) b.p.set(f, Vec3(0, 1, 0.001 * static_cast<double>(f)));
+  t.markers = {a, b};
+  const std::string dir = ft::test::temp_dir();
+  for (const std::string ext : {".c3d", ".csv"}) {
+    const std::string path = dir + "/sparse" + ext;
+    write_take(path, t);
+    const Take r = read_take(path);
+    ASSERT_EQ(r.frames, t.frames) << ext;
+    ASSERT_EQ(r.markers.size(), 2u) << ext;
+    const auto& ra = r.markers[0].p;
+    const auto& rb = r.markers[1].p;
+    EXPECT_EQ(ra.first_stored(), 100u) << ext;
+    EXPECT_EQ(ra.stored(), 100u) << ext;
+    EXPECT_EQ(rb.first_stored(), 19990u) << ext;
+    EXPECT_EQ(rb.stored(), 10u) << ext;
+    for (size_t f = 0; f < t.frames; ++f) {
+      ASSERT_EQ(finite(ra[f]), finite(a.p[f])) << ext << " frame " << f;
+      ASSERT_EQ(finite(rb[f]), finite(b.p[f])) << ext << " frame " << f;
+      if (finite(a.p[f])) ASSERT_LT((ra[f] - a.p[f]).norm(), 1e-6) << ext << " frame " << f;
+      if (finite(b.p[f])) ASSERT_LT((rb[f] - b.p[f]).norm(), 1e-6) << ext << " frame " << f;
+    }
+  }
+}
