@@ -7,6 +7,7 @@
 
 #include "fingertrack/lagged_tracker.h"
 
+#include <array>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
@@ -115,7 +116,7 @@ struct Service::Impl {
   std::thread web_thread;
   std::atomic<bool> stopping{false};
   natnet::Clock::time_point started = natnet::Clock::now(), window_start = started;
-  bool from_replay = false;
+  std::atomic<bool> from_replay{false};  // read by the frame thread outside the lock
 
   mutable std::mutex mu;  // guards what follows
   LatencyHistogram all, window, network;
@@ -127,6 +128,27 @@ struct Service::Impl {
   uint64_t snap_seq = 0;
 
   bool has_centres = false;
+
+  // The frame thread's figures not yet in the histograms (it found the lock taken); only the
+  // frame thread touches them, or stop() once it has ended.
+  static constexpr size_t kPending = 4096;
+  std::array<std::pair<double, double>, kPending> pending{};  // latency, network (NaN: unknown) in µs
+  size_t pending_n = 0;
+  uint64_t pending_lost = 0;  // frames whose latency could not be kept (lock held over 4,096 frames)
+  uint64_t latency_unrecorded = 0;  // under mu: what pending_lost added up to
+  /// Moves the pending figures into the histograms; mu must be held.
+  void flush_pending() {
+    for (size_t i = 0; i < pending_n; ++i) {
+      all.add(pending[i].first);
+      window.add(pending[i].first);
+      if (!std::isnan(pending[i].second)) network.add(pending[i].second);
+    }
+    frames_out += pending_n + pending_lost;
+    window_frames += pending_n + pending_lost;
+    latency_unrecorded += pending_lost;
+    pending_n = 0;
+    pending_lost = 0;
+  }
 
   Impl(ServiceConfig c, const ModelBundle& bundle) : cfg(std::move(c)), client(cfg.natnet), has_centres(bundle.has_centres()) {
     if (cfg.hands.empty()) throw std::invalid_argument("serve: no hand to track");
@@ -231,17 +253,18 @@ struct Service::Impl {
     if (osc) osc->send(out_frame, out_time, hands);
     const auto sent = natnet::Clock::now();
     const double us = std::chrono::duration<double, std::micro>(sent - received).count();
-    std::lock_guard lk(mu);
-    all.add(us);
-    window.add(us);
-    if (from_replay && f.stamp_transmit) {
-      // The replay stamps frames with the machine's monotonic clock (same clock as ours).
-      const double net = (static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(received.time_since_epoch()).count()) -
-                          static_cast<double>(f.stamp_transmit)) / 1e3;
-      network.add(net);
-    }
-    ++frames_out;
-    ++window_frames;
+    double net = kNaN;
+    if (from_replay && f.stamp_transmit)  // the replay stamps frames with the machine's monotonic clock (ours)
+      net = (static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(received.time_since_epoch()).count()) -
+             static_cast<double>(f.stamp_transmit)) / 1e3;
+    // The frame thread never waits for the threads that read these (/status, the viewer, the
+    // status line): while one holds the lock, the frame's figures wait here and go in with the
+    // next frame that finds it free (the snapshot is simply the next frame's).
+    if (pending_n < kPending) pending[pending_n++] = {us, net};
+    else ++pending_lost;
+    std::unique_lock lk(mu, std::try_to_lock);
+    if (!lk.owns_lock()) return;
+    flush_pending();
     // The snapshot other threads read (status, browsers): copies of fixed-size state.
     for (size_t k = 0; k < hands.size(); ++k) {
       snap_hands[k].body_valid = hands[k].body_valid;
@@ -349,6 +372,7 @@ struct Service::Impl {
     std::lock_guard lk(mu);
     j["frames_in"] = cs.frames;
     j["frames_out"] = frames_out;
+    j["latency_unrecorded"] = latency_unrecorded;  // frames out whose latency was not kept (the lock held over 4,096 frames)
     j["label_lag_ms"] = cfg.label_lag_s * 1000;
     // Dropped: frames of the server's stream that were not tracked (lost on the way, or out of
     // sequence); garbage and foreign datagrams are not frames of the stream and count apart.
@@ -459,12 +483,18 @@ void Service::start() {
 void Service::stop() {
   auto& m = *impl_;
   m.stopping = true;
-  m.client.stop();
+  m.client.stop();  // the frame thread has ended: what it kept aside goes in now
+  {
+    std::lock_guard lk(m.mu);
+    m.flush_pending();
+  }
   if (m.web_thread.joinable()) m.web_thread.join();
   if (m.web) m.web->stop();
 }
 
 std::string Service::status_json() const { return impl_->status_json(); }
+
+std::unique_lock<std::mutex> Service::hold_status_lock() { return std::unique_lock(impl_->mu); }
 
 ServiceStatus Service::status() const {
   auto& m = *impl_;

@@ -4,6 +4,7 @@
 #include <array>
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -76,6 +77,9 @@ class Service {
   void stop();
   /// Everything /status serves, as one JSON object.
   std::string status_json() const;
+  /// Holds the lock that /status, the viewer and the status line take, as a slow reader would
+  /// (for tests: the frame thread must go on meanwhile).
+  std::unique_lock<std::mutex> hold_status_lock();
   /// The one-line summary printed every second.
   std::string status_line();
   ServiceStatus status() const;
