@@ -439,6 +439,15 @@ int on_bundle_start(lo_timetag, void* user) {
   return 0;
 }
 int on_bundle_end(void*) { return 0; }
+// A liblo receiver on port that fills inbox, started (nullptr when the port cannot be had).
+lo_server_thread osc_inbox_thread(const char* port, OscInbox& inbox) {
+  lo_server_thread st = lo_server_thread_new(port, nullptr);
+  if (!st) return nullptr;
+  lo_server_thread_add_method(st, nullptr, nullptr, on_msg, &inbox);
+  lo_server_add_bundle_handlers(lo_server_thread_get_server(st), on_bundle_start, on_bundle_end, &inbox);
+  lo_server_thread_start(st);
+  return st;
+}
 
 // A hand whose values differ per joint, hand and round, so that a misplaced argument shows.
 void fill_hands(std::vector<live::HandState>& hands, int round) {
@@ -459,11 +468,8 @@ void fill_hands(std::vector<live::HandState>& hands, int round) {
 
 TEST(LiveOsc, BundlesCarryEveryJointAndFlag) {
   OscInbox inbox;
-  lo_server_thread st = lo_server_thread_new("25570", nullptr);
+  lo_server_thread st = osc_inbox_thread("25570", inbox);
   ASSERT_NE(st, nullptr);
-  lo_server_thread_add_method(st, nullptr, nullptr, on_msg, &inbox);
-  lo_server_add_bundle_handlers(lo_server_thread_get_server(st), on_bundle_start, on_bundle_end, &inbox);
-  lo_server_thread_start(st);
   live::OscSender osc("127.0.0.1:25570", {"right", "left"});
   std::vector<live::HandState> hands(2);
   hands[1].side = "left";
@@ -777,6 +783,16 @@ std::string http_get(uint16_t port, const std::string& path) {
 }
 
 // The whole serve path: replay -> NatNet -> trackers (two hands) -> OSC, with /status.
+// serve's configuration for a replay on these ports, sending OSC to osc.
+live::ServiceConfig service_config(int command_port, int data_port, const std::string& osc, std::vector<live::HandSetup> hands) {
+  live::ServiceConfig cfg;
+  cfg.natnet.command_port = static_cast<uint16_t>(command_port);
+  cfg.natnet.data_port = static_cast<uint16_t>(data_port);
+  cfg.hands = std::move(hands);
+  cfg.osc = osc;
+  return cfg;
+}
+
 TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   const natnet::ServerConfig sc = replay_config({25580, 25581}, 480);
   Take right = live5_take(2, 0, 5), left = live5_take(2, 1, 6);
@@ -784,16 +800,10 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{right, left}));
   server.start();
   OscInbox inbox;
-  lo_server_thread st = lo_server_thread_new("25582", nullptr);
-  lo_server_thread_add_method(st, nullptr, nullptr, on_msg, &inbox);
-  lo_server_add_bundle_handlers(lo_server_thread_get_server(st), on_bundle_start, on_bundle_end, &inbox);
-  lo_server_thread_start(st);
+  lo_server_thread st = osc_inbox_thread("25582", inbox);
+  ASSERT_NE(st, nullptr);
 
-  live::ServiceConfig cfg;
-  cfg.natnet.command_port = 25580;
-  cfg.natnet.data_port = 25581;
-  cfg.hands = {{"right", ""}, {"left", "HandL"}};
-  cfg.osc = "127.0.0.1:25582";
+  live::ServiceConfig cfg = service_config(25580, 25581, "127.0.0.1:25582", {{"right", ""}, {"left", "HandL"}});
   cfg.http_port = 0;
   cfg.web_root = std::string(FT_SOURCE_DIR) + "/web";
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
@@ -841,15 +851,9 @@ TEST(LiveService, TheFrameThreadNeverWaitsForAReaderOfTheStatus) {
   natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(3, 0, 5)}));
   server.start();
   OscInbox inbox;
-  lo_server_thread st = lo_server_thread_new("25585", nullptr);
-  lo_server_thread_add_method(st, nullptr, nullptr, on_msg, &inbox);
-  lo_server_add_bundle_handlers(lo_server_thread_get_server(st), on_bundle_start, on_bundle_end, &inbox);
-  lo_server_thread_start(st);
-  live::ServiceConfig cfg;
-  cfg.natnet.command_port = 25583;
-  cfg.natnet.data_port = 25584;
-  cfg.hands = {{"right", ""}};
-  cfg.osc = "127.0.0.1:25585";
+  lo_server_thread st = osc_inbox_thread("25585", inbox);
+  ASSERT_NE(st, nullptr);
+  live::ServiceConfig cfg = service_config(25583, 25584, "127.0.0.1:25585", {{"right", ""}});
   cfg.osc_max_bytes = 4096;  // one bundle per frame: bundles count frames
   cfg.http_port = -1;
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
