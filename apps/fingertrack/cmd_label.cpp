@@ -166,7 +166,7 @@ void add_label(CLI::App& app, Runner& run) {
       std::printf("labelled %zu of %zu tracks; hand model %.0f cm; %zu (re)seeds; %zu frames flagged unresolved (%s)\n", labelled,
                   r.track_label.size(), r.hand_length * 100, r.seeds, r.unresolved.size(), flags.c_str());
       std::printf("wrote %s\n", a->out.c_str());
-      if (const auto truth = truth_for_scoring(a->in, false)) score(in, r.take, *truth);
+      if (const auto truth = truth_for_scoring(a->in)) score(in, r.take, *truth);
       return 0;
     };
   });

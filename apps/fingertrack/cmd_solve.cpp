@@ -74,27 +74,24 @@ const char* flag_names(uint32_t f, std::string& buf) {
 // a while: looking at only the live ones keeps a frame's cost independent of the take's length.
 class AliveTracks {
  public:
-  explicit AliveTracks(const Take& t) : span_(t.markers.size(), {1, 0}) {
-    for (size_t i = 0; i < t.markers.size(); ++i) {
-      if (t.markers[i].labelled) continue;
-      // The stored span holds every visible frame (take.h): no need to look at the others.
-      const auto& p = t.markers[i].p;
-      if (p.stored()) span_[i] = {p.first_stored(), p.end_stored() - 1};
-      if (span_[i].first <= span_[i].second) by_first_.push_back(i);
-    }
-    std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return span_[a].first < span_[b].first; });
+  // The stored span of a track holds every frame it was seen in (take.h).
+  explicit AliveTracks(const Take& t) : t_(t) {
+    for (size_t i = 0; i < t.markers.size(); ++i)
+      if (!t.markers[i].labelled && t.markers[i].p.stored()) by_first_.push_back(i);
+    std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return first(a) < first(b); });
   }
-  /// Tracks with frame f inside their first..last visible frame, in the file's order; f must not decrease.
+  /// Tracks with frame f inside their stored span, in the file's order; f must not decrease.
   const std::vector<size_t>& at(size_t f) {
     bool changed = false;
-    while (next_ < by_first_.size() && span_[by_first_[next_]].first <= f) alive_.push_back(by_first_[next_++]), changed = true;
-    changed |= std::erase_if(alive_, [&](size_t i) { return span_[i].second < f; }) > 0;
+    while (next_ < by_first_.size() && first(by_first_[next_]) <= f) alive_.push_back(by_first_[next_++]), changed = true;
+    changed |= std::erase_if(alive_, [&](size_t i) { return t_.markers[i].p.end_stored() <= f; }) > 0;
     if (changed) std::sort(alive_.begin(), alive_.end());
     return alive_;
   }
 
  private:
-  std::vector<std::pair<size_t, size_t>> span_;  // first, last visible frame
+  size_t first(size_t i) const { return t_.markers[i].p.first_stored(); }
+  const Take& t_;
   std::vector<size_t> by_first_, alive_;
   size_t next_ = 0;
 };
@@ -186,7 +183,7 @@ void add_solve(CLI::App& app, Runner& run) {
       if (std::none_of(in.markers.begin(), in.markers.end(), [](const MarkerTrack& m) { return !m.labelled; }))
         throw std::invalid_argument(a->in + ": no unlabelled markers: solve tracks the unlabelled fingertip markers of a live5 take; " +
                                     "for a take whose fingertips are labelled (e.g. Thumb_Tip) add --strip-labels");
-      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in, false);  // the joint angles are not scored
+      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in);
       if (truth)
         for (size_t i = 0; i < in.markers.size(); ++i)
           if (const auto t = truth->labels.find(in.markers[i].name); t != truth->labels.end())

@@ -31,10 +31,11 @@ void add_discover(CLI::App& app, Runner& run);
 
 /// The simulator's ground truth beside a take, for scoring: nullopt when there is none, or
 /// when the one there belongs to another take or is malformed (said on stderr: never scored).
-inline std::optional<Truth> truth_for_scoring(const std::string& take_path, bool with_dof = true) {
+/// Without the joint angles: scoring uses the labels and the points only.
+inline std::optional<Truth> truth_for_scoring(const std::string& take_path) {
   if (!has_truth(take_path)) return std::nullopt;
   try {
-    return read_truth(take_path, with_dof);
+    return read_truth(take_path, false);
   } catch (const FormatError& e) {
     std::fprintf(stderr, "fingertrack: not scored against the ground truth: %s\n", e.what());
     return std::nullopt;

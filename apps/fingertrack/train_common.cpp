@@ -28,7 +28,7 @@ std::vector<train::TakeSource> load_sources(const std::vector<std::string>& file
   for (const auto& f : files) {
     out.push_back(train::make_source(read_take(f), side));
     // A simulated take's joint centres come with its ground truth.
-    if (const auto truth = truth_for_scoring(f, false)) out.back().centres = centres_of(truth->points);
+    if (const auto truth = truth_for_scoring(f)) out.back().centres = centres_of(truth->points);
   }
   return out;
 }

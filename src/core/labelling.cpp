@@ -9,9 +9,6 @@
 
 namespace ft {
 
-namespace {
-}
-
 LabellerKind parse_labeller_kind(const std::string& s) {
   if (s == "codes" || s == "paper") return LabellerKind::Codes;
   if (s == "assignment") return LabellerKind::Assignment;

@@ -1,6 +1,6 @@
-#include <algorithm>
 #include "fingertrack/json_field.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 

@@ -212,11 +212,9 @@ Take read_motive_csv(const std::string& path) {
     }
     if (frames == 0) first_time = r.size() > 1 && std::isfinite(r[1]) ? r[1] : 0.0;
     const size_t f = frames++;
-    for (auto& mi : mins) {
-      auto& p = t.markers[mi.track].p;
-      p.resize(frames);
+    for (auto& mi : mins) {  // a frame appended; not seen (any cell empty) stores nothing outside the span
       const Vec3 v(r[mi.c.x], r[mi.c.y], r[mi.c.z]);
-      if (finite(v)) p.set(f, Vec3(v * to_m));
+      t.markers[mi.track].p.push_back(finite(v) ? Vec3(v * to_m) : nan_vec());
     }
     for (auto& bi : bins) {
       auto& b = bi.b;

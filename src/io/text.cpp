@@ -53,15 +53,9 @@ bool parse_double(std::string_view s, double& out) {
 }
 
 std::vector<std::string> read_lines(const std::string& path) {
-  check_input_file(path, kMaxTextTakeBytes, "a text take");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail_file(path, "cannot open file");
+  LineReader in(path, kMaxTextTakeBytes, "a text take");
   std::vector<std::string> lines;
-  std::string l;
-  while (std::getline(in, l)) {
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    lines.push_back(std::move(l));
-  }
+  for (std::string l; in.next(l);) lines.push_back(std::move(l));
   return lines;
 }
 
