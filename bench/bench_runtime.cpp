@@ -68,6 +68,35 @@ static void BM_NetworksAndAssignment(benchmark::State& state) {
 }
 BENCHMARK(BM_NetworksAndAssignment);
 
+// Where the time of BM_NetworksAndAssignment goes: each network alone, run back to back so that
+// its weights (labeller 45 KB, pose estimator 49 KB) stay in the 48 KB L1 data cache; together
+// (94 KB) every frame reads them from L2. The sum of the two is what the pair would cost from L1.
+static void BM_LabellerAlone(benchmark::State& state) {
+  const Tracker tr(model(), TrackerConfig{});
+  const auto& f = frames();
+  const float scale = static_cast<float>(model().default_scale);
+  size_t i = 0;
+  float out[25];
+  for (auto _ : state) {
+    tr.labeller_only(f.tips_hand[i++ % f.tips_hand.size()], scale, out);
+    benchmark::DoNotOptimize(out);
+  }
+}
+BENCHMARK(BM_LabellerAlone);
+
+static void BM_PoseAlone(benchmark::State& state) {
+  const Tracker tr(model(), TrackerConfig{});
+  const auto& f = frames();
+  const float scale = static_cast<float>(model().default_scale);
+  size_t i = 0;
+  std::array<Eigen::Vector3f, 15> joints;
+  for (auto _ : state) {
+    tr.pose_only(f.tips_hand[i++ % f.tips_hand.size()], scale, joints);
+    benchmark::DoNotOptimize(joints.data());
+  }
+}
+BENCHMARK(BM_PoseAlone);
+
 // The whole per-frame pipeline: hand frame, candidates, history, networks, back to the world.
 // Arg 1: with the One Euro filter (--smooth). The joint centres run when the model has them.
 static void BM_TrackerProcessFrame(benchmark::State& state) {
