@@ -98,7 +98,7 @@ if(FINGERTRACK_FUZZ)
 endif()
 
 # runtime: the real-time tracker (Eigen and the bundle's JSON only, never LibTorch).
-add_library(ft_runtime STATIC src/runtime/tracker.cpp src/runtime/lagged_tracker.cpp src/runtime/side.cpp src/runtime/kernels_avx512.cpp)
+add_library(ft_runtime STATIC src/runtime/tracker.cpp src/runtime/lagged_tracker.cpp src/runtime/side.cpp src/runtime/solve.cpp src/runtime/kernels_avx512.cpp)
 # The batch kernels in AVX-512 whatever FINGERTRACK_ARCH says, chosen at run time by CPUID, so
 # that the portable build solves takes at AVX-512 speed where the CPU has it.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")

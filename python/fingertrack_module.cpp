@@ -6,6 +6,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "fingertrack/error.h"
 #include "fingertrack/formats.h"
 #include "fingertrack/joint_frames.h"
+#include "fingertrack/solve.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/tracker.h"
 
@@ -117,7 +119,10 @@ class PyTracker {
   /// Every frame of a take at once (online labels, as process() frame by frame): markers
   /// (F, M, 3) with NaN where a marker is not seen, the body (F, 3), (F, 4), times (F,) and
   /// optionally which frames have the body (F,).
-  py::dict solve(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times, std::optional<py::array_t<bool>> valid) {
+  py::dict solve(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times, std::optional<py::array_t<bool>> valid,
+                 const std::string& labels) {
+    if (labels == "whole_take") return solve_whole_take(markers, body_pos, body_quat_xyzw, times, valid);
+    if (labels != "online") throw py::value_error("labels must be 'online' or 'whole_take', not '" + labels + "'");
     need_shape(markers, {-1, -1, 3}, "markers");
     const py::ssize_t nf = markers.shape(0), nm = markers.shape(1);
     need_shape(body_pos, {nf, 3}, "body_pos");
@@ -160,6 +165,83 @@ class PyTracker {
       F(f) = out.flags;
       has_centres = out.has_centres;
     }
+    py::dict d;
+    d["joints"] = joints;
+    d["centres"] = has_centres ? py::object(centres) : py::none();
+    d["marker_of_finger"] = mof;
+    d["confidence"] = conf;
+    d["flags"] = flags;
+    return d;
+  }
+
+  /// The same arrays solved as `fingertrack solve` does by default: the labels the whole take
+  /// supports best (solve.h), on fresh trackers (this one's state is neither used nor changed).
+  /// Times must be evenly spaced (a take's frame rate).
+  py::dict solve_whole_take(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
+                            std::optional<py::array_t<bool>> valid) {
+    need_shape(markers, {-1, -1, 3}, "markers");
+    const py::ssize_t nf = markers.shape(0), nm = markers.shape(1);
+    need_shape(body_pos, {nf, 3}, "body_pos");
+    need_shape(body_quat_xyzw, {nf, 4}, "body_quat_xyzw");
+    need_shape(times, {nf}, "times");
+    if (valid) need_shape(*valid, {nf}, "body_valid");
+    const auto tm = times.unchecked<1>();
+    Take take;
+    take.frames = static_cast<size_t>(nf);
+    take.start_time = nf > 0 ? tm(0) : 0;
+    take.rate = 240;
+    if (nf > 1) {
+      std::vector<double> dt(static_cast<size_t>(nf - 1));
+      for (py::ssize_t f = 1; f < nf; ++f) dt[static_cast<size_t>(f - 1)] = tm(f) - tm(f - 1);
+      std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+      const double step = dt[dt.size() / 2];  // the median step: one late frame is named, not the first
+      if (!(step > 0) || !std::isfinite(step)) throw py::value_error("times must increase (a take's frame times)");
+      for (py::ssize_t f = 1; f < nf; ++f)
+        if (std::abs(tm(f) - tm(f - 1) - step) > 0.01 * step)
+          throw py::value_error("times are not evenly spaced at frame " + std::to_string(f) + " (step " + std::to_string(tm(f) - tm(f - 1)) +
+                                " s against " + std::to_string(step) + " s): labels='whole_take' needs a take's frame rate");
+      take.rate = 1 / step;
+      if (const double r = std::round(take.rate); std::abs(take.rate - r) < 1e-6 * r) take.rate = r;  // 240, not 239.99999997
+    }
+    const auto mk = markers.unchecked<3>();
+    for (py::ssize_t i = 0; i < nm; ++i) {
+      MarkerTrack m{"m" + std::to_string(i), false, TrackPoints(take.frames)};
+      for (py::ssize_t f = 0; f < nf; ++f)
+        if (const Vec3 p(mk(f, i, 0), mk(f, i, 1), mk(f, i, 2)); finite(p)) m.p.set(static_cast<size_t>(f), p);
+      take.markers.push_back(std::move(m));
+    }
+    RigidBodyTrack body;
+    body.name = "Hand";
+    const auto bp = body_pos.unchecked<2>();
+    const auto bq = body_quat_xyzw.unchecked<2>();
+    for (py::ssize_t f = 0; f < nf; ++f) {
+      body.world_T_body.push_back(pose_xyzw(bp(f, 0), bp(f, 1), bp(f, 2), bq(f, 0), bq(f, 1), bq(f, 2), bq(f, 3)));
+      body.valid.push_back(valid ? valid->at(f) : 1);
+    }
+    py::array_t<double> joints({nf, py::ssize_t{20}, py::ssize_t{3}}), centres({nf, py::ssize_t{20}, py::ssize_t{3}});
+    py::array_t<int> mof({nf, py::ssize_t{5}});
+    py::array_t<float> conf({nf, py::ssize_t{5}});
+    py::array_t<uint32_t> flags(nf);
+    auto J = joints.mutable_unchecked<3>();
+    auto C = centres.mutable_unchecked<3>();
+    auto M = mof.mutable_unchecked<2>();
+    auto K = conf.mutable_unchecked<2>();
+    auto F = flags.mutable_unchecked<1>();
+    bool has_centres = false;
+    SolveOptions opt;
+    opt.tracker = tracker_->config();
+    solve_take(take, body, bundle_, opt, [&](const SolvedFrame& s) {
+      const auto f = static_cast<py::ssize_t>(s.frame);
+      const FrameOutput& out = s.output;
+      for (int j = 0; j < 20; ++j)
+        for (int a = 0; a < 3; ++a) J(f, j, a) = out.joints[j][a], C(f, j, a) = out.has_centres ? out.centres[j][a] : NAN;
+      // The take's tracks are the columns of the markers array.
+      for (int k = 0; k < 5; ++k)
+        M(f, k) = out.marker_of_finger[k] >= 0 ? static_cast<int>(s.track_of_marker[static_cast<size_t>(out.marker_of_finger[k])]) : -1,
+        K(f, k) = out.confidence[k];
+      F(f) = out.flags;
+      has_centres = out.has_centres;
+    });
     py::dict d;
     d["joints"] = joints;
     d["centres"] = has_centres ? py::object(centres) : py::none();
@@ -296,8 +378,11 @@ PYBIND11_MODULE(fingertrack, m) {
       .def("process", &PyTracker::process, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("time_s"),
            py::arg("body_valid") = true, "One frame: markers (N, 3) world metres in any order, the rigid body's position (3,) and quaternion (x, y, z, w); returns a Frame")
       .def("solve", &PyTracker::solve, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("times"), py::arg("body_valid") = py::none(),
-           "Every frame of a take (online, as process() frame by frame): markers (F, M, 3) with NaN where unseen; returns a dict of arrays "
-           "joints (F, 20, 3), centres, marker_of_finger (F, 5) as columns of markers, confidence (F, 5), flags (F,)")
+           py::arg("labels") = "online",
+           "Every frame of a take: markers (F, M, 3) with NaN where unseen, one column per marker track; returns a dict of arrays "
+           "joints (F, 20, 3), centres, marker_of_finger (F, 5) as columns of markers, confidence (F, 5), flags (F,). labels='online': "
+           "as process() frame by frame (what serve gives); 'whole_take': as `fingertrack solve` by default, the labels the whole take "
+           "supports best (frames it leaves ambiguous flagged), on fresh trackers; times evenly spaced")
       .def("reset", &PyTracker::reset, "Forget the history: the next frame starts afresh")
       .def_property_readonly("side", &PyTracker::side)
       .def_property_readonly("scale", &PyTracker::scale, "the configured scale (m); 0 while estimated online");

@@ -10,10 +10,8 @@
 #include "commands.h"
 #include "progress.h"
 #include "fingertrack/bvh.h"
-#include "fingertrack/features.h"
 #include "fingertrack/formats.h"
-#include "fingertrack/lagged_tracker.h"
-#include "fingertrack/side.h"
+#include "fingertrack/solve.h"
 #include "fingertrack/topology.h"
 #include "fingertrack/tracker.h"
 #include "fingertrack/truth.h"
@@ -69,63 +67,6 @@ const char* flag_names(uint32_t f, std::string& buf) {
   return buf.c_str();
 }
 
-// The unlabelled tracks visible around each frame, visited in frame order. Motive-style clouds
-// give every re-acquired marker a track of its own (thousands in a long take), each visible for
-// a while: looking at only the live ones keeps a frame's cost independent of the take's length.
-class AliveTracks {
- public:
-  // The stored span of a track holds every frame it was seen in (take.h).
-  explicit AliveTracks(const Take& t) : t_(t) {
-    for (size_t i = 0; i < t.markers.size(); ++i)
-      if (!t.markers[i].labelled && t.markers[i].p.stored()) by_first_.push_back(i);
-    std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return first(a) < first(b); });
-  }
-  /// Tracks with frame f inside their stored span, in the file's order; f must not decrease.
-  const std::vector<size_t>& at(size_t f) {
-    bool changed = false;
-    while (next_ < by_first_.size() && first(by_first_[next_]) <= f) alive_.push_back(by_first_[next_++]), changed = true;
-    changed |= std::erase_if(alive_, [&](size_t i) { return t_.markers[i].p.end_stored() <= f; }) > 0;
-    if (changed) std::sort(alive_.begin(), alive_.end());
-    return alive_;
-  }
-
- private:
-  size_t first(size_t i) const { return t_.markers[i].p.first_stored(); }
-  const Take& t_;
-  std::vector<size_t> by_first_, alive_;
-  size_t next_ = 0;
-};
-
-// Offline labels whose margin over the best other labelling of a frame is below this are
-// flagged ambiguous (score units of label_filter.h: a couple of frames of clear evidence).
-constexpr float kAmbiguousMargin = 2.0f;
-
-// Every frame with exactly five candidates: their positions in the hand frame (as measured),
-// for the take's scale (the rule of features.h) and its side (side.h).
-std::vector<std::array<Vec3, 5>> five_tip_frames(const Take& t, const RigidBodyTrack& body, const Pose& body_T_hand) {
-  std::vector<std::array<Vec3, 5>> out;
-  AliveTracks tracks(t);
-  std::array<Vec3, 5> tips;
-  for (size_t f = 0; f < t.frames; ++f) {
-    const auto& alive = tracks.at(f);
-    if (!body.valid[f]) continue;
-    const Pose h = (body.world_T_body[f] * body_T_hand).inverse();
-    int n = 0;
-    for (size_t i : alive)
-      if (finite(t.markers[i].p[f]) && n++ < 5) tips[n - 1] = h * t.markers[i].p[f];
-    if (n == 5) out.push_back(tips);
-  }
-  return out;
-}
-double take_scale(const std::vector<std::array<Vec3, 5>>& frames) {
-  std::vector<double> radii;
-  for (const auto& tips : frames) {
-    double r = 0;
-    for (const auto& p : tips) r = std::max(r, p.norm());
-    radii.push_back(r);
-  }
-  return hand_scale_from_radii(radii);
-}
 }  // namespace
 
 void add_solve(CLI::App& app, Runner& run) {
@@ -217,18 +158,7 @@ void add_solve(CLI::App& app, Runner& run) {
           side_how = "from the take's names";
         } else {
           // The tracker through the take as either hand (side.h).
-          std::optional<AliveTracks> at;
-          std::vector<float> b2;
-          const auto d = decide_side(
-              bundle, cfg, in.frames,
-              [&](size_t f) {
-                if (f == 0) at.emplace(in);
-                b2.clear();
-                for (size_t i : at->at(f))
-                  if (const Vec3& p = in.markers[i].p[f]; finite(p)) b2.insert(b2.end(), {float(p.x()), float(p.y()), float(p.z())});
-                return FrameInput{in.start_time + f / in.rate, body.valid[f] != 0, body.world_T_body[f], b2.data(), static_cast<int>(b2.size() / 3)};
-              },
-              static_cast<size_t>(std::max(1.0, in.rate)));
+          const auto d = detect_take_side(in, body, bundle, cfg);
           if (!d.decided())
             throw std::invalid_argument(a->in + ": which hand it is was " + d.describe() + ": give --side left or --side right");
           cfg.left = d.side == "left";
@@ -240,7 +170,7 @@ void add_solve(CLI::App& app, Runner& run) {
       if (cal && !cal->side.empty() && cal->side != (cfg.left ? "left" : "right"))
         throw std::invalid_argument(calib + ": calibrated on a " + cal->side + " hand, but " + a->in + " is solved as a " + (cfg.left ? "left" : "right") + " hand");
       if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
-      Tracker tracker(bundle, cfg);
+      TrackerModel::load(bundle);  // a model the tracker cannot run fails here, before any file is written
       if (a->points == "centres" && !bundle.has_centres())
         throw std::invalid_argument(dir + ": this model predicts skin markers only (trained on takes without joint centres): --points markers, or a model trained on simulated hands");
       const bool centres = a->points == "centres";
@@ -278,101 +208,54 @@ void add_solve(CLI::App& app, Runner& run) {
       std::vector<uint8_t> valid(bvh ? in.frames : 0, 0);
       const Pose body_T_hand = cfg.hand_T_body.inverse();
       Pose last_hand;
-      std::vector<float> buf;
-      FrameOutput fo;
       std::string names;
-      std::array<size_t, kTrackerFlags> flag_count{};
-      double tracker_s = 0;
-      std::vector<size_t> buf_track;  // the track of each marker handed to the tracker
-      // The markers of frame f, as a cloud (tracks visits frames in order).
-      auto cloud = [&](AliveTracks& tracks, size_t f) {
-        buf.clear();
-        buf_track.clear();
-        for (size_t i : tracks.at(f))
-          if (const Vec3& p = in.markers[i].p[f]; finite(p)) {
-            buf.insert(buf.end(), {float(p.x()), float(p.y()), float(p.z())});
-            buf_track.push_back(i);
-          }
-        return FrameInput{in.start_time + f / in.rate, body.valid[f] != 0, body.world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
-      };
-      // Offline: a first pass records what each frame told the label filter; the labels the
-      // whole take supports best (Viterbi over the 120 labellings) then drive the second pass.
-      std::vector<uint8_t> perms;
-      std::vector<float> margins;
       // A long take: where it is, how fast, how long still (on a terminal only).
       Progress shown("solve", in.frames);
-      auto progress = [&](const char* pass, size_t f) { shown.step(pass, f); };
-      // With a label lag the online labels come from the same first pass: the fixed-lag
-      // sequence that serve --label-lag gives (LaggedTracker).
+      SolveOptions so;
+      so.tracker = cfg;
+      so.online = a->online;
+      so.label_lag_s = a->label_lag_ms / 1000;
       const bool lagged = a->online && a->label_lag_ms > 0;
-      if (!a->online || lagged) {
-        std::vector<LabelStep> steps(in.frames);
-        AliveTracks tracks(in);
-        Tracker first(bundle, cfg);
-        const auto t0 = std::chrono::steady_clock::now();
-        for (size_t f = 0; f < in.frames; ++f) {
-          if ((f & 1023) == 0) progress(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
-          first.process(cloud(tracks, f), fo);
-          steps[f] = first.last_label_step();
-        }
-        if (lagged) {
-          // The lag in frames as the live tracker takes it: from the first two frames' times.
-          const int lag = LaggedTracker::frames_for(a->label_lag_ms / 1000, in.rate, static_cast<int>(in.frames));
-          label_fixed_lag(cfg.labels, steps, lag, perms);
-        } else {
-          label_viterbi(cfg.labels, steps, perms, margins);
-        }
-        tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      }
-      AliveTracks tracks(in);
-      for (size_t f = 0; f < in.frames; ++f) {
-        if ((f & 1023) == 0) progress(a->online && !lagged ? "tracking" : "second pass", f);
-        const FrameInput fi = cloud(tracks, f);
-        const auto t0 = std::chrono::steady_clock::now();
-        if (a->online && !lagged) {
-          tracker.process(fi, fo);
-        } else if (lagged) {
-          tracker.process_labelled(fi, perms[f], fo);
-        } else {
-          tracker.process_labelled(fi, perms[f], fo);
-          // Where the whole take fits another labelling almost as well, say so.
-          if (margins[f] < kAmbiguousMargin && !(fo.flags & kFlagNotInitialised)) fo.flags |= kFlagAmbiguous;
-        }
-        tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
-        if (bvh) world_T_hand[f] = last_hand;
-        if (!(fo.flags & kFlagNotInitialised)) {
-          for (int j = 0; j < kJoints; ++j) out.markers[j].p.set(f, (centres ? fo.centres[j] : fo.joints[j]).cast<double>());
-          if (bvh) {
-            valid[f] = 1;
-            const Pose h = last_hand.inverse();
-            for (int j = 0; j < kJoints; ++j) p_hand[f][j] = h * (bvh_centres ? fo.centres[j] : fo.joints[j]).cast<double>();
-          }
-          if (truth)
-            for (int j = 0; j < kJoints; ++j) {
-              const double d = (fo.joints[j].cast<double>() - true_marker[j]->p[f]).norm();
-              if (joint_level(j) == kTipLevel) err_tips += d, ++n_tips;
-              else err_m += d, ++n_m;
-              if (fo.has_centres) err_c += (fo.centres[j].cast<double>() - true_centre[j]->p[f]).norm(), ++n_c;
+      const auto sum = solve_take(
+          in, body, bundle, so,
+          [&](const SolvedFrame& s) {
+            const size_t f = s.frame;
+            const FrameOutput& fo = s.output;
+            if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
+            if (bvh) world_T_hand[f] = last_hand;
+            if (!(fo.flags & kFlagNotInitialised)) {
+              for (int j = 0; j < kJoints; ++j) out.markers[j].p.set(f, (centres ? fo.centres[j] : fo.joints[j]).cast<double>());
+              if (bvh) {
+                valid[f] = 1;
+                const Pose h = last_hand.inverse();
+                for (int j = 0; j < kJoints; ++j) p_hand[f][j] = h * (bvh_centres ? fo.centres[j] : fo.joints[j]).cast<double>();
+              }
+              if (truth)
+                for (int j = 0; j < kJoints; ++j) {
+                  const double d = (fo.joints[j].cast<double>() - true_marker[j]->p[f]).norm();
+                  if (joint_level(j) == kTipLevel) err_tips += d, ++n_tips;
+                  else err_m += d, ++n_m;
+                  if (fo.has_centres) err_c += (fo.centres[j].cast<double>() - true_centre[j]->p[f]).norm(), ++n_c;
+                }
             }
-        }
-        for (int b = 0; b < kTrackerFlags; ++b) flag_count[b] += (fo.flags >> b) & 1;
-        if (score_labels && !(fo.flags & kFlagNotInitialised)) {
-          // Every finger whose true marker is in view: did it take that marker?
-          for (int fi = 0; fi < kFingers; ++fi) {
-            bool visible = false;
-            for (size_t k = 0; k < buf_track.size() && !visible; ++k) visible = truth_finger[buf_track[k]] == fi;
-            if (!visible) continue;
-            const int mk = fo.marker_of_finger[fi];
-            const bool ok = mk >= 0 && truth_finger[buf_track[static_cast<size_t>(mk)]] == fi;
-            labels.add(fi, ok);
-          }
-        }
-        char line[256];
-        std::snprintf(line, sizeof line, "%zu,%.6f,0x%03x,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n", f, fi.time, fo.flags, flag_names(fo.flags, names),
-                      fo.confidence[0], fo.confidence[1], fo.confidence[2], fo.confidence[3], fo.confidence[4]);
-        fl << line;
-      }
+            if (score_labels && !(fo.flags & kFlagNotInitialised)) {
+              // Every finger whose true marker is in view: did it take that marker?
+              const auto& track = s.track_of_marker;
+              for (int fi = 0; fi < kFingers; ++fi) {
+                bool visible = false;
+                for (size_t k = 0; k < track.size() && !visible; ++k) visible = truth_finger[track[k]] == fi;
+                if (!visible) continue;
+                const int mk = fo.marker_of_finger[fi];
+                const bool ok = mk >= 0 && truth_finger[track[static_cast<size_t>(mk)]] == fi;
+                labels.add(fi, ok);
+              }
+            }
+            char line[256];
+            std::snprintf(line, sizeof line, "%zu,%.6f,0x%03x,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n", f, s.input.time, fo.flags, flag_names(fo.flags, names),
+                          fo.confidence[0], fo.confidence[1], fo.confidence[2], fo.confidence[3], fo.confidence[4]);
+            fl << line;
+          },
+          [&](const char* pass, size_t f) { shown.step(pass, f); });
       shown.finish();
       // Everything recorded stays in the output; moved, not copied (a long take is gigabytes).
       for (auto& m : in.markers) out.markers.push_back(std::move(m));
@@ -381,9 +264,9 @@ void add_solve(CLI::App& app, Runner& run) {
       if (bvh) write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
       else write_take(a->out, out);
       std::printf("solved %zu frames (%s hand, %s; scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,
-                  cfg.left ? "left" : "right", side_how.c_str(), cfg.scale * 1000, tracker_s / in.frames * 1e6, in.frames / tracker_s);
+                  cfg.left ? "left" : "right", side_how.c_str(), cfg.scale * 1000, sum.tracker_s / in.frames * 1e6, in.frames / sum.tracker_s);
       std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",
-                  flag_count[0], flag_count[2], flag_count[3], flag_count[4], flag_count[5], flag_count[6], flag_count[8],
+                  sum.flag_count[0], sum.flag_count[2], sum.flag_count[3], sum.flag_count[4], sum.flag_count[5], sum.flag_count[6], sum.flag_count[8],
                   lagged ? ("online, " + std::to_string(static_cast<int>(a->label_lag_ms)) + " ms lag").c_str() : a->online ? "online" : "whole-take");
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       if (score_labels) labels.print(in.rate);

@@ -32,6 +32,8 @@ class Module(unittest.TestCase):
         cls.scale = 0.18
         cls.solved = os.path.join(cls.dir, "solved.csv")
         run("solve", cls.take_path, "-o", cls.solved, "--side", "left", "--online", "--scale", str(cls.scale))
+        cls.solved_whole = os.path.join(cls.dir, "solved-whole.csv")
+        run("solve", cls.take_path, "-o", cls.solved_whole, "--side", "left", "--scale", str(cls.scale))
         cls.take = ft.read_take(cls.take_path)
 
     def test_joint_names_are_solves(self):
@@ -110,6 +112,31 @@ class Module(unittest.TestCase):
         self.assertIsNotNone(batch["centres"])
         # Labels found: most frames have all five fingertips from markers.
         self.assertGreater(np.mean(np.all(batch["marker_of_finger"] >= 0, axis=1)), 0.5)
+
+    def test_whole_take_is_solve(self):
+        """labels='whole_take' gives what solve (whole-take labels, its default) wrote, flags included."""
+        t, out = self.take, ft.read_take(self.solved_whole)
+        body = t["rigid_bodies"]["Hand"]
+        unl = ~t["labelled"]
+        tr = ft.Tracker(side="left", scale=self.scale)
+        r = tr.solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], t["times"], body["valid"], labels="whole_take")
+        cols = [out["names"].index(n) for n in ft.JOINT_NAMES]
+        expect = out["markers"][:, cols]
+        seen = np.all(np.isfinite(expect), axis=(1, 2))
+        self.assertGreater(seen.mean(), 0.9)
+        self.assertLess(float(np.max(np.abs(r["joints"][seen] - expect[seen]))), 2e-6)
+        with open(os.path.splitext(self.solved_whole)[0] + ".flags.csv") as f:
+            flags = [int(line.split(",")[2], 16) for line in f.readlines()[1:]]
+        np.testing.assert_array_equal(r["flags"], flags)
+        # The online labels of the same take are another solve (the first frames differ at least).
+        online = tr.solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], t["times"], body["valid"])
+        self.assertEqual(online["joints"].shape, r["joints"].shape)
+        with self.assertRaisesRegex(ValueError, "labels must be 'online' or 'whole_take'"):
+            tr.solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], t["times"], body["valid"], labels="offline")
+        uneven = t["times"].copy()
+        uneven[10:] += 0.5
+        with self.assertRaisesRegex(ValueError, "not evenly spaced at frame 10"):
+            tr.solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], uneven, body["valid"], labels="whole_take")
 
     def test_errors_are_clear(self):
         with self.assertRaisesRegex(ValueError, "side must be 'right' or 'left'"):

@@ -12,7 +12,7 @@ rm -rf "$work"; mkdir -p "$work/inc" "$work/obj"
 cp -r /usr/include/nlohmann "$work/inc/"
 flags=(-std=c++20 -O1 -DNDEBUG -DFINGERTRACK_BUILDING "-DFT_SOURCE_DIR=\"$src\"" -I"$src/include" -I"$src/src" -isystem /usr/include/eigen3 -isystem "$work/inc"
        -Wall -Wextra -Werror -Wno-unused-parameter)
-sources=("$src"/src/runtime/c_api.cpp "$src"/src/runtime/tracker.cpp "$src"/src/runtime/lagged_tracker.cpp "$src"/src/runtime/side.cpp
+sources=("$src"/src/runtime/c_api.cpp "$src"/src/runtime/tracker.cpp "$src"/src/runtime/lagged_tracker.cpp "$src"/src/runtime/side.cpp "$src"/src/runtime/solve.cpp
          "$src"/src/core/*.cpp "$src"/src/io/*.cpp)
 # Two at a time; any failure stops the script (xargs exits non-zero).
 printf '%s\n' "${sources[@]}" | xargs -P 2 -I{} sh -c '"$0" "$@" -c "{}" -o "'"$work"'/obj/$(echo "{}" | md5sum | cut -c1-8)-$(basename "{}" .cpp).o"' "$cxx" "${flags[@]}"

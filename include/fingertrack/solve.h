@@ -1,0 +1,93 @@
+// Solving a recorded live5 take offline: what `fingertrack solve` does, as a library function.
+// The tracker runs through the take's unlabelled cloud frame by frame; by default a first pass
+// records what each frame told the label filter and the labels the whole take supports best
+// (label_viterbi) drive a second pass; `online` gives exactly what `serve` gives live. The
+// caller gets every solved frame, in order, and writes or scores it as it likes: nothing of
+// the take is copied.
+#pragma once
+#include <array>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/side.h"
+#include "fingertrack/take.h"
+#include "fingertrack/tracker.h"
+
+namespace ft {
+
+/// The unlabelled tracks visible around each frame, visited in frame order. Motive-style
+/// clouds give every re-acquired marker a track of its own (thousands in a long take), each
+/// visible for a while: looking at only the live ones keeps a frame's cost independent of the
+/// take's length. The take must outlive it.
+class AliveTracks {
+ public:
+  explicit AliveTracks(const Take& t);
+  /// Tracks with frame f inside their stored span, in the file's order; f must not decrease.
+  const std::vector<size_t>& at(size_t f);
+
+ private:
+  size_t first(size_t i) const;
+  const Take& t_;
+  std::vector<size_t> by_first_, alive_;
+  size_t next_ = 0;
+};
+
+/// A take's frames as the tracker's input: the visible unlabelled markers and the hand's rigid
+/// body. The take and the body must outlive it; frames are asked for in increasing order.
+class TakeCloud {
+ public:
+  TakeCloud(const Take& take, const RigidBodyTrack& body);
+  /// Frame f (its marker buffer stays valid until the next call).
+  FrameInput at(size_t f);
+  /// The take's track (index into Take::markers) of each marker of the last frame given.
+  std::span<const size_t> tracks() const noexcept { return track_; }
+
+ private:
+  const Take& take_;
+  const RigidBodyTrack& body_;
+  AliveTracks alive_;
+  std::vector<float> xyz_;
+  std::vector<size_t> track_;
+};
+
+/// The fingertips (hand frame, as measured) of every frame with exactly five candidates and the
+/// body in view; body_T_hand is the inverse of the calibration's hand_T_body.
+std::vector<std::array<Vec3, 5>> five_tip_frames(const Take& take, const RigidBodyTrack& body, const Pose& body_T_hand);
+
+/// The take's hand scale (m) from those frames (features.h's rule); NaN when there are none.
+double take_scale(const std::vector<std::array<Vec3, 5>>& five_tip_frames);
+
+/// Which hand the take shows, from its fingertips alone (side.h); cfg's side is ignored.
+SideDecision detect_take_side(const Take& take, const RigidBodyTrack& body, const ModelBundle& bundle, const TrackerConfig& cfg);
+
+struct SolveOptions {
+  TrackerConfig tracker;          ///< side, scale, mounting, smoothing: as the live tracker takes them
+  bool online = false;            ///< labels from what came before, exactly as serve gives them
+  double label_lag_s = 0;         ///< with online: the fixed lag of serve --label-lag (s)
+  float ambiguous_margin = 2.0f;  ///< whole-take labels with a margin below this (label_filter.h's units) are flagged ambiguous
+};
+
+/// One solved frame, as the sink gets it.
+struct SolvedFrame {
+  size_t frame = 0;
+  const FrameInput& input;                  ///< what the tracker was given
+  const FrameOutput& output;                ///< what it gave (kFlagAmbiguous added offline)
+  std::span<const size_t> track_of_marker;  ///< the take's track of each input marker (output.marker_of_finger indexes it)
+};
+
+struct SolveSummary {
+  size_t frames = 0;
+  double tracker_s = 0;  ///< time in the tracker, both passes (s)
+  std::array<size_t, kTrackerFlags> flag_count{};  ///< frames with each flag bit
+};
+
+/// Solves every frame of the take in order, calling sink(frame) for each and progress(pass,
+/// frame) every 1,024 frames. Throws std::invalid_argument for a label lag without online and
+/// as TrackerModel does for a model the tracker cannot run.
+SolveSummary solve_take(const Take& take, const RigidBodyTrack& body, const ModelBundle& bundle, const SolveOptions& opt,
+                        const std::function<void(const SolvedFrame&)>& sink,
+                        const std::function<void(const char* pass, size_t frame)>& progress = {});
+
+}  // namespace ft

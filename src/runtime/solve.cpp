@@ -1,0 +1,143 @@
+#include "fingertrack/solve.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+
+#include "fingertrack/features.h"
+#include "fingertrack/label_filter.h"
+#include "fingertrack/lagged_tracker.h"
+
+namespace ft {
+
+// The stored span of a track holds every frame it was seen in (take.h).
+AliveTracks::AliveTracks(const Take& t) : t_(t) {
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    if (!t.markers[i].labelled && t.markers[i].p.stored()) by_first_.push_back(i);
+  std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return first(a) < first(b); });
+}
+
+size_t AliveTracks::first(size_t i) const { return t_.markers[i].p.first_stored(); }
+
+const std::vector<size_t>& AliveTracks::at(size_t f) {
+  bool changed = false;
+  while (next_ < by_first_.size() && first(by_first_[next_]) <= f) alive_.push_back(by_first_[next_++]), changed = true;
+  changed |= std::erase_if(alive_, [&](size_t i) { return t_.markers[i].p.end_stored() <= f; }) > 0;
+  if (changed) std::sort(alive_.begin(), alive_.end());
+  return alive_;
+}
+
+TakeCloud::TakeCloud(const Take& take, const RigidBodyTrack& body) : take_(take), body_(body), alive_(take) {}
+
+FrameInput TakeCloud::at(size_t f) {
+  xyz_.clear();
+  track_.clear();
+  for (size_t i : alive_.at(f))
+    if (const Vec3& p = take_.markers[i].p[f]; finite(p)) {
+      xyz_.insert(xyz_.end(), {float(p.x()), float(p.y()), float(p.z())});
+      track_.push_back(i);
+    }
+  return FrameInput{take_.start_time + f / take_.rate, body_.valid[f] != 0, body_.world_T_body[f], xyz_.data(), static_cast<int>(track_.size())};
+}
+
+std::vector<std::array<Vec3, 5>> five_tip_frames(const Take& t, const RigidBodyTrack& body, const Pose& body_T_hand) {
+  std::vector<std::array<Vec3, 5>> out;
+  AliveTracks tracks(t);
+  std::array<Vec3, 5> tips;
+  for (size_t f = 0; f < t.frames; ++f) {
+    const auto& alive = tracks.at(f);
+    if (!body.valid[f]) continue;
+    const Pose h = (body.world_T_body[f] * body_T_hand).inverse();
+    int n = 0;
+    for (size_t i : alive)
+      if (finite(t.markers[i].p[f]) && n++ < 5) tips[n - 1] = h * t.markers[i].p[f];
+    if (n == 5) out.push_back(tips);
+  }
+  return out;
+}
+
+double take_scale(const std::vector<std::array<Vec3, 5>>& frames) {
+  std::vector<double> radii;
+  radii.reserve(frames.size());
+  for (const auto& tips : frames) {
+    double r = 0;
+    for (const auto& p : tips) r = std::max(r, p.norm());
+    radii.push_back(r);
+  }
+  return hand_scale_from_radii(radii);
+}
+
+SideDecision detect_take_side(const Take& take, const RigidBodyTrack& body, const ModelBundle& bundle, const TrackerConfig& cfg) {
+  // decide_side runs the take twice (as either hand), each pass in frame order from frame 0.
+  std::optional<TakeCloud> cloud;
+  return decide_side(
+      bundle, cfg, take.frames,
+      [&](size_t f) {
+        if (f == 0) cloud.emplace(take, body);
+        return cloud->at(f);
+      },
+      static_cast<size_t>(std::max(1.0, take.rate)));
+}
+
+SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, const ModelBundle& bundle, const SolveOptions& opt,
+                        const std::function<void(const SolvedFrame&)>& sink, const std::function<void(const char*, size_t)>& progress) {
+  if (opt.label_lag_s > 0 && !opt.online) throw std::invalid_argument("a label lag applies to online labels: without it the labels already use the whole take");
+  if (body.world_T_body.size() < in.frames || body.valid.size() < in.frames)
+    throw std::invalid_argument("the rigid body '" + body.name + "' has fewer frames than the take");
+  const auto model = TrackerModel::load(bundle);
+  const auto& cfg = opt.tracker;
+  SolveSummary sum;
+  sum.frames = in.frames;
+  FrameOutput fo;
+  auto step = [&](const char* pass, size_t f) {
+    if (progress && (f & 1023) == 0) progress(pass, f);
+  };
+  // Offline: a first pass records what each frame told the label filter; the labels the whole
+  // take supports best (Viterbi over the 120 labellings) then drive the second pass. With a
+  // label lag the online labels come from the same first pass: the fixed-lag sequence that
+  // serve --label-lag gives (LaggedTracker).
+  const bool lagged = opt.online && opt.label_lag_s > 0;
+  std::vector<uint8_t> perms;
+  std::vector<float> margins;
+  if (!opt.online || lagged) {
+    std::vector<LabelStep> steps(in.frames);
+    TakeCloud cloud(in, body);
+    Tracker first(model, cfg);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t f = 0; f < in.frames; ++f) {
+      step(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
+      first.process(cloud.at(f), fo);
+      steps[f] = first.last_label_step();
+    }
+    if (lagged) {
+      // The lag in frames as the live tracker takes it.
+      const int lag = LaggedTracker::frames_for(opt.label_lag_s, in.rate, static_cast<int>(in.frames));
+      label_fixed_lag(cfg.labels, steps, lag, perms);
+    } else {
+      label_viterbi(cfg.labels, steps, perms, margins);
+    }
+    sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  Tracker tracker(model, cfg);
+  TakeCloud cloud(in, body);
+  for (size_t f = 0; f < in.frames; ++f) {
+    step(opt.online && !lagged ? "tracking" : "second pass", f);
+    const FrameInput fi = cloud.at(f);
+    const auto t0 = std::chrono::steady_clock::now();
+    if (opt.online && !lagged) {
+      tracker.process(fi, fo);
+    } else {
+      tracker.process_labelled(fi, perms[f], fo);
+      // Where the whole take fits another labelling almost as well, say so.
+      if (!lagged && margins[f] < opt.ambiguous_margin && !(fo.flags & kFlagNotInitialised)) fo.flags |= kFlagAmbiguous;
+    }
+    sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (int b = 0; b < kTrackerFlags; ++b) sum.flag_count[b] += (fo.flags >> b) & 1;
+    sink(SolvedFrame{f, fi, fo, cloud.tracks()});
+  }
+  return sum;
+}
+
+}  // namespace ft

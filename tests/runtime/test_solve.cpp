@@ -1,0 +1,134 @@
+// solve_take: the offline pipeline behind `fingertrack solve`, as a library function.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/sim/capture.h"
+#include "fingertrack/solve.h"
+#include "fingertrack/topology.h"
+
+using namespace ft;
+
+namespace {
+const ModelBundle& model() {
+  static const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  return b;
+}
+
+enum class Hand { Right, Left };
+const sim::Synth& take(Hand hand) {
+  auto make = [](Hand hand) {
+    sim::SynthOptions o;
+    o.motion.seconds = 24;  // enough seconds for the side test to decide (p < 0.005 needs 8 stretches that agree)
+    o.motion.seed = 31;
+    o.motion.grasp_share = 0.5;
+    o.population.side = hand == Hand::Left ? 1 : 0;
+    o.capture.layout = Layout::Live5;
+    return sim::synthesize(o);
+  };
+  static const sim::Synth right = make(Hand::Right), left = make(Hand::Left);
+  return hand == Hand::Left ? left : right;
+}
+
+// The finger each take track truly is (-1: a ghost or the rigid body's markers).
+std::vector<int> true_fingers(const sim::Synth& s) {
+  std::vector<int> f(s.capture.take.markers.size(), -1);
+  for (size_t i = 0; i < f.size(); ++i)
+    if (const auto t = s.capture.truth.labels.find(s.capture.take.markers[i].name); t != s.capture.truth.labels.end())
+      if (const auto j = joint_from_label(t->second); j && joint_level(*j) == kTipLevel) f[i] = joint_finger(*j);
+  return f;
+}
+
+struct Scored {
+  size_t frames = 0, observations = 0, right = 0;
+  std::vector<FrameOutput> out;
+};
+
+Scored solve(const sim::Synth& s, const SolveOptions& opt) {
+  const auto truth = true_fingers(s);
+  Scored r;
+  size_t expected = 0;
+  solve_take(s.capture.take, s.capture.take.rigid_bodies[0], model(), opt, [&](const SolvedFrame& f) {
+    EXPECT_EQ(f.frame, expected++);  // every frame, in order
+    ASSERT_EQ(f.track_of_marker.size(), static_cast<size_t>(f.input.marker_count));
+    ++r.frames;
+    r.out.push_back(f.output);
+    if (f.output.flags & kFlagNotInitialised) return;
+    for (int fi = 0; fi < kFingers; ++fi) {
+      bool visible = false;
+      for (size_t t : f.track_of_marker) visible |= truth[t] == fi;
+      if (!visible) continue;
+      ++r.observations;
+      const int mk = f.output.marker_of_finger[fi];
+      r.right += mk >= 0 && truth[f.track_of_marker[static_cast<size_t>(mk)]] == fi;
+    }
+  });
+  return r;
+}
+}  // namespace
+
+TEST(SolveTake, WholeTakeLabelsAGraspTakeAndHandsOverEveryFrame) {
+  for (Hand hand : {Hand::Right, Hand::Left}) {
+    const auto& s = take(hand);
+    ASSERT_EQ(s.hand.side == sim::Side::Left, hand == Hand::Left);
+    SolveOptions opt;
+    opt.tracker.left = hand == Hand::Left;
+    const auto r = solve(s, opt);
+    EXPECT_EQ(r.frames, s.capture.take.frames);
+    ASSERT_GT(r.observations, 4 * s.capture.take.frames);
+    EXPECT_GT(double(r.right) / r.observations, 0.99) << (hand == Hand::Left ? "left" : "right");
+  }
+}
+
+// Online, the library gives what a live tracker fed frame by frame gives: what serve sends.
+TEST(SolveTake, OnlineIsTheLiveTrackerFrameByFrame) {
+  const auto& s = take(Hand::Right);
+  SolveOptions opt;
+  opt.online = true;
+  const auto r = solve(s, opt);
+  const auto& t = s.capture.take;
+  Tracker live(model(), opt.tracker);
+  TakeCloud cloud(t, t.rigid_bodies[0]);
+  FrameOutput fo;
+  ASSERT_EQ(r.out.size(), t.frames);
+  for (size_t f = 0; f < t.frames; ++f) {
+    live.process(cloud.at(f), fo);
+    ASSERT_EQ(fo.flags, r.out[f].flags) << "frame " << f;
+    for (int j = 0; j < kJoints; ++j) ASSERT_EQ(fo.joints[j], r.out[f].joints[j]) << "frame " << f << " joint " << j;
+    ASSERT_EQ(fo.marker_of_finger, r.out[f].marker_of_finger) << "frame " << f;
+  }
+}
+
+// A take whose own side is unknown: its fingertips tell, and the wrong side labels worse.
+TEST(SolveTake, SideFromTheFingertipsAndWhatTheWrongSideCosts) {
+  const auto& s = take(Hand::Left);
+  const auto d = detect_take_side(s.capture.take, s.capture.take.rigid_bodies[0], model(), TrackerConfig{});
+  EXPECT_EQ(d.side, "left") << d.describe();
+  SolveOptions wrong;
+  wrong.tracker.left = false;
+  SolveOptions good;
+  good.tracker.left = true;
+  const auto w = solve(s, wrong), g = solve(s, good);
+  EXPECT_LT(double(w.right) / w.observations, double(g.right) / g.observations - 0.02);
+}
+
+TEST(SolveTake, ScaleFromTheTakesFiveCandidateFrames) {
+  const auto& s = take(Hand::Right);
+  const auto& t = s.capture.take;
+  const auto five = five_tip_frames(t, t.rigid_bodies[0], Pose{});
+  ASSERT_GT(five.size(), t.frames / 4);
+  for (const auto& tips : five)
+    for (const auto& p : tips) ASSERT_LT(p.norm(), 0.3);  // in the hand frame, metres
+  const double scale = take_scale(five);
+  EXPECT_GT(scale, 0.5 * s.hand.hand_length);
+  EXPECT_LT(scale, 1.0 * s.hand.hand_length);
+  EXPECT_TRUE(std::isnan(take_scale({})));
+}
+
+TEST(SolveTake, ALabelLagNeedsOnlineLabels) {
+  SolveOptions opt;
+  opt.label_lag_s = 0.1;
+  const auto& s = take(Hand::Right);
+  EXPECT_THROW(solve_take(s.capture.take, s.capture.take.rigid_bodies[0], model(), opt, [](const SolvedFrame&) {}), std::invalid_argument);
+}
