@@ -35,7 +35,7 @@ void BM_OscBundle(benchmark::State& st) {
   boost::asio::ip::udp::socket sink(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
   sink.set_option(boost::asio::socket_base::receive_buffer_size(8 << 20));
   const auto port = std::to_string(sink.local_endpoint().port());
-  std::vector<std::string> sides = {"right", "left"};
+  std::vector<ft::Side> sides = {ft::Side::Right, ft::Side::Left};
   sides.resize(st.range(0));
   ft::live::OscConfig cfg{"127.0.0.1:" + port, sides};
   cfg.max_datagram = static_cast<size_t>(st.range(1));

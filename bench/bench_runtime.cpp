@@ -30,7 +30,7 @@ const Frames& frames() {
   static const Frames fr = [] {
     sim::SynthOptions o;
     o.motion.seconds = 10;
-    o.population.side = 0;
+    o.population.side = Side::Right;
     o.capture.layout = Layout::Live5;
     const auto s = sim::synthesize(o);
     Frames f;
@@ -213,7 +213,7 @@ static void BM_OcclusionError(benchmark::State& state) {
   sim::SynthOptions o;
   o.motion.seconds = 60;
   o.motion.seed = 77;
-  o.population.side = 0;  // a right hand (the tracker is told the side)
+  o.population.side = Side::Right;  // a right hand (the tracker is told the side)
   o.capture.layout = Layout::Live5;
   o.capture.occlusion = 0;
   o.capture.ghosts = 0;

@@ -81,17 +81,19 @@ class PyTracker {
  public:
   PyTracker(const std::optional<std::string>& model, const std::string& side, double scale, const std::optional<std::string>& calibration,
             bool smooth) {
-    if (side != "right" && side != "left") throw py::value_error("side must be 'right' or 'left', not '" + side + "'");
+    const auto hand = side_from_name(side);
+    if (!hand || (side != "right" && side != "left")) throw py::value_error("side must be 'right' or 'left', not '" + side + "'");
     const std::string dir = model ? *model : default_model_dir();
     bundle_ = read_bundle(dir);
     TrackerConfig cfg;
-    cfg.left = side == "left";
+    cfg.side = *hand;
     cfg.smoothing = smooth;
     std::string calib = calibration ? *calibration : "";
     if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
     if (!calib.empty()) {
       const CalibrationFile c = read_calibration(calib);
-      if (!c.side.empty() && c.side != side) throw py::value_error(calib + ": calibrated on a " + c.side + " hand, not a " + side + " one");
+      if (c.side && *c.side != *hand)
+        throw py::value_error(calib + ": calibrated on a " + std::string(side_name(*c.side)) + " hand, not a " + side + " one");
       cfg.hand_T_body = c.hand_T_body;
       cfg.scale = c.scale;
     }
@@ -394,7 +396,7 @@ PYBIND11_MODULE(fingertrack, m) {
         const auto J = joints.unchecked<2>();
         std::array<Eigen::Vector3f, kJoints> p;
         for (int j = 0; j < kJoints; ++j) p[j] = Eigen::Vector3f(float(J(j, 0)), float(J(j, 1)), float(J(j, 2)));
-        const auto r = bone_rotations(p, left);
+        const auto r = bone_rotations(p, left ? Side::Left : Side::Right);
         py::array_t<double> out({py::ssize_t{kJoints}, py::ssize_t{4}});
         auto O = out.mutable_unchecked<2>();
         for (int j = 0; j < kJoints; ++j) O(j, 0) = r[j].x(), O(j, 1) = r[j].y(), O(j, 2) = r[j].z(), O(j, 3) = r[j].w();

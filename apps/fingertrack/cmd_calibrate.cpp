@@ -51,9 +51,9 @@ void add_calibrate(CLI::App& app, Runner& run) {
         }
         if (tips.size() == 5) tips_body.push_back({tips[0], tips[1], tips[2], tips[3], tips[4]});
       }
-      int side = a->side == "left" ? 1 : a->side == "right" ? 0 : -1;
-      if (side < 0)
-        if (const auto it = t.meta.find("hand_side"); it != t.meta.end()) side = it->second == "left" ? 1 : 0;
+      std::optional<Side> side = side_from_name(a->side);  // "auto": from the take's names, else the better fit
+      if (!side)
+        if (const auto it = t.meta.find("hand_side"); it != t.meta.end()) side = side_from_name(it->second);
       sim::FlatHandCalibration cal;
       try {
         cal = sim::calibrate_flat_hand(tips_body, side);
@@ -64,7 +64,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       nlohmann::json j;
       j["hand_T_body"] = {{"q_xyzw", {hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w()}}, {"t", {hb.t.x(), hb.t.y(), hb.t.z()}}};
       j["scale_m"] = cal.scale;
-      j["side"] = cal.left ? "left" : "right";
+      j["side"] = side_name(cal.side);
       j["hand_length_m"] = cal.hand_length;
       j["plane_residual_m"] = cal.plane_rms;
       j["fit_rms_m"] = cal.fit_rms;
@@ -77,7 +77,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       out << j.dump(1) << '\n';
       std::printf("calibrated from %zu frames: scale %.1f mm, %s hand of about %.0f mm, mounting rotation %.1f degrees, offset %.1f mm; "
                   "fingertips %.1f mm rms from the fitted flat hand\n",
-                  cal.frames, cal.scale * 1000, cal.left ? "left" : "right", cal.hand_length * 1000,
+                  cal.frames, cal.scale * 1000, side_name(cal.side).data(), cal.hand_length * 1000,
                   Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000, cal.fit_rms * 1000);
       std::printf("wrote %s\n", a->out.c_str());
       return 0;

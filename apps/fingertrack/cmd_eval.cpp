@@ -29,25 +29,23 @@ void add_eval(CLI::App& app, Runner& run) {
     run = [a]() {
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
       const auto b = read_bundle(dir);
-      auto sources = load_sources(a->takes, a->side == "auto" ? "right" : a->side);
+      auto sources = load_sources(a->takes, a->side == "auto" ? Side::Right : parse_side(a->side));
       std::vector<std::string> sides;
       for (size_t i = 0; i < sources.size(); ++i) {
         auto& s = sources[i];
         std::string how = "given";
         if (a->side == "auto") {
-          const auto named = train::make_source(s.take, "auto");
-          const bool says = named.left || s.take.meta.count("hand_side");
-          if (says) {
-            s.left = named.left;
+          if (const auto named = train::named_side(s.take)) {
+            s.side = *named;
             how = "from the take's names";
           } else {
             const auto d = train::detect_side(b, s);
             if (!d.decided()) throw std::invalid_argument(a->takes[i] + ": which hand it is was " + d.describe() + ": give --side left or --side right");
-            s.left = d.side == "left";
+            s.side = *d.side;
             how = "from the fingertips: " + d.describe();
           }
         }
-        sides.push_back(a->takes[i] + ": " + (s.left ? "left" : "right") + " (" + how + ")");
+        sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
       auto samples = train::collect_samples(sources);
       auto r = train::evaluate(b, samples, a->seed);

@@ -151,7 +151,7 @@ void add_label(CLI::App& app, Runner& run) {
       const Take in = read_take(a->in, ro);
       train::LabelOptions o;
       o.body = a->body;
-      o.left = a->side == "left";
+      o.side = parse_side(a->side);
       Progress shown("label", in.frames);
       o.on_frame = [&](size_t f) { shown.step("fitting the hand model", f); };
       const auto r = train::label_take(in, o);

@@ -35,7 +35,7 @@ void add_render(CLI::App& app, Runner& run) {
       if (a->what == "poses") {
         std::vector<render::HandView> views;
         for (double L : a->lengths) {
-          const auto h = sim::nominal_hand(L, sim::parse_side(a->side));
+          const auto h = sim::nominal_hand(L, parse_side(a->side));
           const auto lib = sim::key_poses(h);
           for (const auto& name : a->poses) {
             char t[128];

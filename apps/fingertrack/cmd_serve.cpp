@@ -105,14 +105,19 @@ void add_serve(CLI::App& app, Runner& run) {
       if (!bodies.empty() && bodies.size() != sides.size())
         throw std::invalid_argument("--rigid-bodies names " + std::to_string(bodies.size()) + " bodies for " + std::to_string(sides.size()) + " hands");
       cfg.hands.clear();
-      for (size_t k = 0; k < sides.size(); ++k) cfg.hands.push_back({sides[k], bodies.empty() ? "" : bodies[k]});
+      for (size_t k = 0; k < sides.size(); ++k) {
+        const auto side = side_from_name(sides[k]);
+        if (!side) throw std::invalid_argument("--hands: '" + sides[k] + "' is not a hand: expected right or left");
+        cfg.hands.push_back({*side, bodies.empty() ? "" : bodies[k]});
+      }
       std::string calib = a->calibration;
       if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
       if (!calib.empty()) {
         const auto cf = read_calibration(calib);
-        for (const auto& s : sides)
-          if (!cf.side.empty() && cf.side != s)
-            throw std::invalid_argument(calib + ": calibrated on a " + cf.side + " hand, but serve tracks a " + s + " hand (--hands " + a->hands + ")");
+        for (const auto& h : cfg.hands)
+          if (cf.side && *cf.side != h.side)
+            throw std::invalid_argument(calib + ": calibrated on a " + std::string(side_name(*cf.side)) + " hand, but serve tracks a " +
+                                        std::string(side_name(h.side)) + " hand (--hands " + a->hands + ")");
         cfg.tracker.hand_T_body = cf.hand_T_body;
         cfg.tracker.scale = cf.scale;
       }

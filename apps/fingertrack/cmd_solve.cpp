@@ -154,21 +154,23 @@ void add_solve(CLI::App& app, Runner& run) {
       if (a->side == "auto" || a->side == "detect") {
         // The take's names, else its fingertips; never a silent guess.
         if (const auto it = in.meta.find("hand_side"); a->side == "auto" && it != in.meta.end() && (it->second == "left" || it->second == "right")) {
-          cfg.left = it->second == "left";
+          cfg.side = parse_side(it->second);
           side_how = "from the take's names";
         } else {
           // The tracker through the take as either hand (side.h).
           const auto d = detect_take_side(in, body, bundle, cfg);
           if (!d.decided())
             throw std::invalid_argument(a->in + ": which hand it is was " + d.describe() + ": give --side left or --side right");
-          cfg.left = d.side == "left";
-          side_how = "from the fingertips: " + d.describe().substr(d.side.size() + 2, d.describe().size() - d.side.size() - 3);
+          cfg.side = *d.side;
+          const size_t name = side_name(*d.side).size();
+          side_how = "from the fingertips: " + d.describe().substr(name + 2, d.describe().size() - name - 3);
         }
       } else {
-        cfg.left = a->side == "left";
+        cfg.side = parse_side(a->side);
       }
-      if (cal && !cal->side.empty() && cal->side != (cfg.left ? "left" : "right"))
-        throw std::invalid_argument(calib + ": calibrated on a " + cal->side + " hand, but " + a->in + " is solved as a " + (cfg.left ? "left" : "right") + " hand");
+      if (cal && cal->side && *cal->side != cfg.side)
+        throw std::invalid_argument(calib + ": calibrated on a " + std::string(side_name(*cal->side)) + " hand, but " + a->in + " is solved as a " +
+                                    std::string(side_name(cfg.side)) + " hand");
       if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
       TrackerModel::load(bundle);  // a model the tracker cannot run fails here, before any file is written
       if (a->points == "centres" && !bundle.has_centres())
@@ -264,7 +266,7 @@ void add_solve(CLI::App& app, Runner& run) {
       if (bvh) write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
       else write_take(a->out, out);
       std::printf("solved %zu frames (%s hand, %s; scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,
-                  cfg.left ? "left" : "right", side_how.c_str(), cfg.scale * 1000, sum.tracker_s / in.frames * 1e6, in.frames / sum.tracker_s);
+                  side_name(cfg.side).data(), side_how.c_str(), cfg.scale * 1000, sum.tracker_s / in.frames * 1e6, in.frames / sum.tracker_s);
       std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",
                   sum.flag_count[0], sum.flag_count[2], sum.flag_count[3], sum.flag_count[4], sum.flag_count[5], sum.flag_count[6], sum.flag_count[8],
                   lagged ? ("online, " + std::to_string(static_cast<int>(a->label_lag_ms)) + " ms lag").c_str() : a->online ? "online" : "whole-take");

@@ -62,7 +62,7 @@ void add_synth(CLI::App& app, Runner& run) {
       if (!a->centre.empty()) o.motion.volume_centre = Vec3(a->centre[0], a->centre[1], a->centre[2]);
       if (!a->volume.empty()) o.motion.volume_half_size = Vec3(a->volume[0], a->volume[1], a->volume[2]);
       o.population.fixed_length = a->hand_length;
-      o.population.side = a->side.empty() ? -1 : a->side == "right" ? 0 : 1;
+      if (!a->side.empty()) o.population.side = parse_side(a->side);
       o.population.mount_offset = a->mount_mm / 1000;
       o.population.mount_rotation = a->mount_deg * M_PI / 180;
       o.capture.layout = parse_layout(a->layout);
@@ -83,7 +83,7 @@ void add_synth(CLI::App& app, Runner& run) {
       size_t unl = 0;
       for (const auto& m : s.capture.take.markers) unl += !m.labelled;
       std::printf("wrote %s: %zu frames at %g Hz, layout %s, %s hand %.1f cm (%s), %zu marker tracks (%zu unlabelled)\n",
-                  out.c_str(), s.capture.take.frames, a->rate, a->layout.c_str(), std::string(sim::side_name(s.hand.side)).c_str(),
+                  out.c_str(), s.capture.take.frames, a->rate, a->layout.c_str(), std::string(side_name(s.hand.side)).c_str(),
                   s.hand.hand_length * 100, s.hand.group.c_str(), s.capture.take.markers.size(), unl);
       std::printf("ground truth: %s, %s\n", truth_json_path(out).c_str(), truth_c3d_path(out).c_str());
       std::printf("simulated in %.3f s, written in %.3f s\n", std::chrono::duration<double>(t1 - t0).count(),

@@ -135,7 +135,7 @@ void add_train(CLI::App& app, Runner& run) {
       if (a->augment == "none") o.augment = train::Augment{};
       if (!a->config.empty()) apply_config(a->config, o);  // before the takes: a bad config fails at once
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
-      auto sources = load_sources(a->takes, a->side);
+      auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)));
       if (!a->persons.empty()) {
         if (a->persons.size() != sources.size())
           throw std::invalid_argument("--persons names " + std::to_string(a->persons.size()) + " persons for " + std::to_string(sources.size()) + " takes");

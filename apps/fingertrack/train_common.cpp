@@ -23,7 +23,7 @@ Take centres_of(const Take& points) {
 }
 }  // namespace
 
-std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, const std::string& side) {
+std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side) {
   std::vector<train::TakeSource> out;
   for (const auto& f : files) {
     out.push_back(train::make_source(read_take(f), side));
@@ -38,7 +38,7 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
   for (int i = 0; i < a.hands; ++i) {
     std::mt19937_64 rng(seed * 1000003 + static_cast<uint64_t>(i));
     sim::PopulationOptions po;
-    po.side = a.right_only ? 0 : i % 2;
+    po.side = a.right_only || i % 2 == 0 ? Side::Right : Side::Left;
     po.fixed_length = a.hand_length;
     const auto hand = sim::sample_hand(rng, po);
     for (int k = 0; k < a.takes_per_hand; ++k) {
@@ -53,10 +53,10 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
       auto cap = sim::simulate_capture(hand, motion, co);
       cap.take.meta["person"] = "sim-hand-" + std::to_string(seed) + "-" + std::to_string(i);
       char name[128];
-      std::snprintf(name, sizeof name, "simulated hand %d take %d (%s, %.1f cm)", i, k, std::string(sim::side_name(hand.side)).c_str(),
+      std::snprintf(name, sizeof name, "simulated hand %d take %d (%s, %.1f cm)", i, k, std::string(side_name(hand.side)).c_str(),
                     hand.hand_length * 100);
       cap.take.source = name;
-      out.push_back(train::make_source(std::move(cap.take), hand.side == sim::Side::Left ? "left" : "right"));
+      out.push_back(train::make_source(std::move(cap.take), hand.side));
       out.back().centres = centres_of(cap.truth.points);
     }
   }

@@ -1,11 +1,13 @@
 // A model bundle: a directory with model.json (both networks' weights, normalisation,
 // layouts, training configuration, provenance, measured errors) and ONNX files.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "fingertrack/geometry.h"
 #include "fingertrack/labelling.h"
 #include "fingertrack/mlp.h"
+#include "fingertrack/topology.h"
 
 namespace ft {
 
@@ -32,7 +34,7 @@ ModelBundle read_bundle(const std::string& dir);
 struct CalibrationFile {
   Pose hand_T_body;
   double scale = 0;  ///< metres
-  std::string side;  ///< "left" or "right" when the file says, else empty
+  std::optional<Side> side;  ///< when the file says
 };
 /// Reads a calibration file, checking every field (a unit quaternion, a translation within a
 /// metre, a plausible scale, a known side); errors name the file and the key.

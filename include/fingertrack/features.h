@@ -6,6 +6,7 @@
 
 #include "fingertrack/geometry.h"
 #include "fingertrack/take.h"
+#include "fingertrack/topology.h"
 
 namespace ft {
 
@@ -29,6 +30,6 @@ Vec3 features_to_marker(const float* in3, double scale);
 double hand_scale_from_radii(const std::vector<double>& max_tip_radius_per_frame);
 
 /// Mirrors a left hand's points into a right hand's (SPEC §4): z -> -z in the hand frame.
-inline Vec3 to_right_hand(const Vec3& p_hand, bool left) { return left ? mirror_z(p_hand) : p_hand; }
+inline Vec3 to_right_hand(const Vec3& p_hand, Side side) { return side == Side::Left ? mirror_z(p_hand) : p_hand; }
 
 }  // namespace ft

@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <array>
 
+#include "fingertrack/topology.h"
+
 namespace ft {
 
 /// World rotation of the bone that starts at each joint (joint_index order), from joint
@@ -14,6 +16,6 @@ namespace ft {
 /// bone and turned by 90° about it; where the bone is nearly parallel to the knuckle line
 /// (a thumb across the palm), the palm's normal is used instead. A tip takes its last bone's
 /// rotation. Degenerate input (coincident joints) gives the parent's rotation, or identity.
-std::array<Eigen::Quaternionf, 20> bone_rotations(const std::array<Eigen::Vector3f, 20>& p, bool left) noexcept;
+std::array<Eigen::Quaternionf, 20> bone_rotations(const std::array<Eigen::Vector3f, 20>& p, Side side) noexcept;
 
 }  // namespace ft

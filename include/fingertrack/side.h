@@ -16,13 +16,13 @@
 namespace ft {
 
 struct SideDecision {
-  std::string side;        ///< "right" or "left"; empty when not decided
+  std::optional<Side> side;  ///< nullopt when not decided
   int for_right = 0;       ///< stretches that fit a right hand better
   int for_left = 0;        ///< and a left hand
   double p = 1;            ///< two-sided signed-rank test over those stretches
   double mean_nats = 0;    ///< mean difference per frame (left's doubt minus right's)
   size_t frames = 0;       ///< frames the tracker labelled
-  bool decided() const { return !side.empty(); }
+  bool decided() const { return side.has_value(); }
   /// "right (21 of 22 stretches that tell fit it better, p = 4e-06; 7200 frames)" or why not decided.
   std::string describe() const;
 };

@@ -15,6 +15,17 @@ inline constexpr int kTipLevel = 3;
 
 enum class Finger : int { Thumb = 0, Index, Middle, Ring, Pinky };
 
+/// Which hand: the one encoding of the side in the project. A left hand is a right one mirrored
+/// through the hand frame's z = 0 (SPEC §4). Files and the command line say "right"/"left", the C
+/// API int left_hand (0/1); both are converted where they come in.
+enum class Side : unsigned char { Right, Left };
+/// "right" or "left".
+std::string_view side_name(Side s) noexcept;
+/// Parses "right"/"left" (case-insensitive); throws std::invalid_argument otherwise.
+Side parse_side(std::string_view s);
+/// "right"/"left" (case-insensitive) as a side; nullopt for anything else.
+std::optional<Side> side_from_name(std::string_view s) noexcept;
+
 /// Index 0..19 of a joint: finger-major, proximal to distal.
 constexpr int joint_index(int finger, int level) { return finger * kLevels + level; }
 constexpr int joint_finger(int joint) { return joint / kLevels; }

@@ -11,6 +11,7 @@
 #include "fingertrack/geometry.h"
 #include "fingertrack/label_filter.h"
 #include "fingertrack/labelling.h"
+#include "fingertrack/topology.h"
 
 namespace ft {
 
@@ -34,7 +35,7 @@ const char* tracker_flag_name(int bit) noexcept;
 struct TrackerConfig {
   double scale = 0;             ///< hand scale (m); 0: the bundle's default
   Pose hand_T_body;             ///< rigid-body mounting on the hand (calibration)
-  bool left = false;            ///< a left hand (mirrored into the right hand the model knows)
+  Side side = Side::Right;      ///< the hand (a left one is mirrored into the right hand the model knows)
   double continuity_gate = 0.03;   ///< a candidate this close to a finger's last tip is that finger (m)
   int hold_frames = 240;        ///< how long an occluded tip or a lost body is held (frames)
   double body_jump = 0.15;      ///< a rigid-body step larger than this (m) is flagged

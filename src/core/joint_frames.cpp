@@ -6,13 +6,13 @@
 
 namespace ft {
 
-std::array<Eigen::Quaternionf, 20> bone_rotations(const std::array<Eigen::Vector3f, 20>& p, bool left) noexcept {
+std::array<Eigen::Quaternionf, 20> bone_rotations(const std::array<Eigen::Vector3f, 20>& p, Side side) noexcept {
   using V = Eigen::Vector3f;
   std::array<Eigen::Quaternionf, 20> out;
   out.fill(Eigen::Quaternionf::Identity());
   // z of a right hand's bones points to the little finger's side; y = z × x is then dorsal.
   V knuckles = p[joint_index(4, 0)] - p[joint_index(1, 0)];
-  if (left) knuckles = -knuckles;
+  if (side == Side::Left) knuckles = -knuckles;
   // Palm normal (dorsal): from the knuckle line and the thumb's base towards the middle finger.
   V palm = knuckles.cross(p[joint_index(2, 0)] - p[joint_index(0, 0)]);
   const bool have_knuckles = knuckles.squaredNorm() > 1e-12f && std::isfinite(knuckles.squaredNorm());

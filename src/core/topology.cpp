@@ -60,4 +60,17 @@ std::vector<int> layout_joints(Layout l) {
   return out;
 }
 
+std::string_view side_name(Side s) noexcept { return s == Side::Left ? "left" : "right"; }
+
+std::optional<Side> side_from_name(std::string_view s) noexcept {
+  if (iequals(s, "right")) return Side::Right;
+  if (iequals(s, "left")) return Side::Left;
+  return std::nullopt;
+}
+
+Side parse_side(std::string_view s) {
+  if (const auto side = side_from_name(s)) return *side;
+  throw std::invalid_argument("unknown hand side '" + std::string(s) + "' (expected right or left)");
+}
+
 }  // namespace ft

@@ -180,7 +180,7 @@ CalibrationFile read_calibration(const std::string& path) {
   const auto tv = j["hand_T_body"]["t"].numbers(3, -1, 1);  // metres: a mounting within a metre of the hand
   c.hand_T_body = {quat_from_xyzw(qv[0], qv[1], qv[2], qv[3]).normalized(), Vec3(tv[0], tv[1], tv[2])};
   c.scale = j["scale_m"].number(0.03, 0.5);
-  if (j.has("side")) c.side = j["side"].one_of({"left", "right"});
+  if (j.has("side")) c.side = parse_side(j["side"].one_of({"left", "right"}));
   return c;
 }
 

@@ -82,7 +82,7 @@ struct OscSender::Impl {
   std::vector<Slot> slot;  // per message
   size_t frame_msg = 0, time_msg = 0;
   struct HandMsgs {
-    bool left = false;
+    Side side = Side::Right;
     size_t body = 0, body_rot = 0, flags = 0;
     std::array<size_t, kFingers> finger{};
     std::array<size_t, kJoints> pos{}, rot{};
@@ -107,7 +107,7 @@ struct OscSender::Impl {
   }
 };
 
-OscSender::OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame, OscPoints points)
+OscSender::OscSender(const std::string& target, const std::vector<Side>& hands, OscFrame frame, OscPoints points)
     : OscSender(OscConfig{target, hands, frame, points}) {}
 
 OscSender::OscSender(OscConfig cfg) : impl_(std::make_unique<Impl>()) {
@@ -120,8 +120,6 @@ OscSender::OscSender(OscConfig cfg) : impl_(std::make_unique<Impl>()) {
   const std::string host = target.substr(0, colon), port = target.substr(colon + 1);
   for (char c : port)
     if (c < '0' || c > '9') throw std::invalid_argument("OSC target '" + target + "': port '" + port + "' is not a number");
-  for (const auto& h : cfg.hands)
-    if (h != "right" && h != "left") throw std::invalid_argument("OSC: hand '" + h + "': expected right or left");
   m.cfg = std::move(cfg);
 
   // The scheme (docs/osc.md), in groups that stay in one bundle: the frame, then per hand its
@@ -132,8 +130,8 @@ OscSender::OscSender(OscConfig cfg) : impl_(std::make_unique<Impl>()) {
   groups.push_back({m.frame_msg, m.time_msg});
   for (const auto& h : m.cfg.hands) {
     Impl::HandMsgs hm;
-    hm.left = h == "left";
-    const std::string base = "/fingertrack/" + h + "/";
+    hm.side = h;
+    const std::string base = "/fingertrack/" + std::string(side_name(h)) + "/";
     hm.body = m.add(base + "body", "fff");
     hm.body_rot = m.add(base + "body/rot", "ffff");
     hm.flags = m.add(base + "flags", "i");
@@ -299,7 +297,7 @@ bool OscSender::send(int32_t frame_number, double timestamp, const std::vector<H
     }
     const bool centres = m.cfg.points == OscPoints::Centres && hs.out.has_centres;
     const auto& pts = centres ? hs.out.centres : hs.out.joints;
-    const auto rot = bone_rotations(pts, hm.left);
+    const auto rot = bone_rotations(pts, hm.side);
     for (int j = 0; j < kJoints; ++j) {
       char* pa = m.arg(hm.pos[j]);
       put_f(pa, sx * pts[j].x()), put_f(pa + 4, pts[j].y()), put_f(pa + 8, pts[j].z());

@@ -154,9 +154,8 @@ struct Service::Impl {
     if (cfg.hands.empty()) throw std::invalid_argument("serve: no hand to track");
     const auto model = TrackerModel::load(bundle);  // one model, every hand's tracker on it
     for (const auto& h : cfg.hands) {
-      if (h.side != "right" && h.side != "left") throw std::invalid_argument("hand '" + h.side + "': expected right or left");
       TrackerConfig tc = cfg.tracker;
-      tc.left = h.side == "left";
+      tc.side = h.side;
       // Up to 1000 Hz for the lag's buffer (what Motive streams at most for hands).
       if (cfg.label_lag_s > 0) lagged.emplace_back(model, tc, cfg.label_lag_s, static_cast<int>(std::ceil(cfg.label_lag_s * 1000)) + 1, kMaxMarkers);
       else trackers.emplace_back(model, tc);
@@ -299,7 +298,7 @@ struct Service::Impl {
     for (int fi = 0; fi < kFingers; ++fi) fingers.push_back(std::string(finger_name(fi)));
     j["fingers"] = fingers;
     auto sides = nlohmann::json::array();
-    for (const auto& h : cfg.hands) sides.push_back(h.side);
+    for (const auto& h : cfg.hands) sides.push_back(side_name(h.side));
     j["hands"] = sides;
     j["points"] = points_name();
     j["version"] = "0.1.0";
@@ -344,7 +343,7 @@ struct Service::Impl {
     auto ha = nlohmann::json::array();
     for (const auto& h : hs) {
       nlohmann::json o;
-      o["side"] = h.side;
+      o["side"] = side_name(h.side);
       o["body"] = {{"p", {r4(h.world_T_body.t.x()), r4(h.world_T_body.t.y()), r4(h.world_T_body.t.z())}},
                    {"q", {h.world_T_body.q.x(), h.world_T_body.q.y(), h.world_T_body.q.z(), h.world_T_body.q.w()}},
                    {"valid", h.body_valid}};
@@ -397,7 +396,7 @@ struct Service::Impl {
     auto ha = nlohmann::json::array();
     for (size_t k = 0; k < hands.size(); ++k) {
       const auto& h = snap_hands[k];
-      ha.push_back({{"side", cfg.hands[k].side}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
+      ha.push_back({{"side", side_name(cfg.hands[k].side)}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
     }
     j["hands"] = ha;
     if (osc)
@@ -441,7 +440,7 @@ Service::~Service() { stop(); }
 void Service::start() {
   auto& m = *impl_;
   if (!m.cfg.osc.empty()) {
-    std::vector<std::string> sides;
+    std::vector<Side> sides;
     for (const auto& h : m.cfg.hands) sides.push_back(h.side);
     m.osc = std::make_unique<OscSender>(OscConfig{m.cfg.osc, sides, m.cfg.osc_frame, m.cfg.osc_points, m.cfg.osc_every, m.cfg.osc_max_bytes});
   }
@@ -525,7 +524,7 @@ std::string Service::status_line() {
     for (size_t k = 0; k < m.hands.size(); ++k) {
       const auto& h = m.snap_hands[k];
       char b[96];
-      std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s", m.cfg.hands[k].side.c_str(), h.out.confidence[0], h.out.confidence[1],
+      std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s", side_name(m.cfg.hands[k].side).data(), h.out.confidence[0], h.out.confidence[1],
                     h.out.confidence[2], h.out.confidence[3], h.out.confidence[4], h.out.flags & kFlagBodyLost ? " body lost" : "");
       conf += b;
     }

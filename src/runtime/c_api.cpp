@@ -68,7 +68,7 @@ namespace {
 ft::TrackerConfig config_from(const ft_options* options) {
   ft::TrackerConfig cfg;
   if (options) {
-    cfg.left = options->left_hand != 0;
+    cfg.side = options->left_hand != 0 ? ft::Side::Left : ft::Side::Right;
     cfg.scale = options->scale;
     cfg.smoothing = options->smoothing != 0;
     const float* q = options->mount_xyzw;
@@ -160,7 +160,7 @@ int ft_bone_rotations(const float* joints, int left_hand, float* out) {
   if (!joints || !out) return fail(FT_ERROR_ARGUMENT, "ft_bone_rotations: joints or out is NULL");
   std::array<Eigen::Vector3f, 20> p;
   for (int j = 0; j < 20; ++j) p[j] = Eigen::Vector3f(joints[3 * j], joints[3 * j + 1], joints[3 * j + 2]);
-  const auto r = ft::bone_rotations(p, left_hand != 0);
+  const auto r = ft::bone_rotations(p, left_hand != 0 ? ft::Side::Left : ft::Side::Right);
   for (int j = 0; j < 20; ++j) {
     out[4 * j] = r[j].x();
     out[4 * j + 1] = r[j].y();

@@ -13,8 +13,8 @@ std::string SideDecision::describe() const {
   char b[200];
   const int n = for_right + for_left;
   if (decided())
-    std::snprintf(b, sizeof b, "%s (%d of %d stretches of a second that tell fit it better, p = %.1g; %zu frames)", side.c_str(),
-                  side == "right" ? for_right : for_left, n, p, frames);
+    std::snprintf(b, sizeof b, "%s (%d of %d stretches of a second that tell fit it better, p = %.1g; %zu frames)", side_name(*side).data(),
+                  side == Side::Right ? for_right : for_left, n, p, frames);
   else if (n == 0) std::snprintf(b, sizeof b, "not decided: the %zu frames fit right and left alike", frames);
   else std::snprintf(b, sizeof b, "not decided: right fits better in %d stretches, left in %d (p = %.2g, %zu frames)", for_right, for_left, p, frames);
   return b;
@@ -66,7 +66,7 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
   FrameOutput out;
   for (int side = 0; side < 2; ++side) {
     TrackerConfig c = cfg;
-    c.left = side == 1;
+    c.side = side == 1 ? Side::Left : Side::Right;
     Tracker tr(bundle, c);
     doubt[side].resize(n);
     for (size_t i = 0; i < n; ++i) {
@@ -96,7 +96,7 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
   }
   d.mean_nats = d.frames ? sum / static_cast<double>(d.frames) : 0;
   d.p = signed_rank_p(stretches);
-  if (!stretches.empty() && d.p < max_p) d.side = std::accumulate(stretches.begin(), stretches.end(), 0.0) > 0 ? "right" : "left";
+  if (!stretches.empty() && d.p < max_p) d.side = std::accumulate(stretches.begin(), stretches.end(), 0.0) > 0 ? Side::Right : Side::Left;
   return d;
 }
 

@@ -565,7 +565,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   for (int i = 0; i < in.marker_count && nc < kMaxCandidates; ++i) {
     const Vec3 p(in.markers[3 * i], in.markers[3 * i + 1], in.markers[3 * i + 2]);
     if (!finite(p)) continue;
-    const Vec3 ph = mirror_if(hand_T_world * p, cfg.left);
+    const Vec3 ph = mirror_if(hand_T_world * p, cfg.side == Side::Left);
     const double r = ph.norm();
     if (r < 0.25 * s || r > 1.6 * s) continue;  // rigid-body markers, the other hand, stray reflections
     m.cand[nc] = ph.cast<float>();
@@ -945,7 +945,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   const Mat3 r = m.world_T_hand.rotation();
   const Vec3 t = m.world_T_hand.t;
   // An explicit return type: an Eigen expression returned by value would dangle.
-  auto to_world = [&](const Eigen::Vector3f& p) -> Eigen::Vector3f { return (r * mirror_if(p.cast<double>(), cfg.left) + t).cast<float>(); };
+  auto to_world = [&](const Eigen::Vector3f& p) -> Eigen::Vector3f { return (r * mirror_if(p.cast<double>(), cfg.side == Side::Left) + t).cast<float>(); };
   for (int k = 0; k < 15; ++k) out.joints[pj[k]] = to_world(j[k]);
   for (int f = 0; f < 5; ++f) {
     const int ji = joint_index(f, kTipLevel);

@@ -89,7 +89,7 @@ Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose
 
 }  // namespace
 
-FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips, int side) {
+FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips, std::optional<Side> side) {
   if (tips.size() < 10) throw std::invalid_argument("fewer than 10 frames show the rigid body and exactly five fingertips");
   // A first frame from the tips' plane (its normal towards the body on the back of the hand)
   // and their mean direction, with the origin at the body's: where the fit starts.
@@ -118,17 +118,17 @@ FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& 
     for (const auto& p : fr) plane += std::pow((p - cen).dot(n), 2);
 
   Fit best;
-  bool left = false;
-  for (int s = 0; s < 2; ++s) {
-    if (side >= 0 && s != side) continue;
-    const Fit f = fit_side(tips, s == 0 ? Side::Right : Side::Left, start);
-    if (f.rms < best.rms) best = f, left = s == 1;
+  Side fitted = Side::Right;
+  for (const Side s : {Side::Right, Side::Left}) {
+    if (side && s != *side) continue;
+    const Fit f = fit_side(tips, s, start);
+    if (f.rms < best.rms) best = f, fitted = s;
   }
   FlatHandCalibration out;
   out.hand_T_body = best.body_T_hand.inverse();
   out.scale = best.scale;
   out.hand_length = best.length;
-  out.left = left;
+  out.side = fitted;
   out.plane_rms = std::sqrt(plane / static_cast<double>(5 * tips.size()));
   out.fit_rms = best.rms;
   out.frames = tips.size();

@@ -59,14 +59,6 @@ JointLimits make_limits() {
 }
 }  // namespace
 
-std::string_view side_name(Side s) { return s == Side::Right ? "right" : "left"; }
-
-Side parse_side(std::string_view s) {
-  if (iequals(s, "right")) return Side::Right;
-  if (iequals(s, "left")) return Side::Left;
-  throw std::invalid_argument("unknown hand side '" + std::string(s) + "' (expected right or left)");
-}
-
 std::string dof_name(int i) {
   static constexpr std::array<std::string_view, 4> thumb{"CMC_flex", "CMC_abd", "MCP_flex", "IP_flex"};
   static constexpr std::array<std::string_view, 4> finger{"MCP_flex", "MCP_abd", "PIP_flex", "DIP_flex"};
@@ -165,7 +157,7 @@ HandParams sample_hand(std::mt19937_64& rng, const PopulationOptions& opt) {
   }
   if (opt.fixed_length > 0) L = opt.fixed_length;
   L = std::clamp(L, opt.min_length, opt.max_length);
-  const Side side = opt.side == 0 ? Side::Right : opt.side == 1 ? Side::Left : (u(rng) < 0.5 ? Side::Right : Side::Left);
+  const Side side = opt.side ? *opt.side : (u(rng) < 0.5 ? Side::Right : Side::Left);
   HandParams h = nominal_hand(L, side);
   h.group = group;
   // Individual variation: proportions (~3.5 %), spacing (~6 %), thumb placement, soft tissue.

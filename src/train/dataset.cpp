@@ -41,20 +41,20 @@ Quat small_rotation(std::mt19937_64& rng, double sd) {
 }
 }  // namespace
 
-TakeSource make_source(Take take, const std::string& side) {
-  TakeSource s;
-  if (side == "left" || side == "right") {
-    s.left = side == "left";
-  } else {
-    const auto it = take.meta.find("hand_side");
-    bool left = it != take.meta.end() && iequals(it->second, "left");
-    for (const auto& m : take.markers) {
-      const auto pos = m.name.rfind(':');
-      const std::string prefix = pos == std::string::npos ? "" : m.name.substr(0, pos);
-      if (iequals(prefix, "LeftHand") || iequals(prefix, "Left") || iequals(prefix, "L")) left = true;
-    }
-    s.left = left;
+std::optional<Side> named_side(const Take& take) {
+  if (const auto it = take.meta.find("hand_side"); it != take.meta.end())
+    if (const auto s = side_from_name(it->second)) return s;
+  for (const auto& m : take.markers) {
+    const auto pos = m.name.rfind(':');
+    const std::string prefix = pos == std::string::npos ? "" : m.name.substr(0, pos);
+    if (iequals(prefix, "LeftHand") || iequals(prefix, "Left") || iequals(prefix, "L")) return Side::Left;
   }
+  return std::nullopt;
+}
+
+TakeSource make_source(Take take, std::optional<Side> side) {
+  TakeSource s;
+  s.side = side ? *side : named_side(take).value_or(Side::Right);
   // Who it is, only when the take says so: a take per person would count persons that are not.
   const auto p = take.meta.find("person");
   s.person = p != take.meta.end() ? p->second : "";
@@ -130,13 +130,13 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
       const Pose h = world_T_hand(s, b, f).inverse();
       std::array<Vec3, kTips> tips;
       std::array<Vec3, kPredicted> joints;
-      for (int fi = 0; fi < kFingers; ++fi) tips[fi] = to_right_hand(h * s.take.markers[c.joint[joint_index(fi, kTipLevel)]].p[f], s.left);
-      for (int k = 0; k < kPredicted; ++k) joints[k] = to_right_hand(h * s.take.markers[c.joint[pj[k]]].p[f], s.left);
+      for (int fi = 0; fi < kFingers; ++fi) tips[fi] = to_right_hand(h * s.take.markers[c.joint[joint_index(fi, kTipLevel)]].p[f], s.side);
+      for (int k = 0; k < kPredicted; ++k) joints[k] = to_right_hand(h * s.take.markers[c.joint[pj[k]]].p[f], s.side);
       out.tips.push_back(tips);
       out.joints.push_back(joints);
       if (centres) {
         std::array<Vec3, kJoints> cs;
-        for (int j = 0; j < kJoints; ++j) cs[j] = to_right_hand(h * s.centres.markers[jc[j]].p[f], s.left);
+        for (int j = 0; j < kJoints; ++j) cs[j] = to_right_hand(h * s.centres.markers[jc[j]].p[f], s.side);
         out.centres.push_back(cs);
       }
       out.scale.push_back(static_cast<float>(scale));

@@ -39,7 +39,7 @@ SideDecision detect_side(const ModelBundle& b, const TakeSource& src) {
   // The tips as measured (collected as a right hand, nothing mirrored), handed to the tracker
   // as a cloud in the hand frame.
   TakeSource s = src;
-  s.left = false;
+  s.side = Side::Right;
   const PoseSamples ps = collect_samples({s});
   TrackerConfig cfg;
   cfg.scale = ps.size() ? ps.scale[0] : b.default_scale;

@@ -117,7 +117,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
     const Pose h = body.world_T_body[f].inverse();
     for (size_t c : cloud)
       if (finite(in.markers[c].p[f])) {
-        obs.push_back(to_right_hand(h * in.markers[c].p[f], opt.left));
+        obs.push_back(to_right_hand(h * in.markers[c].p[f], opt.side));
         track.push_back(c);
       }
   };

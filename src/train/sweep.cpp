@@ -293,12 +293,12 @@ void run_sweep(std::vector<SweepRun>& runs, uint64_t seed, int threads) {
   o.motion.rate = 240;
   o.motion.seed = seed;
   o.population.fixed_length = 0.19;
-  o.population.side = 0;
+  o.population.side = Side::Right;
   o.capture.occlusion = 0;  // the paper's frames are complete
   o.capture.ghosts = 0;
   auto s = sim::synthesize(o);
   s.capture.take.meta["person"] = "sim-sweep";
-  const PoseSamples all = collect_samples({make_source(std::move(s.capture.take), "right")});
+  const PoseSamples all = collect_samples({make_source(std::move(s.capture.take), Side::Right)});
   std::vector<size_t> tr, te;
   split_samples(all, Split::RandomFrames, 0.2, seed, tr, te);
   const PoseSamples train = all.subset(tr), test = all.subset(te);

@@ -32,7 +32,7 @@ void expect_axis(const Eigen::Quaternionf& q, int axis, const V& want, const cha
 }
 
 TEST(BoneRotations, AxesAlongTheBoneDorsalAndUlnar) {
-  const auto r = bone_rotations(flat_right_hand(), false);
+  const auto r = bone_rotations(flat_right_hand(), Side::Right);
   expect_axis(r[joint_index(2, 0)], 0, V(1, 0, 0), "Middle_MCP x along the bone");
   expect_axis(r[joint_index(2, 0)], 1, V(0, 0, 1), "Middle_MCP y dorsal");
   expect_axis(r[joint_index(2, 0)], 2, V(0, -1, 0), "Middle_MCP z to the little finger");
@@ -46,7 +46,7 @@ TEST(BoneRotations, AxesAlongTheBoneDorsalAndUlnar) {
 TEST(BoneRotations, LeftHandIsTheMirrorWithYStillDorsal) {
   auto p = flat_right_hand();
   for (auto& x : p) x.y() = -x.y();  // mirrored: a left hand, palm down
-  const auto r = bone_rotations(p, true);
+  const auto r = bone_rotations(p, Side::Left);
   expect_axis(r[joint_index(2, 0)], 0, V(1, 0, 0), "left Middle_MCP x");
   expect_axis(r[joint_index(2, 0)], 1, V(0, 0, 1), "left Middle_MCP y dorsal");
   expect_axis(r[joint_index(1, 1)], 0, V(0, 0, -1), "left Index_PIP x palmar");
@@ -57,17 +57,17 @@ TEST(BoneRotations, MoveWithTheHand) {
   const Eigen::Quaternionf q(Eigen::AngleAxisf(1.1f, V(0.3f, -0.5f, 0.8f).normalized()));
   std::array<V, 20> moved;
   for (int j = 0; j < 20; ++j) moved[j] = q * p[j] + V(0.4f, 1.2f, -0.3f);
-  const auto a = bone_rotations(p, false), b = bone_rotations(moved, false);
+  const auto a = bone_rotations(p, Side::Right), b = bone_rotations(moved, Side::Right);
   for (int j = 0; j < 20; ++j) EXPECT_NEAR((q * a[j]).angularDistance(b[j]), 0.f, 1e-4f) << joint_name(j);
 }
 
 TEST(BoneRotations, DegenerateInputGivesUnitQuaternions) {
   std::array<V, 20> same;
   same.fill(V(0.1f, 0.2f, 0.3f));
-  for (const auto& q : bone_rotations(same, false)) EXPECT_NEAR(q.norm(), 1.f, 1e-6f);
+  for (const auto& q : bone_rotations(same, Side::Right)) EXPECT_NEAR(q.norm(), 1.f, 1e-6f);
   auto p = flat_right_hand();
   p[joint_index(3, 2)] = V(NAN, 0, 0);
-  for (const auto& q : bone_rotations(p, false)) {
+  for (const auto& q : bone_rotations(p, Side::Right)) {
     EXPECT_TRUE(std::isfinite(q.w())) << "a NaN joint must not poison the rotations";
     EXPECT_NEAR(q.norm(), 1.f, 1e-5f);
   }

@@ -12,7 +12,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const ft::CalibrationFile c = ft::read_calibration(in.write(data, size));
     if (std::abs(c.hand_T_body.q.norm() - 1) > 1e-9 || !std::isfinite(c.hand_T_body.t.norm()) || !(c.scale > 0)) __builtin_trap();
-    if (!c.side.empty() && c.side != "left" && c.side != "right") __builtin_trap();
   } catch (const ft::FormatError&) {
   }
   return 0;

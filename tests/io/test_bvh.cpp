@@ -23,10 +23,10 @@ sim::Motion short_motion(const sim::HandParams& h) {
 
 TEST(Bvh, HandSkeletonRoundTripReproducesTheJointCentres) {
   const auto dir = ft::test::temp_dir();
-  for (auto side : {sim::Side::Right, sim::Side::Left}) {
+  for (auto side : {Side::Right, Side::Left}) {
     std::mt19937_64 rng(3);
     sim::PopulationOptions po;
-    po.side = side == sim::Side::Right ? 0 : 1;
+    po.side = side;
     const auto h = sim::sample_hand(rng, po);
     const auto m = short_motion(h);
     write_bvh(dir + "/hand.bvh", sim::hand_to_bvh(h, m));
@@ -105,7 +105,7 @@ TEST(Bvh, SkeletonFromJointPositionsReproducesThem) {
   // lengths and bases vary from frame to frame): the reconstruction is exact up to the
   // rounding of the file.
   const auto dir = ft::test::temp_dir();
-  for (auto side : {sim::Side::Right, sim::Side::Left}) {
+  for (auto side : {Side::Right, Side::Left}) {
     auto h = sim::nominal_hand(0.18, side);
     const auto m = short_motion(h);
     std::vector<std::array<Vec3, 20>> p(m.q.size());

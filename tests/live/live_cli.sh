@@ -16,7 +16,12 @@ timeout 60 oscdump -L 25590 > osc.txt & OSC=$!
 "$BIN" replay right.c3d left.c3d --natnet-version 4.3 --rate 480 --loop --command-port 25591 --data-port 25592 --duration 8 > replay.txt & REPLAY=$!
 sleep 0.5
 # discover finds it (sent to the host, as --broadcast allows) and says how to connect.
-"$BIN" discover --broadcast 127.0.0.1 --command-port 25591 --wait 0.5 > discover.txt || fail "discover found nothing: $(cat discover.txt)"
+# A replay needs a moment to read its takes (seconds on a loaded machine): asked until it answers.
+answers() {  # command port -> discover.txt; fails after 20 tries
+  for _ in $(seq 20); do "$BIN" discover --broadcast 127.0.0.1 --command-port "$1" --wait 0.5 > discover.txt && return 0; done
+  return 1
+}
+answers 25591 || fail "discover found nothing: $(cat discover.txt)"
 grep -q "127.0.0.1:25591  fingertrack replay .* NatNet 4.3  multicast 239.255.42.99, data port 25592" discover.txt || fail "discover: $(cat discover.txt)"
 grep -q "fingertrack serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592" discover.txt || fail "discover gave no serve command"
 "$BIN" serve --natnet 127.0.0.1 --command-port 25591 --data-port 25592 --hands right,left --osc 127.0.0.1:25590 --http off \
@@ -44,7 +49,7 @@ echo "multicast: $frames frames, $(grep -c ' /fingertrack/frame ' osc.txt) OSC f
 # busy-polls with warm-ups (the OSC target need not listen: warm-ups never reach it), and
 # labels with a 250 ms lag: every frame but the last 60 (at 240 Hz) goes out.
 "$BIN" replay right.c3d --unicast --natnet-version 3.0 --rate 240 --loop --command-port 25593 --data-port 25594 --duration 6 > replay2.txt & REPLAY=$!
-sleep 0.5
+answers 25593 || fail "the unicast replay does not answer: $(cat discover.txt)"
 "$BIN" serve --natnet 127.0.0.1 --command-port 25593 --data-port 25594 --http off --duration 2 --quiet --report report2.json \
   --spin --warm-period 200 --osc 127.0.0.1:25597 --label-lag 250 > serve2.txt
 kill $REPLAY 2>/dev/null || true; wait 2>/dev/null || true
@@ -68,4 +73,6 @@ if "$BIN" replay right.c3d --natnet-version 5.0 > bad.txt 2>&1; then fail "repla
 grep -q "not supported" bad.txt || fail "unclear error: $(cat bad.txt)"
 if "$BIN" serve --natnet 127.0.0.1 --osc nonsense --http off > bad2.txt 2>&1; then fail "serve accepted a bad OSC target"; fi
 grep -q "expected HOST:PORT" bad2.txt || fail "unclear error: $(cat bad2.txt)"
+if "$BIN" serve --natnet 127.0.0.1 --hands right,up --http off > bad3.txt 2>&1; then fail "serve accepted a hand 'up'"; fi
+grep -qF -- "--hands: 'up' is not a hand: expected right or left" bad3.txt || fail "unclear error: $(cat bad3.txt)"
 echo "3 passed, 0 failed"

@@ -29,7 +29,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-Take live5_take(double seconds, int side, uint64_t seed) {
+Take live5_take(double seconds, Side side, uint64_t seed) {
   sim::SynthOptions o;
   o.motion.seconds = seconds;
   o.motion.seed = seed;
@@ -58,7 +58,7 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
   natnet::ServerConfig sc = replay_config(ports, 500);
   sc.version = natnet::Version::parse(version);
   sc.multicast = multicast;
-  const Take take = live5_take(1, 0, 3);
+  const Take take = live5_take(1, Side::Right, 3);
   auto stream = std::make_shared<const natnet::TakeStream>(std::vector<Take>{take});
   natnet::ReplayServer server(sc, stream);
   server.start();
@@ -321,7 +321,7 @@ TEST(LiveNet, ANewerServerThatRefusesTheBitstreamIsNamed) {
 
 TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
   const natnet::ServerConfig sc = replay_config({25560, 25561}, 200);
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, 0, 4)}));
+  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, Side::Right, 4)}));
   server.start();
   natnet::ClientConfig cc;
   cc.command_port = 25560;
@@ -354,7 +354,7 @@ TEST(LiveNet, ReplayAnswersRealClientPackets) {
   sc.loop = false;
   sc.version = natnet::Version::parse("3.0");
   sc.multicast = false;
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, 0, 8)}));
+  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, Side::Right, 8)}));
   server.start();
   namespace asio = boost::asio;
   asio::io_context io;
@@ -470,9 +470,9 @@ TEST(LiveOsc, BundlesCarryEveryJointAndFlag) {
   OscInbox inbox;
   lo_server_thread st = osc_inbox_thread("25570", inbox);
   ASSERT_NE(st, nullptr);
-  live::OscSender osc("127.0.0.1:25570", {"right", "left"});
+  live::OscSender osc("127.0.0.1:25570", {Side::Right, Side::Left});
   std::vector<live::HandState> hands(2);
-  hands[1].side = "left";
+  hands[1].side = Side::Left;
   for (int j = 0; j < kJoints; ++j) hands[0].out.joints[j] = Eigen::Vector3f(0.01f * j, 1.0f, -0.5f);
   hands[0].out.confidence = {0.9f, 0.8f, 0.7f, 0.6f, 0.5f};
   hands[0].out.flags = kFlagTipOccluded;
@@ -513,11 +513,11 @@ TEST(LiveOsc, DatagramsAreLibloSerialisationsOfTheFrame) {
   for (const auto frame : {live::OscFrame::Motive, live::OscFrame::Unity}) {
     boost::asio::io_context io;
     boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
-    live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"left", "right"}, frame);
+    live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {Side::Left, Side::Right}, frame);
     const bool unity = frame == live::OscFrame::Unity;
     const float sx = unity ? -1.f : 1.f;
     std::vector<live::HandState> hands(2);
-    hands[0].side = "left";
+    hands[0].side = Side::Left;
     for (int round = 0; round < 3; ++round) {  // later frames overwrite every argument of earlier ones
       fill_hands(hands, round);
       ASSERT_TRUE(osc.send(1000 + round, 4.25 + round, hands));
@@ -542,12 +542,12 @@ TEST(LiveOsc, DatagramsAreLibloSerialisationsOfTheFrame) {
     add("/fingertrack/time", time);
     auto q4 = [&](float x, float y, float z, float w) { return unity ? osc_floats({-x, y, z, -w}) : osc_floats({x, y, z, w}); };
     for (const auto& h : hands) {
-      const std::string base = "/fingertrack/" + h.side + "/";
+      const std::string base = "/fingertrack/" + std::string(side_name(h.side)) + "/";
       const auto& b = h.world_T_body;
       add(base + "body", osc_floats({sx * float(b.t.x()), float(b.t.y()), float(b.t.z())}));
       add(base + "body/rot", q4(float(b.q.x()), float(b.q.y()), float(b.q.z()), float(b.q.w())));
       add(base + "flags", osc_floats({}, {int(h.out.flags)}));
-      const auto rot = bone_rotations(h.out.centres, h.side == "left");
+      const auto rot = bone_rotations(h.out.centres, h.side);
       for (int f = 0; f < kFingers; ++f) {
         add(base + "finger/" + std::string(finger_name(f)), osc_floats({h.out.confidence[f]}, {int(h.out.finger_flags[f])}));
         for (int k = 0; k < kLevels; ++k) {
@@ -654,9 +654,9 @@ struct OscJackStyleReceiver {
 TEST(LiveOsc, AnOscJackStyleReceiverReadsEveryMessage) {
   boost::asio::io_context io;
   boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
-  live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {"right", "left"}, live::OscFrame::Unity);
+  live::OscSender osc("127.0.0.1:" + std::to_string(sock.local_endpoint().port()), {Side::Right, Side::Left}, live::OscFrame::Unity);
   std::vector<live::HandState> hands(2);
-  hands[1].side = "left";
+  hands[1].side = Side::Left;
   fill_hands(hands, 2);
   ASSERT_TRUE(osc.send(77, 12.5, hands));
   OscJackStyleReceiver rx;
@@ -676,7 +676,7 @@ TEST(LiveOsc, AnOscJackStyleReceiverReadsEveryMessage) {
   EXPECT_EQ(rx.values["/fingertrack/frame"], (std::vector<float>{77, 2, 12, 500000}));
   const auto& p = hands[1].out.centres[joint_index(1, 3)];
   EXPECT_EQ(rx.values["/fingertrack/left/joint/Index_Tip"], (std::vector<float>{-p.x(), p.y(), p.z()}));
-  const auto rot = bone_rotations(hands[1].out.centres, true);
+  const auto rot = bone_rotations(hands[1].out.centres, Side::Left);
   const auto& q = rot[joint_index(1, 3)];
   EXPECT_EQ(rx.values["/fingertrack/left/joint/Index_Tip/rot"], (std::vector<float>{-q.x(), q.y(), q.z(), -q.w()}));
   EXPECT_EQ(rx.values["/fingertrack/right/finger/Ring"], (std::vector<float>{0.4f, float(kFlagTipOccluded)}));
@@ -688,7 +688,7 @@ TEST(LiveOsc, EveryNthFrameIsSent) {
   boost::asio::ip::udp::socket sock(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
   live::OscConfig cfg;
   cfg.target = "127.0.0.1:" + std::to_string(sock.local_endpoint().port());
-  cfg.hands = {"right"};
+  cfg.hands = {Side::Right};
   cfg.every = 4;
   live::OscSender osc(cfg);
   std::vector<live::HandState> hands(1);
@@ -705,8 +705,7 @@ TEST(LiveOsc, EveryNthFrameIsSent) {
     if (rx.values.count("/fingertrack/frame")) numbers.push_back(static_cast<int>(rx.values["/fingertrack/frame"][0]));
   }
   EXPECT_EQ(numbers, (std::vector<int>{0, 4, 8}));
-  EXPECT_THROW(live::OscSender(live::OscConfig{cfg.target, {"right"}, live::OscFrame::Motive, live::OscPoints::Centres, 0}), std::invalid_argument);
-  EXPECT_THROW(live::OscSender(live::OscConfig{cfg.target, {"up"}}), std::invalid_argument);
+  EXPECT_THROW(live::OscSender(live::OscConfig{cfg.target, {Side::Right}, live::OscFrame::Motive, live::OscPoints::Centres, 0}), std::invalid_argument);
   live::OscConfig tiny = cfg;
   tiny.max_datagram = 400;  // less than a finger's messages
   EXPECT_THROW(live::OscSender{tiny}, std::invalid_argument);
@@ -726,7 +725,7 @@ TEST(LiveOsc, WarmSendsNothingToTheTarget) {
       continue;
     }
     ASSERT_FALSE(ec) << ec.message();
-    live::OscSender osc(host + ":" + std::to_string(sock.local_endpoint().port()), {"right"});
+    live::OscSender osc(host + ":" + std::to_string(sock.local_endpoint().port()), {Side::Right});
     std::vector<live::HandState> hands(1);
     for (int k = 0; k < 1000; ++k) osc.warm();  // more than a socket buffer holds: it is drained
     EXPECT_EQ(osc.warmed(), 1000u) << host;
@@ -749,7 +748,7 @@ TEST(LiveOsc, ReceiverStartedLaterGetsBundles) {
     boost::asio::ip::udp::socket probe(io, boost::asio::ip::udp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0));
     port = probe.local_endpoint().port();
   }
-  live::OscSender osc("127.0.0.1:" + std::to_string(port), {"right"});
+  live::OscSender osc("127.0.0.1:" + std::to_string(port), {Side::Right});
   std::vector<live::HandState> hands(1);
   for (int k = 0; k < 5; ++k) EXPECT_TRUE(osc.send(k, k / 240.0, hands)) << "send " << k;
   boost::asio::io_context io;
@@ -761,8 +760,8 @@ TEST(LiveOsc, ReceiverStartedLaterGetsBundles) {
 }
 
 TEST(LiveOsc, BadTargetsAreRefused) {
-  EXPECT_THROW(live::OscSender("localhost", {"right"}), std::invalid_argument);
-  EXPECT_THROW(live::OscSender("localhost:90x", {"right"}), std::invalid_argument);
+  EXPECT_THROW(live::OscSender("localhost", {Side::Right}), std::invalid_argument);
+  EXPECT_THROW(live::OscSender("localhost:90x", {Side::Right}), std::invalid_argument);
 }
 
 std::string http_get(uint16_t port, const std::string& path) {
@@ -795,7 +794,7 @@ live::ServiceConfig service_config(int command_port, int data_port, const std::s
 
 TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   const natnet::ServerConfig sc = replay_config({25580, 25581}, 480);
-  Take right = live5_take(2, 0, 5), left = live5_take(2, 1, 6);
+  Take right = live5_take(2, Side::Right, 5), left = live5_take(2, Side::Left, 6);
   left.rigid_bodies[0].name = "HandL";
   natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{right, left}));
   server.start();
@@ -803,7 +802,7 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   lo_server_thread st = osc_inbox_thread("25582", inbox);
   ASSERT_NE(st, nullptr);
 
-  live::ServiceConfig cfg = service_config(25580, 25581, "127.0.0.1:25582", {{"right", ""}, {"left", "HandL"}});
+  live::ServiceConfig cfg = service_config(25580, 25581, "127.0.0.1:25582", {{Side::Right, ""}, {Side::Left, "HandL"}});
   cfg.http_port = 0;
   cfg.web_root = std::string(FT_SOURCE_DIR) + "/web";
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
@@ -848,12 +847,12 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
 // thread: OSC goes on meanwhile, and what it measured goes in once the lock is free.
 TEST(LiveService, TheFrameThreadNeverWaitsForAReaderOfTheStatus) {
   const natnet::ServerConfig sc = replay_config({25583, 25584}, 480);
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(3, 0, 5)}));
+  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(3, Side::Right, 5)}));
   server.start();
   OscInbox inbox;
   lo_server_thread st = osc_inbox_thread("25585", inbox);
   ASSERT_NE(st, nullptr);
-  live::ServiceConfig cfg = service_config(25583, 25584, "127.0.0.1:25585", {{"right", ""}});
+  live::ServiceConfig cfg = service_config(25583, 25584, "127.0.0.1:25585", {{Side::Right, ""}});
   cfg.osc_max_bytes = 4096;  // one bundle per frame: bundles count frames
   cfg.http_port = -1;
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));

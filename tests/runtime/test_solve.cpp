@@ -23,7 +23,7 @@ const sim::Synth& take(Hand hand) {
     o.motion.seconds = 24;  // enough seconds for the side test to decide (p < 0.005 needs 8 stretches that agree)
     o.motion.seed = 31;
     o.motion.grasp_share = 0.5;
-    o.population.side = hand == Hand::Left ? 1 : 0;
+    o.population.side = hand == Hand::Left ? Side::Left : Side::Right;
     o.capture.layout = Layout::Live5;
     return sim::synthesize(o);
   };
@@ -71,9 +71,9 @@ Scored solve(const sim::Synth& s, const SolveOptions& opt) {
 TEST(SolveTake, WholeTakeLabelsAGraspTakeAndHandsOverEveryFrame) {
   for (Hand hand : {Hand::Right, Hand::Left}) {
     const auto& s = take(hand);
-    ASSERT_EQ(s.hand.side == sim::Side::Left, hand == Hand::Left);
+    ASSERT_EQ(s.hand.side == Side::Left, hand == Hand::Left);
     SolveOptions opt;
-    opt.tracker.left = hand == Hand::Left;
+    opt.tracker.side = hand == Hand::Left ? Side::Left : Side::Right;
     const auto r = solve(s, opt);
     EXPECT_EQ(r.frames, s.capture.take.frames);
     ASSERT_GT(r.observations, 4 * s.capture.take.frames);
@@ -106,9 +106,9 @@ TEST(SolveTake, SideFromTheFingertipsAndWhatTheWrongSideCosts) {
   const auto d = detect_take_side(s.capture.take, s.capture.take.rigid_bodies[0], model(), TrackerConfig{});
   EXPECT_EQ(d.side, "left") << d.describe();
   SolveOptions wrong;
-  wrong.tracker.left = false;
+  wrong.tracker.side = Side::Right;
   SolveOptions good;
-  good.tracker.left = true;
+  good.tracker.side = Side::Left;
   const auto w = solve(s, wrong), g = solve(s, good);
   EXPECT_LT(double(w.right) / w.observations, double(g.right) / g.observations - 0.02);
 }

@@ -45,7 +45,7 @@ const ModelBundle& model() {
   return b;
 }
 
-sim::Synth live_take(uint64_t seed, double seconds, int side = 0, double occlusion = 0.2, double ghosts = 0.3, double rate = 240) {
+sim::Synth live_take(uint64_t seed, double seconds, Side side = Side::Right, double occlusion = 0.2, double ghosts = 0.3, double rate = 240) {
   sim::SynthOptions o;
   o.motion.seconds = seconds;
   o.motion.rate = rate;
@@ -68,7 +68,7 @@ struct Run {
 Run track(const sim::Synth& s, TrackerConfig cfg, const std::function<void(size_t, std::vector<float>&)>& edit = nullptr) {
   const auto& t = s.capture.take;
   const auto& truth = s.capture.truth;
-  cfg.left = s.hand.side == sim::Side::Left;
+  cfg.side = s.hand.side;
   Tracker tr(model(), cfg);
   std::vector<float> buf;
   std::vector<std::string> names;
@@ -151,7 +151,7 @@ TEST(Tracker, GoldenAgainstLibTorchOnStoredInputs) {
 // Batch solving gives what one frame at a time gives (labels equal, joints within 1e-5 m: only
 // the summation order of the matrix products differs), without allocating.
 TEST(Tracker, NetworksBatchMatchesOneAtATime) {
-  const auto s = live_take(4243, 2, 0, 0, 0);
+  const auto s = live_take(4243, 2, Side::Right, 0, 0);
   Tracker tr(model(), TrackerConfig{});
   const auto& truth = s.capture.truth.points;
   const int n = 150;  // two full batches of 64 and a short one
@@ -265,19 +265,19 @@ TEST(Tracker, WarmBetweenFramesChangesNoOutput) {
 }
 
 TEST(Tracker, TracksSimulatedHandsBothSides) {
-  for (int side : {0, 1}) {
-    const auto r = track(live_take(300 + side, 20, side), TrackerConfig{});
+  for (Side side : {Side::Right, Side::Left}) {
+    const auto r = track(live_take(300 + static_cast<int>(side), 20, side), TrackerConfig{});
     EXPECT_EQ(r.nan, 0u);
     EXPECT_GT(r.frames, 4000u);
-    EXPECT_GT(r.label_acc, 0.99) << "side " << side;
-    EXPECT_LT(r.mm_per_joint, 8.0) << "side " << side;
+    EXPECT_GT(r.label_acc, 0.99) << side_name(side);
+    EXPECT_LT(r.mm_per_joint, 8.0) << side_name(side);
   }
 }
 
 // 1000 Hz with the online scale: the scale's window spans seconds, not frames, and fingers
 // unseen for longer than the hold (240 frames = 0.24 s here) are found again.
 TEST(Tracker, TracksAt1000Hz) {
-  const auto s = live_take(320, 30, 0, 0.2, 0.3, 1000);
+  const auto s = live_take(320, 30, Side::Right, 0.2, 0.3, 1000);
   const auto r = track(s, TrackerConfig{});
   EXPECT_EQ(r.nan, 0u);
   EXPECT_GT(r.frames, 0.97 * s.capture.take.frames);
@@ -286,7 +286,7 @@ TEST(Tracker, TracksAt1000Hz) {
 }
 
 TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
-  const auto s = live_take(321, 12, 0, 0, 0);
+  const auto s = live_take(321, 12, Side::Right, 0, 0);
   const auto& truth = s.capture.truth.points;
   const auto& index = truth.markers[*truth.find_marker("TM_Index_Tip")];
   const auto& ring = truth.markers[*truth.find_marker("TM_Ring_Tip")];
@@ -319,7 +319,7 @@ TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
 }
 
 TEST(Tracker, OccludedTipIsHeldAndFlagged) {
-  const auto s = live_take(310, 10, 0, 0, 0);
+  const auto s = live_take(310, 10, Side::Right, 0, 0);
   const auto base = track(s, TrackerConfig{});
   // Hide the index tip (whichever marker is nearest the true tip) for 0.5 s out of every 1.5 s.
   const auto& tip = s.capture.truth.points.markers[*s.capture.truth.points.find_marker("TM_Index_Tip")];
@@ -344,8 +344,8 @@ TEST(Tracker, GhostsAndOtherMarkersAreRejected) {
   // decide its figure.
   double acc = 0, worst = 1;
   for (uint64_t seed = 320; seed < 326; ++seed) {
-    const auto clean = track(live_take(seed, 20, 0, 0.2, 0.0), TrackerConfig{});
-    const auto s = live_take(seed, 20, 0, 0.2, 3.0);
+    const auto clean = track(live_take(seed, 20, Side::Right, 0.2, 0.0), TrackerConfig{});
+    const auto s = live_take(seed, 20, Side::Right, 0.2, 3.0);
     const auto r = track(s, TrackerConfig{}, [&](size_t f, std::vector<float>& buf) {
       const Vec3 o = s.motion.world_T_hand[f] * Vec3(0.05, 0, 0.25);
       for (int k = 0; k < 5; ++k) buf.insert(buf.end(), {float(o.x() + 0.02 * k), float(o.y()), float(o.z())});
@@ -364,7 +364,7 @@ TEST(Tracker, GhostsAndOtherMarkersAreRejected) {
 // another tip lasts a few tenths of a second; the ghost took the occluded finger's place and
 // the fingers beside it shifted by one until it went. The ghost test keeps it out.
 TEST(Tracker, GhostInAnOccludedTipsPlaceShiftsNoFinger) {
-  const auto s = live_take(333, 20, 0, 0, 0);
+  const auto s = live_take(333, 20, Side::Right, 0, 0);
   const auto& truth = s.capture.truth.points;
   const auto& middle = truth.markers[*truth.find_marker("TM_Middle_Tip")];
   const auto& ring = truth.markers[*truth.find_marker("TM_Ring_Tip")];
@@ -442,7 +442,7 @@ TEST(Tracker, LostRigidBodyAndNonsenseNeverGiveNaN) {
 // The One Euro filter works in the hand frame: it takes the jitter out of the predicted joints
 // without lagging behind the hand (it used to filter world positions: 3.1 -> 25 mm per joint).
 TEST(Tracker, SmoothingReducesJitterWithoutLag) {
-  const auto s = live_take(4250, 20, 0, 0.2, 0.3);
+  const auto s = live_take(4250, 20, Side::Right, 0.2, 0.3);
   TrackerConfig smooth;
   smooth.smoothing = true;
   const auto raw = track(s, TrackerConfig{}), sm = track(s, smooth);
@@ -464,7 +464,7 @@ TEST(LaggedTracker, LabelsWithWhatCameAfterWithoutAllocating) {
   const auto& t = s.capture.take;
   const auto& body = t.rigid_bodies[0];
   TrackerConfig cfg;
-  cfg.left = s.hand.side == sim::Side::Left;
+  cfg.side = s.hand.side;
   Tracker live(model(), cfg);
   LaggedTracker lagged(model(), cfg, 0.25, 1024);
   std::vector<std::vector<float>> clouds(t.frames);
@@ -543,7 +543,7 @@ TEST(LaggedTracker, LabelsWithWhatCameAfterWithoutAllocating) {
 // MuJoCo's mjModel/mjData split: trackers on one shared model hold only state, and give what
 // trackers with models of their own give, also from two threads at once.
 TEST(Tracker, TrackersOnOneModelEqualTrackersOnTheirOwn) {
-  const auto s = live_take(341, 4, 0, 0.2, 0.3);
+  const auto s = live_take(341, 4, Side::Right, 0.2, 0.3);
   const auto shared = TrackerModel::load(::model());
   const auto& t = s.capture.take;
   auto frames = [&](Tracker& tr) {

@@ -13,7 +13,7 @@ struct FlatTake {
   sim::Synth s;
   std::vector<std::array<Vec3, 5>> tips_body;
 };
-FlatTake flat_take(uint64_t seed, double mount_m, double mount_rad, int side) {
+FlatTake flat_take(uint64_t seed, double mount_m, double mount_rad, Side side) {
   sim::SynthOptions o;
   o.motion.seconds = 3;
   o.motion.seed = seed;
@@ -45,16 +45,16 @@ TEST(Calibration, FlatHandGivesTheMountingAndTheSide) {
   double worst_t = 0, worst_r = 0, sum_t = 0, sum_before = 0;
   int n = 0;
   for (uint64_t seed = 1; seed <= 12; ++seed) {
-    const int side = static_cast<int>(seed % 2);
+    const Side side = seed % 2 ? Side::Left : Side::Right;
     const FlatTake f = flat_take(seed, 0.010, 0.10, side);
     ASSERT_GT(f.tips_body.size(), 100u);
     const auto c = sim::calibrate_flat_hand(f.tips_body);
     const Pose& truth = f.s.hand.hand_T_body;
     const double et = (c.hand_T_body.t - truth.t).norm(), er = angle_deg(c.hand_T_body.q, truth.q);
-    EXPECT_EQ(c.left, side == 1) << seed;
+    EXPECT_EQ(c.side, side) << seed;
     const Vec3 d = (c.hand_T_body.t - truth.t) * 1000;
     std::printf("seed %2d %s %.1f cm (fit %.1f): mount %.1f mm off, estimate %.1f mm (%.1f %.1f %.1f) / %.1f deg from it (mount %.1f deg); fit rms %.1f mm\n", int(seed),
-                side ? "left " : "right", f.s.hand.hand_length * 100, c.hand_length * 100, truth.t.norm() * 1000, et * 1000, d.x(), d.y(), d.z(), er, angle_deg(truth.q, Quat::Identity()), c.fit_rms * 1000);
+                side == Side::Left ? "left " : "right", f.s.hand.hand_length * 100, c.hand_length * 100, truth.t.norm() * 1000, et * 1000, d.x(), d.y(), d.z(), er, angle_deg(truth.q, Quat::Identity()), c.fit_rms * 1000);
     worst_t = std::max(worst_t, et), worst_r = std::max(worst_r, er);
     sum_t += et, sum_before += truth.t.norm(), ++n;
   }

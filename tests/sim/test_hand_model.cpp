@@ -137,7 +137,7 @@ TEST(Population, CoversChildrenToLargeAdultsWithPublishedMeans) {
   EXPECT_NEAR(left / 4000.0, 0.5, 0.04);
   PopulationOptions fixed;
   fixed.fixed_length = 0.2;
-  fixed.side = 1;
+  fixed.side = Side::Left;
   const auto h = sample_hand(rng, fixed);
   EXPECT_DOUBLE_EQ(h.hand_length, 0.2);
   EXPECT_EQ(h.side, Side::Left);

@@ -61,7 +61,7 @@ std::vector<TakeSource> sim_sources(int hands, double seconds) {
     sim::SynthOptions o;
     o.motion.seconds = seconds;
     o.motion.seed = 100 + i;
-    o.population.side = i % 2;
+    o.population.side = i % 2 ? Side::Left : Side::Right;
     auto s = sim::synthesize(o);
     s.capture.take.meta["person"] = "p" + std::to_string(i);
     out.push_back(make_source(std::move(s.capture.take)));
@@ -92,7 +92,7 @@ TEST(Golden, StoredRuntimeGoldenDataIsLibTorchs) {
     o.motion.seconds = 2;
     o.motion.rate = 240;
     o.motion.seed = 4242;
-    o.population.side = 0;
+    o.population.side = Side::Right;
     o.capture.layout = Layout::Live5;
     o.capture.occlusion = 0;
     o.capture.ghosts = 0;
@@ -247,7 +247,7 @@ TEST(Dataset, SamplesAreRightHandedHandFramePairs) {
   const auto s = collect_samples(src);
   EXPECT_GT(s.size(), 2 * 3 * 240 * 0.5);
   EXPECT_EQ(s.persons.size(), 2u);
-  EXPECT_TRUE(src[1].left);
+  EXPECT_EQ(src[1].side, Side::Left);
   for (size_t i = 0; i < s.size(); i += 50) {
     // Right-handed after mirroring: the thumb tip at -z, the pinky tip at +z of the middle's.
     EXPECT_LT(s.tips[i][0].z(), s.tips[i][4].z()) << i;
@@ -421,7 +421,7 @@ TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
   sim::SynthOptions o;
   o.motion.seconds = 10;
   o.motion.seed = 21;
-  o.population.side = 0;
+  o.population.side = Side::Right;
   o.capture.unlabelled = true;
   const auto s = sim::synthesize(o);
   LabelOptions lo;

@@ -15,7 +15,7 @@ namespace ft::live {
 
 /// One hand of a frame as it leaves the tracker.
 struct HandState {
-  std::string side = "right";  ///< "right" or "left": the OSC address segment
+  Side side = Side::Right;  ///< the OSC address segment: "right" or "left"
   bool body_valid = false;
   Pose world_T_body;
   FrameOutput out;
@@ -30,7 +30,7 @@ OscFrame parse_osc_frame(const std::string& s);
 
 struct OscConfig {
   std::string target;               ///< "HOST:PORT"
-  std::vector<std::string> hands;   ///< sides ("right"/"left") in the order frames carry them
+  std::vector<Side> hands;          ///< sides in the order frames carry them
   OscFrame frame = OscFrame::Motive;
   OscPoints points = OscPoints::Centres;
   int every = 1;                    ///< send every Nth frame (1: all); the others are skipped
@@ -44,7 +44,7 @@ class OscSender {
   /// Throws std::invalid_argument for a malformed target, every < 1 or a max_datagram that
   /// cannot hold one finger's messages.
   explicit OscSender(OscConfig cfg);
-  OscSender(const std::string& target, const std::vector<std::string>& hands, OscFrame frame = OscFrame::Motive,
+  OscSender(const std::string& target, const std::vector<Side>& hands, OscFrame frame = OscFrame::Motive,
             OscPoints points = OscPoints::Centres);
   ~OscSender();
   OscSender(const OscSender&) = delete;

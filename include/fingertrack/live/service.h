@@ -33,7 +33,7 @@ class LatencyHistogram {
 };
 
 struct HandSetup {
-  std::string side = "right";  ///< right or left
+  Side side = Side::Right;
   std::string rigid_body;      ///< name or numeric id; empty: the i-th rigid body of the stream
 };
 

@@ -2,9 +2,11 @@
 // (rotation and translation of the body on the hand) and the hand scale.
 #pragma once
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "fingertrack/geometry.h"
+#include "fingertrack/topology.h"
 
 namespace ft::sim {
 
@@ -12,7 +14,7 @@ struct FlatHandCalibration {
   Pose hand_T_body;       ///< p_hand = hand_T_body * p_body
   double scale = 0;       ///< hand scale (features.h's rule) measured from the hand origin found
   double hand_length = 0; ///< length of the nominal hand that fits the tips (m)
-  bool left = false;      ///< side used (given, or the better fit)
+  Side side = Side::Right;  ///< side used (given, or the better fit)
   double plane_rms = 0;   ///< fingertips' distance from their plane, rms (m)
   double fit_rms = 0;     ///< fingertips' distance from the fitted nominal flat hand, rms (m)
   size_t frames = 0;
@@ -21,8 +23,8 @@ struct FlatHandCalibration {
 /// Fits the flat pose of a nominal hand to five fingertips per frame, given in the rigid body's
 /// frame (any order). The tips' plane gives the back of the hand and its normal; the fingertips'
 /// mean position against the nominal hand's (of the length that matches their spread) gives the
-/// finger direction and where the canonical origin lies. side: 0 right, 1 left, -1 whichever fits
+/// finger direction and where the canonical origin lies. side: the hand given, or nullopt: whichever fits
 /// better. Throws std::invalid_argument with fewer than 10 frames.
-FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips_body, int side = -1);
+FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips_body, std::optional<Side> side = std::nullopt);
 
 }  // namespace ft::sim

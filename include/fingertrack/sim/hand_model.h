@@ -12,10 +12,6 @@
 
 namespace ft::sim {
 
-enum class Side { Right, Left };
-std::string_view side_name(Side s);
-/// Parses "right"/"left" (case-insensitive); throws std::invalid_argument otherwise.
-Side parse_side(std::string_view s);
 
 /// Degrees of freedom per finger, in radians. Thumb: CMC flexion, CMC (palmar)
 /// abduction, MCP flexion, IP flexion. Fingers: MCP flexion, MCP abduction (away from
@@ -61,7 +57,7 @@ HandParams nominal_hand(double hand_length, Side side = Side::Right);
 struct PopulationOptions {
   double min_length = 0.14, max_length = 0.23;
   double fixed_length = 0;  ///< > 0: this hand length
-  int side = -1;            ///< -1 random, 0 right, 1 left
+  std::optional<Side> side;  ///< nullopt: either, at random
   double mount_offset = 0;  ///< sd of the rigid body's placement error (m)
   double mount_rotation = 0;  ///< sd of its rotation error (rad)
 };

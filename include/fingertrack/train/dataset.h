@@ -18,7 +18,7 @@ namespace ft::train {
 struct TakeSource {
   Take take;
   std::string person;      ///< who ("": the take does not say); splits by hand use it
-  bool left = false;       ///< mirrored into a right hand
+  Side side = Side::Right;  ///< a left hand is mirrored into a right one
   Pose hand_T_body;        ///< rigid-body mounting (identity: the body frame is the hand frame)
   std::string body = "Hand";
   /// Joint centres of the take's frames, JC_<Finger>_<Joint> in the world (the simulator's
@@ -26,8 +26,10 @@ struct TakeSource {
   Take centres;
 };
 
-/// Builds a TakeSource: side from the take's names/meta ("hand_side", a "Left"/"L_" prefix), person from meta ("" when it does not say).
-TakeSource make_source(Take take, const std::string& side = "auto");
+/// The side a take's own names say: meta "hand_side", else a "Left"/"L" prefix of its markers; nullopt when they do not say.
+std::optional<Side> named_side(const Take& take);
+/// Builds a TakeSource: the side given, else named_side (right when it does not say); person from meta ("" when it does not say).
+TakeSource make_source(Take take, std::optional<Side> side = std::nullopt);
 
 struct PoseSamples {
   std::vector<std::array<Vec3, kTips>> tips;          ///< hand frame, right-handed, metres, finger order

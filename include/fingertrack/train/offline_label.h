@@ -9,12 +9,13 @@
 #include <vector>
 
 #include "fingertrack/take.h"
+#include "fingertrack/topology.h"
 
 namespace ft::train {
 
 struct LabelOptions {
   std::string body = "Hand";
-  bool left = false;
+  Side side = Side::Right;
   double gate = 0.02;          ///< a marker farther than this from every model marker stays unlabelled (m)
   double reseed_rms = 0.008;   ///< re-seed when the fit is worse than this (m)
   double min_agreement = 0.8;  ///< a track whose frames agree less than this is split at label changes
