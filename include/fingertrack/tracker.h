@@ -126,6 +126,9 @@ class Tracker {
   /// The networks alone on tips already in the hand frame (right-handed), in finger order:
   /// the pose estimator's 15 joints. For benchmarks and golden tests.
   void pose_only(const std::array<Eigen::Vector3f, 5>& tips_hand, float scale, std::array<Eigen::Vector3f, 15>& joints) const noexcept;
+  /// The same for the joint-centre network: the 20 centres (hand frame, right-handed); false
+  /// (centres untouched) when the model has none.
+  bool centres_only(const std::array<Eigen::Vector3f, 5>& tips_hand, float scale, std::array<Eigen::Vector3f, 20>& centres) const noexcept;
   /// Labeller, one-to-one assignment and pose estimator on five candidates (hand frame,
   /// right-handed, any order): the per-frame core of process(), without history.
   void networks(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, Labels& labels,

@@ -459,6 +459,14 @@ void Tracker::pose_only(const std::array<Eigen::Vector3f, 5>& t, float scale, st
   impl_->nets->pose_from(x, j, scale);
 }
 
+bool Tracker::centres_only(const std::array<Eigen::Vector3f, 5>& t, float scale, std::array<Eigen::Vector3f, 20>& c) const noexcept {
+  if (!impl_->nets->has_centres) return false;
+  V15 x;
+  Impl::features(t, scale, x);
+  impl_->nets->centres_from(x, c, scale);
+  return true;
+}
+
 void Tracker::networks(const std::array<Eigen::Vector3f, 5>& cand, float scale, Labels& labels,
                        std::array<Eigen::Vector3f, 15>& joints) const noexcept {
   auto& m = *impl_;

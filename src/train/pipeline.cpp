@@ -1,5 +1,10 @@
 #include "fingertrack/train/pipeline.h"
 
+#include <optional>
+#include <stdexcept>
+
+#include "fingertrack/tracker.h"
+
 namespace ft::train {
 
 std::vector<Labels> run_labeller(const ModelBundle& b, const Eigen::MatrixXf& x) {
@@ -9,8 +14,50 @@ std::vector<Labels> run_labeller(const ModelBundle& b, const Eigen::MatrixXf& x)
   return l;
 }
 
+namespace {
+// The runtime's own networks (tracker.h), frame by frame: what eval measures is then what the
+// tracker computes. Only for the shapes the real-time tracker runs (15-64-64-64-…).
+BatchPrediction predict_runtime(const ModelBundle& b, const Tracker& tr, const std::vector<std::array<Vec3, kTips>>& tips,
+                                const std::vector<float>& scale, const std::vector<std::array<int, kTips>>* true_order) {
+  BatchPrediction p;
+  const size_t n = tips.size();
+  p.labels.resize(n);
+  p.joints.resize(n);
+  if (b.has_centres()) p.centres.resize(n);
+  std::array<Eigen::Vector3f, kTips> c, sorted;
+  std::array<Eigen::Vector3f, kPredicted> j;
+  std::array<Eigen::Vector3f, kJoints> cs;
+  float raw[25];
+  for (size_t i = 0; i < n; ++i) {
+    for (int s = 0; s < kTips; ++s) c[s] = tips[i][s].cast<float>();
+    Labels& l = p.labels[i];
+    if (true_order) {
+      l.finger_of_slot = (*true_order)[i];
+      l.confidence.fill(1.0f);
+      l.min_confidence = 1.0f;
+    } else {
+      tr.labeller_only(c, scale[i], raw);
+      l = decode_labels(b.labeller_kind, raw);
+    }
+    for (int s = 0; s < kTips; ++s) sorted[l.finger_of_slot[s]] = c[s];
+    tr.pose_only(sorted, scale[i], j);
+    for (int k = 0; k < kPredicted; ++k) p.joints[i][k] = j[k].cast<double>();
+    if (b.has_centres() && tr.centres_only(sorted, scale[i], cs))
+      for (int k = 0; k < kJoints; ++k) p.centres[i][k] = cs[k].cast<double>();
+  }
+  return p;
+}
+}  // namespace
+
 BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3, kTips>>& tips, const std::vector<float>& scale,
                         const std::vector<std::array<int, kTips>>* true_order) {
+  std::optional<Tracker> runtime;
+  try {
+    runtime.emplace(TrackerModel::load(b), TrackerConfig{});
+  } catch (const std::invalid_argument&) {
+    // Another architecture (a sweep's, a --config of other sizes): the generic networks below.
+  }
+  if (runtime) return predict_runtime(b, *runtime, tips, scale, true_order);
   const long n = static_cast<long>(tips.size());
   BatchPrediction p;
   Eigen::MatrixXf x(kFeatures, n);

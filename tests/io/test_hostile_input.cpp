@@ -84,7 +84,7 @@ TEST(HostileInput, CalibrationIsCheckedFieldByField) {
     return p;
   };
   const auto ok = read_calibration(cal("[0, 0, 0, 1]", ", \"side\": \"left\""));
-  EXPECT_EQ(ok.side, "left");
+  EXPECT_EQ(ok.side, Side::Left);
   EXPECT_NEAR(ok.hand_T_body.t.x(), 0.01, 1e-12);
   expect_error([&] { read_calibration(cal("[0, 0, 0, 0]")); }, {"c.json", "hand_T_body.q_xyzw", "unit quaternion"});
   expect_error([&] { read_calibration(cal("[1e300, 0, 0, 0]")); }, {"hand_T_body.q_xyzw[0]", "outside"});

@@ -104,7 +104,7 @@ TEST(SolveTake, OnlineIsTheLiveTrackerFrameByFrame) {
 TEST(SolveTake, SideFromTheFingertipsAndWhatTheWrongSideCosts) {
   const auto& s = take(Hand::Left);
   const auto d = detect_take_side(s.capture.take, s.capture.take.rigid_bodies[0], model(), TrackerConfig{});
-  EXPECT_EQ(d.side, "left") << d.describe();
+  EXPECT_EQ(d.side, Side::Left) << d.describe();
   SolveOptions wrong;
   wrong.tracker.side = Side::Right;
   SolveOptions good;

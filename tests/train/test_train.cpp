@@ -20,6 +20,7 @@
 #include "fingertrack/train/offline_label.h"
 #include "fingertrack/train/reference_label.h"
 #include "fingertrack/topology.h"
+#include "fingertrack/tracker.h"
 #include "fingertrack/train/trainer.h"
 #include "golden.h"
 #include "test_util.h"
@@ -296,6 +297,53 @@ TEST(Training, ShortRunLearnsAndPipelineAgreesWithTheNetworks) {
   EXPECT_LT(r.test.true_labels.mm_per_joint, 15.0);
   EXPECT_GE(r.test.end_to_end.mm_per_joint, r.test.true_labels.mm_per_joint - 1e-9);
   EXPECT_NE(r.bundle.info_json.find("\"labeller_kind_selected\":\"assignment\""), std::string::npos);
+}
+
+// eval measures what the tracker computes: predict() runs the runtime's own networks on the
+// shipped shapes (the same floats as Tracker::networks), the generic ones on any other.
+TEST(Pipeline, PredictIsTheRuntimesNetworksAndAnyShapeStillRuns) {
+  const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  const auto samples = collect_samples(sim_sources(1, 2));
+  ASSERT_GT(samples.size(), 100u);
+  std::vector<std::array<Vec3, kTips>> tips;
+  std::vector<float> scale;
+  std::mt19937 rng(5);
+  for (size_t i = 0; i < samples.size(); i += 7) {
+    auto t = samples.tips[i];
+    std::shuffle(t.begin(), t.end(), rng);  // candidates in any order
+    tips.push_back(t);
+    scale.push_back(samples.scale[i]);
+  }
+  const auto p = predict(b, tips, scale);
+  const Tracker tr(b, TrackerConfig{});
+  for (size_t i = 0; i < tips.size(); ++i) {
+    std::array<Eigen::Vector3f, kTips> c;
+    for (int s = 0; s < kTips; ++s) c[s] = tips[i][s].cast<float>();
+    Labels l;
+    std::array<Eigen::Vector3f, kPredicted> j;
+    tr.networks(c, scale[i], l, j);
+    ASSERT_EQ(l.finger_of_slot, p.labels[i].finger_of_slot) << i;
+    for (int k = 0; k < kPredicted; ++k) ASSERT_EQ(j[k].cast<double>(), p.joints[i][k]) << i << " joint " << k;
+  }
+  ASSERT_EQ(p.centres.size(), tips.size());  // the default model predicts centres
+  // A model the real-time tracker cannot run (another width) still predicts, on the generic networks.
+  ModelBundle wide = b;
+  MlpWeights w;
+  w.hidden = Activation::Elu;
+  std::mt19937 g(3);
+  std::normal_distribution<float> nd(0, 0.1f);
+  for (auto [rows, cols] : {std::pair{32, 15}, {32, 32}, {45, 32}}) {
+    DenseLayer layer;
+    layer.w = Eigen::MatrixXf::NullaryExpr(rows, cols, [&] { return nd(g); });
+    layer.b = Eigen::VectorXf::Zero(rows);
+    w.layers.push_back(layer);
+  }
+  wide.pose = w;
+  EXPECT_THROW(TrackerModel wide_model(wide), std::invalid_argument);
+  const auto q = predict(wide, tips, scale);
+  ASSERT_EQ(q.joints.size(), tips.size());
+  EXPECT_EQ(q.labels[0].finger_of_slot, p.labels[0].finger_of_slot);  // same labeller
+  EXPECT_TRUE(std::isfinite(q.joints[0][0].x()));
 }
 
 TEST(Training, StartsFromGivenWeightsOfTheSameShapeOnly) {

@@ -1,5 +1,7 @@
-// The two networks applied to batches of frames, with Eigen (no LibTorch): what
-// 'eval' and 'solve' run, and the reference the real-time tracker must match.
+// The networks applied to batches of frames (no LibTorch): what 'eval' runs. A model of the
+// shapes the real-time tracker takes runs on the tracker's own networks (tracker.h), so that eval
+// measures what serve and solve compute; any other architecture (sweeps, --config) on the
+// generic Eigen networks of mlp.h.
 #pragma once
 #include <Eigen/Core>
 #include <array>
