@@ -77,6 +77,56 @@ Pose pose_from(const Array& pos, const Array& quat_xyzw) {
   return pose_xyzw(p[0], p[1], p[2], q[0], q[1], q[2], q[3]);
 }
 
+// The arrays of a solved take, filled frame by frame: what both solve modes return.
+class SolvedArrays {
+ public:
+  explicit SolvedArrays(py::ssize_t nf)
+      : joints_({nf, py::ssize_t{20}, py::ssize_t{3}}), centres_({nf, py::ssize_t{20}, py::ssize_t{3}}), mof_({nf, py::ssize_t{5}}),
+        conf_({nf, py::ssize_t{5}}), flags_(nf) {}
+  /// Frame f; column(k): the markers-array column of the frame's k-th cloud marker.
+  template <class Column>
+  void put(py::ssize_t f, const FrameOutput& out, const Column& column) {
+    auto J = joints_.mutable_unchecked<3>();
+    auto C = centres_.mutable_unchecked<3>();
+    auto M = mof_.mutable_unchecked<2>();
+    auto K = conf_.mutable_unchecked<2>();
+    for (int j = 0; j < 20; ++j)
+      for (int a = 0; a < 3; ++a) J(f, j, a) = out.joints[j][a], C(f, j, a) = out.has_centres ? out.centres[j][a] : NAN;
+    // Marker columns of the input array (not of the frame's cloud), -1 where held.
+    for (int k = 0; k < 5; ++k) M(f, k) = out.marker_of_finger[k] >= 0 ? column(static_cast<size_t>(out.marker_of_finger[k])) : -1, K(f, k) = out.confidence[k];
+    flags_.mutable_at(f) = out.flags;
+    has_centres_ = out.has_centres;
+  }
+  py::dict dict() const {
+    py::dict d;
+    d["joints"] = joints_;
+    d["centres"] = has_centres_ ? py::object(centres_) : py::none();
+    d["marker_of_finger"] = mof_;
+    d["confidence"] = conf_;
+    d["flags"] = flags_;
+    return d;
+  }
+
+ private:
+  py::array_t<double> joints_, centres_;
+  py::array_t<int> mof_;
+  py::array_t<float> conf_;
+  py::array_t<uint32_t> flags_;
+  bool has_centres_ = false;
+};
+
+// The arrays of a take as solve takes them: their shapes checked against the markers' frames.
+py::ssize_t check_take_arrays(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
+                              const std::optional<py::array_t<bool>>& valid) {
+  need_shape(markers, {-1, -1, 3}, "markers");
+  const py::ssize_t nf = markers.shape(0);
+  need_shape(body_pos, {nf, 3}, "body_pos");
+  need_shape(body_quat_xyzw, {nf, 4}, "body_quat_xyzw");
+  need_shape(times, {nf}, "times");
+  if (valid) need_shape(*valid, {nf}, "body_valid");
+  return nf;
+}
+
 class PyTracker {
  public:
   PyTracker(const std::optional<std::string>& model, const std::string& side, double scale, const std::optional<std::string>& calibration,
@@ -125,27 +175,13 @@ class PyTracker {
                  const std::string& labels) {
     if (labels == "whole_take") return solve_whole_take(markers, body_pos, body_quat_xyzw, times, valid);
     if (labels != "online") throw py::value_error("labels must be 'online' or 'whole_take', not '" + labels + "'");
-    need_shape(markers, {-1, -1, 3}, "markers");
-    const py::ssize_t nf = markers.shape(0), nm = markers.shape(1);
-    need_shape(body_pos, {nf, 3}, "body_pos");
-    need_shape(body_quat_xyzw, {nf, 4}, "body_quat_xyzw");
-    need_shape(times, {nf}, "times");
-    if (valid) need_shape(*valid, {nf}, "body_valid");
-    py::array_t<double> joints({nf, py::ssize_t{20}, py::ssize_t{3}}), centres({nf, py::ssize_t{20}, py::ssize_t{3}});
-    py::array_t<int> mof({nf, py::ssize_t{5}});
-    py::array_t<float> conf({nf, py::ssize_t{5}});
-    py::array_t<uint32_t> flags(nf);
-    auto J = joints.mutable_unchecked<3>();
-    auto C = centres.mutable_unchecked<3>();
-    auto M = mof.mutable_unchecked<2>();
-    auto K = conf.mutable_unchecked<2>();
-    auto F = flags.mutable_unchecked<1>();
+    const py::ssize_t nf = check_take_arrays(markers, body_pos, body_quat_xyzw, times, valid), nm = markers.shape(1);
+    SolvedArrays r(nf);
     const auto mk = markers.unchecked<3>();
     const auto bp = body_pos.unchecked<2>();
     const auto bq = body_quat_xyzw.unchecked<2>();
     const auto tm = times.unchecked<1>();
     std::vector<int> index;  // the marker column of each cloud entry
-    bool has_centres = false;
     FrameOutput out;
     for (py::ssize_t f = 0; f < nf; ++f) {
       buf_.clear();
@@ -160,20 +196,9 @@ class PyTracker {
       const bool ok = valid ? valid->at(f) : true;
       FrameInput in{tm(f), ok, p, buf_.data(), static_cast<int>(buf_.size() / 3)};
       tracker_->process(in, out);
-      for (int j = 0; j < 20; ++j)
-        for (int a = 0; a < 3; ++a) J(f, j, a) = out.joints[j][a], C(f, j, a) = out.has_centres ? out.centres[j][a] : NAN;
-      // Marker columns of the input array (not of the frame's cloud), -1 where held.
-      for (int k = 0; k < 5; ++k) M(f, k) = out.marker_of_finger[k] >= 0 ? index[static_cast<size_t>(out.marker_of_finger[k])] : -1, K(f, k) = out.confidence[k];
-      F(f) = out.flags;
-      has_centres = out.has_centres;
+      r.put(f, out, [&](size_t k) { return index[k]; });
     }
-    py::dict d;
-    d["joints"] = joints;
-    d["centres"] = has_centres ? py::object(centres) : py::none();
-    d["marker_of_finger"] = mof;
-    d["confidence"] = conf;
-    d["flags"] = flags;
-    return d;
+    return r.dict();
   }
 
   /// The same arrays solved as `fingertrack solve` does by default: the labels the whole take
@@ -181,12 +206,7 @@ class PyTracker {
   /// Times must be evenly spaced (a take's frame rate).
   py::dict solve_whole_take(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
                             std::optional<py::array_t<bool>> valid) {
-    need_shape(markers, {-1, -1, 3}, "markers");
-    const py::ssize_t nf = markers.shape(0), nm = markers.shape(1);
-    need_shape(body_pos, {nf, 3}, "body_pos");
-    need_shape(body_quat_xyzw, {nf, 4}, "body_quat_xyzw");
-    need_shape(times, {nf}, "times");
-    if (valid) need_shape(*valid, {nf}, "body_valid");
+    const py::ssize_t nf = check_take_arrays(markers, body_pos, body_quat_xyzw, times, valid), nm = markers.shape(1);
     const auto tm = times.unchecked<1>();
     Take take;
     take.frames = static_cast<size_t>(nf);
@@ -220,37 +240,14 @@ class PyTracker {
       body.world_T_body.push_back(pose_xyzw(bp(f, 0), bp(f, 1), bp(f, 2), bq(f, 0), bq(f, 1), bq(f, 2), bq(f, 3)));
       body.valid.push_back(valid ? valid->at(f) : 1);
     }
-    py::array_t<double> joints({nf, py::ssize_t{20}, py::ssize_t{3}}), centres({nf, py::ssize_t{20}, py::ssize_t{3}});
-    py::array_t<int> mof({nf, py::ssize_t{5}});
-    py::array_t<float> conf({nf, py::ssize_t{5}});
-    py::array_t<uint32_t> flags(nf);
-    auto J = joints.mutable_unchecked<3>();
-    auto C = centres.mutable_unchecked<3>();
-    auto M = mof.mutable_unchecked<2>();
-    auto K = conf.mutable_unchecked<2>();
-    auto F = flags.mutable_unchecked<1>();
-    bool has_centres = false;
+    SolvedArrays r(nf);
     SolveOptions opt;
     opt.tracker = tracker_->config();
     solve_take(take, body, bundle_, opt, [&](const SolvedFrame& s) {
-      const auto f = static_cast<py::ssize_t>(s.frame);
-      const FrameOutput& out = s.output;
-      for (int j = 0; j < 20; ++j)
-        for (int a = 0; a < 3; ++a) J(f, j, a) = out.joints[j][a], C(f, j, a) = out.has_centres ? out.centres[j][a] : NAN;
       // The take's tracks are the columns of the markers array.
-      for (int k = 0; k < 5; ++k)
-        M(f, k) = out.marker_of_finger[k] >= 0 ? static_cast<int>(s.track_of_marker[static_cast<size_t>(out.marker_of_finger[k])]) : -1,
-        K(f, k) = out.confidence[k];
-      F(f) = out.flags;
-      has_centres = out.has_centres;
+      r.put(static_cast<py::ssize_t>(s.frame), s.output, [&](size_t k) { return static_cast<int>(s.track_of_marker[k]); });
     });
-    py::dict d;
-    d["joints"] = joints;
-    d["centres"] = has_centres ? py::object(centres) : py::none();
-    d["marker_of_finger"] = mof;
-    d["confidence"] = conf;
-    d["flags"] = flags;
-    return d;
+    return r.dict();
   }
 
   void reset() { tracker_->reset(); }
