@@ -204,7 +204,7 @@ void add_solve(CLI::App& app, Runner& run) {
       fl << "frame,time_s,flags,names,conf_thumb,conf_index,conf_middle,conf_ring,conf_pinky\n";
       // For BVH: the joints in the hand frame and the hand's pose, per frame (only then: a
       // long take's would be most of the memory solve needs).
-      const bool bvh = a->out.size() > 4 && a->out.substr(a->out.size() - 4) == ".bvh";
+      const bool bvh = file_extension(a->out) == "bvh";
       std::vector<Pose> world_T_hand(bvh ? in.frames : 0);
       std::vector<std::array<Vec3, 20>> p_hand(bvh ? in.frames : 0);
       std::vector<uint8_t> valid(bvh ? in.frames : 0, 0);

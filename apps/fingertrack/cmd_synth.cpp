@@ -75,7 +75,7 @@ void add_synth(CLI::App& app, Runner& run) {
       const auto s = sim::synthesize(o);
       const auto t1 = std::chrono::steady_clock::now();
       const std::string& out = a->out;
-      const bool bvh = out.size() > 4 && out.substr(out.size() - 4) == ".bvh";
+      const bool bvh = file_extension(out) == "bvh";
       if (bvh) write_bvh(out, sim::hand_to_bvh(s.hand, s.motion));
       else write_take(out, s.capture.take);
       write_truth(out, s.capture.truth);

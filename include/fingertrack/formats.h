@@ -15,6 +15,8 @@ struct ReadOptions {
   double bvh_unit_m = 0.01;  ///< BVH stores no unit; centimetres unless told
 };
 
+/// The extension of a path's file name, lower case, without the dot ("c3d"; "" when none).
+std::string file_extension(const std::string& path);
 /// Reads any supported file, chosen by extension (.c3d .csv .tsv .bvh) or content.
 Take read_take(const std::string& path, const ReadOptions& opt = {});
 /// Writes .c3d or .csv (Motive 1.23) by extension.

@@ -11,14 +11,15 @@
 
 namespace ft {
 
-namespace {
-std::string extension(const std::string& path) {
+std::string file_extension(const std::string& path) {
   const auto dot = path.rfind('.');
   if (dot == std::string::npos || path.find('/', dot) != std::string::npos) return "";
   std::string e = path.substr(dot + 1);
   for (auto& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return e;
 }
+
+namespace {
 
 std::string sniff(const std::string& path) {
   check_input_file(path, UINT64_MAX, "a take");
@@ -36,7 +37,7 @@ std::string sniff(const std::string& path) {
 }  // namespace
 
 Take read_take(const std::string& path, const ReadOptions& opt) {
-  std::string ext = extension(path);
+  std::string ext = file_extension(path);
   if (ext != "c3d" && ext != "csv" && ext != "tsv" && ext != "bvh") ext = sniff(path);
   Take t;
   if (ext == "c3d") t = read_c3d(path);
@@ -67,7 +68,7 @@ Take read_take(const std::string& path, const ReadOptions& opt) {
 }
 
 void write_take(const std::string& path, const Take& take) {
-  const std::string ext = extension(path);
+  const std::string ext = file_extension(path);
   if (ext == "c3d") write_c3d(path, take);
   else if (ext == "csv") write_motive_csv(path, take);
   else fail_file(path, "cannot write this format: use .c3d or .csv (Motive 1.23); BVH comes from 'synth' and 'solve'");

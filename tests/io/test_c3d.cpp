@@ -301,8 +301,12 @@ TEST(SparseTracks, ReadersStoreOnlyTheSpanAMarkerWasSeen) {
     for (size_t f = 0; f < t.frames; ++f) {
       ASSERT_EQ(finite(ra[f]), finite(a.p[f])) << ext << " frame " << f;
       ASSERT_EQ(finite(rb[f]), finite(b.p[f])) << ext << " frame " << f;
-      if (finite(a.p[f])) ASSERT_LT((ra[f] - a.p[f]).norm(), 1e-6) << ext << " frame " << f;
-      if (finite(b.p[f])) ASSERT_LT((rb[f] - b.p[f]).norm(), 1e-6) << ext << " frame " << f;
+      if (finite(a.p[f])) {
+        ASSERT_LT((ra[f] - a.p[f]).norm(), 1e-6) << ext << " frame " << f;
+      }
+      if (finite(b.p[f])) {
+        ASSERT_LT((rb[f] - b.p[f]).norm(), 1e-6) << ext << " frame " << f;
+      }
     }
   }
 }
