@@ -237,6 +237,49 @@ struct Tracker::Impl {
   void pose_from(const V15& x, std::array<Eigen::Vector3f, 15>& j) const noexcept { nets->pose_from(x, j, scale); }
   void centres_from(const V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept { nets->centres_from(x, c, scale); }
 
+  // One frame's working state, passed from stage to stage (on the stack: nothing allocated).
+  struct Work {
+    int nc = 0;                                    // candidates (cand, cand_index)
+    std::array<int, 5> cand_of{-1, -1, -1, -1, -1};  // candidate per track
+    std::array<float, 5> cont_conf{};              // continuity's confidence per track
+    bool alive[5] = {};
+    int n_alive = 0;
+    bool used_c[kMaxCandidates] = {};
+    int8_t spare_of[kMaxCandidates];  // the spare of last frame a candidate continues, or -1
+    uint8_t jumped = 0;        // tracks whose marker moved further than 0.4 x the gate since last seen
+    LabelStep step;            // what this frame tells the label filter
+    int matched = 0;           // tracks with a marker
+    uint8_t refilled_now = 0;  // tracks taken up anew this frame
+    bool observed = false;     // all five tracks have a marker and the labeller spoke
+    Labels lab;
+    std::array<int, 5> lab_finger_of_track{};
+    V15 lab_x;
+    uint8_t doubted = 0, newcomer = 0;
+    std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
+    std::array<int, 5> track_of_finger{};
+    std::array<Eigen::Vector3f, 5> tips;  // hand frame, finger order
+  };
+  // The stages of a frame, in order (Tracker::run).
+  bool hand_frame(const FrameInput& in, FrameOutput& out) noexcept;
+  void find_candidates(const FrameInput& in, Work& w) noexcept;
+  void continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void take_up_dead_tracks(Work& w) noexcept;
+  void observe(Work& w) noexcept;
+  void doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void swap_evidence(const FrameInput& in, Work& w) noexcept;
+  void remember_spares(const FrameInput& in, Work& w) noexcept;
+  void decide_labels(int forced_perm, Work& w, FrameOutput& out) noexcept;
+  bool tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void pose_and_world(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  // Seconds since track k last had a marker (frames at 240 Hz when the caller gives no times).
+  double unseen(const FrameInput& in, int k) const noexcept {
+    const double dt = in.time - seen_time[k];
+    return dt >= 0 && dt < 1e6 ? dt : tip_age[k] / 240.0;
+  }
+  // Candidate c as the caller gave it (world frame).
+  Eigen::Vector3f world_of(const FrameInput& in, int c) const noexcept {
+    return Eigen::Vector3f(in.markers[3 * cand_index[c]], in.markers[3 * cand_index[c] + 1], in.markers[3 * cand_index[c] + 2]);
+  }
   bool plausible(const std::array<Eigen::Vector3f, 15>& j) const noexcept {
     for (const auto& p : j)
       if (!p.allFinite() || p.norm() > 1.6f * scale) return false;
@@ -381,16 +424,10 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in,
 void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, out); }
 const LabelStep& Tracker::last_label_step() const noexcept { return impl_->last_step; }
 
-void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept {
-  auto& m = *impl_;
-  m.last_step = LabelStep{};
+// 1. The hand frame from the rigid body; false (the output says not initialised) when there is none.
+bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept {
+  auto& m = *this;
   const auto& cfg = m.cfg;
-  out.flags = 0;
-  out.finger_flags.fill(0);
-  out.marker_of_finger.fill(-1);
-  out.confidence.fill(0);
-  out.has_centres = m.nets->has_centres;
-
   // 1. The hand frame from the rigid body (held for a while when it is lost).
   if (in.body_valid && in.world_T_body.q.coeffs().allFinite() && finite(in.world_T_body.t)) {
     if (m.have_body && (in.world_T_body.t - m.last_body_t).norm() > cfg.body_jump) out.flags |= kFlagBodyJump;
@@ -407,107 +444,106 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     for (auto& j : out.joints) j = o.cast<float>();
     out.centres = out.joints;
     out.flags |= kFlagNotInitialised;
-    return;
+    return false;
   }
+  return true;
+}
+
+// 2. The markers that may be fingertips, in the hand frame (right-handed).
+void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
+  auto& m = *this;
+  const auto& cfg = m.cfg;
   const Pose hand_T_world = m.world_T_hand.inverse();
   const float s = m.scale;
-
-  // 2. Fingertip candidates: markers in the hand frame at a fingertip's distance.
-  int nc = 0;
-  for (int i = 0; i < in.marker_count && nc < kMaxCandidates; ++i) {
+  // Markers in the hand frame at a fingertip's distance.
+  for (int i = 0; i < in.marker_count && w.nc < kMaxCandidates; ++i) {
     const Vec3 p(in.markers[3 * i], in.markers[3 * i + 1], in.markers[3 * i + 2]);
     if (!finite(p)) continue;
     const Vec3 ph = mirror_if(hand_T_world * p, cfg.side == Side::Left);
     const double r = ph.norm();
     if (r < 0.25 * s || r > 1.6 * s) continue;  // rigid-body markers, the other hand, stray reflections
-    m.cand[nc] = ph.cast<float>();
-    m.cand_index[nc] = i;
-    ++nc;
+    m.cand[w.nc] = ph.cast<float>();
+    m.cand_index[w.nc] = i;
+    ++w.nc;
   }
+}
 
+// 3a. Each live track keeps its marker by continuity.
+void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
+  auto& m = *this;
+  const auto& cfg = m.cfg;
   // 3. Which candidate is which finger. Each of the five tracks keeps its marker by continuity
   // (no finger in it); the labeller's evidence and the track history then decide, through the
   // label filter, which track is which finger (label_filter.h).
   const float gate = static_cast<float>(cfg.continuity_gate);
-  // Seconds since track k last had a marker (frames at 240 Hz when the caller gives no times).
-  auto unseen = [&](int k) {
-    const double dt = in.time - m.seen_time[k];
-    return dt >= 0 && dt < 1e6 ? dt : m.tip_age[k] / 240.0;
-  };
-  std::array<int, 5> cand_of{-1, -1, -1, -1, -1};  // candidate per track
-  std::array<float, 5> cont_conf{};
-  bool alive[5];
-  int n_alive = 0;
-  for (int k = 0; k < 5; ++k) n_alive += (alive[k] = m.tip_age[k] <= cfg.hold_frames);
-  if (nc > 5) out.flags |= kFlagExtraCandidates;
-  bool used_c[kMaxCandidates] = {};
-  int8_t spare_of[kMaxCandidates];  // the spare of last frame a candidate continues, or -1
-  std::fill(spare_of, spare_of + nc, int8_t{-1});
-  auto world_of = [&](int c) { return Eigen::Vector3f(in.markers[3 * m.cand_index[c]], in.markers[3 * m.cand_index[c] + 1], in.markers[3 * m.cand_index[c] + 2]); };
-  uint8_t jumped = 0;  // tracks whose marker moved further than 0.4 x the gate since last seen
-  if (n_alive > 0) {
+  for (int k = 0; k < 5; ++k) w.n_alive += (w.alive[k] = m.tip_age[k] <= cfg.hold_frames);
+  if (w.nc > 5) out.flags |= kFlagExtraCandidates;
+  std::fill(w.spare_of, w.spare_of + w.nc, int8_t{-1});
+  if (w.n_alive > 0) {
     // Continuity: each track takes the nearest candidate within a gate that widens while it
     // is unseen (closest pairs first); a track with none is held, a ghost stays unused.
     // The gate widens with the time unseen at a fast fingertip's speed in the hand (0.2 m/s),
     // up to 8 cm: the same at any frame rate.
     std::array<float, 5 * kMaxCandidates> dist;
     for (int k = 0; k < 5; ++k) {
-      const float g = std::min(gate + 0.2f * static_cast<float>(unseen(k)), 0.08f);
-      for (int c = 0; c < nc; ++c) dist[static_cast<size_t>(k * nc + c)] = alive[k] ? (m.cand[c] - m.tip[k]).norm() / g : 2.0f;
+      const float g = std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f);
+      for (int c = 0; c < w.nc; ++c) dist[static_cast<size_t>(k * w.nc + c)] = w.alive[k] ? (m.cand[c] - m.tip[k]).norm() / g : 2.0f;
     }
     // A marker that continues one nobody took last frame is not the tip of a track that had a
     // marker of its own beside it (a tip is in one place): those tracks do not take it.
     for (int q = 0; q < (cfg.ghost_memory ? m.n_spare : 0); ++q) {
       int bc = -1;
       float bd = Impl::kSpareGate;
-      for (int c = 0; c < nc; ++c) {
-        const float d = std::min((m.cand[c] - m.spare_h[q]).norm(), (world_of(c) - m.spare_w[q]).norm());
+      for (int c = 0; c < w.nc; ++c) {
+        const float d = std::min((m.cand[c] - m.spare_h[q]).norm(), (world_of(in, c) - m.spare_w[q]).norm());
         if (d < bd) bd = d, bc = c;
       }
       if (bc < 0) continue;
-      spare_of[bc] = static_cast<int8_t>(q);
+      w.spare_of[bc] = static_cast<int8_t>(q);
       for (int k = 0; k < 5; ++k)
-        if ((m.spare_not_of[q] >> k & 1) && bd < (m.cand[bc] - m.tip[k]).norm()) dist[static_cast<size_t>(k * nc + bc)] = 2.0f;
+        if ((m.spare_not_of[q] >> k & 1) && bd < (m.cand[bc] - m.tip[k]).norm()) dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f;
     }
     bool done_k[5] = {};
     for (int it = 0; it < 5; ++it) {
       float best = 1.0f;
       int bk = -1, bc = -1;
       for (int k = 0; k < 5; ++k)
-        for (int c = 0; c < nc; ++c)
-          if (!done_k[k] && !used_c[c] && dist[static_cast<size_t>(k * nc + c)] < best) best = dist[static_cast<size_t>(k * nc + c)], bk = k, bc = c;
+        for (int c = 0; c < w.nc; ++c)
+          if (!done_k[k] && !w.used_c[c] && dist[static_cast<size_t>(k * w.nc + c)] < best) best = dist[static_cast<size_t>(k * w.nc + c)], bk = k, bc = c;
       if (bk < 0) break;
-      done_k[bk] = used_c[bc] = true;
-      cand_of[bk] = bc;
-      cont_conf[bk] = 1.0f - 0.5f * best;
-      if (best > 0.4f) jumped |= static_cast<uint8_t>(1u << bk);  // a long step: doubted as a newcomer
+      done_k[bk] = w.used_c[bc] = true;
+      w.cand_of[bk] = bc;
+      w.cont_conf[bk] = 1.0f - 0.5f * best;
+      if (best > 0.4f) w.jumped |= static_cast<uint8_t>(1u << bk);  // a long step: doubted as a newcomer
     }
   }
-  LabelStep step;
+}
+
+// 3b. Dead tracks take up the candidates nobody claimed: the subset the labeller is surest of.
+void Tracker::Impl::take_up_dead_tracks(Work& w) noexcept {
+  auto& m = *this;
   // Dead tracks are taken up anew from the candidates nobody claimed: those the labeller is
   // surest of, with the live tracks' markers (at most 8 candidates considered).
-  int matched = 0;
-  for (int k = 0; k < 5; ++k) matched += cand_of[k] >= 0;
-  uint8_t refilled_now = 0;
-  if (n_alive < 5) {
+  for (int k = 0; k < 5; ++k) w.matched += w.cand_of[k] >= 0;
+  if (w.n_alive < 5) {
     int un[kMaxCandidates];
     int nu = 0;
-    for (int c = 0; c < nc; ++c)
-      if (!used_c[c]) un[nu++] = c;
-    const int missing = 5 - matched;
+    for (int c = 0; c < w.nc; ++c)
+      if (!w.used_c[c]) un[nu++] = c;
+    const int missing = 5 - w.matched;
     nu = std::min(nu, 8);
     if (missing > 0 && nu >= missing) {
       std::array<int, 5> slots{}, missing_track{};
       int ns = 0, nm = 0;
       for (int k = 0; k < 5; ++k) {
-        if (cand_of[k] >= 0) slots[ns++] = cand_of[k];
+        if (w.cand_of[k] >= 0) slots[ns++] = w.cand_of[k];
         else missing_track[nm++] = k;
       }
       std::array<int, 5> comb{}, trial = slots, best = slots;
       for (int k = 0; k < missing; ++k) comb[k] = k;
       float best_conf = -1;
       for (;;) {
-        for (int k = 0; k < missing; ++k) trial[matched + k] = un[comb[k]];
+        for (int k = 0; k < missing; ++k) trial[w.matched + k] = un[comb[k]];
         std::array<Eigen::Vector3f, 5> c;
         for (int k = 0; k < 5; ++k) c[k] = m.cand[trial[k]];
         float raw[25];
@@ -524,35 +560,43 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
       }
       for (int k = 0; k < missing; ++k) {
         const int t = missing_track[k];
-        cand_of[t] = best[matched + k];
-        cont_conf[t] = 0;
-        refilled_now |= static_cast<uint8_t>(1u << t);
+        w.cand_of[t] = best[w.matched + k];
+        w.cont_conf[t] = 0;
+        w.refilled_now |= static_cast<uint8_t>(1u << t);
       }
-      matched = 5;
+      w.matched = 5;
     }
   }
+}
+
+// 3c. The labeller's evidence, when all five tracks have a marker.
+void Tracker::Impl::observe(Work& w) noexcept {
+  auto& m = *this;
   // The labeller's evidence, when all five tracks have a marker. (With a hidden tip at its held
   // position the labeller's view of the others is skewed: measured on the hard cases, such
   // partial evidence did slightly worse than none.)
-  std::array<int, 5> lab_finger_of_track{};
-  V15 lab_x;
-  bool observed = matched == 5;
-  Labels lab;
-  if (observed) {
+  w.observed = w.matched == 5;
+  if (w.observed) {
     std::array<Eigen::Vector3f, 5> slots;
-    for (int k = 0; k < 5; ++k) slots[k] = m.cand[cand_of[k]];
+    for (int k = 0; k < 5; ++k) slots[k] = m.cand[w.cand_of[k]];
     float raw[25];
-    Impl::features(slots, m.scale, lab_x);
-    m.labeller_from(lab_x, raw);
-    lab = decode_labels(m.nets->kind, raw);
+    Impl::features(slots, m.scale, w.lab_x);
+    m.labeller_from(w.lab_x, raw);
+    w.lab = decode_labels(m.nets->kind, raw);
     if (m.nets->kind == LabellerKind::Assignment) {
-      assignment_costs(raw, step.cost);
+      assignment_costs(raw, w.step.cost);
     } else {
       for (int k = 0; k < 5; ++k)
-        for (int f = 0; f < 5; ++f) step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
+        for (int f = 0; f < 5; ++f) w.step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
     }
-    lab_finger_of_track = lab.finger_of_slot;
+    w.lab_finger_of_track = w.lab.finger_of_slot;
   }
+}
+
+// 3d. Newcomers that would change the labeller's mind about the tracks seen all along stay out.
+void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
+  auto& m = *this;
+  const auto& cfg = m.cfg;
   // A marker a track takes anew (after being unseen, taken up anew, or after a long step) is
   // unvetted until a frame with all five shows that the labeller keeps its mind about the tracks
   // seen all along. One that makes it change its mind about them is more likely a ghost than
@@ -561,35 +605,34 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   // the tracks beside it shifted by one finger until it went.) It depends only on the tracks
   // and the labeller, never on the labels, so a second pass with other labels
   // (process_labelled) keeps the same tracks.
-  uint8_t doubted = 0, newcomer = 0;
   for (int k = 0; k < 5; ++k) {
-    if (cand_of[k] < 0) continue;
+    if (w.cand_of[k] < 0) continue;
     // A marker that was a spare last frame is not the one the track had.
-    if (m.tip_age[k] > 0 || ((refilled_now | jumped) >> k & 1) || spare_of[cand_of[k]] >= 0) newcomer |= static_cast<uint8_t>(1u << k);
+    if (m.tip_age[k] > 0 || ((w.refilled_now | w.jumped) >> k & 1) || w.spare_of[w.cand_of[k]] >= 0) w.newcomer |= static_cast<uint8_t>(1u << k);
   }
-  m.unvetted |= newcomer;
-  if (observed && cfg.doubt_newcomer_s > 0 && m.unvetted) {
+  m.unvetted |= w.newcomer;
+  if (w.observed && cfg.doubt_newcomer_s > 0 && m.unvetted) {
     bool conflict = false;
     for (int k = 0; k < 5; ++k)
-      if (!(m.unvetted >> k & 1) && (m.intact >> k & 1) && m.lab_ref_n[k] >= 3 && lab_finger_of_track[k] != m.lab_ref[k]) conflict = true;
+      if (!(m.unvetted >> k & 1) && (m.intact >> k & 1) && m.lab_ref_n[k] >= 3 && w.lab_finger_of_track[k] != m.lab_ref[k]) conflict = true;
     for (int k = 0; k < 5 && conflict; ++k) {
       if (!(m.unvetted >> k & 1)) continue;
       if (m.doubt_frames[k] == 0) m.doubt_since[k] = in.time;
       if (Impl::elapsed(in.time, m.doubt_since[k], m.doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;  // the labeller may be right after all
       ++m.doubt_frames[k];
-      doubted |= static_cast<uint8_t>(1u << k);
-      cand_of[k] = -1;
-      --matched;
+      w.doubted |= static_cast<uint8_t>(1u << k);
+      w.cand_of[k] = -1;
+      --w.matched;
     }
-    if (doubted) observed = false;
+    if (w.doubted) w.observed = false;
   }
-  if (observed) m.unvetted = 0;  // vetted (or doubted long enough)
+  if (w.observed) m.unvetted = 0;  // vetted (or doubted long enough)
   for (int k = 0; k < 5; ++k) {
     // A track that loses its marker (not to doubt) starts afresh with the next one.
-    if (cand_of[k] < 0 && !(doubted >> k & 1)) m.unvetted &= static_cast<uint8_t>(~(1u << k));
+    if (w.cand_of[k] < 0 && !(w.doubted >> k & 1)) m.unvetted &= static_cast<uint8_t>(~(1u << k));
     if (!(m.unvetted >> k & 1)) m.doubt_frames[k] = 0;
     // How long each track has had a vetted marker without a break (for the ghost memory).
-    if (cand_of[k] >= 0 && !(m.unvetted >> k & 1)) {
+    if (w.cand_of[k] >= 0 && !(m.unvetted >> k & 1)) {
       if (m.steady_frames[k] == 0) m.steady_since[k] = in.time;
       ++m.steady_frames[k];
     } else {
@@ -597,26 +640,32 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     }
   }
   for (int k = 0; k < 5; ++k)
-    if (refilled_now >> k & 1 && cand_of[k] >= 0) {
+    if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) {
       m.pending_refill |= static_cast<uint8_t>(1u << k);
       m.settle_until[k] = in.time + cfg.labels.settle_s;
     }
-  if (observed) {
-    step.observed = true;
-    step.refilled = m.pending_refill;
+  if (w.observed) {
+    w.step.observed = true;
+    w.step.refilled = m.pending_refill;
     m.pending_refill = 0;
     for (int k = 0; k < 5; ++k) {
-      const bool same = lab_finger_of_track[k] == m.lab_ref[k] && !(newcomer >> k & 1);
+      const bool same = w.lab_finger_of_track[k] == m.lab_ref[k] && !(w.newcomer >> k & 1);
       m.lab_ref_n[k] = same ? std::min(m.lab_ref_n[k] + 1, 1000) : 1;
-      m.lab_ref[k] = static_cast<int8_t>(lab_finger_of_track[k]);
+      m.lab_ref[k] = static_cast<int8_t>(w.lab_finger_of_track[k]);
     }
     m.intact = 0x1f;
     for (int k = 0; k < 5; ++k)
-      if (cand_of[k] >= 0 && lab.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
+      if (w.cand_of[k] >= 0 && w.lab.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
   } else {
     for (int k = 0; k < 5; ++k)
-      if (cand_of[k] < 0) m.intact &= static_cast<uint8_t>(~(1u << k));
+      if (w.cand_of[k] < 0) m.intact &= static_cast<uint8_t>(~(1u << k));
   }
+}
+
+// 3e. How plausible it is that two tracks traded their markers, for the label filter.
+void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
+  auto& m = *this;
+  const auto& cfg = m.cfg;
   // How plausible it is that continuity took one track's marker for another's and the other's
   // for the one: the cost of the exchanged pairing over the chosen one, in a motion model of sd
   // 3 mm + 0.15 m/s x the time unseen (up to 3 cm). Two tracks that both have a marker now may
@@ -625,27 +674,32 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   // back one by one). Not at every frame of an occlusion: swaps compounding frame after frame
   // rotated labels with no evidence at all.
   auto assoc = [&](int k, int c) {
-    const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(k)), 0.03f);
+    const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(in, k)), 0.03f);
     return (m.cand[c] - m.tip[k]).squaredNorm() / (2 * sd * sd);
   };
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
-    const int a = cand_of[i], b = cand_of[j];
-    if (!alive[i] || !alive[j] || (a < 0 && b < 0)) continue;
+    const int a = w.cand_of[i], b = w.cand_of[j];
+    if (!w.alive[i] || !w.alive[j] || (a < 0 && b < 0)) continue;
     float d;
     if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
     else if (a >= 0 && m.tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
     else if (b >= 0 && m.tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
     else continue;
     // A swap this implausible never beats the other transitions: left out (it costs time).
-    if (d < 50) step.swap[q] = std::max(d, 0.0f);
+    if (d < 50) w.step.swap[q] = std::max(d, 0.0f);
   }
   // Tracks taken up anew are still settling: their labels trade cheaply while evidence gathers.
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
-    if (alive[i] && alive[j] && (in.time < m.settle_until[i] || in.time < m.settle_until[j]))
-      step.swap[q] = std::min(step.swap[q], cfg.labels.settle_swap);
+    if (w.alive[i] && w.alive[j] && (in.time < m.settle_until[i] || in.time < m.settle_until[j]))
+      w.step.swap[q] = std::min(w.step.swap[q], cfg.labels.settle_swap);
   }
+}
+
+// 3f. The markers no track took, for the next frame's ghost test.
+void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
+  auto& m = *this;
   // The spares for the next frame: what no track took now, with the tracks that had a marker
   // beside it. Only a marker the track had held, vetted, for kSpareProof before the spare
   // appeared speaks against it: a ghost that filled an occluded tip's place says nothing of the
@@ -654,19 +708,19 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     uint8_t fresh = 0;
     std::array<double, 5> steady{};
     for (int k = 0; k < 5; ++k) {
-      steady[k] = cand_of[k] >= 0 && m.steady_frames[k] > 0 ? Impl::elapsed(in.time, m.steady_since[k], m.steady_frames[k]) : -1.0;
-      if (refilled_now >> k & 1 && cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
+      steady[k] = w.cand_of[k] >= 0 && m.steady_frames[k] > 0 ? Impl::elapsed(in.time, m.steady_since[k], m.steady_frames[k]) : -1.0;
+      if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
     }
     bool taken[kMaxCandidates] = {};
     for (int k = 0; k < 5; ++k)
-      if (cand_of[k] >= 0) taken[cand_of[k]] = true;
+      if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
     const auto prev_not_of = m.spare_not_of;
     const auto prev_born = m.spare_born;
     const auto prev_frames = m.spare_frames;
     int n = 0;
-    for (int c = 0; c < nc && n < Impl::kSpares; ++c) {
+    for (int c = 0; c < w.nc && n < Impl::kSpares; ++c) {
       if (taken[c]) continue;
-      const int q = spare_of[c];
+      const int q = w.spare_of[c];
       uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh) : uint8_t{0};
       m.spare_born[n] = q >= 0 ? prev_born[q] : in.time;
       m.spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
@@ -674,49 +728,55 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
       for (int k = 0; k < 5; ++k)
         if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof) not_of |= static_cast<uint8_t>(1u << k);
       m.spare_h[n] = m.cand[c];
-      m.spare_w[n] = world_of(c);
+      m.spare_w[n] = world_of(in, c);
       m.spare_not_of[n] = not_of;
       ++n;
     }
     m.n_spare = n;
   }
-  m.last_step = step;
+}
+
+// 3g. Which track is which finger: the label filter (or the labels given), and the confidences.
+void Tracker::Impl::decide_labels(int forced_perm, Work& w, FrameOutput& out) noexcept {
+  auto& m = *this;
+  m.last_step = w.step;
   if (forced_perm >= 0 && forced_perm < kPerms) {
     const auto& perm = permutations()[forced_perm];
     for (int k = 0; k < 5; ++k) m.finger_of_track[k] = perm[k];
-  } else if (n_alive > 0 || observed) {
-    const auto& perm = permutations()[m.filter.update(step)];
+  } else if (w.n_alive > 0 || w.observed) {
+    const auto& perm = permutations()[m.filter.update(w.step)];
     for (int k = 0; k < 5; ++k) m.finger_of_track[k] = perm[k];
   }
-  std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
-  std::array<int, 5> track_of_finger{};
   bool differs = false;
   for (int k = 0; k < 5; ++k) {
     const int f = m.finger_of_track[k];
-    track_of_finger[f] = k;
-    chosen[f] = cand_of[k];
-    const bool seen = observed && cand_of[k] >= 0;
-    differs = differs || (seen && f != lab_finger_of_track[k]);
+    w.track_of_finger[f] = k;
+    w.chosen[f] = w.cand_of[k];
+    const bool seen = w.observed && w.cand_of[k] >= 0;
+    differs = differs || (seen && f != w.lab_finger_of_track[k]);
     // What the labeller says of the finger the track is given (its probability; for codes,
     // 1 - the distance to the code in half spacings), else the continuity's confidence.
-    out.confidence[f] = !seen ? cont_conf[k]
-                        : m.nets->kind == LabellerKind::Assignment ? std::exp(-step.cost[k][f])
-                                                             : std::clamp(1.0f - step.cost[k][f], 0.0f, 1.0f);
+    out.confidence[f] = !seen ? w.cont_conf[k]
+                        : m.nets->kind == LabellerKind::Assignment ? std::exp(-w.step.cost[k][f])
+                                                             : std::clamp(1.0f - w.step.cost[k][f], 0.0f, 1.0f);
   }
   if (differs) out.flags |= kFlagFromHistory;
   // The evidence so far does not decide (live only: offline, the caller flags what the whole take leaves ambiguous).
-  if (forced_perm < 0 && observed && m.filter.margin() < 1.0f) out.flags |= kFlagLowConfidence;
+  if (forced_perm < 0 && w.observed && m.filter.margin() < 1.0f) out.flags |= kFlagLowConfidence;
+}
 
+// 4. The tips in finger order, observed or held; false (not initialised) while a finger was never seen.
+bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
+  auto& m = *this;
   // 4. Tips in finger order: observed, or held from their last state.
-  std::array<Eigen::Vector3f, 5> tips;
   bool any_unknown = false;
   for (int f = 0; f < 5; ++f) {
-    const int k = track_of_finger[f];
-    if (chosen[f] >= 0) {
-      tips[f] = m.cand[chosen[f]];
-      out.marker_of_finger[f] = m.cand_index[chosen[f]];
-    } else if (alive[k] || (doubted >> k & 1)) {
-      tips[f] = m.tip[k];
+    const int k = w.track_of_finger[f];
+    if (w.chosen[f] >= 0) {
+      w.tips[f] = m.cand[w.chosen[f]];
+      out.marker_of_finger[f] = m.cand_index[w.chosen[f]];
+    } else if (w.alive[k] || (w.doubted >> k & 1)) {
+      w.tips[f] = m.tip[k];
       out.finger_flags[f] |= kFlagTipOccluded;
       out.flags |= kFlagTipOccluded;
     } else {
@@ -729,11 +789,11 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     for (auto& j : out.joints) j = o.cast<float>();
     out.centres = out.joints;
     out.flags |= kFlagNotInitialised;
-    return;
+    return false;
   }
-  if (m.adaptive && chosen[0] >= 0 && chosen[1] >= 0 && chosen[2] >= 0 && chosen[3] >= 0 && chosen[4] >= 0) {
+  if (m.adaptive && w.chosen[0] >= 0 && w.chosen[1] >= 0 && w.chosen[2] >= 0 && w.chosen[3] >= 0 && w.chosen[4] >= 0) {
     float rmax = 0;
-    for (const auto& t : tips) rmax = std::max(rmax, t.norm());
+    for (const auto& t : w.tips) rmax = std::max(rmax, t.norm());
     // Times that do not increase (a caller that passes none) sample every frame.
     if (!(in.time > m.last_radius_time) || in.time - m.last_radius_time >= Impl::kScaleSamplePeriod * 0.999) {
       m.observe_radius(rmax);
@@ -741,8 +801,8 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     }
   }
   for (int k = 0; k < 5; ++k) {
-    if (cand_of[k] >= 0) {
-      m.tip[k] = m.cand[cand_of[k]];
+    if (w.cand_of[k] >= 0) {
+      m.tip[k] = m.cand[w.cand_of[k]];
       m.tip_age[k] = 0;
       m.seen_time[k] = in.time;
     } else {
@@ -750,20 +810,28 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
     }
   }
 
+  return true;
+}
+
+// 5. The pose estimator, the joint centres and the filter, then back to the world.
+void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
+  auto& m = *this;
+  const auto& cfg = m.cfg;
+  const float s = m.scale;
   // 5. The pose estimator (and the joint centres); implausible outputs are replaced by the last good ones.
   std::array<Eigen::Vector3f, 15> j;
   std::array<Eigen::Vector3f, 20> c;
   V15 x;
-  if (observed) {
+  if (w.observed) {
     // The labeller's features, reordered by finger: no second transform.
-    for (int k = 0; k < 5; ++k) x.segment<3>(3 * m.finger_of_track[k]) = lab_x.segment<3>(3 * k);
+    for (int k = 0; k < 5; ++k) x.segment<3>(3 * m.finger_of_track[k]) = w.lab_x.segment<3>(3 * k);
   } else {
-    Impl::features(tips, m.scale, x);
+    Impl::features(w.tips, m.scale, x);
   }
   m.pose_from(x, j);
   if (m.nets->has_centres) m.centres_from(x, c);
   bool in_range = true;
-  for (const auto& t : tips) in_range = in_range && t.norm() < 1.4f * s && t.norm() > 0.3f * s;
+  for (const auto& t : w.tips) in_range = in_range && t.norm() < 1.4f * s && t.norm() > 0.3f * s;
   if (!in_range || !m.plausible(j)) {
     out.flags |= kFlagOutOfRange;
     if (m.have_joints) {
@@ -801,12 +869,35 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   for (int k = 0; k < 15; ++k) out.joints[pj[k]] = to_world(j[k]);
   for (int f = 0; f < 5; ++f) {
     const int ji = joint_index(f, kTipLevel);
-    out.joints[ji] = chosen[f] >= 0 ? Eigen::Vector3f(in.markers[3 * m.cand_index[chosen[f]]], in.markers[3 * m.cand_index[chosen[f]] + 1],
-                                                      in.markers[3 * m.cand_index[chosen[f]] + 2])
-                                    : to_world(tips[f]);
+    out.joints[ji] = w.chosen[f] >= 0 ? Eigen::Vector3f(in.markers[3 * m.cand_index[w.chosen[f]]], in.markers[3 * m.cand_index[w.chosen[f]] + 1],
+                                                      in.markers[3 * m.cand_index[w.chosen[f]] + 2])
+                                    : to_world(w.tips[f]);
   }
   if (m.nets->has_centres)
     for (int k = 0; k < 20; ++k) out.centres[k] = to_world(c[k]);
+}
+
+void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept {
+  auto& m = *impl_;
+  m.last_step = LabelStep{};
+  out.flags = 0;
+  out.finger_flags.fill(0);
+  out.marker_of_finger.fill(-1);
+  out.confidence.fill(0);
+  out.has_centres = m.nets->has_centres;
+
+  Impl::Work w;
+  if (!m.hand_frame(in, out)) return;
+  m.find_candidates(in, w);
+  m.continue_tracks(in, w, out);
+  m.take_up_dead_tracks(w);
+  m.observe(w);
+  m.doubt_newcomers(in, w, out);
+  m.swap_evidence(in, w);
+  m.remember_spares(in, w);
+  m.decide_labels(forced_perm, w, out);
+  if (!m.tips_in_finger_order(in, w, out)) return;
+  m.pose_and_world(in, w, out);
 }
 
 }  // namespace ft
