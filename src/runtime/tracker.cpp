@@ -424,11 +424,11 @@ void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in,
 void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, out); }
 const LabelStep& Tracker::last_label_step() const noexcept { return impl_->last_step; }
 
-// 1. The hand frame from the rigid body; false (the output says not initialised) when there is none.
+// 1. The hand frame from the rigid body, held for a while when it is lost; false (the output
+// says not initialised) when there is none.
 bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept {
   auto& m = *this;
   const auto& cfg = m.cfg;
-  // 1. The hand frame from the rigid body (held for a while when it is lost).
   if (in.body_valid && in.world_T_body.q.coeffs().allFinite() && finite(in.world_T_body.t)) {
     if (m.have_body && (in.world_T_body.t - m.last_body_t).norm() > cfg.body_jump) out.flags |= kFlagBodyJump;
     m.world_T_hand = in.world_T_body * m.body_T_hand;
@@ -468,13 +468,13 @@ void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
   }
 }
 
+// 3. Which candidate is which finger, in stages 3a-3g. Each of the five tracks keeps its marker
+// by continuity (no finger in it); the labeller's evidence and the track history then decide,
+// through the label filter, which track is which finger (label_filter.h).
 // 3a. Each live track keeps its marker by continuity.
 void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
   auto& m = *this;
   const auto& cfg = m.cfg;
-  // 3. Which candidate is which finger. Each of the five tracks keeps its marker by continuity
-  // (no finger in it); the labeller's evidence and the track history then decide, through the
-  // label filter, which track is which finger (label_filter.h).
   const float gate = static_cast<float>(cfg.continuity_gate);
   for (int k = 0; k < 5; ++k) w.n_alive += (w.alive[k] = m.tip_age[k] <= cfg.hold_frames);
   if (w.nc > 5) out.flags |= kFlagExtraCandidates;
@@ -569,12 +569,11 @@ void Tracker::Impl::take_up_dead_tracks(Work& w) noexcept {
   }
 }
 
-// 3c. The labeller's evidence, when all five tracks have a marker.
+// 3c. The labeller's evidence, when all five tracks have a marker. (With a hidden tip at its held
+// position the labeller's view of the others is skewed: measured on the hard cases, such partial
+// evidence did slightly worse than none.)
 void Tracker::Impl::observe(Work& w) noexcept {
   auto& m = *this;
-  // The labeller's evidence, when all five tracks have a marker. (With a hidden tip at its held
-  // position the labeller's view of the others is skewed: measured on the hard cases, such
-  // partial evidence did slightly worse than none.)
   w.observed = w.matched == 5;
   if (w.observed) {
     std::array<Eigen::Vector3f, 5> slots;
@@ -704,36 +703,34 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
   // beside it. Only a marker the track had held, vetted, for kSpareProof before the spare
   // appeared speaks against it: a ghost that filled an occluded tip's place says nothing of the
   // tip that comes back beside it. A track taken up anew starts without its old exclusions.
-  {
-    uint8_t fresh = 0;
-    std::array<double, 5> steady{};
-    for (int k = 0; k < 5; ++k) {
-      steady[k] = w.cand_of[k] >= 0 && m.steady_frames[k] > 0 ? Impl::elapsed(in.time, m.steady_since[k], m.steady_frames[k]) : -1.0;
-      if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
-    }
-    bool taken[kMaxCandidates] = {};
-    for (int k = 0; k < 5; ++k)
-      if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
-    const auto prev_not_of = m.spare_not_of;
-    const auto prev_born = m.spare_born;
-    const auto prev_frames = m.spare_frames;
-    int n = 0;
-    for (int c = 0; c < w.nc && n < Impl::kSpares; ++c) {
-      if (taken[c]) continue;
-      const int q = w.spare_of[c];
-      uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh) : uint8_t{0};
-      m.spare_born[n] = q >= 0 ? prev_born[q] : in.time;
-      m.spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
-      const double age = Impl::elapsed(in.time, m.spare_born[n], m.spare_frames[n]);
-      for (int k = 0; k < 5; ++k)
-        if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof) not_of |= static_cast<uint8_t>(1u << k);
-      m.spare_h[n] = m.cand[c];
-      m.spare_w[n] = world_of(in, c);
-      m.spare_not_of[n] = not_of;
-      ++n;
-    }
-    m.n_spare = n;
+  uint8_t fresh = 0;
+  std::array<double, 5> steady{};
+  for (int k = 0; k < 5; ++k) {
+    steady[k] = w.cand_of[k] >= 0 && m.steady_frames[k] > 0 ? Impl::elapsed(in.time, m.steady_since[k], m.steady_frames[k]) : -1.0;
+    if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
   }
+  bool taken[kMaxCandidates] = {};
+  for (int k = 0; k < 5; ++k)
+    if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
+  const auto prev_not_of = m.spare_not_of;
+  const auto prev_born = m.spare_born;
+  const auto prev_frames = m.spare_frames;
+  int n = 0;
+  for (int c = 0; c < w.nc && n < Impl::kSpares; ++c) {
+    if (taken[c]) continue;
+    const int q = w.spare_of[c];
+    uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh) : uint8_t{0};
+    m.spare_born[n] = q >= 0 ? prev_born[q] : in.time;
+    m.spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
+    const double age = Impl::elapsed(in.time, m.spare_born[n], m.spare_frames[n]);
+    for (int k = 0; k < 5; ++k)
+      if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof) not_of |= static_cast<uint8_t>(1u << k);
+    m.spare_h[n] = m.cand[c];
+    m.spare_w[n] = world_of(in, c);
+    m.spare_not_of[n] = not_of;
+    ++n;
+  }
+  m.n_spare = n;
 }
 
 // 3g. Which track is which finger: the label filter (or the labels given), and the confidences.
@@ -768,7 +765,6 @@ void Tracker::Impl::decide_labels(int forced_perm, Work& w, FrameOutput& out) no
 // 4. The tips in finger order, observed or held; false (not initialised) while a finger was never seen.
 bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
   auto& m = *this;
-  // 4. Tips in finger order: observed, or held from their last state.
   bool any_unknown = false;
   for (int f = 0; f < 5; ++f) {
     const int k = w.track_of_finger[f];
@@ -813,12 +809,12 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOut
   return true;
 }
 
-// 5. The pose estimator, the joint centres and the filter, then back to the world.
+// 5. The pose estimator and the joint centres (implausible outputs replaced by the last good
+// ones), the filter, then back to the world.
 void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
   auto& m = *this;
   const auto& cfg = m.cfg;
   const float s = m.scale;
-  // 5. The pose estimator (and the joint centres); implausible outputs are replaced by the last good ones.
   std::array<Eigen::Vector3f, 15> j;
   std::array<Eigen::Vector3f, 20> c;
   V15 x;
