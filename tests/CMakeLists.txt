@@ -47,7 +47,7 @@ add_test(NAME cli.input_errors COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${
          -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_input_errors.cmake)
 set_tests_properties(cli.input_errors PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
-ft_test(test_runtime runtime/test_tracker.cpp runtime/test_solve.cpp)
+ft_test(test_runtime runtime/test_tracker.cpp runtime/test_solve.cpp runtime/test_tracker_stages.cpp)
 target_link_libraries(test_runtime PRIVATE ft_runtime)  # golden data stored: no LibTorch
 target_compile_definitions(test_runtime PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(test_runtime PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -148,6 +148,7 @@ class Tracker {
   void run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  friend struct TrackerInternals;  // the tests of each stage (tests/runtime/test_tracker_stages.cpp)
 };
 
 /// Estimates the mounting and the hand scale from frames of a flat, open hand (labelled

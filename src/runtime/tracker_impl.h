@@ -1,0 +1,275 @@
+// The real-time tracker's internals (tracker.cpp): the model's networks and a tracker's state,
+// with the stages of a frame. In a header of their own so that the stages can be tested one by
+// one (tests/runtime/test_tracker_stages.cpp); nothing outside src/runtime and its tests uses it.
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "fingertrack/label_filter.h"
+#include "fingertrack/labelling.h"
+#include "fingertrack/tracker.h"
+#include "runtime/fixed_mlp.h"
+
+namespace ft {
+
+namespace detail {
+
+inline constexpr int kMaxCandidates = 32;
+
+// One Euro filter (Casiez, Roussel & Vogel, CHI 2012) on one value.
+struct OneEuro {
+  double x = 0, dx = 0, t = -1;
+  static double alpha(double cutoff, double dt) {
+    const double tau = 1.0 / (2 * std::numbers::pi * cutoff);
+    return 1.0 / (1.0 + tau / dt);
+  }
+  double filter(double v, double time, double min_cutoff, double beta, double d_cutoff) noexcept {
+    if (t < 0 || time <= t) {
+      t = time;
+      x = v;
+      dx = 0;
+      return v;
+    }
+    const double dt = time - t;
+    t = time;
+    const double d = (v - x) / dt;
+    dx += alpha(d_cutoff, dt) * (d - dx);
+    const double cutoff = min_cutoff + beta * std::abs(dx);
+    x += alpha(cutoff, dt) * (v - x);
+    return x;
+  }
+};
+
+inline constexpr int kBatch = 64;
+struct BatchScratch {
+  Eigen::Matrix<float, 15, kBatch> x, xs;
+  Eigen::Matrix<float, kernels::kH, kBatch> h, g;
+  Eigen::Matrix<float, 5, kBatch> yc;
+  Eigen::Matrix<float, 25, kBatch> ya;
+  Eigen::Matrix<float, 45, kBatch> yp;
+  Eigen::Matrix<float, 64, kBatch> pad;  // padded output layers (up to the 60 joint-centre outputs)
+};
+
+}  // namespace detail
+
+// The model: networks checked and laid out once, never written after construction.
+struct TrackerModel::Nets {
+  LabellerKind kind = LabellerKind::Assignment;
+  kernels::FixedMlp<5> codes;
+  kernels::FixedMlp<25> assign;
+  kernels::FixedMlp<45> pose;
+  kernels::FixedMlp<60> centres;  // the 20 joint centres, when the bundle has them
+  bool has_centres = false;
+  float default_scale = 0.15f;
+
+  void labeller_from(const kernels::V15& x, float* out) const noexcept {
+    if (kind == LabellerKind::Codes) {
+      Eigen::Matrix<float, 5, 1> y;
+      codes.forward(x, y);
+      for (int i = 0; i < 5; ++i) out[i] = y[i];
+    } else {
+      Eigen::Matrix<float, 25, 1> y;
+      assign.forward(x, y);
+      for (int i = 0; i < 25; ++i) out[i] = y[i];
+    }
+  }
+  void pose_from(const kernels::V15& x, std::array<Eigen::Vector3f, 15>& j, float scale) const noexcept {
+    Eigen::Matrix<float, 45, 1> y;
+    pose.forward(x, y);
+    for (int k = 0; k < 15; ++k) j[k] = y.segment<3>(3 * k) * scale;
+  }
+  void centres_from(const kernels::V15& x, std::array<Eigen::Vector3f, 20>& c, float scale) const noexcept {
+    Eigen::Matrix<float, 60, 1> y;
+    centres.forward(x, y);
+    for (int k = 0; k < 20; ++k) c[k] = y.segment<3>(3 * k) * scale;
+  }
+};
+
+// A tracker's state: the model it runs, its configuration, and what it remembers of the frames so far.
+struct Tracker::Impl {
+  TrackerConfig cfg;
+  std::unique_ptr<detail::BatchScratch> batch = std::make_unique<detail::BatchScratch>();
+  std::shared_ptr<const TrackerModel> model;  // shared, immutable
+  const TrackerModel::Nets* nets = nullptr;   // model's, for the per-frame path
+  float scale = 0.15f, default_scale = 0.15f;
+  Pose body_T_hand;
+
+  // State.
+  bool have_body = false;
+  Pose world_T_hand;
+  Vec3 last_body_t{0, 0, 0};
+  int body_age = 0;
+  // Five tracks (continuity only) and which finger each is (the label filter's belief).
+  std::array<Eigen::Vector3f, 5> tip{};      // last position per track, hand frame (right-handed)
+  std::array<int, 5> tip_age{};              // frames since seen; > hold: dead (to be taken up anew)
+  std::array<double, 5> seen_time{};         // when each track last had a marker (s)
+  LabelFilter filter;
+  std::array<int, 5> finger_of_track{0, 1, 2, 3, 4};
+  uint8_t pending_refill = 0;                // tracks taken up anew whose labels no labeller has seen yet
+  std::array<double, 5> settle_until{};      // a track taken up anew trades labels cheaply until then (time, s)
+  LabelStep last_step;                       // what the last frame told the filter
+  // Doubt about markers a track takes again (TrackerConfig::doubt_newcomer_s): per track, the
+  // finger the labeller gave it at the last frame it saw all five, how many such frames in a
+  // row it said so, and since when (time, frames) a newcomer has been left out.
+  std::array<int8_t, 5> lab_ref{};
+  std::array<int, 5> lab_ref_n{};
+  uint8_t intact = 0;                        // tracks with a marker in every frame since that frame
+  uint8_t unvetted = 0;                      // tracks whose marker came anew and no frame has vetted yet
+  std::array<double, 5> doubt_since{};
+  std::array<int, 5> doubt_frames{};
+  std::array<double, 5> steady_since{};      // since when a track has had a vetted marker without a break
+  std::array<int, 5> steady_frames{};
+  // Time since `since` (s); from frames at 240 Hz when the caller gives no increasing times.
+  static double elapsed(double now, double since, int frames) noexcept { return now > since ? now - since : frames / 240.0; }
+  // Markers no track took last frame (ghosts, mostly), hand and world frame, and per marker the
+  // tracks that had a marker of their own while it was there: it is none of theirs.
+  static constexpr int kSpares = 8;
+  static constexpr float kSpareGate = 0.006f;  // a spare's step from frame to frame (m)
+  std::array<Eigen::Vector3f, kSpares> spare_h{}, spare_w{};
+  std::array<uint8_t, kSpares> spare_not_of{};
+  std::array<double, kSpares> spare_born{};  // when each spare appeared (s), and frames since
+  std::array<int, kSpares> spare_frames{};
+  static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
+  int n_spare = 0;
+  bool have_joints = false;
+  std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)
+  std::array<Eigen::Vector3f, 20> centres_h{};  // and joint centres
+  std::array<detail::OneEuro, 45> euro{};    // the 15 predicted joints, hand frame
+  std::array<detail::OneEuro, 60> euro_c{};  // the 20 joint centres
+  // Online hand scale (when none is given): the 95th percentile of the largest fingertip
+  // radius over the last frames with exactly five candidates (features.h's rule). Sampled at
+  // most 240 times a second, so that the window spans the same ~17 s at 1000 Hz as at 240 Hz
+  // (a short window shrinks the scale while a fist is held, and then rejects extended tips).
+  static constexpr int kScaleWindow = 4096;
+  static constexpr double kScaleSamplePeriod = 1.0 / 240.0;
+  double last_radius_time = -1e300;
+  std::array<float, kScaleWindow> radii{}, radii_sorted{};
+  int radii_n = 0, radii_pos = 0, since_update = 0;
+  bool adaptive = false;
+  void observe_radius(float r) noexcept {
+    radii[radii_pos] = r;
+    radii_pos = (radii_pos + 1) % kScaleWindow;
+    radii_n = std::min(radii_n + 1, kScaleWindow);
+    if (++since_update >= 120 && radii_n >= 240) {
+      since_update = 0;
+      std::copy(radii.begin(), radii.begin() + radii_n, radii_sorted.begin());
+      const int k = static_cast<int>(0.95 * (radii_n - 1));
+      std::nth_element(radii_sorted.begin(), radii_sorted.begin() + k, radii_sorted.begin() + radii_n);
+      scale = radii_sorted[k];
+    }
+  }
+  // Scratch, allocated with the tracker.
+  std::array<Eigen::Vector3f, detail::kMaxCandidates> cand{};
+  std::array<int, detail::kMaxCandidates> cand_index{};
+
+  // Features in float (the same transform as features.h, computed once per frame). The ten
+  // angles go through one vectorised atan2 (elevation = asin(y/r) = atan2(y, hypot(x, z))),
+  // evaluated in double so that the float features round as libm's would: libm's scalar
+  // atan2f/asinf were a third of the per-frame time.
+  static void features(const std::array<Eigen::Vector3f, 5>& c, float scale, kernels::V15& x) noexcept {
+    using A16 = Eigen::Array<double, 16, 1>;
+    A16 num = A16::Zero(), den = A16::Ones();
+    double r[5];
+    for (int s = 0; s < 5; ++s) {
+      const double px = c[s].x(), py = c[s].y(), pz = c[s].z();
+      const double h2 = px * px + pz * pz;
+      r[s] = std::sqrt(h2 + py * py);
+      num[s] = pz, den[s] = px;                      // azimuth
+      num[8 + s] = py, den[8 + s] = std::sqrt(h2);  // elevation
+    }
+    const A16 ang = atan2_vec(num, den);
+    for (int s = 0; s < 5; ++s) {
+      x[3 * s] = static_cast<float>(r[s] / scale);
+      x[3 * s + 1] = static_cast<float>(ang[s] * (1.0 / std::numbers::pi));
+      x[3 * s + 2] = static_cast<float>(ang[8 + s] * (2.0 / std::numbers::pi));
+    }
+  }
+  // atan2 on 16 lanes: Cephes' double atan (rational 4/5, relative error ~1e-16) after reducing
+  // to [0, 1] by |y|/|x| or |x|/|y| and above 0.66 by atan(a) = pi/4 + atan((a-1)/(a+1)).
+  template <class A>
+  static A atan2_vec(const A& y, const A& x) noexcept {
+    const A ax = x.abs(), ay = y.abs();
+    const A hi = ax.max(ay), lo = ax.min(ay);
+    const A a = (hi > 0.0).select(lo / hi.max(1e-300), A::Zero());
+    const auto big = a > 0.66;
+    const A t = big.select((a - 1.0) / (a + 1.0), a);
+    const A z = t * t;
+    const A p = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z - 1.228866684490136173410e2) * z -
+                6.485021904942025371773e1;
+    const A q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z + 4.853903996359136964868e2) * z +
+                1.945506571482613964425e2;
+    A r = t * (z * p / q) + t;
+    r = big.select(r + (std::numbers::pi / 4 + 0.5 * 6.123233995736765886130e-17), r);
+    r = (ay > ax).select(std::numbers::pi / 2 - r, r);
+    r = (x < 0.0).select(std::numbers::pi - r, r);
+    return (y < 0.0).select(-r, r);
+  }
+  void labeller_from(const kernels::V15& x, float* out) const noexcept { nets->labeller_from(x, out); }
+  void labeller_raw(const std::array<Eigen::Vector3f, 5>& c, float* out) const noexcept {
+    kernels::V15 x;
+    features(c, scale, x);
+    labeller_from(x, out);
+  }
+  void pose_from(const kernels::V15& x, std::array<Eigen::Vector3f, 15>& j) const noexcept { nets->pose_from(x, j, scale); }
+  void centres_from(const kernels::V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept { nets->centres_from(x, c, scale); }
+
+  // One frame's working state, passed from stage to stage (on the stack: nothing allocated).
+  struct Work {
+    int nc = 0;                                    // candidates (cand, cand_index)
+    std::array<int, 5> cand_of{-1, -1, -1, -1, -1};  // candidate per track
+    std::array<float, 5> cont_conf{};              // continuity's confidence per track
+    bool alive[5] = {};
+    int n_alive = 0;
+    bool used_c[detail::kMaxCandidates] = {};
+    int8_t spare_of[detail::kMaxCandidates];  // the spare of last frame a candidate continues, or -1
+    uint8_t jumped = 0;        // tracks whose marker moved further than 0.4 x the gate since last seen
+    LabelStep step;            // what this frame tells the label filter
+    int matched = 0;           // tracks with a marker
+    uint8_t refilled_now = 0;  // tracks taken up anew this frame
+    bool observed = false;     // all five tracks have a marker and the labeller spoke
+    Labels lab;
+    std::array<int, 5> lab_finger_of_track{};
+    kernels::V15 lab_x;
+    uint8_t doubted = 0, newcomer = 0;
+    std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
+    std::array<int, 5> track_of_finger{};
+    std::array<Eigen::Vector3f, 5> tips;  // hand frame, finger order
+  };
+  // The stages of a frame, in order (Tracker::run).
+  bool hand_frame(const FrameInput& in, FrameOutput& out) noexcept;
+  void find_candidates(const FrameInput& in, Work& w) noexcept;
+  void continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void take_up_dead_tracks(Work& w) noexcept;
+  void observe(Work& w) noexcept;
+  void doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void swap_evidence(const FrameInput& in, Work& w) noexcept;
+  void remember_spares(const FrameInput& in, Work& w) noexcept;
+  void decide_labels(int forced_perm, Work& w, FrameOutput& out) noexcept;
+  bool tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void pose_and_world(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  // Seconds since track k last had a marker (frames at 240 Hz when the caller gives no times).
+  double unseen(const FrameInput& in, int k) const noexcept {
+    const double dt = in.time - seen_time[k];
+    return dt >= 0 && dt < 1e6 ? dt : tip_age[k] / 240.0;
+  }
+  // Candidate c as the caller gave it (world frame).
+  Eigen::Vector3f world_of(const FrameInput& in, int c) const noexcept {
+    return Eigen::Vector3f(in.markers[3 * cand_index[c]], in.markers[3 * cand_index[c] + 1], in.markers[3 * cand_index[c] + 2]);
+  }
+  bool plausible(const std::array<Eigen::Vector3f, 15>& j) const noexcept {
+    for (const auto& p : j)
+      if (!p.allFinite() || p.norm() > 1.6f * scale) return false;
+    // Bones of a finger keep a sane length (a hand folded through itself does not).
+    for (int f = 0; f < 5; ++f)
+      for (int l = 0; l + 1 < 3; ++l) {
+        const float d = (j[3 * f + l + 1] - j[3 * f + l]).norm();
+        if (d < 0.05f * scale || d > 0.6f * scale) return false;
+      }
+    return true;
+  }
+};
+
+}  // namespace ft

@@ -1,0 +1,227 @@
+// The stages of Tracker::run one by one (src/runtime/tracker_impl.h), each on a frame made for it.
+#include <gtest/gtest.h>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/labelling.h"
+#include "fingertrack/sim/capture.h"
+#include "fingertrack/topology.h"
+#include "fingertrack/tracker.h"
+#include "runtime/tracker_impl.h"
+
+namespace ft {
+struct TrackerInternals {
+  static Tracker::Impl& of(Tracker& t) { return *t.impl_; }
+  using Work = Tracker::Impl::Work;
+};
+}  // namespace ft
+
+using namespace ft;
+using Work = TrackerInternals::Work;
+
+namespace {
+const ModelBundle& model() {
+  static const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  return b;
+}
+
+// A flat right hand's fingertips in the hand frame, scaled to a tracker scale of 0.15 m
+// (x forward along the fingers, thumb at +y: SPEC §4).
+std::array<Eigen::Vector3f, 5> flat_tips() {
+  return {Eigen::Vector3f(0.06f, 0.07f, 0.0f), Eigen::Vector3f(0.16f, 0.03f, 0.0f), Eigen::Vector3f(0.17f, 0.0f, 0.0f),
+          Eigen::Vector3f(0.16f, -0.025f, 0.0f), Eigen::Vector3f(0.13f, -0.05f, 0.0f)};
+}
+
+// A simulated hand's five fingertips (finger order) in its hand frame, and its scale (the largest
+// tip radius): what the labeller was trained on.
+std::pair<std::array<Eigen::Vector3f, 5>, float> simulated_tips() {
+  sim::SynthOptions o;
+  o.motion.seconds = 1;
+  o.motion.seed = 12;
+  o.population.side = Side::Right;
+  o.capture.layout = Layout::Live5;
+  const auto s = sim::synthesize(o);
+  const auto& truth = s.capture.truth.points;
+  const Pose hand_T_world = s.motion.world_T_hand[0].inverse();
+  std::array<Eigen::Vector3f, 5> tips;
+  float r = 0;
+  for (int f = 0; f < 5; ++f) {
+    tips[f] = (hand_T_world * truth.markers[*truth.find_marker("TM_" + joint_name(joint_index(f, kTipLevel)))].p[0]).cast<float>();
+    r = std::max(r, tips[f].norm());
+  }
+  return {tips, r};
+}
+
+// A frame with the body at the origin (hand frame = world frame when the mounting is the identity).
+struct Frame {
+  std::vector<float> xyz;
+  FrameInput in;
+  explicit Frame(const std::vector<Eigen::Vector3f>& markers, double time = 0, bool body = true) {
+    for (const auto& p : markers) xyz.insert(xyz.end(), {p.x(), p.y(), p.z()});
+    in = FrameInput{time, body, Pose{}, xyz.data(), static_cast<int>(markers.size())};
+  }
+};
+
+TrackerConfig fixed_scale() {
+  TrackerConfig c;
+  c.scale = 0.15;
+  return c;
+}
+}  // namespace
+
+TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
+  TrackerConfig cfg = fixed_scale();
+  cfg.hold_frames = 3;
+  Tracker tr(model(), cfg);
+  auto& m = TrackerInternals::of(tr);
+  FrameOutput out{};
+  EXPECT_FALSE(m.hand_frame(Frame({}, 0, false).in, out));  // never seen a body
+  EXPECT_TRUE(out.flags & kFlagNotInitialised);
+  out.flags = 0;
+  Frame f({});
+  f.in.world_T_body.t = Vec3(0.1, 0.2, 0.3);
+  ASSERT_TRUE(m.hand_frame(f.in, out));
+  EXPECT_EQ(out.flags, 0u);
+  EXPECT_LT((m.world_T_hand.t - Vec3(0.1, 0.2, 0.3)).norm(), 1e-12);
+  f.in.world_T_body.t = Vec3(0.5, 0.2, 0.3);  // 0.4 m in one frame
+  ASSERT_TRUE(m.hand_frame(f.in, out));
+  EXPECT_TRUE(out.flags & kFlagBodyJump);
+  for (int k = 0; k < 3; ++k) {
+    out.flags = 0;
+    EXPECT_TRUE(m.hand_frame(Frame({}, 0, false).in, out)) << k;  // held
+    EXPECT_TRUE(out.flags & kFlagBodyLost);
+  }
+  EXPECT_FALSE(m.hand_frame(Frame({}, 0, false).in, out));  // held longer than hold_frames
+}
+
+TEST(TrackerStages, CandidatesAreMarkersAtAFingertipsDistanceMirroredForALeftHand) {
+  for (Side side : {Side::Right, Side::Left}) {
+    TrackerConfig cfg = fixed_scale();
+    cfg.side = side;
+    Tracker tr(model(), cfg);
+    auto& m = TrackerInternals::of(tr);
+    // 0.1 x scale (a rigid-body marker), 0.5 and 1.0 x scale, 2 x scale (the other hand), NaN.
+    Frame f({Eigen::Vector3f(0.015f, 0, 0), Eigen::Vector3f(0.075f, 0, 0.01f), Eigen::Vector3f(0.15f, 0.01f, -0.02f),
+             Eigen::Vector3f(0.3f, 0, 0), Eigen::Vector3f(NAN, 0, 0)});
+    FrameOutput out{};
+    ASSERT_TRUE(m.hand_frame(f.in, out));
+    Work w;
+    m.find_candidates(f.in, w);
+    ASSERT_EQ(w.nc, 2);
+    EXPECT_EQ(m.cand_index[0], 1);
+    EXPECT_EQ(m.cand_index[1], 2);
+    const float z = side == Side::Left ? 0.02f : -0.02f;  // a left hand is mirrored through z = 0
+    EXPECT_LT((m.cand[1] - Eigen::Vector3f(0.15f, 0.01f, z)).norm(), 1e-6f);
+  }
+}
+
+TEST(TrackerStages, ContinuityKeepsEachTracksNearestMarkerAndLeavesAFarOneUnused) {
+  Tracker tr(model(), fixed_scale());
+  auto& m = TrackerInternals::of(tr);
+  const auto tips = flat_tips();
+  for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0;
+  // Tracks 0 and 3 have their tips 2 mm away (listed in another order), a stray marker sits 10 cm
+  // from every track; the others are unseen this frame.
+  Frame f({tips[3] + Eigen::Vector3f(0.002f, 0, 0), Eigen::Vector3f(0.1f, 0.0f, 0.1f), tips[0] + Eigen::Vector3f(0, 0.002f, 0)});
+  FrameOutput out{};
+  ASSERT_TRUE(m.hand_frame(f.in, out));
+  Work w;
+  m.find_candidates(f.in, w);
+  ASSERT_EQ(w.nc, 3);
+  m.continue_tracks(f.in, w, out);
+  EXPECT_EQ(w.n_alive, 5);
+  EXPECT_EQ(w.cand_of, (std::array<int, 5>{2, -1, -1, 0, -1}));
+  EXPECT_FALSE(w.used_c[1]);
+  EXPECT_GT(w.cont_conf[0], 0.9f);
+}
+
+TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
+  const auto [tips, scale] = simulated_tips();
+  TrackerConfig cfg;
+  cfg.scale = scale;
+  Tracker tr(model(), cfg);
+  auto& m = TrackerInternals::of(tr);
+  // Nothing seen before: every track is dead; five tips in a shuffled order and a stray marker
+  // under the palm. The tracks take the five the labeller is surest of (the sum of its
+  // confidences), whichever those are: here the stray one among them, which later frames' evidence
+  // and the ghost test have to undo.
+  Frame f({tips[2], tips[4], Eigen::Vector3f(0.5f * scale, 0.0f, -0.04f), tips[0], tips[3], tips[1]});
+  FrameOutput out{};
+  ASSERT_TRUE(m.hand_frame(f.in, out));
+  Work w;
+  m.find_candidates(f.in, w);
+  ASSERT_EQ(w.nc, 6);
+  m.continue_tracks(f.in, w, out);
+  EXPECT_EQ(w.n_alive, 0);
+  m.take_up_dead_tracks(w);
+  EXPECT_EQ(w.matched, 5);
+  EXPECT_EQ(w.refilled_now, 0x1f);
+  std::array<bool, 6> taken{};
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_GE(w.cand_of[k], 0);
+    EXPECT_FALSE(taken[w.cand_of[k]]) << "a candidate for two tracks";
+    taken[w.cand_of[k]] = true;
+  }
+  auto confidence = [&](const std::array<int, 5>& subset) {
+    std::array<Eigen::Vector3f, 5> c;
+    for (int k = 0; k < 5; ++k) c[k] = m.cand[subset[k]];
+    float raw[25];
+    tr.labeller_only(c, m.scale, raw);
+    float sum = 0;
+    for (float v : decode_labels(model().labeller_kind, raw).confidence) sum += v;
+    return sum;
+  };
+  const float chosen = confidence(w.cand_of);
+  for (int out_c = 0; out_c < 6; ++out_c) {  // every other subset of five
+    std::array<int, 5> other{};
+    for (int c = 0, k = 0; c < 6; ++c)
+      if (c != out_c) other[k++] = c;
+    EXPECT_LE(confidence(other), chosen + 1e-6f) << "leaving out candidate " << out_c;
+  }
+  m.observe(w);
+  EXPECT_TRUE(w.observed);
+  // Labels given (solve's second pass): the tracks take exactly that permutation.
+  m.doubt_newcomers(f.in, w, out);
+  m.swap_evidence(f.in, w);
+  m.remember_spares(f.in, w);
+  const int perm = 37;
+  m.decide_labels(perm, w, out);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(m.finger_of_track[k], permutations()[perm][k]);
+    EXPECT_EQ(w.chosen[m.finger_of_track[k]], w.cand_of[k]);
+  }
+}
+
+TEST(TrackerStages, TipsInFingerOrderThenTheJointsInTheWorld) {
+  Tracker tr(model(), fixed_scale());
+  auto& m = TrackerInternals::of(tr);
+  const auto tips = flat_tips();
+  Frame f({tips[0], tips[1], tips[2], tips[3], tips[4]});
+  f.in.world_T_body.t = Vec3(1, 2, 3);
+  std::vector<Eigen::Vector3f> world;
+  for (const auto& p : tips) world.push_back(p + Eigen::Vector3f(1, 2, 3));
+  Frame g(world);
+  g.in.world_T_body.t = Vec3(1, 2, 3);
+  FrameOutput out{};
+  ASSERT_TRUE(m.hand_frame(g.in, out));
+  Work w;
+  m.find_candidates(g.in, w);
+  ASSERT_EQ(w.nc, 5);
+  // Finger f takes candidate f; finger 4's track has no marker and was never seen.
+  for (int k = 0; k < 5; ++k) m.finger_of_track[k] = k, w.track_of_finger[k] = k, w.chosen[k] = k;
+  w.chosen[4] = -1;
+  EXPECT_FALSE(m.tips_in_finger_order(g.in, w, out));
+  EXPECT_TRUE(out.flags & kFlagNotInitialised);
+  // Seen a frame ago: held where it was, flagged occluded.
+  out = FrameOutput{};
+  m.tip_age[4] = 1;
+  m.tip[4] = tips[4];
+  w.alive[4] = true;
+  ASSERT_TRUE(m.tips_in_finger_order(g.in, w, out));
+  EXPECT_TRUE(out.finger_flags[4] & kFlagTipOccluded);
+  EXPECT_EQ(out.marker_of_finger[2], 2);
+  m.pose_and_world(g.in, w, out);
+  // Measured tips go out as measured; the held one from the hand frame; joints near the hand.
+  for (int f2 = 0; f2 < 4; ++f2) EXPECT_EQ(out.joints[joint_index(f2, kTipLevel)], world[f2]) << f2;
+  EXPECT_LT((out.joints[joint_index(4, kTipLevel)] - world[4]).norm(), 1e-5f);
+  for (const auto& j : out.joints) EXPECT_LT((j - Eigen::Vector3f(1, 2, 3)).norm(), 0.3f);
+}
