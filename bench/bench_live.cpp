@@ -20,9 +20,9 @@ std::vector<uint8_t> fixture_frame() {
 void BM_DecodeMotiveFrame(benchmark::State& st) {
   const auto p = fixture_frame();
   if (p.empty()) return st.SkipWithError("fixture natnet/mocapframe_packet_v3.bin missing");
-  ft::natnet::Frame f;
+  ft::live::natnet::Frame f;
   for (auto _ : st) {
-    ft::natnet::decode_frame(p, {3, 0, 0, 0}, f);
+    ft::live::natnet::decode_frame(p, {3, 0, 0, 0}, f);
     benchmark::DoNotOptimize(f.frame_number);
   }
 }

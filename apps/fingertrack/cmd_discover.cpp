@@ -8,7 +8,7 @@ namespace ft::cli {
 namespace {
 struct DiscoverArgs {
   std::string broadcast = "255.255.255.255", local = "0.0.0.0";
-  uint16_t command_port = natnet::kCommandPort;
+  uint16_t command_port = live::natnet::kCommandPort;
   double wait = 2;
 };
 }  // namespace
@@ -24,12 +24,12 @@ void add_discover(CLI::App& app, Runner& run) {
   c->add_option("--wait", a->wait, "seconds to collect answers")->check(CLI::Range(0.1, 60.0));
   c->callback([a, &run]() {
     run = [a]() {
-      natnet::DiscoverConfig cfg;
+      live::natnet::DiscoverConfig cfg;
       cfg.broadcast = a->broadcast;
       cfg.local = a->local;
       cfg.command_port = a->command_port;
       cfg.wait_s = a->wait;
-      const auto found = natnet::discover(cfg);
+      const auto found = live::natnet::discover(cfg);
       if (found.empty()) {
         std::printf("no NatNet server answered a discovery sent to %s:%u within %.1f s (Motive answers when streaming is on; "
                     "a firewall, another subnet or a disabled broadcast also silence it: try --broadcast with the server's address)\n",

@@ -12,8 +12,8 @@ struct ReplayArgs {
   std::vector<std::string> takes;
   double rate = 0, duration = 0;
   bool loop = false, unicast = false;
-  std::string version = "4.1", bind = "127.0.0.1", group = natnet::kMulticastGroup;
-  uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
+  std::string version = "4.1", bind = "127.0.0.1", group = live::natnet::kMulticastGroup;
+  uint16_t command_port = live::natnet::kCommandPort, data_port = live::natnet::kDataPort;
 };
 }  // namespace
 
@@ -35,19 +35,19 @@ void add_replay(CLI::App& app, Runner& run) {
   c->add_option("--duration", a->duration, "stop after this many seconds");
   c->callback([a, &run]() {
     run = [a]() {
-      natnet::ServerConfig sc;
+      live::natnet::ServerConfig sc;
       sc.bind = a->bind;
       sc.multicast_group = a->group;
       sc.command_port = a->command_port;
       sc.data_port = a->data_port;
       sc.multicast = !a->unicast;
-      sc.version = natnet::Version::parse(a->version);
+      sc.version = live::natnet::Version::parse(a->version);
       sc.rate = a->rate;
       sc.loop = a->loop;
       std::vector<Take> takes;
       for (const auto& t : a->takes) takes.push_back(read_take(t));
-      auto stream = std::make_shared<const natnet::TakeStream>(std::move(takes));
-      natnet::ReplayServer server(sc, stream);
+      auto stream = std::make_shared<const live::natnet::TakeStream>(std::move(takes));
+      live::natnet::ReplayServer server(sc, stream);
       server.start();
       const double rate = a->rate > 0 ? a->rate : stream->rate();
       std::printf("replay: %zu frames at %.0f Hz, %zu rigid bodies, NatNet %s; command port %s:%u; frames %s\n", stream->frames(), rate,

@@ -14,10 +14,10 @@ namespace ft::cli {
 namespace {
 struct ServeArgs {
   std::string natnet, model, osc, osc_frame = "motive", osc_points = "centres", http = "8080", bind = "127.0.0.1", hands = "right", bodies, local,
-                      transport = "auto", group = natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
+                      transport = "auto", group = live::natnet::kMulticastGroup, calibration, report, web, version = "4.1", solved;
   std::vector<std::string> replay, allow_origins;
-  uint16_t command_port = natnet::kCommandPort, data_port = natnet::kDataPort;
-  double scale = 0, duration = 0, rate = 0, warm_period = 100, wake_ahead = natnet::ClientConfig{}.wake_ahead_us;
+  uint16_t command_port = live::natnet::kCommandPort, data_port = live::natnet::kDataPort;
+  double scale = 0, duration = 0, rate = 0, warm_period = 100, wake_ahead = live::natnet::ClientConfig{}.wake_ahead_us;
   bool smooth = false, quiet = false, realtime = false, spin = false;
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
   double label_lag_ms = 0;
@@ -94,7 +94,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.natnet.multicast_group = a->group;
       cfg.natnet.command_port = a->command_port;
       cfg.natnet.data_port = a->data_port;
-      cfg.natnet.transport = natnet::parse_transport(a->transport);
+      cfg.natnet.transport = live::natnet::parse_transport(a->transport);
       cfg.natnet.cpu = a->cpu;
       cfg.natnet.realtime = a->realtime;
       cfg.natnet.spin = a->spin;
@@ -152,17 +152,17 @@ void add_serve(CLI::App& app, Runner& run) {
         cfg.solved_json = live::solved_take_json(read_take(a->solved), std::filesystem::path(a->solved).filename().string());
         cfg.use_natnet = !a->natnet.empty() || !a->replay.empty();
       }
-      std::unique_ptr<natnet::ReplayServer> replay;
+      std::unique_ptr<live::natnet::ReplayServer> replay;
       if (!a->replay.empty()) {
-        natnet::ServerConfig sc;
+        live::natnet::ServerConfig sc;
         sc.bind = cfg.natnet.server;
         sc.multicast_group = a->group;
         sc.command_port = a->command_port;
         sc.data_port = a->data_port;
-        sc.version = natnet::Version::parse(a->version);
+        sc.version = live::natnet::Version::parse(a->version);
         sc.rate = a->rate;
         sc.loop = true;
-        sc.multicast = cfg.natnet.transport != natnet::Transport::Unicast;
+        sc.multicast = cfg.natnet.transport != live::natnet::Transport::Unicast;
         std::vector<Take> takes;
         for (const auto& t : a->replay) {
           takes.push_back(read_take(t));
@@ -171,7 +171,7 @@ void add_serve(CLI::App& app, Runner& run) {
           if (std::none_of(m.begin(), m.end(), [](const MarkerTrack& k) { return !k.labelled; }))
             throw std::invalid_argument(t + ": no unlabelled markers to track: replay a live5 take (synth --layout live5), or a take of unlabelled fingertips");
         }
-        replay = std::make_unique<natnet::ReplayServer>(sc, std::make_shared<const natnet::TakeStream>(std::move(takes)));
+        replay = std::make_unique<live::natnet::ReplayServer>(sc, std::make_shared<const live::natnet::TakeStream>(std::move(takes)));
         replay->start();
       }
       live::Service service(cfg, bundle);

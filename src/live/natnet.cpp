@@ -11,7 +11,7 @@
 
 static_assert(std::endian::native == std::endian::little, "NatNet is little-endian; this code assumes a little-endian host");
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 
 NatNetError::NatNetError(size_t byte, const std::string& what)
     : std::runtime_error("byte " + std::to_string(byte) + ": " + what), byte_(byte) {}
@@ -657,4 +657,4 @@ void encode_echo(MessageId id, uint64_t client_stamp, uint64_t server_stamp, std
   finish(out);
 }
 
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

@@ -25,7 +25,7 @@
 #include "fingertrack/live/sequencer.h"
 #include "fingertrack/topology.h"
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 
 namespace asio = boost::asio;
 using udp = asio::ip::udp;
@@ -848,4 +848,4 @@ ServerStats ReplayServer::stats() const {
   return impl_->st;
 }
 
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 
 void FrameSequencer::set_clock(double ticks_per_second) noexcept {
   max_step_ticks_ = (std::isfinite(ticks_per_second) && ticks_per_second > 0 ? ticks_per_second : 1e9) * kMaxStepSeconds;
@@ -77,4 +77,4 @@ void FrameSequencer::resync(int32_t frame_number, uint64_t stamp, double timesta
   take(frame_number, stamp, timestamp);
 }
 
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

@@ -110,12 +110,12 @@ struct Service::Impl {
   std::vector<HandState> hands;
   std::vector<int32_t> body_id;  // -1: not resolved yet
   std::vector<float> markers;
-  natnet::Client client;
+  live::natnet::Client client;
   std::unique_ptr<OscSender> osc;
   std::unique_ptr<WebServer> web;
   std::thread web_thread;
   std::atomic<bool> stopping{false};
-  natnet::Clock::time_point started = natnet::Clock::now(), window_start = started;
+  live::natnet::Clock::time_point started = live::natnet::Clock::now(), window_start = started;
   std::atomic<bool> from_replay{false};  // read by the frame thread outside the lock
 
   mutable std::mutex mu;  // guards what follows
@@ -169,7 +169,7 @@ struct Service::Impl {
     snap_hands = hands;
   }
 
-  void resolve_bodies(const natnet::Frame& f) {
+  void resolve_bodies(const live::natnet::Frame& f) {
     const auto def = client.model_def();
     std::vector<int32_t> taken;
     for (size_t k = 0; k < cfg.hands.size(); ++k) {
@@ -199,7 +199,7 @@ struct Service::Impl {
   }
 
   // The per-frame path, on the NatNet client's thread.
-  void on_frame(const natnet::Frame& f, natnet::Clock::time_point received) {
+  void on_frame(const live::natnet::Frame& f, live::natnet::Clock::time_point received) {
     for (int32_t b : body_id)
       if (b < 0) {
         resolve_bodies(f);
@@ -225,7 +225,7 @@ struct Service::Impl {
     double out_time = f.timestamp;
     for (size_t k = 0; k < hands.size(); ++k) {
       HandState& h = hands[k];
-      const natnet::RigidBody* rb = nullptr;
+      const live::natnet::RigidBody* rb = nullptr;
       for (const auto& b : f.rigid_bodies)
         if (b.id == body_id[k]) rb = &b;
       h.body_valid = rb && rb->tracking_valid();
@@ -250,7 +250,7 @@ struct Service::Impl {
     }
     if (!due) return;  // still filling the lag
     if (osc) osc->send(out_frame, out_time, hands);
-    const auto sent = natnet::Clock::now();
+    const auto sent = live::natnet::Clock::now();
     const double us = std::chrono::duration<double, std::micro>(sent - received).count();
     double net = kNaN;
     if (from_replay && f.stamp_transmit)  // the replay stamps frames with the machine's monotonic clock (ours)
@@ -311,9 +311,9 @@ struct Service::Impl {
     std::vector<HandState> hs;
     std::vector<float> mk;
     const auto period = std::chrono::duration<double>(1.0 / std::max(1.0, cfg.web_rate));
-    auto next = natnet::Clock::now();
+    auto next = live::natnet::Clock::now();
     while (!stopping) {
-      next += std::chrono::duration_cast<natnet::Clock::duration>(period);
+      next += std::chrono::duration_cast<live::natnet::Clock::duration>(period);
       std::this_thread::sleep_until(next);
       try {
         publish_once(seen, tick, hs, mk);
@@ -384,9 +384,9 @@ struct Service::Impl {
     j["foreign_packets"] = cs.foreign_packets;
     if (!cs.last_error.empty()) j["last_packet_error"] = cs.last_error;
     if (!cs.last_foreign.empty()) j["last_foreign_address"] = cs.last_foreign;
-    const double up = std::chrono::duration<double>(natnet::Clock::now() - started).count();
+    const double up = std::chrono::duration<double>(live::natnet::Clock::now() - started).count();
     j["uptime_s"] = up;
-    const double win = std::chrono::duration<double>(natnet::Clock::now() - window_start).count();
+    const double win = std::chrono::duration<double>(live::natnet::Clock::now() - window_start).count();
     j["rate_hz"] = win > 0 ? static_cast<double>(window_frames) / win : 0.0;
     j["latency_us"] = {{"what", "NatNet datagram read to OSC bundle sent"}, {"count", all.count()}, {"p50", all.percentile(0.5)},
                        {"p90", all.percentile(0.9)}, {"p99", all.percentile(0.99)}, {"p999", all.percentile(0.999)}, {"max", all.max_us()}};
@@ -428,7 +428,7 @@ struct Service::Impl {
       j["cpu"] = {{"frame_thread_s", thr}, {"frame_thread_percent", up > 0 ? 100 * thr / up : 0.0}, {"process_s", proc}, {"process_percent", up > 0 ? 100 * proc / up : 0.0},
                   {"mode", cfg.natnet.spin ? "spin" : cfg.natnet.wake_ahead_us > 0 ? "wake-ahead" : "sleep"}, {"missed_windows", client.missed_windows()}, {"cold_frames", client.cold_frames()}};
     }
-    j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"bitstream", client.stream_version().str()}, {"transport", client.transport() == natnet::Transport::Unicast ? "unicast" : "multicast"},
+    j["server"] = {{"app", si.app_name}, {"natnet", si.natnet.str()}, {"bitstream", client.stream_version().str()}, {"transport", client.transport() == live::natnet::Transport::Unicast ? "unicast" : "multicast"},
                    {"address", cfg.natnet.server}};
     return json_dump(j);
   }
@@ -457,14 +457,14 @@ void Service::start() {
   if (m.cfg.use_natnet) {
     // While busy-polling, keep the networks and the kernel's UDP send path in the caches
     // between frames (Tracker::warm, OscSender::warm).
-    natnet::IdleCallback warm;
+    live::natnet::IdleCallback warm;
     if ((m.cfg.natnet.spin || m.cfg.natnet.wake_ahead_us > 0) && m.cfg.natnet.idle_period_us > 0)
       warm = [&m] {
         for (const auto& t : m.trackers) t.warm();
         for (const auto& t : m.lagged) t.warm();
         if (m.osc) m.osc->warm();
       };
-    m.client.start([&m](const natnet::Frame& f, natnet::Clock::time_point t) { m.on_frame(f, t); }, std::move(warm));
+    m.client.start([&m](const live::natnet::Frame& f, live::natnet::Clock::time_point t) { m.on_frame(f, t); }, std::move(warm));
     {
       // Frames already flow: the frame thread reads this under the lock (ThreadSanitizer).
       const bool replay = m.client.server_info().app_name == "fingertrack replay";
@@ -474,7 +474,7 @@ void Service::start() {
   }
   {
     std::lock_guard lk(m.mu);  // the web server's threads read them in status_json
-    m.started = m.window_start = natnet::Clock::now();
+    m.started = m.window_start = live::natnet::Clock::now();
   }
   if (m.web) m.web_thread = std::thread([&m] { m.publish_loop(); });
 }
@@ -505,7 +505,7 @@ ServiceStatus Service::status() const {
   s.bad_packets = cs.bad_packets;
   s.missing_frames = cs.missing_frames;
   s.dropped = cs.missing_frames + cs.stale_frames;
-  s.uptime_s = std::chrono::duration<double>(natnet::Clock::now() - m.started).count();
+  s.uptime_s = std::chrono::duration<double>(live::natnet::Clock::now() - m.started).count();
   s.p50_us = m.all.percentile(0.5);
   s.p99_us = m.all.percentile(0.99);
   s.max_us = m.all.max_us();
@@ -520,7 +520,7 @@ std::string Service::status_line() {
   std::string conf;
   {
     std::lock_guard lk(m.mu);
-    const double win = std::chrono::duration<double>(natnet::Clock::now() - m.window_start).count();
+    const double win = std::chrono::duration<double>(live::natnet::Clock::now() - m.window_start).count();
     for (size_t k = 0; k < m.hands.size(); ++k) {
       const auto& h = m.snap_hands[k];
       char b[96];
@@ -534,7 +534,7 @@ std::string Service::status_line() {
                   m.window.percentile(0.5), m.window.percentile(0.99), m.window.max_us(), conf.c_str(), resident_mb());
     m.window.clear();
     m.window_frames = 0;
-    m.window_start = natnet::Clock::now();
+    m.window_start = live::natnet::Clock::now();
   }
   return line;
 }

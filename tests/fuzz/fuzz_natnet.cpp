@@ -11,7 +11,7 @@
 #include "fingertrack/utf8.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  using namespace ft::natnet;
+  using namespace ft::live::natnet;
   static const Version versions[] = {{2, 0, 0, 0}, {2, 6, 0, 0}, {2, 9, 0, 0}, {2, 11, 0, 0}, {3, 0, 0, 0}, {3, 1, 0, 0}, {4, 0, 0, 0}, {4, 1, 0, 0}, {4, 2, 0, 0}, {4, 3, 0, 0}, {4, 5, 0, 0}};
   static Frame f;  // reused as the client does
   static FrameSequencer seq(1e7);

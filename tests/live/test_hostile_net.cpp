@@ -285,7 +285,7 @@ class FakeMotive {
         data_(io_, udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0)),
         info_(std::move(info)),
         def_(fixture_packet("modeldef_packet_v3.bin")) {
-    natnet::decode_frame(fixture_packet("mocapframe_packet_v3.bin"), v3_, frame_);
+    live::natnet::decode_frame(fixture_packet("mocapframe_packet_v3.bin"), v3_, frame_);
     thread_ = std::thread([this] { serve(); });
   }
   ~FakeMotive() {
@@ -297,12 +297,12 @@ class FakeMotive {
   }
   /// Sends the real frame with this number, transmit stamp and timestamp.
   void frame(int32_t number, uint64_t stamp, double t) {
-    natnet::Frame f = frame_;
+    live::natnet::Frame f = frame_;
     f.frame_number = number;
     f.stamp_transmit = stamp;
     f.timestamp = t;
     std::vector<uint8_t> pkt;
-    natnet::encode_frame(f, v3_, pkt);
+    live::natnet::encode_frame(f, v3_, pkt);
     std::unique_lock lk(mu_);
     cv_.wait_for(lk, 5s, [&] { return have_client_; });
     data_.send_to(asio::buffer(pkt), client_);
@@ -313,7 +313,7 @@ class FakeMotive {
 
  private:
   void serve() {
-    std::array<uint8_t, natnet::kMaxPacket> buf;
+    std::array<uint8_t, live::natnet::kMaxPacket> buf;
     while (!stopping_) {
       udp::endpoint from;
       boost::system::error_code ec;
@@ -321,13 +321,13 @@ class FakeMotive {
       if (ec) return;
       if (n < 4) continue;
       const uint16_t id = buf[0] | buf[1] << 8;
-      if (id == natnet::kConnect) {
+      if (id == live::natnet::kConnect) {
         cmd_.send_to(asio::buffer(info_), from, 0, ec);
         std::lock_guard lk(mu_);
         client_ = from;
         have_client_ = true;
         cv_.notify_all();
-      } else if (id == natnet::kRequestModelDef) {
+      } else if (id == live::natnet::kRequestModelDef) {
         cmd_.send_to(asio::buffer(def_), from, 0, ec);
       }
     }
@@ -335,8 +335,8 @@ class FakeMotive {
   asio::io_context io_;
   udp::socket cmd_, data_;
   std::vector<uint8_t> info_, def_;
-  natnet::Version v3_{3, 0, 0, 0};
-  natnet::Frame frame_;
+  live::natnet::Version v3_{3, 0, 0, 0};
+  live::natnet::Frame frame_;
   std::thread thread_;
   std::atomic<bool> stopping_{false};
   std::mutex mu_;
@@ -346,15 +346,15 @@ class FakeMotive {
 };
 
 struct Counted {
-  natnet::Client client;
+  live::natnet::Client client;
   std::atomic<int> frames{0};
   explicit Counted(uint16_t port) : client(config(port)) {
-    client.start([this](const natnet::Frame&, natnet::Clock::time_point) { ++frames; });
+    client.start([this](const live::natnet::Frame&, live::natnet::Clock::time_point) { ++frames; });
   }
-  static natnet::ClientConfig config(uint16_t port) {
-    natnet::ClientConfig cc;
+  static live::natnet::ClientConfig config(uint16_t port) {
+    live::natnet::ClientConfig cc;
     cc.command_port = port;
-    cc.transport = natnet::Transport::Unicast;
+    cc.transport = live::natnet::Transport::Unicast;
     cc.connect_timeout_s = 3;
     return cc;
   }
@@ -391,7 +391,7 @@ TEST(HostileNatNet, ScrubbingBackAndRestartingAreFollowed) {
   EXPECT_EQ(c.settle(), 800);
   // Motive restarted: numbers and clock from the start.
   for (int n = 1; n <= 200; ++n) motive.frame(n, ticks(n), n / 240.0);
-  EXPECT_EQ(c.settle(), 800 + 200 - (natnet::FrameSequencer::kConfirm - 1));
+  EXPECT_EQ(c.settle(), 800 + 200 - (live::natnet::FrameSequencer::kConfirm - 1));
   EXPECT_EQ(c.client.stats().missing_frames, 0u);
 }
 
@@ -405,7 +405,7 @@ TEST(HostileNatNet, SpoofedFrameNumbersDoNotStopTracking) {
   for (int s = 0; s < 4; ++s) motive.frame(5000 + 990 + s, ticks(k) + 3600 * static_cast<uint64_t>(FakeMotive::kClock), 3600);
   const int before = c.settle();
   for (int i = 0; i < 300; ++i, ++k) motive.frame(5000 + k, ticks(k), k / 240.0);
-  EXPECT_GE(c.settle() - before, 300 - natnet::FrameSequencer::kConfirm);
+  EXPECT_GE(c.settle() - before, 300 - live::natnet::FrameSequencer::kConfirm);
   EXPECT_EQ(c.client.stats().missing_frames, 0u);
 }
 
@@ -419,7 +419,7 @@ TEST(HostileNatNet, ServerNameThatIsNotUtf8IsShownCleaned) {
   FakeMotive motive(25730, info);
   live::ServiceConfig cfg;
   cfg.natnet.command_port = 25730;
-  cfg.natnet.transport = natnet::Transport::Unicast;
+  cfg.natnet.transport = live::natnet::Transport::Unicast;
   cfg.http_port = 0;
   cfg.web_root = std::string(FT_SOURCE_DIR) + "/web";
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
@@ -451,12 +451,12 @@ Take live5(uint64_t seed) {
 // of the stream, and the stream goes on.
 TEST(HostileNatNet, DataPortTakesFramesOfTheServerOnly) {
   FT_REQUIRE_FIXTURE("natnet/serverinfo_packet_v3.bin");
-  natnet::ServerConfig sc;
+  live::natnet::ServerConfig sc;
   sc.command_port = 25740;
   sc.data_port = 25741;
   sc.rate = 240;
   sc.loop = true;
-  natnet::ReplayServer replay(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5(4)}));
+  live::natnet::ReplayServer replay(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{live5(4)}));
   replay.start();
   live::ServiceConfig cfg;
   cfg.natnet.command_port = 25740;
@@ -465,7 +465,7 @@ TEST(HostileNatNet, DataPortTakesFramesOfTheServerOnly) {
   live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
   svc.start();
   asio::io_context io;
-  const udp::endpoint group(asio::ip::make_address_v4(natnet::kMulticastGroup), 25741);
+  const udp::endpoint group(asio::ip::make_address_v4(live::natnet::kMulticastGroup), 25741);
   udp::socket local(io, udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
   local.set_option(asio::ip::multicast::outbound_interface(asio::ip::make_address_v4("127.0.0.1")));
   // Another host: 127.0.0.2 is this machine too, yet not the server's address.
@@ -474,11 +474,11 @@ TEST(HostileNatNet, DataPortTakesFramesOfTheServerOnly) {
   // The probe that aborted serve: Motive's server info with a name that is not UTF-8.
   auto info = fixture_packet("serverinfo_packet_v3.bin");
   info[4] = 0xff, info[5] = 0xfe, info[6] = 0xc3;
-  natnet::Frame f;
-  natnet::decode_frame(fixture_packet("mocapframe_packet_v3.bin"), {3, 0, 0, 0}, f);
+  live::natnet::Frame f;
+  live::natnet::decode_frame(fixture_packet("mocapframe_packet_v3.bin"), {3, 0, 0, 0}, f);
   f.frame_number = 2'000'000'000;
   std::vector<uint8_t> forged;
-  natnet::encode_frame(f, {4, 1, 0, 0}, forged);
+  live::natnet::encode_frame(f, {4, 1, 0, 0}, forged);
   std::this_thread::sleep_for(200ms);
   for (int k = 0; k < 20; ++k) {
     local.send_to(asio::buffer(info), group);   // from the server's address, but not a frame
@@ -502,12 +502,12 @@ TEST(HostileNatNet, DataPortTakesFramesOfTheServerOnly) {
 // Two seconds of random datagrams on the data port (a flood killed serve within 2 s, and left
 // its counters at millions): serve goes on tracking and its counters stay those of the stream.
 TEST(HostileNatNet, RandomFloodOnTheDataPort) {
-  natnet::ServerConfig sc;
+  live::natnet::ServerConfig sc;
   sc.command_port = 25750;
   sc.data_port = 25751;
   sc.rate = 240;
   sc.loop = true;
-  natnet::ReplayServer replay(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5(6)}));
+  live::natnet::ReplayServer replay(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{live5(6)}));
   replay.start();
   live::ServiceConfig cfg;
   cfg.natnet.command_port = 25750;
@@ -519,7 +519,7 @@ TEST(HostileNatNet, RandomFloodOnTheDataPort) {
   asio::io_context io;
   udp::socket s(io, udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
   s.set_option(asio::ip::multicast::outbound_interface(asio::ip::make_address_v4("127.0.0.1")));
-  const udp::endpoint group(asio::ip::make_address_v4(natnet::kMulticastGroup), 25751);
+  const udp::endpoint group(asio::ip::make_address_v4(live::natnet::kMulticastGroup), 25751);
   std::mt19937_64 rng(5);
   std::vector<uint8_t> junk;
   uint64_t sent = 0;
@@ -528,7 +528,7 @@ TEST(HostileNatNet, RandomFloodOnTheDataPort) {
     junk.resize(rng() % 1500);
     for (auto& b : junk) b = static_cast<uint8_t>(rng());
     if (junk.size() >= 4 && rng() % 2) {  // half of them with a plausible header: a frame of the right size
-      junk[0] = natnet::kFrameOfData, junk[1] = 0;
+      junk[0] = live::natnet::kFrameOfData, junk[1] = 0;
       const uint16_t n = static_cast<uint16_t>(junk.size() - 4);
       std::memcpy(&junk[2], &n, 2);
     }

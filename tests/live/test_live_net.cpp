@@ -45,8 +45,8 @@ struct Ports {
 };
 
 // A looping replay on the given ports.
-natnet::ServerConfig replay_config(Ports p, double rate) {
-  natnet::ServerConfig sc;
+live::natnet::ServerConfig replay_config(Ports p, double rate) {
+  live::natnet::ServerConfig sc;
   sc.command_port = p.command;
   sc.data_port = p.data;
   sc.rate = rate;
@@ -55,15 +55,15 @@ natnet::ServerConfig replay_config(Ports p, double rate) {
 }
 
 void stream_and_check(const std::string& version, bool multicast, Ports ports, bool spin = false) {
-  natnet::ServerConfig sc = replay_config(ports, 500);
-  sc.version = natnet::Version::parse(version);
+  live::natnet::ServerConfig sc = replay_config(ports, 500);
+  sc.version = live::natnet::Version::parse(version);
   sc.multicast = multicast;
   const Take take = live5_take(1, Side::Right, 3);
-  auto stream = std::make_shared<const natnet::TakeStream>(std::vector<Take>{take});
-  natnet::ReplayServer server(sc, stream);
+  auto stream = std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{take});
+  live::natnet::ReplayServer server(sc, stream);
   server.start();
 
-  natnet::ClientConfig cc;
+  live::natnet::ClientConfig cc;
   cc.command_port = ports.command;
   cc.data_port = ports.data;
   cc.spin = spin;
@@ -71,20 +71,20 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
   // Without spinning: the multicast cases wake ahead of each frame (the default), the unicast
   // ones sleep until the datagram comes.
   cc.wake_ahead_us = multicast ? 400 : 0;
-  natnet::Client client(cc);
+  live::natnet::Client client(cc);
   std::mutex mu;
-  std::vector<natnet::Frame> got;
+  std::vector<live::natnet::Frame> got;
   std::atomic<long> idle{0};
-  const auto t0 = natnet::Clock::now();
+  const auto t0 = live::natnet::Clock::now();
   client.start(
-      [&](const natnet::Frame& f, natnet::Clock::time_point) {
+      [&](const live::natnet::Frame& f, live::natnet::Clock::time_point) {
         std::lock_guard lk(mu);
         if (got.size() < 200) got.push_back(f);
       },
       [&] { ++idle; });
   EXPECT_EQ(client.server_info().app_name, "fingertrack replay");
   EXPECT_EQ(client.server_info().natnet.str(), version);
-  EXPECT_EQ(client.transport(), multicast ? natnet::Transport::Multicast : natnet::Transport::Unicast);
+  EXPECT_EQ(client.transport(), multicast ? live::natnet::Transport::Multicast : live::natnet::Transport::Unicast);
   const auto def = client.model_def();
   ASSERT_EQ(def.rigid_bodies.size(), 1u);
   EXPECT_EQ(def.rigid_bodies[0].name, take.rigid_bodies[0].name);
@@ -94,7 +94,7 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
     if (got.size() >= 200) break;
   }
   client.stop();
-  const double elapsed_us = std::chrono::duration<double, std::micro>(natnet::Clock::now() - t0).count();
+  const double elapsed_us = std::chrono::duration<double, std::micro>(live::natnet::Clock::now() - t0).count();
   server.stop();
   // The idle callback runs only while polling, at most once per period: all the time when
   // spinning, in the window before each frame when waking ahead (once at its start, then per
@@ -126,7 +126,7 @@ void stream_and_check(const std::string& version, bool multicast, Ports ports, b
   for (const auto& m : take.markers)
     if (!m.labelled && finite(m.p[k])) ++visible;
   EXPECT_EQ(f.other_markers.size(), visible);
-  if (natnet::Version::parse(version).at_least(2, 3)) {
+  if (live::natnet::Version::parse(version).at_least(2, 3)) {
     EXPECT_EQ(f.labeled_markers.size(), visible);
   }
   EXPECT_EQ(client.stats().bad_packets, 0u);
@@ -142,13 +142,13 @@ TEST(LiveNet, UnicastNatNet22) { stream_and_check("2.2", false, {25540, 25541});
 TEST(LiveNet, MulticastBusyPolling) { stream_and_check("4.1", true, {25640, 25641}, true); }
 
 TEST(LiveNet, NoServerIsAClearError) {
-  natnet::ClientConfig cc;
+  live::natnet::ClientConfig cc;
   cc.command_port = 25550;
   cc.data_port = 25551;
   cc.connect_timeout_s = 0.5;
-  natnet::Client client(cc);
+  live::natnet::Client client(cc);
   try {
-    client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
+    client.start([](const live::natnet::Frame&, live::natnet::Clock::time_point) {});
     FAIL() << "connected to nobody";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no NatNet server answered at 127.0.0.1:25550"), std::string::npos) << e.what();
@@ -159,9 +159,9 @@ TEST(LiveNet, NoServerIsAClearError) {
 }
 
 TEST(LiveNet, LocalInterfaceFromTheRoute) {
-  EXPECT_EQ(natnet::local_address_towards("127.0.0.1"), "127.0.0.1");
-  EXPECT_EQ(natnet::local_address_towards("127.3.2.1"), "127.0.0.1");
-  EXPECT_THROW(natnet::local_address_towards("motive.local"), std::runtime_error);
+  EXPECT_EQ(live::natnet::local_address_towards("127.0.0.1"), "127.0.0.1");
+  EXPECT_EQ(live::natnet::local_address_towards("127.3.2.1"), "127.0.0.1");
+  EXPECT_THROW(live::natnet::local_address_towards("motive.local"), std::runtime_error);
 }
 
 // A server of a NatNet this client cannot read (5.0) is named with its version, not a timeout
@@ -173,21 +173,21 @@ TEST(LiveNet, AnUnsupportedServerVersionIsNamed) {
     std::array<uint8_t, 2048> buf;
     boost::asio::ip::udp::endpoint from;
     server.receive_from(boost::asio::buffer(buf), from);  // the client's NAT_CONNECT
-    natnet::ServerInfo si;
+    live::natnet::ServerInfo si;
     si.app_name = "Motive";
     si.natnet.major = 5;
     si.natnet.minor = 0;
     std::vector<uint8_t> out;
-    natnet::encode_server_info(si, out);
+    live::natnet::encode_server_info(si, out);
     server.send_to(boost::asio::buffer(out), from);
   });
-  natnet::ClientConfig cc;
+  live::natnet::ClientConfig cc;
   cc.command_port = 25670;
   cc.data_port = 25671;
   cc.connect_timeout_s = 0.5;
-  natnet::Client client(cc);
+  live::natnet::Client client(cc);
   try {
-    client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
+    client.start([](const live::natnet::Frame&, live::natnet::Clock::time_point) {});
     FAIL() << "took a NatNet 5.0 server";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("server Motive speaks NatNet 5.0, which is not supported (2.0 to 4.x); in unicast fingertrack asks"), std::string::npos) << e.what();
@@ -211,7 +211,7 @@ struct FakeNewServer {
       std::array<uint8_t, 4096> buf;
       std::vector<uint8_t> out;
       boost::asio::ip::udp::endpoint from, client;
-      natnet::Version streams{5, 0, 0, 0};
+      live::natnet::Version streams{5, 0, 0, 0};
       int32_t frame = 0;
       auto next = std::chrono::steady_clock::now();
       while (!stop) {
@@ -219,45 +219,45 @@ struct FakeNewServer {
         const size_t n = s.receive_from(boost::asio::buffer(buf), from, 0, ec);
         if (!ec) {
           const std::span<const uint8_t> pkt(buf.data(), n);
-          const auto h = natnet::read_header(pkt);
+          const auto h = live::natnet::read_header(pkt);
           out.clear();
-          if (h.id == natnet::kConnect) {
-            natnet::ServerInfo si;
+          if (h.id == live::natnet::kConnect) {
+            live::natnet::ServerInfo si;
             si.app_name = "Motive";
             si.natnet = {5, 0, 0, 0};
             si.multicast = false;
-            natnet::encode_server_info(si, out);
+            live::natnet::encode_server_info(si, out);
             client = from;
-          } else if (h.id == natnet::kRequest) {
-            const std::string c = natnet::decode_string(pkt);
+          } else if (h.id == live::natnet::kRequest) {
+            const std::string c = live::natnet::decode_string(pkt);
             requests.push_back(c);
             if (!accept) {
-              natnet::encode_empty(natnet::kUnrecognizedRequest, out);
+              live::natnet::encode_empty(live::natnet::kUnrecognizedRequest, out);
             } else if (c == "Bitstream,4.1") {
               streams = {4, 1, 0, 0};
               const int32_t ok = 0;
-              natnet::encode_empty(natnet::kResponse, out);
+              live::natnet::encode_empty(live::natnet::kResponse, out);
               out.resize(8);
               out[2] = 4;
               std::memcpy(out.data() + 4, &ok, 4);
             } else if (c == "Bitstream") {
-              natnet::encode_string(natnet::kResponse, "Bitstream," + streams.str(), out);
+              live::natnet::encode_string(live::natnet::kResponse, "Bitstream," + streams.str(), out);
             }
-          } else if (h.id == natnet::kRequestModelDef && streams.major == 4) {
-            natnet::encode_model_def(natnet::ModelDef{}, streams, out);
+          } else if (h.id == live::natnet::kRequestModelDef && streams.major == 4) {
+            live::natnet::encode_model_def(live::natnet::ModelDef{}, streams, out);
           }
           if (!out.empty()) s.send_to(boost::asio::buffer(out), from, 0, ec);
         }
         if (streams.major == 4 && client.port() != 0 && std::chrono::steady_clock::now() >= next) {
-          natnet::Frame f;
+          live::natnet::Frame f;
           f.frame_number = ++frame;
           f.timestamp = frame / 240.0;
           f.stamp_transmit = static_cast<uint64_t>(frame) * 4166667;
-          natnet::RigidBody b;
+          live::natnet::RigidBody b;
           b.id = 1;
           b.pos = {0.1f, 0.2f, 0.3f};
           f.rigid_bodies.push_back(b);
-          natnet::encode_frame(f, streams, out);
+          live::natnet::encode_frame(f, streams, out);
           s.send_to(boost::asio::buffer(out), client, 0, ec);
           next += 4ms;
         }
@@ -276,14 +276,14 @@ struct FakeNewServer {
 // the SDK's clients do, reads back what the server streams, and tracks its frames.
 TEST(LiveNet, ANewerServerIsAskedForBitstream41InUnicast) {
   FakeNewServer server(25672, true);
-  natnet::ClientConfig cc;
+  live::natnet::ClientConfig cc;
   cc.command_port = 25672;
   cc.data_port = 25673;
   cc.connect_timeout_s = 3;
-  natnet::Client client(cc);
+  live::natnet::Client client(cc);
   std::atomic<int> frames{0};
   std::atomic<float> x{0};
-  client.start([&](const natnet::Frame& f, natnet::Clock::time_point) {
+  client.start([&](const live::natnet::Frame& f, live::natnet::Clock::time_point) {
     if (!f.rigid_bodies.empty()) x = f.rigid_bodies[0].pos[0];
     ++frames;
   });
@@ -292,7 +292,7 @@ TEST(LiveNet, ANewerServerIsAskedForBitstream41InUnicast) {
   EXPECT_FLOAT_EQ(x.load(), 0.1f);
   EXPECT_EQ(client.server_info().natnet.str(), "5.0");
   EXPECT_EQ(client.stream_version().str(), "4.1");
-  EXPECT_EQ(client.transport(), natnet::Transport::Unicast);
+  EXPECT_EQ(client.transport(), live::natnet::Transport::Unicast);
   EXPECT_EQ(client.stats().bad_packets, 0u) << client.stats().last_error;
   client.stop();
   server.finish();
@@ -304,13 +304,13 @@ TEST(LiveNet, ANewerServerIsAskedForBitstream41InUnicast) {
 // A newer server that does not take the request is named, with what it answered.
 TEST(LiveNet, ANewerServerThatRefusesTheBitstreamIsNamed) {
   FakeNewServer server(25674, false);
-  natnet::ClientConfig cc;
+  live::natnet::ClientConfig cc;
   cc.command_port = 25674;
   cc.data_port = 25675;
   cc.connect_timeout_s = 0.5;
-  natnet::Client client(cc);
+  live::natnet::Client client(cc);
   try {
-    client.start([](const natnet::Frame&, natnet::Clock::time_point) {});
+    client.start([](const live::natnet::Frame&, live::natnet::Clock::time_point) {});
     FAIL() << "took a NatNet 5.0 server that refused the bitstream";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("server Motive speaks NatNet 5.0, which is not supported (2.0 to 4.x), and it refused the request for bitstream 4.1 (unrecognised request)"),
@@ -320,19 +320,19 @@ TEST(LiveNet, ANewerServerThatRefusesTheBitstreamIsNamed) {
 }
 
 TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
-  const natnet::ServerConfig sc = replay_config({25560, 25561}, 200);
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, Side::Right, 4)}));
+  const live::natnet::ServerConfig sc = replay_config({25560, 25561}, 200);
+  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{live5_take(1, Side::Right, 4)}));
   server.start();
-  natnet::ClientConfig cc;
+  live::natnet::ClientConfig cc;
   cc.command_port = 25560;
   cc.data_port = 25561;
-  natnet::Client client(cc);
+  live::natnet::Client client(cc);
   std::atomic<int> frames{0};
-  client.start([&](const natnet::Frame&, natnet::Clock::time_point) { ++frames; });
+  client.start([&](const live::natnet::Frame&, live::natnet::Clock::time_point) { ++frames; });
   boost::asio::io_context io;
   boost::asio::ip::udp::socket s(io, boost::asio::ip::udp::v4());
   s.set_option(boost::asio::ip::multicast::outbound_interface(boost::asio::ip::make_address_v4("127.0.0.1")));
-  const boost::asio::ip::udp::endpoint group(boost::asio::ip::make_address_v4(natnet::kMulticastGroup), 25561);
+  const boost::asio::ip::udp::endpoint group(boost::asio::ip::make_address_v4(live::natnet::kMulticastGroup), 25561);
   const std::vector<std::vector<uint8_t>> junk = {{7}, {7, 0, 200, 0, 1, 2}, {7, 0, 8, 0, 1, 0, 0, 0, 0xff, 0xff, 0xff, 0x7f}, std::vector<uint8_t>(3000, 0xab)};
   for (int r = 0; r < 5; ++r)
     for (const auto& j : junk) s.send_to(boost::asio::buffer(j), group);
@@ -350,17 +350,17 @@ TEST(LiveNet, GarbageOnTheDataPortIsCountedAndSkipped) {
 // and "Bitstream" commands; the replay answers each as Motive does.
 TEST(LiveNet, ReplayAnswersRealClientPackets) {
   FT_REQUIRE_FIXTURE("natnet/connect_packet_v3.bin");
-  natnet::ServerConfig sc = replay_config({25610, 25611}, 100);
+  live::natnet::ServerConfig sc = replay_config({25610, 25611}, 100);
   sc.loop = false;
-  sc.version = natnet::Version::parse("3.0");
+  sc.version = live::natnet::Version::parse("3.0");
   sc.multicast = false;
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(1, Side::Right, 8)}));
+  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{live5_take(1, Side::Right, 8)}));
   server.start();
   namespace asio = boost::asio;
   asio::io_context io;
   asio::ip::udp::socket s(io, asio::ip::udp::endpoint(asio::ip::make_address_v4("127.0.0.1"), 0));
   const asio::ip::udp::endpoint srv(asio::ip::make_address_v4("127.0.0.1"), 25610);
-  std::array<uint8_t, natnet::kMaxPacket> buf;
+  std::array<uint8_t, live::natnet::kMaxPacket> buf;
   // Replies to a request; frames that arrive meanwhile (unicast, to this socket) are skipped.
   auto ask = [&](const std::vector<uint8_t>& req, uint16_t want) {
     if (!req.empty()) s.send_to(asio::buffer(req), srv);
@@ -368,7 +368,7 @@ TEST(LiveNet, ReplayAnswersRealClientPackets) {
       asio::ip::udp::endpoint from;
       const size_t n = s.receive_from(asio::buffer(buf), from);
       const std::vector<uint8_t> p(buf.begin(), buf.begin() + n);
-      if (natnet::read_header(p).id == want) return p;
+      if (live::natnet::read_header(p).id == want) return p;
     }
     ADD_FAILURE() << "no reply of type " << want;
     return std::vector<uint8_t>{};
@@ -377,19 +377,19 @@ TEST(LiveNet, ReplayAnswersRealClientPackets) {
     const auto b = test::read_bytes(test::fixture("natnet/" + n));
     return std::vector<uint8_t>(b.begin(), b.end());
   };
-  const auto info = natnet::decode_server_info(ask(fx("connect_packet_v3.bin"), natnet::kServerInfo));
+  const auto info = live::natnet::decode_server_info(ask(fx("connect_packet_v3.bin"), live::natnet::kServerInfo));
   EXPECT_EQ(info.natnet.str(), "3.0");
   EXPECT_FALSE(info.multicast);
   EXPECT_EQ(info.data_port, 25611);
-  natnet::ModelDef def;
-  natnet::decode_model_def(ask(fx("requestmodeldef_packet_v3.bin"), natnet::kModelDef), info.natnet, def);
+  live::natnet::ModelDef def;
+  live::natnet::decode_model_def(ask(fx("requestmodeldef_packet_v3.bin"), live::natnet::kModelDef), info.natnet, def);
   EXPECT_EQ(def.rigid_bodies.size(), 1u);
-  const auto echo = ask(fx("echorequest_packet_v3.bin"), natnet::kEchoResponse);
+  const auto echo = ask(fx("echorequest_packet_v3.bin"), live::natnet::kEchoResponse);
   ASSERT_EQ(echo.size(), 20u);
   EXPECT_TRUE(std::equal(echo.begin() + 4, echo.begin() + 12, fx("echorequest_packet_v3.bin").begin() + 4));  // the client's stamp comes back
   // Unicast: having connected, this socket now receives frames.
-  natnet::Frame f;
-  natnet::decode_frame(ask({}, natnet::kFrameOfData), info.natnet, f);
+  live::natnet::Frame f;
+  live::natnet::decode_frame(ask({}, live::natnet::kFrameOfData), info.natnet, f);
   EXPECT_EQ(f.rigid_bodies.size(), 1u);
   // NatNetClient.py: "Ping" with the version at bytes 265..268 of a 271-byte payload.
   std::vector<uint8_t> py(4 + 271, 0);
@@ -398,16 +398,16 @@ TEST(LiveNet, ReplayAnswersRealClientPackets) {
   std::memcpy(py.data() + 4, "Ping", 4);
   py[4 + 265] = 4;
   py[4 + 266] = 1;
-  EXPECT_EQ(natnet::decode_server_info(ask(py, natnet::kServerInfo)).app_name, "fingertrack replay");
+  EXPECT_EQ(live::natnet::decode_server_info(ask(py, live::natnet::kServerInfo)).app_name, "fingertrack replay");
   std::vector<uint8_t> req;
-  natnet::encode_string(natnet::kRequest, "Bitstream", req);
-  EXPECT_EQ(natnet::decode_string(ask(req, natnet::kResponse)), "Bitstream,3.0");
-  natnet::encode_string(natnet::kRequest, "Bitstream,4.1", req);
-  EXPECT_EQ(natnet::decode_string(ask(req, natnet::kResponse)), "OK");
-  natnet::encode_string(natnet::kRequest, "Bitstream", req);
-  EXPECT_EQ(natnet::decode_string(ask(req, natnet::kResponse)), "Bitstream,4.1");
-  natnet::encode_string(natnet::kRequest, "MakeCoffee", req);
-  ask(req, natnet::kUnrecognizedRequest);
+  live::natnet::encode_string(live::natnet::kRequest, "Bitstream", req);
+  EXPECT_EQ(live::natnet::decode_string(ask(req, live::natnet::kResponse)), "Bitstream,3.0");
+  live::natnet::encode_string(live::natnet::kRequest, "Bitstream,4.1", req);
+  EXPECT_EQ(live::natnet::decode_string(ask(req, live::natnet::kResponse)), "OK");
+  live::natnet::encode_string(live::natnet::kRequest, "Bitstream", req);
+  EXPECT_EQ(live::natnet::decode_string(ask(req, live::natnet::kResponse)), "Bitstream,4.1");
+  live::natnet::encode_string(live::natnet::kRequest, "MakeCoffee", req);
+  ask(req, live::natnet::kUnrecognizedRequest);
   server.stop();
   EXPECT_EQ(server.stats().bad_requests, 0u);
 }
@@ -793,10 +793,10 @@ live::ServiceConfig service_config(int command_port, int data_port, const std::s
 }
 
 TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
-  const natnet::ServerConfig sc = replay_config({25580, 25581}, 480);
+  const live::natnet::ServerConfig sc = replay_config({25580, 25581}, 480);
   Take right = live5_take(2, Side::Right, 5), left = live5_take(2, Side::Left, 6);
   left.rigid_bodies[0].name = "HandL";
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{right, left}));
+  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{right, left}));
   server.start();
   OscInbox inbox;
   lo_server_thread st = osc_inbox_thread("25582", inbox);
@@ -846,8 +846,8 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
 // A reader that holds the status lock (a slow /status, the viewer) never holds up the frame
 // thread: OSC goes on meanwhile, and what it measured goes in once the lock is free.
 TEST(LiveService, TheFrameThreadNeverWaitsForAReaderOfTheStatus) {
-  const natnet::ServerConfig sc = replay_config({25583, 25584}, 480);
-  natnet::ReplayServer server(sc, std::make_shared<const natnet::TakeStream>(std::vector<Take>{live5_take(3, Side::Right, 5)}));
+  const live::natnet::ServerConfig sc = replay_config({25583, 25584}, 480);
+  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{live5_take(3, Side::Right, 5)}));
   server.start();
   OscInbox inbox;
   lo_server_thread st = osc_inbox_thread("25585", inbox);

@@ -7,7 +7,7 @@
 #include "fingertrack/live/natnet.h"
 #include "test_util.h"
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 namespace {
 
 std::vector<uint8_t> packet(const std::string& name) {
@@ -342,4 +342,4 @@ TEST(NatNet, RandomDamageNeverCrashes) {
 }
 
 }  // namespace
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

@@ -5,7 +5,7 @@
 
 #include "fingertrack/live/sequencer.h"
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 namespace {
 
 // A server at 240 Hz with a 10 MHz stamp clock (Motive's QueryPerformanceCounter rate).
@@ -126,4 +126,4 @@ TEST(Sequencer, WithoutStampsTheTimestampDecides) {
 }
 
 }  // namespace
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

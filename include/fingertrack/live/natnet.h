@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 
 inline constexpr uint16_t kCommandPort = 1510;
 inline constexpr uint16_t kDataPort = 1511;
@@ -219,4 +219,4 @@ void encode_empty(MessageId id, std::vector<uint8_t>& out);
 /// Echo request / response: 8-byte client stamp, and the server's stamp in the response.
 void encode_echo(MessageId id, uint64_t client_stamp, uint64_t server_stamp, std::vector<uint8_t>& out);
 
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

@@ -11,7 +11,7 @@
 #include "fingertrack/live/natnet.h"
 #include "fingertrack/take.h"
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 
 using Clock = std::chrono::steady_clock;
 
@@ -175,4 +175,4 @@ class ReplayServer {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

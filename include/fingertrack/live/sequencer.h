@@ -17,7 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace ft::natnet {
+namespace ft::live::natnet {
 
 enum class FrameVerdict { Deliver, Duplicate, Stale };
 
@@ -70,4 +70,4 @@ class FrameSequencer {
   size_t recent_n_ = 0, recent_at_ = 0;
 };
 
-}  // namespace ft::natnet
+}  // namespace ft::live::natnet

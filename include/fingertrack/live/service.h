@@ -39,7 +39,7 @@ struct HandSetup {
 
 struct ServiceConfig {
   bool use_natnet = true;  ///< false: only the web server (viewing a solved take)
-  natnet::ClientConfig natnet;
+  live::natnet::ClientConfig natnet;
   std::vector<HandSetup> hands{HandSetup{}};
   TrackerConfig tracker;  ///< mounting, scale, smoothing; side comes from the hand
   /// > 0: labels with this fixed lag (s): each frame goes out that much later, labelled with
