@@ -59,6 +59,7 @@ add_library(ft_core
   src/core/error.cpp
   src/core/input.cpp
   src/core/features.cpp
+  src/core/stats.cpp
   src/core/mlp.cpp
   src/core/assignment.cpp
   src/core/labelling.cpp
@@ -148,7 +149,6 @@ add_library(ft_sim
   src/sim/motion.cpp
   src/sim/calibration.cpp
   src/sim/markers.cpp
-  src/sim/stats.cpp
   src/sim/bvh_export.cpp)
 target_include_directories(ft_sim PUBLIC include PRIVATE src)
 target_link_libraries(ft_sim PUBLIC ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)

@@ -2,7 +2,7 @@
 
 #include "commands.h"
 #include "fingertrack/formats.h"
-#include "fingertrack/sim/stats.h"
+#include "fingertrack/stats.h"
 
 namespace ft::cli {
 
@@ -26,11 +26,11 @@ void add_stats(CLI::App& app, Runner& run) {
     run = [a]() {
       ReadOptions o;
       o.rigid_body_name = a->body;
-      const auto s1 = sim::realism_stats(read_take(a->file, o), a->body);
-      sim::RealismStats s2;
+      const auto s1 = realism_stats(read_take(a->file, o), a->body);
+      RealismStats s2;
       const bool two = !a->compare.empty();
-      if (two) s2 = sim::realism_stats(read_take(a->compare, o), a->body);
-      auto cell = [](const sim::Summary& s) {
+      if (two) s2 = realism_stats(read_take(a->compare, o), a->body);
+      auto cell = [](const Summary& s) {
         char b[96];
         std::snprintf(b, sizeof b, "%.0f ± %.0f [%.0f, %.0f]", s.mean, s.sd, s.p5, s.p95);
         return std::string(b);

@@ -8,7 +8,7 @@
 
 #include "fingertrack/take.h"
 
-namespace ft::sim {
+namespace ft {
 
 struct Summary {
   size_t n = 0;
@@ -28,4 +28,4 @@ struct RealismStats {
 /// Throws std::invalid_argument when tips or the rigid body are missing.
 RealismStats realism_stats(const Take& take, const std::string& body = "Hand");
 
-}  // namespace ft::sim
+}  // namespace ft

@@ -1,4 +1,4 @@
-#include "fingertrack/sim/stats.h"
+#include "fingertrack/stats.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "fingertrack/topology.h"
 
-namespace ft::sim {
+namespace ft {
 
 Summary summarize(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
@@ -89,4 +89,4 @@ RealismStats realism_stats(const Take& t, const std::string& body_name) {
   return out;
 }
 
-}  // namespace ft::sim
+}  // namespace ft
