@@ -66,6 +66,16 @@ TrackerConfig fixed_scale() {
   c.scale = 0.15;
   return c;
 }
+
+// Stages 1, 2 and 3a on a frame: the frame's working state after continuity.
+template <class Impl>
+Work through_continuity(Impl& m, const Frame& f, FrameOutput& out) {
+  Work w;
+  EXPECT_TRUE(m.hand_frame(f.in, out));
+  m.find_candidates(f.in, w);
+  m.continue_tracks(f.in, w, out);
+  return w;
+}
 }  // namespace
 
 TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
@@ -123,11 +133,8 @@ TEST(TrackerStages, ContinuityKeepsEachTracksNearestMarkerAndLeavesAFarOneUnused
   // from every track; the others are unseen this frame.
   Frame f({tips[3] + Eigen::Vector3f(0.002f, 0, 0), Eigen::Vector3f(0.1f, 0.0f, 0.1f), tips[0] + Eigen::Vector3f(0, 0.002f, 0)});
   FrameOutput out{};
-  ASSERT_TRUE(m.hand_frame(f.in, out));
-  Work w;
-  m.find_candidates(f.in, w);
+  Work w = through_continuity(m, f, out);
   ASSERT_EQ(w.nc, 3);
-  m.continue_tracks(f.in, w, out);
   EXPECT_EQ(w.n_alive, 5);
   EXPECT_EQ(w.cand_of, (std::array<int, 5>{2, -1, -1, 0, -1}));
   EXPECT_FALSE(w.used_c[1]);
@@ -146,11 +153,8 @@ TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
   // and the ghost test have to undo.
   Frame f({tips[2], tips[4], Eigen::Vector3f(0.5f * scale, 0.0f, -0.04f), tips[0], tips[3], tips[1]});
   FrameOutput out{};
-  ASSERT_TRUE(m.hand_frame(f.in, out));
-  Work w;
-  m.find_candidates(f.in, w);
+  Work w = through_continuity(m, f, out);
   ASSERT_EQ(w.nc, 6);
-  m.continue_tracks(f.in, w, out);
   EXPECT_EQ(w.n_alive, 0);
   m.take_up_dead_tracks(w);
   EXPECT_EQ(w.matched, 5);
