@@ -20,6 +20,28 @@ using V15 = Eigen::Matrix<float, 15, 1>;
 using VH = Eigen::Matrix<float, kH, 1>;
 
 // 15-64-64-64-Out with sizes fixed at compile time (RTNeural style).
+// Register widths for the single-frame kernel: L floats per register.
+#if defined(__AVX512F__)
+struct Zmm {
+  static constexpr int L = 16;
+  using Reg = __m512;
+  static Reg load(const float* p) noexcept { return _mm512_loadu_ps(p); }
+  static Reg set1(float v) noexcept { return _mm512_set1_ps(v); }
+  static Reg fma(Reg a, Reg b, Reg c) noexcept { return _mm512_fmadd_ps(a, b, c); }
+  static void store(float* p, Reg v) noexcept { _mm512_storeu_ps(p, v); }
+};
+#endif
+#if defined(__AVX2__) && defined(__FMA__)
+struct Ymm {
+  static constexpr int L = 8;
+  using Reg = __m256;
+  static Reg load(const float* p) noexcept { return _mm256_loadu_ps(p); }
+  static Reg set1(float v) noexcept { return _mm256_set1_ps(v); }
+  static Reg fma(Reg a, Reg b, Reg c) noexcept { return _mm256_fmadd_ps(a, b, c); }
+  static void store(float* p, Reg v) noexcept { _mm256_storeu_ps(p, v); }
+};
+#endif
+
 template <int Out>
 struct FixedMlp {
   Eigen::Matrix<float, kH, 15> w0;
@@ -47,44 +69,33 @@ struct FixedMlp {
   }
   // y = W x + b as a sum of columns (W column-major). With AVX2 and FMA the outputs stay in
   // registers, eight rows per register, while the columns stream through.
+  // y = W x + b in registers of one width V (Zmm, Ymm below): the R outputs stay in R / V::L
+  // registers while the columns of W stream through.
+  template <class V, int R, int C>
+  static void dense_simd(const Eigen::Matrix<float, R, C>& w, const Eigen::Matrix<float, R, 1>& b, const Eigen::Matrix<float, C, 1>& x,
+                         Eigen::Matrix<float, R, 1>& y) noexcept {
+    constexpr int P = R / V::L;
+    typename V::Reg acc[P];
+#pragma GCC unroll 8
+    for (int p = 0; p < P; ++p) acc[p] = V::load(b.data() + V::L * p);
+    const float* col = w.data();
+#pragma GCC unroll 4
+    for (int c = 0; c < C; ++c, col += R) {
+      const auto xc = V::set1(x[c]);
+#pragma GCC unroll 8
+      for (int p = 0; p < P; ++p) acc[p] = V::fma(V::load(col + V::L * p), xc, acc[p]);
+    }
+#pragma GCC unroll 8
+    for (int p = 0; p < P; ++p) V::store(y.data() + V::L * p, acc[p]);
+  }
   template <int R, int C>
   static void dense(const Eigen::Matrix<float, R, C>& w, const Eigen::Matrix<float, R, 1>& b, const Eigen::Matrix<float, C, 1>& x,
                     Eigen::Matrix<float, R, 1>& y) noexcept {
 #if defined(__AVX512F__)
-    if constexpr (R % 16 == 0 && R <= 64) {
-      constexpr int P = R / 16;
-      __m512 acc[P];
-#pragma GCC unroll 4
-      for (int p = 0; p < P; ++p) acc[p] = _mm512_loadu_ps(b.data() + 16 * p);
-      const float* col = w.data();
-#pragma GCC unroll 4
-      for (int c = 0; c < C; ++c, col += R) {
-        const __m512 xc = _mm512_set1_ps(x[c]);
-#pragma GCC unroll 4
-        for (int p = 0; p < P; ++p) acc[p] = _mm512_fmadd_ps(_mm512_loadu_ps(col + 16 * p), xc, acc[p]);
-      }
-#pragma GCC unroll 4
-      for (int p = 0; p < P; ++p) _mm512_storeu_ps(y.data() + 16 * p, acc[p]);
-      return;
-    }
+    if constexpr (R % 16 == 0 && R <= 64) return dense_simd<Zmm>(w, b, x, y);
 #endif
 #if defined(__AVX2__) && defined(__FMA__)
-    if constexpr (R % 8 == 0 && R <= 64) {
-      constexpr int P = R / 8;
-      __m256 acc[P];
-#pragma GCC unroll 8
-      for (int p = 0; p < P; ++p) acc[p] = _mm256_loadu_ps(b.data() + 8 * p);
-      const float* col = w.data();
-#pragma GCC unroll 4
-      for (int c = 0; c < C; ++c, col += R) {
-        const __m256 xc = _mm256_set1_ps(x[c]);
-#pragma GCC unroll 8
-        for (int p = 0; p < P; ++p) acc[p] = _mm256_fmadd_ps(_mm256_loadu_ps(col + 8 * p), xc, acc[p]);
-      }
-#pragma GCC unroll 8
-      for (int p = 0; p < P; ++p) _mm256_storeu_ps(y.data() + 8 * p, acc[p]);
-      return;
-    }
+    if constexpr (R % 8 == 0 && R <= 64) return dense_simd<Ymm>(w, b, x, y);
 #endif
     y = b;
     for (int c = 0; c < C; ++c) y.noalias() += w.col(c) * x[c];
