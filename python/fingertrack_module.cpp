@@ -243,7 +243,7 @@ class PyTracker {
     SolvedArrays r(nf);
     SolveOptions opt;
     opt.tracker = tracker_->config();
-    solve_take(take, body, bundle_, opt, [&](const SolvedFrame& s) {
+    solve_take(take, body, tracker_->model(), opt, [&](const SolvedFrame& s) {
       // The take's tracks are the columns of the markers array.
       r.put(static_cast<py::ssize_t>(s.frame), s.output, [&](size_t k) { return static_cast<int>(s.track_of_marker[k]); });
     });

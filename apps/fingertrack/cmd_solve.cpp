@@ -172,7 +172,7 @@ void add_solve(CLI::App& app, Runner& run) {
         throw std::invalid_argument(calib + ": calibrated on a " + std::string(side_name(*cal->side)) + " hand, but " + a->in + " is solved as a " +
                                     std::string(side_name(cfg.side)) + " hand");
       if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
-      TrackerModel::load(bundle);  // a model the tracker cannot run fails here, before any file is written
+      const auto model = TrackerModel::load(bundle);  // a model the tracker cannot run fails here, before any file is written
       if (a->points == "centres" && !bundle.has_centres())
         throw std::invalid_argument(dir + ": this model predicts skin markers only (trained on takes without joint centres): --points markers, or a model trained on simulated hands");
       const bool centres = a->points == "centres";
@@ -219,7 +219,7 @@ void add_solve(CLI::App& app, Runner& run) {
       so.label_lag_s = a->label_lag_ms / 1000;
       const bool lagged = a->online && a->label_lag_ms > 0;
       const auto sum = solve_take(
-          in, body, bundle, so,
+          in, body, model, so,
           [&](const SolvedFrame& s) {
             const size_t f = s.frame;
             const FrameOutput& fo = s.output;

@@ -83,10 +83,10 @@ struct SolveSummary {
   std::array<size_t, kTrackerFlags> flag_count{};  ///< frames with each flag bit
 };
 
-/// Solves every frame of the take in order, calling sink(frame) for each and progress(pass,
-/// frame) every 1,024 frames. Throws std::invalid_argument for a label lag without online and
-/// as TrackerModel does for a model the tracker cannot run.
-SolveSummary solve_take(const Take& take, const RigidBodyTrack& body, const ModelBundle& bundle, const SolveOptions& opt,
+/// Solves every frame of the take in order on the model (shared by both passes' trackers),
+/// calling sink(frame) for each and progress(pass, frame) every 1,024 frames. Throws
+/// std::invalid_argument for a label lag without online.
+SolveSummary solve_take(const Take& take, const RigidBodyTrack& body, std::shared_ptr<const TrackerModel> model, const SolveOptions& opt,
                         const std::function<void(const SolvedFrame&)>& sink,
                         const std::function<void(const char* pass, size_t frame)>& progress = {});
 

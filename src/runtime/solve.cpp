@@ -81,12 +81,12 @@ SideDecision detect_take_side(const Take& take, const RigidBodyTrack& body, cons
       static_cast<size_t>(std::max(1.0, take.rate)));
 }
 
-SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, const ModelBundle& bundle, const SolveOptions& opt,
+SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_ptr<const TrackerModel> model, const SolveOptions& opt,
                         const std::function<void(const SolvedFrame&)>& sink, const std::function<void(const char*, size_t)>& progress) {
   if (opt.label_lag_s > 0 && !opt.online) throw std::invalid_argument("a label lag applies to online labels: without it the labels already use the whole take");
   if (body.world_T_body.size() < in.frames || body.valid.size() < in.frames)
     throw std::invalid_argument("the rigid body '" + body.name + "' has fewer frames than the take");
-  const auto model = TrackerModel::load(bundle);
+  if (!model) throw std::invalid_argument("solve_take: no model");
   const auto& cfg = opt.tracker;
   SolveSummary sum;
   sum.frames = in.frames;

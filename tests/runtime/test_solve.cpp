@@ -15,6 +15,10 @@ const ModelBundle& model() {
   static const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
   return b;
 }
+const std::shared_ptr<const TrackerModel>& shared_model() {
+  static const auto m = TrackerModel::load(model());
+  return m;
+}
 
 enum class Hand { Right, Left };
 const sim::Synth& take(Hand hand) {
@@ -49,7 +53,7 @@ Scored solve(const sim::Synth& s, const SolveOptions& opt) {
   const auto truth = true_fingers(s);
   Scored r;
   size_t expected = 0;
-  solve_take(s.capture.take, s.capture.take.rigid_bodies[0], model(), opt, [&](const SolvedFrame& f) {
+  solve_take(s.capture.take, s.capture.take.rigid_bodies[0], shared_model(), opt, [&](const SolvedFrame& f) {
     EXPECT_EQ(f.frame, expected++);  // every frame, in order
     ASSERT_EQ(f.track_of_marker.size(), static_cast<size_t>(f.input.marker_count));
     ++r.frames;
@@ -130,5 +134,5 @@ TEST(SolveTake, ALabelLagNeedsOnlineLabels) {
   SolveOptions opt;
   opt.label_lag_s = 0.1;
   const auto& s = take(Hand::Right);
-  EXPECT_THROW(solve_take(s.capture.take, s.capture.take.rigid_bodies[0], model(), opt, [](const SolvedFrame&) {}), std::invalid_argument);
+  EXPECT_THROW(solve_take(s.capture.take, s.capture.take.rigid_bodies[0], shared_model(), opt, [](const SolvedFrame&) {}), std::invalid_argument);
 }
