@@ -182,20 +182,18 @@ const LabelStep& Tracker::last_label_step() const noexcept { return impl_->last_
 // 1. The hand frame from the rigid body, held for a while when it is lost; false (the output
 // says not initialised) when there is none.
 bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept {
-  auto& m = *this;
-  const auto& cfg = m.cfg;
   if (in.body_valid && in.world_T_body.q.coeffs().allFinite() && finite(in.world_T_body.t)) {
-    if (m.have_body && (in.world_T_body.t - m.last_body_t).norm() > cfg.body_jump) out.flags |= kFlagBodyJump;
-    m.world_T_hand = in.world_T_body * m.body_T_hand;
-    m.last_body_t = in.world_T_body.t;
-    m.have_body = true;
-    m.body_age = 0;
+    if (have_body && (in.world_T_body.t - last_body_t).norm() > cfg.body_jump) out.flags |= kFlagBodyJump;
+    world_T_hand = in.world_T_body * body_T_hand;
+    last_body_t = in.world_T_body.t;
+    have_body = true;
+    body_age = 0;
   } else {
-    ++m.body_age;
+    ++body_age;
     out.flags |= kFlagBodyLost;
   }
-  if (!m.have_body || m.body_age > cfg.hold_frames) {
-    const Vec3 o = m.have_body ? m.world_T_hand.t : Vec3::Zero();
+  if (!have_body || body_age > cfg.hold_frames) {
+    const Vec3 o = have_body ? world_T_hand.t : Vec3::Zero();
     for (auto& j : out.joints) j = o.cast<float>();
     out.centres = out.joints;
     out.flags |= kFlagNotInitialised;
@@ -206,10 +204,8 @@ bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept 
 
 // 2. The markers that may be fingertips, in the hand frame (right-handed).
 void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
-  auto& m = *this;
-  const auto& cfg = m.cfg;
-  const Pose hand_T_world = m.world_T_hand.inverse();
-  const float s = m.scale;
+  const Pose hand_T_world = world_T_hand.inverse();
+  const float s = scale;
   // Markers in the hand frame at a fingertip's distance.
   for (int i = 0; i < in.marker_count && w.nc < kMaxCandidates; ++i) {
     const Vec3 p(in.markers[3 * i], in.markers[3 * i + 1], in.markers[3 * i + 2]);
@@ -217,8 +213,8 @@ void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
     const Vec3 ph = mirror_if(hand_T_world * p, cfg.side == Side::Left);
     const double r = ph.norm();
     if (r < 0.25 * s || r > 1.6 * s) continue;  // rigid-body markers, the other hand, stray reflections
-    m.cand[w.nc] = ph.cast<float>();
-    m.cand_index[w.nc] = i;
+    cand[w.nc] = ph.cast<float>();
+    cand_index[w.nc] = i;
     ++w.nc;
   }
 }
@@ -228,10 +224,8 @@ void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
 // through the label filter, which track is which finger (label_filter.h).
 // 3a. Each live track keeps its marker by continuity.
 void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
-  auto& m = *this;
-  const auto& cfg = m.cfg;
   const float gate = static_cast<float>(cfg.continuity_gate);
-  for (int k = 0; k < 5; ++k) w.n_alive += (w.alive[k] = m.tip_age[k] <= cfg.hold_frames);
+  for (int k = 0; k < 5; ++k) w.n_alive += (w.alive[k] = tip_age[k] <= cfg.hold_frames);
   if (w.nc > 5) out.flags |= kFlagExtraCandidates;
   std::fill(w.spare_of, w.spare_of + w.nc, int8_t{-1});
   if (w.n_alive > 0) {
@@ -242,21 +236,21 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     std::array<float, 5 * kMaxCandidates> dist;
     for (int k = 0; k < 5; ++k) {
       const float g = std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f);
-      for (int c = 0; c < w.nc; ++c) dist[static_cast<size_t>(k * w.nc + c)] = w.alive[k] ? (m.cand[c] - m.tip[k]).norm() / g : 2.0f;
+      for (int c = 0; c < w.nc; ++c) dist[static_cast<size_t>(k * w.nc + c)] = w.alive[k] ? (cand[c] - tip[k]).norm() / g : 2.0f;
     }
     // A marker that continues one nobody took last frame is not the tip of a track that had a
     // marker of its own beside it (a tip is in one place): those tracks do not take it.
-    for (int q = 0; q < (cfg.ghost_memory ? m.n_spare : 0); ++q) {
+    for (int q = 0; q < (cfg.ghost_memory ? n_spare : 0); ++q) {
       int bc = -1;
       float bd = Impl::kSpareGate;
       for (int c = 0; c < w.nc; ++c) {
-        const float d = std::min((m.cand[c] - m.spare_h[q]).norm(), (world_of(in, c) - m.spare_w[q]).norm());
+        const float d = std::min((cand[c] - spare_h[q]).norm(), (world_of(in, c) - spare_w[q]).norm());
         if (d < bd) bd = d, bc = c;
       }
       if (bc < 0) continue;
       w.spare_of[bc] = static_cast<int8_t>(q);
       for (int k = 0; k < 5; ++k)
-        if ((m.spare_not_of[q] >> k & 1) && bd < (m.cand[bc] - m.tip[k]).norm()) dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f;
+        if ((spare_not_of[q] >> k & 1) && bd < (cand[bc] - tip[k]).norm()) dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f;
     }
     bool done_k[5] = {};
     for (int it = 0; it < 5; ++it) {
@@ -276,7 +270,6 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
 
 // 3b. Dead tracks take up the candidates nobody claimed: the subset the labeller is surest of.
 void Tracker::Impl::take_up_dead_tracks(Work& w) noexcept {
-  auto& m = *this;
   // Dead tracks are taken up anew from the candidates nobody claimed: those the labeller is
   // surest of, with the live tracks' markers (at most 8 candidates considered).
   for (int k = 0; k < 5; ++k) w.matched += w.cand_of[k] >= 0;
@@ -300,10 +293,10 @@ void Tracker::Impl::take_up_dead_tracks(Work& w) noexcept {
       for (;;) {
         for (int k = 0; k < missing; ++k) trial[w.matched + k] = un[comb[k]];
         std::array<Eigen::Vector3f, 5> c;
-        for (int k = 0; k < 5; ++k) c[k] = m.cand[trial[k]];
+        for (int k = 0; k < 5; ++k) c[k] = cand[trial[k]];
         float raw[25];
-        m.labeller_raw(c, raw);
-        const Labels l = decode_labels(m.nets->kind, raw);
+        labeller_raw(c, raw);
+        const Labels l = decode_labels(nets->kind, raw);
         float sum = 0;
         for (float v : l.confidence) sum += v;
         if (sum > best_conf) best_conf = sum, best = trial;
@@ -328,16 +321,15 @@ void Tracker::Impl::take_up_dead_tracks(Work& w) noexcept {
 // position the labeller's view of the others is skewed: measured on the hard cases, such partial
 // evidence did slightly worse than none.)
 void Tracker::Impl::observe(Work& w) noexcept {
-  auto& m = *this;
   w.observed = w.matched == 5;
   if (w.observed) {
     std::array<Eigen::Vector3f, 5> slots;
-    for (int k = 0; k < 5; ++k) slots[k] = m.cand[w.cand_of[k]];
+    for (int k = 0; k < 5; ++k) slots[k] = cand[w.cand_of[k]];
     float raw[25];
-    Impl::features(slots, m.scale, w.lab_x);
-    m.labeller_from(w.lab_x, raw);
-    w.lab = decode_labels(m.nets->kind, raw);
-    if (m.nets->kind == LabellerKind::Assignment) {
+    Impl::features(slots, scale, w.lab_x);
+    labeller_from(w.lab_x, raw);
+    w.lab = decode_labels(nets->kind, raw);
+    if (nets->kind == LabellerKind::Assignment) {
       assignment_costs(raw, w.step.cost);
     } else {
       for (int k = 0; k < 5; ++k)
@@ -349,8 +341,6 @@ void Tracker::Impl::observe(Work& w) noexcept {
 
 // 3d. Newcomers that would change the labeller's mind about the tracks seen all along stay out.
 void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
-  auto& m = *this;
-  const auto& cfg = m.cfg;
   // A marker a track takes anew (after being unseen, taken up anew, or after a long step) is
   // unvetted until a frame with all five shows that the labeller keeps its mind about the tracks
   // seen all along. One that makes it change its mind about them is more likely a ghost than
@@ -362,64 +352,62 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
   for (int k = 0; k < 5; ++k) {
     if (w.cand_of[k] < 0) continue;
     // A marker that was a spare last frame is not the one the track had.
-    if (m.tip_age[k] > 0 || ((w.refilled_now | w.jumped) >> k & 1) || w.spare_of[w.cand_of[k]] >= 0) w.newcomer |= static_cast<uint8_t>(1u << k);
+    if (tip_age[k] > 0 || ((w.refilled_now | w.jumped) >> k & 1) || w.spare_of[w.cand_of[k]] >= 0) w.newcomer |= static_cast<uint8_t>(1u << k);
   }
-  m.unvetted |= w.newcomer;
-  if (w.observed && cfg.doubt_newcomer_s > 0 && m.unvetted) {
+  unvetted |= w.newcomer;
+  if (w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
     bool conflict = false;
     for (int k = 0; k < 5; ++k)
-      if (!(m.unvetted >> k & 1) && (m.intact >> k & 1) && m.lab_ref_n[k] >= 3 && w.lab_finger_of_track[k] != m.lab_ref[k]) conflict = true;
+      if (!(unvetted >> k & 1) && (intact >> k & 1) && lab_ref_n[k] >= 3 && w.lab_finger_of_track[k] != lab_ref[k]) conflict = true;
     for (int k = 0; k < 5 && conflict; ++k) {
-      if (!(m.unvetted >> k & 1)) continue;
-      if (m.doubt_frames[k] == 0) m.doubt_since[k] = in.time;
-      if (Impl::elapsed(in.time, m.doubt_since[k], m.doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;  // the labeller may be right after all
-      ++m.doubt_frames[k];
+      if (!(unvetted >> k & 1)) continue;
+      if (doubt_frames[k] == 0) doubt_since[k] = in.time;
+      if (Impl::elapsed(in.time, doubt_since[k], doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;  // the labeller may be right after all
+      ++doubt_frames[k];
       w.doubted |= static_cast<uint8_t>(1u << k);
       w.cand_of[k] = -1;
       --w.matched;
     }
     if (w.doubted) w.observed = false;
   }
-  if (w.observed) m.unvetted = 0;  // vetted (or doubted long enough)
+  if (w.observed) unvetted = 0;  // vetted (or doubted long enough)
   for (int k = 0; k < 5; ++k) {
     // A track that loses its marker (not to doubt) starts afresh with the next one.
-    if (w.cand_of[k] < 0 && !(w.doubted >> k & 1)) m.unvetted &= static_cast<uint8_t>(~(1u << k));
-    if (!(m.unvetted >> k & 1)) m.doubt_frames[k] = 0;
+    if (w.cand_of[k] < 0 && !(w.doubted >> k & 1)) unvetted &= static_cast<uint8_t>(~(1u << k));
+    if (!(unvetted >> k & 1)) doubt_frames[k] = 0;
     // How long each track has had a vetted marker without a break (for the ghost memory).
-    if (w.cand_of[k] >= 0 && !(m.unvetted >> k & 1)) {
-      if (m.steady_frames[k] == 0) m.steady_since[k] = in.time;
-      ++m.steady_frames[k];
+    if (w.cand_of[k] >= 0 && !(unvetted >> k & 1)) {
+      if (steady_frames[k] == 0) steady_since[k] = in.time;
+      ++steady_frames[k];
     } else {
-      m.steady_frames[k] = 0;
+      steady_frames[k] = 0;
     }
   }
   for (int k = 0; k < 5; ++k)
     if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) {
-      m.pending_refill |= static_cast<uint8_t>(1u << k);
-      m.settle_until[k] = in.time + cfg.labels.settle_s;
+      pending_refill |= static_cast<uint8_t>(1u << k);
+      settle_until[k] = in.time + cfg.labels.settle_s;
     }
   if (w.observed) {
     w.step.observed = true;
-    w.step.refilled = m.pending_refill;
-    m.pending_refill = 0;
+    w.step.refilled = pending_refill;
+    pending_refill = 0;
     for (int k = 0; k < 5; ++k) {
-      const bool same = w.lab_finger_of_track[k] == m.lab_ref[k] && !(w.newcomer >> k & 1);
-      m.lab_ref_n[k] = same ? std::min(m.lab_ref_n[k] + 1, 1000) : 1;
-      m.lab_ref[k] = static_cast<int8_t>(w.lab_finger_of_track[k]);
+      const bool same = w.lab_finger_of_track[k] == lab_ref[k] && !(w.newcomer >> k & 1);
+      lab_ref_n[k] = same ? std::min(lab_ref_n[k] + 1, 1000) : 1;
+      lab_ref[k] = static_cast<int8_t>(w.lab_finger_of_track[k]);
     }
-    m.intact = 0x1f;
+    intact = 0x1f;
     for (int k = 0; k < 5; ++k)
       if (w.cand_of[k] >= 0 && w.lab.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
   } else {
     for (int k = 0; k < 5; ++k)
-      if (w.cand_of[k] < 0) m.intact &= static_cast<uint8_t>(~(1u << k));
+      if (w.cand_of[k] < 0) intact &= static_cast<uint8_t>(~(1u << k));
   }
 }
 
 // 3e. How plausible it is that two tracks traded their markers, for the label filter.
 void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
-  auto& m = *this;
-  const auto& cfg = m.cfg;
   // How plausible it is that continuity took one track's marker for another's and the other's
   // for the one: the cost of the exchanged pairing over the chosen one, in a motion model of sd
   // 3 mm + 0.15 m/s x the time unseen (up to 3 cm). Two tracks that both have a marker now may
@@ -429,7 +417,7 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
   // rotated labels with no evidence at all.
   auto assoc = [&](int k, int c) {
     const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(in, k)), 0.03f);
-    return (m.cand[c] - m.tip[k]).squaredNorm() / (2 * sd * sd);
+    return (cand[c] - tip[k]).squaredNorm() / (2 * sd * sd);
   };
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
@@ -437,8 +425,8 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
     if (!w.alive[i] || !w.alive[j] || (a < 0 && b < 0)) continue;
     float d;
     if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
-    else if (a >= 0 && m.tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
-    else if (b >= 0 && m.tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
+    else if (a >= 0 && tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
+    else if (b >= 0 && tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
     else continue;
     // A swap this implausible never beats the other transitions: left out (it costs time).
     if (d < 50) w.step.swap[q] = std::max(d, 0.0f);
@@ -446,14 +434,13 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
   // Tracks taken up anew are still settling: their labels trade cheaply while evidence gathers.
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
-    if (w.alive[i] && w.alive[j] && (in.time < m.settle_until[i] || in.time < m.settle_until[j]))
+    if (w.alive[i] && w.alive[j] && (in.time < settle_until[i] || in.time < settle_until[j]))
       w.step.swap[q] = std::min(w.step.swap[q], cfg.labels.settle_swap);
   }
 }
 
 // 3f. The markers no track took, for the next frame's ghost test.
 void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
-  auto& m = *this;
   // The spares for the next frame: what no track took now, with the tracks that had a marker
   // beside it. Only a marker the track had held, vetted, for kSpareProof before the spare
   // appeared speaks against it: a ghost that filled an occluded tip's place says nothing of the
@@ -461,47 +448,46 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
   uint8_t fresh = 0;
   std::array<double, 5> steady{};
   for (int k = 0; k < 5; ++k) {
-    steady[k] = w.cand_of[k] >= 0 && m.steady_frames[k] > 0 ? Impl::elapsed(in.time, m.steady_since[k], m.steady_frames[k]) : -1.0;
+    steady[k] = w.cand_of[k] >= 0 && steady_frames[k] > 0 ? Impl::elapsed(in.time, steady_since[k], steady_frames[k]) : -1.0;
     if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
   }
   bool taken[kMaxCandidates] = {};
   for (int k = 0; k < 5; ++k)
     if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
-  const auto prev_not_of = m.spare_not_of;
-  const auto prev_born = m.spare_born;
-  const auto prev_frames = m.spare_frames;
+  const auto prev_not_of = spare_not_of;
+  const auto prev_born = spare_born;
+  const auto prev_frames = spare_frames;
   int n = 0;
   for (int c = 0; c < w.nc && n < Impl::kSpares; ++c) {
     if (taken[c]) continue;
     const int q = w.spare_of[c];
     uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh) : uint8_t{0};
-    m.spare_born[n] = q >= 0 ? prev_born[q] : in.time;
-    m.spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
-    const double age = Impl::elapsed(in.time, m.spare_born[n], m.spare_frames[n]);
+    spare_born[n] = q >= 0 ? prev_born[q] : in.time;
+    spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
+    const double age = Impl::elapsed(in.time, spare_born[n], spare_frames[n]);
     for (int k = 0; k < 5; ++k)
       if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof) not_of |= static_cast<uint8_t>(1u << k);
-    m.spare_h[n] = m.cand[c];
-    m.spare_w[n] = world_of(in, c);
-    m.spare_not_of[n] = not_of;
+    spare_h[n] = cand[c];
+    spare_w[n] = world_of(in, c);
+    spare_not_of[n] = not_of;
     ++n;
   }
-  m.n_spare = n;
+  n_spare = n;
 }
 
 // 3g. Which track is which finger: the label filter (or the labels given), and the confidences.
 void Tracker::Impl::decide_labels(int forced_perm, Work& w, FrameOutput& out) noexcept {
-  auto& m = *this;
-  m.last_step = w.step;
+  last_step = w.step;
   if (forced_perm >= 0 && forced_perm < kPerms) {
     const auto& perm = permutations()[forced_perm];
-    for (int k = 0; k < 5; ++k) m.finger_of_track[k] = perm[k];
+    for (int k = 0; k < 5; ++k) finger_of_track[k] = perm[k];
   } else if (w.n_alive > 0 || w.observed) {
-    const auto& perm = permutations()[m.filter.update(w.step)];
-    for (int k = 0; k < 5; ++k) m.finger_of_track[k] = perm[k];
+    const auto& perm = permutations()[filter.update(w.step)];
+    for (int k = 0; k < 5; ++k) finger_of_track[k] = perm[k];
   }
   bool differs = false;
   for (int k = 0; k < 5; ++k) {
-    const int f = m.finger_of_track[k];
+    const int f = finger_of_track[k];
     w.track_of_finger[f] = k;
     w.chosen[f] = w.cand_of[k];
     const bool seen = w.observed && w.cand_of[k] >= 0;
@@ -509,25 +495,24 @@ void Tracker::Impl::decide_labels(int forced_perm, Work& w, FrameOutput& out) no
     // What the labeller says of the finger the track is given (its probability; for codes,
     // 1 - the distance to the code in half spacings), else the continuity's confidence.
     out.confidence[f] = !seen ? w.cont_conf[k]
-                        : m.nets->kind == LabellerKind::Assignment ? std::exp(-w.step.cost[k][f])
+                        : nets->kind == LabellerKind::Assignment ? std::exp(-w.step.cost[k][f])
                                                              : std::clamp(1.0f - w.step.cost[k][f], 0.0f, 1.0f);
   }
   if (differs) out.flags |= kFlagFromHistory;
   // The evidence so far does not decide (live only: offline, the caller flags what the whole take leaves ambiguous).
-  if (forced_perm < 0 && w.observed && m.filter.margin() < 1.0f) out.flags |= kFlagLowConfidence;
+  if (forced_perm < 0 && w.observed && filter.margin() < 1.0f) out.flags |= kFlagLowConfidence;
 }
 
 // 4. The tips in finger order, observed or held; false (not initialised) while a finger was never seen.
 bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
-  auto& m = *this;
   bool any_unknown = false;
   for (int f = 0; f < 5; ++f) {
     const int k = w.track_of_finger[f];
     if (w.chosen[f] >= 0) {
-      w.tips[f] = m.cand[w.chosen[f]];
-      out.marker_of_finger[f] = m.cand_index[w.chosen[f]];
+      w.tips[f] = cand[w.chosen[f]];
+      out.marker_of_finger[f] = cand_index[w.chosen[f]];
     } else if (w.alive[k] || (w.doubted >> k & 1)) {
-      w.tips[f] = m.tip[k];
+      w.tips[f] = tip[k];
       out.finger_flags[f] |= kFlagTipOccluded;
       out.flags |= kFlagTipOccluded;
     } else {
@@ -536,28 +521,28 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOut
   }
   if (any_unknown) {
     // Never seen all five fingers: nothing to estimate from yet.
-    const Vec3 o = m.world_T_hand.t;
+    const Vec3 o = world_T_hand.t;
     for (auto& j : out.joints) j = o.cast<float>();
     out.centres = out.joints;
     out.flags |= kFlagNotInitialised;
     return false;
   }
-  if (m.adaptive && w.chosen[0] >= 0 && w.chosen[1] >= 0 && w.chosen[2] >= 0 && w.chosen[3] >= 0 && w.chosen[4] >= 0) {
+  if (adaptive && w.chosen[0] >= 0 && w.chosen[1] >= 0 && w.chosen[2] >= 0 && w.chosen[3] >= 0 && w.chosen[4] >= 0) {
     float rmax = 0;
     for (const auto& t : w.tips) rmax = std::max(rmax, t.norm());
     // Times that do not increase (a caller that passes none) sample every frame.
-    if (!(in.time > m.last_radius_time) || in.time - m.last_radius_time >= Impl::kScaleSamplePeriod * 0.999) {
-      m.observe_radius(rmax);
-      m.last_radius_time = in.time;
+    if (!(in.time > last_radius_time) || in.time - last_radius_time >= Impl::kScaleSamplePeriod * 0.999) {
+      observe_radius(rmax);
+      last_radius_time = in.time;
     }
   }
   for (int k = 0; k < 5; ++k) {
     if (w.cand_of[k] >= 0) {
-      m.tip[k] = m.cand[w.cand_of[k]];
-      m.tip_age[k] = 0;
-      m.seen_time[k] = in.time;
+      tip[k] = cand[w.cand_of[k]];
+      tip_age[k] = 0;
+      seen_time[k] = in.time;
     } else {
-      ++m.tip_age[k];
+      ++tip_age[k];
     }
   }
 
@@ -567,35 +552,33 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOut
 // 5. The pose estimator and the joint centres (implausible outputs replaced by the last good
 // ones), the filter, then back to the world.
 void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
-  auto& m = *this;
-  const auto& cfg = m.cfg;
-  const float s = m.scale;
+  const float s = scale;
   std::array<Eigen::Vector3f, 15> j;
   std::array<Eigen::Vector3f, 20> c;
   V15 x;
   if (w.observed) {
     // The labeller's features, reordered by finger: no second transform.
-    for (int k = 0; k < 5; ++k) x.segment<3>(3 * m.finger_of_track[k]) = w.lab_x.segment<3>(3 * k);
+    for (int k = 0; k < 5; ++k) x.segment<3>(3 * finger_of_track[k]) = w.lab_x.segment<3>(3 * k);
   } else {
-    Impl::features(w.tips, m.scale, x);
+    Impl::features(w.tips, scale, x);
   }
-  m.pose_from(x, j);
-  if (m.nets->has_centres) m.centres_from(x, c);
+  pose_from(x, j);
+  if (nets->has_centres) centres_from(x, c);
   bool in_range = true;
   for (const auto& t : w.tips) in_range = in_range && t.norm() < 1.4f * s && t.norm() > 0.3f * s;
-  if (!in_range || !m.plausible(j)) {
+  if (!in_range || !plausible(j)) {
     out.flags |= kFlagOutOfRange;
-    if (m.have_joints) {
-      j = m.joints_h;
-      c = m.centres_h;
+    if (have_joints) {
+      j = joints_h;
+      c = centres_h;
     } else {
       for (auto& p : j) p = p.allFinite() ? Eigen::Vector3f(p.cwiseMax(-1.6f * s).cwiseMin(1.6f * s)) : Eigen::Vector3f::Zero();
       for (auto& p : c) p = p.allFinite() ? Eigen::Vector3f(p.cwiseMax(-1.6f * s).cwiseMin(1.6f * s)) : Eigen::Vector3f::Zero();
     }
   } else {
-    m.joints_h = j;
-    m.centres_h = c;
-    m.have_joints = true;
+    joints_h = j;
+    centres_h = c;
+    have_joints = true;
   }
   for (int f = 0; f < 5; ++f)
     if (out.confidence[f] < cfg.min_confidence) out.finger_flags[f] |= kFlagLowConfidence;
@@ -605,26 +588,26 @@ void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& o
   // fingertips stay as measured.
   if (cfg.smoothing) {
     for (int k = 0; k < 15; ++k)
-      for (int a = 0; a < 3; ++a) j[k][a] = static_cast<float>(m.euro[3 * k + a].filter(j[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
-    if (m.nets->has_centres)
+      for (int a = 0; a < 3; ++a) j[k][a] = static_cast<float>(euro[3 * k + a].filter(j[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
+    if (nets->has_centres)
       for (int k = 0; k < 20; ++k)
-        for (int a = 0; a < 3; ++a) c[k][a] = static_cast<float>(m.euro_c[3 * k + a].filter(c[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
+        for (int a = 0; a < 3; ++a) c[k][a] = static_cast<float>(euro_c[3 * k + a].filter(c[k][a], in.time, cfg.oe_min_cutoff, cfg.oe_beta, cfg.oe_d_cutoff));
   }
 
   // 6. Back to the world.
   const auto& pj = predicted_joints();
-  const Mat3 r = m.world_T_hand.rotation();
-  const Vec3 t = m.world_T_hand.t;
+  const Mat3 r = world_T_hand.rotation();
+  const Vec3 t = world_T_hand.t;
   // An explicit return type: an Eigen expression returned by value would dangle.
   auto to_world = [&](const Eigen::Vector3f& p) -> Eigen::Vector3f { return (r * mirror_if(p.cast<double>(), cfg.side == Side::Left) + t).cast<float>(); };
   for (int k = 0; k < 15; ++k) out.joints[pj[k]] = to_world(j[k]);
   for (int f = 0; f < 5; ++f) {
     const int ji = joint_index(f, kTipLevel);
-    out.joints[ji] = w.chosen[f] >= 0 ? Eigen::Vector3f(in.markers[3 * m.cand_index[w.chosen[f]]], in.markers[3 * m.cand_index[w.chosen[f]] + 1],
-                                                      in.markers[3 * m.cand_index[w.chosen[f]] + 2])
+    out.joints[ji] = w.chosen[f] >= 0 ? Eigen::Vector3f(in.markers[3 * cand_index[w.chosen[f]]], in.markers[3 * cand_index[w.chosen[f]] + 1],
+                                                      in.markers[3 * cand_index[w.chosen[f]] + 2])
                                     : to_world(w.tips[f]);
   }
-  if (m.nets->has_centres)
+  if (nets->has_centres)
     for (int k = 0; k < 20; ++k) out.centres[k] = to_world(c[k]);
 }
 
