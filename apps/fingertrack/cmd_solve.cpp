@@ -148,9 +148,8 @@ void add_solve(CLI::App& app, Runner& run) {
         cfg.hand_T_body = cal->hand_T_body;
         cfg.scale = cal->scale;
       }
-      const auto five = five_tip_frames(in, body, cfg.hand_T_body.inverse());
       if (a->scale > 0) cfg.scale = a->scale;
-      if (!(cfg.scale > 0)) cfg.scale = take_scale(five);
+      if (!(cfg.scale > 0)) cfg.scale = take_scale(five_tip_frames(in, body, cfg.hand_T_body.inverse()));  // a pass over the take, only when no scale is given
       if (a->side == "auto" || a->side == "detect") {
         // The take's names, else its fingertips; never a silent guess.
         if (const auto it = in.meta.find("hand_side"); a->side == "auto" && it != in.meta.end() && (it->second == "left" || it->second == "right")) {
