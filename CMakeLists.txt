@@ -148,6 +148,7 @@ add_library(ft_sim
   src/sim/grasps.cpp
   src/sim/motion.cpp
   src/sim/calibration.cpp
+  src/sim/hand_fit.cpp
   src/sim/markers.cpp
   src/sim/bvh_export.cpp)
 target_include_directories(ft_sim PUBLIC include PRIVATE src)
@@ -185,6 +186,7 @@ add_library(ft_train
   src/train/pipeline.cpp
   src/train/onnx_export.cpp
   src/train/sweep.cpp
+  src/train/adapt.cpp
   src/train/offline_label.cpp
   src/train/reference_label.cpp)
 target_include_directories(ft_train PUBLIC include PRIVATE src)
@@ -202,6 +204,8 @@ add_executable(fingertrack
   apps/fingertrack/train_common.cpp
   apps/fingertrack/cmd_label.cpp
   apps/fingertrack/cmd_solve.cpp
+  apps/fingertrack/cmd_adapt.cpp
+  apps/fingertrack/take_setup.cpp
   apps/fingertrack/cmd_calibrate.cpp
   apps/fingertrack/cmd_replay.cpp
   apps/fingertrack/cmd_serve.cpp

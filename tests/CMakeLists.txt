@@ -22,7 +22,7 @@ endfunction()
 ft_test(test_core core/test_topology.cpp core/test_stats.cpp core/test_rigid.cpp core/test_take.cpp core/test_label_filter.cpp core/test_joint_frames.cpp)
 ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp io/test_hostile_input.cpp)
 target_compile_definitions(test_io PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_calibration.cpp sim/test_render.cpp)
+ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_calibration.cpp sim/test_render.cpp sim/test_hand_fit.cpp)
 target_link_libraries(test_sim PRIVATE ft_render)
 ft_test(test_train train/test_train.cpp)
 target_link_libraries(test_train PRIVATE ft_train opencv_dnn opencv_core)
@@ -46,6 +46,8 @@ add_test(NAME cli.synth_info COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CL
 add_test(NAME cli.input_errors COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/input-errors -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_input_errors.cmake)
 set_tests_properties(cli.input_errors PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
+add_test(NAME cli.adapt COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/adapt -DFIXTURES=${FT_FIXTURES} -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_adapt.cmake)
+set_tests_properties(cli.adapt PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 ft_test(test_runtime runtime/test_tracker.cpp runtime/test_solve.cpp runtime/test_tracker_stages.cpp)
 target_link_libraries(test_runtime PRIVATE ft_runtime)  # golden data stored: no LibTorch

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "commands.h"
+#include "take_setup.h"
 #include "progress.h"
 #include "fingertrack/bvh.h"
 #include "fingertrack/formats.h"
@@ -139,38 +140,9 @@ void add_solve(CLI::App& app, Runner& run) {
       cfg.smoothing = a->smoothing;
       cfg.oe_min_cutoff = a->smoothing_min_cutoff;
       cfg.oe_beta = a->smoothing_beta;
-      std::string side_how = "given";
-      std::string calib = a->calibration;
-      if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
-      std::optional<CalibrationFile> cal;
-      if (!calib.empty()) {
-        cal = read_calibration(calib);
-        cfg.hand_T_body = cal->hand_T_body;
-        cfg.scale = cal->scale;
-      }
-      if (a->scale > 0) cfg.scale = a->scale;
-      if (!(cfg.scale > 0)) cfg.scale = take_scale(five_tip_frames(in, body, cfg.hand_T_body.inverse()));  // a pass over the take, only when no scale is given
-      if (a->side == "auto" || a->side == "detect") {
-        // The take's names, else its fingertips; never a silent guess.
-        if (const auto it = in.meta.find("hand_side"); a->side == "auto" && it != in.meta.end() && (it->second == "left" || it->second == "right")) {
-          cfg.side = parse_side(it->second);
-          side_how = "from the take's names";
-        } else {
-          // The tracker through the take as either hand (side.h).
-          const auto d = detect_take_side(in, body, bundle, cfg);
-          if (!d.decided())
-            throw std::invalid_argument(a->in + ": which hand it is was " + d.describe() + ": give --side left or --side right");
-          cfg.side = *d.side;
-          const size_t name = side_name(*d.side).size();
-          side_how = "from the fingertips: " + d.describe().substr(name + 2, d.describe().size() - name - 3);
-        }
-      } else {
-        cfg.side = parse_side(a->side);
-      }
-      if (cal && cal->side && *cal->side != cfg.side)
-        throw std::invalid_argument(calib + ": calibrated on a " + std::string(side_name(*cal->side)) + " hand, but " + a->in + " is solved as a " +
-                                    std::string(side_name(cfg.side)) + " hand");
-      if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
+      const auto setup = setup_take(a->in, in, body, bundle, dir, a->side, a->calibration, a->scale, cfg);
+      cfg = setup.cfg;
+      const std::string& side_how = setup.side_how;
       const auto model = TrackerModel::load(bundle);  // a model the tracker cannot run fails here, before any file is written
       if (a->points == "centres" && !bundle.has_centres())
         throw std::invalid_argument(dir + ": this model predicts skin markers only (trained on takes without joint centres): --points markers, or a model trained on simulated hands");

@@ -11,24 +11,12 @@
 
 namespace ft::cli {
 
-namespace {
-// The joint centres of a ground truth (JC_<joint> of its points), nothing else.
-Take centres_of(const Take& points) {
-  Take c;
-  c.frames = points.frames;
-  c.rate = points.rate;
-  for (const auto& m : points.markers)
-    if (m.name.rfind("JC_", 0) == 0) c.markers.push_back(m);
-  return c;
-}
-}  // namespace
-
 std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side) {
   std::vector<train::TakeSource> out;
   for (const auto& f : files) {
     out.push_back(train::make_source(read_take(f), side));
     // A simulated take's joint centres come with its ground truth.
-    if (const auto truth = truth_for_scoring(f)) out.back().centres = centres_of(truth->points);
+    if (const auto truth = truth_for_scoring(f)) out.back().centres = train::joint_centres_of(truth->points);
   }
   return out;
 }
@@ -57,7 +45,7 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
                     hand.hand_length * 100);
       cap.take.source = name;
       out.push_back(train::make_source(std::move(cap.take), hand.side));
-      out.back().centres = centres_of(cap.truth.points);
+      out.back().centres = train::joint_centres_of(cap.truth.points);
     }
   }
   return out;

@@ -52,6 +52,15 @@ std::optional<Side> named_side(const Take& take) {
   return std::nullopt;
 }
 
+Take joint_centres_of(const Take& points) {
+  Take c;
+  c.frames = points.frames;
+  c.rate = points.rate;
+  for (const auto& m : points.markers)
+    if (m.name.rfind("JC_", 0) == 0) c.markers.push_back(m);
+  return c;
+}
+
 TakeSource make_source(Take take, std::optional<Side> side) {
   TakeSource s;
   s.side = side ? *side : named_side(take).value_or(Side::Right);

@@ -133,6 +133,7 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   const Metric pose_metric = cm_per_frame_metric(test, xt);
   Augment augment = o.augment;
   TrainConfig pc = o.pose;
+  if (o.base) pc.init = std::make_shared<const MlpWeights>(o.base->pose);
   if (o.choose_augment) {
     res.augment_trials = choose_augmentation(train, o.pose, o.augment, o.choose_share, o.seed);
     if (!res.augment_trials.empty()) {
@@ -162,6 +163,7 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     if (augment.any())
       aug = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { centre_matrices_augmented(train, augment, rng, ex, ey); };
     TrainConfig cc = o.centres;
+    if (o.base && o.base->has_centres()) cc.init = std::make_shared<const MlpWeights>(o.base->centres);
     cc.name = "centres";
     auto cr = train_mlp(cx, cy, cc, metric, aug);
     b.centres = cr.weights;
@@ -176,7 +178,13 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   labeller_matrices(test, rng, tx, tcodes, tcls);
   const Augment* aug = o.augment.any() ? &o.augment : nullptr;
   double best_acc = -1;
+  if (o.base) {  // the base's labeller, kept: measured on the held-out frames all the same
+    b.labeller = o.base->labeller;
+    b.labeller_kind = o.base->labeller_kind;
+    (b.labeller_kind == LabellerKind::Codes ? res.codes_accuracy : res.assignment_accuracy) = label_accuracy(b, tx, tcls);
+  }
   for (const std::string kind : {"codes", "assignment"}) {
+    if (o.base) break;
     if (o.labeller_kind != "both" && o.labeller_kind != kind) continue;
     ModelBundle probe = b;
     probe.labeller_kind = parse_labeller_kind(kind);
@@ -212,7 +220,8 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
 
   nlohmann::json info;
   info["pose_training"] = cfg_json(o.pose);
-  info["labeller_training"] = cfg_json(o.labeller);
+  if (o.base) info["labeller_training"] = "kept from the base model (fine-tuned from it)";
+  else info["labeller_training"] = cfg_json(o.labeller);
   if (res.centres_mm >= 0) {
     info["centres_training"] = cfg_json(o.centres);
     info["held_out_centres_mm_per_joint"] = res.centres_mm;

@@ -16,6 +16,8 @@
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/pipeline.h"
 #include "fingertrack/train/sweep.h"
+#include "fingertrack/train/adapt.h"
+#include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/formats.h"
 #include "fingertrack/train/offline_label.h"
 #include "fingertrack/train/reference_label.h"
@@ -496,4 +498,65 @@ TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
   Take bare = s.capture.take;
   bare.rigid_bodies.clear();
   ft::test::expect_error([&] { label_take(bare, lo); }, {"no rigid body 'Hand'"});
+}
+
+// adapt: the simulated hands around a fit, and fine-tuning that keeps the base's labeller.
+TEST(Adapt, HandsAroundAFitSpreadOnlyWhereTheFitIsUnsure) {
+  std::mt19937_64 rng(11);
+  const sim::HandParams truth = sim::sample_hand(rng, {});
+  std::vector<std::array<Vec3, 5>> tips;
+  sim::MotionOptions mo;
+  mo.seconds = 20;
+  mo.rate = 60;
+  const auto m = sim::generate_motion(truth, mo);
+  for (const auto& q : m.q) tips.push_back(sim::tip_markers(truth, q));
+  const sim::HandFit fit = sim::fit_hand(tips, truth.side);
+  const auto hands = train::hands_around(fit, 5, 3);
+  ASSERT_EQ(hands.size(), 5u);
+  EXPECT_EQ(hands[0].hand_length, fit.hand.hand_length);  // the first is the fit itself
+  double spread = 0;
+  for (size_t i = 1; i < hands.size(); ++i) {
+    EXPECT_EQ(hands[i].side, truth.side);
+    for (int f = 0; f < kFingers; ++f) {
+      const double total = hands[i].seg[f][0] + hands[i].seg[f][1] + hands[i].seg[f][2];
+      const double fitted = fit.hand.seg[f][0] + fit.hand.seg[f][1] + fit.hand.seg[f][2];
+      spread = std::max(spread, std::abs(total - fitted));
+    }
+  }
+  EXPECT_GT(spread, 0.0);     // they differ
+  EXPECT_LT(spread, 0.012);   // but not by more than the fit's uncertainty allows (a finger within 12 mm)
+  // Noise-free tips of a 20 s take: every finger's length is constrained, and found within 4 mm.
+  ASSERT_EQ(fit.measures.size(), 8u);
+  for (int f = 0; f < kFingers; ++f) {
+    const auto& p = fit.measures[static_cast<size_t>(f)];
+    EXPECT_TRUE(p.constrained) << p.name << " sd " << p.sd << " prior " << p.prior_sd;
+    EXPECT_NEAR(p.value, truth.seg[f][0] + truth.seg[f][1] + truth.seg[f][2], 0.004) << p.name;
+  }
+}
+
+TEST(Adapt, FineTuningStartsFromTheBaseAndKeepsItsLabeller) {
+  const ModelBundle base = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  const sim::HandParams hand = sim::nominal_hand(0.2, Side::Left);
+  train::AdaptOptions o;
+  o.hands = 1;
+  o.takes_per_hand = 3;
+  o.seconds = 10;
+  o.budget_s = 2;
+  o.verbose = false;
+  const auto r = train::adapt_bundle(base, {hand}, o);
+  const ModelBundle& b = r.trained.bundle;
+  ASSERT_EQ(b.labeller.layers.size(), base.labeller.layers.size());
+  for (size_t l = 0; l < b.labeller.layers.size(); ++l) EXPECT_EQ(b.labeller.layers[l].w, base.labeller.layers[l].w);  // not trained
+  EXPECT_EQ(b.labeller_kind, base.labeller_kind);
+  ASSERT_TRUE(b.has_centres());
+  EXPECT_NE(b.pose.layers[0].w, base.pose.layers[0].w);  // trained on from the base's weights
+  // The first validation point (after one epoch) is the base's quality on the held-out take of
+  // this hand, ~4 cm per frame; from random weights one epoch is tens of centimetres off.
+  const auto pose_run = std::find_if(r.trained.runs.begin(), r.trained.runs.end(), [](const auto& x) { return x.first == "pose"; });
+  ASSERT_NE(pose_run, r.trained.runs.end());
+  ASSERT_FALSE(pose_run->second.curve.empty());
+  EXPECT_LT(pose_run->second.curve.front().val, 6.0);
+  EXPECT_EQ(r.hands.size(), 1u);
+  EXPECT_GT(std::max(r.trained.assignment_accuracy, r.trained.codes_accuracy), 0.95);  // measured on the held-out frames
+  EXPECT_THROW(train::adapt_bundle(base, {}, o), std::invalid_argument);
 }

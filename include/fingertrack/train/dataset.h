@@ -30,6 +30,8 @@ struct TakeSource {
 std::optional<Side> named_side(const Take& take);
 /// Builds a TakeSource: the side given, else named_side (right when it does not say); person from meta ("" when it does not say).
 TakeSource make_source(Take take, std::optional<Side> side = std::nullopt);
+/// The joint centres of a simulated take's ground-truth points (its JC_<joint> markers), for TakeSource::centres.
+Take joint_centres_of(const Take& truth_points);
 
 struct PoseSamples {
   std::vector<std::array<Vec3, kTips>> tips;          ///< hand frame, right-handed, metres, finger order

@@ -30,6 +30,9 @@ struct BundleOptions {
   double test_fraction = 0.2;
   uint64_t seed = 1;
   std::string curves_dir;  ///< where learning curves go (CSV); empty: nowhere
+  /// Fine-tuning: the pose and centres networks start from this bundle's weights and its
+  /// labeller is kept as it is (not trained); nullptr: everything from scratch.
+  const ModelBundle* base = nullptr;
 };
 
 struct BundleResult {

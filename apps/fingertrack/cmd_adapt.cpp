@@ -1,0 +1,292 @@
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "fingertrack/formats.h"
+#include "fingertrack/json_field.h"
+#include "fingertrack/render.h"
+#include "fingertrack/sim/capture.h"
+#include "fingertrack/sim/poses.h"
+#include "fingertrack/solve.h"
+#include "fingertrack/train/adapt.h"
+#include "fingertrack/train/export.h"
+#include "fingertrack/train/trainer.h"
+#include "take_setup.h"
+#include "train_common.h"
+
+namespace ft::cli {
+
+namespace {
+struct AdaptArgs {
+  std::string in, out, model, side = "auto", calibration, body = "Hand", hand;
+  double budget = 150, seconds = 60;
+  int takes = 12;
+  double lr = 3e-4;
+  bool fit_mounting = false;
+  double spread = 1.0;
+  int hands = 6, frames = 240, threads = 1;
+  uint64_t seed = 1;
+};
+
+// The five fingertips (hand frame of the calibration, as measured) of every frame where they
+// are known: the take's own labels (<Finger>_Tip), else what solve labels with the base model,
+// keeping only the frames it is sure of (no flag but extra candidates).
+std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTrack& body, const std::shared_ptr<const TrackerModel>& model,
+                                               const TrackerConfig& cfg, std::string& how) {
+  std::vector<std::array<Vec3, 5>> out;
+  std::array<const MarkerTrack*, kFingers> named{};
+  for (const auto& m : in.markers)
+    if (const auto j = joint_from_label(m.name); m.labelled && j && joint_level(*j) == kTipLevel) named[joint_finger(*j)] = &m;
+  const bool all_named = std::all_of(named.begin(), named.end(), [](const MarkerTrack* m) { return m != nullptr; });
+  if (all_named) {
+    how = "the take's fingertip labels";
+    for (size_t f = 0; f < in.frames; ++f) {
+      if (!body.valid[f]) continue;
+      const Pose hand_T_world = cfg.hand_T_body * body.world_T_body[f].inverse();
+      std::array<Vec3, 5> t;
+      bool ok = true;
+      for (int k = 0; k < kFingers && ok; ++k) {
+        const Vec3 p = named[k]->p[f];
+        ok = finite(p);
+        t[k] = hand_T_world * p;
+      }
+      if (ok) out.push_back(t);
+    }
+    return out;
+  }
+  how = "labelled by solve with the base model (whole take; frames it was sure of)";
+  SolveOptions so;
+  so.tracker = cfg;
+  const uint32_t unsure = kFlagBodyLost | kFlagBodyJump | kFlagTipOccluded | kFlagLowConfidence | kFlagOutOfRange | kFlagNotInitialised |
+                          kFlagFromHistory | kFlagAmbiguous;
+  solve_take(in, body, model, so, [&](const SolvedFrame& s) {
+    if ((s.output.flags & unsure) || !s.input.body_valid) return;
+    const Pose hand_T_world = cfg.hand_T_body * s.input.world_T_body.inverse();
+    std::array<Vec3, 5> t;
+    for (int k = 0; k < kFingers; ++k) {
+      const int m = s.output.marker_of_finger[k];
+      if (m < 0) return;
+      const float* p = s.input.markers + 3 * m;
+      t[k] = hand_T_world * Vec3(p[0], p[1], p[2]);
+    }
+    out.push_back(t);
+  });
+  return out;
+}
+
+Pose mirrored(const Pose& p) { return {Quat(mirror_z(p.q.toRotationMatrix())), mirror_z(p.t)}; }
+
+sim::HandParams read_hand_file(const std::string& path) {
+  const nlohmann::json doc = read_json_file(path, "a hand description");
+  // hand.json of adapt ("hand" inside), a simulated take's truth.json ("hand"), or the hand itself.
+  const nlohmann::json& h = doc.is_object() && doc.contains("hand") ? doc["hand"] : doc;
+  try {
+    return sim::hand_from_json(h.dump());
+  } catch (const std::exception& e) {
+    throw FormatError(path, "hand", std::string("not a hand description: ") + e.what());
+  }
+}
+}  // namespace
+
+void add_adapt(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<AdaptArgs>();
+  auto* c = app.add_subcommand("adapt",
+                               "Fit this person's hand (segment lengths, knuckles, thumb, the rigid body's mounting) to a take of the five "
+                               "fingertips and the rigid body, simulate that hand through the motion and grasp library, fine-tune the base "
+                               "model on it, and write a bundle with hand.json (the fit, with uncertainties), calibration.json and hand.png.");
+  c->add_option("take", a->in, "a take of the person's five fingertip markers and the hand's rigid body (.c3d, .csv, .tsv); 30 s of varied motion")
+      ->required();
+  c->add_option("-o,--output", a->out, "model directory to write")->required();
+  c->add_option("--model", a->model, "base model (default: the shipped default model)");
+  c->add_option("--side", a->side, "left, right, or auto (the take's names, else its fingertips)")->check(CLI::IsMember({"left", "right", "auto"}));
+  c->add_option("--calibration", a->calibration, "calibration.json of the take's rigid body (default: the base model's, if any)");
+  c->add_option("--body", a->body, "the hand's rigid body in the take");
+  c->add_option("--budget-seconds", a->budget, "fine-tuning time, pose and joint-centre networks together (s)")->check(CLI::Range(1.0, 1e6));
+  c->add_option("--hands", a->hands, "hands simulated: the fitted one and others drawn from the fit's uncertainty")->check(CLI::Range(1, 100));
+  c->add_option("--simulate-takes", a->takes, "simulated takes per hand, each of its own motion")->check(CLI::Range(1, 1000));
+  c->add_option("--simulate-seconds", a->seconds, "seconds per simulated take")->check(CLI::Range(5.0, 3600.0));
+  c->add_option("--fit-frames", a->frames, "frames of the take the fit uses")->check(CLI::Range(30, 5000));
+  c->add_flag("--fit-mounting", a->fit_mounting,
+              "also fit the rigid body's mounting (prior: within about 20 mm and 20 degrees of the calibration's), for a rigid body whose "
+              "frame is not the hand frame and was not calibrated; by default the calibration's (or the rigid body's own frame) is kept: "
+              "to the tips a turn of the whole hand is nearly the same as flexing every knuckle");
+  c->add_option("--spread", a->spread, "the simulated hands spread this many times the fit's standard deviations around it")->check(CLI::Range(0.0, 10.0));
+  c->add_option("--learning-rate", a->lr, "fine-tuning learning rate (Adam)")->check(CLI::Range(1e-7, 1.0));
+  c->add_option("--hand", a->hand, "skip the fit: simulate this hand (hand.json of an earlier adapt, or a simulated take's truth.json)");
+  c->add_option("--threads", a->threads, "LibTorch threads")->check(CLI::Range(1, 256));
+  c->add_option("--seed", a->seed, "seed of the simulation and the training");
+  c->callback([a, &run]() {
+    run = [a]() {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::string dir = a->model.empty() ? default_model_dir() : a->model;
+      const auto bundle = read_bundle(dir);
+      if (!bundle.has_centres())
+        throw std::invalid_argument(dir + ": this model predicts no joint centres; adapt fine-tunes a model trained on simulated hands (e.g. the default)");
+      ReadOptions ro;
+      ro.rigid_body_name = a->body;
+      const Take in = read_take(a->in, ro);
+      const auto bi = in.find_rigid_body(a->body);
+      if (!bi) throw std::invalid_argument(a->in + ": no rigid body '" + a->body + "'");
+      const auto& body = in.rigid_bodies[*bi];
+      // A take whose fingertips are labelled (a 20-marker take, a labelled capture) has no cloud for
+      // the side test to run on: it runs on a copy with those labels taken off.
+      std::optional<Take> stripped;
+      if (a->side == "auto" && !in.meta.count("hand_side")) {
+        size_t tips = 0;
+        for (const auto& m : in.markers)
+          if (const auto j = joint_from_label(m.name); m.labelled && j && joint_level(*j) == kTipLevel) ++tips;
+        if (tips == kFingers) {
+          stripped = in;
+          for (auto& m : stripped->markers)
+            if (const auto j = joint_from_label(m.name); m.labelled && j && joint_level(*j) == kTipLevel) m.labelled = false;
+        }
+      }
+      const Take& for_side = stripped ? *stripped : in;
+      const auto setup = setup_take(a->in, for_side, for_side.rigid_bodies[*bi], bundle, dir, a->side, a->calibration, 0, TrackerConfig{});
+      stripped.reset();
+      const TrackerConfig& cfg = setup.cfg;
+      const auto model = TrackerModel::load(bundle);
+      train::set_torch_threads(a->threads);
+
+      std::string how;
+      const auto tips = labelled_tips(in, body, model, cfg, how);
+      std::printf("%s: %s hand (%s), %zu of %zu frames with all five fingertips (%s)\n", a->in.c_str(), side_name(cfg.side).data(),
+                  setup.side_how.c_str(), tips.size(), in.frames, how.c_str());
+      sim::HandFit fit;
+      std::vector<sim::HandParams> hands;
+      std::vector<std::string> fit_warnings;
+      if (a->hand.empty()) {
+        sim::HandFitOptions fo;
+        fo.frames = a->frames;
+        if (a->fit_mounting) {
+          fo.mount_sd_m = 0.02;
+          fo.mount_sd_rad = 0.35;
+        } else {
+          fo.mount_sd_m = fo.mount_sd_rad = 1e-6;  // held at the calibration's
+        }
+        try {
+          fit = sim::fit_hand(tips, cfg.side, fo);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument(a->in + ": " + e.what());
+        }
+        std::printf("fitted the hand to %zu frames in %.1f s (%d iterations): tips %.2f mm rms, %.2f mm median from the fitted hand\n",
+                    fit.frames_used, fit.seconds, fit.iterations, fit.rms_m * 1000, fit.median_m * 1000);
+        std::printf("%-28s %12s %12s %12s  %s\n", "parameter", "prior", "fitted", "+-", "");
+        for (const auto& p : fit.params)
+          std::printf("%-28s %12.4f %12.4f %12.4f  %s\n", p.name.c_str(), p.prior_mean, p.value, p.sd,
+                      p.prior_sd <= 1e-5 ? "held at the calibration's (--fit-mounting refines it)"
+                      : p.constrained    ? "constrained by the take"
+                                         : "NOT constrained: stays near the population prior");
+        std::printf("%-28s %12s %12s %12s  %s\n", "measure (mm)", "population", "fitted", "+-", "");
+        for (const auto& p : fit.measures)
+          std::printf("%-28s %7.1f +-%4.1f %12.1f %12.1f  %s\n", p.name.c_str(), p.prior_mean * 1000, p.prior_sd * 1000, p.value * 1000, p.sd * 1000,
+                      p.constrained ? "constrained by the take" : "NOT constrained: stays near the population prior");
+        // A hand far outside the population says the frame is wrong, not the hand.
+        std::vector<std::string> odd;
+        for (const auto& p : fit.params)
+          if (p.prior_sd > 1e-5 && std::abs(p.value - p.prior_mean) > 3 * p.prior_sd) odd.push_back(p.name);
+        if (!odd.empty()) {
+          std::string list;
+          for (const auto& n : odd) list += (list.empty() ? "" : ", ") + n;
+          std::fprintf(stderr,
+                       "fingertrack adapt: warning: the fitted hand lies more than 3 population standard deviations out in %s: the rigid "
+                       "body is probably not mounted as the hand frame assumes; give a calibration (fingertrack calibrate) or --fit-mounting\n",
+                       list.c_str());
+        }
+        fit_warnings = odd;
+        hands = train::hands_around(fit, a->hands, a->seed, a->spread);
+      } else {
+        fit.hand = read_hand_file(a->hand);
+        if (fit.hand.side != cfg.side)
+          throw std::invalid_argument(a->hand + ": a " + std::string(side_name(fit.hand.side)) + " hand, but " + a->in + " is taken as a " +
+                                      std::string(side_name(cfg.side)) + " one");
+        fit.hand.hand_T_body = Pose{};  // the take's mounting is the calibration's
+        hands.assign(static_cast<size_t>(a->hands), fit.hand);
+        std::printf("hand from %s (not fitted): length %.1f mm\n", a->hand.c_str(), fit.hand.hand_length * 1000);
+      }
+      if (a->hands * a->takes < 2) throw std::invalid_argument("adapt holds out whole simulated takes: --hands times --simulate-takes must be at least 2");
+      train::AdaptOptions ao;
+      ao.hands = a->hands;
+      ao.seconds = a->seconds;
+      ao.takes_per_hand = a->takes;
+      ao.lr = a->lr;
+      ao.budget_s = a->budget;
+      ao.threads = a->threads;
+      ao.seed = a->seed;
+      auto r = train::adapt_bundle(bundle, hands, ao);
+
+      // The mounting: the fit's correction, in the take's frame (a left hand's mirrored back).
+      Pose hand_T_body = cfg.hand_T_body;
+      if (a->hand.empty()) {
+        const Pose corr = cfg.side == Side::Left ? mirrored(fit.correction) : fit.correction;
+        hand_T_body = corr * cfg.hand_T_body;
+      }
+      // The hand scale of the fit's own fingertips in the new frame (what the tracker then computes).
+      std::vector<std::array<Vec3, 5>> tips_new = tips;
+      const Pose step = hand_T_body * cfg.hand_T_body.inverse();
+      for (auto& t : tips_new)
+        for (auto& p : t) p = step * p;
+      const double scale = take_scale(tips_new);
+      auto info = nlohmann::json::parse(r.trained.bundle.info_json);
+      info["adapted_from"] = {{"base_model", dir}, {"take", a->in}, {"hand", a->hand.empty() ? "fitted (hand.json)" : a->hand}};
+      r.trained.bundle.info_json = info.dump();
+      write_bundle(a->out, r.trained.bundle);
+      train::write_onnx(a->out + "/labeller.onnx", r.trained.bundle.labeller, "fingertrack_labeller");
+      train::write_onnx(a->out + "/pose.onnx", r.trained.bundle.pose, "fingertrack_pose");
+      train::write_onnx(a->out + "/centres.onnx", r.trained.bundle.centres, "fingertrack_centres");
+      {
+        nlohmann::json j;
+        const Pose& hb = hand_T_body;
+        j["hand_T_body"] = {{"q_xyzw", {hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w()}}, {"t", {hb.t.x(), hb.t.y(), hb.t.z()}}};
+        j["scale_m"] = std::isfinite(scale) ? scale : bundle.default_scale;
+        j["side"] = side_name(cfg.side);
+        j["source"] = a->in;
+        j["note"] = "written by fingertrack adapt: the rigid body's mounting as the fitted hand has it, and the take's hand scale in that frame";
+        std::ofstream out(a->out + "/calibration.json");
+        if (!(out << j.dump(1) << '\n')) throw std::runtime_error(a->out + "/calibration.json: cannot write");
+      }
+      {
+        nlohmann::json j = a->hand.empty() ? nlohmann::json::parse(sim::hand_fit_to_json(fit)) : nlohmann::json{{"format", "fingertrack-hand-fit-1"}};
+        if (!a->hand.empty()) {
+          j["hand"] = nlohmann::json::parse(sim::hand_to_json(fit.hand));
+          j["fitted"] = false;
+          j["given"] = a->hand;
+        }
+        j["source"] = a->in;
+        j["simulated_hands"] = r.hands.size();
+        j["outside_the_population"] = fit_warnings;  // parameters more than 3 prior sd out
+        std::ofstream out(a->out + "/hand.json");
+        if (!(out << j.dump(1) << '\n')) throw std::runtime_error(a->out + "/hand.json: cannot write");
+      }
+      // The fitted hand beside the nominal one of its length, flat and in a fist.
+      {
+        const auto nominal = sim::nominal_hand(fit.hand.hand_length, fit.hand.side);
+        std::vector<render::HandView> views;
+        const auto lib = sim::key_poses(nominal);
+        for (const char* pose : {"flat", "fist"}) {
+          const sim::KeyPose* k = sim::find_key_pose(lib, pose);
+          const sim::Dof q = k ? k->q : sim::Dof{};
+          views.push_back({std::string("fitted, ") + pose, fit.hand, q, true});
+          views.push_back({std::string("nominal ") + std::to_string(static_cast<int>(std::lround(fit.hand.hand_length * 1000))) + " mm, " + pose, nominal, q, true});
+        }
+        render::hand_grid_png(a->out + "/hand.png", views, 2);
+      }
+      const auto& rep = r.trained.test;
+      std::printf("fine-tuned on %zu simulated frames of %zu hands (%.0f s simulating, %.0f s training): held out %.3f mm per joint (true labels), "
+                  "joint centres %.3f mm\n",
+                  r.trained.train_samples + r.trained.test_samples, r.hands.size(), r.simulate_s, r.train_s, rep.true_labels.mm_per_joint,
+                  r.trained.centres_mm);
+      std::printf("mounting corrected by %.1f degrees, %.1f mm; scale %.1f mm\n",
+                  Eigen::AngleAxisd(hand_T_body.q * cfg.hand_T_body.q.inverse()).angle() * 180 / M_PI, (hand_T_body.t - cfg.hand_T_body.t).norm() * 1000,
+                  scale * 1000);
+      std::printf("wrote %s: model.json, labeller.onnx, pose.onnx, centres.onnx, calibration.json, hand.json, hand.png (%.0f s in all)\n",
+                  a->out.c_str(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      return 0;
+    };
+  });
+}
+
+}  // namespace ft::cli

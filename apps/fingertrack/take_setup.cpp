@@ -1,0 +1,47 @@
+#include "take_setup.h"
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "fingertrack/solve.h"
+
+namespace ft::cli {
+
+TakeSetup setup_take(const std::string& take_path, const Take& in, const RigidBodyTrack& body, const ModelBundle& bundle,
+                     const std::string& model_dir, const std::string& side, const std::string& calibration, double scale, TrackerConfig cfg) {
+  TakeSetup s;
+  s.calibration_path = calibration;
+  if (s.calibration_path.empty() && std::filesystem::exists(model_dir + "/calibration.json")) s.calibration_path = model_dir + "/calibration.json";
+  if (!s.calibration_path.empty()) {
+    s.cal = read_calibration(s.calibration_path);
+    cfg.hand_T_body = s.cal->hand_T_body;
+    cfg.scale = s.cal->scale;
+  }
+  if (scale > 0) cfg.scale = scale;
+  if (!(cfg.scale > 0)) cfg.scale = take_scale(five_tip_frames(in, body, cfg.hand_T_body.inverse()));  // a pass over the take, only when no scale is given
+  if (side == "auto" || side == "detect") {
+    // The take's names, else its fingertips; never a silent guess.
+    if (const auto it = in.meta.find("hand_side"); side == "auto" && it != in.meta.end() && (it->second == "left" || it->second == "right")) {
+      cfg.side = parse_side(it->second);
+      s.side_how = "from the take's names";
+    } else {
+      // The tracker through the take as either hand (side.h).
+      const auto d = detect_take_side(in, body, bundle, cfg);
+      if (!d.decided()) throw std::invalid_argument(take_path + ": which hand it is was " + d.describe() + ": give --side left or --side right");
+      cfg.side = *d.side;
+      const size_t name = side_name(*d.side).size();
+      s.side_how = "from the fingertips: " + d.describe().substr(name + 2, d.describe().size() - name - 3);
+    }
+  } else {
+    cfg.side = parse_side(side);
+  }
+  if (s.cal && s.cal->side && *s.cal->side != cfg.side)
+    throw std::invalid_argument(s.calibration_path + ": calibrated on a " + std::string(side_name(*s.cal->side)) + " hand, but " + take_path +
+                                " is solved as a " + std::string(side_name(cfg.side)) + " hand");
+  if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
+  s.cfg = cfg;
+  return s;
+}
+
+}  // namespace ft::cli

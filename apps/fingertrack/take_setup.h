@@ -1,0 +1,29 @@
+// How solve and adapt set the tracker up for a take: the calibration (given, or MODEL's), the
+// hand scale (given, the calibration's, or the take's) and the side (given, the take's names,
+// or its fingertips; never a silent guess).
+#pragma once
+#include <optional>
+#include <string>
+
+#include "fingertrack/bundle.h"
+#include "fingertrack/take.h"
+#include "fingertrack/tracker.h"
+
+namespace ft::cli {
+
+struct TakeSetup {
+  TrackerConfig cfg;
+  std::string side_how = "given";      ///< how the side was found, for the terminal
+  std::optional<CalibrationFile> cal;  ///< the calibration used, if any
+  std::string calibration_path;
+};
+
+/// cfg: the caller's configuration (smoothing etc.), completed here. side: left, right, auto
+/// (the take's names, else its fingertips) or detect (its fingertips); calibration: a file or
+/// "" (MODEL_DIR/calibration.json when present); scale > 0 overrides. Throws
+/// std::invalid_argument naming the take when the side cannot be decided or the calibration
+/// was made on the other hand.
+TakeSetup setup_take(const std::string& take_path, const Take& in, const RigidBodyTrack& body, const ModelBundle& bundle,
+                     const std::string& model_dir, const std::string& side, const std::string& calibration, double scale, TrackerConfig cfg);
+
+}  // namespace ft::cli

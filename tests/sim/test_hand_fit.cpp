@@ -1,0 +1,70 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+
+#include "fingertrack/sim/hand_fit.h"
+#include "fingertrack/sim/motion.h"
+
+namespace ft::sim {
+namespace {
+
+// Tips of a simulated hand moving through the motion library, in its hand frame, with noise.
+std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, uint64_t seed, double noise = 0.0003) {
+  MotionOptions mo;
+  mo.seconds = seconds;
+  mo.rate = 120;
+  mo.seed = seed;
+  mo.grasp_share = 0.3;
+  const Motion m = generate_motion(h, mo);
+  std::mt19937_64 rng(seed + 1);
+  std::normal_distribution<double> n(0, noise);
+  std::vector<std::array<Vec3, 5>> out;
+  for (const auto& q : m.q) {
+    auto t = tip_markers(h, q);
+    for (auto& p : t) p += Vec3(n(rng), n(rng), n(rng));
+    out.push_back(t);
+  }
+  return out;
+}
+
+double finger_length(const HandParams& h, int f) { return h.seg[f][0] + h.seg[f][1] + h.seg[f][2]; }
+
+TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
+  double worst_seg = 0, sum_seg = 0, worst_len = 0, bias_len = 0;
+  int n_seg = 0;
+  for (int i = 0; i < 4; ++i) {
+    std::mt19937_64 rng(7000 + i);
+    PopulationOptions po;
+    po.side = i % 2 ? Side::Left : Side::Right;
+    const HandParams truth = sample_hand(rng, po);
+    HandFitOptions fo;
+    const HandFit fit = fit_hand(tips_of(truth, 30, 50 + i), truth.side, fo);
+    const HandParams nominal = nominal_hand(0.180, truth.side);
+    std::printf("hand %d (%s, %.1f cm): fitted %.1f cm, rms %.2f mm, %d iterations, %.2f s\n", i, std::string(side_name(truth.side)).c_str(),
+                truth.hand_length * 100, fit.hand.hand_length * 100, fit.rms_m * 1000, fit.iterations, fit.seconds);
+    for (int f = 0; f < kFingers; ++f) {
+      std::printf("  %-6s length true %.1f fitted %.1f (nominal %.1f) mm; segments", std::string(finger_name(f)).c_str(), finger_length(truth, f) * 1000,
+                  finger_length(fit.hand, f) * 1000, finger_length(nominal, f) * 1000);
+      for (int k = 0; k < 3; ++k) {
+        const double e = std::abs(fit.hand.seg[f][k] - truth.seg[f][k]);
+        std::printf(" %+.1f", (fit.hand.seg[f][k] - truth.seg[f][k]) * 1000);
+        worst_seg = std::max(worst_seg, e);
+        sum_seg += e;
+        ++n_seg;
+      }
+      std::printf(" mm\n");
+      worst_len = std::max(worst_len, std::abs(finger_length(fit.hand, f) - finger_length(truth, f)));
+      bias_len += (finger_length(fit.hand, f) - finger_length(truth, f)) / 20;
+    }
+    EXPECT_EQ(fit.hand.side, truth.side);
+    EXPECT_LT(fit.rms_m, 0.002);
+  }
+  std::printf("segments: mean error %.2f mm, worst %.2f mm; finger lengths worst %.2f mm, mean signed %+.2f mm\n", sum_seg / n_seg * 1000,
+              worst_seg * 1000, worst_len * 1000, bias_len * 1000);
+  EXPECT_LT(worst_seg, 0.003);
+}
+
+}  // namespace
+}  // namespace ft::sim
