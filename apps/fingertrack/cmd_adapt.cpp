@@ -220,7 +220,7 @@ void add_adapt(CLI::App& app, Runner& run) {
 
       // The mounting: the fit's correction, in the take's frame (a left hand's mirrored back).
       Pose hand_T_body = cfg.hand_T_body;
-      if (a->hand.empty()) {
+      if (a->hand.empty() && a->fit_mounting) {  // held: exactly the calibration's, not its numerical echo
         const Pose corr = cfg.side == Side::Left ? mirrored(fit.correction) : fit.correction;
         hand_T_body = corr * cfg.hand_T_body;
       }
@@ -239,14 +239,10 @@ void add_adapt(CLI::App& app, Runner& run) {
       train::write_onnx(a->out + "/centres.onnx", r.trained.bundle.centres, "fingertrack_centres");
       {
         nlohmann::json j;
-        const Pose& hb = hand_T_body;
-        j["hand_T_body"] = {{"q_xyzw", {hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w()}}, {"t", {hb.t.x(), hb.t.y(), hb.t.z()}}};
-        j["scale_m"] = std::isfinite(scale) ? scale : bundle.default_scale;
-        j["side"] = side_name(cfg.side);
         j["source"] = a->in;
         j["note"] = "written by fingertrack adapt: the rigid body's mounting as the fitted hand has it, and the take's hand scale in that frame";
-        std::ofstream out(a->out + "/calibration.json");
-        if (!(out << j.dump(1) << '\n')) throw std::runtime_error(a->out + "/calibration.json: cannot write");
+        write_calibration(a->out + "/calibration.json", CalibrationFile{hand_T_body, std::isfinite(scale) ? scale : bundle.default_scale, cfg.side},
+                          j.dump());
       }
       {
         nlohmann::json j = a->hand.empty() ? nlohmann::json::parse(sim::hand_fit_to_json(fit)) : nlohmann::json{{"format", "fingertrack-hand-fit-1"}};

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "fingertrack/bundle.h"
 #include "fingertrack/formats.h"
 #include "fingertrack/sim/calibration.h"
 
@@ -62,9 +63,6 @@ void add_calibrate(CLI::App& app, Runner& run) {
       }
       const Pose& hb = cal.hand_T_body;
       nlohmann::json j;
-      j["hand_T_body"] = {{"q_xyzw", {hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w()}}, {"t", {hb.t.x(), hb.t.y(), hb.t.z()}}};
-      j["scale_m"] = cal.scale;
-      j["side"] = side_name(cal.side);
       j["hand_length_m"] = cal.hand_length;
       j["plane_residual_m"] = cal.plane_rms;
       j["fit_rms_m"] = cal.fit_rms;
@@ -72,9 +70,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       j["source"] = a->in;
       j["note"] = "the flat pose of a nominal hand fitted to the fingertips; on simulated hands of the whole population the "
                   "mounting comes out within about 9 mm (mean) and 5.5 degrees";
-      std::ofstream out(a->out);
-      if (!out) throw std::runtime_error(a->out + ": cannot create file");
-      out << j.dump(1) << '\n';
+      write_calibration(a->out, CalibrationFile{hb, cal.scale, cal.side}, j.dump());
       std::printf("calibrated from %zu frames: scale %.1f mm, %s hand of about %.0f mm, mounting rotation %.1f degrees, offset %.1f mm; "
                   "fingertips %.1f mm rms from the fitted flat hand\n",
                   cal.frames, cal.scale * 1000, side_name(cal.side).data(), cal.hand_length * 1000,

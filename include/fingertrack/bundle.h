@@ -39,6 +39,10 @@ struct CalibrationFile {
 /// Reads a calibration file, checking every field (a unit quaternion, a translation within a
 /// metre, a plausible scale, a known side); errors name the file and the key.
 CalibrationFile read_calibration(const std::string& path);
+/// Writes a calibration file read_calibration reads back; extra_json (an object's text) adds
+/// fields of the writer's own (source, fit figures, a note). Throws std::runtime_error naming
+/// the file when it cannot be written.
+void write_calibration(const std::string& path, const CalibrationFile& c, const std::string& extra_json = "{}");
 
 /// The directory of the shipped default model: $FINGERTRACK_MODEL, else an installed copy
 /// (PREFIX/share/fingertrack/models/default beside the binary or library that runs), else

@@ -184,4 +184,14 @@ CalibrationFile read_calibration(const std::string& path) {
   return c;
 }
 
+void write_calibration(const std::string& path, const CalibrationFile& c, const std::string& extra_json) {
+  nlohmann::json j = nlohmann::json::parse(extra_json);
+  const Pose& hb = c.hand_T_body;
+  j["hand_T_body"] = {{"q_xyzw", {hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w()}}, {"t", {hb.t.x(), hb.t.y(), hb.t.z()}}};
+  j["scale_m"] = c.scale;
+  if (c.side) j["side"] = side_name(*c.side);
+  std::ofstream out(path);
+  if (!(out << j.dump(1) << '\n')) throw std::runtime_error(path + ": cannot write the calibration file");
+}
+
 }  // namespace ft
