@@ -98,7 +98,13 @@ try {
   await page.waitForTimeout(300);
   const sk = await page.evaluate(() => window.__ft.hands.map((H) => ({ mesh: H.skin && H.skin.mesh.visible, spheres: H.joints.filter((m) => m.visible).length })));
   check('skeleton view: spheres shown, mesh hidden', sk.every((h) => !h.mesh && h.spheres === 20), JSON.stringify(sk));
-  const skelPixels = await viewPixels('skin');
+  // The canvas shows the new view from its next rendered frame: under load (ctest -j2) that can
+  // come later than the 300 ms above, so look again for up to 5 s before calling it a failure.
+  let skelPixels = await viewPixels('skin');
+  for (let i = 0; i < 20 && skelPixels >= meshPixels / 4; ++i) {
+    await page.waitForTimeout(250);
+    skelPixels = await viewPixels('skin');
+  }
   check('skeleton view draws no skin', skelPixels < meshPixels / 4, `${skelPixels} skin-coloured pixels (mesh view ${meshPixels})`);
   await page.screenshot({ path: shot.replace(/\.png$/, '-skeleton.png') });
   await page.selectOption('#viewmode', 'mesh');
