@@ -78,7 +78,7 @@ void add_solve(CLI::App& app, Runner& run) {
   c->add_option("input", a->in, "live5 take: unlabelled fingertip markers and the hand's rigid body")->required();
   c->add_option("-o,--output", a->out, "output: .c3d or .csv (all 20 joints labelled, the input kept), or .bvh (a hand skeleton animation, centimetres: import into Blender with scale 0.01, see README)")->required();
   c->add_option("--model", a->model, "model directory (default: models/default)");
-  c->add_option("--side", a->side, "left, right, auto (from the take's names, else from the fingertips; an error when they do not decide) or detect (from the fingertips only)")
+  c->add_option("--side", a->side, "left, right, auto (from the take's names, else the calibration's side, else the fingertips; an error when they do not decide) or detect (from the fingertips only)")
       ->check(CLI::IsMember({"left", "right", "auto", "detect"}));
   c->add_option("--calibration", a->calibration, "calibration.json from 'fingertrack calibrate' (default: MODEL/calibration.json if present)");
   c->add_option("--scale", a->scale, "hand scale (m); default: estimated from the take");

@@ -25,6 +25,10 @@ TakeSetup setup_take(const std::string& take_path, const Take& in, const RigidBo
     if (const auto it = in.meta.find("hand_side"); side == "auto" && it != in.meta.end() && (it->second == "left" || it->second == "right")) {
       cfg.side = parse_side(it->second);
       s.side_how = "from the take's names";
+    } else if (side == "auto" && s.cal && s.cal->side) {
+      // The calibration was made on one hand's rigid body (adapt's says which hand it fitted).
+      cfg.side = *s.cal->side;
+      s.side_how = "from the calibration " + s.calibration_path;
     } else {
       // The tracker through the take as either hand (side.h).
       const auto d = detect_take_side(in, body, bundle, cfg);

@@ -19,7 +19,8 @@ struct TakeSetup {
 };
 
 /// cfg: the caller's configuration (smoothing etc.), completed here. side: left, right, auto
-/// (the take's names, else its fingertips) or detect (its fingertips); calibration: a file or
+/// (the take's names, else the calibration's side, else its fingertips) or detect (its
+/// fingertips); calibration: a file or
 /// "" (MODEL_DIR/calibration.json when present); scale > 0 overrides. Throws
 /// std::invalid_argument naming the take when the side cannot be decided or the calibration
 /// was made on the other hand.

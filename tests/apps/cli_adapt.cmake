@@ -54,4 +54,7 @@ run_fails("short.c3d: fit_hand: [0-9]+ frames with all five fingertips; at least
 if(EXISTS ${FIXTURES}/qualisys-tsv/hand_recording.tsv)
   run(${BIN} adapt ${FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${DIR}/q --budget-seconds 2 --hands 1 --simulate-takes 2 --simulate-seconds 10 --fit-mounting)
   expect("right hand \\(from the fingertips: [^)]*\\), [0-9]+ of 6000 frames with all five fingertips \\(the take's fingertip labels\\)")
+  # Its calibration says which hand it fitted: solve takes the side from it.
+  run(${BIN} solve ${FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels --model ${DIR}/q -o ${DIR}/q.csv)
+  expect("solved 6000 frames \\(right hand, from the calibration ")
 endif()
