@@ -31,17 +31,27 @@ struct AdaptArgs {
   uint64_t seed = 1;
 };
 
+// The take's track labelled as each finger's tip (<Finger>_Tip), -1 where none is.
+std::array<int, kFingers> labelled_tip_tracks(const Take& t) {
+  std::array<int, kFingers> out;
+  out.fill(-1);
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    if (const auto j = joint_from_label(t.markers[i].name); t.markers[i].labelled && j && joint_level(*j) == kTipLevel)
+      out[joint_finger(*j)] = static_cast<int>(i);
+  return out;
+}
+bool all_labelled(const std::array<int, kFingers>& tracks) {
+  return std::all_of(tracks.begin(), tracks.end(), [](int i) { return i >= 0; });
+}
+
 // The five fingertips (hand frame of the calibration, as measured) of every frame where they
 // are known: the take's own labels (<Finger>_Tip), else what solve labels with the base model,
 // keeping only the frames it is sure of (no flag but extra candidates).
 std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTrack& body, const std::shared_ptr<const TrackerModel>& model,
                                                const TrackerConfig& cfg, std::string& how) {
   std::vector<std::array<Vec3, 5>> out;
-  std::array<const MarkerTrack*, kFingers> named{};
-  for (const auto& m : in.markers)
-    if (const auto j = joint_from_label(m.name); m.labelled && j && joint_level(*j) == kTipLevel) named[joint_finger(*j)] = &m;
-  const bool all_named = std::all_of(named.begin(), named.end(), [](const MarkerTrack* m) { return m != nullptr; });
-  if (all_named) {
+  const auto named = labelled_tip_tracks(in);
+  if (all_labelled(named)) {
     how = "the take's fingertip labels";
     for (size_t f = 0; f < in.frames; ++f) {
       if (!body.valid[f]) continue;
@@ -49,7 +59,7 @@ std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTr
       std::array<Vec3, 5> t;
       bool ok = true;
       for (int k = 0; k < kFingers && ok; ++k) {
-        const Vec3 p = named[k]->p[f];
+        const Vec3 p = in.markers[static_cast<size_t>(named[k])].p[f];
         ok = finite(p);
         t[k] = hand_T_world * p;
       }
@@ -134,15 +144,9 @@ void add_adapt(CLI::App& app, Runner& run) {
       // A take whose fingertips are labelled (a 20-marker take, a labelled capture) has no cloud for
       // the side test to run on: it runs on a copy with those labels taken off.
       std::optional<Take> stripped;
-      if (a->side == "auto" && !in.meta.count("hand_side")) {
-        size_t tips = 0;
-        for (const auto& m : in.markers)
-          if (const auto j = joint_from_label(m.name); m.labelled && j && joint_level(*j) == kTipLevel) ++tips;
-        if (tips == kFingers) {
-          stripped = in;
-          for (auto& m : stripped->markers)
-            if (const auto j = joint_from_label(m.name); m.labelled && j && joint_level(*j) == kTipLevel) m.labelled = false;
-        }
+      if (const auto tips = labelled_tip_tracks(in); a->side == "auto" && !in.meta.count("hand_side") && all_labelled(tips)) {
+        stripped = in;
+        for (int i : tips) stripped->markers[static_cast<size_t>(i)].labelled = false;
       }
       const Take& for_side = stripped ? *stripped : in;
       const auto setup = setup_take(a->in, for_side, for_side.rigid_bodies[*bi], bundle, dir, a->side, a->calibration, 0, TrackerConfig{});

@@ -126,12 +126,7 @@ void add_train(CLI::App& app, Runner& run) {
       o.pose.seed = o.labeller.seed = a->seed;
       o.labeller.activation = Activation::Softsign;  // the paper's labeller: 3x64 softsign, Adam, batch 900
       o.labeller.batch = 900;
-      o.augment.tip_noise = 0.0002;
-      o.augment.body_jitter_m = 0.0003;
-      o.augment.body_jitter_rad = 0.004;
-      o.augment.mount_m = 0.002;
-      o.augment.mount_rad = 0.02;
-      o.augment.scale_error = 0.03;
+      o.augment = train::simulated_hands_augment();
       if (a->augment == "none") o.augment = train::Augment{};
       if (!a->config.empty()) apply_config(a->config, o);  // before the takes: a bad config fails at once
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");

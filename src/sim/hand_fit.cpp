@@ -81,9 +81,6 @@ Mat3 rotation_of(const double* w) {
   return a < 1e-12 ? Mat3::Identity() : Mat3(Eigen::AngleAxisd(a, v / a));
 }
 
-// Tip markers of a right hand (the fit's hands are all right ones) in a pose.
-void right_tips(const HandParams& h, const Dof& q, std::array<Vec3, 5>& out) { out = tip_markers(h, q); }
-
 // Frames used: half evenly spread over the take, half the most distinct poses (farthest-point
 // sampling of the 15 tip coordinates), which holds the extremes that fix the lengths.
 std::vector<size_t> choose_frames(const std::vector<std::array<Vec3, 5>>& tips, int want) {
@@ -162,7 +159,7 @@ struct Problem {
     return 1.0 / (1.0 + s2 / c2);
   }
   void predict(const HandParams& h, const VecP& th, const Dof& qq, std::array<Vec3, 5>& out) const {
-    right_tips(h, qq, out);
+    out = tip_markers(h, qq);
     const Mat3 r = rotation_of(&th[kMountRot]);
     const Vec3 t(th[kMountT], th[kMountT + 1], th[kMountT + 2]);
     for (auto& p : out) p = r * p + t;
@@ -226,7 +223,7 @@ struct Problem {
     const double inv_sigma = 1.0 / o.tip_sigma;
     for (size_t i = 0; i < m; ++i) {
       std::array<Vec3, 5> base_right, p0;
-      right_tips(h0, q[i], base_right);
+      base_right = tip_markers(h0, q[i]);
       const Vec3 t(theta[kMountT], theta[kMountT + 1], theta[kMountT + 2]);
       for (int f = 0; f < 5; ++f) p0[f] = r * base_right[f] + t;
       // d tips / d q, finger by finger (a joint moves only its own finger's tip).
@@ -235,7 +232,7 @@ struct Problem {
         Dof qq = q[i];
         qq[d] += eps_q;
         std::array<Vec3, 5> p;
-        right_tips(h0, qq, p);
+        p = tip_markers(h0, qq);
         const int f = d / kDofPerFinger;
         jq[f].col(d % kDofPerFinger) = r * (p[f] - base_right[f]) / eps_q;
       }
@@ -244,7 +241,7 @@ struct Problem {
       if (with_theta) {
         for (int k = 0; k < kMountRot; ++k) {
           std::array<Vec3, 5> p;
-          right_tips(hk[k], q[i], p);
+          p = tip_markers(hk[k], q[i]);
           for (int f = 0; f < 5; ++f) jt[f].col(k) = r * (p[f] - base_right[f]) / eps_t[k];
         }
         for (int f = 0; f < 5; ++f) {
@@ -325,10 +322,12 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
   pb.q.assign(pb.obs.size(), start_pose());
 
   // One damped step of the joint angles alone (theta fixed), or of both.
+  // current: the cost at (theta, q), kept up to date so no step evaluates it twice.
+  double current = 0;
   auto iterate = [&](bool with_theta, double& mu) {
     Problem::Normal n;
     pb.normal(n, with_theta);
-    const double before = pb.cost(pb.theta, pb.q);
+    const double before = current;
     for (int attempt = 0; attempt < 8; ++attempt) {
       VecP dth = VecP::Zero();
       if (with_theta) {
@@ -363,6 +362,7 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
       if (after < before) {
         pb.theta = th;
         pb.q = std::move(qs);
+        current = after;
         mu = std::max(1e-6, mu / 3);
         return before - after;
       }
@@ -378,20 +378,22 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
     pb.theta = pb.mean;
     pb.theta[0] = std::log(l);
     pb.q.assign(pb.obs.size(), start_pose());
+    current = pb.cost(pb.theta, pb.q);
     double mu = 1e-2;
     for (int it = 0; it < 6; ++it) iterate(false, mu);
-    const double c = pb.cost(pb.theta, pb.q);
+    const double c = current;
     if (c < best_cost) best_cost = c, best_log_l = pb.theta[0];
   }
   pb.theta = pb.mean;
   pb.theta[0] = best_log_l;
   pb.q.assign(pb.obs.size(), start_pose());
+  current = pb.cost(pb.theta, pb.q);
   double mu = 1e-2;
   for (int it = 0; it < 10; ++it) iterate(false, mu);
   mu = 1e-2;
   int it = 0;
   for (; it < opt.iterations; ++it) {
-    const double before = pb.cost(pb.theta, pb.q);
+    const double before = current;
     const double gain = iterate(true, mu);
     if (gain <= 1e-6 * before && mu > 1e3) break;
     if (gain > 0 && gain < 1e-7 * before) break;

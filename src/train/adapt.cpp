@@ -93,12 +93,7 @@ AdaptResult adapt_bundle(const ModelBundle& base, const std::vector<sim::HandPar
   o.centres.seconds = 0.4 * opt.budget_s;
   o.train_centres = true;
   // The augmentation of the default model: the real take's noise, jitter and mounting error.
-  o.augment.tip_noise = 0.0002;
-  o.augment.body_jitter_m = 0.0003;
-  o.augment.body_jitter_rad = 0.004;
-  o.augment.mount_m = 0.002;
-  o.augment.mount_rad = 0.02;
-  o.augment.scale_error = 0.03;
+  o.augment = simulated_hands_augment();
   r.trained = train_bundle(samples, o);
   r.train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   return r;

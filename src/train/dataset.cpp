@@ -52,6 +52,17 @@ std::optional<Side> named_side(const Take& take) {
   return std::nullopt;
 }
 
+Augment simulated_hands_augment() {
+  Augment a;
+  a.tip_noise = 0.0002;
+  a.body_jitter_m = 0.0003;
+  a.body_jitter_rad = 0.004;
+  a.mount_m = 0.002;
+  a.mount_rad = 0.02;
+  a.scale_error = 0.03;
+  return a;
+}
+
 Take joint_centres_of(const Take& points) {
   Take c;
   c.frames = points.frames;

@@ -1,23 +1,7 @@
 # The CLI given bad input, as a user or an attacker would: every input error exits with 2 and
 # a message naming the file and the place; help and version exit with 0; nothing hangs; no
 # command scores a take against another take's ground truth.
-function(run_rc want)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 60)
-  if(NOT "${rc}" STREQUAL "${want}")
-    message(FATAL_ERROR "exit status ${rc}, expected ${want}: ${ARGN}\n${out}\n${err}")
-  endif()
-  set(OUT "${out}${err}" PARENT_SCOPE)
-endfunction()
-function(expect pattern)
-  if(NOT OUT MATCHES "${pattern}")
-    message(FATAL_ERROR "output does not match '${pattern}':\n${OUT}")
-  endif()
-endfunction()
-function(expect_not pattern)
-  if(OUT MATCHES "${pattern}")
-    message(FATAL_ERROR "output matches '${pattern}' but must not:\n${OUT}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
 file(REMOVE_RECURSE ${DIR})
 file(MAKE_DIRECTORY ${DIR})

@@ -1,16 +1,5 @@
 # Drives the CLI as a user would: synth to each format, then info on each, and on the fixtures.
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  set(OUT "${out}" PARENT_SCOPE)
-endfunction()
-function(expect pattern)
-  if(NOT OUT MATCHES "${pattern}")
-    message(FATAL_ERROR "output does not match '${pattern}':\n${OUT}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
 run(${BIN} synth --layout train20 --seconds 2 --rate 240 --seed 7 --hand-length 0.17 --side left -o ${DIR}/t20.c3d)
 expect("480 frames at 240 Hz, layout train20, left hand 17.0 cm")

@@ -76,6 +76,9 @@ struct Augment {
   double scale_error = 0.0;    ///< relative sd of the hand-scale estimate
   bool any() const { return tip_noise > 0 || body_jitter_m > 0 || body_jitter_rad > 0 || mount_m > 0 || mount_rad > 0 || scale_error > 0; }
 };
+/// The augmentation the default model was trained with (noise, jitter, mounting and scale
+/// errors of simulated hands): train's default and adapt's.
+Augment simulated_hands_augment();
 /// pose_matrices of an augmented copy (a fresh draw each call).
 void pose_matrices_augmented(const PoseSamples& s, const Augment& a, std::mt19937_64& rng, Eigen::MatrixXf& x,
                              Eigen::MatrixXf& y);
