@@ -46,6 +46,15 @@ struct LabelModel {
   double settle_s = 0.2;          ///< how long that lasts (s)
 };
 
+/// The model of the offline pass (label_viterbi over a whole take): changes of labels other
+/// than swaps and refills cost 2000 (they must be borne out for far longer than a labeller's
+/// mistake lasts), measured on the hard-case set and the real capture (docs/real-hands.md).
+inline LabelModel whole_take_label_model() noexcept {
+  LabelModel m;
+  m.change_cost = 2000.0f;
+  return m;
+}
+
 /// What one frame says about the labels of the five tracks.
 struct LabelStep {
   bool observed = false;                         ///< the labeller ran on the five tracks

@@ -38,6 +38,9 @@ struct TrackerConfig {
   Side side = Side::Right;      ///< the hand (a left one is mirrored into the right hand the model knows)
   double continuity_gate = 0.03;   ///< a candidate this close to a finger's last tip is that finger (m)
   int hold_frames = 240;        ///< how long an occluded tip or a lost body is held (frames)
+  /// A track held this long (s) may take up a marker nobody claimed, as a dead one does (the
+  /// labeller chooses; the ghost test vets it). 0: only when the hold has ended.
+  double retake_s = 0.1;
   double body_jump = 0.15;      ///< a rigid-body step larger than this (m) is flagged
   float min_confidence = 0.5f;  ///< below this the labeller is "unsure"
   /// A marker a track takes again (after being unseen) that makes the labeller change its mind
@@ -48,6 +51,17 @@ struct TrackerConfig {
   /// had a marker of its own beside it (a tip is in one place): ghosts stay out.
   bool ghost_memory = true;
   LabelModel labels;            ///< how the labeller's evidence and the track history decide the labels (label_filter.h)
+  /// How far a tip may stray from its track between frames before two tracks trading markers
+  /// becomes implausible (m): the sd of the association's motion model, to which 0.15 m/s of
+  /// the time unseen is added (label_filter.h, LabelStep::swap).
+  double swap_sd = 0.003;
+  /// Offline (solve's whole-take labels): the same, and the label model, stricter than live.
+  /// With the whole take in view a track keeps the finger its whole life supports, so swaps of
+  /// tracks whose tips are not close and other changes are made dear: a labeller that is wrong
+  /// for a second during a grasp no longer carries the labels with it (docs/real-hands.md).
+  /// Live they stay as cheap as above, as a live filter must be able to undo its own mistakes.
+  double whole_take_swap_sd = 0.001;
+  LabelModel whole_take_labels = whole_take_label_model();
   bool smoothing = false;       ///< One Euro filter on the predicted joints, in the hand frame (no lag behind the hand)
   /// One Euro parameters (Hz, s/m, Hz), for joints relative to the hand: a 5 Hz floor and a
   /// cutoff that rises 50 Hz per m/s (simulated 20 s take: jitter / 8.5, error + 2 %).

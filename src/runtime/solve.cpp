@@ -104,7 +104,11 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
   if (!opt.online || lagged) {
     std::vector<LabelStep> steps(in.frames);
     TakeCloud cloud(in, body);
-    Tracker first(model, cfg);
+    // The tracks do not depend on the swap model (only the label filter reads it), so the first
+    // pass of the whole-take labels may use the offline one and the second pass keeps its tracks.
+    TrackerConfig first_cfg = cfg;
+    if (!lagged) first_cfg.swap_sd = cfg.whole_take_swap_sd;
+    Tracker first(model, first_cfg);
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t f = 0; f < in.frames; ++f) {
       step(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
@@ -116,7 +120,7 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
       const int lag = LaggedTracker::frames_for(opt.label_lag_s, in.rate, static_cast<int>(in.frames));
       label_fixed_lag(cfg.labels, steps, lag, perms);
     } else {
-      label_viterbi(cfg.labels, steps, perms, margins);
+      label_viterbi(cfg.whole_take_labels, steps, perms, margins);
     }
     sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }

@@ -269,52 +269,90 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
 }
 
 // 3b. Dead tracks take up the candidates nobody claimed: the subset the labeller is surest of.
-void Tracker::Impl::take_up_dead_tracks(Work& w) noexcept {
+void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept {
   // Dead tracks are taken up anew from the candidates nobody claimed: those the labeller is
   // surest of, with the live tracks' markers (at most 8 candidates considered).
   for (int k = 0; k < 5; ++k) w.matched += w.cand_of[k] >= 0;
-  if (w.n_alive < 5) {
-    int un[kMaxCandidates];
-    int nu = 0;
-    for (int c = 0; c < w.nc; ++c)
-      if (!w.used_c[c]) un[nu++] = c;
-    const int missing = 5 - w.matched;
-    nu = std::min(nu, 8);
-    if (missing > 0 && nu >= missing) {
-      std::array<int, 5> slots{}, missing_track{};
-      int ns = 0, nm = 0;
-      for (int k = 0; k < 5; ++k) {
-        if (w.cand_of[k] >= 0) slots[ns++] = w.cand_of[k];
-        else missing_track[nm++] = k;
-      }
-      std::array<int, 5> comb{}, trial = slots, best = slots;
-      for (int k = 0; k < missing; ++k) comb[k] = k;
-      float best_conf = -1;
-      for (;;) {
-        for (int k = 0; k < missing; ++k) trial[w.matched + k] = un[comb[k]];
-        std::array<Eigen::Vector3f, 5> c;
-        for (int k = 0; k < 5; ++k) c[k] = cand[trial[k]];
-        float raw[25];
-        labeller_raw(c, raw);
-        const Labels l = decode_labels(nets->kind, raw);
-        float sum = 0;
-        for (float v : l.confidence) sum += v;
-        if (sum > best_conf) best_conf = sum, best = trial;
-        int k = missing - 1;  // next combination of `missing` out of nu
-        while (k >= 0 && comb[k] == nu - missing + k) --k;
-        if (k < 0) break;
-        ++comb[k];
-        for (int q = k + 1; q < missing; ++q) comb[q] = comb[q - 1] + 1;
-      }
-      for (int k = 0; k < missing; ++k) {
-        const int t = missing_track[k];
-        w.cand_of[t] = best[w.matched + k];
-        w.cont_conf[t] = 0;
-        w.refilled_now |= static_cast<uint8_t>(1u << t);
-      }
-      w.matched = 5;
-    }
+  // So are tracks held for retake_s or longer, when every track without a marker has been: a
+  // tip that comes back beyond its track's gate (it moved fast while hidden) is otherwise out
+  // of use until the hold ends, a second later. Held tracks are not dead, so what they take
+  // must look like their own tip: a marker that appeared after they lost theirs (the ghost
+  // memory), within a fast tip's reach of where they lost theirs, not one beside another
+  // track's marker, and one with which the labeller
+  // labels all five tracks as it last did. Like everything that makes the tracks, this reads
+  // the labeller and never the labels, so the offline second pass keeps the same tracks.
+  const bool dead = w.n_alive < 5;
+  bool held = false;
+  if (!dead && w.matched < 5 && cfg.retake_s > 0) {
+    held = true;
+    for (int k = 0; k < 5; ++k)
+      if (w.cand_of[k] < 0 && (unseen(in, k) < cfg.retake_s || lab_ref_n[k] == 0)) held = false;
   }
+  if (!dead && !held) return;
+  uint8_t missing_bits = 0;
+  for (int k = 0; k < 5; ++k)
+    if (w.cand_of[k] < 0) missing_bits |= static_cast<uint8_t>(1u << k);
+  auto eligible = [&](int c) {
+    if (w.used_c[c]) return false;
+    if (!held) return true;
+    if (const int q = w.spare_of[c]; q >= 0) {
+      if (spare_not_of[q] & missing_bits) return false;
+      // There before a track lost its tip (another hand's marker, a reflection): not that tip.
+      const double age = Impl::elapsed(in.time, spare_born[q], spare_frames[q]);
+      for (int k = 0; k < 5; ++k)
+        if ((missing_bits >> k & 1) && age >= unseen(in, k)) return false;
+    }
+    for (int k = 0; k < 5; ++k) {
+      if (w.cand_of[k] >= 0 && (cand[c] - cand[w.cand_of[k]]).norm() < kRetakeApart) return false;
+      // Within a fast fingertip's reach of where the track lost its tip (another hand is not).
+      const float reach = std::min(kRetakeReach + kRetakeSpeed * static_cast<float>(unseen(in, k)), kRetakeReachMax);
+      if ((missing_bits >> k & 1) && (cand[c] - tip[k]).norm() > reach) return false;
+    }
+    return true;
+  };
+  int un[kMaxCandidates];
+  int nu = 0;
+  for (int c = 0; c < w.nc; ++c)
+    if (eligible(c)) un[nu++] = c;
+  const int missing = 5 - w.matched;
+  nu = std::min(nu, 8);
+  if (missing <= 0 || nu < missing) return;
+  std::array<int, 5> slots{}, track_of_slot{};
+  int ns = 0;
+  for (int k = 0; k < 5; ++k)
+    if (w.cand_of[k] >= 0) track_of_slot[ns] = k, slots[ns++] = w.cand_of[k];
+  for (int k = 0, nm = 0; k < 5; ++k)
+    if (w.cand_of[k] < 0) track_of_slot[w.matched + nm++] = k;
+  std::array<int, 5> comb{}, trial = slots, best = slots;
+  for (int k = 0; k < missing; ++k) comb[k] = k;
+  float best_conf = -1;
+  Labels best_labels{};
+  for (;;) {
+    for (int k = 0; k < missing; ++k) trial[w.matched + k] = un[comb[k]];
+    std::array<Eigen::Vector3f, 5> c;
+    for (int k = 0; k < 5; ++k) c[k] = cand[trial[k]];
+    float raw[25];
+    labeller_raw(c, raw);
+    const Labels l = decode_labels(nets->kind, raw);
+    float sum = 0;
+    for (float v : l.confidence) sum += v;
+    if (sum > best_conf) best_conf = sum, best = trial, best_labels = l;
+    int k = missing - 1;  // next combination of `missing` out of nu
+    while (k >= 0 && comb[k] == nu - missing + k) --k;
+    if (k < 0) break;
+    ++comb[k];
+    for (int q = k + 1; q < missing; ++q) comb[q] = comb[q - 1] + 1;
+  }
+  if (held)
+    for (int sl = 0; sl < 5; ++sl)
+      if (best_labels.finger_of_slot[sl] != lab_ref[track_of_slot[sl]]) return;  // not the tip the track lost
+  for (int k = 0; k < missing; ++k) {
+    const int t = track_of_slot[w.matched + k];
+    w.cand_of[t] = best[w.matched + k];
+    w.cont_conf[t] = 0;
+    w.refilled_now |= static_cast<uint8_t>(1u << t);
+  }
+  w.matched = 5;
 }
 
 // 3c. The labeller's evidence, when all five tracks have a marker. (With a hidden tip at its held
@@ -416,7 +454,7 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
   // back one by one). Not at every frame of an occlusion: swaps compounding frame after frame
   // rotated labels with no evidence at all.
   auto assoc = [&](int k, int c) {
-    const float sd = std::min(0.003f + 0.15f * static_cast<float>(unseen(in, k)), 0.03f);
+    const float sd = std::min(static_cast<float>(cfg.swap_sd) + 0.15f * static_cast<float>(unseen(in, k)), 0.03f);
     return (cand[c] - tip[k]).squaredNorm() / (2 * sd * sd);
   };
   for (int q = 0; q < kPairs; ++q) {
@@ -624,7 +662,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   if (!m.hand_frame(in, out)) return;
   m.find_candidates(in, w);
   m.continue_tracks(in, w, out);
-  m.take_up_dead_tracks(w);
+  m.take_up_dead_tracks(in, w);
   m.observe(w);
   m.doubt_newcomers(in, w, out);
   m.swap_evidence(in, w);

@@ -128,6 +128,10 @@ struct Tracker::Impl {
   // tracks that had a marker of their own while it was there: it is none of theirs.
   static constexpr int kSpares = 8;
   static constexpr float kSpareGate = 0.006f;  // a spare's step from frame to frame (m)
+  static constexpr float kRetakeApart = 0.015f;  // a held track does not retake a marker this close to another track's (m)
+  // How far from its held tip a held track may retake a marker: 3 cm + 0.6 m/s x the time unseen,
+  // up to 12 cm (tips seen back after 0.1-0.13 s: 7-10 cm; another hand's markers: 18-20 cm).
+  static constexpr float kRetakeReach = 0.03f, kRetakeSpeed = 0.6f, kRetakeReachMax = 0.12f;
   std::array<Eigen::Vector3f, kSpares> spare_h{}, spare_w{};
   std::array<uint8_t, kSpares> spare_not_of{};
   std::array<double, kSpares> spare_born{};  // when each spare appeared (s), and frames since
@@ -242,7 +246,7 @@ struct Tracker::Impl {
   bool hand_frame(const FrameInput& in, FrameOutput& out) noexcept;
   void find_candidates(const FrameInput& in, Work& w) noexcept;
   void continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
-  void take_up_dead_tracks(Work& w) noexcept;
+  void take_up_dead_tracks(const FrameInput& in, Work& w) noexcept;
   void observe(Work& w) noexcept;
   void doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
   void swap_evidence(const FrameInput& in, Work& w) noexcept;

@@ -1,6 +1,8 @@
 // solve_take: the offline pipeline behind `fingertrack solve`, as a library function.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "fingertrack/bundle.h"
@@ -46,6 +48,7 @@ std::vector<int> true_fingers(const sim::Synth& s) {
 
 struct Scored {
   size_t frames = 0, observations = 0, right = 0;
+  size_t longest_wrong = 0;  // the longest run of frames in which a finger took a wrong marker (or none while its own was in view)
   std::vector<FrameOutput> out;
 };
 
@@ -53,6 +56,7 @@ Scored solve(const sim::Synth& s, const SolveOptions& opt) {
   const auto truth = true_fingers(s);
   Scored r;
   size_t expected = 0;
+  std::array<size_t, kFingers> run{};
   solve_take(s.capture.take, s.capture.take.rigid_bodies[0], shared_model(), opt, [&](const SolvedFrame& f) {
     EXPECT_EQ(f.frame, expected++);  // every frame, in order
     ASSERT_EQ(f.track_of_marker.size(), static_cast<size_t>(f.input.marker_count));
@@ -65,7 +69,10 @@ Scored solve(const sim::Synth& s, const SolveOptions& opt) {
       if (!visible) continue;
       ++r.observations;
       const int mk = f.output.marker_of_finger[fi];
-      r.right += mk >= 0 && truth[f.track_of_marker[static_cast<size_t>(mk)]] == fi;
+      const bool ok = mk >= 0 && truth[f.track_of_marker[static_cast<size_t>(mk)]] == fi;
+      r.right += ok;
+      run[fi] = ok ? 0 : run[fi] + 1;
+      r.longest_wrong = std::max(r.longest_wrong, run[fi]);
     }
   });
   return r;
@@ -83,6 +90,35 @@ TEST(SolveTake, WholeTakeLabelsAGraspTakeAndHandsOverEveryFrame) {
     ASSERT_GT(r.observations, 4 * s.capture.take.frames);
     EXPECT_GT(double(r.right) / r.observations, 0.99) << (hand == Hand::Left ? "left" : "right");
   }
+}
+
+// The hard case of the grasp set (scripts/hard-cases, take 10: a left hand, 17.2 cm): in a grasp
+// the labeller takes the thumb for the index for over a second while the two tips are 15-30 mm
+// apart. Live that carries the labels with it (the filter must be able to undo its own
+// mistakes); over the whole take the tracks keep the fingers their lives support: the offline
+// model makes swaps of tips that are not close, and other changes, dear.
+TEST(SolveTake, WholeTakeLabelsOutlastALabellerWrongForASecond) {
+  sim::SynthOptions o;
+  o.motion.seconds = 30;
+  o.motion.seed = 1010;
+  o.motion.grasp_share = 1;
+  o.population.side = Side::Left;
+  o.capture.layout = Layout::Live5;
+  const auto s = sim::synthesize(o);
+  SolveOptions opt;
+  opt.tracker.side = Side::Left;
+  const size_t quarter_second = 60;  // frames at 240 Hz
+  SolveOptions live_model = opt;  // the whole-take pass with the live filter's model
+  live_model.tracker.whole_take_labels = LabelModel{};
+  live_model.tracker.whole_take_swap_sd = live_model.tracker.swap_sd;
+  const auto before = solve(s, live_model);
+  ASSERT_GT(before.longest_wrong, 4 * quarter_second) << "the take no longer has its hard case";
+  const auto r = solve(s, opt);
+  EXPECT_LE(r.longest_wrong, quarter_second);
+  EXPECT_GT(double(r.right) / r.observations, 0.999);
+  SolveOptions online = opt;
+  online.online = true;
+  EXPECT_GT(solve(s, online).longest_wrong, 4 * quarter_second) << "live: the labeller's run (fixed? then say so in docs/real-hands.md)";
 }
 
 // Online, the library gives what a live tracker fed frame by frame gives: what serve sends.

@@ -141,6 +141,39 @@ TEST(TrackerStages, ContinuityKeepsEachTracksNearestMarkerAndLeavesAFarOneUnused
   EXPECT_GT(w.cont_conf[0], 0.9f);
 }
 
+// A tip hidden while it moved fast comes back beyond its track's gate: once the track has been
+// held for retake_s it takes the marker nobody claimed, as a dead track does, not a second
+// later when the hold ends; held for less, or with retake_s 0, it is held on.
+TEST(TrackerStages, AHeldTrackTakesAFarMarkerNobodyClaimedAfterRetakeS) {
+  const auto [tips, scale] = simulated_tips();
+  for (const double unseen_s : {0.05, 0.15}) {
+    for (const double retake_s : {0.0, TrackerConfig{}.retake_s}) {
+      TrackerConfig cfg;
+      cfg.scale = scale;
+      cfg.retake_s = retake_s;
+      Tracker tr(model(), cfg);
+      auto& m = TrackerInternals::of(tr);
+      const double now = 10.0;
+      for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
+      // The index track was last seen 9 cm from where its tip is now (beyond the widest gate).
+      m.tip[1] = tips[1] + Eigen::Vector3f(0, 0.09f, 0);
+      m.seen_time[1] = now - unseen_s;
+      m.tip_age[1] = static_cast<int>(unseen_s * 240);
+      Frame f({tips[0], tips[2], tips[3], tips[4], tips[1]}, now);
+      FrameOutput out{};
+      Work w = through_continuity(m, f, out);
+      ASSERT_EQ(w.n_alive, 5);
+      ASSERT_EQ(w.cand_of[1], -1) << "beyond the gate";
+      m.take_up_dead_tracks(f.in, w);
+      const bool expect_taken = retake_s > 0 && unseen_s >= retake_s;
+      EXPECT_EQ(w.cand_of[1], expect_taken ? 4 : -1) << "unseen " << unseen_s << " s, retake_s " << retake_s;
+      EXPECT_EQ(w.refilled_now, expect_taken ? 0x2 : 0);
+      EXPECT_EQ(w.cand_of[0], 0);  // the others keep their markers
+      EXPECT_EQ(w.cand_of[4], 3);
+    }
+  }
+}
+
 TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
   const auto [tips, scale] = simulated_tips();
   TrackerConfig cfg;
@@ -156,7 +189,7 @@ TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
   Work w = through_continuity(m, f, out);
   ASSERT_EQ(w.nc, 6);
   EXPECT_EQ(w.n_alive, 0);
-  m.take_up_dead_tracks(w);
+  m.take_up_dead_tracks(f.in, w);
   EXPECT_EQ(w.matched, 5);
   EXPECT_EQ(w.refilled_now, 0x1f);
   std::array<bool, 6> taken{};
