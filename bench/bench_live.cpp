@@ -8,7 +8,7 @@
 
 #include "fingertrack/live/natnet.h"
 #include "fingertrack/live/osc.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace {
 

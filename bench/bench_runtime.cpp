@@ -4,12 +4,12 @@
 
 #include <thread>
 
-#include "fingertrack/assignment.h"
-#include "fingertrack/bundle.h"
-#include "fingertrack/features.h"
-#include "fingertrack/labelling.h"
+#include "fingertrack/core/assignment.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/features.h"
+#include "fingertrack/core/labelling.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/runtime/tracker.h"
 #include "fingertrack/train/trainer.h"
 
 using namespace ft;

@@ -3,7 +3,7 @@
 
 #include <filesystem>
 
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
 
 using namespace ft;

@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/joint_frames.h"
-#include "fingertrack/solve.h"
-#include "fingertrack/topology.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/joint_frames.h"
+#include "fingertrack/runtime/solve.h"
+#include "fingertrack/core/topology.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace py = pybind11;
 using namespace ft;

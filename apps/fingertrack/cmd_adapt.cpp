@@ -5,12 +5,12 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/json_field.h"
-#include "fingertrack/render.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/io/json_field.h"
+#include "fingertrack/render/render.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/sim/poses.h"
-#include "fingertrack/solve.h"
+#include "fingertrack/runtime/solve.h"
 #include "fingertrack/train/adapt.h"
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/trainer.h"

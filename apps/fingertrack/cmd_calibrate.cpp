@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "fingertrack/bundle.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/calibration.h"
 
 namespace ft::cli {

@@ -3,8 +3,8 @@
 #include <cstdio>
 
 #include "commands.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::cli {
 

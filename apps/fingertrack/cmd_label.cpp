@@ -7,11 +7,11 @@
 
 #include "commands.h"
 #include "progress.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/topology.h"
 #include "fingertrack/train/offline_label.h"
 #include "fingertrack/train/reference_label.h"
-#include "fingertrack/truth.h"
+#include "fingertrack/io/truth.h"
 
 namespace ft::cli {
 

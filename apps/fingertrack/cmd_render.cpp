@@ -2,10 +2,10 @@
 #include <random>
 
 #include "commands.h"
-#include "fingertrack/render.h"
+#include "fingertrack/render/render.h"
 #include "fingertrack/sim/grasps.h"
 #include "fingertrack/sim/poses.h"
-#include "fingertrack/truth.h"
+#include "fingertrack/io/truth.h"
 
 namespace ft::cli {
 

@@ -2,7 +2,7 @@
 #include <thread>
 
 #include "commands.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/live/natnet_net.h"
 
 namespace ft::cli {

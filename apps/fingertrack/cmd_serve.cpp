@@ -6,7 +6,7 @@
 #include <thread>
 
 #include "commands.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/live/service.h"
 
 namespace ft::cli {

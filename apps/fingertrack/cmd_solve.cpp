@@ -10,12 +10,12 @@
 #include "commands.h"
 #include "take_setup.h"
 #include "progress.h"
-#include "fingertrack/bvh.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/solve.h"
-#include "fingertrack/topology.h"
-#include "fingertrack/tracker.h"
-#include "fingertrack/truth.h"
+#include "fingertrack/io/bvh.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/runtime/solve.h"
+#include "fingertrack/core/topology.h"
+#include "fingertrack/runtime/tracker.h"
+#include "fingertrack/io/truth.h"
 
 namespace ft::cli {
 

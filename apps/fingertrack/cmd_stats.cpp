@@ -1,8 +1,8 @@
 #include <cstdio>
 
 #include "commands.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/stats.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/stats.h"
 
 namespace ft::cli {
 

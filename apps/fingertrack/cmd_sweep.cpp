@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "commands.h"
-#include "fingertrack/render.h"
+#include "fingertrack/render/render.h"
 #include "fingertrack/train/sweep.h"
 
 namespace ft::cli {

@@ -3,7 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/bvh_export.h"
 #include "fingertrack/sim/capture.h"
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "fingertrack/json_field.h"
+#include "fingertrack/io/json_field.h"
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/sweep.h"
 #include "train_common.h"

@@ -8,8 +8,8 @@
 #include <functional>
 #include <optional>
 
-#include "fingertrack/error.h"
-#include "fingertrack/truth.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/truth.h"
 
 namespace ft::cli {
 

@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "commands.h"
-#include "fingertrack/error.h"
+#include "fingertrack/core/error.h"
 
 int main(int argc, char** argv) {
   CLI::App app{

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "fingertrack/solve.h"
+#include "fingertrack/runtime/solve.h"
 
 namespace ft::cli {
 

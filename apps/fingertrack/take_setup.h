@@ -5,9 +5,9 @@
 #include <optional>
 #include <string>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/take.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/take.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft::cli {
 

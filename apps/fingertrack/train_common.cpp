@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <random>
 
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::cli {
 

@@ -33,7 +33,7 @@ extern "C" {
 #define FT_ERROR_VERSION 3    /* header and library disagree */
 #define FT_ERROR_INTERNAL 4
 
-/* Frame flags (ft_frame.flags), as in fingertrack/tracker.h. */
+/* Frame flags (ft_frame.flags), as in fingertrack/runtime/tracker.h. */
 #define FT_FLAG_BODY_LOST 1u
 #define FT_FLAG_BODY_JUMP 2u
 #define FT_FLAG_TIP_OCCLUDED 4u

@@ -1,4 +1,4 @@
-#include "fingertrack/assignment.h"
+#include "fingertrack/core/assignment.h"
 
 #include <algorithm>
 #include <cstdint>

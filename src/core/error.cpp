@@ -1,4 +1,4 @@
-#include "fingertrack/error.h"
+#include "fingertrack/core/error.h"
 
 namespace ft {
 

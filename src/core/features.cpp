@@ -1,10 +1,10 @@
-#include "fingertrack/features.h"
+#include "fingertrack/core/features.h"
 
 #include <numbers>
 #include <algorithm>
 #include <cmath>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

@@ -1,10 +1,10 @@
-#include "fingertrack/input.h"
+#include "fingertrack/core/input.h"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
-#include "fingertrack/error.h"
+#include "fingertrack/core/error.h"
 
 namespace ft {
 

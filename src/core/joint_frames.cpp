@@ -1,8 +1,8 @@
-#include "fingertrack/joint_frames.h"
+#include "fingertrack/core/joint_frames.h"
 
 #include <cmath>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-#include "fingertrack/label_filter.h"
+#include "fingertrack/core/label_filter.h"
 
 #include <algorithm>
 #include <cmath>

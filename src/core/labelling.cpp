@@ -1,11 +1,11 @@
-#include "fingertrack/labelling.h"
+#include "fingertrack/core/labelling.h"
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "fingertrack/assignment.h"
+#include "fingertrack/core/assignment.h"
 
 namespace ft {
 

@@ -1,9 +1,9 @@
-#include "fingertrack/mlp.h"
+#include "fingertrack/core/mlp.h"
 
 #include <cmath>
 #include <stdexcept>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

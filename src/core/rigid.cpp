@@ -1,10 +1,10 @@
-#include "fingertrack/rigid.h"
+#include "fingertrack/core/rigid.h"
 
 #include <Eigen/SVD>
 #include <algorithm>
 #include <stdexcept>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

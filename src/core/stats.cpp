@@ -1,10 +1,10 @@
-#include "fingertrack/stats.h"
+#include "fingertrack/core/stats.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

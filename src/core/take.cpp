@@ -1,11 +1,11 @@
-#include "fingertrack/take.h"
+#include "fingertrack/core/take.h"
 
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

@@ -1,4 +1,4 @@
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 #include <cctype>
 #include <stdexcept>

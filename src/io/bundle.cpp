@@ -1,4 +1,4 @@
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 
 #if defined(_WIN32)
 #define WIN32_LEAN_AND_MEAN
@@ -14,8 +14,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "fingertrack/error.h"
-#include "fingertrack/json_field.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/json_field.h"
 
 #ifndef FT_SOURCE_DIR
 #define FT_SOURCE_DIR "."

@@ -1,4 +1,4 @@
-#include "fingertrack/bvh.h"
+#include "fingertrack/io/bvh.h"
 
 #include <numbers>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "fingertrack/error.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/core/topology.h"
 #include "text.h"
 
 namespace ft {

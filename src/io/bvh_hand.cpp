@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fingertrack/bvh.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/bvh.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

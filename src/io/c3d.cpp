@@ -8,11 +8,11 @@
 #include <fstream>
 #include <map>
 
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/input.h"
-#include "fingertrack/rigid.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/input.h"
+#include "fingertrack/core/rigid.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

@@ -1,13 +1,13 @@
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 
 #include <fstream>
 #include <stdexcept>
 
-#include "fingertrack/bvh.h"
-#include "fingertrack/error.h"
-#include "fingertrack/input.h"
-#include "fingertrack/rigid.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/bvh.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/core/input.h"
+#include "fingertrack/core/rigid.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

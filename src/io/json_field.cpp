@@ -1,11 +1,11 @@
-#include "fingertrack/json_field.h"
+#include "fingertrack/io/json_field.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "fingertrack/error.h"
-#include "fingertrack/input.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/core/input.h"
 
 namespace ft {
 

@@ -6,10 +6,10 @@
 #include <map>
 #include <set>
 
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/input.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/input.h"
+#include "fingertrack/core/topology.h"
 #include "text.h"
 
 namespace ft {

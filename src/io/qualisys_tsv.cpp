@@ -2,9 +2,9 @@
 // "Frame Time ..." column header, then rows of X Y Z per marker in millimetres.
 #include <cmath>
 
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/topology.h"
 #include "text.h"
 
 namespace ft {

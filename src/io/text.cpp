@@ -3,8 +3,8 @@
 #include <charconv>
 #include <fstream>
 
-#include "fingertrack/error.h"
-#include "fingertrack/input.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/core/input.h"
 
 namespace ft::io {
 

@@ -1,4 +1,4 @@
-#include "fingertrack/truth.h"
+#include "fingertrack/io/truth.h"
 
 #include <cmath>
 #include <cstdio>
@@ -6,11 +6,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
-#include "fingertrack/input.h"
-#include "fingertrack/json_field.h"
-#include "fingertrack/rigid.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/core/input.h"
+#include "fingertrack/io/json_field.h"
+#include "fingertrack/core/rigid.h"
 
 namespace ft {
 

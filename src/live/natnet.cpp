@@ -7,7 +7,7 @@
 #include <cstring>
 #include <sstream>
 
-#include "fingertrack/utf8.h"
+#include "fingertrack/core/utf8.h"
 
 static_assert(std::endian::native == std::endian::little, "NatNet is little-endian; this code assumes a little-endian host");
 

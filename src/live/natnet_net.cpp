@@ -23,7 +23,7 @@
 #include <time.h>
 
 #include "fingertrack/live/sequencer.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::live::natnet {
 

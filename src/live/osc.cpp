@@ -20,8 +20,8 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "fingertrack/joint_frames.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/joint_frames.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::live {
 

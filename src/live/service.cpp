@@ -5,7 +5,7 @@
 
 #include <sys/resource.h>
 
-#include "fingertrack/lagged_tracker.h"
+#include "fingertrack/runtime/lagged_tracker.h"
 
 #include <array>
 #include <cmath>
@@ -17,9 +17,9 @@
 #include <thread>
 #include <unistd.h>
 
-#include "fingertrack/json_field.h"
+#include "fingertrack/io/json_field.h"
 #include "fingertrack/live/web.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::live {
 

@@ -1,4 +1,4 @@
-#include "fingertrack/render.h"
+#include "fingertrack/render/render.h"
 
 #include <cairo.h>
 

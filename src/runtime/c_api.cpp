@@ -3,10 +3,10 @@
 #include <new>
 #include <string>
 
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/fingertrack.h"
-#include "fingertrack/joint_frames.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/core/joint_frames.h"
+#include "fingertrack/runtime/tracker.h"
 
 // The public flags are the tracker's: one definition, checked here.
 static_assert(FT_FLAG_BODY_LOST == ft::kFlagBodyLost && FT_FLAG_BODY_JUMP == ft::kFlagBodyJump && FT_FLAG_TIP_OCCLUDED == ft::kFlagTipOccluded &&

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "fingertrack/mlp.h"
+#include "fingertrack/core/mlp.h"
 #include "runtime/kernels.h"
 
 namespace ft::kernels {

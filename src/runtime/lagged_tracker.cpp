@@ -1,4 +1,4 @@
-#include "fingertrack/lagged_tracker.h"
+#include "fingertrack/runtime/lagged_tracker.h"
 
 #include <algorithm>
 #include <cmath>

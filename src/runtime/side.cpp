@@ -1,11 +1,11 @@
-#include "fingertrack/side.h"
+#include "fingertrack/runtime/side.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
 
-#include "fingertrack/label_filter.h"
+#include "fingertrack/core/label_filter.h"
 
 namespace ft {
 

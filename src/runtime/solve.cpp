@@ -1,4 +1,4 @@
-#include "fingertrack/solve.h"
+#include "fingertrack/runtime/solve.h"
 
 #include <algorithm>
 #include <chrono>
@@ -6,9 +6,9 @@
 #include <optional>
 #include <stdexcept>
 
-#include "fingertrack/features.h"
-#include "fingertrack/label_filter.h"
-#include "fingertrack/lagged_tracker.h"
+#include "fingertrack/core/features.h"
+#include "fingertrack/core/label_filter.h"
+#include "fingertrack/runtime/lagged_tracker.h"
 
 namespace ft {
 

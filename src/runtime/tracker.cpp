@@ -1,15 +1,15 @@
-#include "fingertrack/tracker.h"
+#include "fingertrack/runtime/tracker.h"
 
 #include <algorithm>
 #include <numbers>
 #include <cmath>
 #include <stdexcept>
 
-#include "fingertrack/assignment.h"
-#include "fingertrack/features.h"
-#include "fingertrack/label_filter.h"
-#include "fingertrack/labelling.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/assignment.h"
+#include "fingertrack/core/features.h"
+#include "fingertrack/core/label_filter.h"
+#include "fingertrack/core/labelling.h"
+#include "fingertrack/core/topology.h"
 #include "runtime/fixed_mlp.h"
 #include "runtime/tracker_impl.h"
 #include "runtime/kernels.h"

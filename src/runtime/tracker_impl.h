@@ -8,9 +8,9 @@
 #include <memory>
 #include <numbers>
 
-#include "fingertrack/label_filter.h"
-#include "fingertrack/labelling.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/core/label_filter.h"
+#include "fingertrack/core/labelling.h"
+#include "fingertrack/runtime/tracker.h"
 #include "runtime/fixed_mlp.h"
 
 namespace ft {

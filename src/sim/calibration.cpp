@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "fingertrack/features.h"
-#include "fingertrack/rigid.h"
+#include "fingertrack/core/features.h"
+#include "fingertrack/core/rigid.h"
 #include "fingertrack/sim/hand_model.h"
 #include "fingertrack/sim/poses.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::sim {
 

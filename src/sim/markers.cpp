@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "fingertrack/rigid.h"
+#include "fingertrack/core/rigid.h"
 #include "fingertrack/sim/capture.h"
 
 namespace ft::sim {

@@ -5,7 +5,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::train {
 

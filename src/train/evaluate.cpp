@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 #include "fingertrack/train/pipeline.h"
 
 namespace ft::train {

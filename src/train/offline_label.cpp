@@ -5,10 +5,10 @@
 #include <map>
 #include <stdexcept>
 
-#include "fingertrack/assignment.h"
-#include "fingertrack/features.h"
+#include "fingertrack/core/assignment.h"
+#include "fingertrack/core/features.h"
 #include "fingertrack/sim/poses.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::train {
 

@@ -3,7 +3,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "fingertrack/tracker.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft::train {
 

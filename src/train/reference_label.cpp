@@ -6,7 +6,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "fingertrack/assignment.h"
+#include "fingertrack/core/assignment.h"
 
 namespace ft::train {
 

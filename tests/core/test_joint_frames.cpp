@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "fingertrack/joint_frames.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/joint_frames.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 namespace {

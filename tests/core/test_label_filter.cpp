@@ -3,7 +3,7 @@
 
 #include <set>
 
-#include "fingertrack/label_filter.h"
+#include "fingertrack/core/label_filter.h"
 
 namespace ft {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "fingertrack/rigid.h"
+#include "fingertrack/core/rigid.h"
 
 using namespace ft;
 

@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/stats.h"
+#include "fingertrack/core/stats.h"
 #include "test_util.h"
 
 using namespace ft;

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "fingertrack/take.h"
+#include "fingertrack/core/take.h"
 
 using namespace ft;
 

@@ -2,7 +2,7 @@
 
 #include <set>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 using namespace ft;
 

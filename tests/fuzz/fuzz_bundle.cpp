@@ -3,8 +3,8 @@
 // A reader may reject an input with a FormatError naming the key; anything else is a finding.
 #include <cmath>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/error.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/error.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

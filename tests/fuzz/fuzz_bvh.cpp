@@ -1,8 +1,8 @@
 // libFuzzer target: the BVH reader, forward kinematics, the take made of its joints, and the
 // file written back and read again. A reader may reject an input with a FormatError naming
 // the line; anything else is a finding.
-#include "fingertrack/bvh.h"
-#include "fingertrack/error.h"
+#include "fingertrack/io/bvh.h"
+#include "fingertrack/core/error.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -1,7 +1,7 @@
 // libFuzzer target: the C3D reader, then what it read written back and read again. A reader
 // may reject an input with a FormatError naming the byte; anything else is a finding.
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

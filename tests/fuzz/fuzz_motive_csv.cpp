@@ -1,8 +1,8 @@
 // libFuzzer target: the Motive CSV reader (1.21-1.24), then what it read written as 1.23 and
 // read again. A reader may reject an input with a FormatError naming the line; anything else
 // is a finding.
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
 #include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

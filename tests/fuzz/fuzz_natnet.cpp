@@ -8,7 +8,7 @@
 
 #include "fingertrack/live/natnet.h"
 #include "fingertrack/live/sequencer.h"
-#include "fingertrack/utf8.h"
+#include "fingertrack/core/utf8.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace ft::live::natnet;

@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "fingertrack/bvh.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/io/bvh.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/bvh_export.h"
 #include "fingertrack/sim/poses.h"
 #include "test_util.h"

@@ -2,8 +2,8 @@
 
 #include <cstring>
 
-#include "fingertrack/error.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
 #include "test_util.h"
 

@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/bvh.h"
-#include "fingertrack/formats.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/io/bvh.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/truth.h"
+#include "fingertrack/io/truth.h"
 #include "test_util.h"
 
 namespace ft {

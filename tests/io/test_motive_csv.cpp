@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "fingertrack/formats.h"
+#include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
 #include "test_util.h"
 

@@ -16,13 +16,13 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/live/natnet_net.h"
 #include "fingertrack/live/sequencer.h"
 #include "fingertrack/live/service.h"
 #include "fingertrack/live/web.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/utf8.h"
+#include "fingertrack/core/utf8.h"
 #include "test_util.h"
 
 namespace ft {

@@ -15,13 +15,13 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/joint_frames.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/joint_frames.h"
 #include "fingertrack/live/natnet_net.h"
 #include "fingertrack/live/osc.h"
 #include "fingertrack/live/service.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 #include "test_util.h"
 
 namespace ft {

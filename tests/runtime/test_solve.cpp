@@ -5,10 +5,10 @@
 #include <array>
 #include <cmath>
 
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/solve.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/runtime/solve.h"
+#include "fingertrack/core/topology.h"
 
 using namespace ft;
 

@@ -10,12 +10,12 @@
 #include <cstdlib>
 #include <new>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/features.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/features.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/topology.h"
-#include "fingertrack/lagged_tracker.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/core/topology.h"
+#include "fingertrack/runtime/lagged_tracker.h"
+#include "fingertrack/runtime/tracker.h"
 #include "runtime/kernels.h"
 #include "golden.h"
 #include "test_util.h"

@@ -1,11 +1,11 @@
 // The stages of Tracker::run one by one (src/runtime/tracker_impl.h), each on a frame made for it.
 #include <gtest/gtest.h>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/labelling.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/labelling.h"
 #include "fingertrack/sim/capture.h"
-#include "fingertrack/topology.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/core/topology.h"
+#include "fingertrack/runtime/tracker.h"
 #include "runtime/tracker_impl.h"
 
 namespace ft {

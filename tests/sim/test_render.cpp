@@ -1,7 +1,7 @@
 // The PNG renderer (src/render) on the simulator's key poses.
 #include <gtest/gtest.h>
 
-#include "fingertrack/render.h"
+#include "fingertrack/render/render.h"
 #include "fingertrack/sim/hand_model.h"
 #include "fingertrack/sim/poses.h"
 #include "test_util.h"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "fingertrack/live/natnet.h"
-#include "fingertrack/take.h"
+#include "fingertrack/core/take.h"
 
 namespace ft::live::natnet {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/geometry.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/core/geometry.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft::live {
 

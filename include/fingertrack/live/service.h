@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/live/natnet_net.h"
 #include "fingertrack/live/osc.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft::live {
 

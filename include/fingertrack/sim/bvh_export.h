@@ -1,6 +1,6 @@
 // A hand skeleton with its motion as BVH (centimetres, ZXY rotations), importable in Blender.
 #pragma once
-#include "fingertrack/bvh.h"
+#include "fingertrack/io/bvh.h"
 #include "fingertrack/sim/hand_model.h"
 #include "fingertrack/sim/motion.h"
 

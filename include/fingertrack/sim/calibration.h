@@ -5,8 +5,8 @@
 #include <optional>
 #include <vector>
 
-#include "fingertrack/geometry.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/geometry.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::sim {
 

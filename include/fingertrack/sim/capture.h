@@ -6,7 +6,7 @@
 
 #include "fingertrack/sim/hand_model.h"
 #include "fingertrack/sim/motion.h"
-#include "fingertrack/truth.h"
+#include "fingertrack/io/truth.h"
 
 namespace ft::sim {
 

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/geometry.h"
+#include "fingertrack/core/geometry.h"
 #include "fingertrack/sim/hand_model.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::sim {
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/geometry.h"
-#include "fingertrack/take.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/geometry.h"
+#include "fingertrack/core/take.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::sim {
 

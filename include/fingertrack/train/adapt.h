@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/train/sweep.h"
 

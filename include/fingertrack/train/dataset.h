@@ -2,16 +2,16 @@
 // in the canonical hand frame of a right hand (left hands mirrored), normalised by the
 // hand scale the live system computes (features.h).
 #pragma once
-#include "fingertrack/labelling.h"  // kFingerCodes
+#include "fingertrack/core/labelling.h"  // kFingerCodes
 #include <Eigen/Core>
 #include <array>
 #include <random>
 #include <string>
 #include <vector>
 
-#include "fingertrack/features.h"
-#include "fingertrack/take.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/features.h"
+#include "fingertrack/core/take.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::train {
 

@@ -4,9 +4,9 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/side.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/runtime/side.h"
+#include "fingertrack/core/topology.h"
 #include "fingertrack/train/dataset.h"
 
 namespace ft::train {

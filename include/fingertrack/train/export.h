@@ -2,7 +2,7 @@
 #pragma once
 #include <string>
 
-#include "fingertrack/mlp.h"
+#include "fingertrack/core/mlp.h"
 
 namespace ft::train {
 

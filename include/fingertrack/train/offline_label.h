@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/take.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/take.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::train {
 

@@ -7,9 +7,9 @@
 #include <array>
 #include <vector>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/features.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/features.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft::train {
 

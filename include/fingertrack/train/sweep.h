@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/bundle.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/train/dataset.h"
 #include "fingertrack/train/evaluate.h"
 #include "fingertrack/train/trainer.h"

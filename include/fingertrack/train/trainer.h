@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/mlp.h"
+#include "fingertrack/core/mlp.h"
 
 namespace ft::train {
 

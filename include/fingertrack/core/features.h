@@ -4,9 +4,9 @@
 #include <array>
 #include <vector>
 
-#include "fingertrack/geometry.h"
-#include "fingertrack/take.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/geometry.h"
+#include "fingertrack/core/take.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

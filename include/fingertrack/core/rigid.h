@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/take.h"
+#include "fingertrack/core/take.h"
 
 namespace ft {
 

@@ -14,7 +14,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "fingertrack/tracker.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fingertrack/geometry.h"
+#include "fingertrack/core/geometry.h"
 
 namespace ft {
 

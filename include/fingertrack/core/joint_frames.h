@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <array>
 
-#include "fingertrack/topology.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

@@ -4,10 +4,10 @@
 #include <optional>
 #include <string>
 
-#include "fingertrack/geometry.h"
-#include "fingertrack/labelling.h"
-#include "fingertrack/mlp.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/core/geometry.h"
+#include "fingertrack/core/labelling.h"
+#include "fingertrack/core/mlp.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

@@ -10,10 +10,10 @@
 #include <span>
 #include <vector>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/side.h"
-#include "fingertrack/take.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/runtime/side.h"
+#include "fingertrack/core/take.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft {
 

@@ -7,11 +7,11 @@
 #include <memory>
 #include <string>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/geometry.h"
-#include "fingertrack/label_filter.h"
-#include "fingertrack/labelling.h"
-#include "fingertrack/topology.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/core/geometry.h"
+#include "fingertrack/core/label_filter.h"
+#include "fingertrack/core/labelling.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 

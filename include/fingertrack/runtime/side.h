@@ -10,8 +10,8 @@
 #include <functional>
 #include <string>
 
-#include "fingertrack/bundle.h"
-#include "fingertrack/tracker.h"
+#include "fingertrack/io/bundle.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft {
 
