@@ -138,9 +138,8 @@ void add_adapt(CLI::App& app, Runner& run) {
       ReadOptions ro;
       ro.rigid_body_name = a->body;
       const Take in = read_take(a->in, ro);
-      const auto bi = in.find_rigid_body(a->body);
-      if (!bi) throw std::invalid_argument(a->in + ": no rigid body '" + a->body + "'");
-      const auto& body = in.rigid_bodies[*bi];
+      const size_t bi = in.rigid_body_index(a->body);
+      const auto& body = in.rigid_bodies[bi];
       // A take whose fingertips are labelled (a 20-marker take, a labelled capture) has no cloud for
       // the side test to run on: it runs on a copy with those labels taken off.
       std::optional<Take> stripped;
@@ -149,7 +148,7 @@ void add_adapt(CLI::App& app, Runner& run) {
         for (int i : tips) stripped->markers[static_cast<size_t>(i)].labelled = false;
       }
       const Take& for_side = stripped ? *stripped : in;
-      const auto setup = setup_take(a->in, for_side, for_side.rigid_bodies[*bi], bundle, dir, a->side, a->calibration, 0, TrackerConfig{});
+      const auto setup = setup_take(a->in, for_side, for_side.rigid_bodies[bi], bundle, dir, a->side, a->calibration, 0, TrackerConfig{});
       stripped.reset();
       const TrackerConfig& cfg = setup.cfg;
       const auto model = TrackerModel::load(bundle);

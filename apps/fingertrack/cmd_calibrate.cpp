@@ -33,9 +33,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       ReadOptions ro;
       ro.rigid_body_name = a->body;
       const Take t = read_take(a->in, ro);
-      const auto bi = t.find_rigid_body(a->body);
-      if (!bi) throw std::invalid_argument(a->in + ": no rigid body '" + a->body + "'");
-      const auto& b = t.rigid_bodies[*bi];
+      const auto& b = t.rigid_bodies[t.rigid_body_index(a->body)];
       const size_t frames = a->seconds > 0 ? std::min(t.frames, static_cast<size_t>(a->seconds * t.rate)) : t.frames;
       std::vector<std::array<Vec3, 5>> tips_body;
       for (size_t f = 0; f < frames; ++f) {

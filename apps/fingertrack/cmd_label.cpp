@@ -25,11 +25,10 @@ struct LabelArgs {
 
 // The frame of a labelled take with the rigid body tracked and the most labelled markers seen.
 size_t best_reference_frame(const Take& t, const std::string& body, size_t frames) {
-  const auto b = t.find_rigid_body(body);
-  if (!b) throw std::invalid_argument(t.source + ": no rigid body '" + body + "'");
+  const size_t b = t.rigid_body_index(body);
   size_t best = 0, most = 0;
   for (size_t f = 0; f < std::min(frames, t.frames); ++f) {
-    if (!t.rigid_bodies[*b].valid[f]) continue;
+    if (!t.rigid_bodies[b].valid[f]) continue;
     size_t n = 0;
     for (const auto& m : t.markers) n += m.labelled && finite(m.p[f]);
     if (n > most) most = n, best = f;

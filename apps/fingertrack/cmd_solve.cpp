@@ -133,9 +133,7 @@ void add_solve(CLI::App& app, Runner& run) {
       const bool score_labels = std::any_of(truth_finger.begin(), truth_finger.end(), [](int f) { return f >= 0; });
       LabelScore labels;
       labels.long_frames = static_cast<size_t>(0.25 * in.rate);
-      const auto bi = in.find_rigid_body(a->body);
-      if (!bi) throw std::invalid_argument(a->in + ": no rigid body '" + a->body + "'");
-      const auto& body = in.rigid_bodies[*bi];
+      const auto& body = in.rigid_bodies[in.rigid_body_index(a->body)];
       TrackerConfig cfg;
       cfg.smoothing = a->smoothing;
       cfg.oe_min_cutoff = a->smoothing_min_cutoff;

@@ -96,6 +96,11 @@ std::optional<size_t> Take::find_rigid_body(std::string_view name) const {
   return std::nullopt;
 }
 
+size_t Take::rigid_body_index(std::string_view name) const {
+  if (const auto i = find_rigid_body(name)) return *i;
+  throw std::invalid_argument((source.empty() ? std::string("take") : source) + ": no rigid body '" + std::string(name) + "'");
+}
+
 void Take::check_consistent() const {
   for (const auto& m : markers)
     if (m.p.size() != frames)

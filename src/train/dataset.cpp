@@ -17,9 +17,7 @@ struct Columns {
 
 Columns find_columns(const TakeSource& s, bool need_joints) {
   Columns c;
-  const auto b = s.take.find_rigid_body(s.body);
-  if (!b) throw std::invalid_argument(s.take.source + ": no rigid body '" + s.body + "'");
-  c.body = static_cast<int>(*b);
+  c.body = static_cast<int>(s.take.rigid_body_index(s.body));
   c.joint.fill(-1);
   for (size_t i = 0; i < s.take.markers.size(); ++i)
     if (s.take.markers[i].labelled)

@@ -12,9 +12,7 @@ namespace ft::train {
 
 namespace {
 const RigidBodyTrack& find_body(const Take& t, const std::string& body) {
-  const auto b = t.find_rigid_body(body);
-  if (!b) throw std::invalid_argument((t.source.empty() ? std::string("take") : t.source) + ": no rigid body '" + body + "'");
-  return t.rigid_bodies[*b];
+  return t.rigid_bodies[t.rigid_body_index(body)];
 }
 }  // namespace
 

@@ -121,6 +121,8 @@ struct Take {
   /// Index of the marker whose label (after its prefix, case-insensitive) is name.
   std::optional<size_t> find_marker(std::string_view name) const;
   std::optional<size_t> find_rigid_body(std::string_view name) const;
+  /// The rigid body's index; throws std::invalid_argument naming the take's file when it has none of that name.
+  size_t rigid_body_index(std::string_view name) const;
   /// Throws std::logic_error when a track's length disagrees with frames.
   void check_consistent() const;
 };
