@@ -125,7 +125,9 @@ void add_solve(CLI::App& app, Runner& run) {
       if (std::none_of(in.markers.begin(), in.markers.end(), [](const MarkerTrack& m) { return !m.labelled; }))
         throw std::invalid_argument(a->in + ": no unlabelled markers: solve tracks the unlabelled fingertip markers of a live5 take; " +
                                     "for a take whose fingertips are labelled (e.g. Thumb_Tip) add --strip-labels");
-      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in);
+      // The truth's labels now; its points block by block as the frames are scored (a long take's
+      // truth would otherwise be most of what solve holds).
+      const auto truth = a->strip ? std::nullopt : truth_for_scoring(a->in, false);
       if (truth)
         for (size_t i = 0; i < in.markers.size(); ++i)
           if (const auto t = truth->labels.find(in.markers[i].name); t != truth->labels.end())
@@ -133,7 +135,20 @@ void add_solve(CLI::App& app, Runner& run) {
       const bool score_labels = std::any_of(truth_finger.begin(), truth_finger.end(), [](int f) { return f >= 0; });
       LabelScore labels;
       labels.long_frames = static_cast<size_t>(0.25 * in.rate);
-      const auto& body = in.rigid_bodies[in.rigid_body_index(a->body)];
+      // The output: the 20 joints, then everything recorded, unchanged; its header is written
+      // now and its frames as they are solved (the rigid bodies move into it: a CSV writes their
+      // poses frame by frame).
+      Take out;
+      out.rate = in.rate;
+      out.frames = in.frames;
+      out.start_time = in.start_time;
+      out.meta = in.meta;
+      for (int j = 0; j < kJoints; ++j) out.markers.push_back({joint_name(j), true, TrackPoints(in.frames)});
+      for (const auto& m : in.markers) out.markers.push_back({m.name, m.labelled, TrackPoints(in.frames)});
+      const size_t body_index = in.rigid_body_index(a->body);
+      out.rigid_bodies = std::move(in.rigid_bodies);
+      in.rigid_bodies.clear();
+      const auto& body = out.rigid_bodies[body_index];
       TrackerConfig cfg;
       cfg.smoothing = a->smoothing;
       cfg.oe_min_cutoff = a->smoothing_min_cutoff;
@@ -147,33 +162,58 @@ void add_solve(CLI::App& app, Runner& run) {
       const bool centres = a->points == "centres";
       const bool bvh_centres = bundle.has_centres();  // a skeleton is driven with centres where there are any
       // Scoring against a simulated take's ground truth: skin markers (TM_) and joint centres (JC_).
-      std::array<const MarkerTrack*, kJoints> true_marker{}, true_centre{};
+      // Points TM_<joint> (j) and JC_<joint> (kJoints + j) of the truth, read a block at a time.
+      std::optional<C3dReader> truth_points;
+      std::vector<size_t> truth_index;
+      std::vector<Vec3> truth_block;
+      size_t truth_f0 = 0, truth_n = 0;
       if (truth) {
         if (truth->points.frames != in.frames)
           throw FormatError(truth_c3d_path(a->in), "", "holds " + std::to_string(truth->points.frames) + " frames, the take " + std::to_string(in.frames));
+        truth_points.emplace(truth_c3d_path(a->in));
+        const Take& tl = truth_points->layout();
+        truth_index.resize(2 * kJoints);
         for (int j = 0; j < kJoints; ++j) {
-          const auto tm = truth->points.find_marker("TM_" + joint_name(j)), jc = truth->points.find_marker("JC_" + joint_name(j));
+          const auto tm = tl.find_marker("TM_" + joint_name(j)), jc = tl.find_marker("JC_" + joint_name(j));
           if (!tm || !jc) throw FormatError(truth_c3d_path(a->in), "", "no point TM_/JC_" + joint_name(j));
-          true_marker[j] = &truth->points.markers[*tm];
-          true_centre[j] = &truth->points.markers[*jc];
+          truth_index[j] = *tm;
+          truth_index[kJoints + j] = *jc;
         }
       }
+      // Truth point k at frame f (f in increasing order).
+      auto true_point = [&](size_t k, size_t f) -> const Vec3& {
+        if (f < truth_f0 || f >= truth_f0 + truth_n) {
+          truth_f0 = f;
+          truth_n = std::min<size_t>(512, in.frames - f);
+          truth_block.resize(truth_index.size() * truth_n);
+          truth_points->read(truth_f0, truth_n, truth_index, truth_block.data());
+        }
+        return truth_block[k * truth_n + (f - truth_f0)];
+      };
       double err_m = 0, err_tips = 0, err_c = 0;
       size_t n_m = 0, n_tips = 0, n_c = 0;
 
-      Take out;
-      out.rate = in.rate;
-      out.frames = in.frames;
-      out.start_time = in.start_time;
-      out.meta = in.meta;
       out.meta["solved_by"] = "fingertrack solve, model " + dir;
-      for (int j = 0; j < kJoints; ++j) out.markers.push_back({joint_name(j), true, TrackPoints(in.frames)});
+      const bool bvh = file_extension(a->out) == "bvh";
+      // Written as <output>.part until every frame is in (TakeWriter).
+      const auto writer = bvh ? nullptr : open_take_writer(a->out, out);
+      // The solved joints of the frames not yet written: a block of them, then to the file.
+      constexpr size_t kBlock = 256;
+      std::vector<std::array<Vec3, kJoints>> joints_block(bvh ? 0 : kBlock);
+      auto flush = [&](size_t n) {
+        writer->write(n, [&](size_t i, size_t f0, size_t nb, Vec3* o) {
+          const size_t b0 = f0 - writer->written();
+          if (i < kJoints)
+            for (size_t k = 0; k < nb; ++k) o[k] = joints_block[b0 + k][i];
+          else
+            for (size_t k = 0; k < nb; ++k) o[k] = in.markers[i - kJoints].p[f0 + k];
+        });
+      };
       const std::string flags_path = a->out.substr(0, a->out.rfind('.')) + ".flags.csv";
       std::ofstream fl(flags_path);
       fl << "frame,time_s,flags,names,conf_thumb,conf_index,conf_middle,conf_ring,conf_pinky\n";
       // For BVH: the joints in the hand frame and the hand's pose, per frame (only then: a
       // long take's would be most of the memory solve needs).
-      const bool bvh = file_extension(a->out) == "bvh";
       std::vector<Pose> world_T_hand(bvh ? in.frames : 0);
       std::vector<std::array<Vec3, 20>> p_hand(bvh ? in.frames : 0);
       std::vector<uint8_t> valid(bvh ? in.frames : 0, 0);
@@ -194,8 +234,12 @@ void add_solve(CLI::App& app, Runner& run) {
             const FrameOutput& fo = s.output;
             if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
             if (bvh) world_T_hand[f] = last_hand;
+            if (!bvh) {
+              auto& row = joints_block[f - writer->written()];
+              for (int j = 0; j < kJoints; ++j)
+                row[j] = fo.flags & kFlagNotInitialised ? nan_vec() : Vec3((centres ? fo.centres[j] : fo.joints[j]).cast<double>());
+            }
             if (!(fo.flags & kFlagNotInitialised)) {
-              for (int j = 0; j < kJoints; ++j) out.markers[j].p.set(f, (centres ? fo.centres[j] : fo.joints[j]).cast<double>());
               if (bvh) {
                 valid[f] = 1;
                 const Pose h = last_hand.inverse();
@@ -203,10 +247,10 @@ void add_solve(CLI::App& app, Runner& run) {
               }
               if (truth)
                 for (int j = 0; j < kJoints; ++j) {
-                  const double d = (fo.joints[j].cast<double>() - true_marker[j]->p[f]).norm();
+                  const double d = (fo.joints[j].cast<double>() - true_point(j, f)).norm();
                   if (joint_level(j) == kTipLevel) err_tips += d, ++n_tips;
                   else err_m += d, ++n_m;
-                  if (fo.has_centres) err_c += (fo.centres[j].cast<double>() - true_centre[j]->p[f]).norm(), ++n_c;
+                  if (fo.has_centres) err_c += (fo.centres[j].cast<double>() - true_point(kJoints + j, f)).norm(), ++n_c;
                 }
             }
             if (score_labels && !(fo.flags & kFlagNotInitialised)) {
@@ -225,15 +269,16 @@ void add_solve(CLI::App& app, Runner& run) {
             std::snprintf(line, sizeof line, "%zu,%.6f,0x%03x,%s,%.3f,%.3f,%.3f,%.3f,%.3f\n", f, s.input.time, fo.flags, flag_names(fo.flags, names),
                           fo.confidence[0], fo.confidence[1], fo.confidence[2], fo.confidence[3], fo.confidence[4]);
             fl << line;
+            if (!bvh && f + 1 - writer->written() == kBlock) flush(kBlock);
           },
           [&](const char* pass, size_t f) { shown.step(pass, f); });
       shown.finish();
-      // Everything recorded stays in the output; moved, not copied (a long take is gigabytes).
-      for (auto& m : in.markers) out.markers.push_back(std::move(m));
-      in.markers.clear();
-      out.rigid_bodies = std::move(in.rigid_bodies);
-      if (bvh) write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
-      else write_take(a->out, out);
+      if (bvh) {
+        write_bvh(a->out, hand_bvh_from_positions(world_T_hand, p_hand, valid, in.rate));
+      } else {
+        flush(in.frames - writer->written());
+        writer->close();
+      }
       std::printf("solved %zu frames (%s hand, %s; scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,
                   side_name(cfg.side).data(), side_how.c_str(), cfg.scale * 1000, sum.tracker_s / in.frames * 1e6, in.frames / sum.tracker_s);
       std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",

@@ -32,11 +32,12 @@ void add_adapt(CLI::App& app, Runner& run);
 
 /// The simulator's ground truth beside a take, for scoring: nullopt when there is none, or
 /// when the one there belongs to another take or is malformed (said on stderr: never scored).
-/// Without the joint angles: scoring uses the labels and the points only.
-inline std::optional<Truth> truth_for_scoring(const std::string& take_path) {
+/// Without the joint angles: scoring uses the labels and the points only; without the points
+/// unless with_points (a caller that reads them block by block).
+inline std::optional<Truth> truth_for_scoring(const std::string& take_path, bool with_points = true) {
   if (!has_truth(take_path)) return std::nullopt;
   try {
-    return read_truth(take_path, false);
+    return read_truth(take_path, false, with_points);
   } catch (const FormatError& e) {
     std::fprintf(stderr, "fingertrack: not scored against the ground truth: %s\n", e.what());
     return std::nullopt;

@@ -139,39 +139,57 @@ int LabelFilter::update(const LabelStep& step) noexcept {
   return best_;
 }
 
-void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin) {
+void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin,
+                   size_t block_frames) {
   const size_t n = steps.size();
   best.assign(n, 0);
   margin.assign(n, 0);
   if (n == 0) return;
-  std::vector<std::array<float, kPerms>> alpha(n);
-  std::vector<std::array<uint8_t, kPerms>> from(n);
-  std::array<float, kPerms> start{};
+  // Checkpointed: the forward scores are kept only at the end of each block of kBlock frames,
+  // and each block's scores and back-pointers are computed again on the way back (the same
+  // operations in the same order, so the same numbers). A whole take then costs 480 B per
+  // block instead of 600 B per frame (an hour at 240 Hz: 0.5 GB).
+  const size_t kBlock = std::max<size_t>(1, block_frames);
+  const size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::array<float, kPerms>> before(blocks);  // alpha at the frame before each block's first
+  std::array<float, kPerms> start{}, a, next;
   observe(m, steps[0], start);
   normalise(start);
-  alpha[0] = start;
-  for (size_t t = 1; t < n; ++t) label_step(m, alpha[t - 1], steps[t], alpha[t], &from[t]);
-  int p = static_cast<int>(std::max_element(alpha[n - 1].begin(), alpha[n - 1].end()) - alpha[n - 1].begin());
-  for (size_t t = n; t-- > 0;) {
-    best[t] = static_cast<uint8_t>(p);
-    if (t > 0) p = from[t][p];
+  a = start;
+  for (size_t t = 1; t < n; ++t) {
+    if (t % kBlock == 0) before[t / kBlock] = a;
+    label_step(m, a, steps[t], next, nullptr);
+    a = next;
   }
+  int p = static_cast<int>(std::max_element(a.begin(), a.end()) - a.begin());
+  std::vector<std::array<float, kPerms>> alpha(std::min(n, kBlock));
+  std::vector<std::array<uint8_t, kPerms>> from(std::min(n, kBlock));
   // Margins from the max-marginals alpha + beta; beta runs backwards through the same
   // (symmetric) transitions: beta_t = transition(beta_{t+1} + evidence_{t+1}).
   std::array<float, kPerms> beta{}, tmp;
-  for (size_t t = n; t-- > 0;) {
-    float on = kNegInf, off = kNegInf;
-    for (int q = 0; q < kPerms; ++q) {
-      const float v = alpha[t][q] + beta[q];
-      if (q == best[t]) on = v;
-      else off = std::max(off, v);
+  for (size_t b = blocks; b-- > 0;) {
+    const size_t t0 = b * kBlock, t1 = std::min(n, t0 + kBlock);
+    if (b == 0) alpha[0] = start;
+    else label_step(m, before[b], steps[t0], alpha[0], &from[0]);
+    for (size_t t = t0 + 1; t < t1; ++t) label_step(m, alpha[t - 1 - t0], steps[t], alpha[t - t0], &from[t - t0]);
+    for (size_t t = t1; t-- > t0;) {
+      best[t] = static_cast<uint8_t>(p);
+      if (t > 0) p = from[t - t0][p];
     }
-    margin[t] = on - off;
-    if (t == 0) break;
-    tmp = beta;
-    observe(m, steps[t], tmp);
-    transition(m, tmp, steps[t], beta, nullptr);
-    normalise(beta);
+    for (size_t t = t1; t-- > t0;) {
+      float on = kNegInf, off = kNegInf;
+      for (int q = 0; q < kPerms; ++q) {
+        const float v = alpha[t - t0][q] + beta[q];
+        if (q == best[t]) on = v;
+        else off = std::max(off, v);
+      }
+      margin[t] = on - off;
+      if (t == 0) break;
+      tmp = beta;
+      observe(m, steps[t], tmp);
+      transition(m, tmp, steps[t], beta, nullptr);
+      normalise(beta);
+    }
   }
 }
 
@@ -184,16 +202,19 @@ void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, i
   best.assign(n, 0);
   if (n == 0) return;
   const size_t L = static_cast<size_t>(std::max(0, lag));
-  std::vector<std::array<uint8_t, kPerms>> from(n);
+  // Back-pointers of the last L + 1 frames only: a trace never goes further back.
+  const size_t ring = std::min(n, L + 1);
+  std::vector<std::array<uint8_t, kPerms>> from(ring);
+  auto at = [&](size_t t) -> std::array<uint8_t, kPerms>& { return from[t % ring]; };
   std::array<float, kPerms> s{}, next{};
   auto argmax = [&] { return static_cast<int>(std::max_element(s.begin(), s.end()) - s.begin()); };
   auto trace = [&](size_t t, size_t back) {  // perm at t - back on the best path through t
     int p = argmax();
-    for (size_t k = 0; k < back; ++k) p = from[t - k][static_cast<size_t>(p)];
+    for (size_t k = 0; k < back; ++k) p = at(t - k)[static_cast<size_t>(p)];
     return p;
   };
   for (size_t t = 0; t < n; ++t) {
-    label_step(m, s, steps[t], next, &from[t]);
+    label_step(m, s, steps[t], next, &at(t));
     s = next;
     if (t >= L) best[t - L] = static_cast<uint8_t>(trace(t, L));
   }
@@ -202,7 +223,7 @@ void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, i
   for (size_t t = n; t-- > 0;) {
     if (t + L < n) break;
     best[t] = static_cast<uint8_t>(p);
-    p = from[t][static_cast<size_t>(p)];
+    p = at(t)[static_cast<size_t>(p)];
   }
 }
 

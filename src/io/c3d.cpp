@@ -7,12 +7,15 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <numeric>
+#include <optional>
 
 #include "fingertrack/core/error.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/core/input.h"
 #include "fingertrack/core/rigid.h"
 #include "fingertrack/core/topology.h"
+#include "part_file.h"
 
 namespace ft {
 
@@ -238,12 +241,32 @@ double unit_scale(const std::string& file, const std::string& u) {
 
 }  // namespace
 
-Take read_c3d(const std::string& path) {
+struct C3dReader::Impl {
+  std::string path;
+  std::ifstream in;
+  uint64_t file_size = 0;
+  Proc proc = Proc::Intel;
+  bool is_float = true;
+  uint64_t word = 4, frame_bytes = 0, dstart = 0;
+  double point_scale = 1, to_m = 0.001;
+  Take layout;
+  // The frames last read from the file: about 8 MB of them, so that reading a long take point
+  // by point, or block by block, reads each byte of the file once.
+  std::optional<Reader> chunk;
+  size_t chunk_f0 = 0, chunk_n = 0;
+  size_t chunk_frames = 1;
+};
+
+C3dReader::C3dReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.path = path;
   const uint64_t file_size = check_input_file(path, kMaxBinaryTakeBytes, "a C3D file");
-  std::ifstream in(path, std::ios::binary);
+  m.file_size = file_size;
+  m.in.open(path, std::ios::binary);
+  std::ifstream& in = m.in;
   if (!in) fail_file(path, "cannot open file");
   if (file_size < 512) fail_at_byte(path, file_size, "file is shorter than the 512-byte C3D header");
-  // The header and parameter blocks stay in memory; the frames are read chunk by chunk below.
+  // The header and parameter blocks stay in memory; the frames are read chunk by chunk.
   Reader r(path, read_bytes(in, path, 0, 512), 0, file_size);
   if (r.u8(1) != 0x50)
     fail_at_byte(path, 1, "not a C3D file: header byte 1 is " + std::to_string(r.u8(1)) + ", expected 80 (0x50)");
@@ -262,6 +285,7 @@ Take read_c3d(const std::string& path) {
   if (proc < 84 || proc > 86)
     fail_at_byte(path, pstart + 3, "unknown processor type " + std::to_string(proc) + " (expected 84 Intel, 85 DEC or 86 MIPS)");
   r.set_proc(static_cast<Proc>(proc));
+  m.proc = static_cast<Proc>(proc);
   const Params P = read_params(r, pstart);
 
   const int npoints = static_cast<uint16_t>(r.i16(2));
@@ -305,7 +329,7 @@ Take read_c3d(const std::string& path) {
     auto s = strings(*p);
     if (!s.empty()) units = s[0];
   }
-  const double to_m = unit_scale(path, units);
+  m.to_m = unit_scale(path, units);
 
   std::vector<std::string> labels;
   // More than 255 points: LABELS, LABELS2, LABELS3, ... (C3D's dimension limit).
@@ -318,24 +342,26 @@ Take read_c3d(const std::string& path) {
   for (int i = 0; i < npoints; ++i)
     if (labels[i].empty()) labels[i] = "Point" + std::to_string(i + 1);
 
-  const bool is_float = scale < 0;
-  const uint64_t word = is_float ? 4 : 2;
+  m.is_float = scale < 0;
+  m.word = m.is_float ? 4 : 2;
+  m.point_scale = std::abs(scale);
   const size_t frames = static_cast<size_t>(last - first + 1);
-  const uint64_t frame_bytes = (static_cast<uint64_t>(npoints) * 4 + analog_per_frame) * word;
-  const uint64_t dstart = (static_cast<uint64_t>(data_start) - 1) * 512;
-  const uint64_t need_end = dstart + frame_bytes * frames;
+  m.frame_bytes = (static_cast<uint64_t>(npoints) * 4 + analog_per_frame) * m.word;
+  m.dstart = (static_cast<uint64_t>(data_start) - 1) * 512;
+  const uint64_t need_end = m.dstart + m.frame_bytes * frames;
   if (need_end > r.size()) {
-    const uint64_t whole = r.size() > dstart ? (r.size() - dstart) / std::max<uint64_t>(frame_bytes, 1) : 0;
+    const uint64_t whole = r.size() > m.dstart ? (r.size() - m.dstart) / std::max<uint64_t>(m.frame_bytes, 1) : 0;
     fail_at_byte(path, r.size(),
                  "file is truncated: " + std::to_string(frames) + " frames need " + std::to_string(need_end) +
                      " bytes, the file has " + std::to_string(r.size()) + " (frame " + std::to_string(whole) +
                      " is incomplete)");
   }
+  m.chunk_frames = std::max<size_t>(1, (8u << 20) / std::max<uint64_t>(m.frame_bytes, 1));
 
-  Take t;
+  Take& t = m.layout;
   t.source = path;
   t.format = std::string("c3d (") + (proc == 84 ? "Intel" : proc == 85 ? "DEC" : "MIPS") + ", " +
-             (is_float ? "float" : "integer") + ")";
+             (m.is_float ? "float" : "integer") + ")";
   t.rate = rate;
   t.frames = frames;
   t.start_time = static_cast<double>(first - 1) / rate;
@@ -349,46 +375,15 @@ Take read_c3d(const std::string& path) {
     }
   if (analog_per_frame) t.meta["analog_values_per_frame"] = std::to_string(analog_per_frame);
   for (int i = 0; i < npoints; ++i) {
-    MarkerTrack m;
-    m.name = labels[i];
-    m.labelled = !(iequals(m.name.substr(0, std::min<size_t>(m.name.size(), 9)), "Unlabeled"));
-    m.p.resize(frames);  // filled in frame order below; only the visible span is stored
-    t.markers.push_back(std::move(m));
-  }
-  const double ps = std::abs(scale);
-  // About 8 MB of frames at a time: a take of many gigabytes never sits in memory as bytes.
-  // Within a chunk, point by point over blocks of frames: each track is appended to in order
-  // (the file is frame by frame; writing thousands of tracks a frame at a time thrashes the TLB).
-  const size_t chunk = std::max<size_t>(1, (8u << 20) / std::max<uint64_t>(frame_bytes, 1));
-  constexpr size_t kBlock = 64;
-  for (size_t f0 = 0; f0 < frames; f0 += chunk) {
-    const size_t nf = std::min(chunk, frames - f0);
-    const uint64_t base = dstart + f0 * frame_bytes;
-    Reader d(path, read_bytes(in, path, base, nf * frame_bytes), base, file_size);
-    d.need(base, nf * frame_bytes, "the frames");
-    d.set_proc(r.proc());
-    for (size_t b0 = f0; b0 < f0 + nf; b0 += kBlock) {
-      const size_t b1 = std::min(b0 + kBlock, f0 + nf);
-      for (int i = 0; i < npoints; ++i) {
-        auto& track = t.markers[i].p;
-        for (size_t f = b0; f < b1; ++f) {
-          const uint64_t at = dstart + f * frame_bytes + static_cast<uint64_t>(i) * 4 * word;
-          double x, y, z, res;
-          if (is_float) {
-            x = d.f32_unchecked(at), y = d.f32_unchecked(at + 4), z = d.f32_unchecked(at + 8), res = d.f32_unchecked(at + 12);
-            if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-              fail_at_byte(path, at, "frame " + std::to_string(f) + ", point '" + labels[i] + "' is not a finite number");
-          } else {
-            x = d.i16_unchecked(at) * ps, y = d.i16_unchecked(at + 2) * ps, z = d.i16_unchecked(at + 4) * ps, res = d.i16_unchecked(at + 6);
-          }
-          // A negative residual word marks a point as not seen in this frame.
-          if (res >= 0) track.set(f, Vec3(x, y, z) * to_m);
-        }
-      }
-    }
+    MarkerTrack mt;
+    mt.name = labels[i];
+    mt.labelled = !(iequals(mt.name.substr(0, std::min<size_t>(mt.name.size(), 9)), "Unlabeled"));
+    mt.p.resize(frames);
+    t.markers.push_back(std::move(mt));
   }
 
-  // Rigid bodies this project wrote: definitions in the FINGERTRACK group.
+  // Rigid bodies this project wrote: definitions in the FINGERTRACK group (their poses are
+  // solved from the markers once those are read: read_c3d).
   if (auto names = P.get("FINGERTRACK", "RIGID_BODIES")) {
     const auto bodies = strings(*names);
     for (size_t b = 0; b < bodies.size(); ++b) {
@@ -409,11 +404,6 @@ Take read_c3d(const std::string& path) {
         body.definition.push_back({pos == std::string::npos ? label : label.substr(pos + 1),
                                    Vec3(number(r, *df, 3 * i), number(r, *df, 3 * i + 1), number(r, *df, 3 * i + 2))});
       }
-      try {
-        resolve_from_definition(t, body);
-      } catch (const std::invalid_argument& e) {
-        fail_file(path, e.what());
-      }
       t.rigid_bodies.push_back(std::move(body));
     }
     if (auto mkeys = P.get("FINGERTRACK", "META_KEYS"), mvals = P.get("FINGERTRACK", "META_VALUES"); mkeys && mvals) {
@@ -421,6 +411,83 @@ Take read_c3d(const std::string& path) {
       for (size_t i = 0; i < std::min(ks.size(), vs.size()); ++i) t.meta[ks[i]] = vs[i];
     }
   }
+}
+
+C3dReader::~C3dReader() = default;
+C3dReader::C3dReader(C3dReader&&) noexcept = default;
+
+const Take& C3dReader::layout() const noexcept { return impl_->layout; }
+
+size_t C3dReader::chunk_frames() const noexcept { return impl_->chunk_frames; }
+
+void C3dReader::read(size_t f0, size_t n, std::span<const size_t> points, Vec3* out) {
+  Impl& m = *impl_;
+  const size_t frames = m.layout.frames, npoints = m.layout.markers.size();
+  if (f0 > frames || n > frames - f0)
+    throw std::out_of_range(m.path + ": frames " + std::to_string(f0) + " to " + std::to_string(f0 + n) + " asked of a take of " + std::to_string(frames));
+  for (const size_t i : points)
+    if (i >= npoints) throw std::out_of_range(m.path + ": point " + std::to_string(i) + " asked of a take of " + std::to_string(npoints) + " points");
+  for (size_t done = 0; done < n;) {
+    const size_t f = f0 + done;
+    if (!m.chunk || f < m.chunk_f0 || f >= m.chunk_f0 + m.chunk_n) {
+      m.chunk_f0 = f;
+      m.chunk_n = std::min(m.chunk_frames, frames - f);
+      const uint64_t base = m.dstart + f * m.frame_bytes;
+      m.chunk.reset();  // the old chunk's bytes go before the new ones come
+      m.chunk.emplace(m.path, read_bytes(m.in, m.path, base, m.chunk_n * m.frame_bytes), base, m.file_size);
+      m.chunk->need(base, m.chunk_n * m.frame_bytes, "the frames");
+      m.chunk->set_proc(m.proc);
+    }
+    const Reader& d = *m.chunk;
+    const size_t nf = std::min(n - done, m.chunk_f0 + m.chunk_n - f);
+    for (size_t k = 0; k < points.size(); ++k) {
+      const size_t i = points[k];
+      Vec3* o = out + k * n + done;
+      for (size_t j = 0; j < nf; ++j) {
+        const uint64_t at = m.dstart + (f + j) * m.frame_bytes + static_cast<uint64_t>(i) * 4 * m.word;
+        double x, y, z, res;
+        if (m.is_float) {
+          x = d.f32_unchecked(at), y = d.f32_unchecked(at + 4), z = d.f32_unchecked(at + 8), res = d.f32_unchecked(at + 12);
+          if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+            fail_at_byte(m.path, at, "frame " + std::to_string(f + j) + ", point '" + m.layout.markers[i].name + "' is not a finite number");
+        } else {
+          const double ps = m.point_scale;
+          x = d.i16_unchecked(at) * ps, y = d.i16_unchecked(at + 2) * ps, z = d.i16_unchecked(at + 4) * ps, res = d.i16_unchecked(at + 6);
+        }
+        // A negative residual word marks a point as not seen in this frame.
+        o[j] = res >= 0 ? Vec3(Vec3(x, y, z) * m.to_m) : nan_vec();
+      }
+    }
+    done += nf;
+  }
+}
+
+Take read_c3d(const std::string& path) {
+  C3dReader reader(path);
+  Take t = reader.layout();
+  const size_t frames = t.frames, npoints = t.markers.size();
+  std::vector<size_t> all(npoints);
+  std::iota(all.begin(), all.end(), size_t{0});
+  // Blocks of 64 frames, point by point: each track is appended to in order (writing thousands
+  // of tracks a frame at a time thrashes the TLB).
+  constexpr size_t kBlock = 64;
+  std::vector<Vec3> buf(npoints * kBlock);
+  for (size_t f0 = 0; f0 < frames; f0 += kBlock) {
+    const size_t nb = std::min(kBlock, frames - f0);
+    reader.read(f0, nb, all, buf.data());
+    for (size_t i = 0; i < npoints; ++i) {
+      auto& track = t.markers[i].p;
+      const Vec3* b = buf.data() + i * nb;
+      for (size_t j = 0; j < nb; ++j)
+        if (finite(b[j])) track.set(f0 + j, b[j]);
+    }
+  }
+  for (auto& m : t.markers) m.p.shrink_to_fit();  // tracks grew by doubling
+  for (auto& body : t.rigid_bodies) try {
+      resolve_from_definition(t, body);
+    } catch (const std::invalid_argument& e) {
+      fail_file(path, e.what());
+    }
   return t;
 }
 
@@ -511,195 +578,238 @@ void add_chunked(std::vector<PDef>& ps, const std::string& base, const std::vect
 
 }  // namespace
 
+namespace {
+
+// C3D's header and parameters from the layout, then the frames as they come, in blocks.
+class C3dWriter final : public TakeWriter {
+ public:
+  C3dWriter(const std::string& path, const Take& take, const C3dWriteOptions& opt)
+      : file_(path, std::ios::binary), big_(opt.big_endian), integer_(opt.integer), iscale_(opt.integer_scale_mm), frames_(take.frames) {
+    const bool big = opt.big_endian;
+    const bool integer = opt.integer;
+    const double iscale = opt.integer_scale_mm;
+    if (integer && !(iscale > 0)) fail_file(path, "integer C3D needs a positive scale");
+    const size_t npts = take.markers.size();
+    if (npts > 65535) fail_file(path, "cannot write more than 65535 points to C3D");
+    std::vector<std::string> labels;
+    for (const auto& m : take.markers) labels.push_back(m.name);
+
+    std::vector<std::pair<std::string, std::vector<PDef>>> groups;
+    const float scale = integer ? static_cast<float>(iscale) : -1.0f;
+    {
+      std::vector<PDef> pt;
+      pt.push_back(p_int(big, "USED", {static_cast<int>(npts)}));
+      pt.push_back(p_float(big, "SCALE", {scale}));
+      pt.push_back(p_float(big, "RATE", {static_cast<float>(take.rate)}));
+      pt.push_back(p_int(big, "DATA_START", {0}));  // patched below
+      if (take.frames <= 65535)
+        pt.push_back(p_int(big, "FRAMES", {static_cast<int>(take.frames)}));
+      else
+        pt.push_back(p_float(big, "FRAMES", {static_cast<float>(take.frames)}));
+      // LONG_FRAMES too beyond 65,535 frames (Vicon's readers look there, others at TRIAL).
+      if (take.frames > 65535) pt.push_back(p_float(big, "LONG_FRAMES", {static_cast<float>(take.frames)}));
+      pt.push_back(p_strings("UNITS", {"mm"}));
+      // The screen axes: Motive's world is y up (Mokka and Visual3D otherwise lay it on its side);
+      // a take read from a C3D keeps what its file said.
+      auto meta_or = [&](const char* key, const char* dflt) {
+        auto it = take.meta.find(key);
+        return it != take.meta.end() && (it->second == "+X" || it->second == "-X" || it->second == "+Y" || it->second == "-Y" || it->second == "+Z" || it->second == "-Z")
+                   ? it->second
+                   : std::string(dflt);
+      };
+      pt.push_back(p_strings("X_SCREEN", {meta_or("c3d.X_SCREEN", "+X")}));
+      pt.push_back(p_strings("Y_SCREEN", {meta_or("c3d.Y_SCREEN", "+Y")}));
+      add_chunked(pt, "LABELS", labels);
+      std::vector<std::string> desc;
+      for (const auto& m : take.markers) desc.push_back(m.labelled ? "labelled marker" : "unlabelled marker");
+      add_chunked(pt, "DESCRIPTIONS", desc);
+      groups.push_back({"POINT", std::move(pt)});
+    }
+    groups.push_back({"ANALOG", {p_int(big, "USED", {0}), p_float(big, "RATE", {static_cast<float>(take.rate)})}});
+    {
+      const uint32_t first = 1, last = static_cast<uint32_t>(take.frames);
+      groups.push_back({"TRIAL",
+                        {p_int(big, "ACTUAL_START_FIELD", {static_cast<int>(first & 0xffff), static_cast<int>(first >> 16)}, false),
+                         p_int(big, "ACTUAL_END_FIELD", {static_cast<int>(last & 0xffff), static_cast<int>(last >> 16)}, false)}});
+    }
+    groups.push_back({"MANUFACTURER", {p_strings("COMPANY", {"fingertrack"}), p_strings("SOFTWARE", {"fingertrack 0.1.0"})}});
+    {
+      std::vector<PDef> ft;
+      if (!take.rigid_bodies.empty()) {
+        std::vector<std::string> names;
+        for (const auto& b : take.rigid_bodies) names.push_back(b.name);
+        ft.push_back(p_strings("RIGID_BODIES", names));
+        for (size_t b = 0; b < take.rigid_bodies.size(); ++b) {
+          const auto& body = take.rigid_bodies[b];
+          std::vector<std::string> ms;
+          std::vector<float> def;
+          for (const auto& d : body.definition) {
+            // The marker column that carries this body marker, so reading re-solves the same pose.
+            std::string label = body.name + ":" + d.name;
+            bool found = false;
+            for (const auto& m : take.markers) found = found || iequals(m.name, label);
+            if (!found) {
+              if (!take.find_marker(d.name))
+                fail_file(path, "rigid body '" + body.name + "' marker '" + d.name + "' has no marker track to store");
+              label = take.markers[*take.find_marker(d.name)].name;
+            }
+            ms.push_back(label);
+            def.insert(def.end(), {static_cast<float>(d.p_body.x()), static_cast<float>(d.p_body.y()), static_cast<float>(d.p_body.z())});
+          }
+          if (ms.size() < 3) fail_file(path, "rigid body '" + body.name + "' has fewer than 3 definition markers");
+          ft.push_back(p_strings("BODY" + std::to_string(b + 1) + "_MARKERS", ms));
+          ft.push_back(p_float(big, "BODY" + std::to_string(b + 1) + "_DEF", def, {3, static_cast<int>(ms.size())}));
+        }
+      }
+      if (!take.meta.empty()) {
+        std::vector<std::string> ks, vs;
+        for (const auto& [k, v] : take.meta) {
+          if (ks.size() == 255) break;
+          ks.push_back(k), vs.push_back(v);
+        }
+        ft.push_back(p_strings("META_KEYS", ks));
+        ft.push_back(p_strings("META_VALUES", vs));
+      }
+      if (!ft.empty()) groups.push_back({"FINGERTRACK", std::move(ft)});
+    }
+
+    // Parameter section.
+    Writer ps(big);
+    ps.u8(1);
+    ps.u8(0x50);
+    ps.u8(0);  // block count, patched
+    ps.u8(big ? 86 : 84);
+    size_t data_start_pos = 0;
+    for (size_t g = 0; g < groups.size(); ++g) {
+      const int gid = static_cast<int>(g + 1);
+      const std::string& gname = groups[g].first;
+      ps.u8(static_cast<uint8_t>(gname.size()));
+      ps.u8(static_cast<uint8_t>(-gid));
+      for (char c : gname) ps.u8(static_cast<uint8_t>(c));
+      ps.i16(3);  // offset to next: this word (2) + desc length byte (1) + no description
+      ps.u8(0);
+      for (const auto& p : groups[g].second) {
+        check_param(path, p);
+        ps.u8(static_cast<uint8_t>(p.name.size()));
+        ps.u8(static_cast<uint8_t>(gid));
+        for (char c : p.name) ps.u8(static_cast<uint8_t>(c));
+        const size_t off_pos = ps.b.size();
+        ps.i16(0);
+        ps.u8(static_cast<uint8_t>(p.type));
+        ps.u8(static_cast<uint8_t>(p.dims.size()));
+        for (int d : p.dims) ps.u8(static_cast<uint8_t>(d));
+        if (gname == "POINT" && p.name == "DATA_START") data_start_pos = ps.b.size();
+        ps.b.insert(ps.b.end(), p.data.begin(), p.data.end());
+        ps.u8(0);  // description length
+        ps.put16(off_pos, static_cast<int>(ps.b.size() - off_pos));
+      }
+    }
+    ps.u8(0);  // end marker: a zero-length name
+    ps.u8(0);
+    const size_t pblocks = (ps.b.size() + 511) / 512;
+    ps.pad_to(pblocks * 512);
+    ps.b[2] = static_cast<uint8_t>(pblocks);
+    const int data_start = static_cast<int>(2 + pblocks);
+    ps.put16(data_start_pos, data_start);
+
+    Writer h(big);
+    h.u8(2);
+    h.u8(0x50);
+    h.i16(static_cast<int>(npts));
+    h.i16(0);
+    h.i16(1);
+    h.i16(static_cast<int>(std::min<size_t>(take.frames, 65535)));
+    h.i16(10);
+    h.f32(scale);
+    h.i16(data_start);
+    h.i16(0);
+    h.f32(static_cast<float>(take.rate));
+    h.pad_to(512);
+
+
+    std::ofstream& out = file_.out();
+    out.write(reinterpret_cast<const char*>(h.b.data()), static_cast<std::streamsize>(h.b.size()));
+    out.write(reinterpret_cast<const char*>(ps.b.data()), static_cast<std::streamsize>(ps.b.size()));
+    npts_ = npts;
+    for (const auto& m : take.markers) names_.push_back(m.name);
+  }
+
+  void write(size_t n, const PointBlock& points) override {
+    const std::string& path = file_.path();
+    if (n > frames_ - written_) fail_file(path, "writing " + std::to_string(n) + " frames more than the " + std::to_string(frames_) + " declared");
+    // Blocks of frames, marker by marker inside a block: each track is read in order (frame by
+    // frame across thousands of tracks would thrash the TLB), the bytes land in file order.
+    const size_t point_bytes = integer_ ? 8 : 16, frame_bytes = npts_ * point_bytes;
+    const size_t block = std::max<size_t>(1, std::min<size_t>(256, (4u << 20) / std::max<size_t>(frame_bytes, 1)));
+    Writer d(big_);
+    std::vector<Vec3> p(block);
+    for (size_t done = 0; done < n;) {
+      const size_t f0 = written_ + done, nb = std::min(block, n - done);
+      d.b.assign(nb * frame_bytes, 0);
+      for (size_t i = 0; i < npts_; ++i) {
+        points(i, f0, nb, p.data());
+        for (size_t j = 0; j < nb; ++j) {
+          const size_t at = j * frame_bytes + i * point_bytes;
+          if (integer_) {
+            const Vec3 q = p[j] * 1000 / iscale_;
+            if (finite(p[j]) && q.cwiseAbs().maxCoeff() > 32767)
+              fail_file(path, "marker '" + names_[i] + "' at frame " + std::to_string(f0 + j) + " does not fit integer storage at scale " +
+                                  std::to_string(iscale_) + " mm");
+            if (finite(p[j])) {
+              d.put16(at, static_cast<int>(std::lround(q.x()))), d.put16(at + 2, static_cast<int>(std::lround(q.y())));
+              d.put16(at + 4, static_cast<int>(std::lround(q.z()))), d.put16(at + 6, 0);
+            } else {
+              d.put16(at + 6, -1);
+            }
+          } else if (finite(p[j])) {
+            d.put32(at, static_cast<float>(p[j].x() * 1000)), d.put32(at + 4, static_cast<float>(p[j].y() * 1000));
+            d.put32(at + 8, static_cast<float>(p[j].z() * 1000)), d.put32(at + 12, 0.0f);
+          } else {
+            d.put32(at + 12, -1.0f);
+          }
+        }
+      }
+      file_.out().write(reinterpret_cast<const char*>(d.b.data()), static_cast<std::streamsize>(d.b.size()));
+      done += nb;
+    }
+    written_ += n;
+    if (!file_.out()) fail_file(path, "write failed");
+  }
+
+  void close() override {
+    if (written_ != frames_)
+      fail_file(file_.path(), std::to_string(written_) + " of the " + std::to_string(frames_) + " frames declared were written");
+    // Pad the data section to whole 512-byte blocks, as other writers do.
+    const size_t data_bytes = frames_ * npts_ * (integer_ ? 8 : 16);
+    const std::vector<char> pad((512 - data_bytes % 512) % 512, 0);
+    file_.out().write(pad.data(), static_cast<std::streamsize>(pad.size()));
+    file_.commit();
+  }
+
+ private:
+  io::PartFile file_;
+  bool big_, integer_;
+  double iscale_;
+  size_t frames_, npts_ = 0;
+  std::vector<std::string> names_;
+};
+
+}  // namespace
+
+std::unique_ptr<TakeWriter> open_c3d_writer(const std::string& path, const Take& layout, const C3dWriteOptions& opt) {
+  return std::make_unique<C3dWriter>(path, layout, opt);
+}
+
 void write_c3d(const std::string& path, const Take& take) { write_c3d(path, take, C3dWriteOptions{}); }
 
 void write_c3d(const std::string& path, const Take& take, const C3dWriteOptions& opt) {
   take.check_consistent();
-  const bool big = opt.big_endian;
-  const bool integer = opt.integer;
-  const double iscale = opt.integer_scale_mm;
-  if (integer && !(iscale > 0)) fail_file(path, "integer C3D needs a positive scale");
-  const size_t npts = take.markers.size();
-  if (npts > 65535) fail_file(path, "cannot write more than 65535 points to C3D");
-  std::vector<std::string> labels;
-  for (const auto& m : take.markers) labels.push_back(m.name);
-
-  std::vector<std::pair<std::string, std::vector<PDef>>> groups;
-  const float scale = integer ? static_cast<float>(iscale) : -1.0f;
-  {
-    std::vector<PDef> pt;
-    pt.push_back(p_int(big, "USED", {static_cast<int>(npts)}));
-    pt.push_back(p_float(big, "SCALE", {scale}));
-    pt.push_back(p_float(big, "RATE", {static_cast<float>(take.rate)}));
-    pt.push_back(p_int(big, "DATA_START", {0}));  // patched below
-    if (take.frames <= 65535)
-      pt.push_back(p_int(big, "FRAMES", {static_cast<int>(take.frames)}));
-    else
-      pt.push_back(p_float(big, "FRAMES", {static_cast<float>(take.frames)}));
-    // LONG_FRAMES too beyond 65,535 frames (Vicon's readers look there, others at TRIAL).
-    if (take.frames > 65535) pt.push_back(p_float(big, "LONG_FRAMES", {static_cast<float>(take.frames)}));
-    pt.push_back(p_strings("UNITS", {"mm"}));
-    // The screen axes: Motive's world is y up (Mokka and Visual3D otherwise lay it on its side);
-    // a take read from a C3D keeps what its file said.
-    auto meta_or = [&](const char* key, const char* dflt) {
-      auto it = take.meta.find(key);
-      return it != take.meta.end() && (it->second == "+X" || it->second == "-X" || it->second == "+Y" || it->second == "-Y" || it->second == "+Z" || it->second == "-Z")
-                 ? it->second
-                 : std::string(dflt);
-    };
-    pt.push_back(p_strings("X_SCREEN", {meta_or("c3d.X_SCREEN", "+X")}));
-    pt.push_back(p_strings("Y_SCREEN", {meta_or("c3d.Y_SCREEN", "+Y")}));
-    add_chunked(pt, "LABELS", labels);
-    std::vector<std::string> desc;
-    for (const auto& m : take.markers) desc.push_back(m.labelled ? "labelled marker" : "unlabelled marker");
-    add_chunked(pt, "DESCRIPTIONS", desc);
-    groups.push_back({"POINT", std::move(pt)});
-  }
-  groups.push_back({"ANALOG", {p_int(big, "USED", {0}), p_float(big, "RATE", {static_cast<float>(take.rate)})}});
-  {
-    const uint32_t first = 1, last = static_cast<uint32_t>(take.frames);
-    groups.push_back({"TRIAL",
-                      {p_int(big, "ACTUAL_START_FIELD", {static_cast<int>(first & 0xffff), static_cast<int>(first >> 16)}, false),
-                       p_int(big, "ACTUAL_END_FIELD", {static_cast<int>(last & 0xffff), static_cast<int>(last >> 16)}, false)}});
-  }
-  groups.push_back({"MANUFACTURER", {p_strings("COMPANY", {"fingertrack"}), p_strings("SOFTWARE", {"fingertrack 0.1.0"})}});
-  {
-    std::vector<PDef> ft;
-    if (!take.rigid_bodies.empty()) {
-      std::vector<std::string> names;
-      for (const auto& b : take.rigid_bodies) names.push_back(b.name);
-      ft.push_back(p_strings("RIGID_BODIES", names));
-      for (size_t b = 0; b < take.rigid_bodies.size(); ++b) {
-        const auto& body = take.rigid_bodies[b];
-        std::vector<std::string> ms;
-        std::vector<float> def;
-        for (const auto& d : body.definition) {
-          // The marker column that carries this body marker, so reading re-solves the same pose.
-          std::string label = body.name + ":" + d.name;
-          bool found = false;
-          for (const auto& m : take.markers) found = found || iequals(m.name, label);
-          if (!found) {
-            if (!take.find_marker(d.name))
-              fail_file(path, "rigid body '" + body.name + "' marker '" + d.name + "' has no marker track to store");
-            label = take.markers[*take.find_marker(d.name)].name;
-          }
-          ms.push_back(label);
-          def.insert(def.end(), {static_cast<float>(d.p_body.x()), static_cast<float>(d.p_body.y()), static_cast<float>(d.p_body.z())});
-        }
-        if (ms.size() < 3) fail_file(path, "rigid body '" + body.name + "' has fewer than 3 definition markers");
-        ft.push_back(p_strings("BODY" + std::to_string(b + 1) + "_MARKERS", ms));
-        ft.push_back(p_float(big, "BODY" + std::to_string(b + 1) + "_DEF", def, {3, static_cast<int>(ms.size())}));
-      }
-    }
-    if (!take.meta.empty()) {
-      std::vector<std::string> ks, vs;
-      for (const auto& [k, v] : take.meta) {
-        if (ks.size() == 255) break;
-        ks.push_back(k), vs.push_back(v);
-      }
-      ft.push_back(p_strings("META_KEYS", ks));
-      ft.push_back(p_strings("META_VALUES", vs));
-    }
-    if (!ft.empty()) groups.push_back({"FINGERTRACK", std::move(ft)});
-  }
-
-  // Parameter section.
-  Writer ps(big);
-  ps.u8(1);
-  ps.u8(0x50);
-  ps.u8(0);  // block count, patched
-  ps.u8(big ? 86 : 84);
-  size_t data_start_pos = 0;
-  for (size_t g = 0; g < groups.size(); ++g) {
-    const int gid = static_cast<int>(g + 1);
-    const std::string& gname = groups[g].first;
-    ps.u8(static_cast<uint8_t>(gname.size()));
-    ps.u8(static_cast<uint8_t>(-gid));
-    for (char c : gname) ps.u8(static_cast<uint8_t>(c));
-    ps.i16(3);  // offset to next: this word (2) + desc length byte (1) + no description
-    ps.u8(0);
-    for (const auto& p : groups[g].second) {
-      check_param(path, p);
-      ps.u8(static_cast<uint8_t>(p.name.size()));
-      ps.u8(static_cast<uint8_t>(gid));
-      for (char c : p.name) ps.u8(static_cast<uint8_t>(c));
-      const size_t off_pos = ps.b.size();
-      ps.i16(0);
-      ps.u8(static_cast<uint8_t>(p.type));
-      ps.u8(static_cast<uint8_t>(p.dims.size()));
-      for (int d : p.dims) ps.u8(static_cast<uint8_t>(d));
-      if (gname == "POINT" && p.name == "DATA_START") data_start_pos = ps.b.size();
-      ps.b.insert(ps.b.end(), p.data.begin(), p.data.end());
-      ps.u8(0);  // description length
-      ps.put16(off_pos, static_cast<int>(ps.b.size() - off_pos));
-    }
-  }
-  ps.u8(0);  // end marker: a zero-length name
-  ps.u8(0);
-  const size_t pblocks = (ps.b.size() + 511) / 512;
-  ps.pad_to(pblocks * 512);
-  ps.b[2] = static_cast<uint8_t>(pblocks);
-  const int data_start = static_cast<int>(2 + pblocks);
-  ps.put16(data_start_pos, data_start);
-
-  Writer h(big);
-  h.u8(2);
-  h.u8(0x50);
-  h.i16(static_cast<int>(npts));
-  h.i16(0);
-  h.i16(1);
-  h.i16(static_cast<int>(std::min<size_t>(take.frames, 65535)));
-  h.i16(10);
-  h.f32(scale);
-  h.i16(data_start);
-  h.i16(0);
-  h.f32(static_cast<float>(take.rate));
-  h.pad_to(512);
-
-  std::ofstream out(path, std::ios::binary);
-  if (!out) fail_file(path, "cannot create file");
-  out.write(reinterpret_cast<const char*>(h.b.data()), static_cast<std::streamsize>(h.b.size()));
-  out.write(reinterpret_cast<const char*>(ps.b.data()), static_cast<std::streamsize>(ps.b.size()));
-  // Blocks of frames, marker by marker inside a block: each track is read in order (frame by
-  // frame across thousands of tracks would thrash the TLB), the bytes land in file order.
-  Writer d(big);
-  const size_t point_bytes = integer ? 8 : 16, frame_bytes = npts * point_bytes;
-  const size_t block = std::max<size_t>(1, std::min<size_t>(256, (4u << 20) / std::max<size_t>(frame_bytes, 1)));
-  for (size_t f0 = 0; f0 < take.frames; f0 += block) {
-    const size_t nb = std::min(block, take.frames - f0);
-    d.b.assign(nb * frame_bytes, 0);
-    for (size_t i = 0; i < npts; ++i) {
-      const auto& m = take.markers[i];
-      for (size_t f = f0; f < f0 + nb; ++f) {
-        const Vec3& p = m.p[f];
-        const size_t at = (f - f0) * frame_bytes + i * point_bytes;
-        if (integer) {
-          const Vec3 q = p * 1000 / iscale;
-          if (finite(p) && q.cwiseAbs().maxCoeff() > 32767)
-            fail_file(path, "marker '" + m.name + "' at frame " + std::to_string(f) + " does not fit integer storage at scale " +
-                                std::to_string(iscale) + " mm");
-          if (finite(p)) {
-            d.put16(at, static_cast<int>(std::lround(q.x()))), d.put16(at + 2, static_cast<int>(std::lround(q.y())));
-            d.put16(at + 4, static_cast<int>(std::lround(q.z()))), d.put16(at + 6, 0);
-          } else {
-            d.put16(at + 6, -1);
-          }
-        } else if (finite(p)) {
-          d.put32(at, static_cast<float>(p.x() * 1000)), d.put32(at + 4, static_cast<float>(p.y() * 1000));
-          d.put32(at + 8, static_cast<float>(p.z() * 1000)), d.put32(at + 12, 0.0f);
-        } else {
-          d.put32(at + 12, -1.0f);
-        }
-      }
-    }
-    out.write(reinterpret_cast<const char*>(d.b.data()), static_cast<std::streamsize>(d.b.size()));
-  }
-  d.b.clear();
-  // Pad the data section to whole 512-byte blocks, as other writers do.
-  const size_t data_bytes = take.frames * npts * (integer ? 8 : 16);
-  d.b.resize(d.b.size() + (512 - data_bytes % 512) % 512, 0);
-  out.write(reinterpret_cast<const char*>(d.b.data()), static_cast<std::streamsize>(d.b.size()));
-  if (!out) fail_file(path, "write failed");
+  auto w = open_c3d_writer(path, take, opt);
+  w->write(take.frames, [&](size_t i, size_t f0, size_t n, Vec3* out) {
+    const auto& t = take.markers[i].p;
+    for (size_t j = 0; j < n; ++j) out[j] = t[f0 + j];
+  });
+  w->close();
 }
 
 }  // namespace ft

@@ -74,4 +74,11 @@ void write_take(const std::string& path, const Take& take) {
   else fail_file(path, "cannot write this format: use .c3d or .csv (Motive 1.23); BVH comes from 'synth' and 'solve'");
 }
 
+std::unique_ptr<TakeWriter> open_take_writer(const std::string& path, const Take& layout) {
+  const std::string ext = file_extension(path);
+  if (ext == "c3d") return open_c3d_writer(path, layout);
+  if (ext == "csv") return open_motive_csv_writer(path, layout);
+  fail_file(path, "cannot write this format: use .c3d or .csv (Motive 1.23); BVH comes from 'synth' and 'solve'");
+}
+
 }  // namespace ft

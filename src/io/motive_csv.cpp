@@ -8,6 +8,7 @@
 
 #include "fingertrack/core/error.h"
 #include "fingertrack/io/formats.h"
+#include "part_file.h"
 #include "fingertrack/core/input.h"
 #include "fingertrack/core/topology.h"
 #include "text.h"
@@ -260,74 +261,125 @@ Take read_motive_csv(const std::string& path) {
   return t;
 }
 
-void write_motive_csv(const std::string& path, const Take& take) {
-  take.check_consistent();
-  std::ofstream out(path);
-  if (!out) fail_file(path, "cannot create file");
-  const std::string take_name = take.meta.count("take_name") ? take.meta.at("take_name") : "fingertrack";
-  const std::string buf = io::fixed(take.rate, 6);
-  out << "Format Version,1.23,Take Name," << take_name << ",Take Notes,,Capture Frame Rate," << buf
-      << ",Export Frame Rate," << buf << ",Capture Start Time,,Capture Start Frame,0,Total Frames in Take,"
-      << take.frames << ",Total Exported Frames," << take.frames
-      << ",Rotation Type,Quaternion,Length Units,Meters,Coordinate Space,Global\n\n";
-  std::vector<Column> cols;
-  for (const auto& b : take.rigid_bodies) {
-    const std::string id = std::to_string(b.id);
-    for (const char* a : {"X", "Y", "Z", "W"}) cols.push_back({"Rigid Body", b.name, id, "Rotation", a});
-    for (const char* a : {"X", "Y", "Z"}) cols.push_back({"Rigid Body", b.name, id, "Position", a});
-    cols.push_back({"Rigid Body", b.name, id, "Mean Marker Error", ""});
-    for (const auto& d : b.definition) {
-      std::string k = d.name;
-      if (starts_with_ci(k, "Marker") && k.size() > 6 && k.find_first_not_of("0123456789", 6) == std::string::npos) k = k.substr(6);
-      for (const char* a : {"X", "Y", "Z"}) cols.push_back({"Rigid Body Marker", b.name + "_" + k, id, "Position", a});
-      cols.push_back({"Rigid Body Marker", b.name + "_" + k, id, "Marker Quality", ""});
-    }
-  }
-  for (size_t i = 0; i < take.markers.size(); ++i)
-    for (const char* a : {"X", "Y", "Z"}) cols.push_back({"Marker", take.markers[i].name, std::to_string(i + 1), "Position", a});
-  out << ",Type";
-  for (const auto& c : cols) out << ',' << c.type;
-  out << "\n,Name";
-  for (const auto& c : cols) out << ',' << c.name;
-  out << "\n,ID";
-  for (const auto& c : cols) out << ',' << c.id;
-  out << "\n,";
-  for (const auto& c : cols) out << ',' << c.prop;
-  out << "\nFrame,Time (Seconds)";
-  for (const auto& c : cols) out << ',' << c.axis;
-  out << '\n';
-  std::string line;
-  auto num = [&](double v) {
-    line.push_back(',');
-    if (std::isfinite(v)) io::append_fixed(line, v, 6);
-  };
-  auto gap = [&](int n) { line.append(static_cast<size_t>(n), ','); };
-  for (size_t f = 0; f < take.frames; ++f) {
-    line = std::to_string(f);
-    num(take.start_time + f / take.rate);
+namespace {
+
+// Motive's CSV 1.23: the header from the layout, then a line per frame as the frames come.
+class MotiveCsvWriter final : public TakeWriter {
+ public:
+  MotiveCsvWriter(const std::string& path, const Take& take) : file_(path, std::ios::out), take_(take) {
+    std::ofstream& out = file_.out();
+    const std::string take_name = take.meta.count("take_name") ? take.meta.at("take_name") : "fingertrack";
+    const std::string buf = io::fixed(take.rate, 6);
+    out << "Format Version,1.23,Take Name," << take_name << ",Take Notes,,Capture Frame Rate," << buf
+        << ",Export Frame Rate," << buf << ",Capture Start Time,,Capture Start Frame,0,Total Frames in Take,"
+        << take.frames << ",Total Exported Frames," << take.frames
+        << ",Rotation Type,Quaternion,Length Units,Meters,Coordinate Space,Global\n\n";
+    std::vector<Column> cols;
     for (const auto& b : take.rigid_bodies) {
-      if (b.valid[f]) {
-        const auto& p = b.world_T_body[f];
-        num(p.q.x()), num(p.q.y()), num(p.q.z()), num(p.q.w());
-        num(p.t.x()), num(p.t.y()), num(p.t.z());
-        num(b.mean_error[f]);
-        for (const auto& d : b.definition) {
-          const Vec3 e = p * d.p_body;
-          num(e.x()), num(e.y()), num(e.z()), num(1.0);
-        }
-      } else {
-        gap(8 + 4 * static_cast<int>(b.definition.size()));
+      const std::string id = std::to_string(b.id);
+      for (const char* a : {"X", "Y", "Z", "W"}) cols.push_back({"Rigid Body", b.name, id, "Rotation", a});
+      for (const char* a : {"X", "Y", "Z"}) cols.push_back({"Rigid Body", b.name, id, "Position", a});
+      cols.push_back({"Rigid Body", b.name, id, "Mean Marker Error", ""});
+      for (const auto& d : b.definition) {
+        std::string k = d.name;
+        if (starts_with_ci(k, "Marker") && k.size() > 6 && k.find_first_not_of("0123456789", 6) == std::string::npos) k = k.substr(6);
+        for (const char* a : {"X", "Y", "Z"}) cols.push_back({"Rigid Body Marker", b.name + "_" + k, id, "Position", a});
+        cols.push_back({"Rigid Body Marker", b.name + "_" + k, id, "Marker Quality", ""});
       }
     }
-    for (const auto& m : take.markers) {
-      const Vec3& p = m.p[f];
-      if (finite(p)) num(p.x()), num(p.y()), num(p.z());
-      else gap(3);
-    }
-    line.push_back('\n');
-    out << line;
+    for (size_t i = 0; i < take.markers.size(); ++i)
+      for (const char* a : {"X", "Y", "Z"}) cols.push_back({"Marker", take.markers[i].name, std::to_string(i + 1), "Position", a});
+    out << ",Type";
+    for (const auto& c : cols) out << ',' << c.type;
+    out << "\n,Name";
+    for (const auto& c : cols) out << ',' << c.name;
+    out << "\n,ID";
+    for (const auto& c : cols) out << ',' << c.id;
+    out << "\n,";
+    for (const auto& c : cols) out << ',' << c.prop;
+    out << "\nFrame,Time (Seconds)";
+    for (const auto& c : cols) out << ',' << c.axis;
+    out << '\n';
   }
-  if (!out) fail_file(path, "write failed");
+
+  void write(size_t n, const PointBlock& points) override {
+    const Take& take = take_;
+    if (n > take.frames - written_)
+      fail_file(file_.path(), "writing " + std::to_string(n) + " frames more than the " + std::to_string(take.frames) + " declared");
+    const size_t npts = take.markers.size();
+    // A block of frames at a time: the points come track by track, the lines frame by frame.
+    const size_t block = std::max<size_t>(1, std::min<size_t>(256, (4u << 20) / std::max<size_t>(npts * sizeof(Vec3), 1)));
+    std::vector<Vec3> p(block * npts);
+    std::string line;
+    auto num = [&](double v) {
+      line.push_back(',');
+      if (std::isfinite(v)) io::append_fixed(line, v, 6);
+    };
+    auto gap = [&](int k) { line.append(static_cast<size_t>(k), ','); };
+    for (size_t done = 0; done < n;) {
+      const size_t f0 = written_ + done, nb = std::min(block, n - done);
+      for (size_t i = 0; i < npts; ++i) points(i, f0, nb, p.data() + i * nb);
+      for (size_t j = 0; j < nb; ++j) {
+        const size_t f = f0 + j;
+        line = std::to_string(f);
+        num(take.start_time + f / take.rate);
+        for (const auto& b : take.rigid_bodies) {
+          if (b.valid[f]) {
+            const auto& q = b.world_T_body[f];
+            num(q.q.x()), num(q.q.y()), num(q.q.z()), num(q.q.w());
+            num(q.t.x()), num(q.t.y()), num(q.t.z());
+            num(b.mean_error[f]);
+            for (const auto& d : b.definition) {
+              const Vec3 e = q * d.p_body;
+              num(e.x()), num(e.y()), num(e.z()), num(1.0);
+            }
+          } else {
+            gap(8 + 4 * static_cast<int>(b.definition.size()));
+          }
+        }
+        for (size_t i = 0; i < npts; ++i) {
+          const Vec3& m = p[i * nb + j];
+          if (finite(m)) num(m.x()), num(m.y()), num(m.z());
+          else gap(3);
+        }
+        line.push_back('\n');
+        file_.out() << line;
+      }
+      done += nb;
+    }
+    written_ += n;
+    if (!file_.out()) fail_file(file_.path(), "write failed");
+  }
+
+  void close() override {
+    if (written_ != take_.frames)
+      fail_file(file_.path(), std::to_string(written_) + " of the " + std::to_string(take_.frames) + " frames declared were written");
+    file_.commit();
+  }
+
+ private:
+  io::PartFile file_;
+  const Take& take_;
+};
+
+}  // namespace
+
+std::unique_ptr<TakeWriter> open_motive_csv_writer(const std::string& path, const Take& layout) {
+  for (const auto& b : layout.rigid_bodies)
+    if (b.world_T_body.size() != layout.frames || b.valid.size() != layout.frames || b.mean_error.size() != layout.frames)
+      throw std::logic_error(path + ": rigid body '" + b.name + "' holds poses for " + std::to_string(b.world_T_body.size()) + " frames, the take " +
+                             std::to_string(layout.frames));
+  return std::make_unique<MotiveCsvWriter>(path, layout);
+}
+
+void write_motive_csv(const std::string& path, const Take& take) {
+  take.check_consistent();
+  auto w = open_motive_csv_writer(path, take);
+  w->write(take.frames, [&](size_t i, size_t f0, size_t n, Vec3* out) {
+    const auto& t = take.markers[i].p;
+    for (size_t j = 0; j < n; ++j) out[j] = t[f0 + j];
+  });
+  w->close();
 }
 
 }  // namespace ft

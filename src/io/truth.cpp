@@ -75,7 +75,7 @@ void write_truth(const std::string& take_path, const Truth& t) {
   write_c3d(truth_c3d_path(take_path), t.points);
 }
 
-Truth read_truth(const std::string& take_path, bool with_dof) {
+Truth read_truth(const std::string& take_path, bool with_dof, bool with_points) {
   const std::string jp = truth_json_path(take_path);
   if (!std::filesystem::exists(jp)) fail_file(jp, "no ground truth beside " + take_path);
   const nlohmann::json doc = with_dof ? read_json_file(jp, "a ground-truth file") : read_json_file(jp, "a ground-truth file", {"dof_mrad"});
@@ -104,7 +104,12 @@ Truth read_truth(const std::string& take_path, bool with_dof) {
   } catch (const nlohmann::json::exception& e) {
     fail_file(jp, std::string("malformed ground truth: ") + e.what());
   }
-  t.points = read_c3d(truth_c3d_path(take_path));
+  if (with_points) {
+    t.points = read_c3d(truth_c3d_path(take_path));
+  } else {
+    t.points.frames = C3dReader(truth_c3d_path(take_path)).layout().frames;
+    t.points.source = truth_c3d_path(take_path);
+  }
   const auto frames = static_cast<size_t>(j["take"]["frames"].integer(0, INT64_MAX));
   if (t.points.frames != frames)
     fail_file(truth_c3d_path(take_path), "holds " + std::to_string(t.points.frames) + " frames, its " + base_name(jp) + " says " + std::to_string(frames));

@@ -1,6 +1,7 @@
 // The label filter: which of five tracks is which finger, from evidence over time.
 #include <gtest/gtest.h>
 
+#include <random>
 #include <set>
 
 #include "fingertrack/core/label_filter.h"
@@ -175,6 +176,69 @@ TEST(LabelFilter, FixedLagBetweenLiveAndWholeTake) {
   std::vector<uint8_t> none;
   label_fixed_lag(LabelModel{}, {}, 10, none);
   EXPECT_TRUE(none.empty());
+}
+
+
+// A long take of evidence that changes its mind: random labeller costs, swaps sometimes
+// plausible, frames unobserved, tracks taken up anew.
+std::vector<LabelStep> random_steps(size_t n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  std::vector<LabelStep> steps(n);
+  std::array<int, 5> truth = kId;
+  for (size_t t = 0; t < n; ++t) {
+    if (u(rng) < 0.01f) std::swap(truth[rng() % 5], truth[rng() % 5]);
+    LabelStep& s = steps[t];
+    s.observed = u(rng) > 0.1f;
+    for (int k = 0; k < 5; ++k)
+      for (int f = 0; f < 5; ++f) s.cost[k][f] = f == truth[k] ? 2.0f * u(rng) : 1.0f + 6.0f * u(rng);
+    for (auto& w : s.swap) w = u(rng) < 0.05f ? 3.0f * u(rng) : std::numeric_limits<float>::infinity();
+    if (u(rng) < 0.01f) s.refilled = static_cast<uint8_t>(1u << (rng() % 5));
+  }
+  return steps;
+}
+
+// Checkpointing is a matter of memory only: any block size gives the same labels and margins
+// as one block holding the whole take (the plain Viterbi).
+TEST(LabelFilter, CheckpointedViterbiEqualsThePlainOne) {
+  const auto steps = random_steps(5000, 3);
+  std::vector<uint8_t> plain, best;
+  std::vector<float> plain_margin, margin;
+  label_viterbi(LabelModel{}, steps, plain, plain_margin, steps.size());
+  std::set<uint8_t> seen(plain.begin(), plain.end());
+  EXPECT_GT(seen.size(), 3u);  // the evidence changed its mind often enough to test anything
+  for (const size_t block : {size_t{1}, size_t{7}, size_t{1024}, size_t{4999}}) {
+    label_viterbi(LabelModel{}, steps, best, margin, block);
+    EXPECT_EQ(best, plain) << block;
+    EXPECT_EQ(margin, plain_margin) << block;
+  }
+}
+
+// The fixed lag keeps only the last lag + 1 frames of back-pointers; the same labels as
+// tracing back through all of them.
+TEST(LabelFilter, FixedLagEqualsATraceThroughTheWholeTake) {
+  const auto steps = random_steps(3000, 4);
+  const LabelModel m;
+  std::vector<std::array<uint8_t, kPerms>> from(steps.size());
+  std::vector<std::array<float, kPerms>> score(steps.size());
+  std::array<float, kPerms> s{};
+  for (size_t t = 0; t < steps.size(); ++t) {
+    label_step(m, s, steps[t], score[t], &from[t]);
+    s = score[t];
+  }
+  auto argmax = [](const std::array<float, kPerms>& a) { return static_cast<int>(std::max_element(a.begin(), a.end()) - a.begin()); };
+  for (const int lag : {0, 1, 7, 120}) {
+    std::vector<uint8_t> got;
+    label_fixed_lag(m, steps, lag, got);
+    ASSERT_EQ(got.size(), steps.size());
+    const size_t L = static_cast<size_t>(lag), n = steps.size();
+    for (size_t t = 0; t < n; ++t) {
+      const size_t end = std::min(n - 1, t + L);  // the frame whose best path labels t
+      int p = argmax(score[end]);
+      for (size_t k = end; k > t; --k) p = from[k][static_cast<size_t>(p)];
+      ASSERT_EQ(got[t], p) << "lag " << lag << ", frame " << t;
+    }
+  }
 }
 
 }  // namespace

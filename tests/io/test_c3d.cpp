@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
 
 #include "fingertrack/core/error.h"
 #include "fingertrack/io/formats.h"
@@ -309,4 +310,107 @@ TEST(SparseTracks, ReadersStoreOnlyTheSpanAMarkerWasSeen) {
       }
     }
   }
+}
+
+namespace {
+// The take's layout for a writer: names and the rest, no positions.
+Take layout_of(const Take& a) {
+  Take l = a;
+  for (auto& m : l.markers) m.p = TrackPoints(a.frames);
+  return l;
+}
+PointBlock positions_of(const Take& a) {
+  return [&a](size_t i, size_t f0, size_t n, Vec3* out) {
+    for (size_t k = 0; k < n; ++k) out[k] = a.markers[i].p[f0 + k];
+  };
+}
+}  // namespace
+
+// Written block by block as the frames come, a take is the file written whole, byte for byte,
+// and it takes its name only when complete.
+TEST(TakeWriter, BlocksAsTheyComeEqualTheWholeTake) {
+  const auto dir = ft::test::temp_dir();
+  const Take a = small_take();
+  ASSERT_FALSE(a.rigid_bodies.empty());
+  for (const std::string ext : {"c3d", "csv"}) {
+    write_take(dir + "/whole." + ext, a);
+    const Take layout = layout_of(a);
+    const std::string path = dir + "/blocks." + ext;
+    auto w = open_take_writer(path, layout);
+    size_t f = 0, step = 1;
+    while (f < a.frames) {
+      const size_t n = std::min(step, a.frames - f);
+      w->write(n, positions_of(a));
+      f += n;
+      step = step * 3 + 1;  // 1, 4, 13, 40, 121: uneven blocks, some across the writer's own
+    }
+    EXPECT_FALSE(std::filesystem::exists(path)) << ext;
+    EXPECT_TRUE(std::filesystem::exists(path + ".part")) << ext;
+    w->close();
+    EXPECT_FALSE(std::filesystem::exists(path + ".part")) << ext;
+    EXPECT_EQ(ft::test::read_bytes(path), ft::test::read_bytes(dir + "/whole." + ext)) << ext;
+  }
+}
+
+// A writer that fails or is given up half way leaves no half file, and an earlier file of that
+// name as it was.
+TEST(TakeWriter, AnUnfinishedTakeLeavesNoFileAndKeepsTheOldOne) {
+  const auto dir = ft::test::temp_dir();
+  const Take a = small_take();
+  const Take layout = layout_of(a);
+  for (const std::string ext : {"c3d", "csv"}) {
+    const std::string path = dir + "/t." + ext;
+    write_take(path, a);
+    const auto before = ft::test::read_bytes(path);
+    {
+      auto w = open_take_writer(path, layout);
+      w->write(10, positions_of(a));
+      expect_error([&] { w->close(); }, {"t." + ext, "10 of the " + std::to_string(a.frames) + " frames declared were written"});
+      expect_error([&] { w->write(a.frames, positions_of(a)); }, {"t." + ext, "more than the " + std::to_string(a.frames) + " declared"});
+    }
+    { open_take_writer(path, layout)->write(3, positions_of(a)); }  // destroyed unfinished
+    EXPECT_EQ(ft::test::read_bytes(path), before) << ext;
+    EXPECT_FALSE(std::filesystem::exists(path + ".part")) << ext;
+  }
+  expect_error([&] { open_take_writer(dir + "/t.trc", layout); }, {"t.trc", "cannot write this format"});
+  expect_error([&] { open_take_writer(dir + "/no/such/dir/t.c3d", layout); }, {"t.c3d", "cannot create file"});
+}
+
+// The reader gives any block of any points, across its 8 MB reads, as read_c3d gives them,
+// and the layout alone without reading a frame.
+TEST(C3dReader, AnyBlockOfAnyPointsAsReadC3dReadsThem) {
+  const auto dir = ft::test::temp_dir();
+  Take t;
+  t.frames = 13000;
+  t.rate = 1000;
+  for (int i = 0; i < 120; ++i) {
+    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, TrackPoints(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f)
+      m.p.set(f, (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5));
+    t.markers.push_back(std::move(m));
+  }
+  write_c3d(dir + "/big.c3d", t);
+  const Take whole = read_c3d(dir + "/big.c3d");
+  C3dReader r(dir + "/big.c3d");
+  ASSERT_LT(r.chunk_frames(), t.frames / 2);  // the blocks below cross the reader's chunks
+  ASSERT_EQ(r.layout().frames, t.frames);
+  ASSERT_EQ(r.layout().markers.size(), 120u);
+  EXPECT_EQ(r.layout().markers[7].name, "Unlabeled:7");
+  EXPECT_EQ(r.layout().markers[7].p.stored(), 0u);
+  const std::vector<size_t> points{5, 0, 119, 5};
+  for (const auto [f0, n] : {std::pair<size_t, size_t>{4000, 5000}, {0, 100}, {12990, 10}, {100, 1}, {0, 13000}}) {
+    std::vector<Vec3> got(points.size() * n);
+    r.read(f0, n, points, got.data());
+    for (size_t k = 0; k < points.size(); ++k)
+      for (size_t f = f0; f < f0 + n; ++f) {
+        const Vec3& want = whole.markers[points[k]].p[f];
+        const Vec3& g = got[k * n + (f - f0)];
+        ASSERT_EQ(finite(want), finite(g)) << points[k] << " " << f;
+        if (finite(want)) ASSERT_EQ(want, g) << points[k] << " " << f;
+      }
+  }
+  Vec3 one;
+  const std::vector<size_t> p0{0}, p120{120};
+  EXPECT_THROW(r.read(12999, 2, p0, &one), std::out_of_range);
+  EXPECT_THROW(r.read(0, 1, p120, &one), std::out_of_range);
 }

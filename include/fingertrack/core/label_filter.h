@@ -19,6 +19,7 @@
 // the best sequence that labels it otherwise. Neither allocates per frame.
 #pragma once
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -92,7 +93,10 @@ void label_step(const LabelModel& m, const std::array<float, kPerms>& prev, cons
 
 /// Offline: the best sequence of permutations for the steps of a whole take (Viterbi), and per
 /// frame the margin of that sequence over the best one that labels the frame otherwise.
-void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin);
+/// Memory: the scores are kept every block_frames frames and recomputed per block on the way
+/// back (the same numbers for any block size), so a take costs its steps and little more.
+void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin,
+                   std::size_t block_frames = 1024);
 
 /// Fixed lag: the labels a live tracker with a lag of lag frames gives (LaggedTracker): frame t
 /// from the best sequence through frame t + lag; the last lag frames from the best sequence
