@@ -116,6 +116,22 @@ static void BM_TrackerProcessFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackerProcessFrame)->Arg(0)->Arg(1);
 
+// The same frames up to the labels only (Tracker::process_labels): what the first pass of
+// whole-take labels, the lead of serve --label-lag and the side test run per frame.
+static void BM_TrackerLabelsOnly(benchmark::State& state) {
+  Tracker tr(model(), TrackerConfig{});
+  const auto& f = frames();
+  FrameOutput out;
+  size_t i = 0;
+  for (auto _ : state) {
+    const size_t k = i++ % f.markers.size();
+    FrameInput in{k / 240.0, true, f.body[k], f.markers[k].data(), static_cast<int>(f.markers[k].size() / 3)};
+    tr.process_labels(in, out);
+    benchmark::DoNotOptimize(out.marker_of_finger.data());
+  }
+}
+BENCHMARK(BM_TrackerLabelsOnly);
+
 // LibTorch's forward of the same two networks, one frame at a time (batch 1).
 static void BM_LibTorchForwardBatch1(benchmark::State& state) {
   train::set_torch_threads(1);

@@ -47,7 +47,7 @@ bool LaggedTracker::process(const FrameInput& in, int64_t tag, FrameOutput& out)
   if (s.count > 0) std::copy(in.markers, in.markers + 3 * s.count, m);
   const FrameInput kept{s.time, s.body_valid, s.world_T_body, m, s.count};
 
-  lead_.process(kept, scratch_);
+  lead_.process_labels(kept, scratch_);  // only its label steps are used
   label_step(model_, scores_, lead_.last_label_step(), next_, &from_[at]);
   scores_ = next_;
   if (seen_ == 0) first_time_ = in.time, first_tag_ = tag;

@@ -70,7 +70,7 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
     Tracker tr(bundle, c);
     doubt[side].resize(n);
     for (size_t i = 0; i < n; ++i) {
-      tr.process(frame(i), out);
+      tr.process_labels(frame(i), out);  // confidences and flags: no pose needed
       double w = 0;
       for (int f = 0; f < 5; ++f)
         if (out.marker_of_finger[f] >= 0) w = std::max(w, std::min(cap, -std::log(std::max(1e-6, static_cast<double>(out.confidence[f])))));

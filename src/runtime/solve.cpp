@@ -112,7 +112,7 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t f = 0; f < in.frames; ++f) {
       step(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
-      first.process(cloud.at(f), fo);
+      first.process_labels(cloud.at(f), fo);  // the steps are all it needs
       steps[f] = first.last_label_step();
     }
     if (lagged) {

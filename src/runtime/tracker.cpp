@@ -175,8 +175,9 @@ const char* tracker_flag_name(int bit) noexcept {
   return bit >= 0 && bit < kTrackerFlags ? names[bit] : "?";
 }
 
-void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, out); }
-void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, out); }
+void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, true, out); }
+void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, true, out); }
+void Tracker::process_labels(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, false, out); }
 const LabelStep& Tracker::last_label_step() const noexcept { return impl_->last_step; }
 
 // 1. The hand frame from the rigid body, held for a while when it is lost; false (the output
@@ -649,7 +650,7 @@ void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& o
     for (int k = 0; k < 20; ++k) out.centres[k] = to_world(c[k]);
 }
 
-void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept {
+void Tracker::run(const FrameInput& in, int forced_perm, bool pose, FrameOutput& out) noexcept {
   auto& m = *impl_;
   m.last_step = LabelStep{};
   out.flags = 0;
@@ -669,7 +670,8 @@ void Tracker::run(const FrameInput& in, int forced_perm, FrameOutput& out) noexc
   m.remember_spares(in, w);
   m.decide_labels(forced_perm, w, out);
   if (!m.tips_in_finger_order(in, w, out)) return;
-  m.pose_and_world(in, w, out);
+  // Nothing before this reads what the pose writes (the last good joints, the filters).
+  if (pose) m.pose_and_world(in, w, out);
 }
 
 }  // namespace ft

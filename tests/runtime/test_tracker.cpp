@@ -264,6 +264,45 @@ TEST(Tracker, WarmBetweenFramesChangesNoOutput) {
   EXPECT_EQ(compared, t.frames);
 }
 
+// The passes that need only the labels skip the pose networks; the tracker's labels, its
+// evidence and everything it decides go on exactly as with process(), frame after frame
+// (occlusions, ghosts, a left hand), and without allocating.
+TEST(Tracker, LabelsOnlyGoOnExactlyAsProcess) {
+  for (const Side side : {Side::Right, Side::Left}) {
+    const auto s = live_take(79, 4, side, 1.0, 1.0);
+    const auto& t = s.capture.take;
+    TrackerConfig cfg;
+    cfg.side = side;
+    cfg.smoothing = true;
+    Tracker full(model(), cfg), labels(model(), cfg);
+    std::vector<float> m;
+    m.reserve(3 * t.markers.size());
+    FrameOutput a, b;
+    const uint32_t pose_flags = kFlagOutOfRange | kFlagLowConfidence;
+    size_t labelled = 0;
+    const long before = g_allocs.load();
+    for (size_t f = 0; f < t.frames; ++f) {
+      m.clear();
+      for (const auto& mk : t.markers)
+        if (!mk.labelled && finite(mk.p[f])) m.insert(m.end(), {float(mk.p[f].x()), float(mk.p[f].y()), float(mk.p[f].z())});
+      const FrameInput in{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], m.data(), static_cast<int>(m.size() / 3)};
+      full.process(in, a);
+      labels.process_labels(in, b);
+      ASSERT_EQ(a.flags & ~pose_flags, b.flags & ~pose_flags) << "frame " << f;
+      ASSERT_EQ(a.marker_of_finger, b.marker_of_finger) << "frame " << f;
+      ASSERT_EQ(a.confidence, b.confidence) << "frame " << f;
+      const LabelStep &x = full.last_label_step(), &y = labels.last_label_step();
+      ASSERT_EQ(x.observed, y.observed) << "frame " << f;
+      ASSERT_EQ(x.cost, y.cost) << "frame " << f;
+      ASSERT_EQ(x.swap, y.swap) << "frame " << f;
+      ASSERT_EQ(x.refilled, y.refilled) << "frame " << f;
+      labelled += !(a.flags & kFlagNotInitialised) && x.observed;
+    }
+    EXPECT_EQ(g_allocs.load() - before, 0);
+    EXPECT_GT(labelled, t.frames / 3);  // frames with all five tips observed: the evidence compared
+  }
+}
+
 TEST(Tracker, TracksSimulatedHandsBothSides) {
   for (Side side : {Side::Right, Side::Left}) {
     const auto r = track(live_take(300 + static_cast<int>(side), 20, side), TrackerConfig{});

@@ -127,6 +127,13 @@ class Tracker {
   /// first pass recorded): track k is finger permutations()[perm][k]. The tracks, the history
   /// and everything else are as process() would make them.
   void process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept;
+  /// One frame up to its labels and fingertips, without the pose networks: the tracks, the
+  /// label belief and last_label_step() go on exactly as with process(), and out's labels,
+  /// confidences and flags are process()'s but for those of the pose (kFlagOutOfRange, the
+  /// low-confidence finger flags); out's joints and centres are not written. For the passes
+  /// that need only the labels: the first pass of whole-take labels, the lead of a label lag,
+  /// the side test. Never allocates, never throws.
+  void process_labels(const FrameInput& in, FrameOutput& out) noexcept;
   /// What the last frame told the label filter (its evidence, swaps and refills).
   const LabelStep& last_label_step() const noexcept;
   /// Runs the networks on the last frame's fingertips and discards the result: no state
@@ -159,7 +166,7 @@ class Tracker {
   void labeller_only(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
 
  private:
-  void run(const FrameInput& in, int forced_perm, FrameOutput& out) noexcept;
+  void run(const FrameInput& in, int forced_perm, bool pose, FrameOutput& out) noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   friend struct TrackerInternals;  // the tests of each stage (tests/runtime/test_tracker_stages.cpp)
