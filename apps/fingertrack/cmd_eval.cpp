@@ -1,3 +1,5 @@
+#include <filesystem>
+#include <optional>
 #include <cstdio>
 
 #include "commands.h"
@@ -9,7 +11,7 @@ namespace ft::cli {
 namespace {
 struct EvalArgs {
   std::vector<std::string> takes;
-  std::string model, side = "auto";
+  std::string model, side = "auto", calibration;
   bool json = false;
   uint64_t seed = 1;
 };
@@ -23,6 +25,9 @@ void add_eval(CLI::App& app, Runner& run) {
   c->add_option("--model", a->model, "model directory (default: models/default)");
   c->add_option("--side", a->side, "left, right or auto: from the take's names, else from the markers' geometry")
       ->check(CLI::IsMember({"left", "right", "auto"}));
+  c->add_option("--calibration", a->calibration,
+                "calibration.json from 'fingertrack calibrate' (the rigid body's mounting and the hand scale), as solve takes it; default: "
+                "MODEL/calibration.json if present");
   c->add_flag("--json", a->json, "print exactly one JSON object");
   c->add_option("--seed", a->seed, "seed of the shuffling");
   c->callback([a, &run]() {
@@ -30,14 +35,23 @@ void add_eval(CLI::App& app, Runner& run) {
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
       const auto b = read_bundle(dir);
       auto sources = load_sources(a->takes, a->side == "auto" ? Side::Right : parse_side(a->side));
+      // The mounting and scale solve would use: the calibration given, else the model's.
+      std::string cal_path = a->calibration;
+      if (cal_path.empty() && std::filesystem::exists(dir + "/calibration.json")) cal_path = dir + "/calibration.json";
+      std::optional<CalibrationFile> cal;
+      if (!cal_path.empty()) cal = read_calibration(cal_path);
       std::vector<std::string> sides;
       for (size_t i = 0; i < sources.size(); ++i) {
         auto& s = sources[i];
+        if (cal) s.hand_T_body = cal->hand_T_body, s.scale = cal->scale;
         std::string how = "given";
         if (a->side == "auto") {
           if (const auto named = train::named_side(s.take)) {
             s.side = *named;
             how = "from the take's names";
+          } else if (cal && cal->side) {
+            s.side = *cal->side;
+            how = "from the calibration " + cal_path;
           } else {
             const auto d = train::detect_side(b, s);
             if (!d.decided()) throw std::invalid_argument(a->takes[i] + ": which hand it is was " + d.describe() + ": give --side left or --side right");
@@ -45,14 +59,19 @@ void add_eval(CLI::App& app, Runner& run) {
             how = "from the fingertips: " + d.describe();
           }
         }
+        if (cal && cal->side && *cal->side != s.side)
+          throw std::invalid_argument(cal_path + ": calibrated on a " + std::string(side_name(*cal->side)) + " hand, but " + a->takes[i] +
+                                      " is evaluated as a " + std::string(side_name(s.side)) + " hand");
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
       auto samples = train::collect_samples(sources);
       auto r = train::evaluate(b, samples, a->seed);
       r.sides = sides;
+      r.calibration = cal_path;
       if (a->json) std::printf("%s\n", train::report_json(r).c_str());
       else {
         std::printf("model: %s (labeller: %s)\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str());
+        if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
         print_report(r);
       }
       return 0;

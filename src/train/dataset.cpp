@@ -136,7 +136,7 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
         jc[j] = static_cast<int>(*m);
       }
     }
-    const double scale = take_hand_scale(s);
+    const double scale = s.scale > 0 ? s.scale : take_hand_scale(s);
     auto [it, added] = person_ids.emplace(s.person, static_cast<int>(out.persons.size()));
     if (added) out.persons.push_back(s.person);
     const auto& b = s.take.rigid_bodies[c.body];

@@ -104,6 +104,7 @@ std::string report_json(const EvalReport& r) {
   for (auto it = e.begin(); it != e.end(); ++it) j[it.key()] = it.value();
   j["true_labels"] = errs(r.true_labels);
   j["sides"] = r.sides;
+  if (!r.calibration.empty()) j["calibration"] = r.calibration;
   if (r.centres_mm >= 0) j["centres_mm_per_joint"] = r.centres_mm;
   return j.dump();
 }

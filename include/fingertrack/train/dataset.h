@@ -20,6 +20,7 @@ struct TakeSource {
   std::string person;      ///< who ("": the take does not say); splits by hand use it
   Side side = Side::Right;  ///< a left hand is mirrored into a right one
   Pose hand_T_body;        ///< rigid-body mounting (identity: the body frame is the hand frame)
+  double scale = 0;        ///< hand scale (m) of a calibration; 0: from the take's fingertips (take_hand_scale)
   std::string body = "Hand";
   /// Joint centres of the take's frames, JC_<Finger>_<Joint> in the world (the simulator's
   /// ground truth); no markers: not known.
