@@ -24,6 +24,11 @@ struct Frames {
   std::vector<std::vector<float>> markers;
   std::vector<Pose> body;
   std::vector<std::array<Eigen::Vector3f, 5>> tips_hand;
+  /// Frame i (modulo the take) as the tracker gets it, at 240 Hz.
+  FrameInput input(size_t i) const {
+    const size_t k = i % markers.size();
+    return FrameInput{static_cast<double>(k) / 240.0, true, body[k], markers[k].data(), static_cast<int>(markers[k].size() / 3)};
+  }
 };
 
 const Frames& frames() {
@@ -108,8 +113,7 @@ static void BM_TrackerProcessFrame(benchmark::State& state) {
   FrameOutput out;
   size_t i = 0;
   for (auto _ : state) {
-    const size_t k = i++ % f.markers.size();
-    FrameInput in{k / 240.0, true, f.body[k], f.markers[k].data(), static_cast<int>(f.markers[k].size() / 3)};
+    const FrameInput in = f.input(i++);
     tr.process(in, out);
     benchmark::DoNotOptimize(out.joints.data());
   }
@@ -124,8 +128,7 @@ static void BM_TrackerLabelsOnly(benchmark::State& state) {
   FrameOutput out;
   size_t i = 0;
   for (auto _ : state) {
-    const size_t k = i++ % f.markers.size();
-    FrameInput in{k / 240.0, true, f.body[k], f.markers[k].data(), static_cast<int>(f.markers[k].size() / 3)};
+    const FrameInput in = f.input(i++);
     tr.process_labels(in, out);
     benchmark::DoNotOptimize(out.marker_of_finger.data());
   }

@@ -805,10 +805,7 @@ void write_c3d(const std::string& path, const Take& take) { write_c3d(path, take
 void write_c3d(const std::string& path, const Take& take, const C3dWriteOptions& opt) {
   take.check_consistent();
   auto w = open_c3d_writer(path, take, opt);
-  w->write(take.frames, [&](size_t i, size_t f0, size_t n, Vec3* out) {
-    const auto& t = take.markers[i].p;
-    for (size_t j = 0; j < n; ++j) out[j] = t[f0 + j];
-  });
+  w->write(take.frames, points_of(take));
   w->close();
 }
 

@@ -74,6 +74,13 @@ void write_take(const std::string& path, const Take& take) {
   else fail_file(path, "cannot write this format: use .c3d or .csv (Motive 1.23); BVH comes from 'synth' and 'solve'");
 }
 
+PointBlock points_of(const Take& take) {
+  return [&take](size_t i, size_t f0, size_t n, Vec3* out) {
+    const auto& t = take.markers[i].p;
+    for (size_t j = 0; j < n; ++j) out[j] = t[f0 + j];
+  };
+}
+
 std::unique_ptr<TakeWriter> open_take_writer(const std::string& path, const Take& layout) {
   const std::string ext = file_extension(path);
   if (ext == "c3d") return open_c3d_writer(path, layout);

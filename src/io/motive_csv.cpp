@@ -375,10 +375,7 @@ std::unique_ptr<TakeWriter> open_motive_csv_writer(const std::string& path, cons
 void write_motive_csv(const std::string& path, const Take& take) {
   take.check_consistent();
   auto w = open_motive_csv_writer(path, take);
-  w->write(take.frames, [&](size_t i, size_t f0, size_t n, Vec3* out) {
-    const auto& t = take.markers[i].p;
-    for (size_t j = 0; j < n; ++j) out[j] = t[f0 + j];
-  });
+  w->write(take.frames, points_of(take));
   w->close();
 }
 

@@ -20,6 +20,21 @@ Take small_take() {
   o.capture.ghosts = 3.0;
   return sim::synthesize(o).capture.take;
 }
+
+// 25 MB of frames (13,000 frames of 120 markers), occlusions everywhere: more than three of the
+// reader's 8 MB chunks.
+Take larger_than_a_chunk() {
+  Take t;
+  t.frames = 13000;
+  t.rate = 1000;
+  for (int i = 0; i < 120; ++i) {
+    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, TrackPoints(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f)
+      m.p.set(f, (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5));
+    t.markers.push_back(std::move(m));
+  }
+  return t;
+}
 }  // namespace
 
 TEST(C3d, ReadsTheRealFixture) {
@@ -213,15 +228,7 @@ TEST(C3d, TakesLargerThanOneReadChunkRoundTrip) {
   // The reader streams the data section in ~8 MB chunks: 25 MB of frames cross three chunk
   // boundaries, with occlusions everywhere; a cut in the last chunk names its byte.
   const auto dir = ft::test::temp_dir();
-  Take t;
-  t.frames = 13000;
-  t.rate = 1000;
-  for (int i = 0; i < 120; ++i) {
-    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, TrackPoints(t.frames)};
-    for (size_t f = 0; f < t.frames; ++f)
-      m.p.set(f, (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5));
-    t.markers.push_back(std::move(m));
-  }
+  const Take t = larger_than_a_chunk();
   write_c3d(dir + "/big.c3d", t);
   const Take r = read_c3d(dir + "/big.c3d");
   ASSERT_EQ(r.frames, t.frames);
@@ -319,11 +326,6 @@ Take layout_of(const Take& a) {
   for (auto& m : l.markers) m.p = TrackPoints(a.frames);
   return l;
 }
-PointBlock positions_of(const Take& a) {
-  return [&a](size_t i, size_t f0, size_t n, Vec3* out) {
-    for (size_t k = 0; k < n; ++k) out[k] = a.markers[i].p[f0 + k];
-  };
-}
 }  // namespace
 
 // Written block by block as the frames come, a take is the file written whole, byte for byte,
@@ -340,7 +342,7 @@ TEST(TakeWriter, BlocksAsTheyComeEqualTheWholeTake) {
     size_t f = 0, step = 1;
     while (f < a.frames) {
       const size_t n = std::min(step, a.frames - f);
-      w->write(n, positions_of(a));
+      w->write(n, points_of(a));
       f += n;
       step = step * 3 + 1;  // 1, 4, 13, 40, 121: uneven blocks, some across the writer's own
     }
@@ -364,11 +366,11 @@ TEST(TakeWriter, AnUnfinishedTakeLeavesNoFileAndKeepsTheOldOne) {
     const auto before = ft::test::read_bytes(path);
     {
       auto w = open_take_writer(path, layout);
-      w->write(10, positions_of(a));
+      w->write(10, points_of(a));
       expect_error([&] { w->close(); }, {"t." + ext, "10 of the " + std::to_string(a.frames) + " frames declared were written"});
-      expect_error([&] { w->write(a.frames, positions_of(a)); }, {"t." + ext, "more than the " + std::to_string(a.frames) + " declared"});
+      expect_error([&] { w->write(a.frames, points_of(a)); }, {"t." + ext, "more than the " + std::to_string(a.frames) + " declared"});
     }
-    { open_take_writer(path, layout)->write(3, positions_of(a)); }  // destroyed unfinished
+    { open_take_writer(path, layout)->write(3, points_of(a)); }  // destroyed unfinished
     EXPECT_EQ(ft::test::read_bytes(path), before) << ext;
     EXPECT_FALSE(std::filesystem::exists(path + ".part")) << ext;
   }
@@ -380,15 +382,7 @@ TEST(TakeWriter, AnUnfinishedTakeLeavesNoFileAndKeepsTheOldOne) {
 // and the layout alone without reading a frame.
 TEST(C3dReader, AnyBlockOfAnyPointsAsReadC3dReadsThem) {
   const auto dir = ft::test::temp_dir();
-  Take t;
-  t.frames = 13000;
-  t.rate = 1000;
-  for (int i = 0; i < 120; ++i) {
-    MarkerTrack m{"Unlabeled:" + std::to_string(i), false, TrackPoints(t.frames)};
-    for (size_t f = 0; f < t.frames; ++f)
-      m.p.set(f, (f + i) % 7 == 0 ? nan_vec() : Vec3(0.001 * i, 1 + 1e-4 * static_cast<double>(f), -0.5));
-    t.markers.push_back(std::move(m));
-  }
+  const Take t = larger_than_a_chunk();
   write_c3d(dir + "/big.c3d", t);
   const Take whole = read_c3d(dir + "/big.c3d");
   C3dReader r(dir + "/big.c3d");

@@ -120,6 +120,15 @@ Run track(const sim::Synth& s, TrackerConfig cfg, const std::function<void(size_
   r.label_acc = labelled ? static_cast<double>(right) / labelled : 0;
   return r;
 }
+
+// Frame f of a take as the tracker gets it: its unlabelled markers (into m, reserved by the
+// caller so that nothing allocates) and its first rigid body.
+FrameInput cloud_frame(const Take& t, size_t f, std::vector<float>& m) {
+  m.clear();
+  for (const auto& mk : t.markers)
+    if (!mk.labelled && finite(mk.p[f])) m.insert(m.end(), {float(mk.p[f].x()), float(mk.p[f].y()), float(mk.p[f].z())});
+  return FrameInput{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], m.data(), static_cast<int>(m.size() / 3)};
+}
 }  // namespace
 
 // Agreement within 1e-5 (pose: relative for outputs larger than 1; labeller: relative to the
@@ -247,10 +256,7 @@ TEST(Tracker, WarmBetweenFramesChangesNoOutput) {
   size_t compared = 0;
   const long before = g_allocs.load();
   for (size_t f = 0; f < t.frames; ++f) {
-    m.clear();
-    for (const auto& mk : t.markers)
-      if (!mk.labelled && finite(mk.p[f])) m.insert(m.end(), {float(mk.p[f].x()), float(mk.p[f].y()), float(mk.p[f].z())});
-    const FrameInput in{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], m.data(), static_cast<int>(m.size() / 3)};
+    const FrameInput in = cloud_frame(t, f, m);
     plain.process(in, a);
     for (int k = 0; k < 1 + static_cast<int>(f % 3); ++k) warmed.warm();
     warmed.process(in, b);
@@ -282,10 +288,7 @@ TEST(Tracker, LabelsOnlyGoOnExactlyAsProcess) {
     size_t labelled = 0;
     const long before = g_allocs.load();
     for (size_t f = 0; f < t.frames; ++f) {
-      m.clear();
-      for (const auto& mk : t.markers)
-        if (!mk.labelled && finite(mk.p[f])) m.insert(m.end(), {float(mk.p[f].x()), float(mk.p[f].y()), float(mk.p[f].z())});
-      const FrameInput in{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], m.data(), static_cast<int>(m.size() / 3)};
+      const FrameInput in = cloud_frame(t, f, m);
       full.process(in, a);
       labels.process_labels(in, b);
       ASSERT_EQ(a.flags & ~pose_flags, b.flags & ~pose_flags) << "frame " << f;

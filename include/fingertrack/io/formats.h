@@ -66,6 +66,8 @@ void write_motive_csv(const std::string& path, const Take& take);
 /// Positions of one point over a block of frames, for a take written as it goes: fills
 /// out[0, n) with point's positions in frames [f0, f0 + n), NaN where not seen.
 using PointBlock = std::function<void(size_t point, size_t f0, size_t n, Vec3* out)>;
+/// A take's own positions, as a writer asks for them (the take must outlive the PointBlock).
+PointBlock points_of(const Take& take);
 
 /// Writes a take block of frames by block of frames, so that its positions need not all be
 /// held at once. The file is written as <path>.part and takes its name only when close()
