@@ -171,11 +171,14 @@ size_t count(const Param& p) {
   return c;
 }
 
-Params read_params(const Reader& r, uint64_t start) {
+// The parameter section from start to its end marker. Its block count is one byte, so a long
+// section (thousands of point labels) says 255 or less: the section may run on to data_end,
+// where the data section starts.
+Params read_params(const Reader& r, uint64_t start, uint64_t data_end) {
   Params out;
   r.need(start, 4, "the parameter section header");
   const int nblocks = r.u8(start + 2);
-  const uint64_t end = start + static_cast<uint64_t>(std::max(nblocks, 1)) * 512;
+  const uint64_t end = std::max(start + static_cast<uint64_t>(std::max(nblocks, 1)) * 512, data_end);
   std::map<int, std::string> groups;
   struct Pending {
     int gid;
@@ -273,11 +276,12 @@ C3dReader::C3dReader(const std::string& path) : impl_(std::make_unique<Impl>()) 
   const uint64_t pstart = (static_cast<uint64_t>(r.u8(0)) - 1) * 512;
   if (r.u8(0) == 0) fail_at_byte(path, 0, "parameter block pointer is 0");
   if (pstart + 4 > file_size) r.need(pstart, 4, "the parameter section header");
+  uint64_t header_data_start = 0;
   {
     const auto ph = read_bytes(in, path, pstart + 2, 2);  // block count, processor type
     const uint64_t nblocks = ph[0];
     if (ph[1] >= 84 && ph[1] <= 86) r.set_proc(static_cast<Proc>(ph[1]));  // the header's byte order
-    const uint64_t header_data_start = (static_cast<uint64_t>(static_cast<uint16_t>(r.i16(16))) - 1) * 512;
+    header_data_start = (std::max<uint64_t>(static_cast<uint16_t>(r.i16(16)), 1) - 1) * 512;
     const uint64_t head = std::min(file_size, std::max({pstart + std::max<uint64_t>(nblocks, 1) * 512, header_data_start, uint64_t{512}}));
     r = Reader(path, read_bytes(in, path, 0, head), 0, file_size);
   }
@@ -286,7 +290,7 @@ C3dReader::C3dReader(const std::string& path) : impl_(std::make_unique<Impl>()) 
     fail_at_byte(path, pstart + 3, "unknown processor type " + std::to_string(proc) + " (expected 84 Intel, 85 DEC or 86 MIPS)");
   r.set_proc(static_cast<Proc>(proc));
   m.proc = static_cast<Proc>(proc);
-  const Params P = read_params(r, pstart);
+  const Params P = read_params(r, pstart, std::min<uint64_t>(header_data_start, r.size()));
 
   const int npoints = static_cast<uint16_t>(r.i16(2));
   const int analog_per_frame = static_cast<uint16_t>(r.i16(4));
@@ -708,7 +712,8 @@ class C3dWriter final : public TakeWriter {
     ps.u8(0);
     const size_t pblocks = (ps.b.size() + 511) / 512;
     ps.pad_to(pblocks * 512);
-    ps.b[2] = static_cast<uint8_t>(pblocks);
+    // One byte: a longer section says 255 and runs on to the data start (read_params).
+    ps.b[2] = static_cast<uint8_t>(std::min<size_t>(pblocks, 255));
     const int data_start = static_cast<int>(2 + pblocks);
     ps.put16(data_start_pos, data_start);
 

@@ -224,6 +224,33 @@ TEST(C3d, MoreThan255PointsKeepTheirLabels) {
   ft::test::expect_same_markers(t, r, 1e-6);
 }
 
+// A long Motive-style cloud has thousands of tracks: their labels and descriptions fill more
+// parameter blocks than the header's one-byte count can say (255 x 512 bytes). Nothing after
+// them may be lost: the rigid body and the meta come last.
+TEST(C3d, ParametersBeyond255BlocksKeepTheRigidBodyAndTheMeta) {
+  const auto dir = ft::test::temp_dir();
+  Take t = small_take();
+  ASSERT_FALSE(t.rigid_bodies.empty());
+  for (int i = 0; i < 6000; ++i) {
+    MarkerTrack m{"Unlabeled:" + std::to_string(100000 + i), false, TrackPoints(t.frames)};
+    m.p.set(static_cast<size_t>(i) % t.frames, Vec3(0.001 * (i % 100), 1, 0));
+    t.markers.push_back(std::move(m));
+  }
+  t.meta["take_name"] = "long cloud";
+  write_c3d(dir + "/cloud.c3d", t);
+  const auto bytes = ft::test::read_bytes(dir + "/cloud.c3d");
+  const size_t data_start_block = static_cast<uint8_t>(bytes[16]) | static_cast<size_t>(static_cast<uint8_t>(bytes[17])) << 8;
+  ASSERT_GT(data_start_block - 2, 255u);  // the parameter section really is that long
+  const Take r = read_c3d(dir + "/cloud.c3d");
+  ASSERT_EQ(r.markers.size(), t.markers.size());
+  EXPECT_EQ(r.markers.back().name, t.markers.back().name);
+  ASSERT_EQ(r.rigid_bodies.size(), t.rigid_bodies.size());
+  EXPECT_EQ(r.rigid_bodies[0].name, t.rigid_bodies[0].name);
+  EXPECT_EQ(r.rigid_bodies[0].valid_frames(), t.rigid_bodies[0].valid_frames());
+  EXPECT_EQ(r.meta.at("take_name"), "long cloud");
+  ft::test::expect_same_markers(t, r, 1e-6);
+}
+
 TEST(C3d, TakesLargerThanOneReadChunkRoundTrip) {
   // The reader streams the data section in ~8 MB chunks: 25 MB of frames cross three chunk
   // boundaries, with occlusions everywhere; a cut in the last chunk names its byte.
