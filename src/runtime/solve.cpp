@@ -13,9 +13,20 @@
 namespace ft {
 
 // The stored span of a track holds every frame it was seen in (take.h).
-AliveTracks::AliveTracks(const Take& t) : t_(t) {
+namespace {
+std::vector<size_t> unlabelled_tracks(const Take& t) {
+  std::vector<size_t> v;
   for (size_t i = 0; i < t.markers.size(); ++i)
-    if (!t.markers[i].labelled && t.markers[i].p.stored()) by_first_.push_back(i);
+    if (!t.markers[i].labelled) v.push_back(i);
+  return v;
+}
+}  // namespace
+
+AliveTracks::AliveTracks(const Take& t) : AliveTracks(t, unlabelled_tracks(t)) {}
+
+AliveTracks::AliveTracks(const Take& t, const std::vector<size_t>& tracks) : t_(t) {
+  for (const size_t i : tracks)
+    if (t.markers.at(i).p.stored()) by_first_.push_back(i);
   std::stable_sort(by_first_.begin(), by_first_.end(), [&](size_t a, size_t b) { return first(a) < first(b); });
 }
 

@@ -9,6 +9,7 @@
 #include "fingertrack/core/features.h"
 #include "fingertrack/sim/poses.h"
 #include "fingertrack/core/topology.h"
+#include "fingertrack/runtime/solve.h"
 
 namespace ft::train {
 
@@ -110,17 +111,19 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
     for (const auto& d : body.definition) body_marker = body_marker || iequals(strip_prefix(m.name), d.name);
     if (!m.labelled && !body_marker) cloud.push_back(i);
   }
-  auto observations = [&](size_t f, std::vector<Vec3>& obs, std::vector<size_t>& track) {
+  // The cloud's markers of frame f among the tracks given (the cloud, or those alive at f).
+  auto observations_of = [&](const std::vector<size_t>& tracks, size_t f, std::vector<Vec3>& obs, std::vector<size_t>& track) {
     obs.clear();
     track.clear();
     if (!body.valid[f]) return;
     const Pose h = body.world_T_body[f].inverse();
-    for (size_t c : cloud)
+    for (size_t c : tracks)
       if (finite(in.markers[c].p[f])) {
         obs.push_back(to_right_hand(h * in.markers[c].p[f], opt.side));
         track.push_back(c);
       }
   };
+  auto observations = [&](size_t f, std::vector<Vec3>& obs, std::vector<size_t>& track) { observations_of(cloud, f, obs, track); };
 
   // Hand size: fit the key poses at a few well-populated frames for each candidate length.
   LabelResult res;
@@ -150,18 +153,26 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
   // Track through the take: the previous pose predicts the next. The first pass learns
   // where this person's markers sit relative to the nominal model; the second labels.
   std::vector<std::map<int, size_t>> votes(in.markers.size());  // track -> label -> frames
-  std::vector<std::vector<int>> frame_label(in.markers.size());
+  // Per track, the label of each frame of its stored span (-1: none); a take's tracks are
+  // seen for seconds each, so this is about a byte per observation, not per track and frame.
+  std::vector<std::vector<int8_t>> frame_label(in.markers.size());
+  auto label_at = [&](size_t i, size_t f) -> int8_t& { return frame_label[i][f - in.markers[i].p.first_stored()]; };
   std::vector<std::vector<Vec3>> local_res(kJoints);
   auto track_pass = [&](bool learn) {
     for (auto& v : votes) v.clear();
-    for (auto& v : frame_label) v.assign(in.frames, -1);
+    for (size_t i = 0; i < frame_label.size(); ++i) {
+      const auto& p = in.markers[i].p;
+      frame_label[i].assign(p.end_stored() > p.first_stored() ? p.end_stored() - p.first_stored() : 0, -1);
+    }
     res.unresolved.clear();
     res.seeds = 0;
     bool have = false;
     sim::Dof q{}, q_prev{};
+    // Only the tracks alive around each frame: a long cloud has thousands, each seen for seconds.
+    AliveTracks alive(in, cloud);
     for (size_t f = 0; f < in.frames; ++f) {
       if ((f & 1023) == 0 && opt.on_frame) opt.on_frame(f);
-      observations(f, obs, track);
+      observations_of(alive.at(f), f, obs, track);
       if (obs.size() < 6) {
         have = false;
         if (body.valid[f]) res.unresolved.push_back(f);
@@ -192,7 +203,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
           }
       }
       for (size_t o = 0; o < obs.size(); ++o) {
-        frame_label[track[o]][f] = fit.assign[o];
+        label_at(track[o], f) = static_cast<int8_t>(fit.assign[o]);
         if (fit.assign[o] >= 0) votes[track[o]][fit.assign[o]]++;
       }
     }
@@ -214,7 +225,15 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
   track_pass(false);
 
   // Each track takes its majority label; disagreeing stretches of a track are split off.
-  Take out = in;
+  // The output: everything of the input but its markers (rebuilt below, so not copied first).
+  Take out;
+  out.rate = in.rate;
+  out.frames = in.frames;
+  out.start_time = in.start_time;
+  out.rigid_bodies = in.rigid_bodies;
+  out.meta = in.meta;
+  out.source = in.source;
+  out.format = in.format;
   std::vector<MarkerTrack> labelled(kJoints);
   for (int j = 0; j < kJoints; ++j) labelled[j] = {joint_name(j), true, TrackPoints(in.frames)};
   std::vector<MarkerTrack> rest;
@@ -264,7 +283,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
     bool any_left = false;
     for (size_t f = 0; f < in.frames; ++f) {
       if (!finite(src.p[f])) continue;
-      const int l = agree ? label : frame_label[i][f];
+      const int l = agree ? label : label_at(i, f);  // f is a frame it was seen in: inside its span
       if (l >= 0 && !finite(labelled[l].p[f])) {
         labelled[l].p.set(f, src.p[f]);
       } else {

@@ -24,6 +24,8 @@ namespace ft {
 class AliveTracks {
  public:
   explicit AliveTracks(const Take& t);
+  /// Only the tracks listed (indices into t.markers, labelled or not), in increasing order.
+  AliveTracks(const Take& t, const std::vector<size_t>& tracks);
   /// Tracks with frame f inside their stored span, in the file's order; f must not decrease.
   const std::vector<size_t>& at(size_t f);
 
