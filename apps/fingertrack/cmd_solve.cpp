@@ -12,6 +12,7 @@
 #include "progress.h"
 #include "fingertrack/io/bvh.h"
 #include "fingertrack/io/formats.h"
+#include "fingertrack/io/part_file.h"
 #include "fingertrack/runtime/solve.h"
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
@@ -210,7 +211,9 @@ void add_solve(CLI::App& app, Runner& run) {
         });
       };
       const std::string flags_path = a->out.substr(0, a->out.rfind('.')) + ".flags.csv";
-      std::ofstream fl(flags_path);
+      // Under <flags>.part as the output is: both take their names only when the solve is done.
+      io::PartFile flags_file(flags_path, std::ios::out);
+      std::ofstream& fl = flags_file.out();
       fl << "frame,time_s,flags,names,conf_thumb,conf_index,conf_middle,conf_ring,conf_pinky\n";
       // For BVH: the joints in the hand frame and the hand's pose, per frame (only then: a
       // long take's would be most of the memory solve needs).
@@ -279,6 +282,7 @@ void add_solve(CLI::App& app, Runner& run) {
         flush(in.frames - writer->written());
         writer->close();
       }
+      flags_file.commit();
       std::printf("solved %zu frames (%s hand, %s; scale %.1f mm): tracker %.2f us per frame (%.0f frames/s)\n", in.frames,
                   side_name(cfg.side).data(), side_how.c_str(), cfg.scale * 1000, sum.tracker_s / in.frames * 1e6, in.frames / sum.tracker_s);
       std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",

@@ -15,7 +15,7 @@
 #include "fingertrack/core/input.h"
 #include "fingertrack/core/rigid.h"
 #include "fingertrack/core/topology.h"
-#include "part_file.h"
+#include "fingertrack/io/part_file.h"
 
 namespace ft {
 

@@ -8,7 +8,7 @@
 
 #include "fingertrack/core/error.h"
 #include "fingertrack/io/formats.h"
-#include "part_file.h"
+#include "fingertrack/io/part_file.h"
 #include "fingertrack/core/input.h"
 #include "fingertrack/core/topology.h"
 #include "text.h"

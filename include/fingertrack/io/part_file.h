@@ -11,6 +11,7 @@ namespace ft::io {
 
 class PartFile {
  public:
+  /// Creates <path>.part (mode: std::ios::out, with std::ios::binary where wanted); fails naming path.
   PartFile(std::string path, std::ios::openmode mode) : path_(std::move(path)), part_(path_ + ".part") {
     out_.open(part_, mode | std::ios::out | std::ios::trunc);
     if (!out_) fail_file(path_, "cannot create file (" + part_ + ")");
