@@ -406,6 +406,52 @@ PYBIND11_MODULE(fingertrack, m) {
         "Read a take (C3D, Motive CSV, Qualisys TSV, BVH) as numpy arrays: markers (F, M, 3) metres with NaN where unseen, names, labelled, "
         "times, rate, rigid_bodies {name: pos (F, 3), quat_xyzw (F, 4), valid (F,), mean_error (F,)}");
 
+  // A long C3D block by block: read_take of a 10-minute Motive-style cloud would be a dense
+  // (F, M, 3) array of gigabytes.
+  py::class_<C3dReader>(m, "C3dReader",
+                        "A C3D file read block by block: names and the rest when opened, the positions of any points over any frames when asked")
+      .def(py::init<const std::string&>(), py::arg("path"))
+      .def_property_readonly("frames", [](const C3dReader& r) { return r.layout().frames; })
+      .def_property_readonly("rate", [](const C3dReader& r) { return r.layout().rate; })
+      .def_property_readonly("start_time", [](const C3dReader& r) { return r.layout().start_time; })
+      .def_property_readonly("names",
+                             [](const C3dReader& r) {
+                               py::list l;
+                               for (const auto& mk : r.layout().markers) l.append(mk.name);
+                               return l;
+                             })
+      .def_property_readonly("labelled",
+                             [](const C3dReader& r) {
+                               py::array_t<bool> a(static_cast<py::ssize_t>(r.layout().markers.size()));
+                               for (size_t i = 0; i < r.layout().markers.size(); ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = r.layout().markers[i].labelled;
+                               return a;
+                             })
+      .def_property_readonly("meta",
+                             [](const C3dReader& r) {
+                               py::dict d;
+                               for (const auto& [k, v] : r.layout().meta) d[py::str(k)] = v;
+                               return d;
+                             })
+      .def(
+          "read",
+          [](C3dReader& r, size_t first, size_t count, std::optional<std::vector<size_t>> points) {
+            std::vector<size_t> idx;
+            if (points) idx = *points;
+            else
+              for (size_t i = 0; i < r.layout().markers.size(); ++i) idx.push_back(i);
+            std::vector<Vec3> buf(idx.size() * count);
+            r.read(first, count, idx, buf.data());
+            py::array_t<double> out({static_cast<py::ssize_t>(count), static_cast<py::ssize_t>(idx.size()), py::ssize_t{3}});
+            auto O = out.mutable_unchecked<3>();
+            for (size_t k = 0; k < idx.size(); ++k)
+              for (size_t f = 0; f < count; ++f)
+                for (int a = 0; a < 3; ++a) O(static_cast<py::ssize_t>(f), static_cast<py::ssize_t>(k), a) = buf[k * count + f][a];
+            return out;
+          },
+          py::arg("first"), py::arg("count"), py::arg("points") = py::none(),
+          "Positions (count, len(points), 3) in metres, NaN where unseen, of frames first .. first + count - 1 of the points (indices into "
+          "names; all by default). IndexError for frames or points the file does not have");
+
   // The library's errors as Python's: a bad file, model or calibration (FormatError, naming the
   // file and the line, byte or key) and bad arguments as ValueError; the rest as RuntimeError.
   py::register_exception_translator([](std::exception_ptr p) {

@@ -64,6 +64,27 @@ class Module(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, r"joints has shape \(5, 3\), expected \(20, 3\)"):
             ft.bone_rotations(np.zeros((5, 3)))
 
+    def test_c3d_reader_blocks_equal_read_take(self):
+        r = ft.C3dReader(self.take_path)
+        t = self.take
+        self.assertEqual(r.frames, t["frames"])
+        self.assertEqual(r.rate, t["rate"])
+        self.assertEqual(r.names, t["names"])
+        np.testing.assert_array_equal(r.labelled, t["labelled"])
+        pts = [len(t["names"]) - 1, 0, 2]
+        block = r.read(100, 250, pts)
+        self.assertEqual(block.shape, (250, 3, 3))
+        np.testing.assert_array_equal(np.isnan(block), np.isnan(t["markers"][100:350][:, pts]))
+        np.testing.assert_allclose(block, t["markers"][100:350][:, pts], equal_nan=True, rtol=0, atol=0)
+        self.assertEqual(r.read(0, 1).shape, (1, len(t["names"]), 3))
+        with self.assertRaises(IndexError):
+            r.read(r.frames - 1, 2, [0])
+        with self.assertRaises(IndexError):
+            r.read(0, 1, [len(t["names"])])
+        with self.assertRaises(ValueError) as e:
+            ft.C3dReader(os.path.join(self.dir, "missing.c3d"))
+        self.assertIn("missing.c3d", str(e.exception))
+
     def test_read_take(self):
         t = self.take
         self.assertEqual(t["markers"].shape[0], t["frames"])
