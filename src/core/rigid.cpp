@@ -76,6 +76,8 @@ std::vector<size_t> marker_columns(const Take& take, const std::string& body, co
 }
 }  // namespace
 
+std::vector<size_t> body_marker_columns(const Take& take, const RigidBodyTrack& body) { return marker_columns(take, body.name, body.definition); }
+
 void resolve_from_definition(const Take& take, RigidBodyTrack& body) {
   const auto cols = marker_columns(take, body.name, body.definition);
   std::vector<Vec3> pb, pw(cols.size());

@@ -29,6 +29,10 @@ std::vector<BodyMarker> define_body(const std::vector<std::string>& names, const
 RigidBodyTrack solve_rigid_body(const Take& take, const std::string& body_name,
                                 const std::vector<std::string>& marker_names);
 
+/// The take's marker (index) for each of the body's definition markers: "<body>:<marker>"
+/// preferred, else "<marker>"; throws std::invalid_argument when one is missing.
+std::vector<size_t> body_marker_columns(const Take& take, const RigidBodyTrack& body);
+
 /// Re-solves the poses of a rigid body whose definition is known from the take's
 /// markers named "<body>:<marker>" or "<marker>"; frames with fewer than 3 markers are invalid.
 void resolve_from_definition(const Take& take, RigidBodyTrack& body);
