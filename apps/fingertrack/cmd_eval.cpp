@@ -1,8 +1,8 @@
-#include <filesystem>
-#include <optional>
 #include <cstdio>
+#include <optional>
 
 #include "commands.h"
+#include "take_setup.h"
 #include "fingertrack/train/evaluate.h"
 #include "train_common.h"
 
@@ -36,10 +36,9 @@ void add_eval(CLI::App& app, Runner& run) {
       const auto b = read_bundle(dir);
       auto sources = load_sources(a->takes, a->side == "auto" ? Side::Right : parse_side(a->side));
       // The mounting and scale solve would use: the calibration given, else the model's.
-      std::string cal_path = a->calibration;
-      if (cal_path.empty() && std::filesystem::exists(dir + "/calibration.json")) cal_path = dir + "/calibration.json";
-      std::optional<CalibrationFile> cal;
-      if (!cal_path.empty()) cal = read_calibration(cal_path);
+      const FoundCalibration found = find_calibration(dir, a->calibration);
+      const std::string& cal_path = found.path;
+      const std::optional<CalibrationFile>& cal = found.cal;
       std::vector<std::string> sides;
       for (size_t i = 0; i < sources.size(); ++i) {
         auto& s = sources[i];
@@ -59,9 +58,7 @@ void add_eval(CLI::App& app, Runner& run) {
             how = "from the fingertips: " + d.describe();
           }
         }
-        if (cal && cal->side && *cal->side != s.side)
-          throw std::invalid_argument(cal_path + ": calibrated on a " + std::string(side_name(*cal->side)) + " hand, but " + a->takes[i] +
-                                      " is evaluated as a " + std::string(side_name(s.side)) + " hand");
+        check_calibration_side(found, a->takes[i], s.side, "evaluated");
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
       auto samples = train::collect_samples(sources);

@@ -157,16 +157,8 @@ void add_info(CLI::App& app, Runner& run) {
       if (ext == "c3d") {
         C3dReader r(a->file);
         const Take& L = r.layout();
-        bool whole = !L.find_rigid_body(a->body) && !a->body_markers.empty();
-        if (!L.find_rigid_body(a->body) && a->body_markers.empty()) {
-          size_t hand = 0;
-          for (const auto& m : L.markers) {
-            const auto n = strip_prefix(m.name);
-            hand += n.size() > 5 && iequals(n.substr(0, 5), "hand_") && !joint_from_label(n);
-          }
-          whole = hand >= 3;
-        }
-        if (!whole) {
+        const bool solved_from_markers = !L.find_rigid_body(a->body) && !(a->body_markers.empty() ? default_rigid_body_markers(L) : a->body_markers).empty();
+        if (!solved_from_markers) {
           print_take(L, summarise_c3d(r), a->all);
           return 0;
         }

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "take_setup.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/live/service.h"
 
@@ -110,10 +111,9 @@ void add_serve(CLI::App& app, Runner& run) {
         if (!side) throw std::invalid_argument("--hands: '" + sides[k] + "' is not a hand: expected right or left");
         cfg.hands.push_back({*side, bodies.empty() ? "" : bodies[k]});
       }
-      std::string calib = a->calibration;
-      if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
-      if (!calib.empty()) {
-        const auto cf = read_calibration(calib);
+      if (const FoundCalibration found = find_calibration(dir, a->calibration); found.cal) {
+        const std::string& calib = found.path;
+        const CalibrationFile& cf = *found.cal;
         for (const auto& h : cfg.hands)
           if (cf.side && *cf.side != h.side)
             throw std::invalid_argument(calib + ": calibrated on a " + std::string(side_name(*cf.side)) + " hand, but serve tracks a " +

@@ -171,8 +171,8 @@ void add_solve(CLI::App& app, Runner& run) {
       if (truth) {
         if (truth->points.frames != in.frames)
           throw FormatError(truth_c3d_path(a->in), "", "holds " + std::to_string(truth->points.frames) + " frames, the take " + std::to_string(in.frames));
+        const Take& tl = truth->points;  // the truth's layout: names, no positions
         truth_points.emplace(truth_c3d_path(a->in));
-        const Take& tl = truth_points->layout();
         truth_index.resize(2 * kJoints);
         for (int j = 0; j < kJoints; ++j) {
           const auto tm = tl.find_marker("TM_" + joint_name(j)), jc = tl.find_marker("JC_" + joint_name(j));

@@ -8,13 +8,26 @@
 
 namespace ft::cli {
 
+FoundCalibration find_calibration(const std::string& model_dir, const std::string& given) {
+  FoundCalibration c{given, std::nullopt};
+  if (c.path.empty() && std::filesystem::exists(model_dir + "/calibration.json")) c.path = model_dir + "/calibration.json";
+  if (!c.path.empty()) c.cal = read_calibration(c.path);
+  return c;
+}
+
+void check_calibration_side(const FoundCalibration& c, const std::string& take_path, Side side, const char* verb) {
+  if (c.cal && c.cal->side && *c.cal->side != side)
+    throw std::invalid_argument(c.path + ": calibrated on a " + std::string(side_name(*c.cal->side)) + " hand, but " + take_path + " is " + verb +
+                                " as a " + std::string(side_name(side)) + " hand");
+}
+
 TakeSetup setup_take(const std::string& take_path, const Take& in, const RigidBodyTrack& body, const ModelBundle& bundle,
                      const std::string& model_dir, const std::string& side, const std::string& calibration, double scale, TrackerConfig cfg) {
   TakeSetup s;
-  s.calibration_path = calibration;
-  if (s.calibration_path.empty() && std::filesystem::exists(model_dir + "/calibration.json")) s.calibration_path = model_dir + "/calibration.json";
-  if (!s.calibration_path.empty()) {
-    s.cal = read_calibration(s.calibration_path);
+  const FoundCalibration found = find_calibration(model_dir, calibration);
+  s.calibration_path = found.path;
+  s.cal = found.cal;
+  if (s.cal) {
     cfg.hand_T_body = s.cal->hand_T_body;
     cfg.scale = s.cal->scale;
   }
@@ -40,9 +53,7 @@ TakeSetup setup_take(const std::string& take_path, const Take& in, const RigidBo
   } else {
     cfg.side = parse_side(side);
   }
-  if (s.cal && s.cal->side && *s.cal->side != cfg.side)
-    throw std::invalid_argument(s.calibration_path + ": calibrated on a " + std::string(side_name(*s.cal->side)) + " hand, but " + take_path +
-                                " is solved as a " + std::string(side_name(cfg.side)) + " hand");
+  check_calibration_side(found, take_path, cfg.side, "solved");
   if (!std::isfinite(cfg.scale)) cfg.scale = 0;  // the tracker estimates it online
   s.cfg = cfg;
   return s;

@@ -11,6 +11,17 @@
 
 namespace ft::cli {
 
+/// The calibration a command uses: the file given, else MODEL_DIR/calibration.json when present;
+/// none ("" and nullopt) else. The file is read and checked (read_calibration).
+struct FoundCalibration {
+  std::string path;
+  std::optional<CalibrationFile> cal;
+};
+FoundCalibration find_calibration(const std::string& model_dir, const std::string& given);
+/// Throws std::invalid_argument naming both when the calibration says it was made on the other
+/// hand than the take is taken for (verb: "solved", "evaluated").
+void check_calibration_side(const FoundCalibration& c, const std::string& take_path, Side side, const char* verb);
+
 struct TakeSetup {
   TrackerConfig cfg;
   std::string side_how = "given";      ///< how the side was found, for the terminal

@@ -736,7 +736,7 @@ class C3dWriter final : public TakeWriter {
     out.write(reinterpret_cast<const char*>(h.b.data()), static_cast<std::streamsize>(h.b.size()));
     out.write(reinterpret_cast<const char*>(ps.b.data()), static_cast<std::streamsize>(ps.b.size()));
     npts_ = npts;
-    for (const auto& m : take.markers) names_.push_back(m.name);
+    names_ = std::move(labels);
   }
 
   void write(size_t n, const PointBlock& points) override {
@@ -808,10 +808,7 @@ std::unique_ptr<TakeWriter> open_c3d_writer(const std::string& path, const Take&
 void write_c3d(const std::string& path, const Take& take) { write_c3d(path, take, C3dWriteOptions{}); }
 
 void write_c3d(const std::string& path, const Take& take, const C3dWriteOptions& opt) {
-  take.check_consistent();
-  auto w = open_c3d_writer(path, take, opt);
-  w->write(take.frames, points_of(take));
-  w->close();
+  write_all(*open_c3d_writer(path, take, opt), take);
 }
 
 }  // namespace ft

@@ -48,14 +48,7 @@ Take read_take(const std::string& path, const ReadOptions& opt) {
 
   // No stored pose: solve the rigid body from its markers.
   if (!t.find_rigid_body(opt.rigid_body_name)) {
-    std::vector<std::string> names = opt.rigid_body_markers;
-    if (names.empty()) {
-      for (const auto& m : t.markers) {
-        const auto n = strip_prefix(m.name);
-        if (n.size() > 5 && iequals(n.substr(0, 5), "hand_") && !joint_from_label(n)) names.emplace_back(m.name);
-      }
-      if (names.size() < 3) names.clear();
-    }
+    const std::vector<std::string> names = opt.rigid_body_markers.empty() ? default_rigid_body_markers(t) : opt.rigid_body_markers;
     if (!names.empty()) {
       try {
         t.rigid_bodies.push_back(solve_rigid_body(t, opt.rigid_body_name, names));
@@ -67,11 +60,24 @@ Take read_take(const std::string& path, const ReadOptions& opt) {
   return t;
 }
 
+std::vector<std::string> default_rigid_body_markers(const Take& t) {
+  std::vector<std::string> names;
+  for (const auto& m : t.markers) {
+    const auto n = strip_prefix(m.name);
+    if (n.size() > 5 && iequals(n.substr(0, 5), "hand_") && !joint_from_label(n)) names.emplace_back(m.name);
+  }
+  if (names.size() < 3) names.clear();
+  return names;
+}
+
 void write_take(const std::string& path, const Take& take) {
-  const std::string ext = file_extension(path);
-  if (ext == "c3d") write_c3d(path, take);
-  else if (ext == "csv") write_motive_csv(path, take);
-  else fail_file(path, "cannot write this format: use .c3d or .csv (Motive 1.23); BVH comes from 'synth' and 'solve'");
+  write_all(*open_take_writer(path, take), take);
+}
+
+void write_all(TakeWriter& w, const Take& take) {
+  take.check_consistent();
+  w.write(take.frames - w.written(), points_of(take));
+  w.close();
 }
 
 PointBlock points_of(const Take& take) {

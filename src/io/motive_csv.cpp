@@ -373,10 +373,7 @@ std::unique_ptr<TakeWriter> open_motive_csv_writer(const std::string& path, cons
 }
 
 void write_motive_csv(const std::string& path, const Take& take) {
-  take.check_consistent();
-  auto w = open_motive_csv_writer(path, take);
-  w->write(take.frames, points_of(take));
-  w->close();
+  write_all(*open_motive_csv_writer(path, take), take);
 }
 
 }  // namespace ft

@@ -107,8 +107,7 @@ Truth read_truth(const std::string& take_path, bool with_dof, bool with_points) 
   if (with_points) {
     t.points = read_c3d(truth_c3d_path(take_path));
   } else {
-    t.points.frames = C3dReader(truth_c3d_path(take_path)).layout().frames;
-    t.points.source = truth_c3d_path(take_path);
+    t.points = C3dReader(truth_c3d_path(take_path)).layout();  // names and frames, no positions
   }
   const auto frames = static_cast<size_t>(j["take"]["frames"].integer(0, INT64_MAX));
   if (t.points.frames != frames)

@@ -160,10 +160,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
   std::vector<std::vector<Vec3>> local_res(kJoints);
   auto track_pass = [&](bool learn) {
     for (auto& v : votes) v.clear();
-    for (size_t i = 0; i < frame_label.size(); ++i) {
-      const auto& p = in.markers[i].p;
-      frame_label[i].assign(p.end_stored() > p.first_stored() ? p.end_stored() - p.first_stored() : 0, -1);
-    }
+    for (size_t i = 0; i < frame_label.size(); ++i) frame_label[i].assign(in.markers[i].p.stored(), -1);
     res.unresolved.clear();
     res.seeds = 0;
     bool have = false;

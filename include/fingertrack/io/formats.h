@@ -22,6 +22,9 @@ struct ReadOptions {
 std::string file_extension(const std::string& path);
 /// Reads any supported file, chosen by extension (.c3d .csv .tsv .bvh) or content.
 Take read_take(const std::string& path, const ReadOptions& opt = {});
+/// The markers read_take solves a rigid body from when the file stores none: the "hand_*"
+/// markers (not joints), when there are three or more; else none.
+std::vector<std::string> default_rigid_body_markers(const Take& take);
 /// Writes .c3d or .csv (Motive 1.23) by extension.
 void write_take(const std::string& path, const Take& take);
 
@@ -94,6 +97,9 @@ class TakeWriter {
 std::unique_ptr<TakeWriter> open_take_writer(const std::string& path, const Take& layout);
 std::unique_ptr<TakeWriter> open_c3d_writer(const std::string& path, const Take& layout, const C3dWriteOptions& opt = {});
 std::unique_ptr<TakeWriter> open_motive_csv_writer(const std::string& path, const Take& layout);
+/// Writes every frame of a take held whole through w (opened on that take) and closes it;
+/// std::logic_error (and no file) when a track's length disagrees with the take's.
+void write_all(TakeWriter& w, const Take& take);
 
 Take read_qualisys_tsv(const std::string& path);
 

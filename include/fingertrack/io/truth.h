@@ -35,8 +35,8 @@ void write_truth(const std::string& take_path, const Truth& t);
 /// Reads the truth of a take; throws FormatError when absent, malformed or written for
 /// another file (fingerprint or frame count differ). Without with_dof the joint angles are
 /// left out (dof stays empty): scoring a long take needs only the labels and the points.
-/// Without with_points the points are left out too (points holds no marker; its frame count is
-/// checked all the same): a long take's truth is then read block by block (C3dReader on
+/// Without with_points the positions are left out too (points is the C3D's layout: its names
+/// and frame count, checked all the same, no positions): a long take's truth is then read block by block (C3dReader on
 /// truth_c3d_path).
 Truth read_truth(const std::string& take_path, bool with_dof = true, bool with_points = true);
 
