@@ -39,7 +39,7 @@ set(FT_BIN $<TARGET_FILE:fingertrack>)
 set(CLI_DIR ${CMAKE_CURRENT_BINARY_DIR}/cli)
 file(MAKE_DIRECTORY ${CLI_DIR})
 ft_expect(cli.synth_help "--layout.*--seconds" ${FT_BIN} synth --help)
-add_test(NAME cli.synth_info COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR} -DFIXTURES=${FT_FIXTURES}
+add_test(NAME cli.synth_info COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR} -DFIXTURES=${FT_FIXTURES} -DSRC=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_roundtrip.cmake)
 # Help, exit statuses and bad input of every kind (it replaces a help test and a bad-file test
 # whose expressions passed whatever the exit status).

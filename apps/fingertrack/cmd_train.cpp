@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -15,7 +16,7 @@ namespace ft::cli {
 namespace {
 struct TrainArgs {
   std::vector<std::string> takes, persons;
-  std::string out, config, split = "frames", labeller = "both", side = "auto", augment = "auto";
+  std::string out, config, split = "frames", labeller = "both", side = "auto", augment = "auto", init;
   bool baseline = false;
   double budget = 120, test_fraction = 0.2;
   int threads = 1;
@@ -112,6 +113,9 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--simulate-grasps", a->sim.grasps, "share of the simulated poses that are grasps of objects (cylinders, spheres, handles, tools, pinches)")
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--seed", a->seed, "seed for data splits, simulation and initialisation");
+  c->add_option("--init", a->init,
+                "go on from this model: every network starts from its weights (the labeller of its kind only), e.g. the default model on grasps "
+                "or a lab's takes");
   c->callback([a, &run]() {
     run = [a]() {
       train::BundleOptions o;
@@ -129,6 +133,11 @@ void add_train(CLI::App& app, Runner& run) {
       o.augment = train::simulated_hands_augment();
       if (a->augment == "none") o.augment = train::Augment{};
       if (!a->config.empty()) apply_config(a->config, o);  // before the takes: a bad config fails at once
+      std::optional<ModelBundle> init;
+      if (!a->init.empty()) {
+        init = read_bundle(a->init);
+        o.init = &*init;
+      }
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
       auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)));
       if (!a->persons.empty()) {
@@ -167,6 +176,7 @@ void add_train(CLI::App& app, Runner& run) {
       std::vector<std::string> files;
       for (const auto& s : sources) files.push_back(s.take.source);
       info["data"] = files;
+      if (!a->init.empty()) info["initialised_from"] = {{"model", a->init}, {"its_data", info.value("initialised_from", nlohmann::json())}};
       r.bundle.info_json = info.dump();
       write_bundle(a->out, r.bundle);
       train::write_onnx(a->out + "/labeller.onnx", r.bundle.labeller, "fingertrack_labeller");

@@ -133,9 +133,11 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   const Metric pose_metric = cm_per_frame_metric(test, xt);
   Augment augment = o.augment;
   TrainConfig pc = o.pose;
-  if (o.base) pc.init = std::make_shared<const MlpWeights>(o.base->pose);
+  if (o.base && o.init) throw std::invalid_argument("a fine-tuning base and a model to go on from are two ways of starting: give one");
+  const ModelBundle* from = o.base ? o.base : o.init;
+  if (from) pc.init = std::make_shared<const MlpWeights>(from->pose);
   if (o.choose_augment) {
-    res.augment_trials = choose_augmentation(train, o.pose, o.augment, o.choose_share, o.seed);
+    res.augment_trials = choose_augmentation(train, pc, o.augment, o.choose_share, o.seed);  // from the model gone on from, if any
     if (!res.augment_trials.empty()) {
       const auto& best = res.augment_trials.front();
       augment = best.augment;
@@ -163,12 +165,14 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     if (augment.any())
       aug = [&](std::mt19937_64& rng, Eigen::MatrixXf& ex, Eigen::MatrixXf& ey) { centre_matrices_augmented(train, augment, rng, ex, ey); };
     TrainConfig cc = o.centres;
-    if (o.base && o.base->has_centres()) cc.init = std::make_shared<const MlpWeights>(o.base->centres);
+    if (from && from->has_centres()) cc.init = std::make_shared<const MlpWeights>(from->centres);
     cc.name = "centres";
     auto cr = train_mlp(cx, cy, cc, metric, aug);
     b.centres = cr.weights;
     res.centres_mm = centres_mm(test, mlp_forward(b.centres, cxt));
     res.runs.push_back({"centres", cr});
+  } else if (o.init && o.init->has_centres()) {
+    b.centres = o.init->centres;  // no centres in these takes to go on with: the model's stay
   }
 
   // Labellers: shuffled tips in; a fresh shuffle every epoch.
@@ -188,7 +192,9 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     if (o.labeller_kind != "both" && o.labeller_kind != kind) continue;
     ModelBundle probe = b;
     probe.labeller_kind = parse_labeller_kind(kind);
+    if (o.init && probe.labeller_kind != o.init->labeller_kind) continue;  // only the kind there is to go on from
     TrainConfig lc = o.labeller;
+    if (o.init) lc.init = std::make_shared<const MlpWeights>(o.init->labeller);
     lc.name = "labeller-" + kind;
     lc.loss = kind == "codes" ? Loss::Mse : Loss::Assignment5;
     auto metric = [&](const MlpWeights& w) {
@@ -222,6 +228,7 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   info["pose_training"] = cfg_json(o.pose);
   if (o.base) info["labeller_training"] = "kept from the base model (fine-tuned from it)";
   else info["labeller_training"] = cfg_json(o.labeller);
+  if (o.init) info["initialised_from"] = o.init->info_json.empty() ? nlohmann::json("a given model") : nlohmann::json::parse(o.init->info_json).value("data", nlohmann::json("a given model"));
   if (res.centres_mm >= 0) {
     info["centres_training"] = cfg_json(o.centres);
     info["held_out_centres_mm_per_joint"] = res.centres_mm;

@@ -58,6 +58,16 @@ if(NOT EXISTS ${DIR}/model/pose.onnx OR NOT EXISTS ${DIR}/model/labeller.onnx OR
 endif()
 run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model --json)
 expect("^\\{\"cm_per_frame\":[0-9.]+.*\"label_accuracy\":.*\"mm_per_joint\":")
+# Going on from the default model (train --init): the bundle says so, and it labels the take
+# as well as the default model does.
+run(${BIN} train ${DIR}/labelled.c3d -o ${DIR}/model-on --budget-seconds 4 --side right --init ${SRC}/models/default)
+expect("wrote .*model.json")
+file(READ ${DIR}/model-on/model.json model_on)
+if(NOT model_on MATCHES "\"initialised_from\"")
+  message(FATAL_ERROR "train --init: model.json does not say what it went on from")
+endif()
+run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model-on --json)
+expect("\"label_accuracy\":(0\\.9[89]|1[,.])")
 run(${BIN} synth --layout live5 --seconds 3 --seed 10 --side right -o ${DIR}/live.c3d)
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved.csv --side right)
 expect("against the ground truth: [0-9.]+ mm per predicted joint")

@@ -373,6 +373,46 @@ TEST(Training, StartsFromGivenWeightsOfTheSameShapeOnly) {
   ft::test::expect_error([&] { train_mlp(x, y, other, nullptr); }, {"pose", "shape"});
 }
 
+// train --init: every network goes on from the given model's weights, the labeller only of
+// the kind the model has; a fine-tuning base and a model to go on from exclude each other.
+TEST(Training, GoesOnFromAModelItsLabellerIncluded) {
+  const ModelBundle from = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  ASSERT_TRUE(from.has_centres());
+  const auto samples = collect_samples(sim_sources(1, 2));
+  BundleOptions o = epoch_budget(2, 2);
+  o.labeller.activation = Activation::Softsign;  // the default model's labeller
+  o.labeller_kind = "both";
+  o.pose.lr = o.labeller.lr = 0;  // the optimiser leaves the starting weights as they are
+  o.centres = o.pose;
+  o.train_centres = true;
+  o.init = &from;
+  const auto r = train_bundle(samples, o);
+  EXPECT_EQ(r.bundle.labeller_kind, from.labeller_kind);
+  EXPECT_LT(from.labeller_kind == LabellerKind::Codes ? r.assignment_accuracy : r.codes_accuracy, 0);  // the other kind: not trained
+  auto same = [](const MlpWeights& a, const MlpWeights& b, const char* what) {
+    ASSERT_EQ(a.layers.size(), b.layers.size()) << what;
+    for (size_t l = 0; l < a.layers.size(); ++l) {
+      EXPECT_EQ(a.layers[l].w, b.layers[l].w) << what << " layer " << l;
+      EXPECT_EQ(a.layers[l].b, b.layers[l].b) << what << " layer " << l;
+    }
+  };
+  same(r.bundle.pose, from.pose, "pose");
+  same(r.bundle.centres, from.centres, "centres");
+  same(r.bundle.labeller, from.labeller, "labeller");
+  EXPECT_GT(std::max(r.assignment_accuracy, r.codes_accuracy), 0.99);  // the default's labeller on these hands
+  EXPECT_NE(r.bundle.info_json.find("initialised_from"), std::string::npos);
+  // Trained (learning rate > 0): the weights move on from the model's.
+  BundleOptions on = o;
+  on.labeller.lr = 1e-4;
+  on.labeller_kind = "assignment";
+  const auto t = train_bundle(samples, on);
+  EXPECT_NE(t.bundle.labeller.layers[0].w, from.labeller.layers[0].w);
+  EXPECT_GT(t.assignment_accuracy, 0.99);
+  BundleOptions both = o;
+  both.base = &from;
+  ft::test::expect_error([&] { train_bundle(samples, both); }, {"give one"});
+}
+
 TEST(Training, AugmentationChosenOnAHeldOutTakeAndTrainedOn) {
   // Four takes of two persons: one take of the training part is held out to choose.
   auto src = sim_sources(4, 3);

@@ -33,6 +33,9 @@ struct BundleOptions {
   /// Fine-tuning: the pose and centres networks start from this bundle's weights and its
   /// labeller is kept as it is (not trained); nullptr: everything from scratch.
   const ModelBundle* base = nullptr;
+  /// Going on from a model: every network (the labeller only of this model's kind) starts from
+  /// this bundle's weights and is trained as usual; nullptr: random initialisation.
+  const ModelBundle* init = nullptr;
 };
 
 struct BundleResult {
