@@ -51,9 +51,13 @@ struct FixedMlp {
   Eigen::Matrix<float, Out, 1> b3;
   Activation act = Activation::Elu;
 
+  /// Whether m is a 15-64-64-64-Out network, the one shape this kernel runs.
+  static bool fits(const MlpWeights& m) noexcept {
+    return m.layers.size() == 4 && m.inputs() == 15 && m.outputs() == Out && m.layers[0].w.rows() == kH && m.layers[1].w.rows() == kH &&
+           m.layers[2].w.rows() == kH;
+  }
   void load(const MlpWeights& m, const char* what) {
-    if (m.layers.size() != 4 || m.inputs() != 15 || m.outputs() != Out || m.layers[0].w.rows() != kH ||
-        m.layers[1].w.rows() != kH || m.layers[2].w.rows() != kH)
+    if (!fits(m))
       throw std::invalid_argument(std::string("the real-time tracker needs a 15-64-64-64-") + std::to_string(Out) + " " + what);
     w0 = m.layers[0].w, w1 = m.layers[1].w, w2 = m.layers[2].w, w3 = m.layers[3].w;
     b0 = m.layers[0].b, b1 = m.layers[1].b, b2 = m.layers[2].b, b3 = m.layers[3].b;

@@ -43,6 +43,10 @@ TrackerModel::TrackerModel(const ModelBundle& b) : nets_(std::make_unique<Nets>(
   n.default_scale = static_cast<float>(b.default_scale);
 }
 TrackerModel::~TrackerModel() = default;
+bool TrackerModel::runs(const ModelBundle& b) noexcept {
+  const bool labeller = b.labeller_kind == LabellerKind::Codes ? Nets::Codes::fits(b.labeller) : Nets::Assign::fits(b.labeller);
+  return labeller && Nets::Pose::fits(b.pose) && (!b.has_centres() || Nets::Centres::fits(b.centres));
+}
 std::shared_ptr<const TrackerModel> TrackerModel::load(const ModelBundle& b) { return std::make_shared<const TrackerModel>(b); }
 bool TrackerModel::has_centres() const noexcept { return nets_->has_centres; }
 double TrackerModel::default_scale() const noexcept { return nets_->default_scale; }

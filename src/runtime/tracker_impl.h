@@ -58,10 +58,14 @@ struct BatchScratch {
 // The model: networks checked and laid out once, never written after construction.
 struct TrackerModel::Nets {
   LabellerKind kind = LabellerKind::Assignment;
-  kernels::FixedMlp<5> codes;
-  kernels::FixedMlp<25> assign;
-  kernels::FixedMlp<45> pose;
-  kernels::FixedMlp<60> centres;  // the 20 joint centres, when the bundle has them
+  using Codes = kernels::FixedMlp<5>;
+  using Assign = kernels::FixedMlp<25>;
+  using Pose = kernels::FixedMlp<45>;
+  using Centres = kernels::FixedMlp<60>;  // the 20 joint centres, when the bundle has them
+  Codes codes;
+  Assign assign;
+  Pose pose;
+  Centres centres;
   bool has_centres = false;
   float default_scale = 0.15f;
 

@@ -51,13 +51,8 @@ BatchPrediction predict_runtime(const ModelBundle& b, const Tracker& tr, const s
 
 BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3, kTips>>& tips, const std::vector<float>& scale,
                         const std::vector<std::array<int, kTips>>* true_order) {
-  std::optional<Tracker> runtime;
-  try {
-    runtime.emplace(TrackerModel::load(b), TrackerConfig{});
-  } catch (const std::invalid_argument&) {
-    // Another architecture (a sweep's, a --config of other sizes): the generic networks below.
-  }
-  if (runtime) return predict_runtime(b, *runtime, tips, scale, true_order);
+  // Another architecture (a sweep's, a --config of other sizes) runs on the generic networks below.
+  if (TrackerModel::runs(b)) return predict_runtime(b, Tracker(TrackerModel::load(b), TrackerConfig{}), tips, scale, true_order);
   const long n = static_cast<long>(tips.size());
   BatchPrediction p;
   Eigen::MatrixXf x(kFeatures, n);

@@ -341,6 +341,8 @@ TEST(Pipeline, PredictIsTheRuntimesNetworksAndAnyShapeStillRuns) {
     w.layers.push_back(layer);
   }
   wide.pose = w;
+  EXPECT_TRUE(TrackerModel::runs(b));
+  EXPECT_FALSE(TrackerModel::runs(wide));  // what the constructor checks
   EXPECT_THROW(TrackerModel wide_model(wide), std::invalid_argument);
   const auto q = predict(wide, tips, scale);
   ASSERT_EQ(q.joints.size(), tips.size());

@@ -100,6 +100,8 @@ class TrackerModel {
   TrackerModel& operator=(const TrackerModel&) = delete;
   /// A model to share.
   static std::shared_ptr<const TrackerModel> load(const ModelBundle& bundle);
+  /// Whether the real-time tracker runs the bundle's network shapes (what the constructor checks).
+  static bool runs(const ModelBundle& bundle) noexcept;
   bool has_centres() const noexcept;
   double default_scale() const noexcept;  ///< metres
   struct Nets;  ///< internal (tracker.cpp)
