@@ -9,7 +9,7 @@ namespace {
 
 struct Tables {
   std::array<std::array<uint8_t, 5>, kPerms> perm{};
-  std::array<std::array<uint8_t, kPairs>, kPerms> swapped{};  // the permutation with pair q's fingers exchanged
+  std::array<std::array<uint8_t, kPerms>, kPairs> swapped_by_pair{};  // [q][p]: permutation p with pair q's fingers exchanged
   std::array<std::array<int, 2>, kPairs> pair{};
   std::array<uint16_t, 3125> index_of{};  // by sum perm[k] * 5^k
   Tables() {
@@ -25,7 +25,7 @@ struct Tables {
       for (int r = 0; r < kPairs; ++r) {
         auto s = perm[k];
         std::swap(s[pair[r][0]], s[pair[r][1]]);
-        swapped[k][r] = static_cast<uint8_t>(index_of[code(s)]);
+        swapped_by_pair[r][k] = static_cast<uint8_t>(index_of[code(s)]);
       }
   }
   static int code(const std::array<uint8_t, 5>& p) {
@@ -64,21 +64,28 @@ void transition(const LabelModel& m, const std::array<float, kPerms>& prev, cons
     for (int p = 0; p < kPerms; ++p)
       if (const int k = key(p); prev[p] > kept_best[k]) kept_best[k] = prev[p], kept_arg[k] = static_cast<uint8_t>(p);
   }
-  for (int p = 0; p < kPerms; ++p) {
-    float v = prev[p];
-    int src = p;
-    for (int q = 0; q < kPairs; ++q) {
-      if (!std::isfinite(step.swap[q])) continue;
-      const int s = t.swapped[p][q];
-      const float c = prev[s] - m.swap_base - step.swap[q];
-      if (c > v) v = c, src = s;
+  // Staying, then each possible swap in pair order (the first best wins ties), as one sweep over
+  // the permutations per pair: the compiler vectorises it.
+  std::array<float, kPerms> v = prev;
+  std::array<uint8_t, kPerms> arg;
+  for (int p = 0; p < kPerms; ++p) arg[p] = static_cast<uint8_t>(p);
+  for (int q = 0; q < kPairs; ++q) {
+    if (!std::isfinite(step.swap[q])) continue;
+    const float base = m.swap_base, swap = step.swap[q];
+    for (int p = 0; p < kPerms; ++p) {
+      const uint8_t s = t.swapped_by_pair[q][p];
+      const float c = prev[s] - base - swap;  // the order of the terms as before: the same floats
+      if (c > v[p]) v[p] = c, arg[p] = s;
     }
-    if (any > v) v = any, src = bi;
+  }
+  for (int p = 0; p < kPerms; ++p) {
+    int src = arg[p];
+    if (any > v[p]) v[p] = any, src = bi;
     if (refill) {
       const int k = key(p);
-      if (const float c = kept_best[k] - m.refill_cost; c > v) v = c, src = kept_arg[k];
+      if (const float c = kept_best[k] - m.refill_cost; c > v[p]) v[p] = c, src = kept_arg[k];
     }
-    next[p] = v;
+    next[p] = v[p];
     if (from) (*from)[p] = static_cast<uint8_t>(src);
   }
 }
