@@ -114,8 +114,9 @@ void add_train(CLI::App& app, Runner& run) {
       ->check(CLI::Range(0.0, 1.0));
   c->add_option("--seed", a->seed, "seed for data splits, simulation and initialisation");
   c->add_option("--init", a->init,
-                "go on from this model: every network starts from its weights (the labeller of its kind only), e.g. the default model on grasps "
-                "or a lab's takes");
+                "go on from this model: every network starts from its weights (the labeller of its kind only); 'none': from random weights. "
+                "Default: random weights, and for two or more of a lab's takes with --augment auto and no --config, the default model as well, "
+                "chosen by validation on a held-out take");
   c->callback([a, &run]() {
     run = [a]() {
       train::BundleOptions o;
@@ -134,7 +135,7 @@ void add_train(CLI::App& app, Runner& run) {
       if (a->augment == "none") o.augment = train::Augment{};
       if (!a->config.empty()) apply_config(a->config, o);  // before the takes: a bad config fails at once
       std::optional<ModelBundle> init;
-      if (!a->init.empty()) {
+      if (!a->init.empty() && a->init != "none") {
         init = read_bundle(a->init);
         o.init = &*init;
       }
@@ -167,6 +168,14 @@ void add_train(CLI::App& app, Runner& run) {
       // to no augmentation on real takes); the held-out take decides.
       if (a->augment == "auto" && a->sim.hands == 0 && sources.size() >= 2) {
         o.choose_augment = true;
+        // Going on from the default model is one more candidate start (its networks have the
+        // shapes of the default configuration, hence not with --config).
+        if (a->init.empty() && a->config.empty() && std::filesystem::exists(default_model_dir() + "/model.json")) {
+          init = read_bundle(default_model_dir());
+          o.init_candidate = &*init;
+          std::fprintf(stderr, "trying both starts: random weights and the default model (%s); --init none for random weights only\n",
+                       default_model_dir().c_str());
+        }
       }
       o.baseline = a->baseline;
       std::filesystem::create_directories(a->out);
@@ -176,7 +185,8 @@ void add_train(CLI::App& app, Runner& run) {
       std::vector<std::string> files;
       for (const auto& s : sources) files.push_back(s.take.source);
       info["data"] = files;
-      if (!a->init.empty()) info["initialised_from"] = {{"model", a->init}, {"its_data", info.value("initialised_from", nlohmann::json())}};
+      if (info.contains("initialised_from"))
+        info["initialised_from"] = {{"model", o.init ? a->init : default_model_dir()}, {"its_data", info["initialised_from"]}};
       r.bundle.info_json = info.dump();
       write_bundle(a->out, r.bundle);
       train::write_onnx(a->out + "/labeller.onnx", r.bundle.labeller, "fingertrack_labeller");

@@ -52,7 +52,7 @@ nlohmann::json cfg_json(const TrainConfig& c) {
 }  // namespace
 
 std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double share,
-                                                            uint64_t seed) {
+                                                            uint64_t seed, std::shared_ptr<const MlpWeights> start_too) {
   std::vector<BundleResult::AugmentTrial> trials;
   std::vector<size_t> tr, va;
   try {
@@ -66,8 +66,13 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
   pose_matrices(val, xv, yv);
   Augment light = given;  // half of every error
   light.tip_noise /= 2, light.body_jitter_m /= 2, light.body_jitter_rad /= 2, light.mount_m /= 2, light.mount_rad /= 2, light.scale_error /= 2;
-  for (const auto& [name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}}) {
+  if (start_too) share /= 2;
+  for (const bool from_model : {false, true}) {
+  if (from_model && !start_too) break;
+  for (const auto& [aug_name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}}) {
+    const std::string name = from_model ? aug_name + ", from the model" : aug_name;
     TrainConfig c = pose;
+    if (from_model) c.init = start_too;
     c.seconds = pose.seconds * share;
     c.max_epochs = pose.max_epochs > 0 ? std::max(1, static_cast<int>(pose.max_epochs * share)) : 0;
     c.name = "pose, augmentation " + name;
@@ -78,8 +83,9 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
     const auto e = pose_errors(val, mlp_forward(r.weights, xv));
     double sum = 0;
     for (double v : e) sum += v;
-    trials.push_back({name, a, sum / (e.size() * kPredicted) * 1000, std::make_shared<const MlpWeights>(r.weights)});
+    trials.push_back({name, a, sum / (e.size() * kPredicted) * 1000, std::make_shared<const MlpWeights>(r.weights), from_model});
     std::fprintf(stderr, "augmentation %s: %.3f mm per joint on the held-out take\n", name.c_str(), trials.back().validation_mm);
+  }
   }
   std::stable_sort(trials.begin(), trials.end(), [](const auto& p, const auto& q) { return p.validation_mm < q.validation_mm; });
   return trials;
@@ -133,17 +139,22 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   const Metric pose_metric = cm_per_frame_metric(test, xt);
   Augment augment = o.augment;
   TrainConfig pc = o.pose;
-  if (o.base && o.init) throw std::invalid_argument("a fine-tuning base and a model to go on from are two ways of starting: give one");
-  const ModelBundle* from = o.base ? o.base : o.init;
+  if ((o.base != nullptr) + (o.init != nullptr) + (o.init_candidate != nullptr) > 1)
+    throw std::invalid_argument("a fine-tuning base, a model to go on from and a model to try going on from are three ways of starting: give one");
+  const ModelBundle* init = o.init;  // the model every network goes on from: given, or chosen below
+  const ModelBundle* from = o.base ? o.base : init;
   if (from) pc.init = std::make_shared<const MlpWeights>(from->pose);
   if (o.choose_augment) {
-    res.augment_trials = choose_augmentation(train, pc, o.augment, o.choose_share, o.seed);  // from the model gone on from, if any
+    const auto candidate = o.init_candidate ? std::make_shared<const MlpWeights>(o.init_candidate->pose) : nullptr;
+    res.augment_trials = choose_augmentation(train, pc, o.augment, o.choose_share, o.seed, candidate);  // from the model gone on from, if any
     if (!res.augment_trials.empty()) {
       const auto& best = res.augment_trials.front();
       augment = best.augment;
+      if (best.from_model) from = init = o.init_candidate;  // the other networks go on from it too
       pc.init = best.weights;  // the time spent on the winner is not lost
-      if (pc.seconds > 0) pc.seconds = std::max(1.0, pc.seconds * (1 - o.choose_share * static_cast<double>(res.augment_trials.size())));
-      if (pc.max_epochs > 0) pc.max_epochs = std::max(1, pc.max_epochs - static_cast<int>(pc.max_epochs * o.choose_share));
+      const double share = o.choose_share * (candidate ? 0.5 : 1.0);  // of each trial
+      if (pc.seconds > 0) pc.seconds = std::max(1.0, pc.seconds * (1 - share * static_cast<double>(res.augment_trials.size())));
+      if (pc.max_epochs > 0) pc.max_epochs = std::max(1, pc.max_epochs - static_cast<int>(pc.max_epochs * share));
     }
   }
   res.augment = augment;
@@ -171,8 +182,8 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     b.centres = cr.weights;
     res.centres_mm = centres_mm(test, mlp_forward(b.centres, cxt));
     res.runs.push_back({"centres", cr});
-  } else if (o.init && o.init->has_centres()) {
-    b.centres = o.init->centres;  // no centres in these takes to go on with: the model's stay
+  } else if (init && init->has_centres()) {
+    b.centres = init->centres;  // no centres in these takes to go on with: the model's stay
   }
 
   // Labellers: shuffled tips in; a fresh shuffle every epoch.
@@ -192,9 +203,9 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
     if (o.labeller_kind != "both" && o.labeller_kind != kind) continue;
     ModelBundle probe = b;
     probe.labeller_kind = parse_labeller_kind(kind);
-    if (o.init && probe.labeller_kind != o.init->labeller_kind) continue;  // only the kind there is to go on from
+    if (init && probe.labeller_kind != init->labeller_kind) continue;  // only the kind there is to go on from
     TrainConfig lc = o.labeller;
-    if (o.init) lc.init = std::make_shared<const MlpWeights>(o.init->labeller);
+    if (init) lc.init = std::make_shared<const MlpWeights>(init->labeller);
     lc.name = "labeller-" + kind;
     lc.loss = kind == "codes" ? Loss::Mse : Loss::Assignment5;
     auto metric = [&](const MlpWeights& w) {
@@ -228,7 +239,7 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   info["pose_training"] = cfg_json(o.pose);
   if (o.base) info["labeller_training"] = "kept from the base model (fine-tuned from it)";
   else info["labeller_training"] = cfg_json(o.labeller);
-  if (o.init) info["initialised_from"] = o.init->info_json.empty() ? nlohmann::json("a given model") : nlohmann::json::parse(o.init->info_json).value("data", nlohmann::json("a given model"));
+  if (init) info["initialised_from"] = init->info_json.empty() ? nlohmann::json("a given model") : nlohmann::json::parse(init->info_json).value("data", nlohmann::json("a given model"));
   if (res.centres_mm >= 0) {
     info["centres_training"] = cfg_json(o.centres);
     info["held_out_centres_mm_per_joint"] = res.centres_mm;

@@ -444,6 +444,40 @@ TEST(Training, AugmentationChosenOnAHeldOutTakeAndTrainedOn) {
   EXPECT_LT(r.test.true_labels.mm_per_joint, 20.0);
 }
 
+// A lab's takes: going on from the default model is a candidate start beside random weights,
+// chosen on the same held-out take; when it wins every network goes on from that model.
+TEST(Training, StartChosenOnAHeldOutTakeBesideTheAugmentation) {
+  const ModelBundle def = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  const auto samples = collect_samples(sim_sources(4, 3));
+  BundleOptions o = epoch_budget(40, 2);
+  o.labeller.activation = Activation::Softsign;  // the default model's labeller
+  o.split = Split::ByTake;
+  o.test_fraction = 0.25;
+  o.augment.tip_noise = 0.0002;
+  o.choose_augment = true;
+  o.init_candidate = &def;
+  const auto r = train_bundle(samples, o);
+  ASSERT_EQ(r.augment_trials.size(), 6u);
+  std::set<std::string> names;
+  int from_model = 0;
+  for (size_t i = 0; i < r.augment_trials.size(); ++i) {
+    names.insert(r.augment_trials[i].name);
+    from_model += r.augment_trials[i].from_model;
+    if (i) EXPECT_LE(r.augment_trials[i - 1].validation_mm, r.augment_trials[i].validation_mm);
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"none", "half", "full", "none, from the model", "half, from the model", "full, from the model"}));
+  EXPECT_EQ(from_model, 3);
+  // Three epochs from random weights are far from the default model's quality on these hands.
+  ASSERT_TRUE(r.augment_trials.front().from_model) << r.augment_trials.front().name << " " << r.augment_trials.front().validation_mm;
+  EXPECT_NE(r.bundle.info_json.find("initialised_from"), std::string::npos);
+  EXPECT_EQ(r.bundle.labeller_kind, def.labeller_kind);
+  EXPECT_GT(r.assignment_accuracy, 0.99);  // the labeller went on from the default's
+  EXPECT_EQ(r.runs[0].second.epochs, 37);  // each trial had 3 of the 40 epochs (half the share)
+  BundleOptions two = o;
+  two.init = &def;
+  ft::test::expect_error([&] { train_bundle(samples, two); }, {"give one"});
+}
+
 TEST(Hungarian, MatchesBruteForceAndGates) {
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> u(0, 1);

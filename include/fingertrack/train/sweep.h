@@ -36,6 +36,9 @@ struct BundleOptions {
   /// Going on from a model: every network (the labeller only of this model's kind) starts from
   /// this bundle's weights and is trained as usual; nullptr: random initialisation.
   const ModelBundle* init = nullptr;
+  /// With choose_augment: a model the trials also start from (each candidate then gets half of
+  /// choose_share); when one of those wins, every network goes on from this model as with init.
+  const ModelBundle* init_candidate = nullptr;
 };
 
 struct BundleResult {
@@ -48,6 +51,7 @@ struct BundleResult {
     Augment augment;
     double validation_mm = 0;  ///< mm per joint on the held-out take
     std::shared_ptr<const MlpWeights> weights;  ///< what the trial reached (the kept one is trained on)
+    bool from_model = false;                    ///< started from the candidate model (BundleOptions::init_candidate)
   };
   std::vector<AugmentTrial> augment_trials;  ///< when chosen by validation (the first is the one kept)
   Augment augment;                           ///< what the pose estimator was trained with
@@ -61,10 +65,11 @@ struct BundleResult {
 BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o);
 
 /// The candidates none, half and full (the given augmentation), each used to train the pose
-/// estimator for seconds on the training samples but one take, ranked by the error on that take.
+/// estimator for share of its budget on the training samples but one take, ranked by the error
+/// on that take; with start_too, each also from those weights (each candidate then gets share / 2).
 /// Empty with fewer than two takes.
 std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double share,
-                                                            uint64_t seed);
+                                                            uint64_t seed, std::shared_ptr<const MlpWeights> start_too = nullptr);
 /// The plain MLP baseline (see BundleOptions::baseline): its error on test, mm per joint.
 double plain_mlp_mm(const PoseSamples& train, const PoseSamples& test, const TrainConfig& pose, uint64_t seed);
 
