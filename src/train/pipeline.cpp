@@ -1,6 +1,5 @@
 #include "fingertrack/train/pipeline.h"
 
-#include <optional>
 #include <stdexcept>
 
 #include "fingertrack/runtime/tracker.h"

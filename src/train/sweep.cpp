@@ -66,11 +66,18 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
   pose_matrices(val, xv, yv);
   Augment light = given;  // half of every error
   light.tip_noise /= 2, light.body_jitter_m /= 2, light.body_jitter_rad /= 2, light.mount_m /= 2, light.mount_rad /= 2, light.scale_error /= 2;
+  struct Candidate {
+    std::string name;
+    Augment augment;
+    bool from_model;
+  };
+  std::vector<Candidate> candidates;
+  for (const bool from_model : {false, true})
+    if (!from_model || start_too)
+      for (const auto& [name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}})
+        candidates.push_back({from_model ? name + ", from the model" : name, a, from_model});
   if (start_too) share /= 2;
-  for (const bool from_model : {false, true}) {
-  if (from_model && !start_too) break;
-  for (const auto& [aug_name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}}) {
-    const std::string name = from_model ? aug_name + ", from the model" : aug_name;
+  for (const auto& [name, a, from_model] : candidates) {
     TrainConfig c = pose;
     if (from_model) c.init = start_too;
     c.seconds = pose.seconds * share;
@@ -85,7 +92,6 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
     for (double v : e) sum += v;
     trials.push_back({name, a, sum / (e.size() * kPredicted) * 1000, std::make_shared<const MlpWeights>(r.weights), from_model});
     std::fprintf(stderr, "augmentation %s: %.3f mm per joint on the held-out take\n", name.c_str(), trials.back().validation_mm);
-  }
   }
   std::stable_sort(trials.begin(), trials.end(), [](const auto& p, const auto& q) { return p.validation_mm < q.validation_mm; });
   return trials;
