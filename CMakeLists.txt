@@ -64,6 +64,7 @@ add_library(ft_core
   src/core/assignment.cpp
   src/core/labelling.cpp
   src/core/label_filter.cpp
+  src/core/alive_tracks.cpp
   src/core/joint_frames.cpp)
 target_include_directories(ft_core PUBLIC include PRIVATE src)
 target_link_libraries(ft_core PUBLIC Eigen3::Eigen)

@@ -6,10 +6,10 @@
 #include <stdexcept>
 
 #include "fingertrack/core/assignment.h"
+#include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/core/features.h"
 #include "fingertrack/sim/poses.h"
 #include "fingertrack/core/topology.h"
-#include "fingertrack/runtime/solve.h"
 
 namespace ft::train {
 

@@ -76,7 +76,6 @@ std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& t
     if (!from_model || start_too)
       for (const auto& [name, a] : std::vector<std::pair<std::string, Augment>>{{"none", Augment{}}, {"half", light}, {"full", given}})
         candidates.push_back({from_model ? name + ", from the model" : name, a, from_model});
-  if (start_too) share /= 2;
   for (const auto& [name, a, from_model] : candidates) {
     TrainConfig c = pose;
     if (from_model) c.init = start_too;
@@ -152,13 +151,13 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o) {
   if (from) pc.init = std::make_shared<const MlpWeights>(from->pose);
   if (o.choose_augment) {
     const auto candidate = o.init_candidate ? std::make_shared<const MlpWeights>(o.init_candidate->pose) : nullptr;
-    res.augment_trials = choose_augmentation(train, pc, o.augment, o.choose_share, o.seed, candidate);  // from the model gone on from, if any
+    const double share = o.choose_share * (candidate ? 0.5 : 1.0);  // of each trial: twice the trials with two starts
+    res.augment_trials = choose_augmentation(train, pc, o.augment, share, o.seed, candidate);  // from the model gone on from, if any
     if (!res.augment_trials.empty()) {
       const auto& best = res.augment_trials.front();
       augment = best.augment;
       if (best.from_model) from = init = o.init_candidate;  // the other networks go on from it too
       pc.init = best.weights;  // the time spent on the winner is not lost
-      const double share = o.choose_share * (candidate ? 0.5 : 1.0);  // of each trial
       if (pc.seconds > 0) pc.seconds = std::max(1.0, pc.seconds * (1 - share * static_cast<double>(res.augment_trials.size())));
       if (pc.max_epochs > 0) pc.max_epochs = std::max(1, pc.max_epochs - static_cast<int>(pc.max_epochs * share));
     }

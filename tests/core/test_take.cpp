@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/core/take.h"
 
 using namespace ft;
@@ -79,4 +80,31 @@ TEST(TrackPoints, DenseVectorsRoundTripAndIterateOverEveryFrame) {
   EXPECT_EQ(q.size(), 6u);
   EXPECT_EQ(q.stored(), 3u);
   EXPECT_EQ(q[4], Vec3(2, 0, 0));
+}
+
+// The tracks alive around a frame: those whose stored span holds it, in the file's order,
+// the labelled ones left out unless listed, and a track never seen never alive.
+TEST(AliveTracks, TheTracksWhoseSpanHoldsTheFrame) {
+  Take t;
+  t.frames = 10;
+  auto track = [&](const char* name, bool labelled, size_t from, size_t to) {
+    MarkerTrack m{name, labelled, TrackPoints(t.frames)};
+    for (size_t f = from; f < to; ++f) m.p.set(f, Vec3(1, 0, 0));
+    t.markers.push_back(std::move(m));
+  };
+  track("late", false, 5, 9);       // 0
+  track("Index_Tip", true, 0, 10);  // 1: labelled
+  track("early", false, 0, 3);      // 2
+  track("never", false, 0, 0);      // 3: never seen
+  track("middle", false, 2, 7);     // 4
+  AliveTracks a(t);
+  EXPECT_EQ(a.at(0), (std::vector<size_t>{2}));
+  EXPECT_EQ(a.at(2), (std::vector<size_t>{2, 4}));
+  EXPECT_EQ(a.at(3), (std::vector<size_t>{4}));
+  EXPECT_EQ(a.at(6), (std::vector<size_t>{0, 4}));
+  EXPECT_EQ(a.at(8), (std::vector<size_t>{0}));
+  EXPECT_TRUE(a.at(9).empty());
+  AliveTracks listed(t, {1, 4});
+  EXPECT_EQ(listed.at(2), (std::vector<size_t>{1, 4}));
+  EXPECT_EQ(listed.at(8), (std::vector<size_t>{1}));
 }

@@ -463,7 +463,9 @@ TEST(Training, StartChosenOnAHeldOutTakeBesideTheAugmentation) {
   for (size_t i = 0; i < r.augment_trials.size(); ++i) {
     names.insert(r.augment_trials[i].name);
     from_model += r.augment_trials[i].from_model;
-    if (i) EXPECT_LE(r.augment_trials[i - 1].validation_mm, r.augment_trials[i].validation_mm);
+    if (i) {
+      EXPECT_LE(r.augment_trials[i - 1].validation_mm, r.augment_trials[i].validation_mm);
+    }
   }
   EXPECT_EQ(names, (std::set<std::string>{"none", "half", "full", "none, from the model", "half, from the model", "full, from the model"}));
   EXPECT_EQ(from_model, 3);

@@ -12,29 +12,11 @@
 
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/runtime/side.h"
+#include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/core/take.h"
 #include "fingertrack/runtime/tracker.h"
 
 namespace ft {
-
-/// The unlabelled tracks visible around each frame, visited in frame order. Motive-style
-/// clouds give every re-acquired marker a track of its own (thousands in a long take), each
-/// visible for a while: looking at only the live ones keeps a frame's cost independent of the
-/// take's length. The take must outlive it.
-class AliveTracks {
- public:
-  explicit AliveTracks(const Take& t);
-  /// Only the tracks listed (indices into t.markers, labelled or not), in increasing order.
-  AliveTracks(const Take& t, const std::vector<size_t>& tracks);
-  /// Tracks with frame f inside their stored span, in the file's order; f must not decrease.
-  const std::vector<size_t>& at(size_t f);
-
- private:
-  size_t first(size_t i) const;
-  const Take& t_;
-  std::vector<size_t> by_first_, alive_;
-  size_t next_ = 0;
-};
 
 /// A take's frames as the tracker's input: the visible unlabelled markers and the hand's rigid
 /// body. The take and the body must outlive it; frames are asked for in increasing order.

@@ -66,8 +66,7 @@ BundleResult train_bundle(const PoseSamples& all, const BundleOptions& o);
 
 /// The candidates none, half and full (the given augmentation), each used to train the pose
 /// estimator for share of its budget on the training samples but one take, ranked by the error
-/// on that take; with start_too, each also from those weights (each candidate then gets share / 2).
-/// Empty with fewer than two takes.
+/// on that take; with start_too, each also from those weights. Empty with fewer than two takes.
 std::vector<BundleResult::AugmentTrial> choose_augmentation(const PoseSamples& train, const TrainConfig& pose, const Augment& given, double share,
                                                             uint64_t seed, std::shared_ptr<const MlpWeights> start_too = nullptr);
 /// The plain MLP baseline (see BundleOptions::baseline): its error on test, mm per joint.
