@@ -9,26 +9,15 @@
 #include <cstdlib>
 #include <cstring>
 #include <vector>
-// y[R] = W[R x C] x + b, W column-major; 8 accumulators: R/16 regs x 2 column chains (R<=64)
-template <int R, int C>
-__attribute__((always_inline)) inline void dense32(const float* w, const float* b, const float* x, float* y) {
-  constexpr int P = (R + 15) / 16;
-  __m512 a[P], c2[P];
-  for (int p = 0; p < P; ++p) a[p] = _mm512_loadu_ps(b + 16 * p), c2[p] = _mm512_setzero_ps();
-  int c = 0;
-#pragma GCC unroll 4
-  for (; c + 1 < C; c += 2) {
-    const __m512 x0 = _mm512_set1_ps(x[c]), x1 = _mm512_set1_ps(x[c + 1]);
-    for (int p = 0; p < P; ++p) {
-      a[p] = _mm512_fmadd_ps(_mm512_loadu_ps(w + R * c + 16 * p), x0, a[p]);
-      c2[p] = _mm512_fmadd_ps(_mm512_loadu_ps(w + R * (c + 1) + 16 * p), x1, c2[p]);
-    }
-  }
-  if (c < C) { const __m512 x0 = _mm512_set1_ps(x[c]); for (int p = 0; p < P; ++p) a[p] = _mm512_fmadd_ps(_mm512_loadu_ps(w + R * c + 16 * p), x0, a[p]); }
-  for (int p = 0; p < P; ++p) _mm512_storeu_ps(y + 16 * p, _mm512_add_ps(a[p], c2[p]));
+// y[R] = W[R x C] x + b, W column-major, T the weights' type (float, or uint16_t holding fp16
+// converted in the loop); 8 accumulators: R/16 registers x 2 column chains (R <= 64).
+template <class T>
+__attribute__((always_inline)) inline __m512 load16(const T* p) {
+  if constexpr (sizeof(T) == 4) return _mm512_loadu_ps(reinterpret_cast<const float*>(p));
+  else return _mm512_cvtph_ps(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)));
 }
-template <int R, int C>
-__attribute__((always_inline)) inline void dense16(const uint16_t* w, const float* b, const float* x, float* y) {
+template <int R, int C, class T>
+__attribute__((always_inline)) inline void dense(const T* w, const float* b, const float* x, float* y) {
   constexpr int P = (R + 15) / 16;
   __m512 a[P], c2[P];
   for (int p = 0; p < P; ++p) a[p] = _mm512_loadu_ps(b + 16 * p), c2[p] = _mm512_setzero_ps();
@@ -37,11 +26,11 @@ __attribute__((always_inline)) inline void dense16(const uint16_t* w, const floa
   for (; c + 1 < C; c += 2) {
     const __m512 x0 = _mm512_set1_ps(x[c]), x1 = _mm512_set1_ps(x[c + 1]);
     for (int p = 0; p < P; ++p) {
-      a[p] = _mm512_fmadd_ps(_mm512_cvtph_ps(_mm256_loadu_si256((const __m256i*)(w + R * c + 16 * p))), x0, a[p]);
-      c2[p] = _mm512_fmadd_ps(_mm512_cvtph_ps(_mm256_loadu_si256((const __m256i*)(w + R * (c + 1) + 16 * p))), x1, c2[p]);
+      a[p] = _mm512_fmadd_ps(load16(w + R * c + 16 * p), x0, a[p]);
+      c2[p] = _mm512_fmadd_ps(load16(w + R * (c + 1) + 16 * p), x1, c2[p]);
     }
   }
-  if (c < C) { const __m512 x0 = _mm512_set1_ps(x[c]); for (int p = 0; p < P; ++p) a[p] = _mm512_fmadd_ps(_mm512_cvtph_ps(_mm256_loadu_si256((const __m256i*)(w + R * c + 16 * p))), x0, a[p]); }
+  if (c < C) { const __m512 x0 = _mm512_set1_ps(x[c]); for (int p = 0; p < P; ++p) a[p] = _mm512_fmadd_ps(load16(w + R * c + 16 * p), x0, a[p]); }
   for (int p = 0; p < P; ++p) _mm512_storeu_ps(y + 16 * p, _mm512_add_ps(a[p], c2[p]));
 }
 inline void relu(float* v, int n) { for (int i = 0; i < n; i += 16) _mm512_storeu_ps(v + i, _mm512_max_ps(_mm512_loadu_ps(v + i), _mm512_setzero_ps())); }
@@ -55,8 +44,7 @@ template <int Out, class T> Net<Out, T> make(char*& arena) {
 template <int Out, class T> void run(const Net<Out, T>& n, const float* x, float* y) {
   alignas(64) float h[64], g[64];
   constexpr int OP = (Out + 15) / 16 * 16;
-  if constexpr (sizeof(T) == 4) { dense32<64, 15>(n.w0, n.b0, x, h); relu(h, 64); dense32<64, 64>(n.w1, n.b1, h, g); relu(g, 64); dense32<64, 64>(n.w2, n.b2, g, h); relu(h, 64); dense32<OP, 64>(n.w3, n.b3, h, y); }
-  else { dense16<64, 15>(n.w0, n.b0, x, h); relu(h, 64); dense16<64, 64>(n.w1, n.b1, h, g); relu(g, 64); dense16<64, 64>(n.w2, n.b2, g, h); relu(h, 64); dense16<OP, 64>(n.w3, n.b3, h, y); }
+  dense<64, 15>(n.w0, n.b0, x, h); relu(h, 64); dense<64, 64>(n.w1, n.b1, h, g); relu(g, 64); dense<64, 64>(n.w2, n.b2, g, h); relu(h, 64); dense<OP, 64>(n.w3, n.b3, h, y);
 }
 template <class T> void bench(const char* name) {
   char* arena = (char*)aligned_alloc(64, 1 << 20); char* a = arena;
