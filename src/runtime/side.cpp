@@ -6,17 +6,25 @@
 #include <numeric>
 
 #include "fingertrack/core/label_filter.h"
+#include "fingertrack/core/topology.h"
 
 namespace ft {
 
 std::string SideDecision::describe() const {
-  char b[200];
-  const int n = for_right + for_left;
+  char b[640];
+  const int n = for_right + for_left, nb = bones_for_right + bones_for_left;
+  char doubt[256], bones[256];
+  if (n == 0) std::snprintf(doubt, sizeof doubt, "the labeller fits right and left alike");
+  else std::snprintf(doubt, sizeof doubt, "the labeller: %d of %d stretches of a second that tell fit right better, p = %.2g", for_right, n, p);
+  if (nb == 0) std::snprintf(bones, sizeof bones, "the bones keep their lengths alike");
+  else if (bones_spread > 0)
+    std::snprintf(bones, sizeof bones, "the bones keep their lengths better as right in %d of %d, p = %.2g, varying by %.1f %% as %s%s", bones_for_right, nb, bones_p,
+                  100 * bones_spread, bones_for_right > bones_for_left ? "right" : "left", bones_disagree ? ": against the labeller, the hand frame may be off, see fingertrack calibrate" : "");
+  else std::snprintf(bones, sizeof bones, "the bones keep their lengths better as right in %d of %d, p = %.2g", bones_for_right, nb, bones_p);
   if (decided())
-    std::snprintf(b, sizeof b, "%s (%d of %d stretches of a second that tell fit it better, p = %.1g; %zu frames)", side_name(*side).data(),
-                  side == Side::Right ? for_right : for_left, n, p, frames);
-  else if (n == 0) std::snprintf(b, sizeof b, "not decided: the %zu frames fit right and left alike", frames);
-  else std::snprintf(b, sizeof b, "not decided: right fits better in %d stretches, left in %d (p = %.2g, %zu frames)", for_right, for_left, p, frames);
+    std::snprintf(b, sizeof b, "%s (%s; %s; %zu frames)", side_name(*side).data(), doubt, bones, frames);
+  else
+    std::snprintf(b, sizeof b, "not decided: %s; %s; %zu frames", doubt, bones, frames);
   return b;
 }
 
@@ -57,31 +65,77 @@ double signed_rank_p(const std::vector<double>& values) {
   return std::min(1.0, 2 * std::min(lo, hi) / all);
 }
 
+namespace {
+
+// One test over the stretches' differences (positive: right fits better).
+struct Tally {
+  std::vector<double> told;
+  int for_right = 0, for_left = 0;
+  void add(double m, double min_difference) {
+    if (!(std::abs(m) >= min_difference)) return;
+    told.push_back(m);
+    ++(m > 0 ? for_right : for_left);
+  }
+  double p() const { return signed_rank_p(told); }
+  std::optional<Side> side(double max_p) const {
+    if (told.empty() || p() >= max_p) return std::nullopt;
+    return std::accumulate(told.begin(), told.end(), 0.0) > 0 ? Side::Right : Side::Left;
+  }
+};
+
+// Per stretch and bone (three per finger, the last to the measured tip), the sums for the
+// spread of the log of its length over the stretch's frames.
+struct BoneSums {
+  std::array<double, 15> s{}, ss{};
+  std::array<int, 15> n{};
+};
+
+}  // namespace
+
 SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, size_t n, const std::function<FrameInput(size_t)>& frame,
-                         size_t stretch_frames, double max_p, double min_nats) {
+                         size_t stretch_frames, double max_p, double min_nats, double min_bone_spread, double max_bone_spread) {
   SideDecision d;
   const double cap = LabelModel{}.max_cost;
+  const size_t len = std::max<size_t>(stretch_frames, 5);
+  const size_t stretches = n / len;
   std::array<std::vector<double>, 2> doubt;
+  std::array<std::vector<BoneSums>, 2> bones;
   std::vector<uint8_t> labelled(n, 1);
   FrameOutput out;
   for (int side = 0; side < 2; ++side) {
     TrackerConfig c = cfg;
     c.side = side == 1 ? Side::Left : Side::Right;
+    c.smoothing = false;  // the bones' spread is the pose network's, not a filter's
     Tracker tr(bundle, c);
     doubt[side].resize(n);
+    bones[side].resize(stretches);
     for (size_t i = 0; i < n; ++i) {
-      tr.process_labels(frame(i), out);  // confidences and flags: no pose needed
+      const FrameInput in = frame(i);
+      tr.process(in, out);
       double w = 0;
       for (int f = 0; f < 5; ++f)
         if (out.marker_of_finger[f] >= 0) w = std::max(w, std::min(cap, -std::log(std::max(1e-6, static_cast<double>(out.confidence[f])))));
       doubt[side][i] = w;
       if (out.flags & kFlagNotInitialised) labelled[i] = 0;
+      // A held pose (out of range) would look perfectly rigid: only the frames the network made.
+      if (i / len >= stretches || (out.flags & (kFlagNotInitialised | kFlagOutOfRange))) continue;
+      BoneSums& b = bones[side][i / len];
+      for (int f = 0; f < 5; ++f) {
+        if (out.marker_of_finger[f] < 0) continue;
+        for (int k = 0; k < 3; ++k) {
+          const double l = (out.joints[joint_index(f, k + 1)] - out.joints[joint_index(f, k)]).norm();
+          if (!(l > 1e-4)) continue;
+          const double v = std::log(l);
+          b.s[3 * f + k] += v, b.ss[3 * f + k] += v * v, ++b.n[3 * f + k];
+        }
+      }
     }
   }
-  std::vector<double> stretches;
-  const size_t len = std::max<size_t>(stretch_frames, 5);
+  Tally by_doubt, by_bones;
+  std::array<std::vector<double>, 2> spreads;  // per stretch with enough bones, per side
   double sum = 0;
-  for (size_t a = 0; a + len <= n; a += len) {
+  for (size_t st = 0; st < stretches; ++st) {
+    const size_t a = st * len;
     double m = 0;
     size_t k = 0;
     for (size_t i = a; i < a + len; ++i)
@@ -89,14 +143,45 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
     d.frames += k;
     sum += m;
     if (k < len / 2) continue;  // a stretch mostly without a hand says nothing
-    m /= static_cast<double>(k);
-    if (std::abs(m) < min_nats) continue;
-    stretches.push_back(m);
-    ++(m > 0 ? d.for_right : d.for_left);
+    by_doubt.add(m / static_cast<double>(k), min_nats);
+    // The mean spread of the bones that both sides saw in most of the stretch's frames.
+    double spread[2] = {0, 0};
+    int used = 0;
+    for (int j = 0; j < 15; ++j) {
+      const auto &r = bones[0][st], &l = bones[1][st];
+      if (r.n[j] < static_cast<int>(len / 2) || l.n[j] < static_cast<int>(len / 2)) continue;
+      for (int side = 0; side < 2; ++side) {
+        const BoneSums& b = bones[side][st];
+        const double mean = b.s[j] / b.n[j];
+        spread[side] += std::sqrt(std::max(0.0, b.ss[j] / b.n[j] - mean * mean));
+      }
+      ++used;
+    }
+    if (used >= 6) {
+      by_bones.add((spread[1] - spread[0]) / used, min_bone_spread);
+      for (int side = 0; side < 2; ++side) spreads[side].push_back(spread[side] / used);
+    }
   }
   d.mean_nats = d.frames ? sum / static_cast<double>(d.frames) : 0;
-  d.p = signed_rank_p(stretches);
-  if (!stretches.empty() && d.p < max_p) d.side = std::accumulate(stretches.begin(), stretches.end(), 0.0) > 0 ? Side::Right : Side::Left;
+  d.for_right = by_doubt.for_right, d.for_left = by_doubt.for_left, d.p = by_doubt.p();
+  d.bones_for_right = by_bones.for_right, d.bones_for_left = by_bones.for_left, d.bones_p = by_bones.p();
+  const auto by_labeller = by_doubt.side(max_p), by_bone = by_bones.side(max_p);
+  if (by_bone) {
+    auto& v = spreads[*by_bone == Side::Right ? 0 : 1];
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    d.bones_spread = v[v.size() / 2];
+  }
+  if (by_labeller) {
+    // The labeller's test, decisive, decides (as it did alone). Bones that are decisive against
+    // it say that the pose does not hold together as either hand: a hand frame that is off.
+    d.side = by_labeller;
+    d.bones_disagree = by_bone && *by_bone != *by_labeller;
+  } else if (by_bone && d.bones_spread <= max_bone_spread) {
+    // The labeller cannot tell, the bones can, and the hand they prefer holds together; not
+    // when the labeller leans the other way.
+    const auto leaning = by_doubt.side(0.05);
+    if (!leaning || *leaning == *by_bone) d.side = by_bone;
+  }
   return d;
 }
 

@@ -6,6 +6,9 @@
 #include <cmath>
 
 #include "fingertrack/io/bundle.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/runtime/side.h"
+#include "test_util.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/runtime/solve.h"
 #include "fingertrack/core/topology.h"
@@ -151,6 +154,58 @@ TEST(SolveTake, SideFromTheFingertipsAndWhatTheWrongSideCosts) {
   good.tracker.side = Side::Left;
   const auto w = solve(s, wrong), g = solve(s, good);
   EXPECT_LT(double(w.right) / w.observations, double(g.right) / g.observations - 0.02);
+}
+
+// The bones alone (the labeller's test made unable to tell) find the side of either hand.
+TEST(SolveTake, SideFromTheBonesAloneWhenTheLabellerCannotTell) {
+  for (const Hand hand : {Hand::Left, Hand::Right}) {
+    const auto& t = take(hand).capture.take;
+    std::optional<TakeCloud> cloud;
+    const auto d = decide_side(
+        model(), TrackerConfig{}, t.frames,
+        [&](size_t f) {
+          if (f == 0) cloud.emplace(t, t.rigid_bodies[0]);
+          return cloud->at(f);
+        },
+        static_cast<size_t>(t.rate), 0.005, /*min_nats=*/1e9);
+    EXPECT_EQ(d.for_right + d.for_left, 0);
+    EXPECT_EQ(d.side, hand == Hand::Left ? Side::Left : Side::Right) << d.describe();
+    EXPECT_GT(d.bones_for_right + d.bones_for_left, 8) << d.describe();
+    EXPECT_LT(d.bones_spread, 0.035);
+  }
+}
+
+// The real Qualisys capture, labels stripped. In its rigid body's own frame (27 degrees off the
+// hand frame) the labeller decides, right, and the bones, loose either way, point the other way:
+// the decision says the frame may be off. In the frame `adapt` fitted to it (stored beside the
+// tests) the labeller is sure of both sides, and the bones decide, right.
+TEST(SolveTake, SideOfTheRealCaptureByTheLabellerOrByTheBones) {
+  FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
+  ReadOptions ro;
+  ro.rigid_body_name = "Hand";
+  Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"), ro);
+  for (auto& m : t.markers)
+    if (const auto j = joint_from_label(m.name); j && joint_level(*j) == kTipLevel) m.labelled = false;
+  const auto& body = t.rigid_bodies[t.rigid_body_index("Hand")];
+  TrackerConfig cfg;
+  cfg.scale = take_scale(five_tip_frames(t, body, cfg.hand_T_body.inverse()));
+  const auto own = detect_take_side(t, body, model(), cfg);
+  EXPECT_EQ(own.side, Side::Right) << own.describe();
+  EXPECT_GT(own.for_right, 50);
+  EXPECT_TRUE(own.bones_disagree) << own.describe();
+  EXPECT_GT(own.bones_spread, 0.035);
+  EXPECT_NE(own.describe().find("the hand frame may be off"), std::string::npos);
+
+  const auto cal = read_calibration(std::string(FT_SOURCE_DIR) + "/tests/data/qualisys_adapted_calibration.json");
+  cfg.hand_T_body = cal.hand_T_body;
+  cfg.scale = cal.scale;
+  const auto fitted = detect_take_side(t, body, model(), cfg);
+  EXPECT_EQ(fitted.for_right + fitted.for_left, 0) << fitted.describe();
+  EXPECT_EQ(fitted.side, Side::Right) << fitted.describe();
+  EXPECT_FALSE(fitted.bones_disagree);
+  EXPECT_GT(fitted.bones_for_right, 30) << fitted.describe();
+  EXPECT_EQ(fitted.bones_for_left, 0) << fitted.describe();
+  EXPECT_LT(fitted.bones_spread, 0.035);
 }
 
 TEST(SolveTake, ScaleFromTheTakesFiveCandidateFrames) {

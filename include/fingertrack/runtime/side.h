@@ -1,11 +1,21 @@
 // Which hand a take shows, from the fingertips alone. The tracker runs through the take twice,
-// as a right hand and as a left one (mirrored z -> -z into the right hand the model knows);
-// per frame, the doubt is how unsure the labeller is of the least sure finger the tracker
-// labelled (-log p, capped as in label_filter.h). A hand taken for the wrong side still fits
-// on the whole, but its labeller keeps doubting some finger the tracks say it is; the right
-// side rarely does. The per-frame differences are averaged over stretches of about a second
-// (poses change on that scale, frames within one do not) and the stretches that tell go into
-// an exact Wilcoxon signed-rank test: decided only when it is decisive, never a guess.
+// as a right hand and as a left one (mirrored z -> -z into the right hand the model knows), and
+// two tests compare the passes over stretches of about a second (poses change on that scale,
+// frames within one do not):
+// - the labeller's doubt: per frame, how unsure the labeller is of the least sure finger the
+//   tracker labelled (-log p, capped as in label_filter.h). A hand taken for the wrong side
+//   still fits on the whole, but its labeller keeps doubting some finger the tracks say it is.
+// - the bones: bones keep their lengths, so over a stretch the hand the pose network makes of
+//   the right side keeps its 15 bone lengths (the last of each finger to its measured tip)
+//   steadier than the wrong side's. The labeller alone can be sure of both sides when a pose
+//   lies outside what it was trained on (the real Qualisys capture in the frame `adapt` fitted:
+//   a thumb curled under the palm, mirrored, reads as a little finger curled there too); the
+//   pose it implies cannot keep its bones (docs/real-hands.md).
+// The stretches that tell go into an exact Wilcoxon signed-rank test per cue. The labeller's,
+// when decisive, decides (on the real capture in the rigid body's own frame, 27 degrees off the
+// hand frame, the bones of both sides are loose and their test points to the wrong side); the
+// bones decide only when the labeller cannot, their side's hand holds together (median spread
+// at most max_bone_spread) and the labeller does not lean the other way. Never a guess.
 #pragma once
 #include <functional>
 #include <string>
@@ -17,22 +27,29 @@ namespace ft {
 
 struct SideDecision {
   std::optional<Side> side;  ///< nullopt when not decided
-  int for_right = 0;       ///< stretches that fit a right hand better
+  int for_right = 0;       ///< stretches whose labeller doubt fits a right hand better
   int for_left = 0;        ///< and a left hand
   double p = 1;            ///< two-sided signed-rank test over those stretches
+  int bones_for_right = 0; ///< stretches whose bone lengths are steadier as a right hand
+  int bones_for_left = 0;  ///< and as a left hand
+  double bones_p = 1;      ///< the same test over those
+  double bones_spread = 0; ///< when the bone test is decisive: the median spread of its side's bones (sd of log length)
+  bool bones_disagree = false;  ///< decided by the labeller with the bone test decisive for the other side
   double mean_nats = 0;    ///< mean difference per frame (left's doubt minus right's)
   size_t frames = 0;       ///< frames the tracker labelled
   bool decided() const { return side.has_value(); }
-  /// "right (21 of 22 stretches that tell fit it better, p = 4e-06; 7200 frames)" or why not decided.
+  /// "right (the labeller: 21 of 22 stretches ... p = 4e-06; the bones ...; 7200 frames)" or why not decided.
   std::string describe() const;
 };
 
 /// Decides from n frames (frame(i) gives frame i, in order, each exactly once per pass; it is
 /// called twice per frame). cfg: the tracker's configuration but for the side; stretch_frames:
-/// frames per stretch (about a second's worth); a stretch tells when its mean differs by
-/// min_nats or more; decided when p < max_p.
+/// frames per stretch (about a second's worth); a stretch tells the labeller test when its mean
+/// doubt differs by min_nats or more, the bone test when the mean spread of log bone length
+/// differs by min_bone_spread (0.005: half a per cent) or more; a test decides when p < max_p.
 SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, size_t n, const std::function<FrameInput(size_t)>& frame,
-                         size_t stretch_frames, double max_p = 0.005, double min_nats = 0.05);
+                         size_t stretch_frames, double max_p = 0.005, double min_nats = 0.05, double min_bone_spread = 0.005,
+                         double max_bone_spread = 0.035);
 
 /// Two-sided p of the exact Wilcoxon signed-rank test of values (zeros left out), ties by mid-ranks.
 double signed_rank_p(const std::vector<double>& values);
