@@ -163,6 +163,7 @@ add_library(ft_live
   src/live/natnet_net.cpp
   src/live/osc.cpp
   src/live/web.cpp
+  src/live/adapt_switch.cpp
   src/live/service.cpp)
 target_include_directories(ft_live PUBLIC include PRIVATE src)
 target_link_libraries(ft_live PUBLIC ft_live_proto ft_runtime ft_io PRIVATE Boost::boost Threads::Threads PkgConfig::LIBLO nlohmann_json::nlohmann_json)

@@ -60,10 +60,11 @@ ft_expect(c_api "all checks passed" $<TARGET_FILE:test_c_api> ${PROJECT_SOURCE_D
 add_test(NAME runtime.no_torch COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:fingertrack_c> -P ${CMAKE_CURRENT_SOURCE_DIR}/runtime/no_torch.cmake)
 ft_expect(example_track_c "Pinky_Tip" $<TARGET_FILE:example_track_c> ${PROJECT_SOURCE_DIR}/models/default)
 
-ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp live/test_sequencer.cpp live/test_hostile_net.cpp)
+ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp live/test_sequencer.cpp live/test_hostile_net.cpp live/test_adapt_switch.cpp)
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ft_expect(live.cli "3 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
+ft_expect(live.serve_adapt "3 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/serve_adapt.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/serve-adapt)
 set_tests_properties(live.cli PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 # The browser hand in headless Chromium (playwright-core from web/node_modules; scripts/build-web).

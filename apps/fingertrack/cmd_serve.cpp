@@ -1,5 +1,16 @@
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -21,7 +32,8 @@ struct ServeArgs {
   double scale = 0, duration = 0, rate = 0, warm_period = 100, wake_ahead = live::natnet::ClientConfig{}.wake_ahead_us;
   bool smooth = false, quiet = false, realtime = false, spin = false;
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
-  double label_lag_ms = 0;
+  double label_lag_ms = 0, adapt_after = 0;
+  std::string adapt_dir, adapt_args;
   int cpu = -1, osc_every = 1;
   size_t osc_max_bytes = 1472;
 };
@@ -30,6 +42,74 @@ std::vector<std::string> split(const std::string& s) {
   std::stringstream in(s);
   for (std::string x; std::getline(in, x, ',');)
     if (!x.empty()) out.push_back(x);
+  return out;
+}
+
+// The binary that runs, to start `fingertrack adapt` with the same build.
+std::string self_exe() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("fingertrack") : p.string();
+}
+
+std::string last_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  return last;
+}
+
+// Runs args as a process of its own (stdin /dev/null, stdout and stderr to log_path, at nice 10
+// so that the frame thread keeps its core); throws when it cannot start, fails or is cancelled.
+void run_process(const std::vector<std::string>& args, const std::string& log_path, const std::function<bool()>& cancelled) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  // serve's threads may block signals: the child starts with none blocked and the default handlers.
+  posix_spawnattr_t at;
+  posix_spawnattr_init(&at);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  sigaddset(&defaults, SIGPIPE);
+  posix_spawnattr_setsigmask(&at, &none);
+  posix_spawnattr_setsigdefault(&at, &defaults);
+  posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  std::vector<char*> argv;
+  for (const auto& x : args) argv.push_back(const_cast<char*>(x.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, args[0].c_str(), &fa, &at, argv.data(), ::environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&at);
+  if (rc != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(rc));
+  setpriority(PRIO_PROCESS, static_cast<id_t>(pid), 10);
+  int status = 0;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, WNOHANG);
+    if (w == pid) break;
+    if (w < 0 && errno != EINTR) throw std::runtime_error(std::string("waiting for adapt: ") + std::strerror(errno));
+    if (cancelled()) {
+      kill(pid, SIGTERM);
+      waitpid(pid, &status, 0);
+      throw std::runtime_error("cancelled: serve stops");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(std::string("adapt ") + (WIFEXITED(status) ? "exited with " + std::to_string(WEXITSTATUS(status)) : "was killed by signal " + std::to_string(WTERMSIG(status))) +
+                             ": " + last_line(log_path) + " (all of it in " + log_path + ")");
+}
+
+std::vector<std::string> split_words(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string x; in >> x;) out.push_back(x);
   return out;
 }
 }  // namespace
@@ -84,6 +164,12 @@ void add_serve(CLI::App& app, Runner& run) {
       ->check(CLI::Range(0.0, 100000.0));
   c->add_option("--warm-period", a->warm_period, "with --spin or --wake-ahead: every this many microseconds while polling between frames, run the networks on the last frame and send its bundle to a loopback socket of our own, to keep them in the caches (0: off)")
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--adapt-after", a->adapt_after,
+                "record each hand's first S seconds (from its first frame with the rigid body), run 'fingertrack adapt' on them in the background "
+                "and move the hand to the adapted model between two frames (docs/adapt.md); the recording and the model stay in --adapt-dir")
+      ->check(CLI::Range(5.0, 600.0));
+  c->add_option("--adapt-dir", a->adapt_dir, "with --adapt-after: a new directory for the recorded takes, the adapted models and adapt's logs (default: serve-adapt-DATE-TIME)");
+  c->add_option("--adapt-args", a->adapt_args, "with --adapt-after: more options for 'fingertrack adapt', e.g. \"--budget-seconds 60\"");
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
     run = [a]() {
@@ -126,6 +212,35 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.tracker.oe_min_cutoff = a->smooth_min_cutoff;
       cfg.tracker.oe_beta = a->smooth_beta;
       cfg.label_lag_s = a->label_lag_ms / 1000;
+      if (a->adapt_after > 0) {
+        if (a->adapt_dir.empty()) {
+          char stamp[32];
+          const std::time_t now = std::time(nullptr);
+          std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
+          a->adapt_dir = std::string("serve-adapt-") + stamp;
+        }
+        // Nothing recorded before is overwritten.
+        if (std::filesystem::exists(a->adapt_dir) && !std::filesystem::is_empty(a->adapt_dir))
+          throw std::invalid_argument("--adapt-dir " + a->adapt_dir + ": exists and is not empty; name a new directory (nothing in it is overwritten)");
+        std::filesystem::create_directories(a->adapt_dir);
+        const std::string calibration = find_calibration(dir, a->calibration).path;
+        cfg.adapt.after_s = a->adapt_after;
+        cfg.adapt.run = [a, dir, calibration](const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,
+                                              const std::function<bool()>& cancelled) {
+          const std::string hd = a->adapt_dir + "/" + std::to_string(hand + 1) + "-" + std::string(side_name(side));
+          std::filesystem::create_directories(hd);
+          const std::string path = hd + "/take.csv";  // Motive CSV: the rigid body as its poses (C3D would need its markers)
+          write_take(path, take);
+          std::vector<std::string> args{self_exe(), "adapt", path, "-o", hd + "/model", "--side", std::string(side_name(side)), "--model", dir};
+          if (!calibration.empty()) args.insert(args.end(), {"--calibration", calibration});
+          for (auto& w : split_words(a->adapt_args)) args.push_back(w);
+          std::string cmd;
+          for (size_t i = 1; i < args.size(); ++i) cmd += (i > 1 ? " " : "") + args[i];
+          log("adapt: recorded " + path + "; running fingertrack " + cmd + " (its output in " + hd + "/adapt.log)");
+          run_process(args, hd + "/adapt.log", cancelled);
+          return hd + "/model";
+        };
+      }
       cfg.osc = a->osc;
       cfg.osc_frame = live::parse_osc_frame(a->osc_frame);
       cfg.osc_every = a->osc_every;

@@ -5,12 +5,14 @@
 
 #include <sys/resource.h>
 
+#include "fingertrack/live/adapt_switch.h"
 #include "fingertrack/runtime/lagged_tracker.h"
 
 #include <array>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -117,6 +119,7 @@ struct Service::Impl {
   std::atomic<bool> stopping{false};
   live::natnet::Clock::time_point started = live::natnet::Clock::now(), window_start = started;
   std::atomic<bool> from_replay{false};  // read by the frame thread outside the lock
+  std::unique_ptr<AdaptSwitch> adapt;    // serve --adapt-after
 
   mutable std::mutex mu;  // guards what follows
   LatencyHistogram all, window, network;
@@ -162,6 +165,12 @@ struct Service::Impl {
       HandState hs;
       hs.side = h.side;
       hands.push_back(hs);
+    }
+    if (cfg.adapt.after_s > 0) {
+      if (cfg.label_lag_s > 0) throw std::invalid_argument("serve: --adapt-after and --label-lag together are not supported: choose one");
+      std::vector<Side> sides;
+      for (const auto& h : cfg.hands) sides.push_back(h.side);
+      adapt = std::make_unique<AdaptSwitch>(cfg.adapt, sides, cfg.tracker);
     }
     body_id.assign(cfg.hands.size(), -1);
     markers.reserve(3 * kMaxMarkers);
@@ -237,6 +246,7 @@ struct Service::Impl {
       const FrameInput in{f.timestamp, h.body_valid, h.world_T_body, markers.data(), static_cast<int>(markers.size() / 3)};
       if (lagged.empty()) {
         trackers[k].process(in, h.out);
+        if (adapt) adapt->on_frame(k, in, f.frame_number, trackers[k], h.out);
       } else {
         // The frame given out is the one the lag ago, with its rigid body, number and time.
         due = lagged[k].process(in, f.frame_number, h.out);
@@ -416,6 +426,7 @@ struct Service::Impl {
       j["web"] = {{"requests", ws.requests},           {"connections", ws.connections},          {"refused_connections", ws.refused_connections},
                   {"refused_requests", ws.refused_requests}, {"refused_origins", ws.refused_origins}, {"oversized_messages", ws.oversized_messages}};
     }
+    if (adapt) j["adapt"] = nlohmann::json::parse(adapt->status_json());
     j["rss_mb"] = resident_mb();
     const auto si = client.server_info();
     if (const auto ts = client.thread_setup(); !ts.empty()) j["thread"] = ts;
@@ -465,6 +476,7 @@ void Service::start() {
         if (m.osc) m.osc->warm();
       };
     m.client.start([&m](const live::natnet::Frame& f, live::natnet::Clock::time_point t) { m.on_frame(f, t); }, std::move(warm));
+    if (m.adapt) m.adapt->start();
     {
       // Frames already flow: the frame thread reads this under the lock (ThreadSanitizer).
       const bool replay = m.client.server_info().app_name == "fingertrack replay";
@@ -483,6 +495,7 @@ void Service::stop() {
   auto& m = *impl_;
   m.stopping = true;
   m.client.stop();  // the frame thread has ended: what it kept aside goes in now
+  if (m.adapt) m.adapt->stop();  // a running adaptation is cancelled
   {
     std::lock_guard lk(m.mu);
     m.flush_pending();
@@ -532,6 +545,7 @@ std::string Service::status_line() {
                   static_cast<unsigned long long>(cs.frames), static_cast<unsigned long long>(m.frames_out),
                   static_cast<unsigned long long>(cs.missing_frames + cs.stale_frames), win > 0 ? m.window_frames / win : 0.0,
                   m.window.percentile(0.5), m.window.percentile(0.99), m.window.max_us(), conf.c_str(), resident_mb());
+    if (m.adapt) std::snprintf(line + std::strlen(line), sizeof line - std::strlen(line), " | %s", m.adapt->status_line().c_str());
     m.window.clear();
     m.window_frames = 0;
     m.window_start = live::natnet::Clock::now();

@@ -3,6 +3,7 @@
 #pragma once
 #include <array>
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -37,6 +38,21 @@ struct HandSetup {
   std::string rigid_body;      ///< name or numeric id; empty: the i-th rigid body of the stream
 };
 
+/// serve --adapt-after: each hand's first seconds, recorded live, go to `fingertrack adapt`
+/// (which the CLI runs as a process of its own: no LibTorch here), and the hand's tracker moves
+/// to the adapted model between two frames, after running beside the old one for warm_s.
+struct AdaptSetup {
+  double after_s = 0;  ///< > 0: record this many seconds of each hand, from its first frame with the rigid body
+  double warm_s = 0.5; ///< the adapted tracker runs beside the old one this long before it takes over
+  /// Adapts one hand on its recorded take (the fingertips the live tracker was sure of,
+  /// labelled <Finger>_Tip, and the rigid body "Hand"); returns the adapted model's directory,
+  /// throws with the reason. Called on a thread of its own, one hand after another; log takes
+  /// lines for the terminal; cancelled() turns true when the service stops.
+  std::function<std::string(const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,
+                            const std::function<bool()>& cancelled)>
+      run;
+};
+
 struct ServiceConfig {
   bool use_natnet = true;  ///< false: only the web server (viewing a solved take)
   live::natnet::ClientConfig natnet;
@@ -56,6 +72,7 @@ struct ServiceConfig {
   double web_rate = 60;  ///< frames per second pushed to browsers
   std::string solved_json;  ///< a solved take for the viewer's scrubber (see solved_take_json)
   std::vector<std::string> allow_origins;  ///< origins besides the server's own whose pages may open the WebSocket
+  AdaptSetup adapt;  ///< serve --adapt-after (off unless adapt.after_s > 0)
 };
 
 /// Counters and figures of a running service; status_json() renders them.
