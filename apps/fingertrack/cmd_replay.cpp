@@ -12,7 +12,7 @@ struct ReplayArgs {
   std::vector<std::string> takes;
   double rate = 0, duration = 0;
   bool loop = false, unicast = false;
-  std::string version = "4.1", bind = "127.0.0.1", group = live::natnet::kMulticastGroup;
+  std::string version = "4.1", bind = "127.0.0.1", group = live::natnet::kMulticastGroup, app_name = "fingertrack replay";
   uint16_t command_port = live::natnet::kCommandPort, data_port = live::natnet::kDataPort;
 };
 }  // namespace
@@ -33,6 +33,8 @@ void add_replay(CLI::App& app, Runner& run) {
   c->add_option("--data-port", a->data_port, "data port (Motive: 1511)");
   c->add_flag("--unicast", a->unicast, "send frames to each connected client instead of the multicast group (Motive's 'Unicast' setting)");
   c->add_option("--duration", a->duration, "stop after this many seconds");
+  c->add_option("--app-name", a->app_name, "the name the server info gives (default 'fingertrack replay'; e.g. Motive, or hostile text to test a client)")
+      ->check([](const std::string& n) { return n.size() < 256 ? std::string() : std::string("at most 255 bytes"); });
   c->callback([a, &run]() {
     run = [a]() {
       live::natnet::ServerConfig sc;
@@ -44,6 +46,7 @@ void add_replay(CLI::App& app, Runner& run) {
       sc.version = live::natnet::Version::parse(a->version);
       sc.rate = a->rate;
       sc.loop = a->loop;
+      sc.app_name = a->app_name;
       std::vector<Take> takes;
       for (const auto& t : a->takes) takes.push_back(read_take(t));
       auto stream = std::make_shared<const live::natnet::TakeStream>(std::move(takes));

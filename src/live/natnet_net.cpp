@@ -665,6 +665,7 @@ struct ReplayServer::Impl {
 
   ServerInfo info() const {
     ServerInfo s;
+    s.app_name = cfg.app_name;
     s.natnet = version;
     s.data_port = cfg.data_port;
     s.multicast = cfg.multicast;

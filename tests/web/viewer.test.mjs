@@ -32,7 +32,7 @@ const url = await new Promise((resolve, reject) => {
   serve.on('exit', (c) => reject(new Error(`serve exited (${c}): ${out}`)));
 });
 
-let browser;
+let browser, replay, second;
 try {
   browser = await chromium.launch({
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
@@ -123,11 +123,39 @@ try {
   await page.evaluate(() => { const p = document.getElementById('pos'); p.value = '5'; p.dispatchEvent(new Event('input')); });
   const when = await page.textContent('#when');
   check('scrubber moves back in time', /^frame \d+/.test(when), when);
+
+  // A NatNet server on the lab network names itself: the status panel shows the name as text,
+  // it never runs as the page's HTML (a replay standing in for it, named with markup).
+  const hostile = '<img src=x onerror="window.__xss=1">Motive';
+  const np = 25620, hp = 25622;
+  replay = spawn(bin, ['replay', takes[0], '--loop', '--app-name', hostile, '--command-port', String(np), '--data-port', String(np + 1), '--duration', '60'],
+    { stdio: ['ignore', 'pipe', 'inherit'] });
+  await new Promise((resolve, reject) => {
+    let r = '';
+    const t = setTimeout(() => reject(new Error('replay did not start: ' + r)), 30000);
+    replay.stdout.on('data', (d) => { r += d; if (r.includes('replay: ')) { clearTimeout(t); resolve(); } });
+  });
+  second = spawn(bin, ['serve', '--natnet', '127.0.0.1', '--command-port', String(np), '--data-port', String(np + 1), '--http', String(hp), '--duration', '60', '--quiet'],
+    { stdio: ['ignore', 'pipe', 'inherit'] });
+  const url2 = await new Promise((resolve, reject) => {
+    let o = '';
+    const t = setTimeout(() => reject(new Error('the second serve did not start: ' + o)), 30000);
+    second.stdout.on('data', (d) => { o += d; const m = o.match(/browser hand at (http:\/\/\S+)/); if (m) { clearTimeout(t); resolve(m[1]); } });
+  });
+  const page2 = await browser.newPage();
+  await page2.goto(url2);
+  await page2.waitForFunction(() => window.__ft && window.__ft.status && window.__ft.status.server, null, { timeout: 30000 });
+  await page2.waitForTimeout(300);
+  const h = await page2.evaluate(() => ({ xss: window.__xss, imgs: document.querySelectorAll('#stats img').length,
+    text: document.getElementById('stats').textContent, app: window.__ft.status.server.app }));
+  check('a server name with markup is shown as text, never run', h.xss === undefined && h.imgs === 0 && h.text.includes('<img src=x'), JSON.stringify(h));
 } catch (e) {
   check('viewer ran', false, String(e));
 } finally {
   if (browser) await browser.close();
   serve.kill('SIGINT');
+  if (second) second.kill('SIGINT');
+  if (replay) replay.kill('SIGINT');
 }
 const failed = results.filter((x) => !x).length;
 console.log(`${results.length - failed} passed, ${failed} failed`);

@@ -141,6 +141,8 @@ function show(frame) {
 }
 
 // ---- panel -----------------------------------------------------------------------------------
+// Text from the server (paths, messages) into HTML as text.
+const escapeHtml = (t) => String(t).replace(/[&<>"']/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' })[c]);
 const fmt = (x, d = 0) => (x === undefined || x === null ? '–' : Number(x).toFixed(d));
 function renderStatus() {
   const s = state.status;
@@ -149,9 +151,17 @@ function renderStatus() {
     ['dropped', s ? s.dropped : '–'],
     ['rate', s ? `${fmt(s.rate_hz)} Hz` : '–'],
     ['latency p50 / p99', s ? `${fmt(s.latency_us.p50)} / ${fmt(s.latency_us.p99)} µs` : '–'],
-    ['server', s ? `${s.server.app} (NatNet ${s.server.natnet}, ${s.server.transport})` : '–'],
+    ['server', s ? `${escapeHtml(s.server.app)} (NatNet ${escapeHtml(s.server.natnet)}, ${escapeHtml(s.server.transport)})` : '–'],  // the app name is the NatNet server's, any text
     ['frames shown', state.frames],
   ];
+  // serve --adapt-after: where the adaptation to the wearer stands.
+  if (s && s.adapt) {
+    const a = s.adapt;
+    const what = a.state === 'recording' ? `recording ${a.recorded_s.map((x) => fmt(x, 1)).join(', ')} of ${fmt(a.after_s)} s`
+      : a.state === 'switched' ? `on the adapted model since frame ${a.switched_at_frame.join(', ')}`
+      : a.state === 'failed' ? `failed: ${escapeHtml(a.error || '')}` : a.state;
+    rows.push(['adapt', what]);
+  }
   document.getElementById('stats').innerHTML = rows.map(([k, v]) => `<tr><td>${k}</td><td class="v">${v}</td></tr>`).join('');
 }
 function renderHands(frame) {

@@ -149,6 +149,7 @@ struct ServerConfig {
   double rate = 0;        ///< frames per second; 0: the take's
   bool loop = false;
   double unicast_timeout_s = 10;
+  std::string app_name = "fingertrack replay";  ///< what the server info says it is (at most 255 bytes)
 };
 
 struct ServerStats {
