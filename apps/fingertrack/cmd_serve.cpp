@@ -219,6 +219,7 @@ void add_serve(CLI::App& app, Runner& run) {
           std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
           a->adapt_dir = std::string("serve-adapt-") + stamp;
         }
+        if (a->label_lag_ms > 0) throw std::invalid_argument("serve: --adapt-after and --label-lag together are not supported: choose one");
         // Nothing recorded before is overwritten.
         if (std::filesystem::exists(a->adapt_dir) && !std::filesystem::is_empty(a->adapt_dir))
           throw std::invalid_argument("--adapt-dir " + a->adapt_dir + ": exists and is not empty; name a new directory (nothing in it is overwritten)");

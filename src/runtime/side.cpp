@@ -83,14 +83,46 @@ struct Tally {
   }
 };
 
-// Per stretch and bone (three per finger, the last to the measured tip), the sums for the
-// spread of the log of its length over the stretch's frames.
-struct BoneSums {
-  std::array<double, 15> s{}, ss{};
-  std::array<int, 15> n{};
-};
-
 }  // namespace
+
+BoneSpread::BoneSpread(size_t stretch_frames) : len_(std::max<size_t>(stretch_frames, 1)) {}
+
+void BoneSpread::add(const FrameOutput& out) {
+  if (!(out.flags & (kFlagNotInitialised | kFlagOutOfRange)))
+    for (int f = 0; f < 5; ++f) {
+      if (out.marker_of_finger[f] < 0) continue;
+      for (int k = 0; k < 3; ++k) {
+        const double l = (out.joints[joint_index(f, k + 1)] - out.joints[joint_index(f, k)]).norm();
+        if (!(l > 1e-4)) continue;
+        const double v = std::log(l);
+        const int j = 3 * f + k;
+        s_[j] += v, ss_[j] += v * v, ++n_[j];
+      }
+    }
+  if (++in_stretch_ < len_) return;
+  std::array<double, 15> sd;
+  for (int j = 0; j < 15; ++j) {
+    const double mean = n_[j] ? s_[j] / n_[j] : 0;
+    sd[j] = 2 * n_[j] >= static_cast<int>(len_) ? std::sqrt(std::max(0.0, ss_[j] / n_[j] - mean * mean)) : kNaN;
+  }
+  done_.push_back(sd);
+  s_ = {}, ss_ = {}, n_ = {}, in_stretch_ = 0;
+}
+
+double BoneSpread::median(size_t* count) const {
+  std::vector<double> m;
+  for (const auto& sd : done_) {
+    double sum = 0;
+    int used = 0;
+    for (double x : sd)
+      if (std::isfinite(x)) sum += x, ++used;
+    if (used >= 6) m.push_back(sum / used);
+  }
+  if (count) *count = m.size();
+  if (m.empty()) return kNaN;
+  std::nth_element(m.begin(), m.begin() + static_cast<long>(m.size() / 2), m.end());
+  return m[m.size() / 2];
+}
 
 SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, size_t n, const std::function<FrameInput(size_t)>& frame,
                          size_t stretch_frames, double max_p, double min_nats, double min_bone_spread, double max_bone_spread) {
@@ -99,7 +131,7 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
   const size_t len = std::max<size_t>(stretch_frames, 5);
   const size_t stretches = n / len;
   std::array<std::vector<double>, 2> doubt;
-  std::array<std::vector<BoneSums>, 2> bones;
+  std::vector<BoneSpread> bones(2, BoneSpread(len));
   std::vector<uint8_t> labelled(n, 1);
   FrameOutput out;
   for (int side = 0; side < 2; ++side) {
@@ -108,7 +140,6 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
     c.smoothing = false;  // the bones' spread is the pose network's, not a filter's
     Tracker tr(bundle, c);
     doubt[side].resize(n);
-    bones[side].resize(stretches);
     for (size_t i = 0; i < n; ++i) {
       const FrameInput in = frame(i);
       tr.process(in, out);
@@ -117,18 +148,8 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
         if (out.marker_of_finger[f] >= 0) w = std::max(w, std::min(cap, -std::log(std::max(1e-6, static_cast<double>(out.confidence[f])))));
       doubt[side][i] = w;
       if (out.flags & kFlagNotInitialised) labelled[i] = 0;
-      // A held pose (out of range) would look perfectly rigid: only the frames the network made.
-      if (i / len >= stretches || (out.flags & (kFlagNotInitialised | kFlagOutOfRange))) continue;
-      BoneSums& b = bones[side][i / len];
-      for (int f = 0; f < 5; ++f) {
-        if (out.marker_of_finger[f] < 0) continue;
-        for (int k = 0; k < 3; ++k) {
-          const double l = (out.joints[joint_index(f, k + 1)] - out.joints[joint_index(f, k)]).norm();
-          if (!(l > 1e-4)) continue;
-          const double v = std::log(l);
-          b.s[3 * f + k] += v, b.ss[3 * f + k] += v * v, ++b.n[3 * f + k];
-        }
-      }
+      // (A held pose, out of range, would look perfectly rigid: BoneSpread takes only the frames the network made.)
+      bones[side].add(out);
     }
   }
   Tally by_doubt, by_bones;
@@ -148,14 +169,9 @@ SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, si
     double spread[2] = {0, 0};
     int used = 0;
     for (int j = 0; j < 15; ++j) {
-      const auto &r = bones[0][st], &l = bones[1][st];
-      if (r.n[j] < static_cast<int>(len / 2) || l.n[j] < static_cast<int>(len / 2)) continue;
-      for (int side = 0; side < 2; ++side) {
-        const BoneSums& b = bones[side][st];
-        const double mean = b.s[j] / b.n[j];
-        spread[side] += std::sqrt(std::max(0.0, b.ss[j] / b.n[j] - mean * mean));
-      }
-      ++used;
+      const double r = bones[0].spread(st, j), l = bones[1].spread(st, j);
+      if (!std::isfinite(r) || !std::isfinite(l)) continue;
+      spread[0] += r, spread[1] += l, ++used;
     }
     if (used >= 6) {
       by_bones.add((spread[1] - spread[0]) / used, min_bone_spread);

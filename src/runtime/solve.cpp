@@ -109,6 +109,7 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
   }
   Tracker tracker(model, cfg);
   TakeCloud cloud(in, body);
+  BoneSpread bones(static_cast<size_t>(std::max(1.0, std::round(in.rate))));
   for (size_t f = 0; f < in.frames; ++f) {
     step(opt.online && !lagged ? "tracking" : "second pass", f);
     const FrameInput fi = cloud.at(f);
@@ -122,8 +123,10 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     }
     sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     for (int b = 0; b < kTrackerFlags; ++b) sum.flag_count[b] += (fo.flags >> b) & 1;
+    bones.add(fo);
     sink(SolvedFrame{f, fi, fo, cloud.tracks()});
   }
+  sum.bone_spread = bones.median(&sum.bone_stretches);
   return sum;
 }
 

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # serve --adapt-after end to end: a replayed take, the first 5 s recorded, `fingertrack adapt`
-# run as a process of its own (with a small budget), the hand moved to the adapted model while
+# run as a process of its own (with a small budget; 3 s alone, up to 20 s on a loaded machine, hence 45 s), the hand moved to the adapted model while
 # every frame goes out. Usage: serve_adapt.sh FINGERTRACK WORKDIR
 set -euo pipefail
 BIN=$1; DIR=$2
 rm -rf "$DIR"; mkdir -p "$DIR"; cd "$DIR"
 fail() { echo "FAILED: $*"; exit 1; }
 "$BIN" synth --layout live5 --seconds 20 --seed 41 --side right -o t.c3d >/dev/null
-"$BIN" serve --replay t.c3d --command-port 25611 --data-port 25612 --http off --quiet --duration 25 --report report.json \
+"$BIN" serve --replay t.c3d --command-port 25681 --data-port 25682 --http off --quiet --duration 45 --report report.json \
   --adapt-after 5 --adapt-dir ad --adapt-args "--budget-seconds 2 --hands 1 --simulate-takes 2 --simulate-seconds 10" > serve.txt 2> serve.err
 cat serve.err
 grep -q '"state":"switched"' report.json || fail "not switched: $(cat report.json)"
@@ -25,12 +25,12 @@ grep -q "the take's fingertip labels" ad/1-right/adapt.log || fail "adapt did no
 echo "adapted and switched: $in frames in, $out out"
 
 # Nothing is overwritten, and what cannot be done says so.
-if "$BIN" serve --replay t.c3d --command-port 25613 --data-port 25614 --http off --duration 1 --adapt-after 5 --adapt-dir ad > again.txt 2>&1; then fail "serve reused a non-empty --adapt-dir"; fi
+if "$BIN" serve --replay t.c3d --command-port 25683 --data-port 25684 --http off --duration 1 --adapt-after 5 --adapt-dir ad > again.txt 2>&1; then fail "serve reused a non-empty --adapt-dir"; fi
 grep -q "adapt-dir ad: exists and is not empty" again.txt || fail "unclear error: $(cat again.txt)"
-if "$BIN" serve --replay t.c3d --command-port 25615 --data-port 25616 --http off --duration 1 --adapt-after 5 --adapt-dir ad2 --label-lag 100 > lag.txt 2>&1; then fail "serve took --adapt-after with --label-lag"; fi
+if "$BIN" serve --replay t.c3d --command-port 25685 --data-port 25686 --http off --duration 1 --adapt-after 5 --adapt-dir ad2 --label-lag 100 > lag.txt 2>&1; then fail "serve took --adapt-after with --label-lag"; fi
 grep -q "adapt-after and --label-lag together are not supported" lag.txt || fail "unclear error: $(cat lag.txt)"
 # A failing adaptation leaves the hand on its model and says why.
-"$BIN" serve --replay t.c3d --command-port 25617 --data-port 25618 --http off --quiet --duration 9 --report fail.json \
+"$BIN" serve --replay t.c3d --command-port 25687 --data-port 25688 --http off --quiet --duration 20 --report fail.json \
   --adapt-after 5 --adapt-dir ad3 --adapt-args "--budget-seconds -1" > fail.txt 2> fail.err
 grep -q '"state":"failed"' fail.json || fail "not failed: $(cat fail.json)"
 grep -q "adapt exited with" fail.err || fail "no reason: $(cat fail.err)"

@@ -156,6 +156,22 @@ TEST(SolveTake, SideFromTheFingertipsAndWhatTheWrongSideCosts) {
   EXPECT_LT(double(w.right) / w.observations, double(g.right) / g.observations - 0.02);
 }
 
+// The solved hands of simulated takes hold together (the summary's bone spread); the same take
+// solved as the other side does not hold together as well.
+TEST(SolveTake, ASimulatedHandHoldsTogether) {
+  for (const Hand hand : {Hand::Left, Hand::Right}) {
+    const auto& t = take(hand).capture.take;
+    SolveOptions opt;
+    opt.tracker.side = hand == Hand::Left ? Side::Left : Side::Right;
+    const auto good = solve_take(t, t.rigid_bodies[0], shared_model(), opt, [](const SolvedFrame&) {});
+    EXPECT_EQ(good.bone_stretches, 24u);
+    EXPECT_LT(good.bone_spread, kBonesHoldTogether);
+    opt.tracker.side = hand == Hand::Left ? Side::Right : Side::Left;
+    const auto wrong = solve_take(t, t.rigid_bodies[0], shared_model(), opt, [](const SolvedFrame&) {});
+    EXPECT_GT(wrong.bone_spread, good.bone_spread);
+  }
+}
+
 // The bones alone (the labeller's test made unable to tell) find the side of either hand.
 TEST(SolveTake, SideFromTheBonesAloneWhenTheLabellerCannotTell) {
   for (const Hand hand : {Hand::Left, Hand::Right}) {
@@ -195,6 +211,13 @@ TEST(SolveTake, SideOfTheRealCaptureByTheLabellerOrByTheBones) {
   EXPECT_TRUE(own.bones_disagree) << own.describe();
   EXPECT_GT(own.bones_spread, 0.035);
   EXPECT_NE(own.describe().find("the hand frame may be off"), std::string::npos);
+  // Solved in that frame, the hand does not hold together.
+  SolveOptions so;
+  so.tracker = cfg;
+  so.tracker.side = Side::Right;
+  const auto solved_own = solve_take(t, body, shared_model(), so, [](const SolvedFrame&) {});
+  EXPECT_EQ(solved_own.bone_stretches, 60u);
+  EXPECT_GT(solved_own.bone_spread, kBonesHoldTogether);
 
   const auto cal = read_calibration(std::string(FT_SOURCE_DIR) + "/tests/data/qualisys_adapted_calibration.json");
   cfg.hand_T_body = cal.hand_T_body;
@@ -206,6 +229,11 @@ TEST(SolveTake, SideOfTheRealCaptureByTheLabellerOrByTheBones) {
   EXPECT_GT(fitted.bones_for_right, 30) << fitted.describe();
   EXPECT_EQ(fitted.bones_for_left, 0) << fitted.describe();
   EXPECT_LT(fitted.bones_spread, 0.035);
+  so.tracker = cfg;
+  so.tracker.side = Side::Right;
+  const auto solved_fitted = solve_take(t, body, shared_model(), so, [](const SolvedFrame&) {});
+  EXPECT_LT(solved_fitted.bone_spread, kBonesHoldTogether);
+  EXPECT_LT(solved_fitted.bone_spread, solved_own.bone_spread / 2);
 }
 
 TEST(SolveTake, ScaleFromTheTakesFiveCandidateFrames) {

@@ -17,7 +17,9 @@
 // bones decide only when the labeller cannot, their side's hand holds together (median spread
 // at most max_bone_spread) and the labeller does not lean the other way. Never a guess.
 #pragma once
+#include <array>
 #include <functional>
+#include <vector>
 #include <string>
 
 #include "fingertrack/io/bundle.h"
@@ -42,6 +44,36 @@ struct SideDecision {
   std::string describe() const;
 };
 
+/// A hand whose bones vary by more than this (BoneSpread::median) does not hold together: on
+/// simulated takes 1.1-2.4 %, on the real Qualisys capture 2.1 % in the hand frame adapt fitted
+/// and 5.4 % in its rigid body's own frame, 27 degrees off (docs/real-hands.md).
+inline constexpr double kBonesHoldTogether = 0.035;
+
+/// The spread of the 15 bone lengths (three per finger, the last to the measured tip) of the
+/// hands a tracker makes, over stretches of frames: bones keep their lengths, so a hand the pose
+/// network cannot hold together (the wrong side, a hand frame far off) shows as spread.
+class BoneSpread {
+ public:
+  explicit BoneSpread(size_t stretch_frames);
+  /// The next frame's output, frames in order. Frames the network did not make (out of range,
+  /// not initialised) and fingers without a measured tip add nothing.
+  void add(const FrameOutput& out);
+  /// Completed stretches.
+  size_t stretches() const { return done_.size(); }
+  /// The sd of the log of bone j's length (0..14, finger-major) over stretch k's frames; NaN
+  /// where the bone was seen in fewer than half of them.
+  double spread(size_t k, int j) const { return done_[k][static_cast<size_t>(j)]; }
+  /// The median over the completed stretches that saw 6 bones or more of their mean spread
+  /// (0.021: lengths vary by 2.1 %); NaN when there is none. n, if given: how many there were.
+  double median(size_t* n = nullptr) const;
+
+ private:
+  size_t len_, in_stretch_ = 0;
+  std::array<double, 15> s_{}, ss_{};
+  std::array<int, 15> n_{};
+  std::vector<std::array<double, 15>> done_;  // one per stretch (120 B a second of take)
+};
+
 /// Decides from n frames (frame(i) gives frame i, in order, each exactly once per pass; it is
 /// called twice per frame). cfg: the tracker's configuration but for the side; stretch_frames:
 /// frames per stretch (about a second's worth); a stretch tells the labeller test when its mean
@@ -49,7 +81,7 @@ struct SideDecision {
 /// differs by min_bone_spread (0.005: half a per cent) or more; a test decides when p < max_p.
 SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, size_t n, const std::function<FrameInput(size_t)>& frame,
                          size_t stretch_frames, double max_p = 0.005, double min_nats = 0.05, double min_bone_spread = 0.005,
-                         double max_bone_spread = 0.035);
+                         double max_bone_spread = kBonesHoldTogether);
 
 /// Two-sided p of the exact Wilcoxon signed-rank test of values (zeros left out), ties by mid-ranks.
 double signed_rank_p(const std::vector<double>& values);

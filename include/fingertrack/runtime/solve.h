@@ -5,6 +5,7 @@
 // caller gets every solved frame, in order, and writes or scores it as it likes: nothing of
 // the take is copied.
 #pragma once
+#include <limits>
 #include <array>
 #include <functional>
 #include <span>
@@ -65,6 +66,10 @@ struct SolveSummary {
   size_t frames = 0;
   double tracker_s = 0;  ///< time in the tracker, both passes (s)
   std::array<size_t, kTrackerFlags> flag_count{};  ///< frames with each flag bit
+  /// How much the solved hand's bone lengths vary (side.h's BoneSpread over stretches of a
+  /// second: the median, 0.021 = 2.1 %) and over how many stretches; NaN when none.
+  double bone_spread = std::numeric_limits<double>::quiet_NaN();
+  size_t bone_stretches = 0;
 };
 
 /// Solves every frame of the take in order on the model (shared by both passes' trackers),
