@@ -72,7 +72,8 @@ add_test(NAME web.synth_take COMMAND ${FT_BIN} synth --layout live5 --seconds 20
 set_tests_properties(web.synth_take PROPERTIES FIXTURES_SETUP web_take)
 ft_expect(web.viewer " passed, 0 failed" node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer.test.mjs ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/web-take.c3d
           ${CMAKE_CURRENT_BINARY_DIR}/viewer.png 25600 25601)
-set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT ${FT_CLI_TIMEOUT})
+# Headless Chromium renders WebGL in software: a screenshot takes up to 20 s on 2 busy cores.
+set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT 300)
 
 # Labelling by reference on the real Qualisys capture with its labels stripped.
 if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)

@@ -7,6 +7,7 @@
 
 #include "fingertrack/live/adapt_switch.h"
 #include "fingertrack/runtime/lagged_tracker.h"
+#include "fingertrack/runtime/side.h"
 
 #include <array>
 #include <cmath>
@@ -120,11 +121,17 @@ struct Service::Impl {
   live::natnet::Clock::time_point started = live::natnet::Clock::now(), window_start = started;
   std::atomic<bool> from_replay{false};  // read by the frame thread outside the lock
   std::unique_ptr<AdaptSwitch> adapt;    // serve --adapt-after
+  // How well each hand holds together (side.h): the frame thread's, and its latest median.
+  std::vector<LiveBoneSpread> bones;
+  std::vector<double> bones_now;
+  std::vector<int> bones_n;  // stretches behind bones_now
 
   mutable std::mutex mu;  // guards what follows
   LatencyHistogram all, window, network;
   uint64_t frames_out = 0, window_frames = 0;
   std::vector<HandState> snap_hands;
+  std::vector<double> snap_bones;
+  std::vector<int> snap_bones_n;
   std::vector<float> snap_markers;
   int32_t snap_frame = 0;
   double snap_time = 0;
@@ -173,6 +180,11 @@ struct Service::Impl {
       adapt = std::make_unique<AdaptSwitch>(cfg.adapt, sides, cfg.tracker);
     }
     body_id.assign(cfg.hands.size(), -1);
+    bones.resize(cfg.hands.size());
+    bones_now.assign(cfg.hands.size(), kNaN);
+    bones_n.assign(cfg.hands.size(), 0);
+    snap_bones = bones_now;
+    snap_bones_n = bones_n;
     markers.reserve(3 * kMaxMarkers);
     snap_markers.reserve(3 * kMaxMarkers);
     snap_hands = hands;
@@ -259,6 +271,8 @@ struct Service::Impl {
       }
     }
     if (!due) return;  // still filling the lag
+    for (size_t k = 0; k < hands.size(); ++k)
+      if (bones[k].add(hands[k].out, out_time)) bones_now[k] = bones[k].median(&bones_n[k]);  // once a second
     if (osc) osc->send(out_frame, out_time, hands);
     const auto sent = live::natnet::Clock::now();
     const double us = std::chrono::duration<double, std::micro>(sent - received).count();
@@ -280,6 +294,8 @@ struct Service::Impl {
       snap_hands[k].world_T_body = hands[k].world_T_body;
       snap_hands[k].out = hands[k].out;
     }
+    std::copy(bones_now.begin(), bones_now.end(), snap_bones.begin());
+    std::copy(bones_n.begin(), bones_n.end(), snap_bones_n.begin());
     if (web) {
       if (lagged.empty()) snap_markers.assign(markers.begin(), markers.end());
       else snap_markers.assign(lagged[0].lagged_markers(), lagged[0].lagged_markers() + 3 * lagged[0].lagged_marker_count());
@@ -406,7 +422,13 @@ struct Service::Impl {
     auto ha = nlohmann::json::array();
     for (size_t k = 0; k < hands.size(); ++k) {
       const auto& h = snap_hands[k];
-      ha.push_back({{"side", side_name(cfg.hands[k].side)}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}});
+      nlohmann::json o = {{"side", side_name(cfg.hands[k].side)}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}};
+      // The median over the last 30 s of how much the bone lengths vary (side.h); a hand that
+      // does not hold together over 10 s or more says the hand frame is probably off (the mounting).
+      o["bones_percent"] = std::isfinite(snap_bones[k]) ? nlohmann::json(std::round(1000 * snap_bones[k]) / 10) : nlohmann::json(nullptr);
+      o["bones_seconds"] = snap_bones_n[k];  // stretches of a second behind it (at most 30)
+      o["bones_hold_together"] = !(snap_bones_n[k] >= 10 && snap_bones[k] > kBonesHoldTogether);  // a few seconds say little
+      ha.push_back(o);
     }
     j["hands"] = ha;
     if (osc)
@@ -529,16 +551,19 @@ ServiceStatus Service::status() const {
 std::string Service::status_line() {
   auto& m = *impl_;
   const auto cs = m.client.stats();
-  char line[512];
+  char line[768];
   std::string conf;
   {
     std::lock_guard lk(m.mu);
     const double win = std::chrono::duration<double>(live::natnet::Clock::now() - m.window_start).count();
     for (size_t k = 0; k < m.hands.size(); ++k) {
       const auto& h = m.snap_hands[k];
-      char b[96];
-      std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s", side_name(m.cfg.hands[k].side).data(), h.out.confidence[0], h.out.confidence[1],
-                    h.out.confidence[2], h.out.confidence[3], h.out.confidence[4], h.out.flags & kFlagBodyLost ? " body lost" : "");
+      char b[160];
+      char bn[48] = "";
+      if (std::isfinite(m.snap_bones[k]))
+        std::snprintf(bn, sizeof bn, " bones %.1f %%%s", 100 * m.snap_bones[k], m.snap_bones_n[k] >= 10 && m.snap_bones[k] > kBonesHoldTogether ? " (mounting?)" : "");
+      std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s%s", side_name(m.cfg.hands[k].side).data(), h.out.confidence[0], h.out.confidence[1],
+                    h.out.confidence[2], h.out.confidence[3], h.out.confidence[4], bn, h.out.flags & kFlagBodyLost ? " body lost" : "");
       conf += b;
     }
     std::snprintf(line, sizeof line, "frames in %llu out %llu dropped %llu | %.0f Hz | latency p50 %.0f us p99 %.0f us max %.0f us%s | rss %.1f MB",

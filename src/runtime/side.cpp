@@ -85,43 +85,83 @@ struct Tally {
 
 }  // namespace
 
+void BoneStretch::add(const FrameOutput& out) noexcept {
+  ++frames;
+  if (out.flags & (kFlagNotInitialised | kFlagOutOfRange)) return;  // a held pose would look perfectly rigid
+  for (int f = 0; f < 5; ++f) {
+    if (out.marker_of_finger[f] < 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const double l = (out.joints[joint_index(f, k + 1)] - out.joints[joint_index(f, k)]).norm();
+      if (!(l > 1e-4)) continue;
+      const double v = std::log(l);
+      const int j = 3 * f + k;
+      s[j] += v, ss[j] += v * v, ++n[j];
+    }
+  }
+}
+
+std::array<double, 15> BoneStretch::spreads() const noexcept {
+  std::array<double, 15> sd;
+  for (int j = 0; j < 15; ++j) {
+    const double m = n[j] ? s[j] / n[j] : 0;
+    sd[j] = n[j] > 0 && 2 * static_cast<size_t>(n[j]) >= frames ? std::sqrt(std::max(0.0, ss[j] / n[j] - m * m)) : kNaN;
+  }
+  return sd;
+}
+
+double BoneStretch::mean(const std::array<double, 15>& sd) noexcept {
+  double sum = 0;
+  int used = 0;
+  for (double x : sd)
+    if (std::isfinite(x)) sum += x, ++used;
+  return used >= 6 ? sum / used : kNaN;
+}
+
 BoneSpread::BoneSpread(size_t stretch_frames) : len_(std::max<size_t>(stretch_frames, 1)) {}
 
 void BoneSpread::add(const FrameOutput& out) {
-  if (!(out.flags & (kFlagNotInitialised | kFlagOutOfRange)))
-    for (int f = 0; f < 5; ++f) {
-      if (out.marker_of_finger[f] < 0) continue;
-      for (int k = 0; k < 3; ++k) {
-        const double l = (out.joints[joint_index(f, k + 1)] - out.joints[joint_index(f, k)]).norm();
-        if (!(l > 1e-4)) continue;
-        const double v = std::log(l);
-        const int j = 3 * f + k;
-        s_[j] += v, ss_[j] += v * v, ++n_[j];
-      }
-    }
-  if (++in_stretch_ < len_) return;
-  std::array<double, 15> sd;
-  for (int j = 0; j < 15; ++j) {
-    const double mean = n_[j] ? s_[j] / n_[j] : 0;
-    sd[j] = 2 * n_[j] >= static_cast<int>(len_) ? std::sqrt(std::max(0.0, ss_[j] / n_[j] - mean * mean)) : kNaN;
-  }
-  done_.push_back(sd);
-  s_ = {}, ss_ = {}, n_ = {}, in_stretch_ = 0;
+  cur_.add(out);
+  if (cur_.frames < len_) return;
+  done_.push_back(cur_.spreads());
+  cur_ = {};
 }
 
 double BoneSpread::median(size_t* count) const {
   std::vector<double> m;
-  for (const auto& sd : done_) {
-    double sum = 0;
-    int used = 0;
-    for (double x : sd)
-      if (std::isfinite(x)) sum += x, ++used;
-    if (used >= 6) m.push_back(sum / used);
-  }
+  for (const auto& sd : done_)
+    if (const double x = BoneStretch::mean(sd); std::isfinite(x)) m.push_back(x);
   if (count) *count = m.size();
   if (m.empty()) return kNaN;
   std::nth_element(m.begin(), m.begin() + static_cast<long>(m.size() / 2), m.end());
   return m[m.size() / 2];
+}
+
+bool LiveBoneSpread::add(const FrameOutput& out, double time) noexcept {
+  // A jump of the stream's clock (a pause, a take looping) starts the stretch afresh.
+  const double dt = time - last_;
+  last_ = time;
+  if (!(std::isfinite(dt) && dt > 0 && dt < 0.5)) {
+    cur_ = {};
+    start_ = time;
+  }
+  cur_.add(out);
+  if (!(time - start_ >= 1.0)) return false;
+  if (const double x = BoneStretch::mean(cur_.spreads()); std::isfinite(x)) {
+    ring_[static_cast<size_t>(next_)] = x;
+    next_ = (next_ + 1) % kKeep;
+    count_ = std::min(count_ + 1, kKeep);
+  }
+  cur_ = {};
+  start_ = time;
+  return true;
+}
+
+double LiveBoneSpread::median(int* n) const noexcept {
+  if (n) *n = count_;
+  if (count_ == 0) return kNaN;
+  std::array<double, kKeep> v = ring_;
+  std::nth_element(v.begin(), v.begin() + count_ / 2, v.begin() + count_);
+  return v[static_cast<size_t>(count_ / 2)];
 }
 
 SideDecision decide_side(const ModelBundle& bundle, const TrackerConfig& cfg, size_t n, const std::function<FrameInput(size_t)>& frame,

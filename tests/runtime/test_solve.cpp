@@ -172,6 +172,38 @@ TEST(SolveTake, ASimulatedHandHoldsTogether) {
   }
 }
 
+// The live figure (serve's status): stretches of a second of the stream's time, the last 30
+// kept, no allocation; on a steady stream it agrees with the take's.
+TEST(SolveTake, LiveBoneSpreadFollowsTheTakes) {
+  const auto& t = take(Hand::Right).capture.take;
+  TrackerConfig cfg;
+  cfg.side = Side::Right;
+  Tracker tr(model(), cfg);
+  TakeCloud cloud(t, t.rigid_bodies[0]);
+  LiveBoneSpread live;
+  BoneSpread whole(static_cast<size_t>(t.rate));
+  EXPECT_TRUE(std::isnan(live.median()));
+  FrameOutput o;
+  int completed = 0;
+  for (size_t f = 0; f < t.frames; ++f) {
+    const FrameInput in = cloud.at(f);
+    tr.process(in, o);
+    whole.add(o);
+    completed += live.add(o, in.time);
+  }
+  int n = 0;
+  const double m = live.median(&n);
+  EXPECT_EQ(completed, 23);  // 24 s: the last second not complete (each stretch ends on the frame a second after its first)
+  EXPECT_EQ(n, 23);
+  EXPECT_NEAR(m, whole.median(), 0.1 * whole.median());
+  // More than 30 s: the last 30 stretches; a jump of the clock starts a stretch afresh.
+  for (int s = 0; s < 40; ++s)
+    for (int f = 0; f <= 240; ++f) live.add(o, 1000.0 + s * 10 + f / 240.0);  // each second 10 s after the last
+  live.median(&n);
+  EXPECT_EQ(n, LiveBoneSpread::kKeep);
+  EXPECT_NEAR(live.median(), 0.0, 1e-6);  // the same frame again and again: bones that never vary (to rounding)
+}
+
 // The bones alone (the labeller's test made unable to tell) find the side of either hand.
 TEST(SolveTake, SideFromTheBonesAloneWhenTheLabellerCannotTell) {
   for (const Hand hand : {Hand::Left, Hand::Right}) {

@@ -126,6 +126,7 @@ try {
 
   // A NatNet server on the lab network names itself: the status panel shows the name as text,
   // it never runs as the page's HTML (a replay standing in for it, named with markup).
+  await page.close();  // its WebGL view would keep the two cores busy
   const hostile = '<img src=x onerror="window.__xss=1">Motive';
   const np = 25620, hp = 25622;
   replay = spawn(bin, ['replay', takes[0], '--loop', '--app-name', hostile, '--command-port', String(np), '--data-port', String(np + 1), '--duration', '60'],

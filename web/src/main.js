@@ -154,6 +154,11 @@ function renderStatus() {
     ['server', s ? `${escapeHtml(s.server.app)} (NatNet ${escapeHtml(s.server.natnet)}, ${escapeHtml(s.server.transport)})` : '–'],  // the app name is the NatNet server's, any text
     ['frames shown', state.frames],
   ];
+  // How much each hand's bone lengths vary (the last 30 s): a hand frame far off shows as more.
+  if (s && s.hands && s.hands.some((h) => h.bones_percent !== undefined)) {
+    rows.push(['bone lengths vary', s.hands.map((h) => h.bones_percent === null || h.bones_percent === undefined ? `${h.side} –`
+      : `${h.side} ${fmt(h.bones_percent, 1)} %${h.bones_hold_together === false ? ' (mounting?)' : ''}`).join(', ')]);
+  }
   // serve --adapt-after: where the adaptation to the wearer stands.
   if (s && s.adapt) {
     const a = s.adapt;

@@ -19,6 +19,7 @@
 #pragma once
 #include <array>
 #include <functional>
+#include <limits>
 #include <vector>
 #include <string>
 
@@ -49,29 +50,58 @@ struct SideDecision {
 /// and 5.4 % in its rigid body's own frame, 27 degrees off (docs/real-hands.md).
 inline constexpr double kBonesHoldTogether = 0.035;
 
-/// The spread of the 15 bone lengths (three per finger, the last to the measured tip) of the
-/// hands a tracker makes, over stretches of frames: bones keep their lengths, so a hand the pose
-/// network cannot hold together (the wrong side, a hand frame far off) shows as spread.
+/// One stretch's sums for the spread of the 15 bone lengths (three per finger, the last to the
+/// measured tip) of the hands a tracker makes: fixed size, nothing allocated.
+struct BoneStretch {
+  std::array<double, 15> s{}, ss{};
+  std::array<int, 15> n{};
+  size_t frames = 0;
+  /// The next frame's output. Frames the network did not make (out of range, not initialised)
+  /// and fingers without a measured tip add nothing but the frame count.
+  void add(const FrameOutput& out) noexcept;
+  /// The sd of the log of each bone's length; NaN for a bone seen in fewer than half the frames.
+  std::array<double, 15> spreads() const noexcept;
+  /// The mean of the finite spreads when there are 6 or more; NaN otherwise.
+  static double mean(const std::array<double, 15>& spreads) noexcept;
+};
+
+/// The spread of the bone lengths over stretches of frames: bones keep their lengths, so a
+/// hand the pose network cannot hold together (the wrong side, a hand frame far off) shows as
+/// spread. For a take (solve, the side test): every stretch kept.
 class BoneSpread {
  public:
   explicit BoneSpread(size_t stretch_frames);
-  /// The next frame's output, frames in order. Frames the network did not make (out of range,
-  /// not initialised) and fingers without a measured tip add nothing.
+  /// The next frame's output, frames in order.
   void add(const FrameOutput& out);
   /// Completed stretches.
   size_t stretches() const { return done_.size(); }
-  /// The sd of the log of bone j's length (0..14, finger-major) over stretch k's frames; NaN
-  /// where the bone was seen in fewer than half of them.
+  /// Bone j's (0..14, finger-major) spread over stretch k (BoneStretch::spreads).
   double spread(size_t k, int j) const { return done_[k][static_cast<size_t>(j)]; }
   /// The median over the completed stretches that saw 6 bones or more of their mean spread
   /// (0.021: lengths vary by 2.1 %); NaN when there is none. n, if given: how many there were.
   double median(size_t* n = nullptr) const;
 
  private:
-  size_t len_, in_stretch_ = 0;
-  std::array<double, 15> s_{}, ss_{};
-  std::array<int, 15> n_{};
+  size_t len_;
+  BoneStretch cur_;
   std::vector<std::array<double, 15>> done_;  // one per stretch (120 B a second of take)
+};
+
+/// The same for a live stream (serve's frame thread): stretches of a second of the stream's
+/// own time, the last kKeep kept, nothing allocated.
+class LiveBoneSpread {
+ public:
+  static constexpr int kKeep = 30;
+  /// The frame's output at the stream's time (s); true when it completed a stretch.
+  bool add(const FrameOutput& out, double time) noexcept;
+  /// The median over the kept stretches' mean spread; NaN when there is none. n: how many.
+  double median(int* n = nullptr) const noexcept;
+
+ private:
+  BoneStretch cur_;
+  double start_ = std::numeric_limits<double>::quiet_NaN(), last_ = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, kKeep> ring_{};
+  int count_ = 0, next_ = 0;
 };
 
 /// Decides from n frames (frame(i) gives frame i, in order, each exactly once per pass; it is
