@@ -40,6 +40,7 @@ struct AdaptSwitch::Hand {
   std::atomic<Tracker*> incoming{nullptr};
   std::atomic<bool> swapped{false};
   std::atomic<int64_t> switched_frame{-1};
+  bool failed = false;         // the worker's: its adaptation failed, the hand keeps its model
   bool swapped_local = false;  // the frame thread's
   double warm_last = kNaN, warm_elapsed = 0;
   FrameOutput warm_out;
@@ -169,6 +170,7 @@ void AdaptSwitch::worker() {
   state_ = static_cast<int>(State::Adapting);
   for (size_t k = 0; k < hands_.size() && !stopping_; ++k) {
     Hand& h = *hands_[k];
+    state_ = static_cast<int>(State::Adapting);
     const std::string side(side_name(sides_[k]));
     char b[160];
     std::snprintf(b, sizeof b, "adapt: the %s hand recorded (%.1f s, %zu frames, %zu with all five fingertips sure); adapting", side.c_str(),
@@ -191,10 +193,11 @@ void AdaptSwitch::worker() {
       h.adapted = std::make_unique<Tracker>(TrackerModel::load(bundle), tc);
     } catch (const std::exception& e) {
       if (stopping_) return;
+      // This hand serves on with its model; the other hands are still adapted.
       set_message(std::string("adapt: the ") + side + " hand: " + e.what() + "; serving on with the model it had", true);
       std::fprintf(stderr, "serve: adapt: the %s hand: %s; serving on with the model it had\n", side.c_str(), e.what());
-      state_ = static_cast<int>(State::Failed);
-      return;
+      h.failed = true;
+      continue;
     }
     {
       std::lock_guard lk(mu_);
@@ -205,7 +208,8 @@ void AdaptSwitch::worker() {
     std::snprintf(b, sizeof b, "adapt: the %s hand's adapted model runs beside the old one for %.2f s, then takes over", side.c_str(), setup_.warm_s);
     log(b);
   }
-  while (!stopping_ && !all([](const Hand& h) { return h.swapped.load(std::memory_order_acquire); }))
+  if (stopping_) return;
+  while (!stopping_ && !all([](const Hand& h) { return h.failed || h.swapped.load(std::memory_order_acquire); }))
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::string done;
   for (size_t k = 0; k < hands_.size(); ++k) {
@@ -217,6 +221,10 @@ void AdaptSwitch::worker() {
     done += (done.empty() ? "" : ", ") + std::string(side_name(sides_[k])) + " at frame " + std::to_string(h.switched_frame.load()) + " (" + models_[k] + ")";
   }
   if (stopping_) return;
+  if (done.empty()) {
+    state_ = static_cast<int>(State::Failed);  // every hand failed: the message says why (the last)
+    return;
+  }
   state_ = static_cast<int>(State::Switched);
   log("adapt: switched to the adapted model: " + done);
 }

@@ -150,6 +150,43 @@ TEST(AdaptSwitch, AFailedAdaptationKeepsTheModelItHad) {
   EXPECT_EQ(sw.switched_at(0), -1);
 }
 
+// Two hands, the first one's adaptation fails: it keeps its model, the second is still adapted.
+TEST(AdaptSwitch, OneHandFailingDoesNotStopTheOther) {
+  const Take& t = take().capture.take;
+  TrackerConfig cfg;
+  cfg.side = Side::Left;
+  const auto bundle = read_bundle(kModel);
+  Tracker first(bundle, cfg), second(bundle, cfg);
+  const auto *first_model = first.model().get(), *second_model = second.model().get();
+  live::AdaptSetup setup;
+  setup.after_s = 1;
+  setup.warm_s = 0.1;
+  setup.run = [](const Take&, Side, size_t hand, const std::function<void(const std::string&)>&, const std::function<bool()>&) -> std::string {
+    if (hand == 0) throw std::runtime_error("adapt exited with 1: no hand");
+    return kModel;
+  };
+  AdaptSwitch sw(setup, {Side::Left, Side::Left}, cfg);
+  sw.start();
+  TakeCloud cloud(t, t.rigid_bodies[0]);
+  FrameOutput a, b;
+  for (size_t f = 0; f < t.frames; ++f) {
+    const FrameInput in = cloud.at(f);
+    first.process(in, a);
+    sw.on_frame(0, in, static_cast<int32_t>(f), first, a);
+    second.process(in, b);
+    sw.on_frame(1, in, static_cast<int32_t>(f), second, b);
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  for (int i = 0; i < 100 && sw.state() != AdaptSwitch::State::Switched; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  sw.stop();
+  EXPECT_EQ(sw.state(), AdaptSwitch::State::Switched) << sw.status_json();
+  EXPECT_EQ(first.model().get(), first_model);
+  EXPECT_NE(second.model().get(), second_model);
+  EXPECT_EQ(sw.switched_at(0), -1);
+  EXPECT_GT(sw.switched_at(1), 0);
+  EXPECT_NE(sw.status_json().find("adapt exited with 1: no hand"), std::string::npos) << sw.status_json();
+}
+
 TEST(AdaptSwitch, StopCancelsARunningAdaptation) {
   TrackerConfig cfg;
   Tracker tracker(read_bundle(kModel), cfg);

@@ -20,6 +20,8 @@ namespace ft::live {
 
 class AdaptSwitch {
  public:
+  /// Switched: every hand whose adaptation succeeded is on its adapted model (a hand whose
+  /// adaptation failed keeps its model, and status_json's error says why); Failed: none succeeded.
   enum class State : int { Recording, Adapting, Warming, Switched, Failed };
 
   /// sides: the hands in the service's order; tracker: their configuration but for the side
