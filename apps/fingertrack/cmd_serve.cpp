@@ -219,11 +219,9 @@ void add_serve(CLI::App& app, Runner& run) {
           std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", std::localtime(&now));
           a->adapt_dir = std::string("serve-adapt-") + stamp;
         }
-        if (a->label_lag_ms > 0) throw std::invalid_argument("serve: --adapt-after and --label-lag together are not supported: choose one");
-        // Nothing recorded before is overwritten.
+        // Nothing recorded before is overwritten; the directory is made when a take is recorded.
         if (std::filesystem::exists(a->adapt_dir) && !std::filesystem::is_empty(a->adapt_dir))
           throw std::invalid_argument("--adapt-dir " + a->adapt_dir + ": exists and is not empty; name a new directory (nothing in it is overwritten)");
-        std::filesystem::create_directories(a->adapt_dir);
         const std::string calibration = find_calibration(dir, a->calibration).path;
         cfg.adapt.after_s = a->adapt_after;
         cfg.adapt.run = [a, dir, calibration](const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,

@@ -291,7 +291,7 @@ void add_solve(CLI::App& app, Runner& run) {
                   lagged ? ("online, " + std::to_string(static_cast<int>(a->label_lag_ms)) + " ms lag").c_str() : a->online ? "online" : "whole-take");
       if (sum.bone_stretches)
         std::printf("bones: the solved hand's bone lengths vary by %.1f %% (median over %zu stretches of a second)%s\n", 100 * sum.bone_spread, sum.bone_stretches,
-                    sum.bone_spread > kBonesHoldTogether && sum.bone_stretches >= 10  // a few seconds say little (the tracker starting)
+                    !bones_hold_together(sum.bone_spread, sum.bone_stretches)
                         ? "; more than a hand that holds together: is the rigid body mounted as the hand frame assumes? (fingertrack calibrate, or adapt --fit-mounting)"
                         : "");
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());

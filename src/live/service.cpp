@@ -123,15 +123,17 @@ struct Service::Impl {
   std::unique_ptr<AdaptSwitch> adapt;    // serve --adapt-after
   // How well each hand holds together (side.h): the frame thread's, and its latest median.
   std::vector<LiveBoneSpread> bones;
-  std::vector<double> bones_now;
-  std::vector<int> bones_n;  // stretches behind bones_now
+  struct BoneFigure {
+    double spread = kNaN;
+    int seconds = 0;  // stretches behind it (at most 30)
+  };
+  std::vector<BoneFigure> bones_now;
 
   mutable std::mutex mu;  // guards what follows
   LatencyHistogram all, window, network;
   uint64_t frames_out = 0, window_frames = 0;
   std::vector<HandState> snap_hands;
-  std::vector<double> snap_bones;
-  std::vector<int> snap_bones_n;
+  std::vector<BoneFigure> snap_bones;
   std::vector<float> snap_markers;
   int32_t snap_frame = 0;
   double snap_time = 0;
@@ -181,10 +183,8 @@ struct Service::Impl {
     }
     body_id.assign(cfg.hands.size(), -1);
     bones.resize(cfg.hands.size());
-    bones_now.assign(cfg.hands.size(), kNaN);
-    bones_n.assign(cfg.hands.size(), 0);
+    bones_now.assign(cfg.hands.size(), BoneFigure{});
     snap_bones = bones_now;
-    snap_bones_n = bones_n;
     markers.reserve(3 * kMaxMarkers);
     snap_markers.reserve(3 * kMaxMarkers);
     snap_hands = hands;
@@ -272,7 +272,7 @@ struct Service::Impl {
     }
     if (!due) return;  // still filling the lag
     for (size_t k = 0; k < hands.size(); ++k)
-      if (bones[k].add(hands[k].out, out_time)) bones_now[k] = bones[k].median(&bones_n[k]);  // once a second
+      if (bones[k].add(hands[k].out, out_time)) bones_now[k].spread = bones[k].median(&bones_now[k].seconds);  // once a second
     if (osc) osc->send(out_frame, out_time, hands);
     const auto sent = live::natnet::Clock::now();
     const double us = std::chrono::duration<double, std::micro>(sent - received).count();
@@ -295,7 +295,6 @@ struct Service::Impl {
       snap_hands[k].out = hands[k].out;
     }
     std::copy(bones_now.begin(), bones_now.end(), snap_bones.begin());
-    std::copy(bones_n.begin(), bones_n.end(), snap_bones_n.begin());
     if (web) {
       if (lagged.empty()) snap_markers.assign(markers.begin(), markers.end());
       else snap_markers.assign(lagged[0].lagged_markers(), lagged[0].lagged_markers() + 3 * lagged[0].lagged_marker_count());
@@ -425,9 +424,10 @@ struct Service::Impl {
       nlohmann::json o = {{"side", side_name(cfg.hands[k].side)}, {"rigid_body", body_id[k]}, {"confidence", h.out.confidence}, {"flags", flags_json(h.out.flags)}};
       // The median over the last 30 s of how much the bone lengths vary (side.h); a hand that
       // does not hold together over 10 s or more says the hand frame is probably off (the mounting).
-      o["bones_percent"] = std::isfinite(snap_bones[k]) ? nlohmann::json(std::round(1000 * snap_bones[k]) / 10) : nlohmann::json(nullptr);
-      o["bones_seconds"] = snap_bones_n[k];  // stretches of a second behind it (at most 30)
-      o["bones_hold_together"] = !(snap_bones_n[k] >= 10 && snap_bones[k] > kBonesHoldTogether);  // a few seconds say little
+      const auto& bf = snap_bones[k];
+      o["bones_percent"] = std::isfinite(bf.spread) ? nlohmann::json(std::round(1000 * bf.spread) / 10) : nlohmann::json(nullptr);
+      o["bones_seconds"] = bf.seconds;
+      o["bones_hold_together"] = bones_hold_together(bf.spread, static_cast<size_t>(bf.seconds));
       ha.push_back(o);
     }
     j["hands"] = ha;
@@ -560,8 +560,8 @@ std::string Service::status_line() {
       const auto& h = m.snap_hands[k];
       char b[160];
       char bn[48] = "";
-      if (std::isfinite(m.snap_bones[k]))
-        std::snprintf(bn, sizeof bn, " bones %.1f %%%s", 100 * m.snap_bones[k], m.snap_bones_n[k] >= 10 && m.snap_bones[k] > kBonesHoldTogether ? " (mounting?)" : "");
+      if (const auto& bf = m.snap_bones[k]; std::isfinite(bf.spread))
+        std::snprintf(bn, sizeof bn, " bones %.1f %%%s", 100 * bf.spread, bones_hold_together(bf.spread, static_cast<size_t>(bf.seconds)) ? "" : " (mounting?)");
       std::snprintf(b, sizeof b, " | %s conf %.2f %.2f %.2f %.2f %.2f%s%s", side_name(m.cfg.hands[k].side).data(), h.out.confidence[0], h.out.confidence[1],
                     h.out.confidence[2], h.out.confidence[3], h.out.confidence[4], bn, h.out.flags & kFlagBodyLost ? " body lost" : "");
       conf += b;

@@ -219,7 +219,7 @@ TEST(SolveTake, SideFromTheBonesAloneWhenTheLabellerCannotTell) {
     EXPECT_EQ(d.for_right + d.for_left, 0);
     EXPECT_EQ(d.side, hand == Hand::Left ? Side::Left : Side::Right) << d.describe();
     EXPECT_GT(d.bones_for_right + d.bones_for_left, 8) << d.describe();
-    EXPECT_LT(d.bones_spread, 0.035);
+    EXPECT_LT(d.bones_spread, kBonesHoldTogether);
   }
 }
 
@@ -241,7 +241,7 @@ TEST(SolveTake, SideOfTheRealCaptureByTheLabellerOrByTheBones) {
   EXPECT_EQ(own.side, Side::Right) << own.describe();
   EXPECT_GT(own.for_right, 50);
   EXPECT_TRUE(own.bones_disagree) << own.describe();
-  EXPECT_GT(own.bones_spread, 0.035);
+  EXPECT_GT(own.bones_spread, kBonesHoldTogether);
   EXPECT_NE(own.describe().find("the hand frame may be off"), std::string::npos);
   // Solved in that frame, the hand does not hold together.
   SolveOptions so;
@@ -260,7 +260,7 @@ TEST(SolveTake, SideOfTheRealCaptureByTheLabellerOrByTheBones) {
   EXPECT_FALSE(fitted.bones_disagree);
   EXPECT_GT(fitted.bones_for_right, 30) << fitted.describe();
   EXPECT_EQ(fitted.bones_for_left, 0) << fitted.describe();
-  EXPECT_LT(fitted.bones_spread, 0.035);
+  EXPECT_LT(fitted.bones_spread, kBonesHoldTogether);
   so.tracker = cfg;
   so.tracker.side = Side::Right;
   const auto solved_fitted = solve_take(t, body, shared_model(), so, [](const SolvedFrame&) {});
