@@ -106,10 +106,41 @@ void run_process(const std::vector<std::string>& args, const std::string& log_pa
                              ": " + last_line(log_path) + " (all of it in " + log_path + ")");
 }
 
-std::vector<std::string> split_words(const std::string& s) {
+// Words of an option string as a POSIX shell splits them, without expanding anything: blanks
+// separate words, '...' keeps everything, "..." keeps everything but \" and \\, a backslash
+// outside quotes keeps the next character ("--hand 'my hand.json'" is two words).
+std::vector<std::string> split_words(const std::string& s, const std::string& option) {
   std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string x; in >> x;) out.push_back(x);
+  std::string w;
+  bool in_word = false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    if (c == ' ' || c == '\t' || c == '\n') {
+      if (in_word) out.push_back(std::move(w)), w.clear(), in_word = false;
+      continue;
+    }
+    in_word = true;
+    if (c == '\'') {
+      const size_t e = s.find('\'', i + 1);
+      if (e == std::string::npos) throw std::invalid_argument(option + ": the ' at character " + std::to_string(i + 1) + " is not closed");
+      w.append(s, i + 1, e - i - 1);
+      i = e;
+    } else if (c == '"') {
+      size_t j = i + 1;
+      for (; j < s.size() && s[j] != '"'; ++j) {
+        if (s[j] == '\\' && j + 1 < s.size() && (s[j + 1] == '"' || s[j + 1] == '\\')) ++j;
+        w += s[j];
+      }
+      if (j >= s.size()) throw std::invalid_argument(option + ": the \" at character " + std::to_string(i + 1) + " is not closed");
+      i = j;
+    } else if (c == '\\') {
+      if (i + 1 >= s.size()) throw std::invalid_argument(option + ": ends in a lone backslash");
+      w += s[++i];
+    } else {
+      w += c;
+    }
+  }
+  if (in_word) out.push_back(std::move(w));
   return out;
 }
 }  // namespace
@@ -169,7 +200,7 @@ void add_serve(CLI::App& app, Runner& run) {
                 "and move the hand to the adapted model between two frames (docs/adapt.md); the recording and the model stay in --adapt-dir")
       ->check(CLI::Range(5.0, 600.0));
   c->add_option("--adapt-dir", a->adapt_dir, "with --adapt-after: a new directory for the recorded takes, the adapted models and adapt's logs (default: serve-adapt-DATE-TIME)");
-  c->add_option("--adapt-args", a->adapt_args, "with --adapt-after: more options for 'fingertrack adapt', e.g. \"--budget-seconds 60\"");
+  c->add_option("--adapt-args", a->adapt_args, "with --adapt-after: more options for 'fingertrack adapt', e.g. \"--budget-seconds 60\" (split as a shell would, quotes kept together; nothing expanded)");
   c->add_flag("--quiet", a->quiet, "no status line every second");
   c->callback([a, &run]() {
     run = [a]() {
@@ -224,7 +255,8 @@ void add_serve(CLI::App& app, Runner& run) {
           throw std::invalid_argument("--adapt-dir " + a->adapt_dir + ": exists and is not empty; name a new directory (nothing in it is overwritten)");
         const std::string calibration = find_calibration(dir, a->calibration).path;
         cfg.adapt.after_s = a->adapt_after;
-        cfg.adapt.run = [a, dir, calibration](const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,
+        const std::vector<std::string> adapt_words = split_words(a->adapt_args, "--adapt-args");  // refused before serving
+        cfg.adapt.run = [a, dir, calibration, adapt_words](const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,
                                               const std::function<bool()>& cancelled) {
           const std::string hd = a->adapt_dir + "/" + std::to_string(hand + 1) + "-" + std::string(side_name(side));
           std::filesystem::create_directories(hd);
@@ -232,9 +264,14 @@ void add_serve(CLI::App& app, Runner& run) {
           write_take(path, take);
           std::vector<std::string> args{self_exe(), "adapt", path, "-o", hd + "/model", "--side", std::string(side_name(side)), "--model", dir};
           if (!calibration.empty()) args.insert(args.end(), {"--calibration", calibration});
-          for (auto& w : split_words(a->adapt_args)) args.push_back(w);
+          for (auto& w : adapt_words) args.push_back(w);
           std::string cmd;
-          for (size_t i = 1; i < args.size(); ++i) cmd += (i > 1 ? " " : "") + args[i];
+          for (size_t i = 1; i < args.size(); ++i) {  // as a shell would take it back
+            const bool plain = !args[i].empty() && args[i].find_first_of(" \t\n'\"\\$`") == std::string::npos;
+            std::string q = "'";
+            for (const char ch : args[i]) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+            cmd += (i > 1 ? " " : "") + (plain ? args[i] : q + "'");
+          }
           log("adapt: recorded " + path + "; running fingertrack " + cmd + " (its output in " + hd + "/adapt.log)");
           run_process(args, hd + "/adapt.log", cancelled);
           return hd + "/model";

@@ -8,7 +8,7 @@ rm -rf "$DIR"; mkdir -p "$DIR"; cd "$DIR"
 fail() { echo "FAILED: $*"; exit 1; }
 "$BIN" synth --layout live5 --seconds 20 --seed 41 --side right -o t.c3d >/dev/null
 "$BIN" serve --replay t.c3d --command-port 25681 --data-port 25682 --http off --quiet --duration 45 --report report.json \
-  --adapt-after 5 --adapt-dir ad --adapt-args "--budget-seconds 2 --hands 1 --simulate-takes 2 --simulate-seconds 10" > serve.txt 2> serve.err
+  --adapt-after 5 --adapt-dir ad --adapt-args "--budget-seconds 2 --hands 1 --simulate-takes '2' --simulate-seconds \"10\"" > serve.txt 2> serve.err
 cat serve.err
 grep -q '"state":"switched"' report.json || fail "not switched: $(cat report.json)"
 grep -q '"model":\["ad/1-right/model"\]' report.json || fail "no model in the report"
@@ -29,10 +29,16 @@ if "$BIN" serve --replay t.c3d --command-port 25683 --data-port 25684 --http off
 grep -q "adapt-dir ad: exists and is not empty" again.txt || fail "unclear error: $(cat again.txt)"
 if "$BIN" serve --replay t.c3d --command-port 25685 --data-port 25686 --http off --duration 1 --adapt-after 5 --adapt-dir ad2 --label-lag 100 > lag.txt 2>&1; then fail "serve took --adapt-after with --label-lag"; fi
 grep -q "adapt-after and --label-lag together are not supported" lag.txt || fail "unclear error: $(cat lag.txt)"
+# --adapt-args is split as a shell would (quotes kept together, the log quoting them back); an open quote is refused before serving.
+grep -q "\-\-simulate-takes 2 --simulate-seconds 10" serve.err || fail "quotes of --adapt-args not taken off: $(cat serve.err)"
+rc=0; "$BIN" serve --replay t.c3d --command-port 25683 --data-port 25684 --http off --duration 1 --adapt-after 5 --adapt-dir ad4 --adapt-args "--hand 'my hand.json" > quote.txt 2>&1 || rc=$?
+[ "$rc" = 2 ] || fail "an open quote in --adapt-args: exit $rc"
+grep -q "adapt-args: the ' at character 8 is not closed" quote.txt || fail "unclear error: $(cat quote.txt)"
+[ ! -e ad4 ] || fail "ad4 made for a refused serve"
 # A failing adaptation leaves the hand on its model and says why.
 "$BIN" serve --replay t.c3d --command-port 25687 --data-port 25688 --http off --quiet --duration 20 --report fail.json \
   --adapt-after 5 --adapt-dir ad3 --adapt-args "--budget-seconds -1" > fail.txt 2> fail.err
 grep -q '"state":"failed"' fail.json || fail "not failed: $(cat fail.json)"
 grep -q "adapt exited with" fail.err || fail "no reason: $(cat fail.err)"
 grep -q '"dropped":0' fail.json || fail "frames dropped while failing"
-echo "3 passed, 0 failed"
+echo "4 passed, 0 failed"
