@@ -48,6 +48,8 @@ add_test(NAME cli.input_errors COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${
 set_tests_properties(cli.input_errors PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 add_test(NAME cli.adapt COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/adapt -DFIXTURES=${FT_FIXTURES} -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_adapt.cmake)
 set_tests_properties(cli.adapt PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
+add_test(NAME cli.progress COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/progress -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_progress.cmake)
+set_tests_properties(cli.progress PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 ft_test(test_runtime runtime/test_tracker.cpp runtime/test_solve.cpp runtime/test_tracker_stages.cpp)
 target_link_libraries(test_runtime PRIVATE ft_runtime)  # golden data stored: no LibTorch
@@ -64,7 +66,7 @@ ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp live/test_sequence
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ft_expect(live.cli "3 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
-ft_expect(live.serve_adapt "3 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/serve_adapt.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/serve-adapt)
+ft_expect(live.serve_adapt "4 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/serve_adapt.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/serve-adapt)
 set_tests_properties(live.cli PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 
 # The browser hand in headless Chromium (playwright-core from web/node_modules; scripts/build-web).

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/io/json_field.h"
 #include "fingertrack/render/render.h"
@@ -137,7 +138,7 @@ void add_adapt(CLI::App& app, Runner& run) {
         throw std::invalid_argument(dir + ": this model predicts no joint centres; adapt fine-tunes a model trained on simulated hands (e.g. the default)");
       ReadOptions ro;
       ro.rigid_body_name = a->body;
-      const Take in = read_take(a->in, ro);
+      const Take in = read_take_shown("adapt", a->in, ro);
       const size_t bi = in.rigid_body_index(a->body);
       const auto& body = in.rigid_bodies[bi];
       // A take whose fingertips are labelled (a 20-marker take, a labelled capture) has no cloud for

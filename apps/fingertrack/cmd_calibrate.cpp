@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/sim/calibration.h"
@@ -32,7 +33,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
     run = [a]() {
       ReadOptions ro;
       ro.rigid_body_name = a->body;
-      const Take t = read_take(a->in, ro);
+      const Take t = read_take_shown("calibrate", a->in, ro);
       const auto& b = t.rigid_bodies[t.rigid_body_index(a->body)];
       const size_t frames = a->seconds > 0 ? std::min(t.frames, static_cast<size_t>(a->seconds * t.rate)) : t.frames;
       std::vector<std::array<Vec3, 5>> tips_body;

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/core/rigid.h"
 #include "fingertrack/core/topology.h"
@@ -24,20 +25,6 @@ struct Summary {
   std::vector<size_t> body_valid;         // per rigid body: frames with a pose
   std::vector<double> body_err;           // and the sum of their mean marker errors
   std::vector<size_t> body_err_n;
-};
-
-// Counts one marker's frames as gap_count() and visible_frames() do.
-struct GapCounter {
-  size_t visible = 0, gaps = 0;
-  bool seen = false, in_gap = false;
-  void add(bool v) {
-    if (v) {
-      if (seen && in_gap) ++gaps;
-      seen = true, in_gap = false, ++visible;
-    } else {
-      in_gap = true;
-    }
-  }
 };
 
 // Frames 0 .. n-1 of a rigid body's poses into body b's counts.
@@ -69,7 +56,9 @@ Summary summarise_c3d(C3dReader& r) {
   for (const auto& b : L.rigid_bodies) cols.push_back(body_marker_columns(L, b));
   const size_t block = std::max<size_t>(1, std::min<size_t>(r.chunk_frames(), 4096));
   std::vector<Vec3> buf;
+  Progress shown("info", L.frames);
   for (size_t f0 = 0; f0 < L.frames; f0 += block) {
+    shown.step("reading", f0);
     const size_t n = std::min(block, L.frames - f0);
     buf.resize(all.size() * n);
     r.read(f0, n, all, buf.data());
@@ -163,7 +152,7 @@ void add_info(CLI::App& app, Runner& run) {
           return 0;
         }
       }
-      const Take t = read_take(a->file, o);
+      const Take t = read_take_shown("info", a->file, o);
       print_take(t, summarise(t), a->all);
       return 0;
     };

@@ -40,10 +40,10 @@ size_t best_reference_frame(const Take& t, const std::string& body, size_t frame
 int label_with_reference(const LabelArgs& a) {
   ReadOptions ro;
   ro.rigid_body_name = a.body;
-  const Take original = read_take(a.in, ro);
+  const Take original = read_take_shown("label", a.in, ro);
   std::map<std::string, std::string> truth;
   const Take in = a.strip ? train::strip_labels(original, &truth) : original;
-  const Take ref_take = a.reference.empty() ? original : read_take(a.reference, ro);
+  const Take ref_take = a.reference.empty() ? original : read_take_shown("label", a.reference, ro);
   // Only the first seconds of the reference are used: a short labelled calibration.
   const size_t window = static_cast<size_t>(std::max(1.0, a.reference_seconds * ref_take.rate));
   const size_t rf = a.reference_frame >= 0 ? static_cast<size_t>(a.reference_frame) : best_reference_frame(ref_take, a.body, window);
@@ -147,7 +147,7 @@ void add_label(CLI::App& app, Runner& run) {
       if (a->strip || !a->reference.empty()) return label_with_reference(*a);
       ReadOptions ro;
       ro.rigid_body_name = a->body;
-      const Take in = read_take(a->in, ro);
+      const Take in = read_take_shown("label", a->in, ro);
       train::LabelOptions o;
       o.body = a->body;
       o.side = parse_side(a->side);

@@ -109,7 +109,7 @@ void add_solve(CLI::App& app, Runner& run) {
       const auto bundle = read_bundle(dir);
       ReadOptions ro;
       ro.rigid_body_name = a->body;
-      Take in = read_take(a->in, ro);
+      Take in = read_take_shown("solve", a->in, ro);
       // Which finger each track truly is: the stripped names, or the simulator's ground truth.
       std::vector<int> truth_finger(in.markers.size(), -1);
       if (a->strip) {

@@ -1,6 +1,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/core/stats.h"
 
@@ -26,10 +27,10 @@ void add_stats(CLI::App& app, Runner& run) {
     run = [a]() {
       ReadOptions o;
       o.rigid_body_name = a->body;
-      const auto s1 = realism_stats(read_take(a->file, o), a->body);
+      const auto s1 = realism_stats(read_take_shown("stats", a->file, o), a->body);
       RealismStats s2;
       const bool two = !a->compare.empty();
-      if (two) s2 = realism_stats(read_take(a->compare, o), a->body);
+      if (two) s2 = realism_stats(read_take_shown("stats", a->compare, o), a->body);
       auto cell = [](const Summary& s) {
         char b[96];
         std::snprintf(b, sizeof b, "%.0f ± %.0f [%.0f, %.0f]", s.mean, s.sd, s.p5, s.p95);

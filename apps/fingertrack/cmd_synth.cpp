@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/sim/bvh_export.h"
 #include "fingertrack/sim/capture.h"
@@ -71,8 +72,11 @@ void add_synth(CLI::App& app, Runner& run) {
       o.capture.occlusion = a->occlusion;
       o.capture.ghosts = a->ghosts;
       o.capture.slide = a->slide;
+      Progress shown("synth", static_cast<size_t>(std::llround(a->seconds * a->rate)));
+      o.progress = [&shown](const char* stage, size_t done, size_t) { shown.step(stage, done); };
       const auto t0 = std::chrono::steady_clock::now();
       const auto s = sim::synthesize(o);
+      shown.finish();
       const auto t1 = std::chrono::steady_clock::now();
       const std::string& out = a->out;
       const bool bvh = file_extension(out) == "bvh";

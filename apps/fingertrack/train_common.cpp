@@ -1,6 +1,7 @@
 #include "train_common.h"
 
 #include "commands.h"
+#include "progress.h"
 
 #include <cstdio>
 #include <random>
@@ -14,7 +15,7 @@ namespace ft::cli {
 std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side) {
   std::vector<train::TakeSource> out;
   for (const auto& f : files) {
-    out.push_back(train::make_source(read_take(f), side));
+    out.push_back(train::make_source(read_take_shown(f, f), side));
     // A simulated take's joint centres come with its ground truth.
     if (const auto truth = truth_for_scoring(f)) out.back().centres = train::joint_centres_of(truth->points);
   }

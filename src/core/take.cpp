@@ -64,18 +64,9 @@ size_t MarkerTrack::visible_frames() const {
 }
 
 size_t MarkerTrack::gap_count() const {
-  size_t gaps = 0;
-  bool seen = false, in_gap = false;
-  for (size_t f = p.first_stored(); f < p.end_stored(); ++f) {
-    if (finite(p[f])) {
-      if (seen && in_gap) ++gaps;
-      seen = true;
-      in_gap = false;
-    } else {
-      in_gap = true;
-    }
-  }
-  return gaps;
+  GapCounter c;
+  for (size_t f = p.first_stored(); f < p.end_stored(); ++f) c.add(finite(p[f]));
+  return c.gaps;
 }
 
 size_t RigidBodyTrack::valid_frames() const {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <filesystem>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -466,7 +467,7 @@ void C3dReader::read(size_t f0, size_t n, std::span<const size_t> points, Vec3* 
   }
 }
 
-Take read_c3d(const std::string& path) {
+Take read_c3d(const std::string& path, const ReadProgress& progress) {
   C3dReader reader(path);
   Take t = reader.layout();
   const size_t frames = t.frames, npoints = t.markers.size();
@@ -476,7 +477,9 @@ Take read_c3d(const std::string& path) {
   // of tracks a frame at a time thrashes the TLB).
   constexpr size_t kBlock = 64;
   std::vector<Vec3> buf(npoints * kBlock);
+  const uint64_t bytes = progress ? std::filesystem::file_size(path) : 0;
   for (size_t f0 = 0; f0 < frames; f0 += kBlock) {
+    if (progress) progress(static_cast<uint64_t>(static_cast<double>(bytes) * static_cast<double>(f0) / static_cast<double>(frames)), bytes);
     const size_t nb = std::min(kBlock, frames - f0);
     reader.read(f0, nb, all, buf.data());
     for (size_t i = 0; i < npoints; ++i) {

@@ -40,8 +40,8 @@ Take read_take(const std::string& path, const ReadOptions& opt) {
   std::string ext = file_extension(path);
   if (ext != "c3d" && ext != "csv" && ext != "tsv" && ext != "bvh") ext = sniff(path);
   Take t;
-  if (ext == "c3d") t = read_c3d(path);
-  else if (ext == "csv") t = read_motive_csv(path);
+  if (ext == "c3d") t = read_c3d(path, opt.progress);
+  else if (ext == "csv") t = read_motive_csv(path, opt.progress);
   else if (ext == "tsv") t = read_qualisys_tsv(path);
   else if (ext == "bvh") t = bvh_to_take(read_bvh(path), opt.bvh_unit_m, path);
   else fail_file(path, "unknown format: expected .c3d, .csv (Motive), .tsv (Qualisys) or .bvh");

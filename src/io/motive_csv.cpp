@@ -34,7 +34,7 @@ struct MarkerCols {
 
 }  // namespace
 
-Take read_motive_csv(const std::string& path) {
+Take read_motive_csv(const std::string& path, const ReadProgress& progress) {
   // Line by line: a long take's CSV is gigabytes, and its rows go straight into the tracks.
   io::LineReader lines(path, kMaxStreamedTextTakeBytes, "a text take");
   std::string line;
@@ -213,6 +213,7 @@ Take read_motive_csv(const std::string& path) {
     }
     if (frames == 0) first_time = r.size() > 1 && std::isfinite(r[1]) ? r[1] : 0.0;
     const size_t f = frames++;
+    if (progress && f % 256 == 0) progress(lines.bytes_read(), lines.size());
     for (auto& mi : mins) {  // a frame appended; not seen (any cell empty) stores nothing outside the span
       const Vec3 v(r[mi.c.x], r[mi.c.y], r[mi.c.z]);
       t.markers[mi.track].p.push_back(finite(v) ? Vec3(v * to_m) : nan_vec());

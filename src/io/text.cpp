@@ -60,13 +60,14 @@ std::vector<std::string> read_lines(const std::string& path) {
 }
 
 LineReader::LineReader(const std::string& path, uint64_t max_bytes, const std::string& what) {
-  check_input_file(path, max_bytes, what);
+  size_ = check_input_file(path, max_bytes, what);
   in_.open(path, std::ios::binary);
   if (!in_) fail_file(path, "cannot open file");
 }
 
 bool LineReader::next(std::string& line) {
   if (!std::getline(in_, line)) return false;
+  bytes_ += line.size() + 1;
   if (!line.empty() && line.back() == '\r') line.pop_back();
   ++line_;
   return true;

@@ -34,10 +34,14 @@ class LineReader {
   bool next(std::string& line);
   /// Number of the line last read (0 before the first).
   size_t line_number() const { return line_; }
+  /// Bytes read so far (the lines and their ends) and the file's size.
+  uint64_t bytes_read() const { return bytes_; }
+  uint64_t size() const { return size_; }
 
  private:
   std::ifstream in_;
   size_t line_ = 0;
+  uint64_t bytes_ = 0, size_ = 0;
 };
 
 }  // namespace ft::io

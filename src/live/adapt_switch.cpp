@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "fingertrack/core/stream_time.h"
 #include "fingertrack/core/topology.h"
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/io/json_field.h"
@@ -19,11 +20,6 @@ namespace {
 constexpr uint32_t kUnsure = kFlagBodyLost | kFlagBodyJump | kFlagTipOccluded | kFlagLowConfidence | kFlagOutOfRange | kFlagNotInitialised |
                              kFlagFromHistory | kFlagAmbiguous;
 constexpr double kMaxRate = 1000;  // what Motive streams at most for hands
-// Stream time advances by the frames' own steps; a jump (a replay looping, a pause) adds nothing.
-double step(double last, double now) {
-  const double dt = now - last;
-  return std::isfinite(dt) && dt > 0 && dt < 0.5 ? dt : 0.0;
-}
 }  // namespace
 
 struct AdaptSwitch::Hand {
@@ -79,7 +75,7 @@ void AdaptSwitch::on_frame(size_t k, const FrameInput& in, int32_t frame, Tracke
   if (!h.recorded.load(std::memory_order_relaxed)) {
     if (std::isnan(h.last_time) && in.body_valid) h.last_time = in.time;  // from the first frame with the rigid body
     if (!std::isnan(h.last_time)) {
-      h.elapsed += step(h.last_time, in.time);
+      h.elapsed += stream_step(h.last_time, in.time);  // a jump (a replay looping, a pause) adds nothing
       h.last_time = in.time;
       if (h.n < h.cap) {
         const bool sure = in.body_valid && !(out.flags & kUnsure);
@@ -104,7 +100,7 @@ void AdaptSwitch::on_frame(size_t k, const FrameInput& in, int32_t frame, Tracke
   Tracker* next = h.incoming.load(std::memory_order_acquire);
   if (!next) return;
   next->process(in, h.warm_out);
-  if (!std::isnan(h.warm_last)) h.warm_elapsed += step(h.warm_last, in.time);
+  if (!std::isnan(h.warm_last)) h.warm_elapsed += stream_step(h.warm_last, in.time);
   h.warm_last = in.time;
   if (h.warm_elapsed >= setup_.warm_s && !(h.warm_out.flags & kFlagNotInitialised)) {
     std::swap(current, *next);  // moves of two handles: *next is now the old tracker, for the worker to free

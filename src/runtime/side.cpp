@@ -6,6 +6,7 @@
 #include <numeric>
 
 #include "fingertrack/core/label_filter.h"
+#include "fingertrack/core/stream_time.h"
 #include "fingertrack/core/topology.h"
 
 namespace ft {
@@ -138,9 +139,9 @@ double BoneSpread::median(size_t* count) const {
 
 bool LiveBoneSpread::add(const FrameOutput& out, double time) noexcept {
   // A jump of the stream's clock (a pause, a take looping) starts the stretch afresh.
-  const double dt = time - last_;
+  const bool jump = stream_step(last_, time) == 0;
   last_ = time;
-  if (!(std::isfinite(dt) && dt > 0 && dt < 0.5)) {
+  if (jump) {
     cur_ = {};
     start_ = time;
   }

@@ -25,7 +25,7 @@ struct Segment {
 };
 }  // namespace
 
-Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOptions& opt) {
+Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOptions& opt, const SimProgress& progress) {
   std::mt19937_64 rng(opt.seed ^ 0x9e3779b97f4a7c15ULL);
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> n01(0, 1);
@@ -64,6 +64,7 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
   std::array<Vec3, kJoints> mk;
   std::vector<std::array<double, kJoints>> flex(n);
   for (size_t f = 0; f < n; ++f) {
+    if (progress && f % 4096 == 0) progress("markers", f, n);
     forward_kinematics(h, m.q[f], st);
     for (int j = 0; j < kJoints; ++j) {
       wander[j] = a * wander[j] + b * n01(rng);
@@ -90,6 +91,7 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
   std::vector<size_t> hidden_left(nsrc, 0);
   std::lognormal_distribution<double> burst(std::log(opt.occlusion_median), 0.8);
   for (size_t f = 0; f < n; ++f) {
+    if (progress && f % 4096 == 0) progress("occlusion", f, n);
     for (size_t s = 0; s < nsrc; ++s) {
       if (hidden_left[s] > 0) {
         vis[s][f] = 0;
@@ -146,6 +148,7 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
     std::vector<Vec3> pb, pw(nb);
     for (const auto& bm : h.body_markers) pb.push_back(bm.p_body);
     for (size_t f = 0; f < n; ++f) {
+      if (progress && f % 4096 == 0) progress("rigid body", f, n);
       for (size_t k = 0; k < nb; ++k) {
         pw[k] = vis[kJoints + k][f] ? noisy_src(body_clean[f][k], kJoints + k, f) : nan_vec();
         body_obs[k][f] = pw[k];
@@ -303,10 +306,10 @@ Synth synthesize(const SynthOptions& opt) {
   }
   MotionOptions mo = opt.motion;
   mo.seed = rng();
-  s.motion = generate_motion(s.hand, mo);
+  s.motion = generate_motion(s.hand, mo, opt.progress);
   CaptureOptions co = opt.capture;
   co.seed = rng();
-  s.capture = simulate_capture(s.hand, s.motion, co);
+  s.capture = simulate_capture(s.hand, s.motion, co, opt.progress);
   if (opt.hand_seed) s.capture.take.meta["person"] = "sim-hand-" + std::to_string(opt.hand_seed);
   return s;
 }

@@ -38,7 +38,7 @@ Quat random_orientation(std::mt19937_64& rng) {
 }
 }  // namespace
 
-Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
+Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimProgress& progress) {
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> n01(0, 1);
@@ -111,6 +111,7 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt) {
   const double dt = 1.0 / opt.rate, tau = 0.5, drift_sd = opt.drift_deg * kDeg;
   const double a = std::exp(-dt / tau), b = 2.0 * drift_sd * std::sqrt(1 - a * a);
   for (size_t i = 0; i < n; ++i) {
+    if (progress && i % 4096 == 0) progress("motion", i, n);
     const double t = i * dt;
     for (int d = 0; d < kDof; ++d) {
       drift1[d] = a * drift1[d] + b * n01(rng);

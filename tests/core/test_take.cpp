@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "fingertrack/core/alive_tracks.h"
+#include "fingertrack/core/stream_time.h"
 #include "fingertrack/core/take.h"
 
 using namespace ft;
@@ -107,4 +111,14 @@ TEST(AliveTracks, TheTracksWhoseSpanHoldsTheFrame) {
   AliveTracks listed(t, {1, 4});
   EXPECT_EQ(listed.at(2), (std::vector<size_t>{1, 4}));
   EXPECT_EQ(listed.at(8), (std::vector<size_t>{1}));
+}
+
+TEST(StreamTime, StepsAlongTheStreamAndNothingOverAJump) {
+  EXPECT_NEAR(stream_step(10.0, 10.0 + 1.0 / 240), 1.0 / 240, 1e-12);
+  EXPECT_NEAR(stream_step(10.0, 10.4), 0.4, 1e-12);  // a stall of 0.4 s still counts
+  EXPECT_EQ(stream_step(10.0, 10.0 + kMaxStreamStep), 0.0);  // a pause
+  EXPECT_EQ(stream_step(10.0, 3.0), 0.0);                    // a replay looping back
+  EXPECT_EQ(stream_step(10.0, 10.0), 0.0);                   // the same frame again
+  EXPECT_EQ(stream_step(std::numeric_limits<double>::quiet_NaN(), 1.0), 0.0);  // no frame before
+  EXPECT_EQ(stream_step(1.0, std::numeric_limits<double>::infinity()), 0.0);
 }

@@ -77,6 +77,22 @@ class TrackPoints {
   std::vector<Vec3> data_;
 };
 
+/// Counts a marker's visible frames and gaps (runs of occluded frames between visible ones)
+/// from its frames in order, for readers that see a take a block at a time.
+struct GapCounter {
+  size_t visible = 0, gaps = 0;
+  bool seen = false, in_gap = false;
+  /// The next frame: visible or not.
+  void add(bool v) noexcept {
+    if (v) {
+      if (seen && in_gap) ++gaps;
+      seen = true, in_gap = false, ++visible;
+    } else {
+      in_gap = true;
+    }
+  }
+};
+
 /// One marker trajectory. An unlabelled marker (Motive's "Unlabeled:N") is a track
 /// of its own for as long as the system keeps its ID.
 struct MarkerTrack {

@@ -10,12 +10,17 @@
 
 namespace ft {
 
+/// Called as a take is read: bytes of the file done and in all (C3D and Motive CSV, which are
+/// read a block or a line at a time; the others once read).
+using ReadProgress = std::function<void(uint64_t done, uint64_t total)>;
+
 struct ReadOptions {
   std::string rigid_body_name = "Hand";
   /// Markers to solve the rigid body from when the file stores no pose. Empty: the
   /// markers named "hand_*" (case-insensitive) when there are three or more.
   std::vector<std::string> rigid_body_markers;
   double bvh_unit_m = 0.01;  ///< BVH stores no unit; centimetres unless told
+  ReadProgress progress;     ///< optional: where the read is
 };
 
 /// The extension of a path's file name, lower case, without the dot ("c3d"; "" when none).
@@ -28,7 +33,7 @@ std::vector<std::string> default_rigid_body_markers(const Take& take);
 /// Writes .c3d or .csv (Motive 1.23) by extension.
 void write_take(const std::string& path, const Take& take);
 
-Take read_c3d(const std::string& path);
+Take read_c3d(const std::string& path, const ReadProgress& progress = {});
 
 /// A C3D file read block of frames by block of frames: the header and the parameters when it is
 /// opened, positions when asked for, so that a few points of a long take, or a whole take block
@@ -63,7 +68,7 @@ struct C3dWriteOptions {
 void write_c3d(const std::string& path, const Take& take);
 void write_c3d(const std::string& path, const Take& take, const C3dWriteOptions& opt);
 
-Take read_motive_csv(const std::string& path);
+Take read_motive_csv(const std::string& path, const ReadProgress& progress = {});
 void write_motive_csv(const std::string& path, const Take& take);
 
 /// Positions of one point over a block of frames, for a take written as it goes: fills

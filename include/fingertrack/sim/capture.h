@@ -31,7 +31,7 @@ struct Capture {
 };
 
 /// Simulates what a mocap system records of a hand performing a motion.
-Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOptions& opt);
+Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOptions& opt, const SimProgress& progress = {});
 
 /// JSON text of hand parameters, and back.
 std::string hand_to_json(const HandParams& h);
@@ -42,6 +42,7 @@ struct SynthOptions {
   CaptureOptions capture;
   PopulationOptions population;
   uint64_t hand_seed = 0;  ///< > 0: the hand from this seed (the same person in takes of other motions)
+  SimProgress progress;    ///< optional: where the simulation is
 };
 struct Synth {
   HandParams hand;

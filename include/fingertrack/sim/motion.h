@@ -2,12 +2,17 @@
 // holds with physiological tremor, the hand moving through a capture volume.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "fingertrack/sim/hand_model.h"
 
 namespace ft::sim {
+
+/// Where a long simulation is: frames done of total in a stage ("motion", "markers", ...), for a
+/// progress display; it only watches (the take is the same with or without it).
+using SimProgress = std::function<void(const char* stage, size_t done, size_t total)>;
 
 struct MotionOptions {
   double seconds = 60;
@@ -33,7 +38,7 @@ struct Motion {
 };
 
 /// Generates a motion for one hand, reproducible from opt.seed.
-Motion generate_motion(const HandParams& h, const MotionOptions& opt);
+Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimProgress& progress = {});
 
 /// Minimum-jerk profile s(t) for t in [0, 1].
 double minimum_jerk(double t);
