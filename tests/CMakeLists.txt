@@ -65,6 +65,7 @@ ft_expect(example_track_c "Pinky_Tip" $<TARGET_FILE:example_track_c> ${PROJECT_S
 ft_test(test_live live/test_natnet.cpp live/test_live_net.cpp live/test_sequencer.cpp live/test_hostile_net.cpp live/test_adapt_switch.cpp)
 target_link_libraries(test_live PRIVATE ft_live ft_live_proto PkgConfig::LIBLO)
 target_compile_definitions(test_live PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(test_live PRIVATE ${PROJECT_SOURCE_DIR}/src)  # live/service_testing.h
 ft_expect(live.cli "3 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/live_cli.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/live-cli)
 ft_expect(live.serve_adapt "4 passed, 0 failed" bash ${CMAKE_CURRENT_SOURCE_DIR}/live/serve_adapt.sh ${FT_BIN} ${CMAKE_CURRENT_BINARY_DIR}/serve-adapt)
 set_tests_properties(live.cli PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})

@@ -3,6 +3,8 @@
 // WebSocket writes never sit between a frame's arrival and its OSC bundle.
 #include "fingertrack/live/service.h"
 
+#include "live/service_testing.h"
+
 #include <sys/resource.h>
 
 #include "fingertrack/live/adapt_switch.h"
@@ -528,7 +530,7 @@ void Service::stop() {
 
 std::string Service::status_json() const { return impl_->status_json(); }
 
-std::unique_lock<std::mutex> Service::hold_status_lock() { return std::unique_lock(impl_->mu); }
+std::unique_lock<std::mutex> testing::hold_status_lock(Service& s) { return std::unique_lock(s.impl_->mu); }
 
 ServiceStatus Service::status() const {
   auto& m = *impl_;

@@ -20,6 +20,7 @@
 #include "fingertrack/live/natnet_net.h"
 #include "fingertrack/live/osc.h"
 #include "fingertrack/live/service.h"
+#include "live/service_testing.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/core/topology.h"
 #include "test_util.h"
@@ -865,7 +866,7 @@ TEST(LiveService, TheFrameThreadNeverWaitsForAReaderOfTheStatus) {
   std::this_thread::sleep_for(300ms);
   int before = 0, during = 0;
   {
-    auto lk = svc.hold_status_lock();
+    auto lk = live::testing::hold_status_lock(svc);
     {
       std::lock_guard il(inbox.mu);
       before = inbox.bundles;

@@ -83,6 +83,11 @@ struct ServiceStatus {
   double p50_us = 0, p99_us = 0, max_us = 0;
 };
 
+class Service;
+namespace testing {
+std::unique_lock<std::mutex> hold_status_lock(Service& s);  // src/live/service_testing.h
+}
+
 class Service {
  public:
   Service(ServiceConfig cfg, const ModelBundle& bundle);
@@ -94,9 +99,6 @@ class Service {
   void stop();
   /// Everything /status serves, as one JSON object.
   std::string status_json() const;
-  /// Holds the lock that /status, the viewer and the status line take, as a slow reader would
-  /// (for tests: the frame thread must go on meanwhile).
-  std::unique_lock<std::mutex> hold_status_lock();
   /// The one-line summary printed every second.
   std::string status_line();
   ServiceStatus status() const;
@@ -105,6 +107,7 @@ class Service {
   std::string thread_setup() const;
 
  private:
+  friend std::unique_lock<std::mutex> testing::hold_status_lock(Service& s);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
