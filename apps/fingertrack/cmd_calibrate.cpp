@@ -15,6 +15,7 @@ namespace {
 struct CalibArgs {
   std::string in, out, body = "Hand", side = "auto";
   double seconds = 0;
+  bool any_pose = false;
 };
 }  // namespace
 
@@ -27,6 +28,8 @@ void add_calibrate(CLI::App& app, Runner& run) {
   c->add_option("-o,--output", a->out, "calibration file, e.g. MODELDIR/calibration.json")->required();
   c->add_option("--seconds", a->seconds, "use only the first seconds of the take (0: all)");
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body");
+  c->add_flag("--any-pose", a->any_pose,
+              "write the calibration even when the tips do not look like a flat, open hand (over 10 mm rms from the fitted flat hand)");
   c->add_option("--side", a->side, "left, right or auto (from the take's names, else the side that fits better)")
       ->check(CLI::IsMember({"left", "right", "auto"}));
   c->callback([a, &run]() {
@@ -61,6 +64,20 @@ void add_calibrate(CLI::App& app, Runner& run) {
         throw std::invalid_argument(a->in + ": " + e.what());
       }
       const Pose& hb = cal.hand_T_body;
+      // A take of another pose gives a frame that is far off (35° on the real Qualisys capture),
+      // worse than none: refused unless asked for.
+      if (cal.fit_rms > sim::kFlatHandMaxFitRms && !a->any_pose) {
+        char msg[1024];
+        std::snprintf(msg, sizeof msg,
+                      "%s: the fingertips are %.1f mm rms from the flat hand fitted to them (a flat, open hand fits within about "
+                      "2-6 mm; over %.0f mm it is not one): this take does not show a flat hand, and its calibration (mounting "
+                      "turned %.1f degrees, moved %.1f mm) would put the hand frame off. Record a few seconds of the hand held "
+                      "flat and open (or pick them with --seconds); --any-pose writes it anyway; without a flat hand, "
+                      "'fingertrack adapt --fit-mounting' fits the mounting from any motion",
+                      a->in.c_str(), cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI,
+                      hb.t.norm() * 1000);
+        throw std::invalid_argument(msg);
+      }
       nlohmann::json j;
       j["hand_length_m"] = cal.hand_length;
       j["plane_residual_m"] = cal.plane_rms;

@@ -87,6 +87,20 @@ run(${BIN} calibrate ${DIR}/flat.c3d -o ${DIR}/calibration.json)
 expect("calibrated from [0-9]+ frames: scale [0-9.]+ mm, right hand of about [0-9]+ mm, mounting rotation [0-9.]+ degrees, offset [0-9.]+ mm")
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved-cal.c3d --calibration ${DIR}/calibration.json)
 expect("solved [0-9]+ frames")
+# A take that shows no flat hand is refused (its frame would be far off), and nothing is written;
+# --any-pose writes it anyway. live.c3d: 3 s of ordinary motion.
+file(REMOVE ${DIR}/moving-cal.json)  # the --any-pose run below wrote it last time
+run_fails("live.c3d: the fingertips are [0-9.]+ mm rms from the flat hand fitted to them .*this take does not show a flat hand.*--any-pose writes it anyway"
+          ${BIN} calibrate ${DIR}/live.c3d -o ${DIR}/moving-cal.json)
+if(EXISTS ${DIR}/moving-cal.json)
+  message(FATAL_ERROR "calibrate wrote a calibration it refused")
+endif()
+run(${BIN} calibrate ${DIR}/live.c3d -o ${DIR}/moving-cal.json --any-pose)
+expect("wrote .*moving-cal.json")
+if(EXISTS ${FIXTURES}/qualisys-tsv/hand_recording.tsv)  # real: no flat hand in it (12.9 mm)
+  run_fails("hand_recording.tsv: the fingertips are 1[0-9][.][0-9] mm rms from the flat hand"
+            ${BIN} calibrate ${FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${DIR}/real-cal.json)
+endif()
 # eval takes the calibration as solve does: a rigid body mounted 6 mm / 8 degrees off (sd) is
 # scored far better with the calibration of a flat pose of the same hand and mounting.
 run(${BIN} synth --layout train20 --seconds 4 --seed 21 --side right --mount-offset 6 --mount-rotation 8 -o ${DIR}/mounted.c3d)

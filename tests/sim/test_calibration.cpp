@@ -52,6 +52,7 @@ TEST(Calibration, FlatHandGivesTheMountingAndTheSide) {
     const Pose& truth = f.s.hand.hand_T_body;
     const double et = (c.hand_T_body.t - truth.t).norm(), er = angle_deg(c.hand_T_body.q, truth.q);
     EXPECT_EQ(c.side, side) << seed;
+    EXPECT_LT(c.fit_rms, sim::kFlatHandMaxFitRms) << seed << ": calibrate would refuse this flat hand";
     const Vec3 d = (c.hand_T_body.t - truth.t) * 1000;
     std::printf("seed %2d %s %.1f cm (fit %.1f): mount %.1f mm off, estimate %.1f mm (%.1f %.1f %.1f) / %.1f deg from it (mount %.1f deg); fit rms %.1f mm\n", int(seed),
                 side == Side::Left ? "left " : "right", f.s.hand.hand_length * 100, c.hand_length * 100, truth.t.norm() * 1000, et * 1000, d.x(), d.y(), d.z(), er, angle_deg(truth.q, Quat::Identity()), c.fit_rms * 1000);
@@ -64,4 +65,31 @@ TEST(Calibration, FlatHandGivesTheMountingAndTheSide) {
   // degrees (a fit of the tips' plane and mean direction alone was 11-18 degrees off).
   EXPECT_LT(sum_t / n, 0.7 * sum_before / n);
   EXPECT_LT(worst_r, 8.0);
+}
+
+TEST(Calibration, AHandThatIsNotFlatFitsNoFlatHand) {
+  // What calibrate refuses: takes of ordinary motion and of grasps, whose "calibration" would
+  // turn the hand frame by tens of degrees.
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    sim::SynthOptions o;
+    o.motion.seconds = 10;
+    o.motion.rate = 60;
+    o.motion.seed = seed;
+    o.motion.grasp_share = seed > 2 ? 1.0 : 0.0;
+    o.capture.layout = Layout::Live5;
+    o.capture.ghosts = 0;  // five markers are the five tips
+    const auto s = sim::synthesize(o);
+    const auto& b = s.capture.take.rigid_bodies.at(0);
+    std::vector<std::array<Vec3, 5>> tips;
+    for (size_t fr = 0; fr < s.capture.take.frames; ++fr) {
+      if (!b.valid[fr]) continue;
+      std::vector<Vec3> p;
+      for (const auto& m : s.capture.take.markers)
+        if (!m.labelled && finite(m.p[fr])) p.push_back(b.world_T_body[fr].inverse() * m.p[fr]);
+      if (p.size() == 5) tips.push_back({p[0], p[1], p[2], p[3], p[4]});
+    }
+    ASSERT_GT(tips.size(), 100u);
+    const auto c = sim::calibrate_flat_hand(tips);
+    EXPECT_GT(c.fit_rms, sim::kFlatHandMaxFitRms) << seed << (seed > 2 ? " (grasps)" : " (ordinary motion)");
+  }
 }

@@ -20,6 +20,12 @@ struct FlatHandCalibration {
   size_t frames = 0;
 };
 
+/// Largest fit_rms of a take that calibrate takes for a flat, open hand (m). Measured
+/// 2026-12-18: 26 simulated flat-hand takes of the population (mounting errors up to 9 mm, 6°)
+/// 2.3-6.1 mm; simulated takes of ordinary motion and of grasps 14.8-25.3 mm; the real
+/// Qualisys capture (no flat hand in it) 12.9 mm, whose calibration turned the frame by 35°.
+inline constexpr double kFlatHandMaxFitRms = 0.010;
+
 /// Fits the flat pose of a nominal hand to five fingertips per frame, given in the rigid body's
 /// frame (any order). The tips' plane gives the back of the hand and its normal; the fingertips'
 /// mean position against the nominal hand's (of the length that matches their spread) gives the
