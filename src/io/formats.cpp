@@ -42,7 +42,7 @@ Take read_take(const std::string& path, const ReadOptions& opt) {
   Take t;
   if (ext == "c3d") t = read_c3d(path, opt.progress);
   else if (ext == "csv") t = read_motive_csv(path, opt.progress);
-  else if (ext == "tsv") t = read_qualisys_tsv(path);
+  else if (ext == "tsv") t = read_qualisys_tsv(path, opt.progress);
   else if (ext == "bvh") t = bvh_to_take(read_bvh(path), opt.bvh_unit_m, path);
   else fail_file(path, "unknown format: expected .c3d, .csv (Motive), .tsv (Qualisys) or .bvh");
 

@@ -10,8 +10,8 @@
 
 namespace ft {
 
-/// Called as a take is read: bytes of the file done and in all (C3D and Motive CSV, which are
-/// read a block or a line at a time; the others once read).
+/// Called as a take is read: bytes of the file done and in all (C3D, Motive CSV and Qualisys
+/// TSV, which are read a block or a line at a time; BVH is parsed whole).
 using ReadProgress = std::function<void(uint64_t done, uint64_t total)>;
 
 struct ReadOptions {
@@ -106,6 +106,6 @@ std::unique_ptr<TakeWriter> open_motive_csv_writer(const std::string& path, cons
 /// std::logic_error (and no file) when a track's length disagrees with the take's.
 void write_all(TakeWriter& w, const Take& take);
 
-Take read_qualisys_tsv(const std::string& path);
+Take read_qualisys_tsv(const std::string& path, const ReadProgress& progress = {});
 
 }  // namespace ft
