@@ -14,7 +14,7 @@ namespace ft::cli {
 namespace {
 struct CalibArgs {
   std::string in, out, body = "Hand", side = "auto";
-  double seconds = 0;
+  double seconds = 0, start = 0;
   bool any_pose = false;
 };
 }  // namespace
@@ -26,7 +26,8 @@ void add_calibrate(CLI::App& app, Runner& run) {
                                             "fitted to the fingertips. Writes calibration.json for solve, serve and the C API.");
   c->add_option("input", a->in, "take of a flat, open hand (live5 cloud or labelled markers, with the rigid body)")->required();
   c->add_option("-o,--output", a->out, "calibration file, e.g. MODELDIR/calibration.json")->required();
-  c->add_option("--seconds", a->seconds, "use only the first seconds of the take (0: all)");
+  c->add_option("--seconds", a->seconds, "use only this many seconds of the take (0: all to its end)")->check(CLI::NonNegativeNumber);
+  c->add_option("--start", a->start, "from this many seconds into the take (where the flat hand is held; default 0)")->check(CLI::NonNegativeNumber);
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body");
   c->add_flag("--any-pose", a->any_pose,
               "write the calibration even when the tips do not look like a flat, open hand (over 10 mm rms from the fitted flat hand)");
@@ -38,9 +39,15 @@ void add_calibrate(CLI::App& app, Runner& run) {
       ro.rigid_body_name = a->body;
       const Take t = read_take_shown("calibrate", a->in, ro);
       const auto& b = t.rigid_bodies[t.rigid_body_index(a->body)];
-      const size_t frames = a->seconds > 0 ? std::min(t.frames, static_cast<size_t>(a->seconds * t.rate)) : t.frames;
+      const size_t first = static_cast<size_t>(std::llround(a->start * t.rate));
+      if (first >= t.frames) {
+        char msg[256];
+        std::snprintf(msg, sizeof msg, ": --start %g s is past the take's end (%.2f s)", a->start, static_cast<double>(t.frames) / t.rate);
+        throw std::invalid_argument(a->in + msg);
+      }
+      const size_t frames = a->seconds > 0 ? std::min(t.frames, first + static_cast<size_t>(a->seconds * t.rate)) : t.frames;
       std::vector<std::array<Vec3, 5>> tips_body;
-      for (size_t f = 0; f < frames; ++f) {
+      for (size_t f = first; f < frames; ++f) {
         if (!b.valid[f]) continue;
         const Pose h = b.world_T_body[f].inverse();
         std::vector<Vec3> tips;
@@ -72,7 +79,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
                       "%s: the fingertips are %.1f mm rms from the flat hand fitted to them (a flat, open hand fits within about "
                       "2-6 mm; over %.0f mm it is not one): this take does not show a flat hand, and its calibration (mounting "
                       "turned %.1f degrees, moved %.1f mm) would put the hand frame off. Record a few seconds of the hand held "
-                      "flat and open (or pick them with --seconds); --any-pose writes it anyway; without a flat hand, "
+                      "flat and open (or pick them with --start and --seconds); --any-pose writes it anyway; without a flat hand, "
                       "'fingertrack adapt --fit-mounting' fits the mounting from any motion",
                       a->in.c_str(), cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI,
                       hb.t.norm() * 1000);

@@ -85,6 +85,10 @@ expect("Pinky_Tip")
 run(${BIN} synth --layout live5 --seconds 2 --seed 11 --side right --noise 0.1 --occlusion 0 --ghosts 0 --pose flat -o ${DIR}/flat.c3d)
 run(${BIN} calibrate ${DIR}/flat.c3d -o ${DIR}/calibration.json)
 expect("calibrated from [0-9]+ frames: scale [0-9.]+ mm, right hand of about [0-9]+ mm, mounting rotation [0-9.]+ degrees, offset [0-9.]+ mm")
+# --start and --seconds pick the stretch of the flat hand: 0.5 s from 1 s on, 120 frames at 240 Hz.
+run(${BIN} calibrate ${DIR}/flat.c3d -o ${DIR}/calibration-part.json --start 1 --seconds 0.5)
+expect("calibrated from 120 frames")
+run_fails("flat.c3d: --start 9 s is past the take's end \\(2.00 s\\)" ${BIN} calibrate ${DIR}/flat.c3d -o ${DIR}/late.json --start 9)
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved-cal.c3d --calibration ${DIR}/calibration.json)
 expect("solved [0-9]+ frames")
 # A take that shows no flat hand is refused (its frame would be far off), and nothing is written;
