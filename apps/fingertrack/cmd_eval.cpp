@@ -11,7 +11,7 @@ namespace ft::cli {
 namespace {
 struct EvalArgs {
   std::vector<std::string> takes;
-  std::string model, side = "auto", calibration;
+  std::string model, side = "auto", calibration, body = "Hand";
   bool json = false;
   uint64_t seed = 1;
 };
@@ -28,13 +28,14 @@ void add_eval(CLI::App& app, Runner& run) {
   c->add_option("--calibration", a->calibration,
                 "calibration.json from 'fingertrack calibrate' (the rigid body's mounting and the hand scale), as solve takes it; default: "
                 "MODEL/calibration.json if present");
+  c->add_option("--rigid-body", a->body, "name of the hand's rigid body in the takes");
   c->add_flag("--json", a->json, "print exactly one JSON object");
   c->add_option("--seed", a->seed, "seed of the shuffling");
   c->callback([a, &run]() {
     run = [a]() {
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
       const auto b = read_bundle(dir);
-      auto sources = load_sources(a->takes, a->side == "auto" ? Side::Right : parse_side(a->side));
+      auto sources = load_sources(a->takes, a->side == "auto" ? Side::Right : parse_side(a->side), a->body);
       // The mounting and scale solve would use: the calibration given, else the model's.
       const FoundCalibration found = find_calibration(dir, a->calibration);
       const std::string& cal_path = found.path;

@@ -16,7 +16,7 @@ namespace ft::cli {
 namespace {
 struct TrainArgs {
   std::vector<std::string> takes, persons;
-  std::string out, config, split = "frames", labeller = "both", side = "auto", augment = "auto", init;
+  std::string out, config, split = "frames", labeller = "both", side = "auto", augment = "auto", init, body = "Hand";
   bool baseline = false;
   double budget = 120, test_fraction = 0.2;
   int threads = 1;
@@ -103,6 +103,7 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--persons", a->persons, "who each take shows, in the order of the takes (A,B,...): counted and split by (--split hand) only where named")
       ->delimiter(',');
   c->add_option("--side", a->side, "left, right or auto (from the take's names)")->check(CLI::IsMember({"left", "right", "auto"}));
+  c->add_option("--rigid-body", a->body, "name of the hand's rigid body in the takes");
   c->add_option("--threads", a->threads, "LibTorch threads");
   c->add_option("--simulate-hands", a->sim.hands, "train on this many simulated hands of the population as well (right and left)");
   c->add_option("--simulate-takes", a->sim.takes_per_hand, "takes per simulated hand");
@@ -140,7 +141,7 @@ void add_train(CLI::App& app, Runner& run) {
         o.init = &*init;
       }
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
-      auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)));
+      auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)), a->body);
       if (!a->persons.empty()) {
         if (a->persons.size() != sources.size())
           throw std::invalid_argument("--persons names " + std::to_string(a->persons.size()) + " persons for " + std::to_string(sources.size()) + " takes");

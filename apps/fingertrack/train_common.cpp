@@ -12,10 +12,14 @@
 
 namespace ft::cli {
 
-std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side) {
+std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side, const std::string& body) {
   std::vector<train::TakeSource> out;
+  ReadOptions ro;
+  ro.rigid_body_name = body;
   for (const auto& f : files) {
-    out.push_back(train::make_source(read_take_shown(f, f), side));
+    out.push_back(train::make_source(read_take_shown(f, f, ro), side));
+    out.back().body = body;
+    out.back().take.rigid_body_index(body);  // a take without it is an error naming the file and the bodies it has
     // A simulated take's joint centres come with its ground truth.
     if (const auto truth = truth_for_scoring(f)) out.back().centres = train::joint_centres_of(truth->points);
   }

@@ -11,7 +11,8 @@ namespace ft::cli {
 
 /// Reads takes (any format) into training sources; side: left, right or auto.
 /// side: nullopt, from each take's names (train::named_side), right where they do not say.
-std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side);
+/// body: the name of the hand's rigid body in the takes.
+std::vector<train::TakeSource> load_sources(const std::vector<std::string>& files, std::optional<Side> side, const std::string& body = "Hand");
 struct SimulationArgs {
   int hands = 0;             ///< hands drawn from the population, alternately right and left
   int takes_per_hand = 1;    ///< takes of each hand, each with its own motion

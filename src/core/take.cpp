@@ -89,7 +89,12 @@ std::optional<size_t> Take::find_rigid_body(std::string_view name) const {
 
 size_t Take::rigid_body_index(std::string_view name) const {
   if (const auto i = find_rigid_body(name)) return *i;
-  throw std::invalid_argument((source.empty() ? std::string("take") : source) + ": no rigid body '" + std::string(name) + "'");
+  std::string have;
+  for (const auto& b : rigid_bodies) have += (have.empty() ? "'" : ", '") + b.name + "'";
+  throw std::invalid_argument((source.empty() ? std::string("take") : source) + ": no rigid body '" + std::string(name) + "' (" +
+                              (have.empty() ? std::string("the take has none, nor three hand_* markers to fit one to")
+                                            : "the take's rigid bodies: " + have + "; choose the hand's with --rigid-body") +
+                              ")");
 }
 
 void Take::check_consistent() const {

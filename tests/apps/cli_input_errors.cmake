@@ -38,7 +38,18 @@ expect("missing.c3d: cannot open")
 # A take without the named rigid body: exit 2 as any other input error (it was 1).
 run_rc(0 ${BIN} synth --layout live5 --seconds 2 --seed 3 --side right -o ${DIR}/x.c3d)
 run_rc(2 ${BIN} solve ${DIR}/x.c3d -o ${DIR}/out.c3d --rigid-body Nope)
-expect("no rigid body 'Nope'")
+expect("x.c3d: no rigid body 'Nope' \\(the take's rigid bodies: 'Hand'; choose the hand's with --rigid-body\\)")
+# A lab's takes name their rigid body as they like: eval and train take --rigid-body as solve does.
+run_rc(0 ${BIN} synth --layout train20 --seconds 2 --seed 3 --side right -o ${DIR}/t20.csv)
+file(READ ${DIR}/t20.csv csv)
+string(REPLACE ",Hand" ",RightHand" csv "${csv}")  # the body and its markers (Hand_1 ...)
+file(WRITE ${DIR}/t20-named.csv "${csv}")
+run_rc(2 ${BIN} eval ${DIR}/t20-named.csv)
+expect("t20-named.csv: no rigid body 'Hand' \\(the take's rigid bodies: 'RightHand'; choose the hand's with --rigid-body\\)")
+run_rc(0 ${BIN} eval ${DIR}/t20-named.csv --rigid-body RightHand --side right)
+expect("label_accuracy: +[0-9.]+ %")
+run_rc(2 ${BIN} train ${DIR}/t20-named.csv -o ${DIR}/named-model --budget-seconds 1)
+expect("no rigid body 'Hand'")
 # A take with every marker labelled (train20) has nothing for the tracker: say so, and how.
 # A label lag is for the online labels; the whole-take labels already use every frame.
 run_rc(2 ${BIN} solve ${DIR}/x.c3d -o ${DIR}/lag.c3d --side right --label-lag 100)
