@@ -114,7 +114,7 @@ void add_adapt(CLI::App& app, Runner& run) {
   c->add_option("--model", a->model, "base model (default: the shipped default model)");
   c->add_option("--side", a->side, "left, right, or auto (the take's names, else its fingertips)")->check(CLI::IsMember({"left", "right", "auto"}));
   c->add_option("--calibration", a->calibration, "calibration.json of the take's rigid body (default: the base model's, if any)");
-  c->add_option("--body", a->body, "the hand's rigid body in the take");
+  c->add_option("--rigid-body,--body", a->body, "name of the hand's rigid body in the take (as solve takes it)");
   c->add_option("--budget-seconds", a->budget, "fine-tuning time, pose and joint-centre networks together (s)")->check(CLI::Range(1.0, 1e6));
   c->add_option("--hands", a->hands, "hands simulated: the fitted one and others drawn from the fit's uncertainty")->check(CLI::Range(1, 100));
   c->add_option("--simulate-takes", a->takes, "simulated takes per hand, each of its own motion")->check(CLI::Range(1, 1000));

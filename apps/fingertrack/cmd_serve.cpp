@@ -256,6 +256,16 @@ void add_serve(CLI::App& app, Runner& run) {
         const std::string calibration = find_calibration(dir, a->calibration).path;
         cfg.adapt.after_s = a->adapt_after;
         const std::vector<std::string> adapt_words = split_words(a->adapt_args, "--adapt-args");  // refused before serving
+        // What serve itself gives adapt (the take, where the model goes, the side, the base model and
+        // its calibration) cannot be given again: adapt would refuse it after the recording.
+        for (const auto& w : adapt_words) {
+          const std::string opt = w.substr(0, w.find('='));
+          for (const char* own : {"-o", "--output", "--side", "--model", "--calibration", "--rigid-body", "--body"})
+            if (opt == own)
+              throw std::invalid_argument(std::string("--adapt-args: ") + own +
+                                          " is serve's to give (the recording and its rigid body, --adapt-dir, the hand's side, --model, "
+                                          "--calibration)");
+        }
         cfg.adapt.run = [a, dir, calibration, adapt_words](const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,
                                               const std::function<bool()>& cancelled) {
           const std::string hd = a->adapt_dir + "/" + std::to_string(hand + 1) + "-" + std::string(side_name(side));

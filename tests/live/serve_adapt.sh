@@ -35,6 +35,8 @@ rc=0; "$BIN" serve --replay t.c3d --command-port 25683 --data-port 25684 --http 
 [ "$rc" = 2 ] || fail "an open quote in --adapt-args: exit $rc"
 grep -q "adapt-args: the ' at character 8 is not closed" quote.txt || fail "unclear error: $(cat quote.txt)"
 [ ! -e ad4 ] || fail "ad4 made for a refused serve"
+rc=0; "$BIN" serve --replay t.c3d --command-port 25683 --data-port 25684 --http off --duration 1 --adapt-after 5 --adapt-dir ad5 --adapt-args "--side=left" > own.txt 2>&1 || rc=$?
+[ "$rc" = 2 ] && grep -q "adapt-args: --side is serve's to give" own.txt || fail "an option serve gives adapt, in --adapt-args: exit $rc, $(cat own.txt)"
 # A failing adaptation leaves the hand on its model and says why.
 "$BIN" serve --replay t.c3d --command-port 25687 --data-port 25688 --http off --quiet --duration 20 --report fail.json \
   --adapt-after 5 --adapt-dir ad3 --adapt-args "--budget-seconds -1" > fail.txt 2> fail.err
