@@ -74,16 +74,15 @@ void add_calibrate(CLI::App& app, Runner& run) {
       // A take of another pose gives a frame that is far off (35° on the real Qualisys capture),
       // worse than none: refused unless asked for.
       if (cal.fit_rms > sim::kFlatHandMaxFitRms && !a->any_pose) {
-        char msg[1024];
+        char msg[1024];  // the file's name goes in front, whatever its length
         std::snprintf(msg, sizeof msg,
-                      "%s: the fingertips are %.1f mm rms from the flat hand fitted to them (a flat, open hand fits within about "
+                      ": the fingertips are %.1f mm rms from the flat hand fitted to them (a flat, open hand fits within about "
                       "2-6 mm; over %.0f mm it is not one): this take does not show a flat hand, and its calibration (mounting "
                       "turned %.1f degrees, moved %.1f mm) would put the hand frame off. Record a few seconds of the hand held "
                       "flat and open (or pick them with --start and --seconds); --any-pose writes it anyway; without a flat hand, "
                       "'fingertrack adapt --fit-mounting' fits the mounting from any motion",
-                      a->in.c_str(), cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI,
-                      hb.t.norm() * 1000);
-        throw std::invalid_argument(msg);
+                      cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000);
+        throw std::invalid_argument(a->in + msg);
       }
       nlohmann::json j;
       j["hand_length_m"] = cal.hand_length;
