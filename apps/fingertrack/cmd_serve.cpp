@@ -143,6 +143,14 @@ std::vector<std::string> split_words(const std::string& s, const std::string& op
   if (in_word) out.push_back(std::move(w));
   return out;
 }
+
+// A word as a shell would take it back (split_words' inverse): as is when plain, else in '...'.
+std::string shell_quote(const std::string& w) {
+  if (!w.empty() && w.find_first_of(" \t\n'\"\\$`") == std::string::npos) return w;
+  std::string q = "'";
+  for (const char ch : w) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
+  return q + "'";
+}
 }  // namespace
 
 void add_serve(CLI::App& app, Runner& run) {
@@ -276,12 +284,7 @@ void add_serve(CLI::App& app, Runner& run) {
           if (!calibration.empty()) args.insert(args.end(), {"--calibration", calibration});
           for (auto& w : adapt_words) args.push_back(w);
           std::string cmd;
-          for (size_t i = 1; i < args.size(); ++i) {  // as a shell would take it back
-            const bool plain = !args[i].empty() && args[i].find_first_of(" \t\n'\"\\$`") == std::string::npos;
-            std::string q = "'";
-            for (const char ch : args[i]) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
-            cmd += (i > 1 ? " " : "") + (plain ? args[i] : q + "'");
-          }
+          for (size_t i = 1; i < args.size(); ++i) cmd += (i > 1 ? " " : "") + shell_quote(args[i]);
           log("adapt: recorded " + path + "; running fingertrack " + cmd + " (its output in " + hd + "/adapt.log)");
           run_process(args, hd + "/adapt.log", cancelled);
           return hd + "/model";

@@ -289,11 +289,12 @@ void add_solve(CLI::App& app, Runner& run) {
       std::printf("flags: %zu body lost, %zu tip occluded, %zu extra candidates, %zu low confidence, %zu out of range, %zu not initialised, %zu ambiguous (%s labels)\n",
                   sum.flag_count[0], sum.flag_count[2], sum.flag_count[3], sum.flag_count[4], sum.flag_count[5], sum.flag_count[6], sum.flag_count[8],
                   lagged ? ("online, " + std::to_string(static_cast<int>(a->label_lag_ms)) + " ms lag").c_str() : a->online ? "online" : "whole-take");
-      if (sum.bone_stretches)
-        std::printf("bones: the solved hand's bone lengths vary by %.1f %% (median over %zu stretches of a second)%s\n", 100 * sum.bone_spread, sum.bone_stretches,
-                    !bones_hold_together(sum.bone_spread, sum.bone_stretches)
-                        ? "; more than a hand that holds together: is the rigid body mounted as the hand frame assumes? (fingertrack calibrate, or adapt --fit-mounting)"
-                        : "");
+      if (sum.bone_stretches) {
+        const bool off = !bones_hold_together(sum.bone_spread, sum.bone_stretches);
+        std::printf("bones: the solved hand's bone lengths vary by %.1f %% (median over %zu stretches of a second)%s%s%s\n", 100 * sum.bone_spread,
+                    sum.bone_stretches, off ? "; more than a hand that holds together: is the rigid body mounted as the hand frame assumes? (" : "",
+                    off ? kFrameOffAdvice : "", off ? ")" : "");
+      }
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       if (score_labels) labels.print(in.rate);
       // Simulated input: scored against the ground truth beside it.

@@ -19,8 +19,9 @@ std::string SideDecision::describe() const {
   else std::snprintf(doubt, sizeof doubt, "the labeller: %d of %d stretches of a second that tell fit right better, p = %.2g", for_right, n, p);
   if (nb == 0) std::snprintf(bones, sizeof bones, "the bones keep their lengths alike");
   else if (bones_spread > 0)
-    std::snprintf(bones, sizeof bones, "the bones keep their lengths better as right in %d of %d, p = %.2g, varying by %.1f %% as %s%s", bones_for_right, nb, bones_p,
-                  100 * bones_spread, bones_for_right > bones_for_left ? "right" : "left", bones_disagree ? ": against the labeller, the hand frame may be off, see fingertrack calibrate on a flat hand or adapt --fit-mounting" : "");
+    std::snprintf(bones, sizeof bones, "the bones keep their lengths better as right in %d of %d, p = %.2g, varying by %.1f %% as %s%s%s", bones_for_right, nb,
+                  bones_p, 100 * bones_spread, bones_for_right > bones_for_left ? "right" : "left",
+                  bones_disagree ? ": against the labeller, the hand frame may be off, see " : "", bones_disagree ? kFrameOffAdvice : "");
   else std::snprintf(bones, sizeof bones, "the bones keep their lengths better as right in %d of %d, p = %.2g", bones_for_right, nb, bones_p);
   if (decided())
     std::snprintf(b, sizeof b, "%s (%s; %s; %zu frames)", side_name(*side).data(), doubt, bones, frames);

@@ -49,6 +49,9 @@ struct SideDecision {
 /// simulated takes 1.1-2.4 %, on the real Qualisys capture 2.1 % in the hand frame adapt fitted
 /// and 5.4 % in its rigid body's own frame, 27 degrees off (docs/real-hands.md).
 inline constexpr double kBonesHoldTogether = 0.035;
+/// What to do when the bones say the hand frame is off: the advice of solve's bones line and of
+/// the side test (one wording for both).
+inline constexpr const char* kFrameOffAdvice = "fingertrack calibrate on a flat hand or adapt --fit-mounting";
 /// Whether a hand whose bones vary by spread over that many stretches of a second holds
 /// together: fewer than 10 say little (the first is the tracker starting), so they do.
 inline bool bones_hold_together(double spread, size_t stretches) { return !(stretches >= 10 && spread > kBonesHoldTogether); }
