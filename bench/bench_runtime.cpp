@@ -7,6 +7,7 @@
 #include "fingertrack/core/assignment.h"
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/features.h"
+#include "fingertrack/core/label_filter.h"
 #include "fingertrack/core/labelling.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/runtime/tracker.h"
@@ -134,6 +135,28 @@ static void BM_TrackerLabelsOnly(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TrackerLabelsOnly);
+
+// The label filter alone on the steps the tracker gave for those frames: Arg 0 without the
+// misled state (misled_cost 0, the filter until 2026-12-18), Arg 1 the default with it.
+static void BM_LabelFilterUpdate(benchmark::State& state) {
+  static const std::vector<LabelStep> steps = [] {
+    Tracker tr(model(), TrackerConfig{});
+    const auto& f = frames();
+    FrameOutput out;
+    std::vector<LabelStep> v;
+    for (size_t i = 0; i < 4096; ++i) {
+      tr.process_labels(f.input(i), out);
+      v.push_back(tr.last_label_step());
+    }
+    return v;
+  }();
+  LabelModel m;
+  if (state.range(0) == 0) m.misled_cost = 0;
+  LabelFilter filter(m);
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(filter.update(steps[i++ % steps.size()]));
+}
+BENCHMARK(BM_LabelFilterUpdate)->Arg(0)->Arg(1);
 
 // LibTorch's forward of the same two networks, one frame at a time (batch 1).
 static void BM_LibTorchForwardBatch1(benchmark::State& state) {

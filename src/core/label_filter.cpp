@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace ft {
 
@@ -90,14 +91,18 @@ void transition(const LabelModel& m, const std::array<float, kPerms>& prev, cons
   }
 }
 
-void observe(const LabelModel& m, const LabelStep& step, std::array<float, kPerms>& s) noexcept {
-  if (!step.observed) return;
+// Adds the labeller's evidence; returns that of its own best permutation (0 when it did not run).
+float observe(const LabelModel& m, const LabelStep& step, std::array<float, kPerms>& s) noexcept {
+  if (!step.observed) return 0;
   const Tables& t = tables();
+  float best = std::numeric_limits<float>::infinity();
   for (int p = 0; p < kPerms; ++p) {
     float c = 0;
     for (int k = 0; k < 5; ++k) c += std::min(step.cost[k][t.perm[p][k]], m.max_cost);
     s[p] -= m.evidence_weight * c;
+    best = std::min(best, c);
   }
+  return -m.evidence_weight * best;
 }
 
 // Scores relative to their best, so that they stay small over any length of take.
@@ -105,6 +110,14 @@ void normalise(std::array<float, kPerms>& s) noexcept {
   const float mx = *std::max_element(s.begin(), s.end());
   if (std::isfinite(mx))
     for (auto& v : s) v -= mx;
+}
+
+// The model without the misled state, on the trusted scores alone (the offline pass).
+void step_trusted(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
+                  std::array<uint8_t, kPerms>* from) noexcept {
+  transition(m, prev, step, next, from);
+  observe(m, step, next);
+  normalise(next);
 }
 
 }  // namespace
@@ -119,35 +132,73 @@ int permutation_index(const std::array<int, 5>& f) noexcept {
 
 std::array<int, 2> track_pair(int p) noexcept { return tables().pair[p]; }
 
-void label_step(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
-                std::array<uint8_t, kPerms>* from) noexcept {
-  transition(m, prev, step, next, from);
-  observe(m, step, next);
-  normalise(next);
+LabelScores LabelScores::start(const LabelModel& m) noexcept {
+  LabelScores s;
+  s.trusted.fill(0);
+  s.misled.fill(m.misled_cost > 0 ? -m.misled_cost : kNegInf);
+  return s;
+}
+
+int LabelScores::best_state() const noexcept {
+  int p = 0;
+  for (int q = 1; q < kPerms; ++q)
+    if (of(q) > of(p)) p = q;
+  return misled[p] > trusted[p] ? kPerms + p : p;
+}
+
+void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& step, LabelScores& next, LabelFrom* from) noexcept {
+  if (!(m.misled_cost > 0)) {
+    // Without the misled state: the trusted scores alone, exactly as they always were.
+    std::array<uint8_t, kPerms> src;
+    step_trusted(m, prev.trusted, step, next.trusted, from ? &src : nullptr);
+    next.misled.fill(kNegInf);
+    if (from)
+      for (int p = 0; p < kPerms; ++p) (*from)[p] = src[p], (*from)[kPerms + p] = static_cast<uint8_t>(kPerms + p);
+    return;
+  }
+  // Into trusted: the transitions from the better state of each permutation.
+  std::array<float, kPerms> base;
+  for (int p = 0; p < kPerms; ++p) base[p] = std::max(prev.trusted[p], prev.misled[p]);
+  std::array<uint8_t, kPerms> src;
+  transition(m, base, step, next.trusted, from ? &src : nullptr);
+  const float own_best = observe(m, step, next.trusted);
+  // Misled: the same permutation, stayed in or entered from trusted; the frame costs what the
+  // labeller's own best labelling gets, and a little more.
+  const float frame = own_best - m.misled_frame_cost;
+  for (int p = 0; p < kPerms; ++p) next.misled[p] = std::max(prev.misled[p], prev.trusted[p] - m.misled_cost) + frame;
+  if (from)
+    for (int p = 0; p < kPerms; ++p) {
+      const int s = src[p];
+      (*from)[p] = static_cast<uint8_t>(prev.misled[s] > prev.trusted[s] ? kPerms + s : s);  // ties: trusted
+      (*from)[kPerms + p] = static_cast<uint8_t>(prev.misled[p] >= prev.trusted[p] - m.misled_cost ? kPerms + p : p);
+    }
+  float mx = kNegInf;
+  for (int p = 0; p < kPerms; ++p) mx = std::max(mx, std::max(next.trusted[p], next.misled[p]));
+  if (std::isfinite(mx))
+    for (int p = 0; p < kPerms; ++p) next.trusted[p] -= mx, next.misled[p] -= mx;
 }
 
 void LabelFilter::reset() noexcept {
-  s_.fill(0);
+  s_ = LabelScores::start(m_);
   best_ = 0;
   margin_ = 0;
 }
 
 int LabelFilter::update(const LabelStep& step) noexcept {
-  std::array<float, kPerms> next;
+  LabelScores next;
   label_step(m_, s_, step, next, nullptr);
   s_ = next;
-  best_ = 0;
-  for (int p = 1; p < kPerms; ++p)
-    if (s_[p] > s_[best_]) best_ = p;
+  best_ = s_.best_state() % kPerms;
   float second = kNegInf;
   for (int p = 0; p < kPerms; ++p)
-    if (p != best_) second = std::max(second, s_[p]);
-  margin_ = s_[best_] - second;
+    if (p != best_) second = std::max(second, s_.of(p));
+  margin_ = s_.of(best_) - second;
   return best_;
 }
 
 void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin,
                    size_t block_frames) {
+  if (m.misled_cost > 0) throw std::invalid_argument("label_viterbi: the whole-take pass has no misled state (misled_cost 0, as whole_take_label_model)");
   const size_t n = steps.size();
   best.assign(n, 0);
   margin.assign(n, 0);
@@ -165,7 +216,7 @@ void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std
   a = start;
   for (size_t t = 1; t < n; ++t) {
     if (t % kBlock == 0) before[t / kBlock] = a;
-    label_step(m, a, steps[t], next, nullptr);
+    step_trusted(m, a, steps[t], next, nullptr);
     a = next;
   }
   int p = static_cast<int>(std::max_element(a.begin(), a.end()) - a.begin());
@@ -177,8 +228,8 @@ void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std
   for (size_t b = blocks; b-- > 0;) {
     const size_t t0 = b * kBlock, t1 = std::min(n, t0 + kBlock);
     if (b == 0) alpha[0] = start;
-    else label_step(m, before[b], steps[t0], alpha[0], &from[0]);
-    for (size_t t = t0 + 1; t < t1; ++t) label_step(m, alpha[t - 1 - t0], steps[t], alpha[t - t0], &from[t - t0]);
+    else step_trusted(m, before[b], steps[t0], alpha[0], &from[0]);
+    for (size_t t = t0 + 1; t < t1; ++t) step_trusted(m, alpha[t - 1 - t0], steps[t], alpha[t - t0], &from[t - t0]);
     for (size_t t = t1; t-- > t0;) {
       best[t] = static_cast<uint8_t>(p);
       if (t > 0) p = from[t - t0][p];
@@ -211,11 +262,11 @@ void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, i
   const size_t L = static_cast<size_t>(std::max(0, lag));
   // Back-pointers of the last L + 1 frames only: a trace never goes further back.
   const size_t ring = std::min(n, L + 1);
-  std::vector<std::array<uint8_t, kPerms>> from(ring);
-  auto at = [&](size_t t) -> std::array<uint8_t, kPerms>& { return from[t % ring]; };
-  std::array<float, kPerms> s{}, next{};
-  auto argmax = [&] { return static_cast<int>(std::max_element(s.begin(), s.end()) - s.begin()); };
-  auto trace = [&](size_t t, size_t back) {  // perm at t - back on the best path through t
+  std::vector<LabelFrom> from(ring);
+  auto at = [&](size_t t) -> LabelFrom& { return from[t % ring]; };
+  LabelScores s = LabelScores::start(m), next;
+  auto argmax = [&] { return s.best_state(); };  // the live filter's best permutation, in its better state
+  auto trace = [&](size_t t, size_t back) {  // state at t - back on the best path through t
     int p = argmax();
     for (size_t k = 0; k < back; ++k) p = at(t - k)[static_cast<size_t>(p)];
     return p;
@@ -223,13 +274,13 @@ void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, i
   for (size_t t = 0; t < n; ++t) {
     label_step(m, s, steps[t], next, &at(t));
     s = next;
-    if (t >= L) best[t - L] = static_cast<uint8_t>(trace(t, L));
+    if (t >= L) best[t - L] = static_cast<uint8_t>(trace(t, L) % kPerms);
   }
   // The frames still held at the end: the best sequence through the last frame.
   int p = argmax();
   for (size_t t = n; t-- > 0;) {
     if (t + L < n) break;
-    best[t] = static_cast<uint8_t>(p);
+    best[t] = static_cast<uint8_t>(p % kPerms);
     p = at(t)[static_cast<size_t>(p)];
   }
 }

@@ -26,7 +26,7 @@ int LaggedTracker::frames_for(double lag_s, double rate, int max_frames) noexcep
 void LaggedTracker::reset() noexcept {
   lead_.reset();
   lag_tracker_.reset();
-  scores_.fill(0);
+  scores_ = LabelScores::start(model_);
   lag_ = 0;
   seen_ = 0;
   out_markers_ = nullptr;
@@ -63,8 +63,9 @@ bool LaggedTracker::process(const FrameInput& in, int64_t tag, FrameOutput& out)
   if (lag_ == 0 || seen_ <= lag_) return false;
 
   // The best labelling of the newest frame, traced back lag frames.
-  int p = static_cast<int>(std::max_element(scores_.begin(), scores_.end()) - scores_.begin());
+  int p = scores_.best_state();  // its trace starts in the state, trusted or misled
   for (int k = 0; k < lag_; ++k) p = from_[(at + n - static_cast<size_t>(k)) % n][static_cast<size_t>(p)];
+  p %= kPerms;
   const size_t old = (at + n - static_cast<size_t>(lag_)) % n;
   const Slot& o = slots_[old];
   const float* om = markers_.data() + old * static_cast<size_t>(max_markers_) * 3;

@@ -47,10 +47,16 @@ TEST(LabelFilter, FollowsConsistentEvidence) {
   EXPECT_GT(f.margin(), 5.0f);
 }
 
+LabelModel without_misled() {
+  LabelModel m;
+  m.misled_cost = 0;
+  return m;
+}
+
 // Tracks that never came close: a labeller that suddenly says otherwise is not believed at
 // once (markers do not change fingers by themselves), only if it keeps saying so.
 TEST(LabelFilter, WithoutAmbiguityLabelsHaveInertia) {
-  const LabelModel m;
+  const LabelModel m = without_misled();
   LabelFilter f(m);
   for (int t = 0; t < 50; ++t) f.update(says(kId));
   int frames = 0;
@@ -60,6 +66,77 @@ TEST(LabelFilter, WithoutAmbiguityLabelsHaveInertia) {
   EXPECT_GE(frames, static_cast<int>(m.change_cost / per_frame) - 1);
   EXPECT_LE(frames, static_cast<int>(m.change_cost / per_frame) + 3);
   EXPECT_EQ(f.best(), index_of(kSwap12));  // and then it does follow
+  // With the misled state (the default), the labeller saying otherwise is taken to be misled
+  // while the labelling it now gives was not given for longer (a labelling it contradicted all
+  // along is one it might have been misled about all along): after N frames of one, N frames
+  // of the other, up to (change - misled) / misled_frame_cost frames.
+  const LabelModel d;
+  for (const int n : {50, 400, 8000}) {
+    LabelFilter g(d);
+    for (int t = 0; t < n; ++t) g.update(says(kId));
+    frames = 0;
+    while (g.best() == index_of(kId) && frames < 10000) {
+      g.update(says(kSwap12));
+      if (++frames == 20) EXPECT_TRUE(g.misled()) << n;
+    }
+    const int expect = std::min(n, static_cast<int>((d.change_cost - d.misled_cost) / d.misled_frame_cost));
+    EXPECT_GE(frames, expect - 5) << n;
+    EXPECT_LE(frames, expect + 5) << n;
+    EXPECT_EQ(g.best(), index_of(kSwap12)) << n;
+    EXPECT_FALSE(g.misled()) << n;
+  }
+}
+
+// Simulated hard case 10 in small: thumb and index tips 2 cm apart round a handle, tracked
+// without a break, and a labeller that drifts into swapping them for 1.3 s (150 frames at 120
+// Hz), sure of it. The tracks' continuity says they did not trade markers (a swap of tips that
+// far apart costs ~200 nats at the 1 mm sd); the labeller's mistake is one mistake, not 150
+// independent ones: the labels stay. Without the misled state they follow it within a few frames.
+TEST(LabelFilter, AMisledLabellerDoesNotCarryTracksThatStayedApart) {
+  auto apart = [](LabelStep s) {
+    s.swap[0] = 200.0f;  // pair (0, 1): thumb and index
+    return s;
+  };
+  for (const bool misled : {true, false}) {
+    LabelFilter f(misled ? LabelModel{} : without_misled());
+    int wrong = 0, misled_frames = 0;
+    for (int t = 0; t < 400; ++t) {
+      const bool fooled = t >= 200 && t < 350;
+      f.update(apart(says(fooled ? std::array<int, 5>{1, 0, 2, 3, 4} : kId)));
+      wrong += f.best() != index_of(kId);
+      misled_frames += f.misled();
+    }
+    if (misled) {
+      EXPECT_EQ(wrong, 0);
+      EXPECT_GE(misled_frames, 140);  // and it says so
+      EXPECT_LE(misled_frames, 150);
+    } else {
+      EXPECT_GT(wrong, 100);
+    }
+  }
+}
+
+// The other way round: tracks taken up anew while the labeller was wrong get its wrong labels
+// (20 frames); once it says otherwise the filter turns within as many frames (the labelling
+// before, with the labeller misled since the refill, against the new one with the labeller
+// misled since it turned), sooner than without the misled state.
+TEST(LabelFilter, AWrongLabellingIsUndoneAsSoonAsTheLabellerTurns) {
+  std::array<int, 2> frames{};
+  for (const bool misled : {true, false}) {
+    LabelFilter f(misled ? LabelModel{} : without_misled());
+    for (int t = 0; t < 50; ++t) f.update(says(kId));
+    LabelStep r = says(kSwap12);
+    r.refilled = 0b00110;  // tracks 1 and 2
+    f.update(r);
+    EXPECT_EQ(f.best(), index_of(kSwap12));
+    for (int t = 0; t < 20; ++t) f.update(says(kSwap12));
+    EXPECT_EQ(f.best(), index_of(kSwap12));
+    int& n = frames[misled ? 0 : 1];
+    while (f.best() != index_of(kId) && n < 1000) f.update(says(kId)), ++n;
+    EXPECT_EQ(f.best(), index_of(kId));
+  }
+  EXPECT_LE(frames[0], 21);
+  EXPECT_LT(frames[0], frames[1]);
 }
 
 // The same evidence where the two tracks passed close to each other: followed within a frame or two.
@@ -134,7 +211,7 @@ TEST(LabelFilter, ViterbiUsesWhatComesAfter) {
   }
   std::vector<uint8_t> best;
   std::vector<float> margin;
-  label_viterbi(LabelModel{}, steps, best, margin);
+  label_viterbi(without_misled(), steps, best, margin);
   int offline_wrong = 0;
   for (size_t t = 0; t < steps.size(); ++t) offline_wrong += (t < 40 && best[t] != 0) || (t >= 45 && best[t] != index_of(kSwap12));
   EXPECT_GT(live_wrong, 10);
@@ -165,8 +242,8 @@ TEST(LabelFilter, FixedLagBetweenLiveAndWholeTake) {
     if (t >= 45 && live_best.back() != index_of(kSwap12)) last_wrong = static_cast<int>(t);
   }
   label_fixed_lag(LabelModel{}, steps, 0, lag0);
-  label_fixed_lag(LabelModel{}, steps, static_cast<int>(steps.size()), lag_all);
-  label_viterbi(LabelModel{}, steps, viterbi, margin);
+  label_fixed_lag(without_misled(), steps, static_cast<int>(steps.size()), lag_all);  // label_viterbi's model
+  label_viterbi(without_misled(), steps, viterbi, margin);
   EXPECT_EQ(lag0, live_best);
   EXPECT_EQ(lag_all, viterbi);
   ASSERT_GT(last_wrong, 45);
@@ -176,6 +253,7 @@ TEST(LabelFilter, FixedLagBetweenLiveAndWholeTake) {
   std::vector<uint8_t> none;
   label_fixed_lag(LabelModel{}, {}, 10, none);
   EXPECT_TRUE(none.empty());
+  EXPECT_THROW(label_viterbi(LabelModel{}, steps, viterbi, margin), std::invalid_argument);  // it has no misled state
 }
 
 
@@ -204,11 +282,11 @@ TEST(LabelFilter, CheckpointedViterbiEqualsThePlainOne) {
   const auto steps = random_steps(5000, 3);
   std::vector<uint8_t> plain, best;
   std::vector<float> plain_margin, margin;
-  label_viterbi(LabelModel{}, steps, plain, plain_margin, steps.size());
+  label_viterbi(without_misled(), steps, plain, plain_margin, steps.size());
   std::set<uint8_t> seen(plain.begin(), plain.end());
   EXPECT_GT(seen.size(), 3u);  // the evidence changed its mind often enough to test anything
   for (const size_t block : {size_t{1}, size_t{7}, size_t{1024}, size_t{4999}}) {
-    label_viterbi(LabelModel{}, steps, best, margin, block);
+    label_viterbi(without_misled(), steps, best, margin, block);
     EXPECT_EQ(best, plain) << block;
     EXPECT_EQ(margin, plain_margin) << block;
   }
@@ -218,15 +296,18 @@ TEST(LabelFilter, CheckpointedViterbiEqualsThePlainOne) {
 // tracing back through all of them.
 TEST(LabelFilter, FixedLagEqualsATraceThroughTheWholeTake) {
   const auto steps = random_steps(3000, 4);
-  const LabelModel m;
-  std::vector<std::array<uint8_t, kPerms>> from(steps.size());
-  std::vector<std::array<float, kPerms>> score(steps.size());
-  std::array<float, kPerms> s{};
+  const LabelModel m;  // with the misled state: the traces run through both
+  std::vector<LabelFrom> from(steps.size());
+  std::vector<LabelScores> score(steps.size());
+  LabelScores s = LabelScores::start(m);
+  size_t misled = 0;
   for (size_t t = 0; t < steps.size(); ++t) {
     label_step(m, s, steps[t], score[t], &from[t]);
     s = score[t];
+    misled += s.best_state() >= kPerms;
   }
-  auto argmax = [](const std::array<float, kPerms>& a) { return static_cast<int>(std::max_element(a.begin(), a.end()) - a.begin()); };
+  EXPECT_GT(misled, 10u);  // the random labeller misleads it now and then
+  auto argmax = [](const LabelScores& a) { return a.best_state(); };
   for (const int lag : {0, 1, 7, 120}) {
     std::vector<uint8_t> got;
     label_fixed_lag(m, steps, lag, got);
@@ -236,7 +317,7 @@ TEST(LabelFilter, FixedLagEqualsATraceThroughTheWholeTake) {
       const size_t end = std::min(n - 1, t + L);  // the frame whose best path labels t
       int p = argmax(score[end]);
       for (size_t k = end; k > t; --k) p = from[k][static_cast<size_t>(p)];
-      ASSERT_EQ(got[t], p) << "lag " << lag << ", frame " << t;
+      ASSERT_EQ(got[t], p % kPerms) << "lag " << lag << ", frame " << t;
     }
   }
 }

@@ -97,10 +97,11 @@ TEST(SolveTake, WholeTakeLabelsAGraspTakeAndHandsOverEveryFrame) {
 
 // The hard case of the grasp set (scripts/hard-cases, take 10: a left hand, 17.2 cm): in a grasp
 // the labeller takes the thumb for the index for over a second while the two tips are 15-30 mm
-// apart. Live that carries the labels with it (the filter must be able to undo its own
-// mistakes); over the whole take the tracks keep the fingers their lives support: the offline
-// model makes swaps of tips that are not close, and other changes, dear.
-TEST(SolveTake, WholeTakeLabelsOutlastALabellerWrongForASecond) {
+// apart and tracked without a break. The label filter of before (swap sd 3 mm, no misled state)
+// followed it, live and over the whole take; now the tracks keep their fingers both ways: over
+// the whole take by the offline model (swaps of tips that are not close and other changes made
+// dear), live by the misled state and the 1 mm swap sd (label_filter.h).
+TEST(SolveTake, LabelsOutlastALabellerWrongForASecond) {
   sim::SynthOptions o;
   o.motion.seconds = 30;
   o.motion.seed = 1010;
@@ -111,17 +112,21 @@ TEST(SolveTake, WholeTakeLabelsOutlastALabellerWrongForASecond) {
   SolveOptions opt;
   opt.tracker.side = Side::Left;
   const size_t quarter_second = 60;  // frames at 240 Hz
-  SolveOptions live_model = opt;  // the whole-take pass with the live filter's model
-  live_model.tracker.whole_take_labels = LabelModel{};
-  live_model.tracker.whole_take_swap_sd = live_model.tracker.swap_sd;
-  const auto before = solve(s, live_model);
-  ASSERT_GT(before.longest_wrong, 4 * quarter_second) << "the take no longer has its hard case";
-  const auto r = solve(s, opt);
-  EXPECT_LE(r.longest_wrong, quarter_second);
-  EXPECT_GT(double(r.right) / r.observations, 0.999);
-  SolveOptions online = opt;
-  online.online = true;
-  EXPECT_GT(solve(s, online).longest_wrong, 4 * quarter_second) << "live: the labeller's run (fixed? then say so in docs/real-hands.md)";
+  SolveOptions old = opt;  // the live filter of before, also over the whole take
+  old.tracker.labels.misled_cost = 0;
+  old.tracker.swap_sd = 0.003;
+  old.tracker.whole_take_labels = old.tracker.labels;
+  old.tracker.whole_take_swap_sd = old.tracker.swap_sd;
+  ASSERT_GT(solve(s, old).longest_wrong, 4 * quarter_second) << "the take no longer has its hard case";
+  old.online = true;
+  EXPECT_GT(solve(s, old).longest_wrong, 4 * quarter_second);
+  for (const bool online : {false, true}) {
+    SolveOptions now = opt;
+    now.online = online;
+    const auto r = solve(s, now);
+    EXPECT_LE(r.longest_wrong, quarter_second) << (online ? "live" : "whole take");
+    EXPECT_GT(double(r.right) / r.observations, 0.999) << (online ? "live" : "whole take");
+  }
 }
 
 // Online, the library gives what a live tracker fed frame by frame gives: what serve sends.

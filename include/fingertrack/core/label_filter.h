@@ -1,11 +1,19 @@
 // Labelling with memory: which of five tracked fingertips is which finger, decided from the
 // evidence of every frame so far (live) or of the whole take (offline), not frame by frame.
 //
-// The state is one of the 120 permutations "track k is finger perm[k]". Each frame adds
-//   - the labeller's evidence: -w * sum_k min(cost[k][perm[k]], max_cost) (cost = -log p of the
-//     labeller, capped so that no single frame is decisive, and weighted down because its
+// The state is one of the 120 permutations "track k is finger perm[k]", each with the
+// labeller either trusted or misled. Each frame adds
+//   - trusted: the labeller's evidence, -w * sum_k min(cost[k][perm[k]], max_cost) (cost = -log p
+//     of the labeller, capped so that no single frame is decisive, and weighted down because its
 //     errors persist over neighbouring frames);
-// and allows these transitions from the frame before:
+//   - misled: what the labeller's own best labelling would cost (its evidence set aside) plus
+//     misled_frame_cost; entering it costs misled_cost. A labeller fooled by a pose (thumb and
+//     index 2 cm apart round a handle) is wrong for as long as the pose lasts, a second or more:
+//     its evidence then is one mistake, not a hundred independent frames. Tracks whose
+//     continuity says they did not trade markers keep their labels through it, while a wrong
+//     labelling (given to a track taken up anew by a misled labeller) is still undone as soon
+//     as the labeller turns, since staying misled costs more than following it;
+// and allows these transitions from the frame before (from either state into trusted):
 //   - nothing changes: free;
 //   - tracks i and j trade identities: swap_base + swap[i][j], where swap[i][j] says how
 //     plausible it is that the continuity took i's marker for j's and j's for i's this frame
@@ -15,8 +23,9 @@
 //   - anything else: change_cost, so that evidence that keeps contradicting a wrong state
 //     undoes it within change_cost / (w * margin) frames.
 // Live, the best permutation after each frame is taken (max-product filtering); offline, the
-// best sequence of permutations over the whole take (Viterbi), with each frame's margin against
-// the best sequence that labels it otherwise. Neither allocates per frame.
+// best sequence of permutations over the whole take (Viterbi, without the misled state: there
+// the change cost alone outlasts a labeller's mistake), with each frame's margin against the
+// best sequence that labels it otherwise. Neither allocates per frame.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -45,6 +54,10 @@ struct LabelModel {
   float refill_cost = 0.5f;       ///< labels of tracks taken up anew
   float settle_swap = 1.0f;       ///< while a track taken up anew settles (settle_s), it trades identities at this cost
   double settle_s = 0.2;          ///< how long that lasts (s)
+  /// Entering the misled state (nats); 0: no such state. Anything from 12 to 18 gave the same
+  /// labels on the simulated hard cases, ordinary motion and the real capture (docs/real-hands.md).
+  float misled_cost = 15.0f;
+  float misled_frame_cost = 0.05f;  ///< each frame misled costs this beyond the labeller's own best
 };
 
 /// The model of the offline pass (label_viterbi over a whole take): changes of labels other
@@ -53,6 +66,7 @@ struct LabelModel {
 inline LabelModel whole_take_label_model() noexcept {
   LabelModel m;
   m.change_cost = 2000.0f;
+  m.misled_cost = 0;  // label_viterbi has no misled state
   return m;
 }
 
@@ -65,6 +79,20 @@ struct LabelStep {
   LabelStep() { swap.fill(std::numeric_limits<float>::infinity()); }
 };
 
+/// Scores (log, relative to the best) of the 120 permutations with the labeller trusted and
+/// misled; -infinity: impossible (misled, in a model without that state).
+struct LabelScores {
+  std::array<float, kPerms> trusted{}, misled{};
+  /// The start: every permutation equally likely, the labeller trusted.
+  static LabelScores start(const LabelModel& m) noexcept;
+  /// Best score of permutation p in either state.
+  float of(int p) const noexcept { return trusted[p] > misled[p] ? trusted[p] : misled[p]; }
+  /// The best permutation (the first of equals) in its better state: p (trusted) or kPerms + p (misled).
+  int best_state() const noexcept;
+};
+/// Where each state of the next frame came from: index p (trusted) or kPerms + p (misled).
+using LabelFrom = std::array<uint8_t, 2 * kPerms>;
+
 /// Live: the belief over the 120 permutations, updated frame by frame.
 class LabelFilter {
  public:
@@ -76,25 +104,27 @@ class LabelFilter {
   int best() const noexcept { return best_; }
   /// Score of the best permutation minus that of the runner-up (0: undecided).
   float margin() const noexcept { return margin_; }
-  const std::array<float, kPerms>& scores() const noexcept { return s_; }
+  const LabelScores& scores() const noexcept { return s_; }
+  /// Whether the best permutation's best state is the misled one (its labels kept over the labeller's).
+  bool misled() const noexcept { return s_.misled[best_] > s_.trusted[best_]; }
   const LabelModel& model() const noexcept { return m_; }
 
  private:
   LabelModel m_;
-  std::array<float, kPerms> s_{};
+  LabelScores s_{};
   int best_ = 0;
   float margin_ = 0;
 };
 
-/// One transition and observation of the model: next[p] from prev (max-product), with
-/// from[p] the permutation it came from. Shared by the filter and the offline pass.
-void label_step(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
-                std::array<uint8_t, kPerms>* from) noexcept;
+/// One transition and observation of the model: next from prev (max-product), with from the
+/// state each came from. Shared by the filter and the fixed-lag passes.
+void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& step, LabelScores& next, LabelFrom* from) noexcept;
 
 /// Offline: the best sequence of permutations for the steps of a whole take (Viterbi), and per
 /// frame the margin of that sequence over the best one that labels the frame otherwise.
 /// Memory: the scores are kept every block_frames frames and recomputed per block on the way
 /// back (the same numbers for any block size), so a take costs its steps and little more.
+/// Throws std::invalid_argument for a model with the misled state (whole_take_label_model has none).
 void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin,
                    std::size_t block_frames = 1024);
 

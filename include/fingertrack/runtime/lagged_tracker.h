@@ -67,8 +67,8 @@ class LaggedTracker {
   int64_t first_tag_ = 0;
   std::vector<Slot> slots_;                          // cap_ + 1 frames, ring
   std::vector<float> markers_;                       // (cap_ + 1) x max_markers x 3
-  std::vector<std::array<uint8_t, kPerms>> from_;    // cap_ + 1 backpointers, ring
-  std::array<float, kPerms> scores_{}, next_{};
+  std::vector<LabelFrom> from_;    // cap_ + 1 backpointers, ring
+  LabelScores scores_{}, next_{};
   int64_t out_tag_ = 0;
   double out_time_ = 0;
   const float* out_markers_ = nullptr;

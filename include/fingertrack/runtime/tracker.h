@@ -53,13 +53,13 @@ struct TrackerConfig {
   LabelModel labels;            ///< how the labeller's evidence and the track history decide the labels (label_filter.h)
   /// How far a tip may stray from its track between frames before two tracks trading markers
   /// becomes implausible (m): the sd of the association's motion model, to which 0.15 m/s of
-  /// the time unseen is added (label_filter.h, LabelStep::swap).
-  double swap_sd = 0.003;
-  /// Offline (solve's whole-take labels): the same, and the label model, stricter than live.
-  /// With the whole take in view a track keeps the finger its whole life supports, so swaps of
-  /// tracks whose tips are not close and other changes are made dear: a labeller that is wrong
-  /// for a second during a grasp no longer carries the labels with it (docs/real-hands.md).
-  /// Live they stay as cheap as above, as a live filter must be able to undo its own mistakes.
+  /// the time unseen is added (label_filter.h, LabelStep::swap). 1 mm: tips 2 cm apart do not
+  /// trade markers, so a labeller misled for a second in a grasp (label_filter.h) does not
+  /// carry the labels with it (docs/real-hands.md; 3 mm before).
+  double swap_sd = 0.001;
+  /// Offline (solve's whole-take labels): the same, and the label model, stricter than live:
+  /// with the whole take in view a track keeps the finger its whole life supports, so other
+  /// changes than swaps and refills are made dear (docs/real-hands.md).
   double whole_take_swap_sd = 0.001;
   LabelModel whole_take_labels = whole_take_label_model();
   bool smoothing = false;       ///< One Euro filter on the predicted joints, in the hand frame (no lag behind the hand)
