@@ -389,7 +389,9 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
   // seen all along. One that makes it change its mind about them is more likely a ghost than
   // the tip: it stays out, and the track is held, for up to doubt_newcomer_s after it was
   // first doubted. (Hard cases: a ghost beside the tips took the place of an occluded tip, and
-  // the tracks beside it shifted by one finger until it went.) It depends only on the tracks
+  // the tracks beside it shifted by one finger until it went.) The labeller's mind about a track
+  // is what it said in the last kSettledFrames frames with all five: one that has only just
+  // changed it may be turning back to the truth, and the tip that came back is no ghost. It depends only on the tracks
   // and the labeller, never on the labels, so a second pass with other labels
   // (process_labelled) keeps the same tracks.
   for (int k = 0; k < 5; ++k) {
@@ -401,7 +403,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
   if (w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
     bool conflict = false;
     for (int k = 0; k < 5; ++k)
-      if (!(unvetted >> k & 1) && (intact >> k & 1) && lab_ref_n[k] >= 3 && w.lab_finger_of_track[k] != lab_ref[k]) conflict = true;
+      if (!(unvetted >> k & 1) && (intact >> k & 1) && lab_ref_n[k] >= Impl::kSettledFrames && w.lab_finger_of_track[k] != lab_ref[k]) conflict = true;
     for (int k = 0; k < 5 && conflict; ++k) {
       if (!(unvetted >> k & 1)) continue;
       if (doubt_frames[k] == 0) doubt_since[k] = in.time;

@@ -120,6 +120,10 @@ struct Tracker::Impl {
   // row it said so, and since when (time, frames) a newcomer has been left out.
   std::array<int8_t, 5> lab_ref{};
   std::array<int, 5> lab_ref_n{};
+  // A newcomer is doubted only for changing what the labeller has said of a track in this many
+  // frames with all five in a row (0.1 s at 240 Hz): not for the labeller undoing a mistake of
+  // a few frames (simulated 10-minute take: 16 -> 7 wrong runs > 0.25 s; 3 before, 12-32 the same).
+  static constexpr int kSettledFrames = 24;
   uint8_t intact = 0;                        // tracks with a marker in every frame since that frame
   uint8_t unvetted = 0;                      // tracks whose marker came anew and no frame has vetted yet
   std::array<double, 5> doubt_since{};
