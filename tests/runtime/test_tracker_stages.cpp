@@ -174,6 +174,40 @@ TEST(TrackerStages, AHeldTrackTakesAFarMarkerNobodyClaimedAfterRetakeS) {
   }
 }
 
+// The ghost test (3d): a tip that comes back and makes the labeller change its mind about the
+// tracks seen all along is doubted, but only if that mind was settled (kSettledFrames frames
+// with all five in a row). Here the labeller had taken the thumb for the index and back (the
+// reference of tracks 0 and 1 swapped) and, with the middle tip back, says the truth: after 11
+// such frames that is the labeller undoing its mistake, and the middle tip is taken; after 100
+// it is the newcomer changing a settled mind, and the middle track stays held.
+TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
+  const auto [tips, scale] = simulated_tips();
+  for (const int ref_frames : {11, 100}) {
+    TrackerConfig cfg;
+    cfg.scale = scale;
+    Tracker tr(model(), cfg);
+    auto& m = TrackerInternals::of(tr);
+    const double now = 10.0;
+    for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = ref_frames;
+    m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
+    m.intact = 0x1f;
+    m.tip_age[2] = 24;  // the middle tip back after 0.1 s
+    m.seen_time[2] = now - 0.1;
+    Frame f({tips[0], tips[1], tips[2], tips[3], tips[4]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[2], 2);
+    m.take_up_dead_tracks(f.in, w);
+    m.observe(w);
+    ASSERT_TRUE(w.observed);
+    for (int k = 0; k < 5; ++k) ASSERT_EQ(w.lab_finger_of_track[k], k) << "the labeller says the truth";
+    m.doubt_newcomers(f.in, w, out);
+    const bool settled = ref_frames == 100;  // 11 frames: not settled (kSettledFrames)
+    EXPECT_EQ(w.cand_of[2], settled ? -1 : 2) << ref_frames;
+    EXPECT_EQ(w.observed, !settled) << ref_frames;
+  }
+}
+
 TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
   const auto [tips, scale] = simulated_tips();
   TrackerConfig cfg;
