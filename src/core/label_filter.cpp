@@ -198,55 +198,74 @@ int LabelFilter::update(const LabelStep& step) noexcept {
 
 void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin,
                    size_t block_frames) {
-  if (m.misled_cost > 0) throw std::invalid_argument("label_viterbi: the whole-take pass has no misled state (misled_cost 0, as whole_take_label_model)");
   const size_t n = steps.size();
   best.assign(n, 0);
   margin.assign(n, 0);
   if (n == 0) return;
+  const bool misled = m.misled_cost > 0;
   // Checkpointed: the forward scores are kept only at the end of each block of kBlock frames,
   // and each block's scores and back-pointers are computed again on the way back (the same
-  // operations in the same order, so the same numbers). A whole take then costs 480 B per
-  // block instead of 600 B per frame (an hour at 240 Hz: 0.5 GB).
+  // operations in the same order, so the same numbers). A whole take then costs 960 B per
+  // block instead of 1.2 kB per frame (an hour at 240 Hz: 1 GB).
   const size_t kBlock = std::max<size_t>(1, block_frames);
   const size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<std::array<float, kPerms>> before(blocks);  // alpha at the frame before each block's first
-  std::array<float, kPerms> start{}, a, next;
-  observe(m, steps[0], start);
-  normalise(start);
-  a = start;
+  std::vector<LabelScores> before(blocks);  // alpha at the frame before each block's first
+  const LabelScores start = LabelScores::start(m);
+  LabelScores a, next;
+  label_step(m, start, steps[0], a, nullptr);
   for (size_t t = 1; t < n; ++t) {
     if (t % kBlock == 0) before[t / kBlock] = a;
-    step_trusted(m, a, steps[t], next, nullptr);
+    label_step(m, a, steps[t], next, nullptr);
     a = next;
   }
-  int p = static_cast<int>(std::max_element(a.begin(), a.end()) - a.begin());
-  std::vector<std::array<float, kPerms>> alpha(std::min(n, kBlock));
-  std::vector<std::array<uint8_t, kPerms>> from(std::min(n, kBlock));
+  int p = a.best_state();
+  std::vector<LabelScores> alpha(std::min(n, kBlock));
+  std::vector<LabelFrom> from(std::min(n, kBlock));
   // Margins from the max-marginals alpha + beta; beta runs backwards through the same
-  // (symmetric) transitions: beta_t = transition(beta_{t+1} + evidence_{t+1}).
-  std::array<float, kPerms> beta{}, tmp;
+  // (symmetric) transitions: with e the evidence of frame t + 1 in each state,
+  //   beta_t(trusted p) = max(T(beta_{t+1} + e)(p), beta_{t+1}(misled p) + e - misled_cost),
+  //   beta_t(misled p)  = max(T(beta_{t+1} + e)(p), beta_{t+1}(misled p) + e),
+  // where T is the transitions into trusted. Without the misled state, the trusted scores alone.
+  LabelScores beta;
+  beta.trusted.fill(0);
+  beta.misled.fill(misled ? 0 : kNegInf);
+  std::array<float, kPerms> tmp, x;
   for (size_t b = blocks; b-- > 0;) {
     const size_t t0 = b * kBlock, t1 = std::min(n, t0 + kBlock);
-    if (b == 0) alpha[0] = start;
-    else step_trusted(m, before[b], steps[t0], alpha[0], &from[0]);
-    for (size_t t = t0 + 1; t < t1; ++t) step_trusted(m, alpha[t - 1 - t0], steps[t], alpha[t - t0], &from[t - t0]);
+    label_step(m, b == 0 ? start : before[b], steps[t0], alpha[0], &from[0]);
+    for (size_t t = t0 + 1; t < t1; ++t) label_step(m, alpha[t - 1 - t0], steps[t], alpha[t - t0], &from[t - t0]);
     for (size_t t = t1; t-- > t0;) {
-      best[t] = static_cast<uint8_t>(p);
-      if (t > 0) p = from[t - t0][p];
+      best[t] = static_cast<uint8_t>(p % kPerms);
+      if (t > 0) p = from[t - t0][static_cast<size_t>(p)];
     }
     for (size_t t = t1; t-- > t0;) {
       float on = kNegInf, off = kNegInf;
+      const LabelScores& al = alpha[t - t0];
       for (int q = 0; q < kPerms; ++q) {
-        const float v = alpha[t - t0][q] + beta[q];
+        const float v = std::max(al.trusted[q] + beta.trusted[q], al.misled[q] + beta.misled[q]);
         if (q == best[t]) on = v;
         else off = std::max(off, v);
       }
       margin[t] = on - off;
       if (t == 0) break;
-      tmp = beta;
-      observe(m, steps[t], tmp);
-      transition(m, tmp, steps[t], beta, nullptr);
-      normalise(beta);
+      tmp = beta.trusted;
+      const float own_best = observe(m, steps[t], tmp);
+      transition(m, tmp, steps[t], x, nullptr);
+      if (misled) {
+        const float frame = own_best - m.misled_frame_cost;
+        for (int q = 0; q < kPerms; ++q) {
+          const float stay = beta.misled[q] + frame;
+          beta.trusted[q] = std::max(x[q], stay - m.misled_cost);
+          beta.misled[q] = std::max(x[q], stay);
+        }
+        float mx = kNegInf;
+        for (int q = 0; q < kPerms; ++q) mx = std::max(mx, std::max(beta.trusted[q], beta.misled[q]));
+        if (std::isfinite(mx))
+          for (int q = 0; q < kPerms; ++q) beta.trusted[q] -= mx, beta.misled[q] -= mx;
+      } else {
+        beta.trusted = x;
+        normalise(beta.trusted);
+      }
     }
   }
 }

@@ -242,10 +242,12 @@ TEST(LabelFilter, FixedLagBetweenLiveAndWholeTake) {
     if (t >= 45 && live_best.back() != index_of(kSwap12)) last_wrong = static_cast<int>(t);
   }
   label_fixed_lag(LabelModel{}, steps, 0, lag0);
-  label_fixed_lag(without_misled(), steps, static_cast<int>(steps.size()), lag_all);  // label_viterbi's model
-  label_viterbi(without_misled(), steps, viterbi, margin);
   EXPECT_EQ(lag0, live_best);
-  EXPECT_EQ(lag_all, viterbi);
+  for (const LabelModel& m : {LabelModel{}, without_misled()}) {
+    label_fixed_lag(m, steps, static_cast<int>(steps.size()), lag_all);
+    label_viterbi(m, steps, viterbi, margin);
+    EXPECT_EQ(lag_all, viterbi) << m.misled_cost;
+  }
   ASSERT_GT(last_wrong, 45);
   const int run = last_wrong - 45 + 1;  // the live filter's wrong run after the meeting
   label_fixed_lag(LabelModel{}, steps, run + 5, lag30);
@@ -253,7 +255,6 @@ TEST(LabelFilter, FixedLagBetweenLiveAndWholeTake) {
   std::vector<uint8_t> none;
   label_fixed_lag(LabelModel{}, {}, 10, none);
   EXPECT_TRUE(none.empty());
-  EXPECT_THROW(label_viterbi(LabelModel{}, steps, viterbi, margin), std::invalid_argument);  // it has no misled state
 }
 
 
@@ -280,16 +281,47 @@ std::vector<LabelStep> random_steps(size_t n, uint64_t seed) {
 // as one block holding the whole take (the plain Viterbi).
 TEST(LabelFilter, CheckpointedViterbiEqualsThePlainOne) {
   const auto steps = random_steps(5000, 3);
-  std::vector<uint8_t> plain, best;
-  std::vector<float> plain_margin, margin;
-  label_viterbi(without_misled(), steps, plain, plain_margin, steps.size());
-  std::set<uint8_t> seen(plain.begin(), plain.end());
-  EXPECT_GT(seen.size(), 3u);  // the evidence changed its mind often enough to test anything
-  for (const size_t block : {size_t{1}, size_t{7}, size_t{1024}, size_t{4999}}) {
-    label_viterbi(without_misled(), steps, best, margin, block);
-    EXPECT_EQ(best, plain) << block;
-    EXPECT_EQ(margin, plain_margin) << block;
+  LabelModel with;  // with the misled state
+  with.change_cost = 20;  // so that the labels follow the random truth's changes,
+  with.misled_frame_cost = 0.5f;  // rather than stay misled all along
+  for (const LabelModel& m : {with, without_misled()}) {
+    std::vector<uint8_t> plain, best;
+    std::vector<float> plain_margin, margin;
+    label_viterbi(m, steps, plain, plain_margin, steps.size());
+    std::set<uint8_t> seen(plain.begin(), plain.end());
+    EXPECT_GT(seen.size(), 3u);  // the evidence changed its mind often enough to test anything
+    for (const size_t block : {size_t{1}, size_t{7}, size_t{1024}, size_t{4999}}) {
+      label_viterbi(m, steps, best, margin, block);
+      EXPECT_EQ(best, plain) << block;
+      EXPECT_EQ(margin, plain_margin) << block;
+    }
   }
+}
+
+// The margins with the misled state: never negative, zero nowhere the labels are clear, and a
+// misled state that costs too much to enter gives the margins of the model without it.
+TEST(LabelFilter, ViterbiMarginsWithTheMisledState) {
+  const auto steps = random_steps(3000, 5);
+  LabelModel with;
+  with.change_cost = 20;  // so that the labels follow the random truth's changes,
+  with.misled_frame_cost = 0.5f;  // rather than stay misled all along
+  LabelModel never = with;
+  never.misled_cost = 1e6f;
+  LabelModel none = with;
+  none.misled_cost = 0;
+  std::vector<uint8_t> best_with, best_never, best_none;
+  std::vector<float> m_with, m_never, m_none;
+  label_viterbi(with, steps, best_with, m_with);
+  label_viterbi(never, steps, best_never, m_never);
+  label_viterbi(none, steps, best_none, m_none);
+  EXPECT_EQ(best_never, best_none);
+  for (size_t t = 0; t < steps.size(); ++t) {
+    ASSERT_GE(m_with[t], 0.0f) << t;
+    ASSERT_NEAR(m_never[t], m_none[t], 1e-3f * std::max(1.0f, m_none[t])) << t;
+  }
+  size_t differ = 0;
+  for (size_t t = 0; t < steps.size(); ++t) differ += best_with[t] != best_none[t];
+  EXPECT_GT(differ, 0u);  // the state changes what the whole take says somewhere
 }
 
 // The fixed lag keeps only the last lag + 1 frames of back-pointers; the same labels as

@@ -23,9 +23,8 @@
 //   - anything else: change_cost, so that evidence that keeps contradicting a wrong state
 //     undoes it within change_cost / (w * margin) frames.
 // Live, the best permutation after each frame is taken (max-product filtering); offline, the
-// best sequence of permutations over the whole take (Viterbi, without the misled state: there
-// the change cost alone outlasts a labeller's mistake), with each frame's margin against the
-// best sequence that labels it otherwise. Neither allocates per frame.
+// best sequence of permutations over the whole take (Viterbi), with each frame's margin against
+// the best sequence that labels it otherwise. Neither allocates per frame.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -62,11 +61,11 @@ struct LabelModel {
 
 /// The model of the offline pass (label_viterbi over a whole take): changes of labels other
 /// than swaps and refills cost 2000 (they must be borne out for far longer than a labeller's
-/// mistake lasts), measured on the hard-case set and the real capture (docs/real-hands.md).
+/// mistake lasts), measured on the hard-case set and the real capture; with the misled state
+/// as live (docs/real-hands.md).
 inline LabelModel whole_take_label_model() noexcept {
   LabelModel m;
   m.change_cost = 2000.0f;
-  m.misled_cost = 0;  // label_viterbi has no misled state
   return m;
 }
 
@@ -124,7 +123,8 @@ void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& s
 /// frame the margin of that sequence over the best one that labels the frame otherwise.
 /// Memory: the scores are kept every block_frames frames and recomputed per block on the way
 /// back (the same numbers for any block size), so a take costs its steps and little more.
-/// Throws std::invalid_argument for a model with the misled state (whole_take_label_model has none).
+/// The margin compares the best sequence with the best one that gives the frame another
+/// permutation, in either state.
 void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std::vector<uint8_t>& best, std::vector<float>& margin,
                    std::size_t block_frames = 1024);
 
