@@ -1,5 +1,6 @@
 // Qualisys TSV export of 3D data: KEY<TAB>value header lines, MARKER_NAMES, an optional
 // "Frame Time ..." column header, then rows of X Y Z per marker in millimetres.
+#include <algorithm>
 #include <cmath>
 
 #include "fingertrack/core/error.h"
@@ -72,9 +73,17 @@ Take read_qualisys_tsv(const std::string& path, const ReadProgress& progress) {
                                  std::to_string(first_col + 3 * names.size()) + " (row truncated?)");
     if (cells.size() > first_col + 3 * names.size())
       fail_at_line(path, ln, "row has more cells (" + std::to_string(cells.size()) + ") than the markers named");
-    if (has_frame_col && t.frames == 0) {
+    if (t.frames == 0) {
       double tm;
-      if (io::parse_double(cells[1], tm)) t.start_time = tm;
+      if (has_frame_col && io::parse_double(cells[1], tm)) t.start_time = tm;
+      // Room for the frames NO_OF_FRAMES declares, so that the tracks neither regrow nor are
+      // copied at the end (0.4 s of an hour's 3.9 s); never more than twice the rows the file
+      // can hold at this row's length, whatever the header says.
+      if (declared_frames > 0) {
+        const double rows = 2.0 * static_cast<double>(lines.size()) / static_cast<double>(line.size() + 1) + 1;
+        const auto room = static_cast<size_t>(std::min(declared_frames, rows));
+        for (auto& m : t.markers) m.p.reserve(room);
+      }
     }
     for (size_t m = 0; m < names.size(); ++m) {
       Vec3 p = Vec3::Zero();
@@ -98,7 +107,7 @@ Take read_qualisys_tsv(const std::string& path, const ReadProgress& progress) {
     }
     ++t.frames;
   }
-  for (auto& m : t.markers) m.p.shrink_to_fit();  // tracks grew by doubling
+  for (auto& m : t.markers) m.p.shrink_to_fit();  // tracks seen for part of the take, or grown by doubling (no NO_OF_FRAMES)
   if (declared_frames >= 0 && static_cast<size_t>(declared_frames) != t.frames)
     fail_at_line(path, lines.line_number(), "file is truncated or padded: NO_OF_FRAMES says " +
                                                 std::to_string(static_cast<size_t>(declared_frames)) + ", found " + std::to_string(t.frames));

@@ -65,6 +65,12 @@ TEST(QualisysTsv, ErrorsNameTheLine) {
   std::string fewer = text.substr(0, p);
   ft::test::write_text(dir + "/fewer.tsv", fewer);
   expect_error([&] { read_qualisys_tsv(dir + "/fewer.tsv"); }, {"NO_OF_FRAMES says 6000, found 1"});
+  // A header that claims 10^12 frames: the reader reserves room for what the file can hold
+  // (twice its rows at the first row's length), not for the claim, and says what it found.
+  std::string claims = text;
+  claims.replace(claims.find("NO_OF_FRAMES\t6000"), 17, "NO_OF_FRAMES\t1000000000000");
+  ft::test::write_text(dir + "/claims.tsv", claims);
+  expect_error([&] { read_qualisys_tsv(dir + "/claims.tsv"); }, {"NO_OF_FRAMES says 1000000000000, found 6000"});
   // Not a 3D export.
   std::string six = text;
   six.replace(six.find("DATA_INCLUDED\t3D"), 16, "DATA_INCLUDED\t6D");

@@ -65,6 +65,8 @@ class TrackPoints {
   size_t stored() const noexcept { return data_.size(); }
   /// Frees the room grown beyond the stored span (after reading a take).
   void shrink_to_fit() { data_.shrink_to_fit(); }
+  /// Room for frames positions: a reader that knows the take's length appends without regrowing.
+  void reserve(size_t frames) { data_.reserve(frames); }
   /// One position per frame.
   std::vector<Vec3> dense() const;
   const_iterator begin() const { return {this, 0}; }
