@@ -140,11 +140,7 @@ void add_solve(CLI::App& app, Runner& run) {
       // The output: the 20 joints, then everything recorded, unchanged; its header is written
       // now and its frames as they are solved (the rigid bodies move into it: a CSV writes their
       // poses frame by frame).
-      Take out;
-      out.rate = in.rate;
-      out.frames = in.frames;
-      out.start_time = in.start_time;
-      out.meta = in.meta;
+      Take out = in.empty_like();
       for (int j = 0; j < kJoints; ++j) out.markers.push_back({joint_name(j), true, TrackPoints(in.frames)});
       for (const auto& m : in.markers) out.markers.push_back({m.name, m.labelled, TrackPoints(in.frames)});
       const size_t body_index = in.rigid_body_index(a->body);

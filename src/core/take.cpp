@@ -107,4 +107,13 @@ void Take::check_consistent() const {
       throw std::logic_error("rigid body '" + r.name + "' has tracks of the wrong length");
 }
 
+Take Take::empty_like() const {
+  Take t;
+  t.rate = rate;
+  t.frames = frames;
+  t.start_time = start_time;
+  t.meta = meta;
+  return t;
+}
+
 }  // namespace ft

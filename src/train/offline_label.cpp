@@ -223,12 +223,8 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
 
   // Each track takes its majority label; disagreeing stretches of a track are split off.
   // The output: everything of the input but its markers (rebuilt below, so not copied first).
-  Take out;
-  out.rate = in.rate;
-  out.frames = in.frames;
-  out.start_time = in.start_time;
+  Take out = in.empty_like();
   out.rigid_bodies = in.rigid_bodies;
-  out.meta = in.meta;
   out.source = in.source;
   out.format = in.format;
   std::vector<MarkerTrack> labelled(kJoints);

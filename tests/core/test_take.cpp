@@ -27,6 +27,28 @@ TEST(Take, FindsMarkersByLabelAndChecksLengths) {
   EXPECT_THROW(t.check_consistent(), std::logic_error);
 }
 
+// What an output made from a take starts as: its timing and meta, none of its contents.
+TEST(Take, EmptyLikeKeepsTheTimingAndMetaOnly) {
+  Take t;
+  t.rate = 120;
+  t.frames = 2;
+  t.start_time = 3.5;
+  t.meta["units"] = "mm";
+  t.source = "in.c3d";
+  t.format = "c3d";
+  t.markers.push_back({"Index_Tip", true, std::vector<Vec3>{Vec3::Zero(), Vec3::Zero()}});
+  t.rigid_bodies.resize(1);
+  const Take e = t.empty_like();
+  EXPECT_EQ(e.rate, 120);
+  EXPECT_EQ(e.frames, 2u);
+  EXPECT_EQ(e.start_time, 3.5);
+  EXPECT_EQ(e.meta, t.meta);
+  EXPECT_TRUE(e.markers.empty());
+  EXPECT_TRUE(e.rigid_bodies.empty());
+  EXPECT_TRUE(e.source.empty());
+  EXPECT_TRUE(e.format.empty());
+}
+
 TEST(TrackPoints, StoresOnlyFromTheFirstToTheLastVisibleFrame) {
   TrackPoints p(1000);
   EXPECT_EQ(p.size(), 1000u);

@@ -143,6 +143,9 @@ struct Take {
   size_t rigid_body_index(std::string_view name) const;
   /// Throws std::logic_error when a track's length disagrees with frames.
   void check_consistent() const;
+  /// A take of this one's rate, frames, start time and meta, without markers or rigid bodies
+  /// (nor source and format): what an output made from it starts as.
+  Take empty_like() const;
 };
 
 }  // namespace ft
