@@ -43,14 +43,33 @@ const Tables& tables() noexcept {
 
 constexpr float kNegInf = -std::numeric_limits<float>::infinity();
 
+// The largest of the 120 scores, in eight lanes that the compiler vectorises (a float max
+// reduction it would not); exact, as max is. The filter's per-frame scans were a third of its time.
+float max_of(const std::array<float, kPerms>& v) noexcept {
+  static_assert(kPerms % 8 == 0);
+  std::array<float, 8> lane;
+  lane.fill(kNegInf);
+  for (int i = 0; i < kPerms; i += 8)
+    for (int j = 0; j < 8; ++j) lane[j] = lane[j] < v[i + j] ? v[i + j] : lane[j];
+  float m = lane[0];
+  for (int j = 1; j < 8; ++j) m = m < lane[j] ? lane[j] : m;
+  return m;
+}
+
+// The first of the 120 that holds x (the argmax when x is their max, as a scan with > finds it).
+int first_of(const std::array<float, kPerms>& v, float x) noexcept {
+  for (int p = 0; p < kPerms; ++p)
+    if (v[p] == x) return p;
+  return 0;
+}
+
 // The transitions alone: next[p] = best over the sources of p of prev[source] - cost.
 void transition(const LabelModel& m, const std::array<float, kPerms>& prev, const LabelStep& step, std::array<float, kPerms>& next,
                 std::array<uint8_t, kPerms>* from) noexcept {
   const Tables& t = tables();
-  int bi = 0;
-  for (int p = 1; p < kPerms; ++p)
-    if (prev[p] > prev[bi]) bi = p;
-  const float any = prev[bi] - m.change_cost;
+  const float best_prev = max_of(prev);
+  const int bi = first_of(prev, best_prev);
+  const float any = best_prev - m.change_cost;
   // Tracks taken up anew: the best source agreeing with p on the other tracks.
   std::array<float, 3125> kept_best;
   std::array<uint8_t, 3125> kept_arg;
@@ -71,7 +90,9 @@ void transition(const LabelModel& m, const std::array<float, kPerms>& prev, cons
   std::array<uint8_t, kPerms> arg;
   for (int p = 0; p < kPerms; ++p) arg[p] = static_cast<uint8_t>(p);
   for (int q = 0; q < kPairs; ++q) {
-    if (!std::isfinite(step.swap[q])) continue;
+    // A swap dearer than any change never wins (the change from the best source is at least as
+    // good, and it is tried after): tips far apart, most pairs at the 1 mm sd, cost nothing here.
+    if (!std::isfinite(step.swap[q]) || m.swap_base + step.swap[q] > m.change_cost) continue;
     const float base = m.swap_base, swap = step.swap[q];
     for (int p = 0; p < kPerms; ++p) {
       const uint8_t s = t.swapped_by_pair[q][p];
@@ -140,9 +161,9 @@ LabelScores LabelScores::start(const LabelModel& m) noexcept {
 }
 
 int LabelScores::best_state() const noexcept {
-  int p = 0;
-  for (int q = 1; q < kPerms; ++q)
-    if (of(q) > of(p)) p = q;
+  std::array<float, kPerms> v;
+  for (int p = 0; p < kPerms; ++p) v[p] = of(p);
+  const int p = first_of(v, max_of(v));
   return misled[p] > trusted[p] ? kPerms + p : p;
 }
 
@@ -172,8 +193,7 @@ void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& s
       (*from)[p] = static_cast<uint8_t>(prev.misled[s] > prev.trusted[s] ? kPerms + s : s);  // ties: trusted
       (*from)[kPerms + p] = static_cast<uint8_t>(prev.misled[p] >= prev.trusted[p] - m.misled_cost ? kPerms + p : p);
     }
-  float mx = kNegInf;
-  for (int p = 0; p < kPerms; ++p) mx = std::max(mx, std::max(next.trusted[p], next.misled[p]));
+  const float mt = max_of(next.trusted), mm = max_of(next.misled), mx = mt < mm ? mm : mt;
   if (std::isfinite(mx))
     for (int p = 0; p < kPerms; ++p) next.trusted[p] -= mx, next.misled[p] -= mx;
 }
@@ -188,11 +208,12 @@ int LabelFilter::update(const LabelStep& step) noexcept {
   LabelScores next;
   label_step(m_, s_, step, next, nullptr);
   s_ = next;
-  best_ = s_.best_state() % kPerms;
-  float second = kNegInf;
-  for (int p = 0; p < kPerms; ++p)
-    if (p != best_) second = std::max(second, s_.of(p));
-  margin_ = s_.of(best_) - second;
+  std::array<float, kPerms> v;
+  for (int p = 0; p < kPerms; ++p) v[p] = s_.of(p);
+  const float top = max_of(v);
+  best_ = first_of(v, top);
+  v[best_] = kNegInf;
+  margin_ = top - max_of(v);  // over the runner-up
   return best_;
 }
 
