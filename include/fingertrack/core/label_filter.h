@@ -11,8 +11,9 @@
 //     index 2 cm apart round a handle) is wrong for as long as the pose lasts, a second or more:
 //     its evidence then is one mistake, not a hundred independent frames. Tracks whose
 //     continuity says they did not trade markers keep their labels through it, while a wrong
-//     labelling (given to a track taken up anew by a misled labeller) is still undone as soon
-//     as the labeller turns, since staying misled costs more than following it;
+//     labelling (given to a track taken up anew by a misled labeller) is still undone once the
+//     labeller has said otherwise for about as long as it said the wrong thing: the labelling
+//     misled since the refill then costs less than the one misled since the labeller turned;
 // and allows these transitions from the frame before (from either state into trusted):
 //   - nothing changes: free;
 //   - tracks i and j trade identities: swap_base + swap[i][j], where swap[i][j] says how
