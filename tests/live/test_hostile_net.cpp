@@ -232,6 +232,10 @@ TEST(HostileWebSocket, OversizedMessagesAreClosedBeforeTheyAreRead) {
     if (ec && ws->reason().code == websocket::close_code::too_big) ++closed_too_big;
   }
   EXPECT_EQ(closed_too_big, 60);
+  // Beast sends the close frame before the read completes with message_too_big, so a client
+  // can see its close a moment before the server counts it (59 of 60 seen once in a clean
+  // clone's run): wait for the count, up to 2 s.
+  for (int i = 0; i < 200 && web.server.stats().oversized_messages < 60u; ++i) std::this_thread::sleep_for(10ms);
   EXPECT_EQ(web.server.stats().oversized_messages, 60u);
   const double grown = rss_mb() - before;
   EXPECT_LT(grown, 40) << "RSS grew " << grown << " MB";
