@@ -128,9 +128,16 @@ float observe(const LabelModel& m, const LabelStep& step, std::array<float, kPer
 
 // Scores relative to their best, so that they stay small over any length of take.
 void normalise(std::array<float, kPerms>& s) noexcept {
-  const float mx = *std::max_element(s.begin(), s.end());
+  const float mx = max_of(s);
   if (std::isfinite(mx))
     for (auto& v : s) v -= mx;
+}
+
+// The same over both states, relative to the best of either.
+void normalise(LabelScores& s) noexcept {
+  const float mt = max_of(s.trusted), mm = max_of(s.misled), mx = mt < mm ? mm : mt;
+  if (std::isfinite(mx))
+    for (int p = 0; p < kPerms; ++p) s.trusted[p] -= mx, s.misled[p] -= mx;
 }
 
 // The model without the misled state, on the trusted scores alone (the offline pass).
@@ -179,7 +186,7 @@ void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& s
   }
   // Into trusted: the transitions from the better state of each permutation.
   std::array<float, kPerms> base;
-  for (int p = 0; p < kPerms; ++p) base[p] = std::max(prev.trusted[p], prev.misled[p]);
+  for (int p = 0; p < kPerms; ++p) base[p] = prev.of(p);
   std::array<uint8_t, kPerms> src;
   transition(m, base, step, next.trusted, from ? &src : nullptr);
   const float own_best = observe(m, step, next.trusted);
@@ -193,9 +200,7 @@ void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& s
       (*from)[p] = static_cast<uint8_t>(prev.misled[s] > prev.trusted[s] ? kPerms + s : s);  // ties: trusted
       (*from)[kPerms + p] = static_cast<uint8_t>(prev.misled[p] >= prev.trusted[p] - m.misled_cost ? kPerms + p : p);
     }
-  const float mt = max_of(next.trusted), mm = max_of(next.misled), mx = mt < mm ? mm : mt;
-  if (std::isfinite(mx))
-    for (int p = 0; p < kPerms; ++p) next.trusted[p] -= mx, next.misled[p] -= mx;
+  normalise(next);
 }
 
 void LabelFilter::reset() noexcept {
@@ -279,10 +284,7 @@ void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std
           beta.trusted[q] = std::max(x[q], stay - m.misled_cost);
           beta.misled[q] = std::max(x[q], stay);
         }
-        float mx = kNegInf;
-        for (int q = 0; q < kPerms; ++q) mx = std::max(mx, std::max(beta.trusted[q], beta.misled[q]));
-        if (std::isfinite(mx))
-          for (int q = 0; q < kPerms; ++q) beta.trusted[q] -= mx, beta.misled[q] -= mx;
+        normalise(beta);
       } else {
         beta.trusted = x;
         normalise(beta.trusted);
@@ -290,10 +292,6 @@ void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std
     }
   }
 }
-
-}  // namespace ft
-
-namespace ft {
 
 void label_fixed_lag(const LabelModel& m, const std::vector<LabelStep>& steps, int lag, std::vector<uint8_t>& best) {
   const size_t n = steps.size();
