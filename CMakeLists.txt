@@ -150,6 +150,7 @@ add_library(ft_sim
   src/sim/motion.cpp
   src/sim/calibration.cpp
   src/sim/hand_fit.cpp
+  src/sim/kinematic_fit.cpp
   src/sim/markers.cpp
   src/sim/bvh_export.cpp)
 target_include_directories(ft_sim PUBLIC include PRIVATE src)

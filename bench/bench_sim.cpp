@@ -5,6 +5,8 @@
 
 #include "fingertrack/io/formats.h"
 #include "fingertrack/sim/capture.h"
+#include "fingertrack/sim/kinematic_fit.h"
+#include "fingertrack/sim/motion.h"
 
 using namespace ft;
 
@@ -48,6 +50,34 @@ static void BM_ForwardKinematicsAndMarkers(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ForwardKinematicsAndMarkers);
+
+// solve's kinematic fit onto an adapted model's hand, one frame (five fingers), consecutive
+// frames of a simulated motion at 240 Hz with the predicted joints 3 mm off (warm-started as in solve).
+static void BM_KinematicFitFrame(benchmark::State& state) {
+  std::mt19937_64 rng(5);
+  const auto h = sim::sample_hand(rng);
+  sim::MotionOptions mo;
+  mo.seconds = 10;
+  const auto motion = sim::generate_motion(h, mo);
+  std::normal_distribution<double> n(0, 0.0017);
+  std::vector<std::array<Vec3, kJoints>> in(motion.q.size());
+  for (size_t i = 0; i < in.size(); ++i)
+    for (int f = 0; f < kFingers; ++f) {
+      std::array<Vec3, kLevels> c, m;
+      sim::finger_points(h, motion.q[i], f, c, m);
+      for (int k = 0; k < kLevels; ++k) in[i][joint_index(f, k)] = m[k] + (k == kTipLevel ? Vec3::Zero() : Vec3(n(rng), n(rng), n(rng)));
+    }
+  sim::KinematicFit fit(h);
+  std::array<Vec3, kJoints> om, oc;
+  size_t i = 0;
+  for (auto _ : state) {
+    fit.fit(in[i], om, oc);
+    benchmark::DoNotOptimize(om.data());
+    if (++i == in.size()) i = 0;
+  }
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_KinematicFitFrame)->Unit(benchmark::kMicrosecond);
 
 static void BM_C3dWriteRead60s(benchmark::State& state) {
   sim::SynthOptions o;

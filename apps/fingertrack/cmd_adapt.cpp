@@ -90,16 +90,6 @@ std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTr
 
 Pose mirrored(const Pose& p) { return {Quat(mirror_z(p.q.toRotationMatrix())), mirror_z(p.t)}; }
 
-sim::HandParams read_hand_file(const std::string& path) {
-  const nlohmann::json doc = read_json_file(path, "a hand description");
-  // hand.json of adapt ("hand" inside), a simulated take's truth.json ("hand"), or the hand itself.
-  const nlohmann::json& h = doc.is_object() && doc.contains("hand") ? doc["hand"] : doc;
-  try {
-    return sim::hand_from_json(h.dump());
-  } catch (const std::exception& e) {
-    throw FormatError(path, "hand", std::string("not a hand description: ") + e.what());
-  }
-}
 }  // namespace
 
 void add_adapt(CLI::App& app, Runner& run) {

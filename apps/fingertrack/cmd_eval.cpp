@@ -11,7 +11,7 @@ namespace ft::cli {
 namespace {
 struct EvalArgs {
   std::vector<std::string> takes;
-  std::string model, side = "auto", calibration, body = "Hand";
+  std::string model, side = "auto", calibration, body = "Hand", kinematic_fit = "auto";
   bool json = false;
   uint64_t seed = 1;
 };
@@ -29,6 +29,7 @@ void add_eval(CLI::App& app, Runner& run) {
                 "calibration.json from 'fingertrack calibrate' (the rigid body's mounting and the hand scale), as solve takes it; default: "
                 "MODEL/calibration.json if present");
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body in the takes");
+  c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
   c->add_flag("--json", a->json, "print exactly one JSON object");
   c->add_option("--seed", a->seed, "seed of the shuffling");
   c->callback([a, &run]() {
@@ -62,8 +63,12 @@ void add_eval(CLI::App& app, Runner& run) {
         check_calibration_side(found, a->takes[i], s.side, "evaluated");
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
+      // An adapted model's hand: every take must be of its side.
+      std::optional<sim::HandParams> hand;
+      for (size_t i = 0; i < sources.size(); ++i)
+        if (auto h = fitted_hand_for(dir, a->kinematic_fit, cal_path, sources[i].side)) hand = std::move(h);
       auto samples = train::collect_samples(sources);
-      auto r = train::evaluate(b, samples, a->seed);
+      auto r = train::evaluate(b, samples, a->seed, hand ? &*hand : nullptr);
       r.sides = sides;
       r.calibration = cal_path;
       if (a->json) std::printf("%s\n", train::report_json(r).c_str());
@@ -71,6 +76,7 @@ void add_eval(CLI::App& app, Runner& run) {
         std::printf("model: %s (labeller: %s)\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str());
         if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
         print_report(r);
+        if (hand) std::printf("joints fitted frame by frame onto the hand of %s/hand.json (--kinematic-fit off gives the networks' own)\n", dir.c_str());
       }
       return 0;
     };

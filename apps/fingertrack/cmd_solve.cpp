@@ -18,6 +18,8 @@
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
 #include "fingertrack/io/truth.h"
+#include "fingertrack/sim/capture.h"
+#include "fingertrack/sim/kinematic_fit.h"
 
 namespace ft::cli {
 
@@ -26,6 +28,7 @@ struct SolveArgs {
   std::string in, out, model, side = "auto", calibration, body = "Hand";
   double scale = 0;
   std::string points = "markers";
+  std::string kinematic_fit = "auto";
   bool smoothing = false, strip = false, online = false;
   double label_lag_ms = 0;
   double smoothing_min_cutoff = TrackerConfig{}.oe_min_cutoff, smoothing_beta = TrackerConfig{}.oe_beta;
@@ -92,6 +95,7 @@ void add_solve(CLI::App& app, Runner& run) {
                 "what the output's <Finger>_<Joint> points are: markers (skin markers, as a 20-marker capture records them) or centres "
                 "(joint centres, to drive a skeleton; models trained on simulated hands predict them). BVH takes centres when the model has them")
       ->check(CLI::IsMember({"markers", "centres"}));
+  c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
   c->add_flag("--online", a->online,
               "label frame by frame from what came before, exactly as serve does live; default: from the whole take (a second pass "
               "with the labels the whole take supports best, frames it leaves ambiguous flagged)");
@@ -158,7 +162,14 @@ void add_solve(CLI::App& app, Runner& run) {
       if (a->points == "centres" && !bundle.has_centres())
         throw std::invalid_argument(dir + ": this model predicts skin markers only (trained on takes without joint centres): --points markers, or a model trained on simulated hands");
       const bool centres = a->points == "centres";
-      const bool bvh_centres = bundle.has_centres();  // a skeleton is driven with centres where there are any
+      // The person's hand of an adapted model: the joints are fitted onto it (in the frame the
+      // hand was fitted in, the model's own calibration).
+      std::optional<sim::KinematicFit> kfit;
+      const std::string hand_path = dir + "/hand.json";
+      // Live, serve gives the networks' joints: so does --online unless asked.
+      const bool online_off = a->online && a->kinematic_fit == "auto" && std::filesystem::exists(hand_path);
+      if (const auto hand = fitted_hand_for(dir, online_off ? "off" : a->kinematic_fit, setup.calibration_path, cfg.side)) kfit.emplace(*hand);
+      const bool bvh_centres = bundle.has_centres() || kfit;  // a skeleton is driven with centres where there are any
       // Scoring against a simulated take's ground truth: skin markers (TM_) and joint centres (JC_).
       // Points TM_<joint> (j) and JC_<joint> (kJoints + j) of the truth, read a block at a time.
       std::optional<C3dReader> truth_points;
@@ -219,6 +230,7 @@ void add_solve(CLI::App& app, Runner& run) {
       std::vector<uint8_t> valid(bvh ? in.frames : 0, 0);
       const Pose body_T_hand = cfg.hand_T_body.inverse();
       Pose last_hand;
+      std::array<Vec3, kJoints> frame_m, frame_c, fit_in, fit_m, fit_c;
       std::string names;
       // A long take: where it is, how fast, how long still (on a terminal only).
       Progress shown("solve", in.frames);
@@ -234,23 +246,33 @@ void add_solve(CLI::App& app, Runner& run) {
             const FrameOutput& fo = s.output;
             if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
             if (bvh) world_T_hand[f] = last_hand;
+            const bool solved = !(fo.flags & kFlagNotInitialised);
+            // The frame's skin markers and centres (world), fitted onto the person's hand when there is one.
+            const bool has_c = fo.has_centres || kfit;
+            for (int j = 0; j < kJoints; ++j) frame_m[j] = fo.joints[j].cast<double>(), frame_c[j] = fo.centres[j].cast<double>();
+            if (kfit && !solved) kfit->reset();
+            if (kfit && solved) {
+              const Pose h = last_hand.inverse();
+              for (int j = 0; j < kJoints; ++j) fit_in[j] = h * frame_m[j];
+              kfit->fit(fit_in, fit_m, fit_c);
+              for (int j = 0; j < kJoints; ++j) frame_m[j] = last_hand * fit_m[j], frame_c[j] = last_hand * fit_c[j];
+            }
             if (!bvh) {
               auto& row = joints_block[f - writer->written()];
-              for (int j = 0; j < kJoints; ++j)
-                row[j] = fo.flags & kFlagNotInitialised ? nan_vec() : Vec3((centres ? fo.centres[j] : fo.joints[j]).cast<double>());
+              for (int j = 0; j < kJoints; ++j) row[j] = solved ? (centres ? frame_c[j] : frame_m[j]) : nan_vec();
             }
-            if (!(fo.flags & kFlagNotInitialised)) {
+            if (solved) {
               if (bvh) {
                 valid[f] = 1;
                 const Pose h = last_hand.inverse();
-                for (int j = 0; j < kJoints; ++j) p_hand[f][j] = h * (bvh_centres ? fo.centres[j] : fo.joints[j]).cast<double>();
+                for (int j = 0; j < kJoints; ++j) p_hand[f][j] = h * (bvh_centres ? frame_c[j] : frame_m[j]);
               }
               if (truth)
                 for (int j = 0; j < kJoints; ++j) {
-                  const double d = (fo.joints[j].cast<double>() - true_point(j, f)).norm();
+                  const double d = (frame_m[j] - true_point(j, f)).norm();
                   if (joint_level(j) == kTipLevel) err_tips += d, ++n_tips;
                   else err_m += d, ++n_m;
-                  if (fo.has_centres) err_c += (fo.centres[j].cast<double>() - true_point(kJoints + j, f)).norm(), ++n_c;
+                  if (has_c) err_c += (frame_c[j] - true_point(kJoints + j, f)).norm(), ++n_c;
                 }
             }
             if (score_labels && !(fo.flags & kFlagNotInitialised)) {
@@ -291,6 +313,12 @@ void add_solve(CLI::App& app, Runner& run) {
                     sum.bone_stretches, off ? "; more than a hand that holds together: is the rigid body mounted as the hand frame assumes? (" : "",
                     off ? kFrameOffAdvice : "", off ? ")" : "");
       }
+      if (kfit)
+        std::printf("joints fitted frame by frame onto the hand of %s (its bones, knuckles and thumb base; the measured tips kept; "
+                    "--kinematic-fit off gives the networks' own)\n", hand_path.c_str());
+      if (online_off)
+        std::printf("the networks' joints, as serve gives them: the kinematic fit onto %s is off with --online (--kinematic-fit on adds it)\n",
+                    hand_path.c_str());
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       if (score_labels) labels.print(in.rate);
       // Simulated input: scored against the ground truth beside it.

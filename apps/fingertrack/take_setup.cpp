@@ -4,9 +4,44 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
+#include "fingertrack/core/error.h"
+#include "fingertrack/io/json_field.h"
 #include "fingertrack/runtime/solve.h"
+#include "fingertrack/sim/capture.h"
 
 namespace ft::cli {
+
+sim::HandParams read_hand_file(const std::string& path) {
+  const nlohmann::json doc = read_json_file(path, "a hand description");
+  // hand.json of adapt ("hand" inside), a simulated take's truth.json ("hand"), or the hand itself.
+  const nlohmann::json& h = doc.is_object() && doc.contains("hand") ? doc["hand"] : doc;
+  try {
+    return sim::hand_from_json(h.dump());
+  } catch (const std::exception& e) {
+    throw FormatError(path, "hand", std::string("not a hand description: ") + e.what());
+  }
+}
+
+std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, const std::string& mode, const std::string& calibration_used,
+                                               Side side) {
+  const std::string hand_path = model_dir + "/hand.json";
+  if (mode == "off" || (mode == "auto" && !std::filesystem::exists(hand_path))) return std::nullopt;
+  if (!std::filesystem::exists(hand_path))
+    throw std::invalid_argument(hand_path + ": --kinematic-fit on needs the hand 'fingertrack adapt' fitted, and " + model_dir + " has none");
+  const std::string own = model_dir + "/calibration.json";
+  std::error_code ec;
+  if (calibration_used.empty() || !std::filesystem::equivalent(calibration_used, own, ec))
+    throw std::invalid_argument(hand_path + ": the fitted hand lives in the frame of " + own + ", but the take is solved with " +
+                                (calibration_used.empty() ? std::string("no calibration") : calibration_used) +
+                                ": use the model's own calibration, or --kinematic-fit off");
+  sim::HandParams hand = read_hand_file(hand_path);
+  if (hand.side != side)
+    throw std::invalid_argument(hand_path + ": fitted on a " + std::string(side_name(hand.side)) + " hand, the take is taken for a " +
+                                std::string(side_name(side)) + " one (--side, or --kinematic-fit off)");
+  return hand;
+}
 
 FoundCalibration find_calibration(const std::string& model_dir, const std::string& given) {
   FoundCalibration c{given, std::nullopt};

@@ -8,8 +8,26 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/take.h"
 #include "fingertrack/runtime/tracker.h"
+#include "fingertrack/sim/hand_model.h"
 
 namespace ft::cli {
+
+/// A hand description: adapt's hand.json, a simulated take's truth.json (its "hand"), or the
+/// hand itself. Throws FormatError naming the file when it is none of them.
+sim::HandParams read_hand_file(const std::string& path);
+
+/// The person's hand of an adapted model (MODEL/hand.json) for the kinematic fit: with mode
+/// "auto" when there is one, with "on" always (an error naming the file when there is none),
+/// never with "off". The fitted hand lives in the frame of the model's own calibration: throws
+/// std::invalid_argument naming both when the take is solved with another (or none), or as the
+/// other hand than the hand was fitted on.
+std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, const std::string& mode, const std::string& calibration_used,
+                                               Side side);
+/// The option --kinematic-fit of solve and eval.
+inline constexpr const char* kKinematicFitHelp =
+    "auto (on when MODEL holds the hand.json of 'fingertrack adapt'; solve --online: off, as serve gives it), on or off: the "
+    "predicted joints fitted frame by frame onto that person's hand (its bones, knuckles and thumb base; the measured tips kept; "
+    "docs/adapt.md), or the networks' joints as they are";
 
 /// The calibration a command uses: the file given, else MODEL_DIR/calibration.json when present;
 /// none ("" and nullopt) else. The file is read and checked (read_calibration).

@@ -238,26 +238,55 @@ std::array<Mat3, kJoints> local_rotations(const HandParams& h, const Dof& q) {
   return out;
 }
 
+int flexion_dof(int joint) {
+  const int f = joint_finger(joint), l = joint_level(joint);
+  static constexpr std::array<int, kLevels> k{0, 2, 3, -1};
+  return k[l] < 0 ? -1 : dof_index(f, k[l]);
+}
+
+namespace {
+// The skin marker of level k of finger f over centres p with segment frames r (skin_markers' rule).
+Vec3 skin_marker(const HandParams& h, int f, int k, const std::array<Vec3, kLevels>& p, const std::array<Mat3, kLevels>& r, double slide) {
+  const double lift = h.skin[f][k] + h.marker_radius;
+  if (k == kTipLevel) {
+    // On the nail: over the distal phalanx, 60 % of the way from DIP (IP) to the tip.
+    const Vec3 base = p[2] + 0.6 * (p[3] - p[2]);
+    return base + r[k].col(1) * lift + r[k].col(0) * slide;
+  }
+  // Over a joint the dorsal skin lies along the bisector of the neighbouring segments.
+  const Vec3 hand_dorsal = Vec3::UnitY();  // the same mirrored
+  const Vec3 prox = k == 0 ? (f == 0 ? Vec3(r[k].col(1)) : hand_dorsal) : Vec3(r[k - 1].col(1));
+  Vec3 dorsal = (prox + r[k].col(1)).normalized();
+  if (!finite(dorsal)) dorsal = r[k].col(1);
+  return p[k] + dorsal * lift + r[k].col(0) * slide;
+}
+}  // namespace
+
+void finger_points(const HandParams& h, const Dof& q, int f, std::array<Vec3, kLevels>& centres, std::array<Vec3, kLevels>& markers) {
+  const bool left = h.side == Side::Left;
+  std::array<Mat3, 3> seg;
+  chain_frames(h, q, f, seg);
+  std::array<Mat3, kLevels> r;
+  Vec3 p = h.base[f];
+  for (int k = 0; k < kLevels; ++k) {
+    const Mat3& rk = seg[std::min(k, 2)];
+    centres[k] = left ? mirror_z(p) : p;
+    r[k] = left ? mirror_z(rk) : rk;
+    if (k < 3) p += rk.col(0) * h.seg[f][k];
+  }
+  for (int k = 0; k < kLevels; ++k) {
+    const int d = flexion_dof(joint_index(f, k));
+    markers[k] = skin_marker(h, f, k, centres, r, d < 0 ? 0.0 : flexion_slide(q[d]));
+  }
+}
+
 void skin_markers(const HandParams& h, const HandState& s, const std::array<double, kJoints>& slide,
                   std::array<Vec3, kJoints>& out) {
-  const Vec3 hand_dorsal = Vec3::UnitY();
   for (int f = 0; f < kFingers; ++f) {
-    for (int k = 0; k < kLevels; ++k) {
-      const int j = joint_index(f, k);
-      const double lift = h.skin[f][k] + h.marker_radius;
-      if (k == kTipLevel) {
-        // On the nail: over the distal phalanx, 60 % of the way from DIP (IP) to the tip.
-        const Vec3 dip = s.joint[joint_index(f, 2)];
-        const Vec3 base = dip + 0.6 * (s.joint[j] - dip);
-        out[j] = base + s.frame[j].col(1) * lift + s.frame[j].col(0) * slide[j];
-        continue;
-      }
-      // Over a joint the dorsal skin lies along the bisector of the neighbouring segments.
-      const Vec3 prox = k == 0 ? (f == 0 ? Vec3(s.frame[j].col(1)) : hand_dorsal) : Vec3(s.frame[j - 1].col(1));
-      Vec3 dorsal = (prox + s.frame[j].col(1)).normalized();
-      if (!finite(dorsal)) dorsal = s.frame[j].col(1);
-      out[j] = s.joint[j] + dorsal * lift + s.frame[j].col(0) * slide[j];
-    }
+    std::array<Vec3, kLevels> p;
+    std::array<Mat3, kLevels> r;
+    for (int k = 0; k < kLevels; ++k) p[k] = s.joint[joint_index(f, k)], r[k] = s.frame[joint_index(f, k)];
+    for (int k = 0; k < kLevels; ++k) out[joint_index(f, k)] = skin_marker(h, f, k, p, r, slide[joint_index(f, k)]);
   }
 }
 

@@ -11,12 +11,6 @@ namespace ft::sim {
 namespace {
 constexpr double kDeg = M_PI / 180.0;
 
-// DOF that bends the skin over a marker's joint (-1: none, for nails).
-int flexion_dof(int joint) {
-  const int f = joint_finger(joint), l = joint_level(joint);
-  static constexpr std::array<int, 4> k{0, 2, 3, -1};
-  return k[l] < 0 ? -1 : dof_index(f, k[l]);
-}
 
 struct Segment {
   int source;  // marker index (0..19 hand, 20.. rigid body), -1 ghost
@@ -69,8 +63,8 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
     for (int j = 0; j < kJoints; ++j) {
       wander[j] = a * wander[j] + b * n01(rng);
       const int d = flexion_dof(j);
-      // Dorsal skin is drawn distally over a flexing joint: ~0.05 mm per degree.
-      slide[j] = wander[j] + (d < 0 ? 0.0 : opt.slide * 0.00005 * std::max(0.0, m.q[f][d]) / kDeg);
+      // Dorsal skin is drawn distally over a flexing joint.
+      slide[j] = wander[j] + (d < 0 ? 0.0 : opt.slide * flexion_slide(m.q[f][d]));
       flex[f][j] = d < 0 ? 0.0 : std::max(0.0, m.q[f][d]);
     }
     skin_markers(h, st, slide, mk);

@@ -5,9 +5,32 @@
 #include <numeric>
 
 #include "fingertrack/core/topology.h"
+#include "fingertrack/sim/kinematic_fit.h"
 #include "fingertrack/train/pipeline.h"
 
 namespace ft::train {
+
+namespace {
+// The predictions fitted onto the person's hand, sample by sample (each take's consecutive
+// frames warm-started from the last): the joints replaced, the centres those of the fit.
+void fit_onto_hand(const sim::HandParams& hand, const PoseSamples& s, const std::vector<std::array<Vec3, kTips>>& shuffled,
+                   BatchPrediction& p) {
+  sim::HandParams right = hand;
+  right.side = Side::Right;  // the samples are right-handed (a left hand mirrored)
+  sim::KinematicFit fit(right);
+  const auto& pj = predicted_joints();
+  if (p.centres.size() != s.size()) p.centres.assign(s.size(), {});
+  std::array<Vec3, kJoints> in, m, c;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (i == 0 || s.take[i] != s.take[i - 1] || s.frame[i] != s.frame[i - 1] + 1) fit.reset();
+    for (int slot = 0; slot < kTips; ++slot) in[joint_index(p.labels[i].finger_of_slot[slot], kTipLevel)] = shuffled[i][slot];
+    for (int k = 0; k < kPredicted; ++k) in[pj[k]] = p.joints[i][k];
+    fit.fit(in, m, c);
+    for (int k = 0; k < kPredicted; ++k) p.joints[i][k] = m[pj[k]];
+    p.centres[i] = c;
+  }
+}
+}  // namespace
 
 ErrorSummary summarize_errors(const PoseSamples& s, const std::vector<std::array<Vec3, kPredicted>>& joints) {
   ErrorSummary e;
@@ -55,7 +78,7 @@ SideDecision detect_side(const ModelBundle& b, const TakeSource& src) {
       static_cast<size_t>(rate));
 }
 
-EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed) {
+EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand) {
   EvalReport r;
   r.frames = s.size();
   std::mt19937_64 rng(seed);
@@ -67,7 +90,7 @@ EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed) {
     for (int slot = 0; slot < kTips; ++slot) shuffled[i][slot] = s.tips[i][perm[slot]];
     truth[i] = perm;
   }
-  const auto p = predict(b, shuffled, s.scale);
+  auto p = predict(b, shuffled, s.scale);
   size_t right = 0;
   std::array<size_t, kFingers> fr{};
   for (size_t i = 0; i < s.size(); ++i)
@@ -75,6 +98,7 @@ EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed) {
       if (p.labels[i].finger_of_slot[slot] == truth[i][slot]) ++right, ++fr[truth[i][slot]];
   r.label_accuracy = s.size() ? static_cast<double>(right) / (5.0 * s.size()) : 0;
   for (int f = 0; f < kFingers; ++f) r.finger_label_accuracy[f] = s.size() ? static_cast<double>(fr[f]) / s.size() : 0;
+  if (hand) fit_onto_hand(*hand, s, shuffled, p);
   r.end_to_end = summarize_errors(s, p.joints);
   if (s.has_centres() && !p.centres.empty()) {
     double sum = 0;
@@ -82,7 +106,8 @@ EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed) {
       for (int j = 0; j < kJoints; ++j) sum += (p.centres[i][j] - s.centres[i][j]).norm();
     r.centres_mm = sum / (s.size() * kJoints) * 1000;
   }
-  const auto t = predict(b, shuffled, s.scale, &truth);
+  auto t = predict(b, shuffled, s.scale, &truth);
+  if (hand) fit_onto_hand(*hand, s, shuffled, t);
   r.true_labels = summarize_errors(s, t.joints);
   return r;
 }

@@ -1,6 +1,7 @@
 // Kinematic hand model: anthropometric skeleton, anatomical degrees of freedom,
 // clinical joint limits and couplings. Sources of every number: docs/hand-model.md.
 #pragma once
+#include <algorithm>
 #include <array>
 #include <random>
 #include <string>
@@ -82,6 +83,17 @@ std::array<Mat3, kJoints> local_rotations(const HandParams& h, const Dof& q);
 /// slide[j] moves marker j along its segment (m), as skin does over a flexing joint.
 void skin_markers(const HandParams& h, const HandState& s, const std::array<double, kJoints>& slide,
                   std::array<Vec3, kJoints>& out);
+
+/// The DOF whose flexion draws the dorsal skin over marker `joint` distally (-1: none, the nails).
+int flexion_dof(int joint);
+/// How far the dorsal skin over a joint is drawn distally by its flexion (m): ~0.05 mm per
+/// degree, none in extension (the capture's skin model, scale 1; markers.cpp adds its wander).
+inline double flexion_slide(double flexion_rad) { return 0.00005 * std::max(0.0, flexion_rad) / (3.14159265358979323846 / 180.0); }
+
+/// One finger's joint centres and skin markers (hand frame, mirrored for a left hand) in pose q,
+/// the markers drawn by flexion_slide as the capture's are on average: forward_kinematics and
+/// skin_markers for that finger alone.
+void finger_points(const HandParams& h, const Dof& q, int finger, std::array<Vec3, kLevels>& centres, std::array<Vec3, kLevels>& markers);
 
 /// Damped least-squares IK on the thumb's four DOF bringing the thumb tip to target (hand frame).
 /// Returns the remaining distance (m).

@@ -7,6 +7,7 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/runtime/side.h"
 #include "fingertrack/core/topology.h"
+#include "fingertrack/sim/hand_model.h"
 #include "fingertrack/train/dataset.h"
 
 namespace ft::train {
@@ -33,7 +34,9 @@ struct EvalReport {
 SideDecision detect_side(const ModelBundle& b, const TakeSource& s);
 
 /// Evaluates the bundle on the samples (already in right-hand frames). seed: tip shuffling.
-EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed);
+/// hand: the person's hand (adapt's hand.json), onto which the predicted joints are fitted
+/// frame by frame as solve does (sim/kinematic_fit.h); none: the networks' joints.
+EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand = nullptr);
 /// Summary of pose errors of a batch of predictions.
 ErrorSummary summarize_errors(const PoseSamples& s, const std::vector<std::array<Vec3, kPredicted>>& joints);
 
