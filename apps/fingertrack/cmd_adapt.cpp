@@ -26,7 +26,7 @@ struct AdaptArgs {
   double budget = 150, seconds = 60;
   int takes = 12;
   double lr = 3e-4;
-  bool fit_mounting = false;
+  bool fit_mounting = false, no_fine_tune = false;
   double spread = 1.0;
   int hands = 6, frames = 240, threads = 1;
   uint64_t seed = 1;
@@ -106,6 +106,9 @@ void add_adapt(CLI::App& app, Runner& run) {
   c->add_option("--calibration", a->calibration, "calibration.json of the take's rigid body (default: the base model's, if any)");
   c->add_option("--rigid-body,--body", a->body, "name of the hand's rigid body in the take (as solve takes it)");
   c->add_option("--budget-seconds", a->budget, "fine-tuning time, pose and joint-centre networks together (s)")->check(CLI::Range(1.0, 1e6));
+  c->add_flag("--no-fine-tune", a->no_fine_tune,
+              "fit the hand only (seconds): the base model's networks are kept and solve and eval fit their joints onto the hand; "
+              "on simulated hands nearly as good as fine-tuning (docs/adapt.md)");
   c->add_option("--hands", a->hands, "hands simulated: the fitted one and others drawn from the fit's uncertainty")->check(CLI::Range(1, 100));
   c->add_option("--simulate-takes", a->takes, "simulated takes per hand, each of its own motion")->check(CLI::Range(1, 1000));
   c->add_option("--simulate-seconds", a->seconds, "seconds per simulated take")->check(CLI::Range(5.0, 3600.0));
@@ -201,7 +204,8 @@ void add_adapt(CLI::App& app, Runner& run) {
         hands.assign(static_cast<size_t>(a->hands), fit.hand);
         std::printf("hand from %s (not fitted): length %.1f mm\n", a->hand.c_str(), fit.hand.hand_length * 1000);
       }
-      if (a->hands * a->takes < 2) throw std::invalid_argument("adapt holds out whole simulated takes: --hands times --simulate-takes must be at least 2");
+      if (!a->no_fine_tune && a->hands * a->takes < 2)
+        throw std::invalid_argument("adapt holds out whole simulated takes: --hands times --simulate-takes must be at least 2");
       train::AdaptOptions ao;
       ao.hands = a->hands;
       ao.seconds = a->seconds;
@@ -210,7 +214,13 @@ void add_adapt(CLI::App& app, Runner& run) {
       ao.budget_s = a->budget;
       ao.threads = a->threads;
       ao.seed = a->seed;
-      auto r = train::adapt_bundle(bundle, hands, ao);
+      train::AdaptResult r;
+      if (a->no_fine_tune) {
+        r.trained.bundle = bundle;  // the base model's networks, as they are
+        r.hands = {fit.hand};
+      } else {
+        r = train::adapt_bundle(bundle, hands, ao);
+      }
 
       // The mounting: the fit's correction, in the take's frame (a left hand's mirrored back).
       Pose hand_T_body = cfg.hand_T_body;
@@ -225,7 +235,8 @@ void add_adapt(CLI::App& app, Runner& run) {
         for (auto& p : t) p = step * p;
       const double scale = take_scale(tips_new);
       auto info = nlohmann::json::parse(r.trained.bundle.info_json);
-      info["adapted_from"] = {{"base_model", dir}, {"take", a->in}, {"hand", a->hand.empty() ? "fitted (hand.json)" : a->hand}};
+      info["adapted_from"] = {{"base_model", dir}, {"take", a->in}, {"hand", a->hand.empty() ? "fitted (hand.json)" : a->hand},
+                              {"networks", a->no_fine_tune ? "the base model's (--no-fine-tune)" : "fine-tuned on the simulated hands"}};
       r.trained.bundle.info_json = info.dump();
       write_bundle(a->out, r.trained.bundle);
       train::write_onnx(a->out + "/labeller.onnx", r.trained.bundle.labeller, "fingertrack_labeller");
@@ -246,7 +257,7 @@ void add_adapt(CLI::App& app, Runner& run) {
           j["given"] = a->hand;
         }
         j["source"] = a->in;
-        j["simulated_hands"] = r.hands.size();
+        j["simulated_hands"] = a->no_fine_tune ? 0 : r.hands.size();
         j["outside_the_population"] = fit_warnings;  // parameters more than 3 prior sd out
         std::ofstream out(a->out + "/hand.json");
         if (!(out << j.dump(1) << '\n')) throw std::runtime_error(a->out + "/hand.json: cannot write");
@@ -265,7 +276,10 @@ void add_adapt(CLI::App& app, Runner& run) {
         render::hand_grid_png(a->out + "/hand.png", views, 2);
       }
       const auto& rep = r.trained.test;
-      std::printf("fine-tuned on %zu simulated frames of %zu hands (%.0f s simulating, %.0f s training): held out %.3f mm per joint (true labels), "
+      if (a->no_fine_tune)
+        std::printf("not fine-tuned (--no-fine-tune): the base model's networks, their joints fitted onto this hand by solve and eval\n");
+      else
+        std::printf("fine-tuned on %zu simulated frames of %zu hands (%.0f s simulating, %.0f s training): held out %.3f mm per joint (true labels), "
                   "joint centres %.3f mm\n",
                   r.trained.train_samples + r.trained.test_samples, r.hands.size(), r.simulate_s, r.train_s, rep.true_labels.mm_per_joint,
                   r.trained.centres_mm);
