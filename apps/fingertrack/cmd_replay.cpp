@@ -2,6 +2,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "progress.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/live/natnet_net.h"
 
@@ -48,7 +49,7 @@ void add_replay(CLI::App& app, Runner& run) {
       sc.loop = a->loop;
       sc.app_name = a->app_name;
       std::vector<Take> takes;
-      for (const auto& t : a->takes) takes.push_back(read_take(t));
+      for (const auto& t : a->takes) takes.push_back(read_take_shown("replay", t));
       auto stream = std::make_shared<const live::natnet::TakeStream>(std::move(takes));
       live::natnet::ReplayServer server(sc, stream);
       server.start();

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "progress.h"
 #include "take_setup.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/live/service.h"
@@ -313,7 +314,7 @@ void add_serve(CLI::App& app, Runner& run) {
         std::fprintf(stderr, "serve: the viewer is not built (%s/dist/app.js missing): run scripts/build-web; /status still works\n", cfg.web_root.c_str());
 
       if (!a->solved.empty()) {
-        cfg.solved_json = live::solved_take_json(read_take(a->solved), std::filesystem::path(a->solved).filename().string());
+        cfg.solved_json = live::solved_take_json(read_take_shown("serve", a->solved), std::filesystem::path(a->solved).filename().string());
         cfg.use_natnet = !a->natnet.empty() || !a->replay.empty();
       }
       std::unique_ptr<live::natnet::ReplayServer> replay;
@@ -329,7 +330,7 @@ void add_serve(CLI::App& app, Runner& run) {
         sc.multicast = cfg.natnet.transport != live::natnet::Transport::Unicast;
         std::vector<Take> takes;
         for (const auto& t : a->replay) {
-          takes.push_back(read_take(t));
+          takes.push_back(read_take_shown("serve", t));
           // Motive streams labelled markers as such, and the trackers take only the unlabelled ones.
           const auto& m = takes.back().markers;
           if (std::none_of(m.begin(), m.end(), [](const MarkerTrack& k) { return !k.labelled; }))
