@@ -71,12 +71,13 @@ void add_eval(CLI::App& app, Runner& run) {
       auto r = train::evaluate(b, samples, a->seed, hand ? &*hand : nullptr);
       r.sides = sides;
       r.calibration = cal_path;
+      if (hand) r.kinematic_fit = dir + "/hand.json";
       if (a->json) std::printf("%s\n", train::report_json(r).c_str());
       else {
         std::printf("model: %s (labeller: %s)\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str());
         if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
         print_report(r);
-        if (hand) std::printf("joints fitted frame by frame onto the hand of %s/hand.json (--kinematic-fit off gives the networks' own)\n", dir.c_str());
+        if (hand) std::printf("joints fitted frame by frame onto the hand of %s (--kinematic-fit off gives the networks' own)\n", r.kinematic_fit.c_str());
       }
       return 0;
     };

@@ -130,6 +130,7 @@ std::string report_json(const EvalReport& r) {
   j["true_labels"] = errs(r.true_labels);
   j["sides"] = r.sides;
   if (!r.calibration.empty()) j["calibration"] = r.calibration;
+  if (!r.kinematic_fit.empty()) j["kinematic_fit"] = r.kinematic_fit;
   if (r.centres_mm >= 0) j["centres_mm_per_joint"] = r.centres_mm;
   return j.dump();
 }

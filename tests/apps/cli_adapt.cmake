@@ -53,6 +53,11 @@ run_fails("default/hand.json: --kinematic-fit on needs the hand 'fingertrack ada
 run(${BIN} synth --layout train20 --seconds 5 --seed 62 --hand-seed 61 --side left -o ${DIR}/b20.c3d)
 run(${BIN} eval ${DIR}/b20.c3d --model ${DIR}/m)
 expect("joints fitted frame by frame onto the hand of ${DIR}/m/hand.json")
+run(${BIN} eval ${DIR}/b20.c3d --model ${DIR}/m --json)
+string(JSON kf GET "${OUT}" kinematic_fit)
+if(NOT kf STREQUAL "${DIR}/m/hand.json")
+  message(FATAL_ERROR "eval --json: kinematic_fit '${kf}'")
+endif()
 run(${BIN} eval ${DIR}/b20.c3d --model ${DIR}/m --kinematic-fit off)
 expect_not("joints fitted")
 # The fit alone, in seconds: the base model's networks kept, their joints fitted onto the hand.

@@ -27,6 +27,7 @@ struct EvalReport {
   double centres_mm = -1;  ///< joint centres, end to end (mm per joint, all 20), when model and samples have them
   std::vector<std::string> sides;  ///< per take: the side used and how it was found
   std::string calibration;         ///< the calibration file whose mounting and scale were used ("": none)
+  std::string kinematic_fit;       ///< the hand.json the joints were fitted onto ("": the networks' own)
 };
 
 /// Decides a take's side from its fingertips (side.h: the side whose labeller explains them
