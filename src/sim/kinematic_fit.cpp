@@ -70,7 +70,7 @@ void KinematicFit::fit(const std::array<Vec3, kJoints>& joints, std::array<Vec3,
           better = true;
           const double gain = cost - c1;
           q_ = q, r0 = r1, cost = c1, mu = std::max(mu / 3, 1e-7);
-          if (gain < 1e-9 * (1 + cost)) it = opt_.iterations;
+          if (gain < opt_.tolerance) it = opt_.iterations;
         } else {
           mu *= 10;
         }

@@ -20,6 +20,10 @@ struct KinematicFitOptions {
   /// IP for its MCP: the redundant angle where the network does not decide.
   double coupling_weight = 1.0;
   int iterations = 12;       ///< Levenberg-Marquardt iterations per finger and frame at most
+  /// A finger's fit stops when a step lowers its cost (the squared residuals in units of their
+  /// sd) by less than this: 1e-3 gave the errors of 1e-9 to 0.01 mm in half the time. Absolute,
+  /// not relative: from a fresh start (after a gap) the cost is large and its progress slow.
+  double tolerance = 1e-3;
 };
 
 /// One hand's fit over consecutive frames (each frame starts from the last one's angles).
