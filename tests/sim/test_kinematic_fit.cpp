@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 #include <random>
 
 #include "fingertrack/sim/capture.h"
@@ -122,6 +123,29 @@ TEST(KinematicFit, ResetStartsAFreshFrameAndTheAnglesStayWithinTheLimits) {
     EXPECT_GE(a.angles()[i], lim.lo[i] - 1e-12) << dof_name(i);
     EXPECT_LE(a.angles()[i], lim.hi[i] + 1e-12) << dof_name(i);
   }
+}
+
+// A joint the networks could not give (NaN) leaves its finger where the last frame had it, and
+// the other fingers are fitted as ever.
+TEST(KinematicFit, AMissingJointKeepsItsFingerAndNothingElse) {
+  std::mt19937_64 rng(44);
+  const HandParams h = sample_hand(rng);
+  const Motion m = motion_of(h, 4);
+  KinematicFit fit(h);
+  std::array<Vec3, kJoints> t, c, om, oc;
+  points_of(h, m.q[0], t, c);
+  fit.fit(t, om, oc);
+  const Dof before = fit.angles();
+  points_of(h, m.q[30], t, c);
+  t[joint_index(2, 1)] = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+  fit.fit(t, om, oc);
+  for (int k = 0; k < kDofPerFinger; ++k) EXPECT_EQ(fit.angles()[dof_index(2, k)], before[dof_index(2, k)]) << dof_name(dof_index(2, k));
+  for (int j = 0; j < kJoints; ++j) {
+    if (joint_finger(j) == 2 && joint_level(j) == kTipLevel) continue;  // the tip stays as given
+    EXPECT_TRUE(finite(om[j]) && finite(oc[j])) << joint_name(j);
+  }
+  for (int j = 0; j < kJoints; ++j)
+    if (joint_finger(j) != 2) EXPECT_LT((om[j] - t[j]).norm(), 0.006) << joint_name(j);
 }
 
 }  // namespace
