@@ -34,7 +34,7 @@ struct ServeArgs {
   bool smooth = false, quiet = false, realtime = false, spin = false;
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
   double label_lag_ms = 0, adapt_after = 0;
-  std::string adapt_dir, adapt_args;
+  std::string adapt_dir, adapt_args, kinematic_fit = "auto";
   int cpu = -1, osc_every = 1;
   size_t osc_max_bytes = 1472;
 };
@@ -152,6 +152,17 @@ std::string shell_quote(const std::string& w) {
   for (const char ch : w) q += ch == '\'' ? std::string("'\\''") : std::string(1, ch);
   return q + "'";
 }
+// An adapted model's joints fitted onto its person's hand, frame by frame, as solve does.
+class HandRefiner final : public live::JointRefiner {
+ public:
+  HandRefiner(const sim::HandParams& hand, const Pose& hand_T_body) : fit_(hand), body_T_hand_(hand_T_body.inverse()) {}
+  void refine(const Pose& world_T_body, FrameOutput& out) noexcept override { fit_onto_hand(fit_, world_T_body * body_T_hand_, out); }
+  void reset() noexcept override { fit_.reset(); }
+
+ private:
+  sim::KinematicFit fit_;
+  Pose body_T_hand_;
+};
 }  // namespace
 
 void add_serve(CLI::App& app, Runner& run) {
@@ -163,6 +174,7 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--replay", a->replay, "instead of --natnet: replay these takes in-process (looping) and track them")->excludes(src);
   c->add_option("--model", a->model, "model directory (default: models/default)");
   c->add_option("--osc", a->osc, "send OSC bundles to HOST:PORT (addresses in docs/osc.md)");
+  c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
   c->add_option("--osc-points", a->osc_points, "what OSC and the browser get as joints: centres (joint centres where the model predicts them, else markers) or markers")
       ->check(CLI::IsMember({"centres", "markers"}));
   c->add_option("--osc-every", a->osc_every, "send OSC for every Nth frame only (e.g. 4: 60 Hz of a 240 Hz stream)")->check(CLI::PositiveNumber);
@@ -247,6 +259,14 @@ void add_serve(CLI::App& app, Runner& run) {
         cfg.tracker.hand_T_body = cf.hand_T_body;
         cfg.tracker.scale = cf.scale;
       }
+      // An adapted model: each hand's joints fitted onto the person's hand (hand.json).
+      const std::string calibration_used = find_calibration(dir, a->calibration).path;
+      std::string fitted_note;
+      for (auto& h : cfg.hands)
+        if (const auto hand = fitted_hand_for(dir, a->kinematic_fit, calibration_used, h.side)) {
+          h.refiner = std::make_shared<HandRefiner>(*hand, cfg.tracker.hand_T_body);
+          fitted_note = "serve: joints fitted frame by frame onto the hand of " + dir + "/hand.json (--kinematic-fit off: the networks' own)";
+        }
       if (a->scale > 0) cfg.tracker.scale = a->scale;
       cfg.tracker.smoothing = a->smooth;
       cfg.tracker.oe_min_cutoff = a->smooth_min_cutoff;
@@ -264,6 +284,13 @@ void add_serve(CLI::App& app, Runner& run) {
           throw std::invalid_argument("--adapt-dir " + a->adapt_dir + ": exists and is not empty; name a new directory (nothing in it is overwritten)");
         const std::string calibration = find_calibration(dir, a->calibration).path;
         cfg.adapt.after_s = a->adapt_after;
+        // The adapted model's hand (its hand.json, in the frame of its calibration.json) goes live with it.
+        cfg.adapt.refiner = [mode = a->kinematic_fit](const std::string& mdir, Side side) -> std::shared_ptr<live::JointRefiner> {
+          const std::string own = mdir + "/calibration.json";
+          const auto hand = fitted_hand_for(mdir, mode == "off" ? "off" : "auto", own, side);
+          if (!hand) return nullptr;
+          return std::make_shared<HandRefiner>(*hand, read_calibration(own).hand_T_body);
+        };
         const std::vector<std::string> adapt_words = split_words(a->adapt_args, "--adapt-args");  // refused before serving
         // What serve itself gives adapt (the take, where the model goes, the side, the base model and
         // its calibration) cannot be given again: adapt would refuse it after the recording.
@@ -345,6 +372,7 @@ void add_serve(CLI::App& app, Runner& run) {
                   cfg.osc.empty() ? "" : (", OSC to " + cfg.osc).c_str(),
                   cfg.http_port >= 0 ? (", browser hand at http://" + cfg.http_bind + ":" + std::to_string(service.http_port()) + "/").c_str() : "");
       if (const auto ts = service.thread_setup(); !ts.empty()) std::printf("serve: NatNet thread %s\n", ts.c_str());
+      if (!fitted_note.empty()) std::printf("%s\n", fitted_note.c_str());
       std::fflush(stdout);
       const auto& stop = stop_on_signals();
       const auto t0 = std::chrono::steady_clock::now();

@@ -166,9 +166,7 @@ void add_solve(CLI::App& app, Runner& run) {
       // hand was fitted in, the model's own calibration).
       std::optional<sim::KinematicFit> kfit;
       const std::string hand_path = dir + "/hand.json";
-      // Live, serve gives the networks' joints: so does --online unless asked.
-      const bool online_off = a->online && a->kinematic_fit == "auto" && std::filesystem::exists(hand_path);
-      if (const auto hand = fitted_hand_for(dir, online_off ? "off" : a->kinematic_fit, setup.calibration_path, cfg.side)) kfit.emplace(*hand);
+      if (const auto hand = fitted_hand_for(dir, a->kinematic_fit, setup.calibration_path, cfg.side)) kfit.emplace(*hand);
       const bool bvh_centres = bundle.has_centres() || kfit;  // a skeleton is driven with centres where there are any
       // Scoring against a simulated take's ground truth: skin markers (TM_) and joint centres (JC_).
       // Points TM_<joint> (j) and JC_<joint> (kJoints + j) of the truth, read a block at a time.
@@ -230,7 +228,8 @@ void add_solve(CLI::App& app, Runner& run) {
       std::vector<uint8_t> valid(bvh ? in.frames : 0, 0);
       const Pose body_T_hand = cfg.hand_T_body.inverse();
       Pose last_hand;
-      std::array<Vec3, kJoints> frame_m, frame_c, fit_in, fit_m, fit_c;
+      std::array<Vec3, kJoints> frame_m, frame_c;
+      FrameOutput fitted;
       std::string names;
       // A long take: where it is, how fast, how long still (on a terminal only).
       Progress shown("solve", in.frames);
@@ -249,14 +248,15 @@ void add_solve(CLI::App& app, Runner& run) {
             const bool solved = !(fo.flags & kFlagNotInitialised);
             // The frame's skin markers and centres (world), fitted onto the person's hand when there is one.
             const bool has_c = fo.has_centres || kfit;
-            for (int j = 0; j < kJoints; ++j) frame_m[j] = fo.joints[j].cast<double>(), frame_c[j] = fo.centres[j].cast<double>();
+            // As serve does it live: the frame's output fitted onto the hand (JointRefiner).
+            const FrameOutput* use = &fo;
             if (kfit && !solved) kfit->reset();
             if (kfit && solved) {
-              const Pose h = last_hand.inverse();
-              for (int j = 0; j < kJoints; ++j) fit_in[j] = h * frame_m[j];
-              kfit->fit(fit_in, fit_m, fit_c);
-              for (int j = 0; j < kJoints; ++j) frame_m[j] = last_hand * fit_m[j], frame_c[j] = last_hand * fit_c[j];
+              fitted = fo;
+              fit_onto_hand(*kfit, last_hand, fitted);
+              use = &fitted;
             }
+            for (int j = 0; j < kJoints; ++j) frame_m[j] = use->joints[j].cast<double>(), frame_c[j] = use->centres[j].cast<double>();
             if (!bvh) {
               auto& row = joints_block[f - writer->written()];
               for (int j = 0; j < kJoints; ++j) row[j] = solved ? (centres ? frame_c[j] : frame_m[j]) : nan_vec();
@@ -316,9 +316,6 @@ void add_solve(CLI::App& app, Runner& run) {
       if (kfit)
         std::printf("joints fitted frame by frame onto the hand of %s (its bones, knuckles and thumb base; the measured tips kept; "
                     "--kinematic-fit off gives the networks' own)\n", hand_path.c_str());
-      if (online_off)
-        std::printf("the networks' joints, as serve gives them: the kinematic fit onto %s is off with --online (--kinematic-fit on adds it)\n",
-                    hand_path.c_str());
       std::printf("wrote %s and %s\n", a->out.c_str(), flags_path.c_str());
       if (score_labels) labels.print(in.rate);
       // Simulated input: scored against the ground truth beside it.

@@ -43,6 +43,18 @@ std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, con
   return hand;
 }
 
+void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept {
+  const Pose hand_T_world = world_T_hand.inverse();
+  std::array<Vec3, kJoints> in, m, c;
+  for (int j = 0; j < kJoints; ++j) in[j] = hand_T_world * out.joints[j].cast<double>();
+  fit.fit(in, m, c);
+  for (int j = 0; j < kJoints; ++j) {
+    out.joints[j] = (world_T_hand * m[j]).cast<float>();
+    out.centres[j] = (world_T_hand * c[j]).cast<float>();
+  }
+  out.has_centres = true;
+}
+
 FoundCalibration find_calibration(const std::string& model_dir, const std::string& given) {
   FoundCalibration c{given, std::nullopt};
   if (c.path.empty() && std::filesystem::exists(model_dir + "/calibration.json")) c.path = model_dir + "/calibration.json";

@@ -9,6 +9,7 @@
 #include "fingertrack/core/take.h"
 #include "fingertrack/runtime/tracker.h"
 #include "fingertrack/sim/hand_model.h"
+#include "fingertrack/sim/kinematic_fit.h"
 
 namespace ft::cli {
 
@@ -23,9 +24,13 @@ sim::HandParams read_hand_file(const std::string& path);
 /// other hand than the hand was fitted on.
 std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, const std::string& mode, const std::string& calibration_used,
                                                Side side);
-/// The option --kinematic-fit of solve and eval.
+/// A solved frame's joints fitted onto the person's hand: out.joints become the fitted hand's skin
+/// markers (the tips as measured) and out.centres its joint centres (world, as out's).
+void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept;
+
+/// The option --kinematic-fit of solve, eval and serve.
 inline constexpr const char* kKinematicFitHelp =
-    "auto (on when MODEL holds the hand.json of 'fingertrack adapt'; solve --online: off, as serve gives it), on or off: the "
+    "auto (on when MODEL holds the hand.json of 'fingertrack adapt'), on or off: the "
     "predicted joints fitted frame by frame onto that person's hand (its bones, knuckles and thumb base; the measured tips kept; "
     "docs/adapt.md), or the networks' joints as they are";
 

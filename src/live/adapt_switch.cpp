@@ -34,6 +34,7 @@ struct AdaptSwitch::Hand {
   // The switch.
   std::unique_ptr<Tracker> adapted;  // the worker's: built, then (after the swap) the old tracker to free
   std::atomic<Tracker*> incoming{nullptr};
+  std::shared_ptr<JointRefiner> refiner;  // the worker's, published with incoming; after the swap the old one
   std::atomic<bool> swapped{false};
   std::atomic<int64_t> switched_frame{-1};
   bool failed = false;         // the worker's: its adaptation failed, the hand keeps its model
@@ -70,6 +71,12 @@ void AdaptSwitch::stop() {
 }
 
 void AdaptSwitch::on_frame(size_t k, const FrameInput& in, int32_t frame, Tracker& current, FrameOutput& out) noexcept {
+  std::shared_ptr<JointRefiner> none;  // empty: no allocation
+  on_frame(k, in, frame, current, none, out);
+}
+
+void AdaptSwitch::on_frame(size_t k, const FrameInput& in, int32_t frame, Tracker& current, std::shared_ptr<JointRefiner>& refiner,
+                           FrameOutput& out) noexcept {
   if (k >= hands_.size()) return;
   Hand& h = *hands_[k];
   if (!h.recorded.load(std::memory_order_relaxed)) {
@@ -104,6 +111,7 @@ void AdaptSwitch::on_frame(size_t k, const FrameInput& in, int32_t frame, Tracke
   h.warm_last = in.time;
   if (h.warm_elapsed >= setup_.warm_s && !(h.warm_out.flags & kFlagNotInitialised)) {
     std::swap(current, *next);  // moves of two handles: *next is now the old tracker, for the worker to free
+    refiner.swap(h.refiner);    // two pointers: the old refiner goes back with the old tracker, for the worker to free
     out = h.warm_out;
     h.swapped_local = true;
     h.switched_frame.store(frame, std::memory_order_relaxed);
@@ -187,6 +195,7 @@ void AdaptSwitch::worker() {
         if (c.scale > 0) tc.scale = c.scale;
       }
       h.adapted = std::make_unique<Tracker>(TrackerModel::load(bundle), tc);
+      if (setup_.refiner) h.refiner = setup_.refiner(dir, sides_[k]);
     } catch (const std::exception& e) {
       if (stopping_) return;
       // This hand serves on with its model; the other hands are still adapted.
@@ -213,6 +222,7 @@ void AdaptSwitch::worker() {
     if (!h.swapped.load(std::memory_order_acquire)) continue;
     h.incoming.store(nullptr, std::memory_order_relaxed);
     h.adapted.reset();  // the tracker the hand had
+    h.refiner.reset();  // and its refiner (if any)
     std::lock_guard lk(mu_);
     done += (done.empty() ? "" : ", ") + std::string(side_name(sides_[k])) + " at frame " + std::to_string(h.switched_frame.load()) + " (" + models_[k] + ")";
   }

@@ -43,11 +43,13 @@ message(STATUS "other take: ${networks_mm} mm per joint, ${networks_centres} mm 
 if(NOT fitted_mm LESS networks_mm OR NOT fitted_centres LESS networks_centres)
   message(FATAL_ERROR "the kinematic fit did not lower the error: ${networks_mm} -> ${fitted_mm} mm per joint, ${networks_centres} -> ${fitted_centres} mm per centre")
 endif()
-# Online as serve: the networks' joints unless asked; asked, the same fit as the whole take's.
+# Online as serve gives it: fitted too (serve runs the same fit on its frame thread).
 run(${BIN} solve ${DIR}/b.c3d --model ${DIR}/m -o ${DIR}/b-online.csv --online)
-expect("kinematic fit onto ${DIR}/m/hand.json is off with --online")
-run(${BIN} solve ${DIR}/b.c3d --model ${DIR}/m -o ${DIR}/b-online-fit.csv --online --kinematic-fit on)
-expect("joints fitted frame by frame")
+expect("joints fitted frame by frame onto the hand of ${DIR}/m/hand.json")
+run(${BIN} serve --replay ${DIR}/b.c3d --command-port 25693 --data-port 25694 --http off --quiet --duration 1 --model ${DIR}/m --hands left)
+expect("serve: joints fitted frame by frame onto the hand of ${DIR}/m/hand.json")
+run(${BIN} serve --replay ${DIR}/b.c3d --command-port 25693 --data-port 25694 --http off --quiet --duration 1 --model ${DIR}/m --hands left --kinematic-fit off)
+expect_not("joints fitted")
 run_fails("default/hand.json: --kinematic-fit on needs the hand 'fingertrack adapt' fitted, and [^ ]*default has none" ${BIN} solve ${DIR}/b.c3d -o ${DIR}/b3.csv --kinematic-fit on)
 # eval of a 20-marker take of the same hand: fitted too, and the networks' alone when asked.
 run(${BIN} synth --layout train20 --seconds 5 --seed 62 --hand-seed 61 --side left -o ${DIR}/b20.c3d)

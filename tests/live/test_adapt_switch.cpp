@@ -222,3 +222,54 @@ TEST(AdaptSwitch, RejectsWhatItCannotDo) {
   setup.run = nullptr;
   EXPECT_THROW(AdaptSwitch(setup, {Side::Right}, TrackerConfig{}), std::invalid_argument);
 }
+
+// The adapted model's refiner (serve: its hand.json) is built on the worker and comes in with the
+// adapted tracker, in the same frame; the old one goes back to be freed.
+TEST(AdaptSwitch, TheAdaptedModelsRefinerComesInWithItsTracker) {
+  struct Noop final : live::JointRefiner {
+    void refine(const Pose&, FrameOutput&) noexcept override {}
+    void reset() noexcept override {}
+  };
+  const auto& s = take();
+  const Take& t = s.capture.take;
+  TrackerConfig cfg;
+  cfg.side = Side::Left;
+  cfg.scale = take_scale(five_tip_frames(t, t.rigid_bodies[0], Pose{}));
+  Tracker tracker(read_bundle(kModel), cfg);
+  const TrackerModel* old = tracker.model().get();
+  live::AdaptSetup setup;
+  setup.after_s = 2;
+  setup.warm_s = 0.25;
+  setup.run = [](const Take&, Side, size_t, const std::function<void(const std::string&)>&, const std::function<bool()>&) { return kModel; };
+  std::string asked;
+  std::weak_ptr<live::JointRefiner> made;
+  setup.refiner = [&](const std::string& dir, Side side) -> std::shared_ptr<live::JointRefiner> {
+    EXPECT_EQ(side, Side::Left);
+    asked = dir;
+    auto r = std::make_shared<Noop>();
+    made = r;
+    return r;
+  };
+  auto before = std::make_shared<Noop>();
+  std::weak_ptr<live::JointRefiner> before_weak = before;
+  std::shared_ptr<live::JointRefiner> current = std::move(before);
+  AdaptSwitch sw(setup, {Side::Left}, cfg);
+  sw.start();
+  TakeCloud cloud(t, t.rigid_bodies[0]);
+  std::vector<int> new_refiner, new_model;
+  for (size_t f = 0; f < t.frames; ++f) {
+    FrameOutput o;
+    const FrameInput in = cloud.at(f);
+    tracker.process(in, o);
+    sw.on_frame(0, in, static_cast<int32_t>(f), tracker, current, o);
+    new_refiner.push_back(current && current == made.lock() ? 1 : 0);
+    new_model.push_back(tracker.model().get() != old ? 1 : 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  sw.stop();
+  ASSERT_EQ(sw.state(), AdaptSwitch::State::Switched) << sw.status_json();
+  EXPECT_EQ(asked, kModel);
+  EXPECT_EQ(new_refiner, new_model) << "the refiner changes in the frame the tracker does";
+  EXPECT_EQ(new_refiner.back(), 1);
+  EXPECT_TRUE(before_weak.expired()) << "the old refiner is freed by the worker";
+}

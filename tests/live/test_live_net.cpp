@@ -849,6 +849,54 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   }
 }
 
+// A hand's refiner (serve's kinematic fit of an adapted model) has the last word on its joints:
+// OSC carries what it made of every solved frame; a hand without one gets the tracker's.
+TEST(LiveService, ARefinerHasTheLastWordOnItsHandsJoints) {
+  struct Marking final : live::JointRefiner {
+    std::atomic<int> refined{0}, resets{0};
+    void refine(const Pose& world_T_body, FrameOutput& out) noexcept override {
+      for (int j = 0; j < kJoints; ++j)
+        out.joints[j] = out.centres[j] = (world_T_body * Vec3(0.5, 0.25, 0.125 + 0.01 * j)).cast<float>();
+      ++refined;
+    }
+    void reset() noexcept override { ++resets; }
+  };
+  const live::natnet::ServerConfig sc = replay_config({25690, 25691}, 480);
+  Take right = live5_take(2, Side::Right, 7), left = live5_take(2, Side::Left, 8);
+  left.rigid_bodies[0].name = "HandL";
+  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{right, left}));
+  server.start();
+  OscInbox inbox;
+  lo_server_thread st = osc_inbox_thread("25692", inbox);
+  ASSERT_NE(st, nullptr);
+  auto marking = std::make_shared<Marking>();
+  live::ServiceConfig cfg = service_config(25690, 25691, "127.0.0.1:25692", {{Side::Right, "", marking}, {Side::Left, "HandL"}});
+  live::Service svc(cfg, read_bundle(std::string(FT_SOURCE_DIR) + "/models/default"));
+  svc.start();
+  std::this_thread::sleep_for(1500ms);
+  svc.stop();
+  const auto status = nlohmann::json::parse(svc.status_json());
+  server.stop();
+  lo_server_thread_free(st);
+  EXPECT_GT(marking->refined.load(), 300);
+  EXPECT_LE(marking->refined.load() + marking->resets.load(), status["frames_out"].get<int>());
+  std::lock_guard lk(inbox.mu);
+  ASSERT_GT(inbox.bundles, 300);
+  // The last bundle's joints: the right hand's where its refiner put them, relative to its body.
+  const auto& b = inbox.floats["/fingertrack/right/body"];
+  ASSERT_EQ(b.size(), 3u);
+  for (int j = 0; j < kJoints; ++j) {
+    const auto& r = inbox.floats["/fingertrack/right/joint/" + joint_name(j)];
+    const auto& l = inbox.floats["/fingertrack/left/joint/" + joint_name(j)];
+    ASSERT_EQ(r.size(), 3u) << joint_name(j);
+    ASSERT_EQ(l.size(), 3u) << joint_name(j);
+    const double d = std::hypot(r[0] - b[0], r[1] - b[1], r[2] - b[2]);
+    EXPECT_NEAR(d, std::sqrt(0.5 * 0.5 + 0.25 * 0.25 + std::pow(0.125 + 0.01 * j, 2)), 1e-4) << joint_name(j);
+    const auto& lb = inbox.floats["/fingertrack/left/body"];
+    EXPECT_LT(std::hypot(l[0] - lb[0], l[1] - lb[1], l[2] - lb[2]), 0.25) << "the left hand's own joints: " << joint_name(j);
+  }
+}
+
 // A reader that holds the status lock (a slow /status, the viewer) never holds up the frame
 // thread: OSC goes on meanwhile, and what it measured goes in once the lock is free.
 TEST(LiveService, TheFrameThreadNeverWaitsForAReaderOfTheStatus) {

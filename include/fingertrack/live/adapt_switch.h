@@ -42,6 +42,10 @@ class AdaptSwitch {
   /// adapted tracker beside it while it warms up, and swaps it in (out then is the adapted
   /// tracker's). Never allocates, never blocks.
   void on_frame(size_t k, const FrameInput& in, int32_t frame, Tracker& current, FrameOutput& out) noexcept;
+  /// The same with the hand's refiner, which is swapped with the adapted model's (AdaptSetup::
+  /// refiner; null when it has none) as the trackers are; the worker frees the old one.
+  void on_frame(size_t k, const FrameInput& in, int32_t frame, Tracker& current, std::shared_ptr<JointRefiner>& refiner,
+                FrameOutput& out) noexcept;
 
   State state() const noexcept { return static_cast<State>(state_.load(std::memory_order_acquire)); }
   /// The frame number at which hand k moved to the adapted model; -1 before.

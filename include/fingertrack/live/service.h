@@ -33,9 +33,24 @@ class LatencyHistogram {
   double max_ = 0;
 };
 
+/// What the frame thread does to a hand's output after its tracker: serve fits an adapted
+/// model's joints onto the person's hand with one (sim::KinematicFit, given by the CLI so that
+/// live does not depend on the simulator). Called on the frame thread only: noexcept and
+/// allocation-free.
+class JointRefiner {
+ public:
+  virtual ~JointRefiner() = default;
+  /// out: the tracker's output of a frame it solved (world); world_T_body: the hand's rigid
+  /// body then (the refiner knows its own mounting).
+  virtual void refine(const Pose& world_T_body, FrameOutput& out) noexcept = 0;
+  /// Forgets the last frame (the tracker solved none).
+  virtual void reset() noexcept = 0;
+};
+
 struct HandSetup {
   Side side = Side::Right;
   std::string rigid_body;      ///< name or numeric id; empty: the i-th rigid body of the stream
+  std::shared_ptr<JointRefiner> refiner;  ///< optional: the joints fitted onto the person's hand
 };
 
 /// serve --adapt-after: each hand's first seconds, recorded live, go to `fingertrack adapt`
@@ -51,6 +66,9 @@ struct AdaptSetup {
   std::function<std::string(const Take& take, Side side, size_t hand, const std::function<void(const std::string&)>& log,
                             const std::function<bool()>& cancelled)>
       run;
+  /// Optional: the refiner of an adapted model (its hand.json), built on the worker thread beside
+  /// the adapted tracker and swapped in with it; returning null (or none given): the networks' joints.
+  std::function<std::shared_ptr<JointRefiner>(const std::string& model_dir, Side side)> refiner;
 };
 
 struct ServiceConfig {
