@@ -793,12 +793,20 @@ live::ServiceConfig service_config(int command_port, int data_port, const std::s
   return cfg;
 }
 
-TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
-  const live::natnet::ServerConfig sc = replay_config({25580, 25581}, 480);
-  Take right = live5_take(2, Side::Right, 5), left = live5_take(2, Side::Left, 6);
+// A replay of two hands' 2-s takes at 480 Hz, started: a right hand (rigid body "Hand") and a
+// left one ("HandL"), takes of seeds seed and seed + 1.
+std::unique_ptr<live::natnet::ReplayServer> two_hands_replay(uint16_t command_port, uint16_t data_port, uint64_t seed) {
+  Take right = live5_take(2, Side::Right, seed), left = live5_take(2, Side::Left, seed + 1);
   left.rigid_bodies[0].name = "HandL";
-  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{right, left}));
-  server.start();
+  auto server = std::make_unique<live::natnet::ReplayServer>(replay_config({command_port, data_port}, 480),
+                                                             std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{right, left}));
+  server->start();
+  return server;
+}
+
+TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
+  auto replay = two_hands_replay(25580, 25581, 5);
+  auto& server = *replay;
   OscInbox inbox;
   lo_server_thread st = osc_inbox_thread("25582", inbox);
   ASSERT_NE(st, nullptr);
@@ -861,11 +869,8 @@ TEST(LiveService, ARefinerHasTheLastWordOnItsHandsJoints) {
     }
     void reset() noexcept override { ++resets; }
   };
-  const live::natnet::ServerConfig sc = replay_config({25690, 25691}, 480);
-  Take right = live5_take(2, Side::Right, 7), left = live5_take(2, Side::Left, 8);
-  left.rigid_bodies[0].name = "HandL";
-  live::natnet::ReplayServer server(sc, std::make_shared<const live::natnet::TakeStream>(std::vector<Take>{right, left}));
-  server.start();
+  auto replay = two_hands_replay(25690, 25691, 7);
+  auto& server = *replay;
   OscInbox inbox;
   lo_server_thread st = osc_inbox_thread("25692", inbox);
   ASSERT_NE(st, nullptr);
