@@ -50,7 +50,7 @@ class JointRefiner {
 struct HandSetup {
   Side side = Side::Right;
   std::string rigid_body;      ///< name or numeric id; empty: the i-th rigid body of the stream
-  std::shared_ptr<JointRefiner> refiner;  ///< optional: the joints fitted onto the person's hand
+  std::shared_ptr<JointRefiner> refiner = nullptr;  ///< optional: the joints fitted onto the person's hand
 };
 
 /// serve --adapt-after: each hand's first seconds, recorded live, go to `fingertrack adapt`
