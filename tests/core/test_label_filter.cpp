@@ -77,7 +77,9 @@ TEST(LabelFilter, WithoutAmbiguityLabelsHaveInertia) {
     frames = 0;
     while (g.best() == index_of(kId) && frames < 10000) {
       g.update(says(kSwap12));
-      if (++frames == 20) EXPECT_TRUE(g.misled()) << n;
+      if (++frames == 20) {
+        EXPECT_TRUE(g.misled()) << n;
+      }
     }
     const int expect = std::min(n, static_cast<int>((d.change_cost - d.misled_cost) / d.misled_frame_cost));
     EXPECT_GE(frames, expect - 5) << n;

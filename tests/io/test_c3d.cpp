@@ -419,7 +419,7 @@ TEST(C3dReader, AnyBlockOfAnyPointsAsReadC3dReadsThem) {
   EXPECT_EQ(r.layout().markers[7].name, "Unlabeled:7");
   EXPECT_EQ(r.layout().markers[7].p.stored(), 0u);
   const std::vector<size_t> points{5, 0, 119, 5};
-  for (const auto [f0, n] : {std::pair<size_t, size_t>{4000, 5000}, {0, 100}, {12990, 10}, {100, 1}, {0, 13000}}) {
+  for (const auto& [f0, n] : {std::pair<size_t, size_t>{4000, 5000}, {0, 100}, {12990, 10}, {100, 1}, {0, 13000}}) {
     std::vector<Vec3> got(points.size() * n);
     r.read(f0, n, points, got.data());
     for (size_t k = 0; k < points.size(); ++k)
@@ -427,7 +427,9 @@ TEST(C3dReader, AnyBlockOfAnyPointsAsReadC3dReadsThem) {
         const Vec3& want = whole.markers[points[k]].p[f];
         const Vec3& g = got[k * n + (f - f0)];
         ASSERT_EQ(finite(want), finite(g)) << points[k] << " " << f;
-        if (finite(want)) ASSERT_EQ(want, g) << points[k] << " " << f;
+        if (finite(want)) {
+          ASSERT_EQ(want, g) << points[k] << " " << f;
+        }
       }
   }
   Vec3 one;

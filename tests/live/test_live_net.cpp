@@ -835,7 +835,9 @@ TEST(LiveService, TwoHandsFromReplayToOscAndStatus) {
   EXPECT_EQ(status["server"]["app"], "fingertrack replay");
   for (const auto& h : status["hands"]) {  // how well each hand holds together, once a second
     ASSERT_TRUE(h.contains("bones_percent") && h.contains("bones_seconds") && h.contains("bones_hold_together")) << h.dump();
-    if (h["bones_seconds"].get<int>() > 0) EXPECT_LT(h["bones_percent"].get<double>(), 10.0) << h.dump();
+    if (h["bones_seconds"].get<int>() > 0) {
+      EXPECT_LT(h["bones_percent"].get<double>(), 10.0) << h.dump();
+    }
     EXPECT_TRUE(h["bones_hold_together"].get<bool>());
   }
   EXPECT_NE(http.find("200 OK"), std::string::npos);

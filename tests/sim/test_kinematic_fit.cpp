@@ -145,7 +145,9 @@ TEST(KinematicFit, AMissingJointKeepsItsFingerAndNothingElse) {
     EXPECT_TRUE(finite(om[j]) && finite(oc[j])) << joint_name(j);
   }
   for (int j = 0; j < kJoints; ++j)
-    if (joint_finger(j) != 2) EXPECT_LT((om[j] - t[j]).norm(), 0.006) << joint_name(j);
+    if (joint_finger(j) != 2) {
+      EXPECT_LT((om[j] - t[j]).norm(), 0.006) << joint_name(j);
+    }
 }
 
 }  // namespace
