@@ -19,7 +19,10 @@ Dof start_angles() {
 }
 }  // namespace
 
-KinematicFit::KinematicFit(const HandParams& hand, const KinematicFitOptions& opt) : hand_(hand), opt_(opt) { reset(); }
+KinematicFit::KinematicFit(const HandParams& hand, const KinematicFitOptions& opt) : hand_(hand), opt_(opt) {
+  (void)joint_limits();  // built here, not in the first frame's fit (serve calls it on its frame thread)
+  reset();
+}
 
 void KinematicFit::reset() noexcept { q_ = start_angles(); }
 

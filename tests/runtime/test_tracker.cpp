@@ -13,6 +13,8 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/features.h"
 #include "fingertrack/sim/capture.h"
+#include "fingertrack/sim/kinematic_fit.h"
+#include "fingertrack/sim/motion.h"
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/lagged_tracker.h"
 #include "fingertrack/runtime/tracker.h"
@@ -631,4 +633,30 @@ TEST(Tracker, RefusesNetworksOfOtherSizes) {
   b.pose.layers.back().w.conservativeResize(45, Eigen::NoChange);
   b.pose.layers.back().b.conservativeResize(45);
   ft::test::expect_error([&] { Tracker t(b, TrackerConfig{}); }, {"15-64-64-64-45"});
+}
+
+// serve runs the kinematic fit of an adapted model on its frame thread (live::JointRefiner): no
+// allocation per frame there either.
+TEST(KinematicFitLive, AFrameFitDoesNotAllocate) {
+  std::mt19937_64 rng(12);
+  const sim::HandParams h = sim::sample_hand(rng);
+  sim::MotionOptions mo;
+  mo.seconds = 2;
+  const sim::Motion m = sim::generate_motion(h, mo);
+  std::vector<std::array<Vec3, kJoints>> in(m.q.size());
+  for (size_t i = 0; i < in.size(); ++i)
+    for (int f = 0; f < kFingers; ++f) {
+      std::array<Vec3, kLevels> c, p;
+      sim::finger_points(h, m.q[i], f, c, p);
+      for (int k = 0; k < kLevels; ++k) in[i][joint_index(f, k)] = p[k] + Vec3(0.001, -0.001, 0.0005) * (k == kTipLevel ? 0 : 1);
+    }
+  sim::KinematicFit fit(h);
+  std::array<Vec3, kJoints> om, oc;
+  const long before = g_allocs.load();
+  for (size_t i = 0; i < in.size(); ++i) {
+    if (i == in.size() / 2) fit.reset();
+    fit.fit(in[i], om, oc);
+  }
+  EXPECT_EQ(g_allocs.load() - before, 0) << "allocations over " << in.size() << " frames";
+  EXPECT_LT((om[joint_index(1, 1)] - in.back()[joint_index(1, 1)]).norm(), 0.005);
 }
