@@ -63,10 +63,10 @@ void add_eval(CLI::App& app, Runner& run) {
         check_calibration_side(found, a->takes[i], s.side, "evaluated");
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
-      // An adapted model's hand: every take must be of its side.
-      std::optional<sim::HandParams> hand;
-      for (size_t i = 0; i < sources.size(); ++i)
-        if (auto h = fitted_hand_for(dir, a->kinematic_fit, cal_path, sources[i].side)) hand = std::move(h);
+      // An adapted model's hand (read once): every take must be of its side.
+      const std::optional<sim::HandParams> hand = fitted_hand_for(dir, a->kinematic_fit, cal_path, sources.front().side);
+      for (const auto& src : sources)
+        if (hand && src.side != hand->side) fitted_hand_for(dir, a->kinematic_fit, cal_path, src.side);  // throws, naming both sides
       auto samples = train::collect_samples(sources);
       auto r = train::evaluate(b, samples, a->seed, hand ? &*hand : nullptr);
       r.sides = sides;

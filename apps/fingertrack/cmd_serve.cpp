@@ -249,7 +249,9 @@ void add_serve(CLI::App& app, Runner& run) {
         if (!side) throw std::invalid_argument("--hands: '" + sides[k] + "' is not a hand: expected right or left");
         cfg.hands.push_back({*side, bodies.empty() ? "" : bodies[k]});
       }
-      if (const FoundCalibration found = find_calibration(dir, a->calibration); found.cal) {
+      // The calibration (given, else the model's): read once, for the trackers, the fit and adapt.
+      const FoundCalibration found = find_calibration(dir, a->calibration);
+      if (found.cal) {
         const std::string& calib = found.path;
         const CalibrationFile& cf = *found.cal;
         for (const auto& h : cfg.hands)
@@ -260,10 +262,9 @@ void add_serve(CLI::App& app, Runner& run) {
         cfg.tracker.scale = cf.scale;
       }
       // An adapted model: each hand's joints fitted onto the person's hand (hand.json).
-      const std::string calibration_used = find_calibration(dir, a->calibration).path;
       std::string fitted_note;
       for (auto& h : cfg.hands)
-        if (const auto hand = fitted_hand_for(dir, a->kinematic_fit, calibration_used, h.side)) {
+        if (const auto hand = fitted_hand_for(dir, a->kinematic_fit, found.path, h.side)) {
           h.refiner = std::make_shared<HandRefiner>(*hand, cfg.tracker.hand_T_body);
           fitted_note = "serve: joints fitted frame by frame onto the hand of " + dir + "/hand.json (--kinematic-fit off: the networks' own)";
         }
@@ -282,14 +283,12 @@ void add_serve(CLI::App& app, Runner& run) {
         // Nothing recorded before is overwritten; the directory is made when a take is recorded.
         if (std::filesystem::exists(a->adapt_dir) && !std::filesystem::is_empty(a->adapt_dir))
           throw std::invalid_argument("--adapt-dir " + a->adapt_dir + ": exists and is not empty; name a new directory (nothing in it is overwritten)");
-        const std::string calibration = find_calibration(dir, a->calibration).path;
+        const std::string calibration = found.path;
         cfg.adapt.after_s = a->adapt_after;
         // The adapted model's hand (its hand.json, in the frame of its calibration.json) goes live with it.
-        cfg.adapt.refiner = [mode = a->kinematic_fit](const std::string& mdir, Side side) -> std::shared_ptr<live::JointRefiner> {
-          const std::string own = mdir + "/calibration.json";
-          const auto hand = fitted_hand_for(mdir, mode == "off" ? "off" : "auto", own, side);
-          if (!hand) return nullptr;
-          return std::make_shared<HandRefiner>(*hand, read_calibration(own).hand_T_body);
+        cfg.adapt.refiner = [mode = a->kinematic_fit](const std::string& mdir, Side side, const Pose& hand_T_body) -> std::shared_ptr<live::JointRefiner> {
+          const auto hand = fitted_hand_for(mdir, mode == "off" ? "off" : "auto", mdir + "/calibration.json", side);
+          return hand ? std::make_shared<HandRefiner>(*hand, hand_T_body) : nullptr;
         };
         const std::vector<std::string> adapt_words = split_words(a->adapt_args, "--adapt-args");  // refused before serving
         // What serve itself gives adapt (the take, where the model goes, the side, the base model and

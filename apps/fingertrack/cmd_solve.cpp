@@ -18,7 +18,6 @@
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
 #include "fingertrack/io/truth.h"
-#include "fingertrack/sim/capture.h"
 #include "fingertrack/sim/kinematic_fit.h"
 
 namespace ft::cli {
@@ -246,9 +245,8 @@ void add_solve(CLI::App& app, Runner& run) {
             if (body.valid[f]) last_hand = body.world_T_body[f] * body_T_hand;
             if (bvh) world_T_hand[f] = last_hand;
             const bool solved = !(fo.flags & kFlagNotInitialised);
-            // The frame's skin markers and centres (world), fitted onto the person's hand when there is one.
-            const bool has_c = fo.has_centres || kfit;
-            // As serve does it live: the frame's output fitted onto the hand (JointRefiner).
+            // The frame's skin markers and centres (world), fitted onto the person's hand when there
+            // is one, as serve does it live (its JointRefiner).
             const FrameOutput* use = &fo;
             if (kfit && !solved) kfit->reset();
             if (kfit && solved) {
@@ -272,7 +270,7 @@ void add_solve(CLI::App& app, Runner& run) {
                   const double d = (frame_m[j] - true_point(j, f)).norm();
                   if (joint_level(j) == kTipLevel) err_tips += d, ++n_tips;
                   else err_m += d, ++n_m;
-                  if (has_c) err_c += (frame_c[j] - true_point(kJoints + j, f)).norm(), ++n_c;
+                  if (use->has_centres) err_c += (frame_c[j] - true_point(kJoints + j, f)).norm(), ++n_c;
                 }
             }
             if (score_labels && !(fo.flags & kFlagNotInitialised)) {

@@ -195,7 +195,7 @@ void AdaptSwitch::worker() {
         if (c.scale > 0) tc.scale = c.scale;
       }
       h.adapted = std::make_unique<Tracker>(TrackerModel::load(bundle), tc);
-      if (setup_.refiner) h.refiner = setup_.refiner(dir, sides_[k]);
+      if (setup_.refiner) h.refiner = setup_.refiner(dir, sides_[k], tc.hand_T_body);
     } catch (const std::exception& e) {
       if (stopping_) return;
       // This hand serves on with its model; the other hands are still adapted.

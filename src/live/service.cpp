@@ -123,7 +123,6 @@ struct Service::Impl {
   live::natnet::Clock::time_point started = live::natnet::Clock::now(), window_start = started;
   std::atomic<bool> from_replay{false};  // read by the frame thread outside the lock
   std::unique_ptr<AdaptSwitch> adapt;    // serve --adapt-after
-  std::vector<std::shared_ptr<JointRefiner>> refiners;  // per hand, null: the networks' joints
   // How well each hand holds together (side.h): the frame thread's, and its latest median.
   std::vector<LiveBoneSpread> bones;
   struct BoneFigure {
@@ -177,7 +176,6 @@ struct Service::Impl {
       HandState hs;
       hs.side = h.side;
       hands.push_back(hs);
-      refiners.push_back(h.refiner);
     }
     if (cfg.adapt.after_s > 0) {
       if (cfg.label_lag_s > 0) throw std::invalid_argument("serve: --adapt-after and --label-lag together are not supported: choose one");
@@ -262,7 +260,7 @@ struct Service::Impl {
       const FrameInput in{f.timestamp, h.body_valid, h.world_T_body, markers.data(), static_cast<int>(markers.size() / 3)};
       if (lagged.empty()) {
         trackers[k].process(in, h.out);
-        if (adapt) adapt->on_frame(k, in, f.frame_number, trackers[k], refiners[k], h.out);
+        if (adapt) adapt->on_frame(k, in, f.frame_number, trackers[k], cfg.hands[k].refiner, h.out);
       } else {
         // The frame given out is the one the lag ago, with its rigid body, number and time.
         due = lagged[k].process(in, f.frame_number, h.out);
@@ -279,7 +277,7 @@ struct Service::Impl {
       if (bones[k].add(hands[k].out, out_time)) bones_now[k].spread = bones[k].median(&bones_now[k].seconds);  // once a second
     // The joints onto the person's hand, after the bones' check (which is of the networks' joints).
     for (size_t k = 0; k < hands.size(); ++k)
-      if (JointRefiner* r = refiners[k].get()) {
+      if (JointRefiner* r = cfg.hands[k].refiner.get()) {
         if (hands[k].out.flags & kFlagNotInitialised) r->reset();
         else r->refine(hands[k].world_T_body, hands[k].out);
       }

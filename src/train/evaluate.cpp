@@ -13,7 +13,7 @@ namespace ft::train {
 namespace {
 // The predictions fitted onto the person's hand, sample by sample (each take's consecutive
 // frames warm-started from the last): the joints replaced, the centres those of the fit.
-void fit_onto_hand(const sim::HandParams& hand, const PoseSamples& s, const std::vector<std::array<Vec3, kTips>>& shuffled,
+void fit_samples_onto_hand(const sim::HandParams& hand, const PoseSamples& s, const std::vector<std::array<Vec3, kTips>>& shuffled,
                    BatchPrediction& p) {
   sim::HandParams right = hand;
   right.side = Side::Right;  // the samples are right-handed (a left hand mirrored)
@@ -98,7 +98,7 @@ EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, c
       if (p.labels[i].finger_of_slot[slot] == truth[i][slot]) ++right, ++fr[truth[i][slot]];
   r.label_accuracy = s.size() ? static_cast<double>(right) / (5.0 * s.size()) : 0;
   for (int f = 0; f < kFingers; ++f) r.finger_label_accuracy[f] = s.size() ? static_cast<double>(fr[f]) / s.size() : 0;
-  if (hand) fit_onto_hand(*hand, s, shuffled, p);
+  if (hand) fit_samples_onto_hand(*hand, s, shuffled, p);
   r.end_to_end = summarize_errors(s, p.joints);
   if (s.has_centres() && !p.centres.empty()) {
     double sum = 0;
@@ -107,7 +107,7 @@ EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, c
     r.centres_mm = sum / (s.size() * kJoints) * 1000;
   }
   auto t = predict(b, shuffled, s.scale, &truth);
-  if (hand) fit_onto_hand(*hand, s, shuffled, t);
+  if (hand) fit_samples_onto_hand(*hand, s, shuffled, t);
   r.true_labels = summarize_errors(s, t.joints);
   return r;
 }

@@ -243,7 +243,7 @@ TEST(AdaptSwitch, TheAdaptedModelsRefinerComesInWithItsTracker) {
   setup.run = [](const Take&, Side, size_t, const std::function<void(const std::string&)>&, const std::function<bool()>&) { return kModel; };
   std::string asked;
   std::weak_ptr<live::JointRefiner> made;
-  setup.refiner = [&](const std::string& dir, Side side) -> std::shared_ptr<live::JointRefiner> {
+  setup.refiner = [&](const std::string& dir, Side side, const Pose&) -> std::shared_ptr<live::JointRefiner> {
     EXPECT_EQ(side, Side::Left);
     asked = dir;
     auto r = std::make_shared<Noop>();

@@ -67,8 +67,9 @@ struct AdaptSetup {
                             const std::function<bool()>& cancelled)>
       run;
   /// Optional: the refiner of an adapted model (its hand.json), built on the worker thread beside
-  /// the adapted tracker and swapped in with it; returning null (or none given): the networks' joints.
-  std::function<std::shared_ptr<JointRefiner>(const std::string& model_dir, Side side)> refiner;
+  /// the adapted tracker and swapped in with it; hand_T_body: the mounting that tracker got (the
+  /// model's calibration.json). Returning null (or none given): the networks' joints.
+  std::function<std::shared_ptr<JointRefiner>(const std::string& model_dir, Side side, const Pose& hand_T_body)> refiner;
 };
 
 struct ServiceConfig {

@@ -2,7 +2,8 @@
 // frame: each finger's four angles are fitted to its measured tip (closely) and to the
 // network's predicted joints (loosely), so that the output keeps the person's bone lengths,
 // knuckles and thumb base while the network resolves what the tip alone cannot (how a
-// finger shares its flexion between PIP and DIP). Offline (solve, eval); docs/adapt.md.
+// finger shares its flexion between PIP and DIP). solve, eval and serve's frame thread
+// (allocation-free); docs/adapt.md.
 #pragma once
 #include <array>
 
