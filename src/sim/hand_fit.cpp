@@ -148,7 +148,7 @@ struct Problem {
   // Weights of a finger's two pose residuals (straight()): the thumb's MCP and IP; a finger's
   // PIP and its DIP off the coupling.
   std::array<double, 2> pose_weights(int f) const {
-    return f == 0 ? std::array<double, 2>{o.straight_weight, o.straight_weight} : std::array<double, 2>{o.pip_weight, o.straight_weight};
+    return f == 0 ? std::array<double, 2>{o.thumb_weight, o.thumb_weight} : std::array<double, 2>{o.pip_weight, o.dip_weight};
   }
   double robust(double r2) const {  // Cauchy: c^2 log(1 + s^2 / c^2), s in sigmas
     const double c2 = o.cauchy * o.cauchy, s2 = r2 / (o.tip_sigma * o.tip_sigma);
@@ -158,22 +158,25 @@ struct Problem {
     const double c2 = o.cauchy * o.cauchy, s2 = r2 / (o.tip_sigma * o.tip_sigma);
     return 1.0 / (1.0 + s2 / c2);
   }
-  void predict(const HandParams& h, const VecP& th, const Dof& qq, std::array<Vec3, 5>& out) const {
-    out = tip_markers(h, qq);
-    const Mat3 r = rotation_of(&th[kMountRot]);
-    const Vec3 t(th[kMountT], th[kMountT + 1], th[kMountT + 2]);
-    for (auto& p : out) p = r * p + t;
+  static Mat3 mount_r(const VecP& th) { return rotation_of(&th[kMountRot]); }
+  static Vec3 mount_t(const VecP& th) { return Vec3(th[kMountT], th[kMountT + 1], th[kMountT + 2]); }
+  // A finger's tip marker in the given frame (the mounting applied): one finger's kinematics.
+  static Vec3 tip(const HandParams& h, const Mat3& r, const Vec3& t, const Dof& qq, int f) {
+    std::array<Vec3, kLevels> c, m;
+    finger_points(h, qq, f, c, m);
+    return r * m[kTipLevel] + t;
+  }
+  // A finger's cost in frame i: its tip (robust) and its pose terms.
+  double finger_cost(const Vec3& p, const Dof& qq, size_t i, int f) const {
+    const auto s = straight(qq, f);
+    const auto w = pose_weights(f);
+    return robust((p - obs[i][f]).squaredNorm()) + w[0] * s[0] * s[0] + w[1] * s[1] * s[1];
   }
   double frame_cost(const HandParams& h, const VecP& th, const Dof& qq, size_t i) const {
-    std::array<Vec3, 5> p;
-    predict(h, th, qq, p);
+    const Mat3 r = mount_r(th);
+    const Vec3 t = mount_t(th);
     double c = 0;
-    for (int f = 0; f < kFingers; ++f) {
-      c += robust((p[f] - obs[i][f]).squaredNorm());
-      const auto s = straight(qq, f);
-      const auto w = pose_weights(f);
-      c += w[0] * s[0] * s[0] + w[1] * s[1] * s[1];
-    }
+    for (int f = 0; f < kFingers; ++f) c += finger_cost(tip(h, r, t, qq, f), qq, i, f);
     return c;
   }
   double prior_cost(const VecP& th) const { return ((th - mean).cwiseQuotient(sd)).squaredNorm(); }
@@ -182,6 +185,81 @@ struct Problem {
     double c = prior_cost(th);
     for (size_t i = 0; i < obs.size(); ++i) c += frame_cost(h, th, qs[i], i);
     return c;
+  }
+
+  // A finger's Gauss-Newton system in its four angles at frame i (the hand held): a dq = -g.
+  // Also gives the tip's residual, its IRLS weight and its Jacobian in the angles.
+  struct FingerSystem {
+    Eigen::Matrix4d a;
+    Eigen::Vector4d g;
+    Eigen::Matrix<double, 3, 4> jq;
+    Vec3 e, p;
+    double w = 0;
+  };
+  void finger_system(const HandParams& h, const Mat3& r, const Vec3& t, const Dof& qq, size_t i, int f, FingerSystem& fs) const {
+    constexpr double eps_q = 1e-6;
+    fs.p = tip(h, r, t, qq, f);
+    fs.e = fs.p - obs[i][f];
+    fs.w = weight(fs.e.squaredNorm()) / (o.tip_sigma * o.tip_sigma);
+    for (int k = 0; k < 4; ++k) {
+      Dof d = qq;
+      d[dof_index(f, k)] += eps_q;
+      fs.jq.col(k) = (tip(h, r, t, d, f) - fs.p) / eps_q;
+    }
+    fs.a = fs.w * fs.jq.transpose() * fs.jq;
+    fs.g = fs.w * fs.jq.transpose() * fs.e;
+    // Straight-joint residuals and their (constant) Jacobians.
+    const auto s = straight(qq, f);
+    Eigen::Matrix<double, 2, 4> js = Eigen::Matrix<double, 2, 4>::Zero();
+    if (f == 0) js(0, 2) = 1, js(1, 3) = 1;
+    else js(0, 2) = 1, js(1, 2) = -2.0 / 3.0, js(1, 3) = 1;
+    const auto pw = pose_weights(f);
+    const Eigen::Vector2d sw(std::sqrt(pw[0]), std::sqrt(pw[1]));
+    js = sw.asDiagonal() * js;
+    fs.a += js.transpose() * js;
+    fs.g += js.transpose() * Eigen::Vector2d(sw[0] * s[0], sw[1] * s[1]);
+  }
+
+  // Each finger of each frame alone, the hand held: damped steps of its four angles until they
+  // gain nothing. Given the hand, a finger's angles depend on nothing else, so each takes its
+  // own damping: the start, where joint steps with one damping for all left frames on poor
+  // branches for dozens of iterations (2.6 mm rms of tips on a take after 40). Not repeated
+  // between joint steps: that left more frames stranded on exact tips (0.2 -> 0.8 mm rms).
+  void refine_angles(int steps) {
+    const HandParams h = right_hand_of(theta.data());
+    const Mat3 r = mount_r(theta);
+    const Vec3 t = mount_t(theta);
+    for (size_t i = 0; i < obs.size(); ++i)
+      for (int f = 0; f < kFingers; ++f) {
+        double mu = 1e-3;
+        FingerSystem fs;
+        finger_system(h, r, t, q[i], i, f, fs);
+        double c = finger_cost(fs.p, q[i], i, f);
+        for (int s = 0; s < steps; ++s) {
+          bool taken = false;
+          for (int attempt = 0; attempt < 6 && !taken; ++attempt) {
+            Eigen::Matrix4d a = fs.a;
+            a.diagonal() *= 1 + mu;
+            a.diagonal().array() += 1e-9;
+            const Eigen::Vector4d dq = -a.ldlt().solve(fs.g);
+            Dof qq = q[i];
+            for (int k = 0; k < 4; ++k) qq[dof_index(f, k)] += std::clamp(dq[k], -0.5, 0.5);
+            qq = apply_couplings(qq);
+            const double cn = finger_cost(tip(h, r, t, qq, f), qq, i, f);
+            if (cn < c) {
+              taken = c - cn > 1e-9 * c;
+              q[i] = qq;
+              c = cn;
+              mu = std::max(1e-9, mu / 4);
+              if (!taken) break;
+            } else {
+              mu *= 8;
+            }
+          }
+          if (!taken) break;
+          finger_system(h, r, t, q[i], i, f, fs);
+        }
+      }
   }
 
   struct Normal {
@@ -203,7 +281,6 @@ struct Problem {
     n.hth.setZero();
     n.gth.setZero();
     const HandParams h0 = right_hand_of(theta.data());
-    constexpr double eps_q = 1e-6;
     std::array<HandParams, kMountRot> hk;
     std::array<double, kMountRot> eps_t{};
     if (with_theta)
@@ -213,66 +290,34 @@ struct Problem {
         t[k] += eps_t[k];
         hk[k] = right_hand_of(t.data());
       }
-    const Mat3 r = rotation_of(&theta[kMountRot]);
-    std::array<Mat3, 3> dr;
+    const Mat3 r = mount_r(theta);
+    const Vec3 t = mount_t(theta);
+    std::array<Mat3, 3> dr;  // d r / d w_k
     for (int k = 0; k < 3; ++k) {
-      VecP t = theta;
-      t[kMountRot + k] += 1e-7;
-      dr[k] = (rotation_of(&t[kMountRot]) - r) / 1e-7;
+      VecP tk = theta;
+      tk[kMountRot + k] += 1e-7;
+      dr[k] = (rotation_of(&tk[kMountRot]) - r) / 1e-7;
     }
-    const double inv_sigma = 1.0 / o.tip_sigma;
-    for (size_t i = 0; i < m; ++i) {
-      std::array<Vec3, 5> base_right, p0;
-      base_right = tip_markers(h0, q[i]);
-      const Vec3 t(theta[kMountT], theta[kMountT + 1], theta[kMountT + 2]);
-      for (int f = 0; f < 5; ++f) p0[f] = r * base_right[f] + t;
-      // d tips / d q, finger by finger (a joint moves only its own finger's tip).
-      std::array<Eigen::Matrix<double, 3, 4>, 5> jq;
-      for (int d = 0; d < kDof; ++d) {
-        Dof qq = q[i];
-        qq[d] += eps_q;
-        std::array<Vec3, 5> p;
-        p = tip_markers(h0, qq);
-        const int f = d / kDofPerFinger;
-        jq[f].col(d % kDofPerFinger) = r * (p[f] - base_right[f]) / eps_q;
-      }
-      std::array<Eigen::Matrix<double, 3, kParams>, 5> jt;
-      for (auto& j : jt) j.setZero();
-      if (with_theta) {
-        for (int k = 0; k < kMountRot; ++k) {
-          std::array<Vec3, 5> p;
-          p = tip_markers(hk[k], q[i]);
-          for (int f = 0; f < 5; ++f) jt[f].col(k) = r * (p[f] - base_right[f]) / eps_t[k];
-        }
-        for (int f = 0; f < 5; ++f) {
-          for (int k = 0; k < 3; ++k) jt[f].col(kMountRot + k) = dr[k] * base_right[f];
-          jt[f].block<3, 3>(0, kMountT).setIdentity();
-        }
-      }
+    for (size_t i = 0; i < m; ++i)
       for (int f = 0; f < 5; ++f) {
-        const Vec3 e = p0[f] - obs[i][f];
-        const double w = weight(e.squaredNorm()) * inv_sigma * inv_sigma;
-        Eigen::Matrix4d a = w * jq[f].transpose() * jq[f];
-        Eigen::Vector4d g = w * jq[f].transpose() * e;
-        // Straight-joint residuals and their (constant) Jacobians.
-        const auto s = straight(q[i], f);
-        Eigen::Matrix<double, 2, 4> js = Eigen::Matrix<double, 2, 4>::Zero();
-        if (f == 0) js(0, 2) = 1, js(1, 3) = 1;
-        else js(0, 2) = 1, js(1, 2) = -2.0 / 3.0, js(1, 3) = 1;
-        const auto pw = pose_weights(f);
-        const Eigen::Vector2d sw(std::sqrt(pw[0]), std::sqrt(pw[1]));
-        js = sw.asDiagonal() * js;
-        a += js.transpose() * js;
-        g += js.transpose() * Eigen::Vector2d(sw[0] * s[0], sw[1] * s[1]);
-        n.a[i][f] = a;
-        n.g[i][f] = g;
-        n.b[i][f] = w * jq[f].transpose() * jt[f];
+        FingerSystem fs;
+        finger_system(h0, r, t, q[i], i, f, fs);
+        Eigen::Matrix<double, 3, kParams> jt = Eigen::Matrix<double, 3, kParams>::Zero();
         if (with_theta) {
-          n.hth += w * jt[f].transpose() * jt[f];
-          n.gth += w * jt[f].transpose() * e;
+          for (int k = 0; k < kMountRot; ++k) jt.col(k) = (tip(hk[k], r, t, q[i], f) - fs.p) / eps_t[k];
+          // The mounting: p = r p_hand + t.
+          const Vec3 ph = r.transpose() * (fs.p - t);
+          for (int k = 0; k < 3; ++k) jt.col(kMountRot + k) = dr[k] * ph;
+          jt.block<3, 3>(0, kMountT).setIdentity();
+        }
+        n.a[i][f] = fs.a;
+        n.g[i][f] = fs.g;
+        n.b[i][f] = fs.w * fs.jq.transpose() * jt;
+        if (with_theta) {
+          n.hth += fs.w * jt.transpose() * jt;
+          n.gth += fs.w * jt.transpose() * fs.e;
         }
       }
-    }
     n.hth.diagonal() += sd.cwiseInverse().cwiseAbs2();
     n.gth += (theta - mean).cwiseQuotient(sd.cwiseAbs2());
   }
@@ -321,16 +366,16 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
   }
   pb.q.assign(pb.obs.size(), start_pose());
 
-  // One damped step of the joint angles alone (theta fixed), or of both.
+  // One damped step of the hand and all angles together.
   // current: the cost at (theta, q), kept up to date so no step evaluates it twice.
   double current = 0;
-  auto iterate = [&](bool with_theta, double& mu) {
+  auto iterate = [&](double& mu) {
     Problem::Normal n;
-    pb.normal(n, with_theta);
+    pb.normal(n, true);
     const double before = current;
     for (int attempt = 0; attempt < 8; ++attempt) {
       VecP dth = VecP::Zero();
-      if (with_theta) {
+      {
         MatP s = n.hth;
         VecP rhs = n.gth;
         for (size_t i = 0; i < pb.obs.size(); ++i)
@@ -378,23 +423,21 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
     pb.theta = pb.mean;
     pb.theta[0] = std::log(l);
     pb.q.assign(pb.obs.size(), start_pose());
+    pb.refine_angles(6);
     current = pb.cost(pb.theta, pb.q);
-    double mu = 1e-2;
-    for (int it = 0; it < 6; ++it) iterate(false, mu);
     const double c = current;
     if (c < best_cost) best_cost = c, best_log_l = pb.theta[0];
   }
   pb.theta = pb.mean;
   pb.theta[0] = best_log_l;
   pb.q.assign(pb.obs.size(), start_pose());
+  pb.refine_angles(20);
   current = pb.cost(pb.theta, pb.q);
   double mu = 1e-2;
-  for (int it = 0; it < 10; ++it) iterate(false, mu);
-  mu = 1e-2;
   int it = 0;
   for (; it < opt.iterations; ++it) {
     const double before = current;
-    const double gain = iterate(true, mu);
+    const double gain = iterate(mu);
     if (gain <= 1e-6 * before && mu > 1e3) break;
     if (gain > 0 && gain < 1e-7 * before) break;
   }
@@ -457,10 +500,8 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
   const HandParams h = right_hand_of(pb.theta.data());
   double ss = 0;
   for (size_t i = 0; i < pb.obs.size(); ++i) {
-    std::array<Vec3, 5> p;
-    pb.predict(h, pb.theta, pb.q[i], p);
     for (int f = 0; f < 5; ++f) {
-      const double d = (p[f] - pb.obs[i][f]).norm();
+      const double d = (Problem::tip(h, r, t, pb.q[i], f) - pb.obs[i][f]).norm();
       res.push_back(d);
       ss += d * d;
     }

@@ -11,12 +11,12 @@ namespace ft::sim {
 namespace {
 
 // Tips of a simulated hand moving through the motion library, in its hand frame, with noise.
-std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, uint64_t seed, double noise = 0.0003) {
+std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, uint64_t seed, double noise = 0.0003, double grasps = 0.3) {
   MotionOptions mo;
   mo.seconds = seconds;
   mo.rate = 120;
   mo.seed = seed;
-  mo.grasp_share = 0.3;
+  mo.grasp_share = grasps;
   const Motion m = generate_motion(h, mo);
   std::mt19937_64 rng(seed + 1);
   std::normal_distribution<double> n(0, noise);
@@ -64,6 +64,22 @@ TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
   std::printf("segments: mean error %.2f mm, worst %.2f mm; finger lengths worst %.2f mm, mean signed %+.2f mm\n", sum_seg / n_seg * 1000,
               worst_seg * 1000, worst_len * 1000, bias_len * 1000);
   EXPECT_LT(worst_seg, 0.003);
+}
+
+// Many frames of grasps only: every finger of every frame reaches its tip (none left on a poor
+// branch of its angles, which a residual of millimetres in a few frames would say).
+TEST(HandFit, NoFrameIsLeftOnAPoorBranchOfItsAngles) {
+  for (int i = 0; i < 3; ++i) {
+    std::mt19937_64 rng(7100 + i);
+    PopulationOptions po;
+    po.side = i % 2 ? Side::Left : Side::Right;
+    const HandParams truth = sample_hand(rng, po);
+    HandFitOptions fo;
+    fo.frames = 1200;
+    const HandFit fit = fit_hand(tips_of(truth, 40, 80 + i, 0.0003, 1.0), truth.side, fo);
+    std::printf("hand %d: %zu frames, tips %.2f mm rms, %.2f mm median, %.2f s\n", i, fit.frames_used, fit.rms_m * 1000, fit.median_m * 1000, fit.seconds);
+    EXPECT_LT(fit.rms_m, 0.0006) << "hand " << i;
+  }
 }
 
 }  // namespace

@@ -30,9 +30,9 @@ struct HandFitOptions {
   int iterations = 40;       ///< Levenberg-Marquardt iterations at most
   double tip_sigma = 0.0015; ///< expected tip residual (m): noise, skin sliding, model error
   double cauchy = 3.0;       ///< residuals beyond this many sigmas count less and less (Cauchy)
-  /// Weight (per rad^2) of the thumb's preference for a straight MCP and IP, and of a finger's
-  /// DIP for its coupling to the PIP (2/3 of it): what breaks the ties of redundant angles.
-  double straight_weight = 0.3;
+  /// Weights (per rad^2) of the preferences that break the ties of redundant angles: the
+  /// thumb's MCP and IP near straight, a finger's DIP near 2/3 of its PIP.
+  double thumb_weight = 0.3, dip_weight = 0.3;
   /// Weight of a finger's preference for a straight PIP. With the DIP coupled a finger has no
   /// redundant angle, so this only decides its length: a longer finger reaches the same tips
   /// bent a little more, and nothing else stops it. Too strong, it pulls every finger short
