@@ -111,13 +111,18 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
 endif()
 target_include_directories(ft_runtime PUBLIC include PRIVATE src)
 target_link_libraries(ft_runtime PUBLIC ft_core ft_io)
+# The kinematic hand (the simulator's, which adapt fits to a person) and the fit of predicted
+# joints onto it: shared by the simulator and the C API, Eigen and nlohmann-json only.
+add_library(ft_hand STATIC src/sim/hand_model.cpp src/sim/kinematic_fit.cpp src/sim/hand_json.cpp)
+target_include_directories(ft_hand PUBLIC include PRIVATE src)
+target_link_libraries(ft_hand PUBLIC ft_core PRIVATE ft_io nlohmann_json::nlohmann_json)
 # The C API for engines: only the ft_* symbols are exported.
 add_library(fingertrack_c SHARED src/runtime/c_api.cpp)
 set_target_properties(fingertrack_c PROPERTIES OUTPUT_NAME fingertrack CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(fingertrack_c PUBLIC include)
 target_compile_definitions(fingertrack_c PRIVATE FINGERTRACK_BUILDING)  # dllexport on Windows; consumers get dllimport
-target_link_libraries(fingertrack_c PRIVATE ft_runtime -Wl,--exclude-libs,ALL)
+target_link_libraries(fingertrack_c PRIVATE ft_runtime ft_hand nlohmann_json::nlohmann_json -Wl,--exclude-libs,ALL)
 
 # Installed: the library, its header, the default model (found from the library's own place:
 # PREFIX/share/fingertrack beside PREFIX/lib); the full build adds the CLI, the viewer and the
@@ -144,17 +149,15 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # sim: hand model, motion, markers.
 add_library(ft_sim
-  src/sim/hand_model.cpp
   src/sim/poses.cpp
   src/sim/grasps.cpp
   src/sim/motion.cpp
   src/sim/calibration.cpp
   src/sim/hand_fit.cpp
-  src/sim/kinematic_fit.cpp
   src/sim/markers.cpp
   src/sim/bvh_export.cpp)
 target_include_directories(ft_sim PUBLIC include PRIVATE src)
-target_link_libraries(ft_sim PUBLIC ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(ft_sim PUBLIC ft_hand ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
 
 # live: NatNet client and replay server, OSC (liblo), HTTP/WebSocket (Boost.Beast), the serve loop.
 find_package(Boost 1.74 REQUIRED)
@@ -242,7 +245,7 @@ if(FINGERTRACK_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(fingertrack_py python/fingertrack_module.cpp)
   set_target_properties(fingertrack_py PROPERTIES OUTPUT_NAME fingertrack LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-  target_link_libraries(fingertrack_py PRIVATE ft_runtime ft_io)
+  target_link_libraries(fingertrack_py PRIVATE ft_runtime ft_hand ft_io)
   install(TARGETS fingertrack_py LIBRARY DESTINATION lib/python3/dist-packages)
 endif()
 

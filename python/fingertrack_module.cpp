@@ -21,6 +21,7 @@
 #include "fingertrack/runtime/solve.h"
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
+#include "fingertrack/sim/kinematic_fit.h"
 
 namespace py = pybind11;
 using namespace ft;
@@ -130,7 +131,9 @@ py::ssize_t check_take_arrays(const Array& markers, const Array& body_pos, const
 class PyTracker {
  public:
   PyTracker(const std::optional<std::string>& model, const std::string& side, double scale, const std::optional<std::string>& calibration,
-            bool smooth) {
+            bool smooth, const std::string& kinematic_fit) {
+    if (kinematic_fit != "auto" && kinematic_fit != "on" && kinematic_fit != "off")
+      throw py::value_error("kinematic_fit must be 'auto', 'on' or 'off', not '" + kinematic_fit + "'");
     const auto hand = side_from_name(side);
     if (!hand || (side != "right" && side != "left")) throw py::value_error("side must be 'right' or 'left', not '" + side + "'");
     const std::string dir = model ? *model : default_model_dir();
@@ -151,6 +154,21 @@ class PyTracker {
     if (!std::isfinite(scale) || scale < 0) throw py::value_error("scale must be a positive number of metres, or 0 to estimate it");
     tracker_ = std::make_unique<Tracker>(bundle_, cfg);
     side_ = side;
+    // An adapted model's hand, as solve and serve fit onto it (take_setup.cpp's rule): it lives
+    // in the frame of the model's own calibration.json.
+    const std::string hand_path = dir + "/hand.json";
+    if (kinematic_fit == "on" && !std::filesystem::exists(hand_path))
+      throw py::value_error(hand_path + ": kinematic_fit='on' needs the hand 'fingertrack adapt' fitted, and " + dir + " has none");
+    if (kinematic_fit != "off" && std::filesystem::exists(hand_path)) {
+      std::error_code ec;
+      if (calib.empty() || !std::filesystem::equivalent(calib, dir + "/calibration.json", ec))
+        throw py::value_error(hand_path + ": the fitted hand lives in the frame of " + dir + "/calibration.json, but the tracker uses " +
+                              (calib.empty() ? std::string("no calibration") : calib) + ": use the model's own, or kinematic_fit='off'");
+      hand_ = sim::read_hand_json(hand_path);
+      if (hand_->side != *hand)
+        throw py::value_error(hand_path + ": fitted on a " + std::string(side_name(hand_->side)) + " hand, not a " + side + " one (or kinematic_fit='off')");
+      fit_.emplace(*hand_);
+    }
   }
 
   Result process(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, double time_s, bool body_valid) {
@@ -165,6 +183,7 @@ class PyTracker {
     FrameInput in{time_s, body_valid, pose_from(body_pos, body_quat_xyzw), buf_.data(), static_cast<int>(buf_.size() / 3)};
     FrameOutput out;
     tracker_->process(in, out);
+    if (fit_) refine(*fit_, in, last_body_, out);
     return to_result(out);
   }
 
@@ -196,6 +215,7 @@ class PyTracker {
       const bool ok = valid ? valid->at(f) : true;
       FrameInput in{tm(f), ok, p, buf_.data(), static_cast<int>(buf_.size() / 3)};
       tracker_->process(in, out);
+      if (fit_) refine(*fit_, in, last_body_, out);
       r.put(f, out, [&](size_t k) { return index[k]; });
     }
     return r.dict();
@@ -243,18 +263,41 @@ class PyTracker {
     SolvedArrays r(nf);
     SolveOptions opt;
     opt.tracker = tracker_->config();
+    std::optional<sim::KinematicFit> fit;  // fresh, as the trackers
+    if (hand_) fit.emplace(*hand_);
+    Pose last;
+    FrameOutput fitted;
     solve_take(take, body, tracker_->model(), opt, [&](const SolvedFrame& s) {
+      const FrameOutput* o = &s.output;
+      if (fit) {
+        fitted = s.output;
+        refine(*fit, s.input, last, fitted);
+        o = &fitted;
+      }
       // The take's tracks are the columns of the markers array.
-      r.put(static_cast<py::ssize_t>(s.frame), s.output, [&](size_t k) { return static_cast<int>(s.track_of_marker[k]); });
+      r.put(static_cast<py::ssize_t>(s.frame), *o, [&](size_t k) { return static_cast<int>(s.track_of_marker[k]); });
     });
     return r.dict();
   }
 
-  void reset() { tracker_->reset(); }
+  void reset() {
+    tracker_->reset();
+    if (fit_) fit_->reset();
+  }
+  bool kinematic_fit() const { return fit_.has_value(); }
   const std::string& side() const { return side_; }
   double scale() const { return tracker_->config().scale; }
 
  private:
+  // The frame's joints onto the person's hand, as solve and serve do (a frame the tracker did
+  // not solve starts the fit afresh); last_body: the last valid rigid body, kept here.
+  void refine(sim::KinematicFit& fit, const FrameInput& in, Pose& last_body, FrameOutput& out) const {
+    if (in.body_valid) last_body = in.world_T_body;
+    if (out.flags & kFlagNotInitialised) return fit.reset();
+    fit.fit_world(last_body * tracker_->config().hand_T_body.inverse(), out.joints, out.centres);
+    out.has_centres = true;
+  }
+
   Result to_result(const FrameOutput& out) const {
     Result r;
     r.joints = py::array_t<double>({py::ssize_t{20}, py::ssize_t{3}});
@@ -280,6 +323,9 @@ class PyTracker {
 
   ModelBundle bundle_;
   std::unique_ptr<Tracker> tracker_;
+  std::optional<sim::HandParams> hand_;    // an adapted model's, when its kinematic fit is on
+  std::optional<sim::KinematicFit> fit_;
+  Pose last_body_;
   std::vector<float> buf_;
   std::string side_;
 };
@@ -370,10 +416,13 @@ PYBIND11_MODULE(fingertrack, m) {
           "the names of the frame's flags");
 
   py::class_<PyTracker>(m, "Tracker", "The real-time tracker of one hand: unlabelled markers and the rigid body in, 20 joints out.")
-      .def(py::init<const std::optional<std::string>&, const std::string&, double, const std::optional<std::string>&, bool>(), py::arg("model") = py::none(),
-           py::arg("side") = "right", py::arg("scale") = 0.0, py::arg("calibration") = py::none(), py::arg("smooth") = false,
+      .def(py::init<const std::optional<std::string>&, const std::string&, double, const std::optional<std::string>&, bool, const std::string&>(),
+           py::arg("model") = py::none(), py::arg("side") = "right", py::arg("scale") = 0.0, py::arg("calibration") = py::none(), py::arg("smooth") = false,
+           py::arg("kinematic_fit") = "auto",
            "model: a model directory (None: the default model); side: 'right' or 'left'; scale: the hand scale in metres (0: from the "
-           "calibration, else estimated online as serve does); calibration: calibration.json (default: MODEL/calibration.json if present)")
+           "calibration, else estimated online as serve does); calibration: calibration.json (default: MODEL/calibration.json if present); "
+           "kinematic_fit: 'auto' (on when MODEL has the hand 'fingertrack adapt' fitted, hand.json), 'on' or 'off': the joints fitted onto "
+           "that hand frame by frame, as solve and serve do (docs/adapt.md)")
       .def("process", &PyTracker::process, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("time_s"),
            py::arg("body_valid") = true, "One frame: markers (N, 3) world metres in any order, the rigid body's position (3,) and quaternion (x, y, z, w); returns a Frame")
       .def("solve", &PyTracker::solve, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("times"), py::arg("body_valid") = py::none(),
@@ -384,6 +433,7 @@ PYBIND11_MODULE(fingertrack, m) {
            "supports best (frames it leaves ambiguous flagged), on fresh trackers; times evenly spaced")
       .def("reset", &PyTracker::reset, "Forget the history: the next frame starts afresh")
       .def_property_readonly("side", &PyTracker::side)
+      .def_property_readonly("kinematic_fit", &PyTracker::kinematic_fit, "whether the joints are fitted onto an adapted model's hand")
       .def_property_readonly("scale", &PyTracker::scale, "the configured scale (m); 0 while estimated online");
 
   m.def(

@@ -13,16 +13,7 @@
 
 namespace ft::cli {
 
-sim::HandParams read_hand_file(const std::string& path) {
-  const nlohmann::json doc = read_json_file(path, "a hand description");
-  // hand.json of adapt ("hand" inside), a simulated take's truth.json ("hand"), or the hand itself.
-  const nlohmann::json& h = doc.is_object() && doc.contains("hand") ? doc["hand"] : doc;
-  try {
-    return sim::hand_from_json(h.dump());
-  } catch (const std::exception& e) {
-    throw FormatError(path, "hand", std::string("not a hand description: ") + e.what());
-  }
-}
+sim::HandParams read_hand_file(const std::string& path) { return sim::read_hand_json(path); }
 
 std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, const std::string& mode, const std::string& calibration_used,
                                                Side side) {
@@ -44,14 +35,7 @@ std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, con
 }
 
 void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept {
-  const Pose hand_T_world = world_T_hand.inverse();
-  std::array<Vec3, kJoints> in, m, c;
-  for (int j = 0; j < kJoints; ++j) in[j] = hand_T_world * out.joints[j].cast<double>();
-  fit.fit(in, m, c);
-  for (int j = 0; j < kJoints; ++j) {
-    out.joints[j] = (world_T_hand * m[j]).cast<float>();
-    out.centres[j] = (world_T_hand * c[j]).cast<float>();
-  }
+  fit.fit_world(world_T_hand, out.joints, out.centres);
   out.has_centres = true;
 }
 

@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 #define FT_VERSION_MAJOR 0
-#define FT_VERSION_MINOR 4
+#define FT_VERSION_MINOR 5
 #define FT_VERSION_PATCH 0
 #define FT_VERSION ((FT_VERSION_MAJOR << 16) | (FT_VERSION_MINOR << 8) | FT_VERSION_PATCH)
 
@@ -92,6 +92,23 @@ FT_API int ft_tracker_reset(ft_tracker* tracker);
  * next joint, y towards the back of the hand, z = x cross y; a tip takes its last bone's. What
  * serve sends over OSC (docs/osc.md). Allocation-free. */
 FT_API int ft_bone_rotations(const float* joints, int left_hand, float* out_xyzw);
+
+/* (0.5) An adapted model (`fingertrack adapt`, docs/adapt.md) holds its person's hand
+ * (hand.json) and the rigid body's mounting it lives in (calibration.json). */
+/* 1 when the model directory has a fitted hand (hand.json), else 0. */
+FT_API int ft_model_has_hand(const ft_model* model);
+/* Sets options' mounting, scale and side from the model directory's calibration.json (what
+ * `solve` and `serve` read from it); FT_ERROR_MODEL when it has none. */
+FT_API int ft_model_calibration(const ft_model* model, ft_options* options);
+/* The kinematic fit: each frame's predicted joints fitted onto the model's hand (its bone
+ * lengths, knuckles and thumb), as `solve` and `serve` do with such a model; ft_frame's joints
+ * and centres are then the fitted hand's (has_centres 1). A tracker on a model with a hand
+ * starts with it on when its side and mounting are the calibration's (ft_model_calibration),
+ * else off. on = 1 turns it on, FT_ERROR_ARGUMENT naming what differs when it cannot be (no
+ * hand, another side or mounting); on = 0 off. */
+FT_API int ft_tracker_set_kinematic_fit(ft_tracker* tracker, int on);
+/* 1 while the kinematic fit is on, 0 when off (or tracker NULL). */
+FT_API int ft_tracker_kinematic_fit(const ft_tracker* tracker);
 
 #ifdef __cplusplus
 }

@@ -1,12 +1,15 @@
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <new>
+#include <optional>
 #include <string>
 
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/fingertrack.h"
 #include "fingertrack/core/joint_frames.h"
 #include "fingertrack/runtime/tracker.h"
+#include "fingertrack/sim/kinematic_fit.h"
 
 // The public flags are the tracker's: one definition, checked here.
 static_assert(FT_FLAG_BODY_LOST == ft::kFlagBodyLost && FT_FLAG_BODY_JUMP == ft::kFlagBodyJump && FT_FLAG_TIP_OCCLUDED == ft::kFlagTipOccluded &&
@@ -15,12 +18,23 @@ static_assert(FT_FLAG_BODY_LOST == ft::kFlagBodyLost && FT_FLAG_BODY_JUMP == ft:
               FT_FLAG_FROM_HISTORY == ft::kFlagFromHistory && FT_FLAG_AMBIGUOUS == ft::kFlagAmbiguous && ft::kTrackerFlags == 9,
               "FT_FLAG_* in fingertrack.h must match ft::TrackerFlag");
 
+// A model directory: its networks, and an adapted model's hand with the calibration it lives in.
+struct ModelDir {
+  std::shared_ptr<const ft::TrackerModel> model;
+  std::string dir;
+  std::optional<ft::sim::HandParams> hand;
+  std::optional<ft::CalibrationFile> cal;
+};
+struct ft_model {
+  std::shared_ptr<const ModelDir> m;
+};
 struct ft_tracker {
   ft::Tracker tracker;
   ft::FrameOutput out;
-};
-struct ft_model {
-  std::shared_ptr<const ft::TrackerModel> model;
+  std::shared_ptr<const ModelDir> m;
+  ft::TrackerConfig cfg;
+  std::optional<ft::sim::KinematicFit> fit;  // engaged while the kinematic fit is on
+  ft::Pose world_T_body;                     // the last valid one (the tracker holds a lost body's frame)
 };
 
 namespace {
@@ -78,13 +92,43 @@ ft::TrackerConfig config_from(const ft_options* options) {
   return cfg;
 }
 // Reads and checks a model directory; FT_ERROR_MODEL with the reason when it cannot be used.
-int load_model(const char* model_dir, std::shared_ptr<const ft::TrackerModel>& model) {
+int load_model(const char* model_dir, std::shared_ptr<const ModelDir>& out) {
   try {
-    model = ft::TrackerModel::load(ft::read_bundle(model_dir ? model_dir : ft::default_model_dir()));
+    auto m = std::make_shared<ModelDir>();
+    m->dir = model_dir ? model_dir : ft::default_model_dir();
+    m->model = ft::TrackerModel::load(ft::read_bundle(m->dir));
+    if (std::filesystem::exists(m->dir + "/calibration.json")) m->cal = ft::read_calibration(m->dir + "/calibration.json");
+    if (std::filesystem::exists(m->dir + "/hand.json")) {
+      if (!m->cal) throw std::invalid_argument(m->dir + "/hand.json: the fitted hand lives in the frame of calibration.json, which " + m->dir + " lacks");
+      m->hand = ft::sim::read_hand_json(m->dir + "/hand.json");
+    }
+    out = std::move(m);
   } catch (const std::exception& e) {
     return fail(FT_ERROR_MODEL, e.what());
   }
   return FT_OK;
+}
+
+// Why the kinematic fit cannot run on this tracker ("" when it can): the hand's side and frame.
+std::string fit_mismatch(const ft_tracker& t) {
+  const ModelDir& m = *t.m;
+  if (!m.hand) return m.dir + " has no fitted hand (hand.json of fingertrack adapt)";
+  if (m.hand->side != t.cfg.side)
+    return m.dir + "/hand.json: fitted on a " + std::string(ft::side_name(m.hand->side)) + " hand, the tracker is for a " +
+           std::string(ft::side_name(t.cfg.side)) + " one";
+  // The options carry floats: the same mounting to float precision.
+  const ft::Pose& a = m.cal->hand_T_body;
+  const ft::Pose& b = t.cfg.hand_T_body;
+  if (a.q.angularDistance(b.q) > 1e-5 || (a.t - b.t).norm() > 1e-6)
+    return m.dir + "/hand.json: the fitted hand lives in the frame of " + m.dir +
+           "/calibration.json, and the tracker's mounting is another (ft_model_calibration gives it)";
+  return "";
+}
+
+ft_tracker* new_tracker(std::shared_ptr<const ModelDir> m, const ft_options* options) {
+  auto* t = new ft_tracker{ft::Tracker(m->model, config_from(options)), {}, m, config_from(options), std::nullopt, {}};
+  if (m->hand && fit_mismatch(*t).empty()) t->fit.emplace(*m->hand);
+  return t;
 }
 }  // namespace
 
@@ -92,7 +136,7 @@ int ft_model_load(const char* model_dir, ft_model** out) {
   if (!out) return fail(FT_ERROR_ARGUMENT, "ft_model_load: out is NULL");
   *out = nullptr;
   return guarded([&] {
-    std::shared_ptr<const ft::TrackerModel> m;
+    std::shared_ptr<const ModelDir> m;
     if (const int rc = load_model(model_dir, m); rc != FT_OK) return rc;
     *out = new ft_model{std::move(m)};
     return FT_OK;
@@ -106,7 +150,7 @@ int ft_tracker_create_with_model(const ft_model* model, const ft_options* option
   *out = nullptr;
   if (!model) return fail(FT_ERROR_ARGUMENT, "ft_tracker_create_with_model: model is NULL");
   return guarded([&] {
-    *out = new ft_tracker{ft::Tracker(model->model, config_from(options)), {}};
+    *out = new_tracker(model->m, options);
     return FT_OK;
   });
 }
@@ -115,9 +159,9 @@ int ft_tracker_create(const char* model_dir, const ft_options* options, ft_track
   if (!out) return fail(FT_ERROR_ARGUMENT, "ft_tracker_create: out is NULL");
   *out = nullptr;
   return guarded([&] {
-    std::shared_ptr<const ft::TrackerModel> m;
+    std::shared_ptr<const ModelDir> m;
     if (const int rc = load_model(model_dir, m); rc != FT_OK) return rc;
-    *out = new ft_tracker{ft::Tracker(std::move(m), config_from(options)), {}};
+    *out = new_tracker(std::move(m), options);
     return FT_OK;
   });
 }
@@ -139,6 +183,14 @@ int ft_tracker_process(ft_tracker* t, double time, int body_valid, const float* 
   in.markers = markers;
   in.marker_count = marker_count;
   t->tracker.process(in, t->out);
+  if (in.body_valid) t->world_T_body = in.world_T_body;
+  if (t->fit) {  // as solve and serve: a frame without a hand starts the fit afresh
+    if (t->out.flags & ft::kFlagNotInitialised) t->fit->reset();
+    else {
+      t->fit->fit_world(t->world_T_body * t->cfg.hand_T_body.inverse(), t->out.joints, t->out.centres);
+      t->out.has_centres = true;
+    }
+  }
   for (int j = 0; j < 20; ++j)
     for (int a = 0; a < 3; ++a) {
       out->joints[3 * j + a] = t->out.joints[j][a];
@@ -153,8 +205,41 @@ int ft_tracker_process(ft_tracker* t, double time, int body_valid, const float* 
 int ft_tracker_reset(ft_tracker* t) {
   if (!t) return fail(FT_ERROR_ARGUMENT, "ft_tracker_reset: tracker is NULL");
   t->tracker.reset();
+  if (t->fit) t->fit->reset();
   return FT_OK;
 }
+
+int ft_model_has_hand(const ft_model* m) { return m && m->m->hand ? 1 : 0; }
+
+int ft_model_calibration(const ft_model* m, ft_options* o) {
+  if (!m || !o) return fail(FT_ERROR_ARGUMENT, "ft_model_calibration: model or options is NULL");
+  if (!m->m->cal) return fail(FT_ERROR_MODEL, m->m->dir + " has no calibration.json");
+  const ft::CalibrationFile& c = *m->m->cal;
+  const ft::Quat q = c.hand_T_body.q.normalized();
+  o->mount_xyzw[0] = static_cast<float>(q.x()), o->mount_xyzw[1] = static_cast<float>(q.y());
+  o->mount_xyzw[2] = static_cast<float>(q.z()), o->mount_xyzw[3] = static_cast<float>(q.w());
+  for (int a = 0; a < 3; ++a) o->mount_t[a] = static_cast<float>(c.hand_T_body.t[a]);
+  o->scale = static_cast<float>(c.scale);
+  if (c.side) o->left_hand = *c.side == ft::Side::Left ? 1 : 0;
+  g_error.clear();
+  return FT_OK;
+}
+
+int ft_tracker_set_kinematic_fit(ft_tracker* t, int on) {
+  if (!t) return fail(FT_ERROR_ARGUMENT, "ft_tracker_set_kinematic_fit: tracker is NULL");
+  return guarded([&] {
+    if (!on) {
+      t->fit.reset();
+      return FT_OK;
+    }
+    if (t->fit) return FT_OK;
+    if (const std::string why = fit_mismatch(*t); !why.empty()) return fail(FT_ERROR_ARGUMENT, "ft_tracker_set_kinematic_fit: " + why);
+    t->fit.emplace(*t->m->hand);
+    return FT_OK;
+  });
+}
+
+int ft_tracker_kinematic_fit(const ft_tracker* t) { return t && t->fit ? 1 : 0; }
 
 int ft_bone_rotations(const float* joints, int left_hand, float* out) {
   if (!joints || !out) return fail(FT_ERROR_ARGUMENT, "ft_bone_rotations: joints or out is NULL");

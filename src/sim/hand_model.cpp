@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace ft::sim {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 Mat3 rx(double a) { return Eigen::AngleAxisd(a, Vec3::UnitX()).toRotationMatrix(); }
 Mat3 ry(double a) { return Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); }
@@ -98,8 +99,8 @@ Dof apply_couplings(const Dof& in) {
     double& dip = q[dof_index(f, 3)];
     dip = std::clamp(dip, 2.0 / 3.0 * pip - 15 * kDeg, 2.0 / 3.0 * pip + 10 * kDeg);
     // Collateral ligaments tighten in flexion: abduction range narrows.
-    const double flex = std::clamp(q[dof_index(f, 0)], 0.0, M_PI / 2);
-    const double scale = 1.0 - 0.7 * flex / (M_PI / 2);
+    const double flex = std::clamp(q[dof_index(f, 0)], 0.0, std::numbers::pi / 2);
+    const double scale = 1.0 - 0.7 * flex / (std::numbers::pi / 2);
     double& abd = q[dof_index(f, 1)];
     abd = std::clamp(abd, lim.lo[dof_index(f, 1)] * scale, lim.hi[dof_index(f, 1)] * scale);
   }

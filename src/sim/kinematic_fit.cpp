@@ -3,11 +3,12 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace ft::sim {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr int kRes = 3 * kLevels + 1;  // four points, the coupling
 using Res = Eigen::Matrix<double, kRes, 1>;
 
@@ -25,6 +26,18 @@ KinematicFit::KinematicFit(const HandParams& hand, const KinematicFitOptions& op
 }
 
 void KinematicFit::reset() noexcept { q_ = start_angles(); }
+
+void KinematicFit::fit_world(const Pose& world_T_hand, std::array<Eigen::Vector3f, kJoints>& joints,
+                             std::array<Eigen::Vector3f, kJoints>& centres) noexcept {
+  const Pose hand_T_world = world_T_hand.inverse();
+  std::array<Vec3, kJoints> in, m, c;
+  for (int j = 0; j < kJoints; ++j) in[j] = hand_T_world * joints[j].cast<double>();
+  fit(in, m, c);
+  for (int j = 0; j < kJoints; ++j) {
+    joints[j] = (world_T_hand * m[j]).cast<float>();
+    centres[j] = (world_T_hand * c[j]).cast<float>();
+  }
+}
 
 void KinematicFit::fit(const std::array<Vec3, kJoints>& joints, std::array<Vec3, kJoints>& markers,
                        std::array<Vec3, kJoints>& centres) noexcept {

@@ -238,58 +238,6 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
   return cap;
 }
 
-std::string hand_to_json(const HandParams& h) {
-  nlohmann::json j;
-  auto v3 = [](const Vec3& v) { return std::vector<double>{v.x(), v.y(), v.z()}; };
-  j["hand_length_m"] = h.hand_length;
-  j["side"] = side_name(h.side);
-  j["group"] = h.group;
-  j["wrist"] = v3(h.wrist);
-  for (int f = 0; f < kFingers; ++f) {
-    auto& fj = j["fingers"][std::string(finger_name(f))];
-    fj["base"] = v3(h.base[f]);
-    fj["segments_m"] = h.seg[f];
-    fj["splay_rad"] = h.splay[f];
-    fj["skin_m"] = h.skin[f];
-  }
-  j["thumb_rest_rad"] = {h.thumb_yaw, h.thumb_pitch, h.thumb_roll};
-  j["opposition"] = h.opposition;
-  j["marker_radius_m"] = h.marker_radius;
-  j["hand_T_body"] = {{"q_xyzw", {h.hand_T_body.q.x(), h.hand_T_body.q.y(), h.hand_T_body.q.z(), h.hand_T_body.q.w()}},
-                      {"t", v3(h.hand_T_body.t)}};
-  for (const auto& m : h.body_markers) j["body_markers"].push_back({{"name", m.name}, {"p_body", v3(m.p_body)}});
-  return j.dump(1);
-}
-
-HandParams hand_from_json(const std::string& text) {
-  const auto j = nlohmann::json::parse(text);
-  auto v3 = [](const nlohmann::json& a) { return Vec3(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>()); };
-  HandParams h;
-  h.hand_length = j.at("hand_length_m");
-  h.side = parse_side(j.at("side").get<std::string>());
-  h.group = j.at("group");
-  h.wrist = v3(j.at("wrist"));
-  for (int f = 0; f < kFingers; ++f) {
-    const auto& fj = j.at("fingers").at(std::string(finger_name(f)));
-    h.base[f] = v3(fj.at("base"));
-    h.seg[f] = fj.at("segments_m");
-    h.splay[f] = fj.at("splay_rad");
-    h.skin[f] = fj.at("skin_m");
-  }
-  const auto tr = j.at("thumb_rest_rad");
-  h.thumb_yaw = tr.at(0);
-  h.thumb_pitch = tr.at(1);
-  h.thumb_roll = tr.at(2);
-  h.opposition = j.at("opposition");
-  h.marker_radius = j.at("marker_radius_m");
-  const auto& q = j.at("hand_T_body").at("q_xyzw");
-  h.hand_T_body.q = quat_from_xyzw(q.at(0), q.at(1), q.at(2), q.at(3));
-  h.hand_T_body.t = v3(j.at("hand_T_body").at("t"));
-  h.body_markers.clear();
-  for (const auto& m : j.at("body_markers")) h.body_markers.push_back({m.at("name"), v3(m.at("p_body"))});
-  return h;
-}
-
 Synth synthesize(const SynthOptions& opt) {
   Synth s;
   std::mt19937_64 rng(opt.motion.seed);

@@ -159,6 +159,52 @@ class Module(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "not evenly spaced at frame 10"):
             tr.solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], uneven, body["valid"], labels="whole_take")
 
+    def test_an_adapted_models_joints_are_fitted_as_solve_fits_them(self):
+        """With a model `adapt` fitted (hand.json), the module fits the joints onto that hand frame
+        by frame, as solve --online does (and serve): the same numbers; kinematic_fit='off' the
+        networks' joints, as solve --kinematic-fit off."""
+        model = os.path.join(self.dir, "adapted")
+        adapt_take = os.path.join(self.dir, "adapt.c3d")
+        run("synth", "--layout", "live5", "--seconds", "8", "--seed", "8", "--hand-seed", "77", "--side", "left", "-o", adapt_take)
+        run("adapt", adapt_take, "-o", model, "--no-fine-tune", "--side", "left")
+        take_path = os.path.join(self.dir, "adapted-test.c3d")
+        run("synth", "--layout", "live5", "--seconds", "3", "--seed", "9", "--hand-seed", "77", "--side", "left", "-o", take_path)
+        t = ft.read_take(take_path)
+        body = t["rigid_bodies"]["Hand"]
+        for mode in ("auto", "off"):
+            out_path = os.path.join(self.dir, "adapted-%s.csv" % mode)
+            run("solve", take_path, "-o", out_path, "--model", model, "--side", "left", "--online", "--kinematic-fit", mode)
+            out = ft.read_take(out_path)
+            cols = [out["names"].index(n) for n in ft.JOINT_NAMES]
+            tr = ft.Tracker(model=model, side="left", kinematic_fit=mode)
+            self.assertEqual(tr.kinematic_fit, mode == "auto")
+            worst, compared = 0.0, 0
+            for f in range(t["frames"]):
+                m, _ = cloud(t, f)
+                r = tr.process(m, body["pos"][f], body["quat_xyzw"][f], t["times"][f], bool(body["valid"][f]))
+                expect = out["markers"][f, cols]
+                if np.all(np.isfinite(expect)):
+                    worst = max(worst, float(np.max(np.abs(r.joints - expect))))
+                    compared += 1
+            self.assertGreater(compared, 0.9 * t["frames"], mode)
+            self.assertLess(worst, 2e-6, f"{mode}: largest difference {worst * 1000:.4f} mm")
+            # The batch call gives the same frames.
+            unl = ~t["labelled"]
+            batch = ft.Tracker(model=model, side="left", kinematic_fit=mode).solve(t["markers"][:, unl], body["pos"], body["quat_xyzw"], t["times"], body["valid"])
+            np.testing.assert_array_equal(batch["joints"][-1], r.joints)
+        with self.assertRaisesRegex(ValueError, "calibrated on a left hand, not a right one"):
+            ft.Tracker(model=model, side="right")
+        other = os.path.join(self.dir, "other-calibration.json")
+        with open(os.path.join(model, "calibration.json")) as a, open(other, "w") as b:
+            b.write(a.read())
+        with self.assertRaisesRegex(ValueError, "lives in the frame of"):
+            ft.Tracker(model=model, side="left", calibration=other)
+        self.assertFalse(ft.Tracker(model=model, side="left", calibration=other, kinematic_fit="off").kinematic_fit)
+        with self.assertRaisesRegex(ValueError, "needs the hand"):
+            ft.Tracker(kinematic_fit="on")
+        with self.assertRaisesRegex(ValueError, "kinematic_fit must be"):
+            ft.Tracker(kinematic_fit="maybe")
+
     def test_errors_are_clear(self):
         with self.assertRaisesRegex(ValueError, "side must be 'right' or 'left'"):
             ft.Tracker(side="up")

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The runtime-only library for Windows: libfingertrack's sources (the C API, the tracker, core,
-# io) cross-compiled with Debian's MinGW-w64 (g++, posix threads) and linked into
+# io, the kinematic hand) cross-compiled with Debian's MinGW-w64 (g++, posix threads) and linked into
 # fingertrack.dll, so that nothing POSIX-only (dlfcn, mman, unistd) hides in the runtime; then
 # a C program is linked against the DLL's import library with the public header (dllimport).
 #   windows_cross.sh SOURCE_DIR WORK_DIR
@@ -13,7 +13,7 @@ cp -r /usr/include/nlohmann "$work/inc/"
 flags=(-std=c++20 -O1 -DNDEBUG -DFINGERTRACK_BUILDING "-DFT_SOURCE_DIR=\"$src\"" -I"$src/include" -I"$src/src" -isystem /usr/include/eigen3 -isystem "$work/inc"
        -Wall -Wextra -Werror -Wno-unused-parameter)
 sources=("$src"/src/runtime/c_api.cpp "$src"/src/runtime/tracker.cpp "$src"/src/runtime/lagged_tracker.cpp "$src"/src/runtime/side.cpp "$src"/src/runtime/solve.cpp
-         "$src"/src/core/*.cpp "$src"/src/io/*.cpp)
+         "$src"/src/core/*.cpp "$src"/src/io/*.cpp "$src"/src/sim/hand_model.cpp "$src"/src/sim/kinematic_fit.cpp "$src"/src/sim/hand_json.cpp)
 # Two at a time; any failure stops the script (xargs exits non-zero).
 printf '%s\n' "${sources[@]}" | xargs -P 2 -I{} sh -c '"$0" "$@" -c "{}" -o "'"$work"'/obj/$(echo "{}" | md5sum | cut -c1-8)-$(basename "{}" .cpp).o"' "$cxx" "${flags[@]}"
 "$cxx" "${flags[@]}" -march=x86-64-v4 -DFINGERTRACK_AVX512_KERNELS -Wno-maybe-uninitialized -Wno-uninitialized -c "$src/src/runtime/kernels_avx512.cpp" -o "$work/obj/avx512.o"

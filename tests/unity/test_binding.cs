@@ -48,6 +48,11 @@ static class TestBinding
         using (var a = new HandTracker(model, false))
         using (var b = new HandTracker(model, false))
         {
+            // The default model is not adapted to anyone: no hand, its joints the networks'.
+            Check(!model.HasHand && !a.KinematicFit, "the default model has no fitted hand");
+            bool refused = false;
+            try { a.KinematicFit = true; } catch (InvalidOperationException e) { refused = e.Message.Contains("no fitted hand"); }
+            Check(refused, "the kinematic fit refused without a hand, saying why");
             // Motive input to one tracker, the same frames as OptiTrack's plugin shows them to the
             // other: the same hand, Unity's coordinates out.
             var bodyU = Axes.Position(Pos[0], Pos[1], Pos[2]);

@@ -33,10 +33,6 @@ struct Capture {
 /// Simulates what a mocap system records of a hand performing a motion.
 Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOptions& opt, const SimProgress& progress = {});
 
-/// JSON text of hand parameters, and back.
-std::string hand_to_json(const HandParams& h);
-HandParams hand_from_json(const std::string& text);
-
 struct SynthOptions {
   MotionOptions motion;
   CaptureOptions capture;

@@ -99,4 +99,12 @@ void finger_points(const HandParams& h, const Dof& q, int finger, std::array<Vec
 /// Returns the remaining distance (m).
 double solve_thumb_to(const HandParams& h, Dof& q, const Vec3& target);
 
+/// JSON text of hand parameters (hand.json's "hand", a simulated take's truth), and back.
+/// hand_from_json throws (nlohmann::json's exceptions, std::invalid_argument) on a bad one.
+std::string hand_to_json(const HandParams& h);
+HandParams hand_from_json(const std::string& text);
+/// The hand of a file: adapt's hand.json ("hand" inside), a simulated take's truth.json, or a
+/// hand alone. Throws FormatError naming the file (its line and column for bad JSON).
+HandParams read_hand_json(const std::string& path);
+
 }  // namespace ft::sim

@@ -36,6 +36,10 @@ class KinematicFit {
   /// order: 15 predicted, 5 measured tips). Writes the fitted hand's skin markers (the tips
   /// as measured) and its joint centres (the tips' ends included).
   void fit(const std::array<Vec3, kJoints>& joints, std::array<Vec3, kJoints>& markers, std::array<Vec3, kJoints>& centres) noexcept;
+  /// fit() in the world, as a tracker's output has them: joints (world, joint_index order) are
+  /// replaced by the fitted hand's skin markers and centres written; world_T_hand: the frame of
+  /// `hand` (the rigid body's pose and the calibration's mounting) in that frame.
+  void fit_world(const Pose& world_T_hand, std::array<Eigen::Vector3f, kJoints>& joints, std::array<Eigen::Vector3f, kJoints>& centres) noexcept;
   /// Forgets the last frame's angles (after frames without a hand).
   void reset() noexcept;
   /// The angles of the last frame fitted.

@@ -39,7 +39,7 @@ namespace Fingertrack
     {
         const string Lib = "fingertrack";
         /// FT_VERSION of the header this file matches.
-        public const int Version = (0 << 16) | (4 << 8) | 0;
+        public const int Version = (0 << 16) | (5 << 8) | 0;
         public const uint FlagBodyLost = 1, FlagBodyJump = 2, FlagTipOccluded = 4, FlagExtraCandidates = 8,
                           FlagLowConfidence = 16, FlagOutOfRange = 32, FlagNotInitialised = 64, FlagFromHistory = 128;
 
@@ -55,6 +55,10 @@ namespace Fingertrack
                                                                      float* bodyXyzw, float* markers, int markerCount, Frame* frame);
         [DllImport(Lib)] public static extern int ft_tracker_reset(IntPtr tracker);
         [DllImport(Lib)] public static extern int ft_bone_rotations(float* joints, int leftHand, float* outXyzw);
+        [DllImport(Lib)] public static extern int ft_model_has_hand(IntPtr model);
+        [DllImport(Lib)] public static extern int ft_model_calibration(IntPtr model, Options* o);
+        [DllImport(Lib)] public static extern int ft_tracker_set_kinematic_fit(IntPtr tracker, int on);
+        [DllImport(Lib)] public static extern int ft_tracker_kinematic_fit(IntPtr tracker);
 
         /// The calling thread's last error (UTF-8).
         public static string LastError()
@@ -93,6 +97,8 @@ namespace Fingertrack
             byte[] dir = Encoding.UTF8.GetBytes(modelDir + "\0");
             fixed (byte* d = dir) Native.Check(Native.ft_model_load(d, out handle), "ft_model_load " + modelDir);
         }
+        /// An adapted model (fingertrack adapt): it holds its person's hand (hand.json).
+        public bool HasHand { get { return Native.ft_model_has_hand(handle) != 0; } }
         public void Dispose()
         {
             if (handle != IntPtr.Zero) Native.ft_model_free(handle);
@@ -120,16 +126,35 @@ namespace Fingertrack
         public float Confidence(int finger) { fixed (Frame* f = &frame) return f->confidence[finger]; }
         public uint FingerFlags(int finger) { fixed (Frame* f = &frame) return f->fingerFlags[finger]; }
 
-        /// A tracker on a shared model; scale 0 lets it estimate the hand's size online.
+        /// A tracker on a shared model; scale 0 lets it estimate the hand's size online (or
+        /// takes the calibration's). The model directory's calibration.json (the rigid body's
+        /// mounting and the hand's scale, as solve and serve read it) is used when it has one;
+        /// an adapted model's joints are then fitted onto its person's hand (KinematicFit).
         public HandTracker(Model model, bool leftHand, float scale = 0, bool smoothing = false)
         {
             left = leftHand;
             Options o;
             Native.ft_default_options(&o);
+            Options c;
+            Native.ft_default_options(&c);
+            c.leftHand = leftHand ? 1 : 0;
+            if (Native.ft_model_calibration(model.handle, &c) == 0)
+            {
+                if (c.leftHand != (leftHand ? 1 : 0))
+                    throw new InvalidOperationException("the model's calibration.json is of a " + (c.leftHand != 0 ? "left" : "right") + " hand");
+                o = c;
+            }
             o.leftHand = leftHand ? 1 : 0;
-            o.scale = scale;
+            if (scale > 0) o.scale = scale;
             o.smoothing = smoothing ? 1 : 0;
             Native.Check(Native.ft_tracker_create_with_model(model.handle, &o, out handle), "ft_tracker_create_with_model");
+        }
+
+        /// Whether the joints are fitted onto an adapted model's hand (on by default for one).
+        public bool KinematicFit
+        {
+            get { return Native.ft_tracker_kinematic_fit(handle) != 0; }
+            set { Native.Check(Native.ft_tracker_set_kinematic_fit(handle, value ? 1 : 0), "ft_tracker_set_kinematic_fit"); }
         }
 
         /// One frame in Motive's coordinates (metres): the rigid body (position x y z, rotation
