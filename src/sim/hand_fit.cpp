@@ -223,7 +223,8 @@ struct Problem {
   // Each finger of each frame alone, the hand held: damped steps of its four angles until they
   // gain nothing. Given the hand, a finger's angles depend on nothing else, so each takes its
   // own damping: the start, where joint steps with one damping for all left frames on poor
-  // branches for dozens of iterations (2.6 mm rms of tips on a take after 40). Not repeated
+  // branches for dozens of iterations (2.6 mm rms of tips after 40 on a simulated take fitted
+  // with 1,200 frames and weaker pose terms). Not repeated
   // between joint steps: that left more frames stranded on exact tips (0.2 -> 0.8 mm rms).
   void refine_angles(int steps) {
     const HandParams h = right_hand_of(theta.data());
