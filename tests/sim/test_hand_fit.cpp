@@ -31,14 +31,19 @@ std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, ui
 
 double finger_length(const HandParams& h, int f) { return h.seg[f][0] + h.seg[f][1] + h.seg[f][2]; }
 
+// The i-th unseen hand of a test: drawn from seed, right and left in turn.
+HandParams unseen_hand(uint64_t seed, int i) {
+  std::mt19937_64 rng(seed);
+  PopulationOptions po;
+  po.side = i % 2 ? Side::Left : Side::Right;
+  return sample_hand(rng, po);
+}
+
 TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
   double worst_seg = 0, sum_seg = 0, worst_len = 0, bias_len = 0;
   int n_seg = 0;
   for (int i = 0; i < 4; ++i) {
-    std::mt19937_64 rng(7000 + i);
-    PopulationOptions po;
-    po.side = i % 2 ? Side::Left : Side::Right;
-    const HandParams truth = sample_hand(rng, po);
+    const HandParams truth = unseen_hand(7000 + i, i);
     HandFitOptions fo;
     const HandFit fit = fit_hand(tips_of(truth, 30, 50 + i), truth.side, fo);
     const HandParams nominal = nominal_hand(0.180, truth.side);
@@ -70,10 +75,7 @@ TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
 // branch of its angles, which a residual of millimetres in a few frames would say).
 TEST(HandFit, NoFrameIsLeftOnAPoorBranchOfItsAngles) {
   for (int i = 0; i < 3; ++i) {
-    std::mt19937_64 rng(7100 + i);
-    PopulationOptions po;
-    po.side = i % 2 ? Side::Left : Side::Right;
-    const HandParams truth = sample_hand(rng, po);
+    const HandParams truth = unseen_hand(7100 + i, i);
     HandFitOptions fo;
     fo.frames = 1200;
     const HandFit fit = fit_hand(tips_of(truth, 40, 80 + i, 0.0003, 1.0), truth.side, fo);
