@@ -2,6 +2,8 @@
 // kinematic fit onto the person's hand, as solve and serve run it, and what it refuses.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -11,6 +13,24 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/sim/motion.h"
+
+// Counts every heap allocation of the process, libfingertrack's included (it takes the C++
+// runtime's operator new, which this one replaces), to prove the fitted frame makes none.
+static std::atomic<long> g_allocs{0};
+void* operator new(std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace ft {
 namespace {
@@ -107,6 +127,44 @@ TEST(CApiHand, AnAdaptedModelsTrackerFitsItsJointsOntoThePersonsHand) {
   EXPECT_GT(net_err, 2e-4);  // the networks know the population, not this hand
   ASSERT_EQ(ft_tracker_set_kinematic_fit(t, 1), FT_OK);
   EXPECT_EQ(ft_tracker_kinematic_fit(t), 1);
+  ft_tracker_free(t);
+  ft_model_free(m);
+}
+
+TEST(CApiHand, AFittedFrameDoesNotAllocate) {
+  AdaptedDir d("alloc");
+  ft_model* m = nullptr;
+  ASSERT_EQ(ft_model_load(d.dir.c_str(), &m), FT_OK) << ft_last_error();
+  ft_options o;
+  ft_default_options(&o);
+  ASSERT_EQ(ft_model_calibration(m, &o), FT_OK);
+  ft_tracker* t = nullptr;
+  const long at_create = g_allocs.load();
+  ASSERT_EQ(ft_tracker_create_with_model(m, &o, &t), FT_OK);
+  ASSERT_GT(g_allocs.load() - at_create, 0) << "the counter does not see the library's allocations";
+  ASSERT_EQ(ft_tracker_kinematic_fit(t), 1);
+  sim::MotionOptions mo;
+  mo.seconds = 2;
+  mo.rate = 120;
+  const sim::Motion mot = sim::generate_motion(d.hand, mo);
+  std::vector<std::array<float, 15>> frames(mot.q.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const auto tips = sim::tip_markers(d.hand, mot.q[i]);
+    for (int f = 0; f < 5; ++f)
+      for (int a = 0; a < 3; ++a) frames[i][3 * f + a] = static_cast<float>(tips[f][a]);
+  }
+  const float pos[3] = {0, 0, 0}, q[4] = {0, 0, 0, 1};
+  ft_frame fr;
+  for (int i = 0; i < 10; ++i) ASSERT_EQ(ft_tracker_process(t, i / 120.0, 1, pos, q, frames[i].data(), 5, &fr), FT_OK);
+  const long before = g_allocs.load();
+  int fitted = 0;
+  for (size_t i = 10; i < frames.size(); ++i) {
+    const int lost = i == frames.size() / 2;  // a frame without the body on the way
+    ft_tracker_process(t, static_cast<double>(i) / 120.0, lost ? 0 : 1, pos, q, frames[i].data(), 5, &fr);
+    fitted += (fr.flags & FT_FLAG_NOT_INITIALISED) == 0;
+  }
+  EXPECT_EQ(g_allocs.load() - before, 0) << "allocations over " << frames.size() - 10 << " frames";
+  EXPECT_GT(fitted, static_cast<int>(frames.size()) - 20);
   ft_tracker_free(t);
   ft_model_free(m);
 }
