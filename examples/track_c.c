@@ -1,5 +1,7 @@
-/* A minimal engine-side loop in C: create a tracker from a model bundle, feed it frames,
- * read the 20 joints. Build: see examples/CMakeLists.txt (target example_track_c).
+/* A minimal engine-side loop in C: load a model bundle, create a tracker on it, feed it frames,
+ * read the 20 joints. A model directory with a calibration.json (fingertrack calibrate, or
+ * adapt) gives the rigid body's mounting; one that adapt made also fits the joints onto its
+ * person's hand. Build: see examples/CMakeLists.txt (target example_track_c).
  * Run: build/release/examples/example_track_c models/default */
 #include <stdio.h>
 
@@ -10,13 +12,20 @@ int main(int argc, char** argv) {
     fprintf(stderr, "%s\n", ft_last_error());
     return 1;
   }
+  ft_model* model = NULL;
+  if (ft_model_load(argc > 1 ? argv[1] : NULL, &model) != FT_OK) {
+    fprintf(stderr, "cannot load the model: %s\n", ft_last_error());
+    return 1;
+  }
   ft_options opt;
   ft_default_options(&opt);
+  if (ft_model_calibration(model, &opt) != FT_OK) ft_default_options(&opt); /* none: the rigid body's frame is the hand's */
   ft_tracker* tracker = NULL;
-  if (ft_tracker_create(argc > 1 ? argv[1] : NULL, &opt, &tracker) != FT_OK) {
+  if (ft_tracker_create_with_model(model, &opt, &tracker) != FT_OK) {
     fprintf(stderr, "cannot create tracker: %s\n", ft_last_error());
     return 1;
   }
+  printf("kinematic fit %s\n", ft_tracker_kinematic_fit(tracker) ? "on (an adapted model: its person's hand)" : "off");
   /* One frame as Motive would deliver it: the rigid body (position, quaternion x y z w)
    * and five unlabelled markers in metres. A right hand, palm down, fingers along +x. */
   const float body_position[3] = {0.0f, 1.0f, 0.0f};
@@ -36,5 +45,6 @@ int main(int argc, char** argv) {
   for (int j = 0; j < 20; ++j)
     printf("%-11s %8.4f %8.4f %8.4f\n", names[j], frame.joints[3 * j], frame.joints[3 * j + 1], frame.joints[3 * j + 2]);
   ft_tracker_free(tracker);
+  ft_model_free(model);
   return 0;
 }
