@@ -14,23 +14,7 @@
 #include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/sim/motion.h"
 
-// Counts every heap allocation of the process, libfingertrack's included (it takes the C++
-// runtime's operator new, which this one replaces), to prove the fitted frame makes none.
-static std::atomic<long> g_allocs{0};
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "alloc_counter.h"  // libfingertrack's allocations counted too
 
 namespace ft {
 namespace {
@@ -54,6 +38,17 @@ struct AdaptedDir {
     if (with_calibration) write_calibration(dir + "/calibration.json", CalibrationFile{Pose{}, 0.17, Side::Right});
   }
   ~AdaptedDir() { fs::remove_all(dir); }
+  // The model loaded and o set from its calibration; nullptr (a failure recorded) when not.
+  ft_model* load(ft_options& o) const {
+    ft_model* m = nullptr;
+    if (ft_model_load(dir.c_str(), &m) != FT_OK) {
+      ADD_FAILURE() << ft_last_error();
+      return nullptr;
+    }
+    ft_default_options(&o);
+    if (ft_model_calibration(m, &o) != FT_OK) ADD_FAILURE() << ft_last_error();
+    return m;
+  }
 };
 
 // Frames of the hand moving, the rigid body its hand frame: a tracker's output for each.
@@ -133,11 +128,9 @@ TEST(CApiHand, AnAdaptedModelsTrackerFitsItsJointsOntoThePersonsHand) {
 
 TEST(CApiHand, AFittedFrameDoesNotAllocate) {
   AdaptedDir d("alloc");
-  ft_model* m = nullptr;
-  ASSERT_EQ(ft_model_load(d.dir.c_str(), &m), FT_OK) << ft_last_error();
   ft_options o;
-  ft_default_options(&o);
-  ASSERT_EQ(ft_model_calibration(m, &o), FT_OK);
+  ft_model* m = d.load(o);
+  ASSERT_NE(m, nullptr);
   ft_tracker* t = nullptr;
   const long at_create = g_allocs.load();
   ASSERT_EQ(ft_tracker_create_with_model(m, &o, &t), FT_OK);
@@ -171,11 +164,9 @@ TEST(CApiHand, AFittedFrameDoesNotAllocate) {
 
 TEST(CApiHand, TheFitIsRefusedForAnotherSideOrMountingAndAModelWithoutAHand) {
   AdaptedDir d("refuse");
-  ft_model* m = nullptr;
-  ASSERT_EQ(ft_model_load(d.dir.c_str(), &m), FT_OK) << ft_last_error();
   ft_options o;
-  ft_default_options(&o);
-  ASSERT_EQ(ft_model_calibration(m, &o), FT_OK);
+  ft_model* m = d.load(o);
+  ASSERT_NE(m, nullptr);
   o.left_hand = 1;
   ft_tracker* t = nullptr;
   ASSERT_EQ(ft_tracker_create_with_model(m, &o, &t), FT_OK);
