@@ -154,21 +154,10 @@ class PyTracker {
     if (!std::isfinite(scale) || scale < 0) throw py::value_error("scale must be a positive number of metres, or 0 to estimate it");
     tracker_ = std::make_unique<Tracker>(bundle_, cfg);
     side_ = side;
-    // An adapted model's hand, as solve and serve fit onto it (take_setup.cpp's rule): it lives
-    // in the frame of the model's own calibration.json.
-    const std::string hand_path = dir + "/hand.json";
-    if (kinematic_fit == "on" && !std::filesystem::exists(hand_path))
-      throw py::value_error(hand_path + ": kinematic_fit='on' needs the hand 'fingertrack adapt' fitted, and " + dir + " has none");
-    if (kinematic_fit != "off" && std::filesystem::exists(hand_path)) {
-      std::error_code ec;
-      if (calib.empty() || !std::filesystem::equivalent(calib, dir + "/calibration.json", ec))
-        throw py::value_error(hand_path + ": the fitted hand lives in the frame of " + dir + "/calibration.json, but the tracker uses " +
-                              (calib.empty() ? std::string("no calibration") : calib) + ": use the model's own, or kinematic_fit='off'");
-      hand_ = sim::read_hand_json(hand_path);
-      if (hand_->side != *hand)
-        throw py::value_error(hand_path + ": fitted on a " + std::string(side_name(hand_->side)) + " hand, not a " + side + " one (or kinematic_fit='off')");
-      fit_.emplace(*hand_);
-    }
+    // An adapted model's hand, by solve's and serve's rule (it lives in the frame of the model's
+    // own calibration.json); std::invalid_argument comes out as ValueError.
+    hand_ = sim::adapted_hand(dir, kinematic_fit, calib, *hand, {"kinematic_fit", "the tracker uses", "the tracker is for a", ""});
+    if (hand_) fit_.emplace(*hand_);
   }
 
   Result process(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, double time_s, bool body_valid) {

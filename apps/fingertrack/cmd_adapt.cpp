@@ -196,7 +196,7 @@ void add_adapt(CLI::App& app, Runner& run) {
         fit_warnings = odd;
         hands = train::hands_around(fit, a->hands, a->seed, a->spread);
       } else {
-        fit.hand = read_hand_file(a->hand);
+        fit.hand = sim::read_hand_json(a->hand);
         if (fit.hand.side != cfg.side)
           throw std::invalid_argument(a->hand + ": a " + std::string(side_name(fit.hand.side)) + " hand, but " + a->in + " is taken as a " +
                                       std::string(side_name(cfg.side)) + " one");

@@ -64,9 +64,9 @@ void add_eval(CLI::App& app, Runner& run) {
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
       // An adapted model's hand (read once): every take must be of its side.
-      const std::optional<sim::HandParams> hand = fitted_hand_for(dir, a->kinematic_fit, cal_path, sources.front().side);
+      const std::optional<sim::HandParams> hand = sim::adapted_hand(dir, a->kinematic_fit, cal_path, sources.front().side);
       for (const auto& src : sources)
-        if (hand && src.side != hand->side) fitted_hand_for(dir, a->kinematic_fit, cal_path, src.side);  // throws, naming both sides
+        if (hand && src.side != hand->side) sim::adapted_hand(dir, a->kinematic_fit, cal_path, src.side);  // throws, naming both sides
       auto samples = train::collect_samples(sources);
       auto r = train::evaluate(b, samples, a->seed, hand ? &*hand : nullptr);
       r.sides = sides;

@@ -264,7 +264,7 @@ void add_serve(CLI::App& app, Runner& run) {
       // An adapted model: each hand's joints fitted onto the person's hand (hand.json).
       std::string fitted_note;
       for (auto& h : cfg.hands)
-        if (const auto hand = fitted_hand_for(dir, a->kinematic_fit, found.path, h.side)) {
+        if (const auto hand = sim::adapted_hand(dir, a->kinematic_fit, found.path, h.side)) {
           h.refiner = std::make_shared<HandRefiner>(*hand, cfg.tracker.hand_T_body);
           fitted_note = "serve: joints fitted frame by frame onto the hand of " + dir + "/hand.json (--kinematic-fit off: the networks' own)";
         }
@@ -287,7 +287,7 @@ void add_serve(CLI::App& app, Runner& run) {
         cfg.adapt.after_s = a->adapt_after;
         // The adapted model's hand (its hand.json, in the frame of its calibration.json) goes live with it.
         cfg.adapt.refiner = [mode = a->kinematic_fit](const std::string& mdir, Side side, const Pose& hand_T_body) -> std::shared_ptr<live::JointRefiner> {
-          const auto hand = fitted_hand_for(mdir, mode == "off" ? "off" : "auto", mdir + "/calibration.json", side);
+          const auto hand = sim::adapted_hand(mdir, mode == "off" ? "off" : "auto", mdir + "/calibration.json", side);
           return hand ? std::make_shared<HandRefiner>(*hand, hand_T_body) : nullptr;
         };
         const std::vector<std::string> adapt_words = split_words(a->adapt_args, "--adapt-args");  // refused before serving

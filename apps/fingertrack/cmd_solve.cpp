@@ -165,7 +165,7 @@ void add_solve(CLI::App& app, Runner& run) {
       // hand was fitted in, the model's own calibration).
       std::optional<sim::KinematicFit> kfit;
       const std::string hand_path = dir + "/hand.json";
-      if (const auto hand = fitted_hand_for(dir, a->kinematic_fit, setup.calibration_path, cfg.side)) kfit.emplace(*hand);
+      if (const auto hand = sim::adapted_hand(dir, a->kinematic_fit, setup.calibration_path, cfg.side)) kfit.emplace(*hand);
       const bool bvh_centres = bundle.has_centres() || kfit;  // a skeleton is driven with centres where there are any
       // Scoring against a simulated take's ground truth: skin markers (TM_) and joint centres (JC_).
       // Points TM_<joint> (j) and JC_<joint> (kJoints + j) of the truth, read a block at a time.

@@ -13,27 +13,6 @@
 
 namespace ft::cli {
 
-sim::HandParams read_hand_file(const std::string& path) { return sim::read_hand_json(path); }
-
-std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, const std::string& mode, const std::string& calibration_used,
-                                               Side side) {
-  const std::string hand_path = model_dir + "/hand.json";
-  if (mode == "off" || (mode == "auto" && !std::filesystem::exists(hand_path))) return std::nullopt;
-  if (!std::filesystem::exists(hand_path))
-    throw std::invalid_argument(hand_path + ": --kinematic-fit on needs the hand 'fingertrack adapt' fitted, and " + model_dir + " has none");
-  const std::string own = model_dir + "/calibration.json";
-  std::error_code ec;
-  if (calibration_used.empty() || !std::filesystem::equivalent(calibration_used, own, ec))
-    throw std::invalid_argument(hand_path + ": the fitted hand lives in the frame of " + own + ", but the take is solved with " +
-                                (calibration_used.empty() ? std::string("no calibration") : calibration_used) +
-                                ": use the model's own calibration, or --kinematic-fit off");
-  sim::HandParams hand = read_hand_file(hand_path);
-  if (hand.side != side)
-    throw std::invalid_argument(hand_path + ": fitted on a " + std::string(side_name(hand.side)) + " hand, the take is taken for a " +
-                                std::string(side_name(side)) + " one (--side, or --kinematic-fit off)");
-  return hand;
-}
-
 void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept {
   fit.fit_world(world_T_hand, out.joints, out.centres);
   out.has_centres = true;

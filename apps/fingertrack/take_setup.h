@@ -13,17 +13,6 @@
 
 namespace ft::cli {
 
-/// A hand description: adapt's hand.json, a simulated take's truth.json (its "hand"), or the
-/// hand itself. Throws FormatError naming the file when it is none of them.
-sim::HandParams read_hand_file(const std::string& path);
-
-/// The person's hand of an adapted model (MODEL/hand.json) for the kinematic fit: with mode
-/// "auto" when there is one, with "on" always (an error naming the file when there is none),
-/// never with "off". The fitted hand lives in the frame of the model's own calibration: throws
-/// std::invalid_argument naming both when the take is solved with another (or none), or as the
-/// other hand than the hand was fitted on.
-std::optional<sim::HandParams> fitted_hand_for(const std::string& model_dir, const std::string& mode, const std::string& calibration_used,
-                                               Side side);
 /// A solved frame's joints fitted onto the person's hand: out.joints become the fitted hand's skin
 /// markers (the tips as measured) and out.centres its joint centres (world, as out's).
 void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept;

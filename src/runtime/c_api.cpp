@@ -126,7 +126,8 @@ std::string fit_mismatch(const ft_tracker& t) {
 }
 
 ft_tracker* new_tracker(std::shared_ptr<const ModelDir> m, const ft_options* options) {
-  auto* t = new ft_tracker{ft::Tracker(m->model, config_from(options)), {}, m, config_from(options), std::nullopt, {}};
+  const ft::TrackerConfig cfg = config_from(options);
+  auto* t = new ft_tracker{ft::Tracker(m->model, cfg), {}, m, cfg, std::nullopt, {}};
   if (m->hand && fit_mismatch(*t).empty()) t->fit.emplace(*m->hand);
   return t;
 }

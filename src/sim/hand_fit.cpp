@@ -264,8 +264,6 @@ struct Problem {
   }
 
   struct Normal {
-    MatP s;  // Schur complement (theta), damping not included
-    VecP rhs;
     std::vector<std::array<Eigen::Matrix4d, 5>> a;
     std::vector<std::array<Eigen::Matrix<double, 4, kParams>, 5>> b;
     std::vector<std::array<Eigen::Vector4d, 5>> g;
@@ -273,8 +271,9 @@ struct Problem {
     VecP gth;
   };
 
-  // Gauss-Newton normal equations at (theta, q), IRLS weights of the robust loss.
-  void normal(Normal& n, bool with_theta) const {
+  // Gauss-Newton normal equations at (theta, q), IRLS weights of the robust loss: per finger and
+  // frame its angles' block (a, g) and their coupling to the hand's parameters (b); the hand's (hth, gth).
+  void normal(Normal& n) const {
     const size_t m = obs.size();
     n.a.resize(m);
     n.b.resize(m);
@@ -284,13 +283,12 @@ struct Problem {
     const HandParams h0 = right_hand_of(theta.data());
     std::array<HandParams, kMountRot> hk;
     std::array<double, kMountRot> eps_t{};
-    if (with_theta)
-      for (int k = 0; k < kMountRot; ++k) {
-        VecP t = theta;
-        eps_t[k] = 1e-6 * std::max(1.0, std::abs(theta[k]));
-        t[k] += eps_t[k];
-        hk[k] = right_hand_of(t.data());
-      }
+    for (int k = 0; k < kMountRot; ++k) {
+      VecP t = theta;
+      eps_t[k] = 1e-6 * std::max(1.0, std::abs(theta[k]));
+      t[k] += eps_t[k];
+      hk[k] = right_hand_of(t.data());
+    }
     const Mat3 r = mount_r(theta);
     const Vec3 t = mount_t(theta);
     std::array<Mat3, 3> dr;  // d r / d w_k
@@ -303,21 +301,17 @@ struct Problem {
       for (int f = 0; f < 5; ++f) {
         FingerSystem fs;
         finger_system(h0, r, t, q[i], i, f, fs);
-        Eigen::Matrix<double, 3, kParams> jt = Eigen::Matrix<double, 3, kParams>::Zero();
-        if (with_theta) {
-          for (int k = 0; k < kMountRot; ++k) jt.col(k) = (tip(hk[k], r, t, q[i], f) - fs.p) / eps_t[k];
-          // The mounting: p = r p_hand + t.
-          const Vec3 ph = r.transpose() * (fs.p - t);
-          for (int k = 0; k < 3; ++k) jt.col(kMountRot + k) = dr[k] * ph;
-          jt.block<3, 3>(0, kMountT).setIdentity();
-        }
+        Eigen::Matrix<double, 3, kParams> jt;
+        for (int k = 0; k < kMountRot; ++k) jt.col(k) = (tip(hk[k], r, t, q[i], f) - fs.p) / eps_t[k];
+        // The mounting: p = r p_hand + t.
+        const Vec3 ph = r.transpose() * (fs.p - t);
+        for (int k = 0; k < 3; ++k) jt.col(kMountRot + k) = dr[k] * ph;
+        jt.block<3, 3>(0, kMountT).setIdentity();
         n.a[i][f] = fs.a;
         n.g[i][f] = fs.g;
         n.b[i][f] = fs.w * fs.jq.transpose() * jt;
-        if (with_theta) {
-          n.hth += fs.w * jt.transpose() * jt;
-          n.gth += fs.w * jt.transpose() * fs.e;
-        }
+        n.hth += fs.w * jt.transpose() * jt;
+        n.gth += fs.w * jt.transpose() * fs.e;
       }
     n.hth.diagonal() += sd.cwiseInverse().cwiseAbs2();
     n.gth += (theta - mean).cwiseQuotient(sd.cwiseAbs2());
@@ -372,26 +366,23 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
   double current = 0;
   auto iterate = [&](double& mu) {
     Problem::Normal n;
-    pb.normal(n, true);
+    pb.normal(n);
     const double before = current;
     for (int attempt = 0; attempt < 8; ++attempt) {
-      VecP dth = VecP::Zero();
-      {
-        MatP s = n.hth;
-        VecP rhs = n.gth;
-        for (size_t i = 0; i < pb.obs.size(); ++i)
-          for (int f = 0; f < 5; ++f) {
-            Eigen::Matrix4d a = n.a[i][f];
-            a.diagonal() *= 1 + mu;
-            a.diagonal().array() += 1e-9;
-            const Eigen::Matrix4d ai = a.inverse();
-            s -= n.b[i][f].transpose() * ai * n.b[i][f];
-            rhs -= n.b[i][f].transpose() * ai * n.g[i][f];
-          }
-        MatP sd = s;
-        sd.diagonal() *= 1 + mu;
-        dth = -sd.ldlt().solve(rhs);
-      }
+      // The hand's step from the Schur complement (the angles eliminated), damped.
+      MatP s = n.hth;
+      VecP rhs = n.gth;
+      for (size_t i = 0; i < pb.obs.size(); ++i)
+        for (int f = 0; f < 5; ++f) {
+          Eigen::Matrix4d a = n.a[i][f];
+          a.diagonal() *= 1 + mu;
+          a.diagonal().array() += 1e-9;
+          const Eigen::Matrix4d ai = a.inverse();
+          s -= n.b[i][f].transpose() * ai * n.b[i][f];
+          rhs -= n.b[i][f].transpose() * ai * n.g[i][f];
+        }
+      s.diagonal() *= 1 + mu;
+      const VecP dth = -s.ldlt().solve(rhs);
       VecP th = pb.theta + dth;
       std::vector<Dof> qs = pb.q;
       for (size_t i = 0; i < pb.obs.size(); ++i) {
@@ -446,7 +437,7 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
 
   // Posterior covariance: the inverse of the Schur complement at the optimum.
   Problem::Normal n;
-  pb.normal(n, true);
+  pb.normal(n);
   MatP s = n.hth;
   for (size_t i = 0; i < pb.obs.size(); ++i)
     for (int f = 0; f < 5; ++f) {

@@ -1,7 +1,9 @@
 // hand.json / truth.json's hand: the kinematic hand's parameters as JSON and back. Beside the
 // hand model (ft_hand), so that the C API and the Python module read an adapted model's hand
 // without the simulator.
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "fingertrack/core/error.h"
 #include "fingertrack/io/json_field.h"
@@ -70,6 +72,25 @@ HandParams read_hand_json(const std::string& path) {
   } catch (const std::exception& e) {
     throw FormatError(path, "hand", std::string("not a hand description: ") + e.what());
   }
+}
+
+std::optional<HandParams> adapted_hand(const std::string& model_dir, const std::string& mode, const std::string& calibration_used, Side side,
+                                       const FitRuleWords& w) {
+  const std::string hand_path = model_dir + "/hand.json";
+  if (mode == "off" || (mode == "auto" && !std::filesystem::exists(hand_path))) return std::nullopt;
+  if (!std::filesystem::exists(hand_path))
+    throw std::invalid_argument(hand_path + ": " + w.option + " on needs the hand 'fingertrack adapt' fitted, and " + model_dir + " has none");
+  const std::string own = model_dir + "/calibration.json";
+  std::error_code ec;
+  if (calibration_used.empty() || !std::filesystem::equivalent(calibration_used, own, ec))
+    throw std::invalid_argument(hand_path + ": the fitted hand lives in the frame of " + own + ", but " + w.solved_with + " " +
+                                (calibration_used.empty() ? std::string("no calibration") : calibration_used) +
+                                ": use the model's own calibration, or " + w.option + " off");
+  HandParams hand = read_hand_json(hand_path);
+  if (hand.side != side)
+    throw std::invalid_argument(hand_path + ": fitted on a " + std::string(side_name(hand.side)) + " hand, " + w.taken_for + " " +
+                                std::string(side_name(side)) + " one (" + w.side_hint + w.option + " off)");
+  return hand;
 }
 
 }  // namespace ft::sim

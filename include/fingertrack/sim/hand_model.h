@@ -3,6 +3,7 @@
 #pragma once
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -106,5 +107,20 @@ HandParams hand_from_json(const std::string& text);
 /// The hand of a file: adapt's hand.json ("hand" inside), a simulated take's truth.json, or a
 /// hand alone. Throws FormatError naming the file (its line and column for bad JSON).
 HandParams read_hand_json(const std::string& path);
+
+/// How a caller of adapted_hand names, in its errors, the setting and what uses the model.
+struct FitRuleWords {
+  std::string option = "--kinematic-fit";                ///< "<option> on", "<option> off"
+  std::string solved_with = "the take is solved with";   ///< "... lives in the frame of X, but <solved_with> Y"
+  std::string taken_for = "the take is taken for a";     ///< "fitted on a left hand, <taken_for> right one"
+  std::string side_hint = "--side, or ";                 ///< what else mends a side that differs
+};
+/// The person's hand of an adapted model (MODEL/hand.json) for the kinematic fit, the one rule
+/// of solve, eval, serve and the Python module: with mode "auto" when there is one, with "on"
+/// always (an error naming the file when there is none), never with "off". The fitted hand lives
+/// in the frame of the model's own calibration.json: throws std::invalid_argument naming both
+/// when calibration_used is another (or none), or when side is not the hand's.
+std::optional<HandParams> adapted_hand(const std::string& model_dir, const std::string& mode, const std::string& calibration_used, Side side,
+                                       const FitRuleWords& words = {});
 
 }  // namespace ft::sim
