@@ -36,30 +36,34 @@ struct SolveArgs {
 // The tracker's labels against the truth: per fingertip observation, and the runs of
 // consecutive frames in which a finger took a wrong marker (what a user sees as a swap).
 struct LabelScore {
-  std::array<size_t, kFingers> right{}, total{}, run{}, longest{};
+  std::array<size_t, kFingers> right{}, total{}, run{}, run_from{};
   size_t runs = 0, long_runs = 0;  // wrong runs; those over a quarter of a second
   size_t long_frames = 0;          // frames of a quarter second at the take's rate
-  void add(int finger, bool ok) {
+  size_t longest = 0, longest_from = 0;
+  int longest_finger = -1;
+  void add(int finger, bool ok, size_t frame) {
     ++total[finger];
     if (ok) {
       ++right[finger];
       end(finger);
     } else if (run[finger]++ == 0) {
       ++runs;
+      run_from[finger] = frame;
     }
   }
   void end(int finger) {
     if (run[finger] > long_frames) ++long_runs;
-    longest[finger] = std::max(longest[finger], run[finger]);
+    if (run[finger] > longest) longest = run[finger], longest_from = run_from[finger], longest_finger = finger;
     run[finger] = 0;
   }
   void print(double rate) {
     for (int f = 0; f < kFingers; ++f) end(f);
-    size_t r = 0, n = 0, worst = 0;
-    for (int f = 0; f < kFingers; ++f) r += right[f], n += total[f], worst = std::max(worst, longest[f]);
-    std::printf("labels against the truth: %.3f %% of %zu fingertip observations right; %zu wrong runs, %zu longer than 0.25 s, the longest %zu frames (%.2f s)\n",
-                n ? 100.0 * r / n : 0.0, n, runs, long_runs, worst, worst / rate);
-    std::printf("  per finger:");
+    size_t r = 0, n = 0;
+    for (int f = 0; f < kFingers; ++f) r += right[f], n += total[f];
+    std::printf("labels against the truth: %.3f %% of %zu fingertip observations right; %zu wrong runs, %zu longer than 0.25 s, the longest %zu frames (%.2f s)",
+                n ? 100.0 * r / n : 0.0, n, runs, long_runs, longest, longest / rate);
+    if (longest_finger >= 0) std::printf(", %s from frame %zu", std::string(finger_name(longest_finger)).c_str(), longest_from);
+    std::printf("\n  per finger:");
     for (int f = 0; f < kFingers; ++f) std::printf(" %s %.2f %%", std::string(finger_name(f)).c_str(), total[f] ? 100.0 * right[f] / total[f] : 0.0);
     std::printf("\n");
   }
@@ -282,7 +286,7 @@ void add_solve(CLI::App& app, Runner& run) {
                 if (!visible) continue;
                 const int mk = fo.marker_of_finger[fi];
                 const bool ok = mk >= 0 && truth_finger[track[static_cast<size_t>(mk)]] == fi;
-                labels.add(fi, ok);
+                labels.add(fi, ok, f);
               }
             }
             char line[256];

@@ -64,6 +64,55 @@ SideDecision detect_take_side(const Take& take, const RigidBodyTrack& body, cons
       static_cast<size_t>(std::max(1.0, take.rate)));
 }
 
+std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<uint8_t>& perms, const std::vector<std::array<int32_t, 5>>& track_ids) {
+  const size_t n = std::min(perms.size(), track_ids.size());
+  const auto& P = permutations();
+  // The take's track each finger holds in frame t (-1: none).
+  auto of_finger = [&](size_t t, int finger) -> int32_t {
+    for (int k = 0; k < 5; ++k)
+      if (P[perms[t]][k] == finger) return track_ids[t][k];
+    return -1;
+  };
+  auto held = [&](size_t t, int32_t id) {
+    for (int k = 0; k < 5; ++k)
+      if (track_ids[t][k] == id) return true;
+    return false;
+  };
+  auto visible = [&](size_t t, int32_t id) { return id >= 0 && static_cast<size_t>(id) < take.markers.size() && finite(take.markers[id].p[t]); };
+  std::vector<GivenTip> out;
+  for (int finger = 0; finger < 5; ++finger) {
+    for (size_t s = 0; s < n;) {
+      if (of_finger(s, finger) >= 0) {
+        ++s;
+        continue;
+      }
+      size_t e = s;
+      while (e < n && of_finger(e, finger) < 0) ++e;
+      // [s, e): the finger has no marker. Back from the end, the track it takes next (the
+      // tracks took it after weighing it: a doubted newcomer that proved itself, the tip that
+      // came back while a ghost held its place); then the track it had before, as long as
+      // that goes on unheld.
+      size_t b = e;
+      if (e < n)
+        for (const int32_t id = of_finger(e, finger); b > s && visible(b - 1, id) && !held(b - 1, id); --b) out.push_back({b - 1, finger, id});
+      if (s > 0) {
+        const int32_t id = of_finger(s - 1, finger);
+        for (size_t a = s; a < b && visible(a, id) && !held(a, id); ++a) out.push_back({a, finger, id});
+      }
+      s = e;
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const GivenTip& x, const GivenTip& y) { return x.frame != y.frame ? x.frame < y.frame : x.track != y.track ? x.track < y.track : x.finger < y.finger; });
+  // A track that two fingers' lives claim in one frame goes to neither.
+  std::vector<GivenTip> kept;
+  for (size_t i = 0, j; i < out.size(); i = j) {
+    for (j = i + 1; j < out.size() && out[j].frame == out[i].frame && out[j].track == out[i].track;) ++j;
+    if (j == i + 1) kept.push_back(out[i]);
+  }
+  std::sort(kept.begin(), kept.end(), [](const GivenTip& x, const GivenTip& y) { return x.frame != y.frame ? x.frame < y.frame : x.finger < y.finger; });
+  return kept;
+}
+
 SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_ptr<const TrackerModel> model, const SolveOptions& opt,
                         const std::function<void(const SolvedFrame&)>& sink, const std::function<void(const char*, size_t)>& progress) {
   if (opt.label_lag_s > 0 && !opt.online) throw std::invalid_argument("a label lag applies to online labels: without it the labels already use the whole take");
@@ -84,6 +133,8 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
   const bool lagged = opt.online && opt.label_lag_s > 0;
   std::vector<uint8_t> perms;
   std::vector<float> margins;
+  std::vector<std::array<int32_t, 5>> track_ids;  // the take's track each tracker track held, per frame (whole take)
+  std::vector<GivenTip> given;
   if (!opt.online || lagged) {
     std::vector<LabelStep> steps(in.frames);
     TakeCloud cloud(in, body);
@@ -97,6 +148,11 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
       step(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
       first.process_labels(cloud.at(f), fo);  // the steps are all it needs
       steps[f] = first.last_label_step();
+      if (!lagged) {
+        if (f == 0) track_ids.resize(in.frames);
+        const auto& mk = first.last_marker_of_track();
+        for (int k = 0; k < 5; ++k) track_ids[f][k] = mk[k] >= 0 ? static_cast<int32_t>(cloud.tracks()[static_cast<size_t>(mk[k])]) : -1;
+      }
     }
     if (lagged) {
       // The lag in frames as the live tracker takes it.
@@ -104,11 +160,15 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
       label_fixed_lag(cfg.labels, steps, lag, perms);
     } else {
       label_viterbi(cfg.whole_take_labels, steps, perms, margins);
+      if (opt.fill_from_track_life) given = tips_from_track_life(in, perms, track_ids);
+      track_ids = {};
     }
     sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   Tracker tracker(model, cfg);
   TakeCloud cloud(in, body);
+  size_t next_given = 0;
+  std::array<int, 5> tips_given;
   BoneSpread bones(static_cast<size_t>(std::max(1.0, std::round(in.rate))));
   for (size_t f = 0; f < in.frames; ++f) {
     step(opt.online && !lagged ? "tracking" : "second pass", f);
@@ -117,7 +177,16 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     if (opt.online && !lagged) {
       tracker.process(fi, fo);
     } else {
-      tracker.process_labelled(fi, perms[f], fo);
+      tips_given.fill(-1);
+      bool any_given = false;
+      for (; next_given < given.size() && given[next_given].frame == f; ++next_given) {
+        // The take's track as this frame's input marker.
+        const auto tr = cloud.tracks();
+        const auto at = std::find(tr.begin(), tr.end(), given[next_given].track);
+        if (at != tr.end()) tips_given[given[next_given].finger] = static_cast<int>(at - tr.begin()), any_given = true;
+      }
+      if (any_given) tracker.process_labelled(fi, perms[f], tips_given, fo);
+      else tracker.process_labelled(fi, perms[f], fo);
       // Where the whole take fits another labelling almost as well, say so.
       if (!lagged && margins[f] < opt.ambiguous_margin && !(fo.flags & kFlagNotInitialised)) fo.flags |= kFlagAmbiguous;
     }

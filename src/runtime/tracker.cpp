@@ -179,10 +179,14 @@ const char* tracker_flag_name(int bit) noexcept {
   return bit >= 0 && bit < kTrackerFlags ? names[bit] : "?";
 }
 
-void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, true, out); }
-void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, true, out); }
-void Tracker::process_labels(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, false, out); }
+void Tracker::process(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, true, nullptr, out); }
+void Tracker::process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept { run(in, perm, true, nullptr, out); }
+void Tracker::process_labelled(const FrameInput& in, int perm, const std::array<int, 5>& tip_of_finger, FrameOutput& out) noexcept {
+  run(in, perm, true, &tip_of_finger, out);
+}
+void Tracker::process_labels(const FrameInput& in, FrameOutput& out) noexcept { run(in, -1, false, nullptr, out); }
 const LabelStep& Tracker::last_label_step() const noexcept { return impl_->last_step; }
+const std::array<int, 5>& Tracker::last_marker_of_track() const noexcept { return impl_->last_marker_of_track; }
 
 // 1. The hand frame from the rigid body, held for a while when it is lost; false (the output
 // says not initialised) when there is none.
@@ -549,13 +553,25 @@ void Tracker::Impl::decide_labels(int forced_perm, Work& w, FrameOutput& out) no
 }
 
 // 4. The tips in finger order, observed or held; false (not initialised) while a finger was never seen.
-bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
+bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, const std::array<int, 5>* tip_of_finger, Work& w, FrameOutput& out) noexcept {
   bool any_unknown = false;
+  // Tips given from elsewhere, for fingers that have none: candidates no finger holds.
+  std::array<int, 5> given{-1, -1, -1, -1, -1};
+  if (tip_of_finger)
+    for (int f = 0; f < 5; ++f) {
+      const int i = (*tip_of_finger)[f];
+      if (w.chosen[f] >= 0 || i < 0) continue;
+      for (int c = 0; c < w.nc; ++c)
+        if (cand_index[c] == i) given[f] = c;
+      for (int g = 0; g < 5; ++g)
+        if (given[f] >= 0 && (w.chosen[g] == given[f] || (g < f && given[g] == given[f]))) given[f] = -1;
+    }
   for (int f = 0; f < 5; ++f) {
     const int k = w.track_of_finger[f];
-    if (w.chosen[f] >= 0) {
-      w.tips[f] = cand[w.chosen[f]];
-      out.marker_of_finger[f] = cand_index[w.chosen[f]];
+    if (w.chosen[f] >= 0 || given[f] >= 0) {
+      const int c = w.chosen[f] >= 0 ? w.chosen[f] : given[f];
+      w.tips[f] = cand[c];
+      out.marker_of_finger[f] = cand_index[c];
     } else if (w.alive[k] || (w.doubted >> k & 1)) {
       w.tips[f] = tip[k];
       out.finger_flags[f] |= kFlagTipOccluded;
@@ -590,7 +606,9 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, Work& w, FrameOut
       ++tip_age[k];
     }
   }
-
+  // The given tips reach the output (after the scale's sample and the tracks: neither sees them).
+  for (int f = 0; f < 5; ++f)
+    if (given[f] >= 0) w.chosen[f] = given[f];
   return true;
 }
 
@@ -656,9 +674,10 @@ void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& o
     for (int k = 0; k < 20; ++k) out.centres[k] = to_world(c[k]);
 }
 
-void Tracker::run(const FrameInput& in, int forced_perm, bool pose, FrameOutput& out) noexcept {
+void Tracker::run(const FrameInput& in, int forced_perm, bool pose, const std::array<int, 5>* tip_of_finger, FrameOutput& out) noexcept {
   auto& m = *impl_;
   m.last_step = LabelStep{};
+  m.last_marker_of_track.fill(-1);
   out.flags = 0;
   out.finger_flags.fill(0);
   out.marker_of_finger.fill(-1);
@@ -675,7 +694,8 @@ void Tracker::run(const FrameInput& in, int forced_perm, bool pose, FrameOutput&
   m.swap_evidence(in, w);
   m.remember_spares(in, w);
   m.decide_labels(forced_perm, w, out);
-  if (!m.tips_in_finger_order(in, w, out)) return;
+  for (int k = 0; k < 5; ++k) m.last_marker_of_track[k] = w.cand_of[k] >= 0 ? m.cand_index[w.cand_of[k]] : -1;
+  if (!m.tips_in_finger_order(in, tip_of_finger, w, out)) return;
   // Nothing before this reads what the pose writes (the last good joints, the filters).
   if (pose) m.pose_and_world(in, w, out);
 }

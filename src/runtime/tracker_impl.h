@@ -115,6 +115,7 @@ struct Tracker::Impl {
   uint8_t pending_refill = 0;                // tracks taken up anew whose labels no labeller has seen yet
   std::array<double, 5> settle_until{};      // a track taken up anew trades labels cheaply until then (time, s)
   LabelStep last_step;                       // what the last frame told the filter
+  std::array<int, 5> last_marker_of_track{-1, -1, -1, -1, -1};  // input marker per track, last frame
   // Doubt about markers a track takes again (TrackerConfig::doubt_newcomer_s): per track, the
   // finger the labeller gave it at the last frame it saw all five, how many such frames in a
   // row it said so, and since when (time, frames) a newcomer has been left out.
@@ -260,7 +261,7 @@ struct Tracker::Impl {
   void swap_evidence(const FrameInput& in, Work& w) noexcept;
   void remember_spares(const FrameInput& in, Work& w) noexcept;
   void decide_labels(int forced_perm, Work& w, FrameOutput& out) noexcept;
-  bool tips_in_finger_order(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  bool tips_in_finger_order(const FrameInput& in, const std::array<int, 5>* tip_of_finger, Work& w, FrameOutput& out) noexcept;
   void pose_and_world(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
   // Seconds since track k last had a marker (frames at 240 Hz when the caller gives no times).
   double unseen(const FrameInput& in, int k) const noexcept {

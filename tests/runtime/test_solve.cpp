@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <tuple>
 
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/io/formats.h"
@@ -291,4 +292,77 @@ TEST(SolveTake, ALabelLagNeedsOnlineLabels) {
   opt.label_lag_s = 0.1;
   const auto& s = take(Hand::Right);
   EXPECT_THROW(solve_take(s.capture.take, s.capture.take.rigid_bodies[0], shared_model(), opt, [](const SolvedFrame&) {}), std::invalid_argument);
+}
+
+// The fill from the tracks' lives on a take made by hand: ten frames, take tracks 0-2.
+TEST(SolveTake, AFingerWithoutAMarkerTakesTheTrackItsLifeGives) {
+  Take t;
+  t.frames = 10;
+  t.markers.resize(3);
+  auto seen = [&](size_t m, size_t from, size_t to) {  // track m in view in [from, to)
+    t.markers[m].p = TrackPoints(t.frames);
+    for (size_t f = from; f < to; ++f) t.markers[m].p.set(f, Vec3(0.1 * m, 0, 0));
+  };
+  seen(0, 0, 10);  // finger 0's marker throughout; the tracker drops it in frames 2-4
+  seen(1, 3, 10);  // finger 1's next marker, in view from frame 3, taken at frame 6
+  seen(2, 0, 2);   // finger 1's marker before: gone at frame 2
+  const std::vector<uint8_t> perms(t.frames, 0);  // identity: track k is finger k
+  std::vector<std::array<int32_t, 5>> ids(t.frames, {-1, -1, -1, -1, -1});
+  for (size_t f = 0; f < 10; ++f) {
+    if (f < 2 || f > 4) ids[f][0] = 0;
+    if (f < 2) ids[f][1] = 2;
+    if (f >= 6) ids[f][1] = 1;
+  }
+  ids[4][3] = 1;  // in frame 4 finger 3's track holds take track 1: so finger 1 cannot have it there
+  const auto g = tips_from_track_life(t, perms, ids);
+  std::vector<std::tuple<size_t, int, int32_t>> got;
+  for (const auto& x : g) got.emplace_back(x.frame, x.finger, x.track);
+  std::sort(got.begin(), got.end(), [](const auto& a, const auto& b) { return std::get<1>(a) != std::get<1>(b) ? std::get<1>(a) < std::get<1>(b) : a < b; });
+  const std::vector<std::tuple<size_t, int, int32_t>> want = {
+      {2, 0, 0}, {3, 0, 0}, {4, 0, 0},  // finger 0: its own track, forwards and backwards alike
+      {3, 3, 1},                          // finger 3: track 1 back from frame 4, where it held it
+      // frame 5: finger 1 (back from 6) and finger 3 (on from 4) both claim track 1: neither
+  };
+  EXPECT_EQ(got, want);
+  // Where the track it takes next reaches back, it goes before the one it had (a ghost held
+  // until it went, the tip beside it since): here finger 0 before its gap is take track 2.
+  for (size_t f = 0; f < 2; ++f) ids[f] = {2, -1, -1, -1, -1};
+  seen(2, 0, 4);
+  for (size_t f = 2; f < 5; ++f) ids[f][0] = -1;
+  for (auto& i : ids) i[1] = i[3] = -1;
+  const auto h = tips_from_track_life(t, perms, ids);
+  ASSERT_EQ(h.size(), 3u);
+  for (const auto& x : h) EXPECT_EQ(x.track, 0) << "frame " << x.frame;
+}
+
+// A simulated take (60 s, seed 8: a newcomer doubted while the tracks beside it are held, index
+// and thumb for 0.3-0.7 s with their markers in view): over the whole take each finger takes
+// the take's track it goes on with; live is unchanged (nothing to look ahead to).
+TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
+  sim::SynthOptions o;
+  o.motion.seconds = 60;
+  o.motion.seed = 8;
+  o.population.side = Side::Right;
+  o.capture.layout = Layout::Live5;
+  const auto s = sim::synthesize(o);
+  SolveOptions opt;
+  opt.tracker.side = Side::Right;
+  const size_t quarter_second = 60;
+  SolveOptions without = opt;
+  without.fill_from_track_life = false;
+  const auto before = solve(s, without);
+  ASSERT_GT(before.longest_wrong, 2 * quarter_second) << "the take no longer has its case";
+  const auto now = solve(s, opt);
+  EXPECT_LE(now.longest_wrong, quarter_second / 4);
+  EXPECT_GT(now.right, before.right);
+  EXPECT_EQ(now.observations, before.observations);
+  // Every marker a finger is given is one no other finger holds.
+  for (const auto& f : now.out)
+    for (int a = 0; a < 5; ++a)
+      for (int b = a + 1; b < 5; ++b)
+        if (f.marker_of_finger[a] >= 0) ASSERT_NE(f.marker_of_finger[a], f.marker_of_finger[b]);
+  SolveOptions live = opt, live_without = without;
+  live.online = live_without.online = true;
+  const auto l = solve(s, live), lw = solve(s, live_without);
+  EXPECT_EQ(l.right, lw.right);
 }

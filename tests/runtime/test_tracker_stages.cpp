@@ -280,14 +280,14 @@ TEST(TrackerStages, TipsInFingerOrderThenTheJointsInTheWorld) {
   // Finger f takes candidate f; finger 4's track has no marker and was never seen.
   for (int k = 0; k < 5; ++k) m.finger_of_track[k] = k, w.track_of_finger[k] = k, w.chosen[k] = k;
   w.chosen[4] = -1;
-  EXPECT_FALSE(m.tips_in_finger_order(g.in, w, out));
+  EXPECT_FALSE(m.tips_in_finger_order(g.in, nullptr, w, out));
   EXPECT_TRUE(out.flags & kFlagNotInitialised);
   // Seen a frame ago: held where it was, flagged occluded.
   out = FrameOutput{};
   m.tip_age[4] = 1;
   m.tip[4] = tips[4];
   w.alive[4] = true;
-  ASSERT_TRUE(m.tips_in_finger_order(g.in, w, out));
+  ASSERT_TRUE(m.tips_in_finger_order(g.in, nullptr, w, out));
   EXPECT_TRUE(out.finger_flags[4] & kFlagTipOccluded);
   EXPECT_EQ(out.marker_of_finger[2], 2);
   m.pose_and_world(g.in, w, out);

@@ -129,6 +129,12 @@ class Tracker {
   /// first pass recorded): track k is finger permutations()[perm][k]. The tracks, the history
   /// and everything else are as process() would make them.
   void process_labelled(const FrameInput& in, int perm, FrameOutput& out) noexcept;
+  /// The same, with tips found elsewhere (offline, from the life of the take's tracks):
+  /// tip_of_finger[f] >= 0 is the input marker (index into in.markers) that finger f takes
+  /// as its tip if no track gives it one this frame; it feeds the pose and the output only,
+  /// never the tracks, so later frames are as process_labelled(in, perm, out) makes them.
+  /// A marker another finger holds, or one that is no candidate, is ignored.
+  void process_labelled(const FrameInput& in, int perm, const std::array<int, 5>& tip_of_finger, FrameOutput& out) noexcept;
   /// One frame up to its labels and fingertips, without the pose networks: the tracks, the
   /// label belief and last_label_step() go on exactly as with process(), and out's labels,
   /// confidences and flags are process()'s but for those of the pose (kFlagOutOfRange, the
@@ -138,6 +144,9 @@ class Tracker {
   void process_labels(const FrameInput& in, FrameOutput& out) noexcept;
   /// What the last frame told the label filter (its evidence, swaps and refills).
   const LabelStep& last_label_step() const noexcept;
+  /// The input marker (index into the last frame's in.markers) each of the five tracks held
+  /// in the last frame, -1 for none: with the permutation of that frame, which finger took which.
+  const std::array<int, 5>& last_marker_of_track() const noexcept;
   /// Runs the networks on the last frame's fingertips and discards the result: no state
   /// changes. A busy-polling service calls it between frames (on the thread that calls
   /// process()) so that the weights and the code stay in the caches; never allocates.
@@ -168,7 +177,7 @@ class Tracker {
   void labeller_only(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
 
  private:
-  void run(const FrameInput& in, int forced_perm, bool pose, FrameOutput& out) noexcept;
+  void run(const FrameInput& in, int forced_perm, bool pose, const std::array<int, 5>* tip_of_finger, FrameOutput& out) noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   friend struct TrackerInternals;  // the tests of each stage (tests/runtime/test_tracker_stages.cpp)
