@@ -40,6 +40,7 @@ struct LabelScore {
   size_t runs = 0, long_runs = 0;  // wrong runs; those over a quarter of a second
   size_t long_frames = 0;          // frames of a quarter second at the take's rate
   size_t longest = 0, longest_from = 0;
+  size_t stray = 0;  // fingertip frames with a marker taken while the finger's own was hidden
   int longest_finger = -1;
   void add(int finger, bool ok, size_t frame) {
     ++total[finger];
@@ -63,6 +64,7 @@ struct LabelScore {
     std::printf("labels against the truth: %.3f %% of %zu fingertip observations right; %zu wrong runs, %zu longer than 0.25 s, the longest %zu frames (%.2f s)",
                 n ? 100.0 * r / n : 0.0, n, runs, long_runs, longest, longest / rate);
     if (longest_finger >= 0) std::printf(", %s from frame %zu", std::string(finger_name(longest_finger)).c_str(), longest_from);
+    std::printf("; %zu fingertip frames with a marker taken while the finger's own was hidden", stray);
     std::printf("\n  per finger:");
     for (int f = 0; f < kFingers; ++f) std::printf(" %s %.2f %%", std::string(finger_name(f)).c_str(), total[f] ? 100.0 * right[f] / total[f] : 0.0);
     std::printf("\n");
@@ -283,8 +285,11 @@ void add_solve(CLI::App& app, Runner& run) {
               for (int fi = 0; fi < kFingers; ++fi) {
                 bool visible = false;
                 for (size_t k = 0; k < track.size() && !visible; ++k) visible = truth_finger[track[k]] == fi;
-                if (!visible) continue;
                 const int mk = fo.marker_of_finger[fi];
+                if (!visible) {
+                  labels.stray += mk >= 0;  // its own hidden: any marker it took is another's or a ghost
+                  continue;
+                }
                 const bool ok = mk >= 0 && truth_finger[track[static_cast<size_t>(mk)]] == fi;
                 labels.add(fi, ok, f);
               }

@@ -90,14 +90,33 @@ std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<u
       while (e < n && of_finger(e, finger) < 0) ++e;
       // [s, e): the finger has no marker. Back from the end, the track it takes next (the
       // tracks took it after weighing it: a doubted newcomer that proved itself, the tip that
-      // came back while a ghost held its place); then the track it had before, as long as
-      // that goes on unheld.
+      // came back while a ghost held its place); then the track it had before, on while
+      // nobody holds it. Each only if the finger's life with the track supports it: it holds
+      // the track, in the frames beyond the fill (up to three times its length), for at least
+      // as many frames as the fill lasts. A ghost that the tracks doubted and then took for a
+      // moment is not given the frames it was doubted in (the hard cases: such fills were
+      // twice the fills of real tips that took a ghost's place).
       size_t b = e;
-      if (e < n)
-        for (const int32_t id = of_finger(e, finger); b > s && visible(b - 1, id) && !held(b - 1, id); --b) out.push_back({b - 1, finger, id});
+      if (e < n) {
+        const int32_t id = of_finger(e, finger);
+        while (b > s && visible(b - 1, id) && !held(b - 1, id)) --b;
+        const size_t want = e - b;
+        size_t with = 0;
+        for (size_t t = e; t < n && t < e + 3 * want && with < want; ++t) with += of_finger(t, finger) == id;
+        if (with >= want)
+          for (size_t t = b; t < e; ++t) out.push_back({t, finger, id});
+        else
+          b = e;
+      }
       if (s > 0) {
         const int32_t id = of_finger(s - 1, finger);
-        for (size_t a = s; a < b && visible(a, id) && !held(a, id); ++a) out.push_back({a, finger, id});
+        size_t a = s;
+        while (a < b && visible(a, id) && !held(a, id)) ++a;
+        const size_t want = a - s;
+        size_t with = 0;
+        for (size_t t = s; t-- > 0 && t + 3 * want >= s && with < want;) with += of_finger(t, finger) == id;
+        if (with >= want)
+          for (size_t t = s; t < a; ++t) out.push_back({t, finger, id});
       }
       s = e;
     }

@@ -52,9 +52,8 @@ struct SolveOptions {
   bool online = false;            ///< labels from what came before, exactly as serve gives them
   double label_lag_s = 0;         ///< with online: the fixed lag of serve --label-lag (s)
   float ambiguous_margin = 2.0f;  ///< whole-take labels with a margin below this (label_filter.h's units) are flagged ambiguous
-  /// Whole take: a finger the tracks leave without a marker takes the take's track it held
-  /// before, or takes next, for as long as that track goes on unbroken and no track holds it
-  /// (tips_from_track_life).
+  /// Whole take: a finger the tracks leave without a marker takes the take's track it takes
+  /// next, or held before, where its life with the finger supports it (tips_from_track_life).
   bool fill_from_track_life = true;
 };
 
@@ -67,10 +66,13 @@ struct GivenTip {
 
 /// Offline, from the whole take: each unbroken track of the take keeps the finger its life
 /// gives it. Where the tracker's tracks leave a finger without a marker (a newcomer doubted, a
-/// tip held while a ghost had its place) but the take's track that the finger held just
-/// before, or takes just after, is in view and held by no track, the finger takes that
-/// track. perms: the labels per frame (permutations()); track_ids: the take's track each of
-/// the tracker's five tracks held per frame (-1: none). Sorted by frame, then finger.
+/// tip held while a ghost had its place) but the take's track that the finger takes just
+/// after, or held just before, is in view and held by no track, the finger takes that track
+/// there, if it holds it, beyond that stretch, for at least as long as the stretch lasts (a
+/// ghost taken for a moment is not filled in). perms: the labels per frame
+/// (permutations()); track_ids: the take's track each of the tracker's five tracks held per
+/// frame (-1: none). A track two fingers would take in one frame goes to neither. Sorted by
+/// frame, then finger.
 std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<uint8_t>& perms, const std::vector<std::array<int32_t, 5>>& track_ids);
 
 /// One solved frame, as the sink gets it.
