@@ -94,8 +94,8 @@ std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<u
       // nobody holds it. Each only if the finger's life with the track supports it: it holds
       // the track, in the frames beyond the fill (up to three times its length), for at least
       // as many frames as the fill lasts. A ghost that the tracks doubted and then took for a
-      // moment is not given the frames it was doubted in (the hard cases: such fills were
-      // twice the fills of real tips that took a ghost's place).
+      // moment is not given the frames it was doubted in (simulated hard cases: without the
+      // rule, the frames in which a finger took a marker while its own was hidden 68 -> 141).
       size_t b = e;
       if (e < n) {
         const int32_t id = of_finger(e, finger);
@@ -162,13 +162,13 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     TrackerConfig first_cfg = cfg;
     if (!lagged) first_cfg.swap_sd = cfg.whole_take_swap_sd;
     Tracker first(model, first_cfg);
+    if (!lagged) track_ids.resize(in.frames);
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t f = 0; f < in.frames; ++f) {
       step(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
       first.process_labels(cloud.at(f), fo);  // the steps are all it needs
       steps[f] = first.last_label_step();
       if (!lagged) {
-        if (f == 0) track_ids.resize(in.frames);
         const auto& mk = first.last_marker_of_track();
         for (int k = 0; k < 5; ++k) track_ids[f][k] = mk[k] >= 0 ? static_cast<int32_t>(cloud.tracks()[static_cast<size_t>(mk[k])]) : -1;
       }
