@@ -160,7 +160,11 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     // The tracks do not depend on the swap model (only the label filter reads it), so the first
     // pass of the whole-take labels may use the offline one and the second pass keeps its tracks.
     TrackerConfig first_cfg = cfg;
-    if (!lagged) first_cfg.swap_sd = cfg.whole_take_swap_sd;
+    if (!lagged) {
+      first_cfg.swap_sd = cfg.whole_take_swap_sd;
+      // The doubt of newcomers makes the tracks: both passes take the whole take's.
+      first_cfg.doubt_newcomer_s = cfg.whole_take_doubt_newcomer_s;
+    }
     Tracker first(model, first_cfg);
     if (!lagged) track_ids.resize(in.frames);
     const auto t0 = std::chrono::steady_clock::now();
@@ -184,7 +188,9 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     }
     sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  Tracker tracker(model, cfg);
+  TrackerConfig second_cfg = cfg;
+  if (!opt.online) second_cfg.doubt_newcomer_s = cfg.whole_take_doubt_newcomer_s;
+  Tracker tracker(model, second_cfg);
   TakeCloud cloud(in, body);
   size_t next_given = 0;
   std::array<int, 5> tips_given;

@@ -45,8 +45,12 @@ struct TrackerConfig {
   float min_confidence = 0.5f;  ///< below this the labeller is "unsure"
   /// A marker a track takes again (after being unseen) that makes the labeller change its mind
   /// about the tracks seen all along is left out, the track held, for up to this long (s): the
-  /// ghost test. 0: never.
-  double doubt_newcomer_s = 0.5;
+  /// ghost test. 0: never. Live a doubted tip is a held tip the user sees, so the doubt is
+  /// short (0.25 s; 0.5 s before 2026-12-22: docs/real-hands.md).
+  double doubt_newcomer_s = 0.25;
+  /// The same for solve's whole-take labels (both passes): a real tip doubted there is given
+  /// back from its track's life (solve.h, tips_from_track_life), so the doubt may last longer.
+  double whole_take_doubt_newcomer_s = 0.5;
   /// Markers no track took are followed from frame to frame, and none is taken by a track that
   /// had a marker of its own beside it (a tip is in one place): ghosts stay out.
   bool ghost_memory = true;
