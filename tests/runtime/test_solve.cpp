@@ -9,6 +9,7 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/runtime/side.h"
+#include "live_takes.h"
 #include "test_util.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/runtime/solve.h"
@@ -28,15 +29,8 @@ const std::shared_ptr<const TrackerModel>& shared_model() {
 
 enum class Hand { Right, Left };
 const sim::Synth& take(Hand hand) {
-  auto make = [](Hand hand) {
-    sim::SynthOptions o;
-    o.motion.seconds = 24;  // enough seconds for the side test to decide (p < 0.005 needs 8 stretches that agree)
-    o.motion.seed = 31;
-    o.motion.grasp_share = 0.5;
-    o.population.side = hand == Hand::Left ? Side::Left : Side::Right;
-    o.capture.layout = Layout::Live5;
-    return sim::synthesize(o);
-  };
+  // 24 s: enough for the side test to decide (p < 0.005 needs 8 stretches that agree).
+  auto make = [](Hand hand) { return test::live_take(31, 24, hand == Hand::Left ? Side::Left : Side::Right, 0.2, 0.3, 240, 0.5); };
   static const sim::Synth right = make(Hand::Right), left = make(Hand::Left);
   return hand == Hand::Left ? left : right;
 }
@@ -110,13 +104,7 @@ TEST(SolveTake, WholeTakeLabelsAGraspTakeAndHandsOverEveryFrame) {
 // the whole take by the offline model (swaps of tips that are not close and other changes made
 // dear), live by the misled state and the 1 mm swap sd (label_filter.h).
 TEST(SolveTake, LabelsOutlastALabellerWrongForASecond) {
-  sim::SynthOptions o;
-  o.motion.seconds = 30;
-  o.motion.seed = 1010;
-  o.motion.grasp_share = 1;
-  o.population.side = Side::Left;
-  o.capture.layout = Layout::Live5;
-  const auto s = sim::synthesize(o);
+  const auto s = test::live_take(1010, 30, Side::Left, 0.2, 0.3, 240, 1);
   SolveOptions opt;
   opt.tracker.side = Side::Left;
   const size_t quarter_second = 60;  // frames at 240 Hz
@@ -360,12 +348,7 @@ TEST(SolveTake, AFingerWithoutAMarkerTakesTheTrackItsLifeGives) {
 // take's track its life supports, and no more ghosts; live is unchanged (nothing to look
 // ahead to).
 TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
-  sim::SynthOptions o;
-  o.motion.seconds = 60;
-  o.motion.seed = 8;
-  o.population.side = Side::Right;
-  o.capture.layout = Layout::Live5;
-  const auto s = sim::synthesize(o);
+  const auto s = test::live_take(8, 60, Side::Right);
   SolveOptions opt;
   opt.tracker.side = Side::Right;
   const size_t quarter_second = 60;

@@ -23,25 +23,15 @@
 #include "test_util.h"
 
 #include "alloc_counter.h"
+#include "live_takes.h"
 
 using namespace ft;
+using ft::test::live_take;
 
 namespace {
 const ModelBundle& model() {
   static const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
   return b;
-}
-
-sim::Synth live_take(uint64_t seed, double seconds, Side side = Side::Right, double occlusion = 0.2, double ghosts = 0.3, double rate = 240) {
-  sim::SynthOptions o;
-  o.motion.seconds = seconds;
-  o.motion.rate = rate;
-  o.motion.seed = seed;
-  o.population.side = side;
-  o.capture.layout = Layout::Live5;
-  o.capture.occlusion = occlusion;
-  o.capture.ghosts = ghosts;
-  return sim::synthesize(o);
 }
 
 struct Run {
