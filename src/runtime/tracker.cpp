@@ -192,8 +192,22 @@ const std::array<int, 5>& Tracker::last_marker_of_track() const noexcept { retur
 // says not initialised) when there is none.
 bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept {
   if (in.body_valid && in.world_T_body.q.coeffs().allFinite() && finite(in.world_T_body.t)) {
-    if (have_body && (in.world_T_body.t - last_body_t).norm() > cfg.body_jump) out.flags |= kFlagBodyJump;
+    const bool jump = have_body && (in.world_T_body.t - last_body_t).norm() > cfg.body_jump;
+    if (jump) out.flags |= kFlagBodyJump;
+    const Pose held = world_T_hand;
     world_T_hand = in.world_T_body * body_T_hand;
+    // Back after a loss (the frame was held while the hand moved on) or after a jump: the
+    // tracks' last tips and the spares were measured in another hand frame. The markers did not
+    // move in the world, so they go over through it; otherwise every tip would seem to jump and
+    // continuity would pair them anew (simulated: a ring and a pinky track traded markers so,
+    // held for 1.3 s live).
+    if (have_body && (body_age > 0 || jump)) {
+      const bool left = cfg.side == Side::Left;
+      const Pose to_new = world_T_hand.inverse() * held;
+      auto over = [&](Eigen::Vector3f& p) { p = mirror_if(to_new * mirror_if(p.cast<double>(), left), left).cast<float>(); };
+      for (auto& p : tip) over(p);
+      for (int q = 0; q < n_spare; ++q) over(spare_h[q]);
+    }
     last_body_t = in.world_T_body.t;
     have_body = true;
     body_age = 0;

@@ -343,12 +343,12 @@ TEST(SolveTake, AFingerWithoutAMarkerTakesTheTrackItsLifeGives) {
   EXPECT_EQ(given, 0u);  // frames 3-7 would be five: more than the two it holds
 }
 
-// A simulated take (60 s, seed 8: a newcomer doubted while the tracks beside it are held, index
-// and thumb for 0.3-0.7 s with their markers in view): over the whole take a finger takes the
-// take's track its life supports, and no more ghosts; live is unchanged (nothing to look
-// ahead to).
+// A simulated take (120 s, seed 5: tips kept out while their markers were in view, for up to
+// 1 s: newcomers doubted, a tip back while a ghost held its place): over the whole take a
+// finger takes the take's track its life supports, and no more ghosts; live is unchanged
+// (nothing to look ahead to).
 TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
-  const auto s = test::live_take(8, 60, Side::Right);
+  const auto s = test::live_take(5, 120, Side::Right);
   SolveOptions opt;
   opt.tracker.side = Side::Right;
   const size_t quarter_second = 60;
@@ -357,11 +357,10 @@ TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
   const auto before = solve(s, without);
   ASSERT_GT(before.longest_missing, 2 * quarter_second) << "the take no longer has its case";
   const auto now = solve(s, opt);
-  // Measured: the longest such run 173 -> 86 frames (the one left: a track the finger holds
-  // for less time after it than the fill would take), labels 99.459 -> 99.875 %.
-  EXPECT_LT(now.longest_missing, before.longest_missing * 6 / 10);
+  // Measured: the longest such run 241 -> 0 frames, labels 99.759 -> 99.934 % of 140,553.
+  EXPECT_LE(now.longest_missing, quarter_second / 4);
   EXPECT_LT(now.longest_wrong, before.longest_wrong);
-  EXPECT_GT(now.right, before.right + 200);                  // 99.459 -> 99.875 % of 70,286
+  EXPECT_GT(now.right, before.right + 200);
   EXPECT_EQ(now.observations, before.observations);
   EXPECT_LE(now.stray, before.stray);
   // Every marker a finger is given is one no other finger holds.

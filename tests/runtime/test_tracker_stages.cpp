@@ -103,6 +103,44 @@ TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
   EXPECT_FALSE(m.hand_frame(Frame({}, 0, false).in, out));  // held longer than hold_frames
 }
 
+// Back after a loss: the hand moved on while its frame was held, so the tracks' tips (and the
+// spares) go over into the new hand frame through the world, where the markers did not jump:
+// every track keeps its marker. Before, each tip seemed to jump by the hand's motion during the
+// loss and continuity paired them anew (simulated 60-s takes: a ring and a pinky track traded
+// markers, 1.3 s wrong live). Both sides (the left hand's frame is mirrored).
+TEST(TrackerStages, TracksKeepTheirMarkersWhenTheBodyComesBack) {
+  const auto [tips, r] = simulated_tips();
+  for (Side side : {Side::Right, Side::Left}) {
+    TrackerConfig cfg;
+    cfg.scale = r;
+    cfg.side = side;
+    Tracker tr(model(), cfg);
+    std::vector<float> xyz(15);
+    FrameOutput out;
+    int lost_tip_after_return = 0, wrong = 0;
+    for (int f = 0; f < 120; ++f) {
+      // The hand moves 0.6 m/s along x and turns 4 rad/s about z; the body is lost in frames
+      // 40-49 (the tracker holds the frame of frame 39 meanwhile): on its return each tip is
+      // 4-5 cm from where it was in the held frame, beyond continuity's 3-cm gate.
+      const double t = f / 240.0;
+      Pose world_T_hand{Quat(Eigen::AngleAxisd(4.0 * t, Vec3::UnitZ())), Vec3(0.6 * t, 0, 1.0)};
+      for (int k = 0; k < 5; ++k) {
+        Vec3 p = tips[k].cast<double>();
+        if (side == Side::Left) p.z() = -p.z();  // the mirror image of the right hand
+        const Vec3 w = world_T_hand * p;
+        for (int a = 0; a < 3; ++a) xyz[3 * k + a] = static_cast<float>(w[a]);
+      }
+      const bool body = f < 40 || f > 49;
+      tr.process(FrameInput{t, body, world_T_hand, xyz.data(), 5}, out);
+      if (f < 30) continue;  // settled
+      for (int k = 0; k < 5; ++k) wrong += out.marker_of_finger[k] != k;
+      if (f > 49 && f < 54) lost_tip_after_return += (out.flags & kFlagTipOccluded) != 0;
+    }
+    EXPECT_EQ(wrong, 0) << (side == Side::Left ? "left" : "right");  // before: 213 of 450, the fingers shifted by one
+    EXPECT_EQ(lost_tip_after_return, 0) << (side == Side::Left ? "left" : "right");
+  }
+}
+
 TEST(TrackerStages, CandidatesAreMarkersAtAFingertipsDistanceMirroredForALeftHand) {
   for (Side side : {Side::Right, Side::Left}) {
     TrackerConfig cfg = fixed_scale();
