@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -79,6 +80,17 @@ std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<u
     return false;
   };
   auto visible = [&](size_t t, int32_t id) { return id >= 0 && static_cast<size_t>(id) < take.markers.size() && finite(take.markers[id].p[t]); };
+  // How many frames, from frame t on in direction dir (at most room), the finger may take track
+  // id: those in which it is in view and no track holds it, if the finger holds it, in the
+  // frames on the other side of t (up to three times as many), for at least as many; else 0.
+  auto fill_length = [&](int finger, int32_t id, ptrdiff_t t, ptrdiff_t dir, ptrdiff_t room) -> ptrdiff_t {
+    ptrdiff_t want = 0;
+    while (want < room && visible(static_cast<size_t>(t + dir * want), id) && !held(static_cast<size_t>(t + dir * want), id)) ++want;
+    ptrdiff_t with = 0;
+    for (ptrdiff_t k = 1, u = t - dir; k <= 3 * want && with < want && u >= 0 && u < static_cast<ptrdiff_t>(n); ++k, u -= dir)
+      with += of_finger(static_cast<size_t>(u), finger) == id;
+    return with >= want ? want : 0;
+  };
   std::vector<GivenTip> out;
   for (int finger = 0; finger < 5; ++finger) {
     for (size_t s = 0; s < n;) {
@@ -91,32 +103,20 @@ std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<u
       // [s, e): the finger has no marker. Back from the end, the track it takes next (the
       // tracks took it after weighing it: a doubted newcomer that proved itself, the tip that
       // came back while a ghost held its place); then the track it had before, on while
-      // nobody holds it. Each only if the finger's life with the track supports it: it holds
-      // the track, in the frames beyond the fill (up to three times its length), for at least
-      // as many frames as the fill lasts. A ghost that the tracks doubted and then took for a
-      // moment is not given the frames it was doubted in (simulated hard cases: without the
-      // rule, the frames in which a finger took a marker while its own was hidden 68 -> 141).
+      // nobody holds it. Each only where the finger's life with the track supports it: a
+      // ghost that the tracks doubted and then took for a moment is not given the frames it
+      // was doubted in (simulated hard cases: without the rule, the frames in which a finger
+      // took a marker while its own was hidden 68 -> 141).
       size_t b = e;
       if (e < n) {
         const int32_t id = of_finger(e, finger);
-        while (b > s && visible(b - 1, id) && !held(b - 1, id)) --b;
-        const size_t want = e - b;
-        size_t with = 0;
-        for (size_t t = e; t < n && t < e + 3 * want && with < want; ++t) with += of_finger(t, finger) == id;
-        if (with >= want)
-          for (size_t t = b; t < e; ++t) out.push_back({t, finger, id});
-        else
-          b = e;
+        b = e - static_cast<size_t>(fill_length(finger, id, static_cast<ptrdiff_t>(e) - 1, -1, static_cast<ptrdiff_t>(e - s)));
+        for (size_t t = b; t < e; ++t) out.push_back({t, finger, id});
       }
       if (s > 0) {
         const int32_t id = of_finger(s - 1, finger);
-        size_t a = s;
-        while (a < b && visible(a, id) && !held(a, id)) ++a;
-        const size_t want = a - s;
-        size_t with = 0;
-        for (size_t t = s; t-- > 0 && t + 3 * want >= s && with < want;) with += of_finger(t, finger) == id;
-        if (with >= want)
-          for (size_t t = s; t < a; ++t) out.push_back({t, finger, id});
+        const size_t a = s + static_cast<size_t>(fill_length(finger, id, static_cast<ptrdiff_t>(s), 1, static_cast<ptrdiff_t>(b - s)));
+        for (size_t t = s; t < a; ++t) out.push_back({t, finger, id});
       }
       s = e;
     }
@@ -150,6 +150,10 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
   // label lag the online labels come from the same first pass: the fixed-lag sequence that
   // serve --label-lag gives (LaggedTracker).
   const bool lagged = opt.online && opt.label_lag_s > 0;
+  const bool fill = !opt.online && opt.fill_from_track_life;
+  // The doubt of newcomers makes the tracks, so both passes of the whole take use its own.
+  TrackerConfig tracks_cfg = cfg;
+  if (!opt.online) tracks_cfg.doubt_newcomer_s = cfg.whole_take_doubt_newcomer_s;
   std::vector<uint8_t> perms;
   std::vector<float> margins;
   std::vector<std::array<int32_t, 5>> track_ids;  // the take's track each tracker track held, per frame (whole take)
@@ -159,20 +163,16 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
     TakeCloud cloud(in, body);
     // The tracks do not depend on the swap model (only the label filter reads it), so the first
     // pass of the whole-take labels may use the offline one and the second pass keeps its tracks.
-    TrackerConfig first_cfg = cfg;
-    if (!lagged) {
-      first_cfg.swap_sd = cfg.whole_take_swap_sd;
-      // The doubt of newcomers makes the tracks: both passes take the whole take's.
-      first_cfg.doubt_newcomer_s = cfg.whole_take_doubt_newcomer_s;
-    }
+    TrackerConfig first_cfg = tracks_cfg;
+    if (!lagged) first_cfg.swap_sd = cfg.whole_take_swap_sd;
     Tracker first(model, first_cfg);
-    if (!lagged) track_ids.resize(in.frames);
+    if (fill) track_ids.resize(in.frames);
     const auto t0 = std::chrono::steady_clock::now();
     for (size_t f = 0; f < in.frames; ++f) {
       step(lagged ? "first pass (label lag)" : "first pass (whole-take labels)", f);
       first.process_labels(cloud.at(f), fo);  // the steps are all it needs
       steps[f] = first.last_label_step();
-      if (!lagged) {
+      if (fill) {
         const auto& mk = first.last_marker_of_track();
         for (int k = 0; k < 5; ++k) track_ids[f][k] = mk[k] >= 0 ? static_cast<int32_t>(cloud.tracks()[static_cast<size_t>(mk[k])]) : -1;
       }
@@ -183,14 +183,12 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
       label_fixed_lag(cfg.labels, steps, lag, perms);
     } else {
       label_viterbi(cfg.whole_take_labels, steps, perms, margins);
-      if (opt.fill_from_track_life) given = tips_from_track_life(in, perms, track_ids);
+      if (fill) given = tips_from_track_life(in, perms, track_ids);
       track_ids = {};
     }
     sum.tracker_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
-  TrackerConfig second_cfg = cfg;
-  if (!opt.online) second_cfg.doubt_newcomer_s = cfg.whole_take_doubt_newcomer_s;
-  Tracker tracker(model, second_cfg);
+  Tracker tracker(model, tracks_cfg);
   TakeCloud cloud(in, body);
   size_t next_given = 0;
   std::array<int, 5> tips_given;
