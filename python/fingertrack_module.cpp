@@ -21,7 +21,7 @@
 #include "fingertrack/runtime/solve.h"
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
-#include "fingertrack/sim/kinematic_fit.h"
+#include "fingertrack/runtime/fit_frame.h"
 
 namespace py = pybind11;
 using namespace ft;
@@ -282,9 +282,7 @@ class PyTracker {
   // not solve starts the fit afresh); last_body: the last valid rigid body, kept here.
   void refine(sim::KinematicFit& fit, const FrameInput& in, Pose& last_body, FrameOutput& out) const {
     if (in.body_valid) last_body = in.world_T_body;
-    if (out.flags & kFlagNotInitialised) return fit.reset();
-    fit.fit_world(last_body * tracker_->config().hand_T_body.inverse(), out.joints, out.centres);
-    out.has_centres = true;
+    fit_frame(fit, last_body * tracker_->config().hand_T_body.inverse(), out);
   }
 
   Result to_result(const FrameOutput& out) const {

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "progress.h"
 #include "take_setup.h"
+#include "fingertrack/runtime/fit_frame.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/live/service.h"
 
@@ -156,7 +157,7 @@ std::string shell_quote(const std::string& w) {
 class HandRefiner final : public live::JointRefiner {
  public:
   HandRefiner(const sim::HandParams& hand, const Pose& hand_T_body) : fit_(hand), body_T_hand_(hand_T_body.inverse()) {}
-  void refine(const Pose& world_T_body, FrameOutput& out) noexcept override { fit_onto_hand(fit_, world_T_body * body_T_hand_, out); }
+  void refine(const Pose& world_T_body, FrameOutput& out) noexcept override { fit_frame(fit_, world_T_body * body_T_hand_, out); }
   void reset() noexcept override { fit_.reset(); }
 
  private:

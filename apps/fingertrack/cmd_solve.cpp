@@ -18,7 +18,7 @@
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
 #include "fingertrack/io/truth.h"
-#include "fingertrack/sim/kinematic_fit.h"
+#include "fingertrack/runtime/fit_frame.h"
 
 namespace ft::cli {
 
@@ -254,11 +254,9 @@ void add_solve(CLI::App& app, Runner& run) {
             // The frame's skin markers and centres (world), fitted onto the person's hand when there
             // is one, as serve does it live (its JointRefiner).
             const FrameOutput* use = &fo;
-            if (kfit && !solved) kfit->reset();
-            if (kfit && solved) {
+            if (kfit) {
               fitted = fo;
-              fit_onto_hand(*kfit, last_hand, fitted);
-              use = &fitted;
+              if (fit_frame(*kfit, last_hand, fitted)) use = &fitted;
             }
             for (int j = 0; j < kJoints; ++j) frame_m[j] = use->joints[j].cast<double>(), frame_c[j] = use->centres[j].cast<double>();
             if (!bvh) {

@@ -13,11 +13,6 @@
 
 namespace ft::cli {
 
-void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept {
-  fit.fit_world(world_T_hand, out.joints, out.centres);
-  out.has_centres = true;
-}
-
 FoundCalibration find_calibration(const std::string& model_dir, const std::string& given) {
   FoundCalibration c{given, std::nullopt};
   if (c.path.empty() && std::filesystem::exists(model_dir + "/calibration.json")) c.path = model_dir + "/calibration.json";

@@ -13,10 +13,6 @@
 
 namespace ft::cli {
 
-/// A solved frame's joints fitted onto the person's hand: out.joints become the fitted hand's skin
-/// markers (the tips as measured) and out.centres its joint centres (world, as out's).
-void fit_onto_hand(sim::KinematicFit& fit, const Pose& world_T_hand, FrameOutput& out) noexcept;
-
 /// The option --kinematic-fit of solve, eval and serve.
 inline constexpr const char* kKinematicFitHelp =
     "auto (on when MODEL holds the hand.json of 'fingertrack adapt'), on or off: the "

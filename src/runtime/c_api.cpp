@@ -9,7 +9,7 @@
 #include "fingertrack/fingertrack.h"
 #include "fingertrack/core/joint_frames.h"
 #include "fingertrack/runtime/tracker.h"
-#include "fingertrack/sim/kinematic_fit.h"
+#include "fingertrack/runtime/fit_frame.h"
 
 // The public flags are the tracker's: one definition, checked here.
 static_assert(FT_FLAG_BODY_LOST == ft::kFlagBodyLost && FT_FLAG_BODY_JUMP == ft::kFlagBodyJump && FT_FLAG_TIP_OCCLUDED == ft::kFlagTipOccluded &&
@@ -185,13 +185,7 @@ int ft_tracker_process(ft_tracker* t, double time, int body_valid, const float* 
   in.marker_count = marker_count;
   t->tracker.process(in, t->out);
   if (in.body_valid) t->world_T_body = in.world_T_body;
-  if (t->fit) {  // as solve and serve: a frame without a hand starts the fit afresh
-    if (t->out.flags & ft::kFlagNotInitialised) t->fit->reset();
-    else {
-      t->fit->fit_world(t->world_T_body * t->cfg.hand_T_body.inverse(), t->out.joints, t->out.centres);
-      t->out.has_centres = true;
-    }
-  }
+  if (t->fit) ft::fit_frame(*t->fit, t->world_T_body * t->cfg.hand_T_body.inverse(), t->out);  // as solve and serve
   for (int j = 0; j < 20; ++j)
     for (int a = 0; a < 3; ++a) {
       out->joints[3 * j + a] = t->out.joints[j][a];
