@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <vector>
 
 #include "commands.h"
 #include "take_setup.h"
@@ -37,12 +38,20 @@ struct SolveArgs {
 // consecutive frames in which a finger took a wrong marker (what a user sees as a swap).
 struct LabelScore {
   std::array<size_t, kFingers> right{}, total{}, run{}, run_from{};
+  std::array<int, kFingers> run_took{};  // what the run's first frame gave the finger: kNothing, kStray or a finger
   size_t runs = 0, long_runs = 0;  // wrong runs; those over a quarter of a second
   size_t long_frames = 0;          // frames of a quarter second at the take's rate
   size_t longest = 0, longest_from = 0;
   size_t stray = 0;  // fingertip frames with a marker taken while the finger's own was hidden
   int longest_finger = -1;
-  void add(int finger, bool ok, size_t frame) {
+  static constexpr int kNothing = -1, kStray = -2;
+  struct Run {
+    int finger, took;
+    size_t from, frames;
+  };
+  std::vector<Run> long_list;  // the runs over a quarter second, in the order they ended
+  /// One observation of a finger whose marker is in view: ok, or what it took instead (took).
+  void add(int finger, bool ok, size_t frame, int took = kNothing) {
     ++total[finger];
     if (ok) {
       ++right[finger];
@@ -50,10 +59,11 @@ struct LabelScore {
     } else if (run[finger]++ == 0) {
       ++runs;
       run_from[finger] = frame;
+      run_took[finger] = took;
     }
   }
   void end(int finger) {
-    if (run[finger] > long_frames) ++long_runs;
+    if (run[finger] > long_frames) ++long_runs, long_list.push_back({finger, run_took[finger], run_from[finger], run[finger]});
     if (run[finger] > longest) longest = run[finger], longest_from = run_from[finger], longest_finger = finger;
     run[finger] = 0;
   }
@@ -68,6 +78,17 @@ struct LabelScore {
     std::printf("\n  per finger:");
     for (int f = 0; f < kFingers; ++f) std::printf(" %s %.2f %%", std::string(finger_name(f)).c_str(), total[f] ? 100.0 * right[f] / total[f] : 0.0);
     std::printf("\n");
+    // Where to look: each long run, by its first frame (the first ten).
+    std::sort(long_list.begin(), long_list.end(), [](const Run& x, const Run& y) { return x.from < y.from || (x.from == y.from && x.finger < y.finger); });
+    for (size_t i = 0; i < long_list.size() && i < 10; ++i) {
+      const auto& w = long_list[i];
+      const std::string took = w.took == kNothing ? "no marker (its own in view)"
+                               : w.took == kStray ? "a marker that is no fingertip's (a ghost or a stray)"
+                                                  : std::string(finger_name(w.took)) + "'s marker";
+      std::printf("  wrong run: %s from frame %zu, %zu frames (%.2f s), first took %s\n", std::string(finger_name(w.finger)).c_str(), w.from,
+                  w.frames, w.frames / rate, took.c_str());
+    }
+    if (long_list.size() > 10) std::printf("  ... and %zu more\n", long_list.size() - 10);
   }
 };
 
@@ -288,8 +309,8 @@ void add_solve(CLI::App& app, Runner& run) {
                   labels.stray += mk >= 0;  // its own hidden: any marker it took is another's or a ghost
                   continue;
                 }
-                const bool ok = mk >= 0 && truth_finger[track[static_cast<size_t>(mk)]] == fi;
-                labels.add(fi, ok, f);
+                const int took = mk < 0 ? LabelScore::kNothing : truth_finger[track[static_cast<size_t>(mk)]] >= 0 ? truth_finger[track[static_cast<size_t>(mk)]] : LabelScore::kStray;
+                labels.add(fi, took == fi, f, took);
               }
             }
             char line[256];

@@ -192,7 +192,7 @@ void label_step(const LabelModel& m, const LabelScores& prev, const LabelStep& s
   const float own_best = observe(m, step, next.trusted);
   // Misled: the same permutation, stayed in or entered from trusted; the frame costs what the
   // labeller's own best labelling gets, and a little more.
-  const float frame = own_best - m.misled_frame_cost;
+  const float frame = own_best - m.misled_step_cost(step.dt);
   for (int p = 0; p < kPerms; ++p) next.misled[p] = std::max(prev.misled[p], prev.trusted[p] - m.misled_cost) + frame;
   if (from)
     for (int p = 0; p < kPerms; ++p) {
@@ -278,7 +278,7 @@ void label_viterbi(const LabelModel& m, const std::vector<LabelStep>& steps, std
       const float own_best = observe(m, steps[t], tmp);
       transition(m, tmp, steps[t], x, nullptr);
       if (misled) {
-        const float frame = own_best - m.misled_frame_cost;
+        const float frame = own_best - m.misled_step_cost(steps[t].dt);
         for (int q = 0; q < kPerms; ++q) {
           const float stay = beta.misled[q] + frame;
           beta.trusted[q] = std::max(x[q], stay - m.misled_cost);

@@ -89,6 +89,40 @@ TEST(LabelFilter, WithoutAmbiguityLabelsHaveInertia) {
   }
 }
 
+// A misled labeller's labels are held for a time, not a number of frames: the same episode at
+// 100 and 240 Hz (a swap that continuity finds implausible, 25 nats, where the labeller turns,
+// then the labeller sure of the swap, after 5 s of the labels) keeps the tracks' labels for the same seconds, about
+// (swap_base + 25 - misled_cost) / misled_cost_per_s. Before 2026-12-22 the cost was per frame,
+// and 240 Hz gave up the labels 2.4 times sooner than 100 Hz.
+TEST(LabelFilter, AMisledStateCostsTimeNotFrames) {
+  const LabelModel m;
+  std::array<double, 2> held{};
+  for (const int r : {0, 1}) {
+    const double rate = r == 0 ? 100.0 : 240.0;
+    LabelFilter f(m);
+    auto step = [&](const std::array<int, 5>& want) {
+      LabelStep s = says(want);
+      s.dt = 1.0 / rate;
+      return s;
+    };
+    for (int t = 0; t < static_cast<int>(5 * rate); ++t) f.update(step(kId));  // long enough not to bound the hold
+    LabelStep turn = step({1, 0, 2, 3, 4});
+    turn.swap[0] = 25.0f;  // pair (0, 1), where the labeller turns
+    f.update(turn);
+    int frames = 1;
+    while (f.best() == index_of(kId) && frames < 10 * rate) f.update(step({1, 0, 2, 3, 4})), ++frames;
+    held[r] = frames / rate;
+  }
+  const double expect = (m.swap_base + 25.0 - m.misled_cost) / m.misled_cost_per_s;
+  EXPECT_NEAR(held[0], expect, 0.1);
+  EXPECT_NEAR(held[1], expect, 0.1);
+  EXPECT_NEAR(held[0], held[1], 0.03);
+  // Steps of unknown duration cost a frame each, as before.
+  EXPECT_FLOAT_EQ(m.misled_step_cost(0), m.misled_frame_cost);
+  EXPECT_FLOAT_EQ(m.misled_step_cost(0.01), 0.01f * m.misled_cost_per_s);
+  EXPECT_FLOAT_EQ(m.misled_step_cost(1.0), 0.05f * m.misled_cost_per_s);  // a gap counts as 50 ms
+}
+
 // Simulated hard case 10 in small: thumb and index tips 2 cm apart round a handle, tracked
 // without a break, and a labeller that drifts into swapping them for 1.3 s (150 frames at 120
 // Hz), sure of it. The tracks' continuity says they did not trade markers (a swap of tips that

@@ -367,7 +367,9 @@ TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
   for (const auto& f : now.out)
     for (int a = 0; a < 5; ++a)
       for (int b = a + 1; b < 5; ++b)
-        if (f.marker_of_finger[a] >= 0) ASSERT_NE(f.marker_of_finger[a], f.marker_of_finger[b]);
+        if (f.marker_of_finger[a] >= 0) {
+          ASSERT_NE(f.marker_of_finger[a], f.marker_of_finger[b]);
+        }
   SolveOptions live = opt, live_without = without;
   live.online = live_without.online = true;
   const auto l = solve(s, live), lw = solve(s, live_without);

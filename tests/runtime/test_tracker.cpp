@@ -426,10 +426,13 @@ TEST(Tracker, GhostInAnOccludedTipsPlaceShiftsNoFinger) {
   EXPECT_LT(with[0], 0.01) << "middle finger off its tip in " << with[0] * 100 << " % of the ghost's frames";
   EXPECT_LT(with[1], 0.01) << "ghost used in " << with[1] * 100 << " %";
   // Either test alone keeps the fingers in place (the ghost memory also keeps the ghost out):
-  // the doubt alone as long as it lasts the ghost's 0.4 s (the whole take's doubt; live's
-  // 0.25 s lets it in after that, 8 % of its frames, where the ghost memory keeps it out).
+  // the doubt alone as long as it lasts the ghost's 0.4 s (the whole take's doubt). Live's
+  // 0.25 s lets the ghost in after that (52 % of its frames, where the ghost memory keeps it
+  // out); since the misled state's cost per second (2026-12-22) the labels hold through it
+  // (the middle finger shifted in 8 % of the frames before).
   const auto doubt_only = run(TrackerConfig{}.whole_take_doubt_newcomer_s, false), memory_only = run(0, true);
-  EXPECT_GT(run(TrackerConfig{}.doubt_newcomer_s, false)[0], 0.02) << "the live doubt alone no longer lets the 0.4-s ghost in";
+  const auto live_doubt_only = run(TrackerConfig{}.doubt_newcomer_s, false);
+  EXPECT_GT(live_doubt_only[1], 0.2) << "the live doubt alone no longer lets the 0.4-s ghost in";
   EXPECT_LT(doubt_only[0], 0.01) << doubt_only[0] * 100 << " %";
   EXPECT_LT(memory_only[0], 0.01) << memory_only[0] * 100 << " %";
   EXPECT_LT(memory_only[1], 0.01) << memory_only[1] * 100 << " %";

@@ -57,7 +57,18 @@ struct LabelModel {
   /// Entering the misled state (nats); 0: no such state. Anything from 12 to 18 gave the same
   /// labels on the simulated hard cases, ordinary motion and the real capture (docs/real-hands.md).
   float misled_cost = 15.0f;
-  float misled_frame_cost = 0.05f;  ///< each frame misled costs this beyond the labeller's own best
+  /// Each second misled costs this beyond the labeller's own best (nats): a labeller's mistake
+  /// lasts a time, not a number of frames. 5: 0.05 a frame at 100 Hz, where it was chosen on the
+  /// real capture; 0.021 at 240 Hz (0.05 a frame there before 2026-12-22 held a misled labeller's
+  /// labels for 2.4 times less long: docs/real-hands.md). Steps of unknown duration
+  /// (LabelStep::dt 0) cost misled_frame_cost.
+  float misled_cost_per_s = 5.0f;
+  float misled_frame_cost = 0.05f;  ///< each step of unknown duration misled costs this beyond the labeller's own best
+  /// What one step misled costs: dt seconds (clamped to 50 ms: a gap in the frames is no
+  /// evidence either way), or one frame of unknown duration.
+  float misled_step_cost(double dt) const noexcept {
+    return dt > 0 ? static_cast<float>(misled_cost_per_s * (dt < 0.05 ? dt : 0.05)) : misled_frame_cost;
+  }
 };
 
 /// The model of the offline pass (label_viterbi over a whole take): changes of labels other
@@ -76,6 +87,7 @@ struct LabelStep {
   std::array<std::array<float, 5>, 5> cost{};    ///< cost[track][finger]: the labeller's -log p
   std::array<float, kPairs> swap{};              ///< per pair: how implausible a swap of the two is (>= 0; infinity: impossible)
   uint8_t refilled = 0;                          ///< bit k: track k taken up anew this frame
+  double dt = 0;                                 ///< seconds since the step before (0: unknown)
   LabelStep() { swap.fill(std::numeric_limits<float>::infinity()); }
 };
 
