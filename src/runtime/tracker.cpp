@@ -236,7 +236,10 @@ void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
     if (!finite(p)) continue;
     const Vec3 ph = mirror_if(hand_T_world * p, cfg.side == Side::Left);
     const double r = ph.norm();
-    if (r < 0.25 * s || r > 1.6 * s) continue;  // rigid-body markers, the other hand, stray reflections
+    // Rigid-body markers, the other hand, stray reflections: where no fingertip can be, the same
+    // reach as the pose's in-range test (a ghost inside the palm taken for a hidden tip kept the
+    // tip, back beside it, out for a second: docs/real-hands.md).
+    if (r < Impl::kReachMin * s || r > Impl::kReachMax * s) continue;
     cand[w.nc] = ph.cast<float>();
     cand_index[w.nc] = i;
     ++w.nc;
@@ -643,7 +646,7 @@ void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& o
   pose_from(x, j);
   if (nets->has_centres) centres_from(x, c);
   bool in_range = true;
-  for (const auto& t : w.tips) in_range = in_range && t.norm() < 1.4f * s && t.norm() > 0.3f * s;
+  for (const auto& t : w.tips) in_range = in_range && t.norm() < Impl::kReachMax * s && t.norm() > Impl::kReachMin * s;
   if (!in_range || !plausible(j)) {
     out.flags |= kFlagOutOfRange;
     if (have_joints) {

@@ -146,6 +146,9 @@ struct Tracker::Impl {
   std::array<uint8_t, kSpares> spare_not_of{};
   std::array<double, kSpares> spare_born{};  // when each spare appeared (s), and frames since
   std::array<int, kSpares> spare_frames{};
+  // Where a fingertip can be: between these multiples of the scale from the hand frame's origin
+  // (candidates outside are no fingertip's; tips outside make the pose out of range).
+  static constexpr float kReachMin = 0.3f, kReachMax = 1.4f;
   static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
   int n_spare = 0;
   bool have_joints = false;

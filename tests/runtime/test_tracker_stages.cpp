@@ -147,9 +147,11 @@ TEST(TrackerStages, CandidatesAreMarkersAtAFingertipsDistanceMirroredForALeftHan
     cfg.side = side;
     Tracker tr(model(), cfg);
     auto& m = TrackerInternals::of(tr);
-    // 0.1 x scale (a rigid-body marker), 0.5 and 1.0 x scale, 2 x scale (the other hand), NaN.
+    // 0.1 x scale (a rigid-body marker), 0.5 and 1.0 x scale, 2 x scale (the other hand), NaN,
+    // 0.28 x scale (inside the palm, nearer than a fingertip can be: the ghost of the 10-minute
+    // take that a hidden pinky's track took), 1.45 x scale (beyond a fingertip's reach).
     Frame f({Eigen::Vector3f(0.015f, 0, 0), Eigen::Vector3f(0.075f, 0, 0.01f), Eigen::Vector3f(0.15f, 0.01f, -0.02f),
-             Eigen::Vector3f(0.3f, 0, 0), Eigen::Vector3f(NAN, 0, 0)});
+             Eigen::Vector3f(0.3f, 0, 0), Eigen::Vector3f(NAN, 0, 0), Eigen::Vector3f(0.042f, 0, 0), Eigen::Vector3f(0.2175f, 0, 0)});
     FrameOutput out{};
     ASSERT_TRUE(m.hand_frame(f.in, out));
     Work w;
