@@ -82,6 +82,7 @@ void Tracker::reset() noexcept {
   m.finger_of_track = {0, 1, 2, 3, 4};
   m.pending_refill = 0;
   m.settle_until.fill(-1e300);
+  m.ever_seen = 0;
   m.last_run_time = -1e300;
   m.lab_ref.fill(-1);
   m.lab_ref_n.fill(0);
@@ -590,7 +591,9 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, const std::array<
       const int c = w.chosen[f] >= 0 ? w.chosen[f] : given[f];
       w.tips[f] = cand[c];
       out.marker_of_finger[f] = cand_index[c];
-    } else if (w.alive[k] || (w.doubted >> k & 1)) {
+    } else if (w.alive[k] || (w.doubted >> k & 1) || (ever_seen >> k & 1)) {
+      // Held: within the hold, or beyond it (the track dead, free to take up a marker anew)
+      // where the finger stays where it was in the hand rather than the whole hand going.
       w.tips[f] = tip[k];
       out.finger_flags[f] |= kFlagTipOccluded;
       out.flags |= kFlagTipOccluded;
@@ -599,7 +602,7 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, const std::array<
     }
   }
   if (any_unknown) {
-    // Never seen all five fingers: nothing to estimate from yet.
+    // A finger never seen since the start (or a reset): nothing to estimate from yet.
     const Vec3 o = world_T_hand.t;
     for (auto& j : out.joints) j = o.cast<float>();
     out.centres = out.joints;
@@ -618,6 +621,7 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, const std::array<
   for (int k = 0; k < 5; ++k) {
     if (w.cand_of[k] >= 0) {
       tip[k] = cand[w.cand_of[k]];
+      ever_seen |= static_cast<uint8_t>(1u << k);
       tip_age[k] = 0;
       seen_time[k] = in.time;
     } else {

@@ -304,7 +304,7 @@ TEST(Tracker, TracksAt1000Hz) {
   EXPECT_LT(r.mm_per_joint, 8.0);
 }
 
-TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
+TEST(Tracker, FingersHiddenLongerThanTheHoldAreHeldThenFoundAgain) {
   const auto s = live_take(321, 12, Side::Right, 0, 0);
   const auto& truth = s.capture.truth.points;
   const auto& index = truth.markers[*truth.find_marker("TM_Index_Tip")];
@@ -312,7 +312,7 @@ TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
   Tracker tr(model(), TrackerConfig{});
   const auto& t = s.capture.take;
   std::vector<float> buf;
-  size_t after = 0, found = 0;
+  size_t after = 0, found = 0, hidden = 0, held = 0;
   for (size_t f = 0; f < t.frames; ++f) {
     buf.clear();
     for (const auto& m : t.markers) {
@@ -324,6 +324,14 @@ TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
     FrameInput in{f / t.rate, true, t.rigid_bodies[0].world_T_body[f], buf.data(), static_cast<int>(buf.size() / 3)};
     FrameOutput out;
     tr.process(in, out);
+    if (f >= 480 && f < 960) {
+      // Meanwhile, past the hold too, the two fingers are held where they were in the hand and
+      // flagged; the hand does not go (before 2026-12-22 it was 'not initialised' from 1 s on,
+      // its joints at the hand's origin).
+      ++hidden;
+      held += !(out.flags & kFlagNotInitialised) && (out.finger_flags[1] & kFlagTipOccluded) && (out.finger_flags[3] & kFlagTipOccluded) &&
+              (out.flags & kFlagTipOccluded);
+    }
     if (f >= 1000) {
       ++after;
       // Found again, and the right markers: the index and ring tips themselves.
@@ -335,6 +343,7 @@ TEST(Tracker, FingersHiddenLongerThanTheHoldAreFoundAgain) {
     }
   }
   EXPECT_GT(found, 0.98 * after) << found << " of " << after;
+  EXPECT_EQ(held, hidden) << "held and flagged in " << held << " of " << hidden << " hidden frames";
 }
 
 TEST(Tracker, OccludedTipIsHeldAndFlagged) {
