@@ -213,11 +213,13 @@ bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept 
     last_body_t = in.world_T_body.t;
     have_body = true;
     body_age = 0;
+    body_seen_time = in.time;
   } else {
     ++body_age;
     out.flags |= kFlagBodyLost;
   }
-  if (!have_body || body_age > cfg.hold_frames) {
+  // (1e-9 s: a hold of exactly n frames is n frames whatever the rounding of the times.)
+  if (!have_body || Impl::elapsed(in.time, body_seen_time, body_age) > cfg.hold_s + 1e-9) {
     const Vec3 o = have_body ? world_T_hand.t : Vec3::Zero();
     for (auto& j : out.joints) j = o.cast<float>();
     out.centres = out.joints;
@@ -253,7 +255,9 @@ void Tracker::Impl::find_candidates(const FrameInput& in, Work& w) noexcept {
 // 3a. Each live track keeps its marker by continuity.
 void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept {
   const float gate = static_cast<float>(cfg.continuity_gate);
-  for (int k = 0; k < 5; ++k) w.n_alive += (w.alive[k] = tip_age[k] <= cfg.hold_frames);
+  // A track is alive while its tip has been unseen (this frame included) for at most the hold.
+  for (int k = 0; k < 5; ++k)
+    w.n_alive += (w.alive[k] = (ever_seen >> k & 1) && Impl::elapsed(in.time, seen_time[k], tip_age[k] + 1) <= cfg.hold_s + 1e-9);
   if (w.nc > 5) out.flags |= kFlagExtraCandidates;
   std::fill(w.spare_of, w.spare_of + w.nc, int8_t{-1});
   if (w.n_alive > 0) {

@@ -106,6 +106,7 @@ struct Tracker::Impl {
   Pose world_T_hand;
   Vec3 last_body_t{0, 0, 0};
   int body_age = 0;
+  double body_seen_time = 0;  // time of the last frame with the body (s)
   // Five tracks (continuity only) and which finger each is (the label filter's belief).
   std::array<Eigen::Vector3f, 5> tip{};      // last position per track, hand frame (right-handed)
   std::array<int, 5> tip_age{};              // frames since seen; > hold: dead (to be taken up anew)

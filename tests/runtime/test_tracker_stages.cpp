@@ -1,6 +1,8 @@
 // The stages of Tracker::run one by one (src/runtime/tracker_impl.h), each on a frame made for it.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/labelling.h"
 #include "fingertrack/sim/capture.h"
@@ -80,7 +82,7 @@ Work through_continuity(Impl& m, const Frame& f, FrameOutput& out) {
 
 TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
   TrackerConfig cfg = fixed_scale();
-  cfg.hold_frames = 3;
+  cfg.hold_s = 3 / 240.0;  // three frames (no times given: frames count at 240 Hz)
   Tracker tr(model(), cfg);
   auto& m = TrackerInternals::of(tr);
   FrameOutput out{};
@@ -100,7 +102,7 @@ TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
     EXPECT_TRUE(m.hand_frame(Frame({}, 0, false).in, out)) << k;  // held
     EXPECT_TRUE(out.flags & kFlagBodyLost);
   }
-  EXPECT_FALSE(m.hand_frame(Frame({}, 0, false).in, out));  // held longer than hold_frames
+  EXPECT_FALSE(m.hand_frame(Frame({}, 0, false).in, out));  // held longer than hold_s
 }
 
 // Back after a loss: the hand moved on while its frame was held, so the tracks' tips (and the
@@ -168,7 +170,8 @@ TEST(TrackerStages, ContinuityKeepsEachTracksNearestMarkerAndLeavesAFarOneUnused
   Tracker tr(model(), fixed_scale());
   auto& m = TrackerInternals::of(tr);
   const auto tips = flat_tips();
-  for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0;
+  for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = -1 / 240.0;  // seen the frame before
+  m.ever_seen = 0x1f;
   // Tracks 0 and 3 have their tips 2 mm away (listed in another order), a stray marker sits 10 cm
   // from every track; the others are unseen this frame.
   Frame f({tips[3] + Eigen::Vector3f(0.002f, 0, 0), Eigen::Vector3f(0.1f, 0.0f, 0.1f), tips[0] + Eigen::Vector3f(0, 0.002f, 0)});
@@ -179,6 +182,30 @@ TEST(TrackerStages, ContinuityKeepsEachTracksNearestMarkerAndLeavesAFarOneUnused
   EXPECT_EQ(w.cand_of, (std::array<int, 5>{2, -1, -1, 0, -1}));
   EXPECT_FALSE(w.used_c[1]);
   EXPECT_GT(w.cont_conf[0], 0.9f);
+}
+
+// The hold is a time, the same at any rate: a tip unseen for 0.9 s keeps its track alive at
+// 100 and at 240 Hz, one unseen for 1.1 s does not (before 2026-12-22 it was 240 frames: 2.4 s
+// at 100 Hz). Without times (all 0) frames count at 240 Hz.
+TEST(TrackerStages, TheHoldIsATimeAtAnyRate) {
+  const auto tips = flat_tips();
+  for (const double rate : {100.0, 240.0, 0.0}) {
+    for (const double unseen_s : {0.9, 1.1}) {
+      Tracker tr(model(), fixed_scale());
+      auto& m = TrackerInternals::of(tr);
+      const double now = rate > 0 ? 10.0 : 0.0;
+      const int frames = static_cast<int>(std::lround(unseen_s * (rate > 0 ? rate : 240.0)));
+      for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = rate > 0 ? now - 1 / rate : 0.0;
+      m.ever_seen = 0x1f;
+      m.tip_age[1] = frames - 1;  // frames unseen before this one
+      m.seen_time[1] = rate > 0 ? now - unseen_s : 0.0;
+      Frame f({tips[0], tips[2], tips[3], tips[4]}, now);
+      FrameOutput out{};
+      Work w = through_continuity(m, f, out);
+      EXPECT_EQ(w.alive[1], unseen_s < 1.0) << rate << " Hz, unseen " << unseen_s << " s";
+      EXPECT_TRUE(w.alive[0]);
+    }
+  }
 }
 
 // A tip hidden while it moved fast comes back beyond its track's gate: once the track has been
@@ -195,6 +222,7 @@ TEST(TrackerStages, AHeldTrackTakesAFarMarkerNobodyClaimedAfterRetakeS) {
       auto& m = TrackerInternals::of(tr);
       const double now = 10.0;
       for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
+      m.ever_seen = 0x1f;
       // The index track was last seen 9 cm from where its tip is now (beyond the widest gate).
       m.tip[1] = tips[1] + Eigen::Vector3f(0, 0.09f, 0);
       m.seen_time[1] = now - unseen_s;
@@ -229,6 +257,7 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     auto& m = TrackerInternals::of(tr);
     const double now = 10.0;
     for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = ref_frames;
+    m.ever_seen = 0x1f;
     m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
     m.intact = 0x1f;
     m.tip_age[2] = 24;  // the middle tip back after 0.1 s

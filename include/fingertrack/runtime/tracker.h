@@ -37,10 +37,12 @@ struct TrackerConfig {
   Pose hand_T_body;             ///< rigid-body mounting on the hand (calibration)
   Side side = Side::Right;      ///< the hand (a left one is mirrored into the right hand the model knows)
   double continuity_gate = 0.03;   ///< a candidate this close to a finger's last tip is that finger (m)
-  /// How long an occluded tip's track follows it by continuity, or a lost body is held (frames).
-  /// Beyond it the tip's track is dead (the labeller may give it any marker anew) and its last
-  /// place in the hand still feeds the pose, flagged kFlagTipOccluded; the hand goes only with the body.
-  int hold_frames = 240;
+  /// How long an occluded tip's track follows it by continuity, or a lost body is held (s; the
+  /// same at any frame rate: 240 frames at 240 Hz, 100 at 100 Hz; 240 frames at every rate
+  /// before 2026-12-22). Beyond it the tip's track is dead (the labeller may give it any marker
+  /// anew) and its last place in the hand still feeds the pose, flagged kFlagTipOccluded; the
+  /// hand goes only with the body. Where the caller gives no times, frames count at 240 Hz.
+  double hold_s = 1.0;
   /// A track held this long (s) may take up a marker nobody claimed, as a dead one does (the
   /// labeller chooses; the ghost test vets it). 0: only when the hold has ended.
   double retake_s = 0.1;
