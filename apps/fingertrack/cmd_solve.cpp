@@ -29,7 +29,7 @@ struct SolveArgs {
   double scale = 0;
   std::string points = "markers";
   std::string kinematic_fit = "auto";
-  bool smoothing = false, strip = false, online = false;
+  bool smoothing = false, strip = false, online = false, no_fill = false;
   double label_lag_ms = 0;
   double smoothing_min_cutoff = TrackerConfig{}.oe_min_cutoff, smoothing_beta = TrackerConfig{}.oe_beta;
 };
@@ -129,12 +129,17 @@ void add_solve(CLI::App& app, Runner& run) {
                 "with --online: labels with a fixed lag (ms), exactly as serve --label-lag gives them: each frame labelled with what the frames "
                 "up to that much later said")
       ->check(CLI::Range(0.0, 2000.0));
+  c->add_flag("--no-fill", a->no_fill,
+              "whole take: leave a finger without a marker where the tracks left it so (a tip doubted as a ghost, a track not taken up), "
+              "instead of giving it the take's track its life with the finger supports");
   c->add_flag("--strip-labels", a->strip,
               "the take's labelled fingertips (e.g. Thumb_Tip, little_tip) go to the tracker as an unlabelled cloud, and its labels are scored against their names");
   c->callback([a, &run]() {
     run = [a]() {
       if (a->label_lag_ms > 0 && !a->online)
         throw std::invalid_argument("--label-lag applies to --online: without it the labels already use the whole take");
+      if (a->no_fill && a->online)
+        throw std::invalid_argument("--no-fill applies to the whole take's labels: --online gives what serve gives, frame by frame, and never fills");
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
       const auto bundle = read_bundle(dir);
       ReadOptions ro;
@@ -263,6 +268,7 @@ void add_solve(CLI::App& app, Runner& run) {
       so.tracker = cfg;
       so.online = a->online;
       so.label_lag_s = a->label_lag_ms / 1000;
+      so.fill_from_track_life = !a->no_fill;
       const bool lagged = a->online && a->label_lag_ms > 0;
       const auto sum = solve_take(
           in, body, model, so,

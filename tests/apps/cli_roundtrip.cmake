@@ -71,12 +71,18 @@ expect("\"label_accuracy\":(0\\.9[89]|1[,.])")
 run(${BIN} synth --layout live5 --seconds 3 --seed 10 --side right -o ${DIR}/live.c3d)
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved.csv --side right)
 expect("against the ground truth: [0-9.]+ mm per predicted joint")
+expect("labels against the truth: [0-9.]+ % of [0-9]+ fingertip observations right")
 # The bones' figure; no warning on 3 s (fewer than 10 stretches say little).
 expect("bones: the solved hand's bone lengths vary by [0-9]+\\.[0-9] % \\(median over 3 stretches of a second\\)\n")
 # Written under .part names and renamed when complete: nothing of them is left behind.
 if(NOT EXISTS ${DIR}/solved.csv OR NOT EXISTS ${DIR}/solved.flags.csv OR EXISTS ${DIR}/solved.csv.part OR EXISTS ${DIR}/solved.flags.csv.part)
   message(FATAL_ERROR "solve left its outputs under .part names or wrote none")
 endif()
+# The whole take without the track-life fill; --no-fill means nothing live: an error, not ignored.
+run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved-nofill.csv --side right --no-fill)
+expect("labels against the truth: [0-9.]+ %")
+run_rc(2 ${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved-nofill.csv --side right --no-fill --online)
+expect("--no-fill applies to the whole take")
 run(${BIN} info ${DIR}/solved.csv)
 expect("Index_PIP")
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved.bvh --side right)
