@@ -50,10 +50,10 @@ struct LabelScore {
     size_t from, frames;
   };
   std::vector<Run> long_list;  // the runs over a quarter second, in the order they ended
-  /// One observation of a finger whose marker is in view: ok, or what it took instead (took).
-  void add(int finger, bool ok, size_t frame, int took = kNothing) {
+  /// One observation of a finger whose marker is in view: what it took (right when its own).
+  void add(int finger, int took, size_t frame) {
     ++total[finger];
-    if (ok) {
+    if (took == finger) {
       ++right[finger];
       end(finger);
     } else if (run[finger]++ == 0) {
@@ -315,8 +315,12 @@ void add_solve(CLI::App& app, Runner& run) {
                   labels.stray += mk >= 0;  // its own hidden: any marker it took is another's or a ghost
                   continue;
                 }
-                const int took = mk < 0 ? LabelScore::kNothing : truth_finger[track[static_cast<size_t>(mk)]] >= 0 ? truth_finger[track[static_cast<size_t>(mk)]] : LabelScore::kStray;
-                labels.add(fi, took == fi, f, took);
+                int took = LabelScore::kNothing;
+                if (mk >= 0) {
+                  const int of = truth_finger[track[static_cast<size_t>(mk)]];
+                  took = of >= 0 ? of : LabelScore::kStray;
+                }
+                labels.add(fi, took, f);
               }
             }
             char line[256];

@@ -83,7 +83,7 @@ void Tracker::reset() noexcept {
   m.pending_refill = 0;
   m.settle_until.fill(-1e300);
   m.ever_seen = 0;
-  m.last_run_time = -1e300;
+  m.last_run_time = NAN;
   m.lab_ref.fill(-1);
   m.lab_ref_n.fill(0);
   m.intact = 0;
@@ -721,7 +721,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, bool pose, const std::a
   m.remember_spares(in, w);
   // The step's duration, for the misled state's cost per second; unknown where the times do
   // not increase (a caller that passes none).
-  w.step.dt = in.time > m.last_run_time && m.last_run_time > -1e299 ? in.time - m.last_run_time : 0.0;
+  w.step.dt = in.time > m.last_run_time ? in.time - m.last_run_time : 0.0;  // false for NaN: the first frame
   m.last_run_time = in.time;
   m.decide_labels(forced_perm, w, out);
   for (int k = 0; k < 5; ++k) m.last_marker_of_track[k] = w.cand_of[k] >= 0 ? m.cand_index[w.cand_of[k]] : -1;

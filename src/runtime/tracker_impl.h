@@ -109,14 +109,14 @@ struct Tracker::Impl {
   double body_seen_time = 0;  // time of the last frame with the body (s)
   // Five tracks (continuity only) and which finger each is (the label filter's belief).
   std::array<Eigen::Vector3f, 5> tip{};      // last position per track, hand frame (right-handed)
-  std::array<int, 5> tip_age{};              // frames since seen; > hold: dead (to be taken up anew)
+  std::array<int, 5> tip_age{};              // frames since seen (the hold itself is a time: TrackerConfig::hold_s)
   std::array<double, 5> seen_time{};         // when each track last had a marker (s)
   LabelFilter filter;
   std::array<int, 5> finger_of_track{0, 1, 2, 3, 4};
   uint8_t pending_refill = 0;                // tracks taken up anew whose labels no labeller has seen yet
   std::array<double, 5> settle_until{};      // a track taken up anew trades labels cheaply until then (time, s)
-  double last_run_time = -1e300;
-  uint8_t ever_seen = 0;                      // bit k: track k has had a marker since the reset (its tip is a finger's last place)              // time of the frame before that reached the labels (s)
+  double last_run_time = NAN;                // time of the frame before that reached the labels (s); NaN: none
+  uint8_t ever_seen = 0;                     // bit k: track k has had a marker since the reset (its tip is a finger's last place)
   LabelStep last_step;                       // what the last frame told the filter
   std::array<int, 5> last_marker_of_track{-1, -1, -1, -1, -1};  // input marker per track, last frame
   // Doubt about markers a track takes again (TrackerConfig::doubt_newcomer_s): per track, the
