@@ -8,3 +8,8 @@ target_link_libraries(bench_live PRIVATE ft_live ft_live_proto benchmark::benchm
 target_compile_definitions(bench_live PRIVATE FT_FIXTURES="${PROJECT_SOURCE_DIR}/../shared/fixtures")
 add_executable(osc_sink osc_sink.cpp)
 target_link_libraries(osc_sink PRIVATE PkgConfig::LIBLO)
+# Measurements kept so that the figures of docs can be reproduced (see each file's head).
+add_executable(tip_distances experiments/tip_distances.cpp)
+target_link_libraries(tip_distances PRIVATE ft_io)
+add_executable(hidden_finger experiments/hidden_finger.cpp)
+target_link_libraries(hidden_finger PRIVATE ft_runtime ft_sim)
