@@ -9,18 +9,11 @@
 #include "fingertrack/core/topology.h"
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/runtime/tracker.h"
-#include "fingertrack/sim/capture.h"
+#include "live_takes.h"
 
 int main() {
   using namespace ft;
-  sim::SynthOptions o;
-  o.motion.seconds = 8;
-  o.motion.seed = 7;
-  o.population.side = Side::Right;
-  o.capture.layout = Layout::Live5;
-  o.capture.occlusion = 0;
-  o.capture.ghosts = 0;
-  const auto s = sim::synthesize(o);
+  const auto s = test::live_take(7, 8, Side::Right, 0, 0);  // the tests' simulated takes
   const auto& t = s.capture.take;
   const auto& truth = s.capture.truth.points;
   const auto& pinky = truth.markers[*truth.find_marker("TM_Pinky_Tip")];
