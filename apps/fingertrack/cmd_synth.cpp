@@ -17,7 +17,7 @@ struct SynthArgs {
   double seconds = 60, rate = 240, hand_length = 0, noise_mm = 0.2, occlusion = 0.2, ghosts = 0.3;
   double mount_mm = 0, mount_deg = 0, slide = 1.0, grasps = -1;
   uint64_t seed = 1, hand_seed = 0;
-  bool unlabelled = false;
+  bool unlabelled = false, pass_through = false;
 };
 }  // namespace
 
@@ -49,6 +49,9 @@ void add_synth(CLI::App& app, Runner& run) {
   c->add_option("--pose", a->pose, "hold this key pose throughout (e.g. flat: a calibration take for 'fingertrack calibrate')");
   c->add_option("--grasps", a->grasps, "share of the poses that are grasps of objects: cylinders, spheres, handles, tools, pinches, tripods, lateral pinches (1: grasps only, the hard cases)")
       ->check(CLI::Range(0.0, 1.0));
+  c->add_flag("--fingertips-pass-through", a->pass_through,
+              "let fingertips pass through each other as the generator did before 2026-12-22's fourth session (to make again the takes of "
+              "the simulated figures dated before then; a real hand cannot)");
   c->add_flag("--unlabelled", a->unlabelled, "deliver train20 as an unlabelled marker cloud too (input for 'label')");
   c->add_option("-o,--output", a->out, "output take: .c3d, .csv (Motive 1.23) or .bvh")->required();
   c->callback([a, &run]() {
@@ -59,6 +62,7 @@ void add_synth(CLI::App& app, Runner& run) {
       o.motion.seed = a->seed;
       o.hand_seed = a->hand_seed;
       o.motion.hold_pose = a->pose;
+      o.motion.fingertip_contact = !a->pass_through;
       if (a->grasps >= 0) o.motion.grasp_share = a->grasps;
       if (!a->centre.empty()) o.motion.volume_centre = Vec3(a->centre[0], a->centre[1], a->centre[2]);
       if (!a->volume.empty()) o.motion.volume_half_size = Vec3(a->volume[0], a->volume[1], a->volume[2]);

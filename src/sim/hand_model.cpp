@@ -316,3 +316,116 @@ double solve_thumb_to(const HandParams& h, Dof& q, const Vec3& target) {
 }
 
 }  // namespace ft::sim
+
+namespace ft::sim {
+
+double fingertip_radius(const HandParams& h, int finger) { return 1.5 * h.skin[finger][kTipLevel]; }
+
+namespace {
+// Closest distance between segments p0-p1 and q0-q1 (Ericson, Real-Time Collision Detection 5.1.9).
+double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0, t = 0;
+  if (a < 1e-18 && e < 1e-18) return r.norm();
+  if (a < 1e-18) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e < 1e-18) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 1e-18 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p0 + d1 * s) - (q0 + d2 * t)).norm();
+}
+
+// The capsule's axis: from the DIP (thumb: IP) to the fingertip's end less the radius (the cap).
+std::pair<Vec3, Vec3> fingertip_axis(const HandParams& h, const HandState& s, int f) {
+  const Vec3 a = s.joint[joint_index(f, 2)], b = s.joint[joint_index(f, kTipLevel)];
+  const double len = (b - a).norm(), r = fingertip_radius(h, f);
+  return {a, len > r ? Vec3(b - (b - a) * (r / len)) : a};
+}
+
+// The joints that move finger f's tip in separate_fingertips, with how much the DIP follows.
+struct Control {
+  int dof;
+  int follower = -1;  // the DIP, moved by 2/3 of the PIP's step (the coupling's centre)
+};
+int controls_of(int f, std::array<Control, 4>& out) {
+  if (f == 0) {
+    for (int k = 0; k < 4; ++k) out[k] = {dof_index(0, k)};
+    return 4;
+  }
+  out[0] = {dof_index(f, 0)};
+  out[1] = {dof_index(f, 1)};
+  out[2] = {dof_index(f, 2), dof_index(f, 3)};
+  return 3;
+}
+}  // namespace
+
+double fingertip_overlap(const HandParams& h, const HandState& s, int a, int b) {
+  const auto [a0, a1] = fingertip_axis(h, s, a);
+  const auto [b0, b1] = fingertip_axis(h, s, b);
+  return fingertip_radius(h, a) + fingertip_radius(h, b) - segment_distance(a0, a1, b0, b1);
+}
+
+Dof separate_fingertips(const HandParams& h, const Dof& in) {
+  const auto& lim = joint_limits();
+  Dof q = in;
+  HandState s;
+  forward_kinematics(h, q, s);
+  // A few Gauss-Newton steps on the deepest overlap each: a step is the least-norm change of
+  // the two fingers' joints that removes it to first order (a touch, and a hair more so that
+  // the next pair's step does not bring it back at once).
+  for (int it = 0; it < 12; ++it) {
+    int pa = -1, pb = -1;
+    double worst = 1e-5;
+    for (int a = 0; a < kFingers; ++a)
+      for (int b = a + 1; b < kFingers; ++b) {
+        const double o = fingertip_overlap(h, s, a, b);
+        if (o > worst) worst = o, pa = a, pb = b;
+      }
+    if (pa < 0) break;
+    std::array<Control, 8> c;
+    std::array<Control, 4> ca, cb;
+    const int na = controls_of(pa, ca), nb = controls_of(pb, cb);
+    int n = 0;
+    for (int k = 0; k < na; ++k) c[n++] = ca[k];
+    for (int k = 0; k < nb; ++k) c[n++] = cb[k];
+    std::array<double, 8> g{};
+    double g2 = 0;
+    HandState sd;
+    for (int k = 0; k < n; ++k) {
+      Dof d = q;
+      const double eps = 1e-4;
+      d[c[k].dof] += eps;
+      if (c[k].follower >= 0) d[c[k].follower] += 2.0 / 3.0 * eps;
+      forward_kinematics(h, d, sd);
+      g[k] = (fingertip_overlap(h, sd, pa, pb) - worst) / eps;
+      g2 += g[k] * g[k];
+    }
+    if (g2 < 1e-12) break;
+    const double step = -(worst + 2e-5) / g2;
+    for (int k = 0; k < n; ++k) {
+      q[c[k].dof] += step * g[k];
+      if (c[k].follower >= 0) q[c[k].follower] += 2.0 / 3.0 * step * g[k];
+    }
+    for (int i = 0; i < kDof; ++i) q[i] = std::clamp(q[i], lim.lo[i], lim.hi[i]);
+    q = apply_couplings(q);
+    forward_kinematics(h, q, s);
+  }
+  return q;
+}
+
+}  // namespace ft::sim

@@ -121,6 +121,24 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimP
     m.q[i] = apply_couplings(m.q[i]);
   }
 
+  // Fingertips that meet push each other aside instead of passing through. Frame by frame, from
+  // the last frame's correction fading out (so the side a fingertip met the other from is kept
+  // however deep the planned path goes, and a finger returns to its path smoothly once clear).
+  if (opt.fingertip_contact) {
+    Dof offset{};
+    const double fade = std::exp(-dt / std::max(opt.contact_release_s, dt));
+    for (size_t i = 0; i < n; ++i) {
+      if (progress && i % 4096 == 0) progress("contacts", i, n);
+      const Dof planned = m.q[i];
+      Dof start = planned;
+      for (int d = 0; d < kDof; ++d) start[d] += fade * offset[d];
+      m.q[i] = separate_fingertips(h, apply_couplings(start));
+      double largest = 0;
+      for (int d = 0; d < kDof; ++d) largest = std::max(largest, std::abs(offset[d] = m.q[i][d] - planned[d]));
+      if (largest < 1e-6) offset = Dof{};  // faded out: the planned path exactly again
+    }
+  }
+
   // The whole hand: minimum-jerk moves between places and orientations in the volume.
   auto random_place = [&]() {
     return Vec3(opt.volume_centre.x() + opt.volume_half_size.x() * (2 * u(rng) - 1),

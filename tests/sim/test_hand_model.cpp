@@ -191,3 +191,47 @@ TEST(IK, ThumbReachesAReachableTarget) {
   Dof start{};
   EXPECT_LT(solve_thumb_to(h, start, target), 1e-4);
 }
+
+TEST(Fingertips, OverlapIsSymmetricAndApartInTheFlatHand) {
+  for (double L : {0.14, 0.19, 0.23}) {
+    const auto h = nominal_hand(L, L < 0.2 ? Side::Right : Side::Left);
+    HandState st;
+    forward_kinematics(h, Dof{}, st);
+    for (int a = 0; a < kFingers; ++a)
+      for (int b = a + 1; b < kFingers; ++b) {
+        EXPECT_DOUBLE_EQ(fingertip_overlap(h, st, a, b), fingertip_overlap(h, st, b, a));
+        EXPECT_LT(fingertip_overlap(h, st, a, b), 0) << a << "-" << b << " at " << L;  // a flat hand's fingertips do not touch
+      }
+    // Two fingertips meet with their bones about 12-13 mm apart on an adult's hand (scaled).
+    EXPECT_NEAR(fingertip_radius(h, 1) + fingertip_radius(h, 2), 0.0125 * L / 0.19, 0.0015 * L / 0.19);
+  }
+}
+
+TEST(Fingertips, SeparatingMovesOnlyTheTwoFingersThatMeetAndOnlyAsFarAsNeeded) {
+  const auto h = nominal_hand(0.19);
+  const auto lib = key_poses(h);
+  const auto cyl = std::find_if(lib.begin(), lib.end(), [](const KeyPose& k) { return k.name == "cylinder"; });
+  ASSERT_NE(cyl, lib.end());
+  HandState st;
+  forward_kinematics(h, cyl->q, st);
+  // The cylinder key pose closes the thumb over the index's tip: through it, as planned.
+  ASSERT_GT(fingertip_overlap(h, st, 0, 1), 0.002);
+  const Dof q = separate_fingertips(h, cyl->q);
+  forward_kinematics(h, q, st);
+  for (int a = 0; a < kFingers; ++a)
+    for (int b = a + 1; b < kFingers; ++b) EXPECT_LT(fingertip_overlap(h, st, a, b), 5e-5) << a << "-" << b;
+  EXPECT_GT(fingertip_overlap(h, st, 0, 1), -5e-4);  // touching, not pushed far apart
+  double moved = 0;
+  for (int i = 0; i < kDof; ++i) {
+    if (i >= dof_index(2, 0)) {
+      EXPECT_EQ(q[i], cyl->q[i]) << dof_name(i);  // middle, ring, pinky untouched
+    }
+    moved = std::max(moved, std::abs(q[i] - cyl->q[i]));
+  }
+  EXPECT_GT(moved, 0.2 * kDeg);
+  EXPECT_LT(moved, 6 * kDeg);
+  // Nothing to separate: the pose itself, bit for bit.
+  const auto flat = std::find_if(lib.begin(), lib.end(), [](const KeyPose& k) { return k.name == "flat"; });
+  ASSERT_NE(flat, lib.end());
+  EXPECT_EQ(separate_fingertips(h, flat->q), flat->q);
+}

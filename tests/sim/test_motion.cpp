@@ -114,3 +114,42 @@ TEST(Motion, HoldPoseKeepsOnePoseAndRefusesUnknownNames) {
   o.hold_pose = "no-such-pose";
   EXPECT_THROW(generate_motion(h, o), std::invalid_argument);
 }
+
+TEST(Motion, FingertipsMeetButNeverPassThroughEachOther) {
+  for (const double L : {0.15, 0.21}) {
+    const auto h = nominal_hand(L, L < 0.2 ? Side::Left : Side::Right);
+    MotionOptions o;
+    o.seconds = 60;
+    o.seed = 5;
+    o.grasp_share = 0.3;  // grasps and pinches bring the thumb onto the fingers
+    const Motion with = generate_motion(h, o);
+    o.fingertip_contact = false;
+    const Motion through = generate_motion(h, o);
+    ASSERT_EQ(with.q.size(), through.q.size());
+    auto deepest = [&h](const Dof& q) {
+      HandState s;
+      forward_kinematics(h, q, s);
+      double w = -1;
+      for (int a = 0; a < kFingers; ++a)
+        for (int b = a + 1; b < kFingers; ++b) w = std::max(w, fingertip_overlap(h, s, a, b));
+      return w;
+    };
+    size_t planned_through = 0, touching = 0, same = 0;
+    double worst = -1, largest_step = 0;
+    for (size_t f = 0; f < with.q.size(); ++f) {
+      planned_through += deepest(through.q[f]) > 0.002;
+      const double w = deepest(with.q[f]);
+      worst = std::max(worst, w);
+      touching += w > -1e-4;
+      same += with.q[f] == through.q[f];
+      if (f > 0)  // the push grows from nothing as the fingertips meet: no jumps
+        for (int i = 0; i < kDof; ++i)
+          largest_step = std::max(largest_step, std::abs((with.q[f][i] - through.q[f][i]) - (with.q[f - 1][i] - through.q[f - 1][i])));
+    }
+    EXPECT_GT(planned_through, with.q.size() / 50) << L;  // the planned paths do go through (2 mm or more)
+    EXPECT_LT(worst, 1e-4) << L;                          // the motion does not
+    EXPECT_GT(touching, with.q.size() / 100) << L;        // fingertips touch, as in grasps
+    EXPECT_GT(same, with.q.size() / 3) << L;              // and away from contact the planned path, exactly
+    EXPECT_LT(largest_step * 180 / M_PI, 3.0) << L;
+  }
+}

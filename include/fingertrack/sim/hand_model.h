@@ -96,6 +96,18 @@ inline double flexion_slide(double flexion_rad) { return 0.00005 * std::max(0.0,
 /// skin_markers for that finger alone.
 void finger_points(const HandParams& h, const Dof& q, int finger, std::array<Vec3, kLevels>& centres, std::array<Vec3, kLevels>& markers);
 
+/// Radius of finger f's distal phalanx taken as a capsule about its bone (m): 1.5 x the nail's
+/// depth over the bone, so that two fingertips touch with their bones about 12-13 mm apart (an
+/// adult's fingertips are 15-18 mm broad and 12-14 mm deep, soft tissue that gives when pressed).
+double fingertip_radius(const HandParams& h, int finger);
+/// How far the distal phalanges of fingers a and b, as capsules, overlap in pose s (m; <= 0: apart).
+double fingertip_overlap(const HandParams& h, const HandState& s, int a, int b);
+/// The pose q with no two fingertips through each other: each overlap removed by the smallest
+/// change of the two fingers' joints (thumb: its four; fingers: MCP flexion and abduction, PIP
+/// with its DIP), within the limits and couplings. q itself where nothing overlaps; a pose that
+/// moves smoothly stays smooth (the change grows from zero as the fingertips meet).
+Dof separate_fingertips(const HandParams& h, const Dof& q);
+
 /// Damped least-squares IK on the thumb's four DOF bringing the thumb tip to target (hand frame).
 /// Returns the remaining distance (m).
 double solve_thumb_to(const HandParams& h, Dof& q, const Vec3& target);

@@ -26,6 +26,11 @@ struct MotionOptions {
   std::string hold_pose;        ///< non-empty: every target is this key pose (e.g. "flat", a calibration take)
   double tremor_deg = 0.02;     ///< physiological tremor amplitude per joint (8-12 Hz): ~10 um at the tip
   double drift_deg = 0.7;       ///< slow postural drift of each joint (sd)
+  /// Fingertips stay out of each other (separate_fingertips, frame by frame, keeping the side a
+  /// fingertip met the other from); false: the generator before 2026-12-22's fourth session, whose
+  /// fingertips could pass through each other (the dated simulated figures of docs were made so).
+  bool fingertip_contact = true;
+  double contact_release_s = 0.15;  ///< how fast a pushed-aside finger returns to its own path
   Vec3 volume_centre{0, 1.1, 0};     ///< Motive's default world is y-up, metres
   Vec3 volume_half_size{0.5, 0.3, 0.5};
 };
