@@ -1,5 +1,4 @@
-// The simulator against a real hand (docs/hand-model.md, "fingertips that pass through each
-// other"): per frame the two closest fingertip markers of a simulated take's ground truth, as a
+// The simulator against a real hand (docs/hand-model.md, "fingertips that meet"): per frame the two closest fingertip markers of a simulated take's ground truth, as a
 // share of frames in distance bins. A real hand cannot bring two 4-mm nail markers closer than 4 mm.
 // Built beside the benchmarks: build/release/bench/tip_distances TAKE.c3d... (each with its
 // TAKE.c3d.truth.c3d beside it, as synth writes it).
@@ -17,7 +16,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s TAKE.c3d... (simulated takes with TAKE.c3d.truth.c3d beside them)\n", argv[0]);
     return 2;
   }
-  constexpr std::array<double, 4> kEdges{4, 6, 8, 10};  // mm
+  constexpr std::array<double, 5> kEdges{4, 6, 8, 10, 15};  // mm
   std::array<long, kEdges.size()> bins{};
   long frames = 0;
   for (int a = 1; a < argc; ++a) {

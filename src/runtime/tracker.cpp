@@ -93,6 +93,7 @@ void Tracker::reset() noexcept {
   m.steady_since.fill(0);
   m.steady_frames.fill(0);
   m.n_spare = 0;
+  m.jump_open = 0;
   m.seen_time.fill(-1e300);
   m.radii_n = m.radii_pos = m.since_update = 0;
   m.last_radius_time = -1e300;
@@ -297,6 +298,50 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       w.cont_conf[bk] = 1.0f - 0.5f * best;
       if (best > 0.4f) w.jumped |= static_cast<uint8_t>(1u << bk);  // a long step: doubted as a newcomer
     }
+  }
+  // A second look after a hidden track's long step: the step took the first marker within the
+  // widened gate, and a ghost that appears beside a hidden tip comes first as often as not (hard
+  // cases: a middle tip hidden 0.2 s, a ghost 37 mm from it taken two frames before the tip
+  // came back, held 0.32 s). A marker that no track took and that was not there before the step,
+  // appearing within second_look_s of it where the tip was lost (within kSecondLookNear, and
+  // within kSecondLookShare of the step's length), is the tip: the track takes it instead, as a
+  // newcomer. Not later, nor further: a tip that moved while hidden is what the step took, and a
+  // ghost may come where it was (ordinary motion: 16 mm from there 0.15 s on, taken for 1.4 s).
+  for (int k = 0; k < 5; ++k) {
+    const int c0 = w.cand_of[k];
+    if (c0 < 0) {
+      jump_open &= static_cast<uint8_t>(~(1u << k));
+      continue;
+    }
+    if ((w.jumped >> k & 1) && tip_age[k] > 0 && cfg.second_look_s > 0) {
+      jump_from[k] = tip[k];
+      jump_dist[k] = (cand[c0] - tip[k]).norm();
+      jump_time[k] = in.time;
+      jump_frames[k] = 0;
+      jump_open |= static_cast<uint8_t>(1u << k);
+      continue;
+    }
+    if (!(jump_open >> k & 1)) continue;
+    ++jump_frames[k];
+    if (Impl::elapsed(in.time, jump_time[k], jump_frames[k]) > cfg.second_look_s) {
+      jump_open &= static_cast<uint8_t>(~(1u << k));
+      continue;
+    }
+    int bc = -1;
+    float bd = std::min({Impl::kSecondLookNear, Impl::kSecondLookShare * jump_dist[k], (cand[c0] - jump_from[k]).norm()});
+    for (int c = 0; c < w.nc; ++c) {
+      if (w.used_c[c]) continue;
+      if (const int q = w.spare_of[c]; q >= 0 && spare_born[q] < jump_time[k]) continue;  // there before the step
+      const float d = (cand[c] - jump_from[k]).norm();
+      if (d < bd) bd = d, bc = c;
+    }
+    if (bc < 0) continue;
+    w.used_c[c0] = false;
+    w.used_c[bc] = true;
+    w.cand_of[k] = bc;
+    w.cont_conf[k] = 0.5f;
+    w.jumped |= static_cast<uint8_t>(1u << k);
+    jump_open &= static_cast<uint8_t>(~(1u << k));
   }
 }
 

@@ -152,6 +152,17 @@ struct Tracker::Impl {
   // (candidates outside are no fingertip's; tips outside make the pose out of range).
   static constexpr float kReachMin = 0.3f, kReachMax = 1.4f;
   static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
+  // A hidden track that came back by a long step (continue_tracks): where it had lost its tip
+  // (hand frame), how far the step went and when; a marker that appears nearer to that place
+  // within TrackerConfig::second_look_s of the step is taken instead (the step took a ghost
+  // that came first).
+  std::array<Eigen::Vector3f, 5> jump_from{};
+  std::array<float, 5> jump_dist{};
+  std::array<double, 5> jump_time{};
+  std::array<int, 5> jump_frames{};
+  uint8_t jump_open = 0;
+  static constexpr float kSecondLookShare = 0.5f;  // the nearer marker within this share of the step
+  static constexpr float kSecondLookNear = 0.012f;  // and within this of where the tip was lost (m)
   int n_spare = 0;
   bool have_joints = false;
   std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)

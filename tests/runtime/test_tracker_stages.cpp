@@ -242,6 +242,75 @@ TEST(TrackerStages, AHeldTrackTakesAFarMarkerNobodyClaimedAfterRetakeS) {
   }
 }
 
+// The second look (3a): a middle tip hidden 0.2 s; a ghost 35 mm above it comes a frame before
+// the tip does, and the middle track takes it by a long step. When the tip comes back where it
+// was lost (within 12 mm) within second_look_s, the track takes it instead; not after that, not
+// with second_look_s 0, not a marker further from that place (the tip moved while hidden, and
+// the step had taken it), and not a marker that was there, unclaimed, before the step.
+TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
+  const auto [tips, scale] = simulated_tips();
+  const Eigen::Vector3f ghost = tips[2] + Eigen::Vector3f(0, 0.035f, 0);
+  struct Case {
+    double second_look_s, back_after_s;
+    float back_mm;  // how far from where it was lost the tip comes back
+    bool tip_a_spare_from_before;
+    bool expect_tip;
+  };
+  const double look = TrackerConfig{}.second_look_s;
+  for (const Case c : {Case{look, 1 / 240.0, 1, false, true}, Case{look, 0.04, 8, false, true}, Case{look, 0.08, 1, false, false},
+                       Case{0.0, 1 / 240.0, 1, false, false}, Case{look, 1 / 240.0, 16, false, false}, Case{look, 1 / 240.0, 1, true, false}}) {
+    const Eigen::Vector3f back = tips[2] + Eigen::Vector3f(0.001f * c.back_mm, 0, 0);
+    TrackerConfig cfg;
+    cfg.scale = scale;
+    cfg.second_look_s = c.second_look_s;
+    Tracker tr(model(), cfg);
+    auto& m = TrackerInternals::of(tr);
+    double now = 10.0;
+    for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
+    m.ever_seen = 0x1f;
+    m.seen_time[2] = now - 0.2;
+    m.tip_age[2] = 48;
+    FrameOutput out{};
+    // Candidates 0-3 the other tips, 4 the ghost, 5 the middle tip once it is back.
+    auto frame_at = [&](double t, bool with_tip) {
+      std::vector<Eigen::Vector3f> mk{tips[0], tips[1], tips[3], tips[4], ghost};
+      if (with_tip) mk.push_back(back);
+      return Frame(mk, t);
+    };
+    // What tips_in_finger_order keeps of a frame: each track's marker as its last tip.
+    auto keep = [&](const Frame& f, const Work& w) {
+      for (int k = 0; k < 5; ++k)
+        if (w.cand_of[k] >= 0) m.tip[k] = m.cand[w.cand_of[k]], m.tip_age[k] = 0, m.seen_time[k] = f.in.time;
+    };
+    Frame f1 = frame_at(now, false);
+    Work w1 = through_continuity(m, f1, out);
+    ASSERT_EQ(w1.cand_of[2], 4) << "the hidden track steps to the ghost";
+    ASSERT_TRUE(w1.jumped >> 2 & 1);
+    keep(f1, w1);
+    // Frames with the ghost alone until the tip comes back.
+    for (now += 1 / 240.0; now < 10.0 + c.back_after_s - 1e-9; now += 1 / 240.0) {
+      Frame f = frame_at(now, false);
+      Work w = through_continuity(m, f, out);
+      ASSERT_EQ(w.cand_of[2], 4);
+      keep(f, w);
+    }
+    if (c.tip_a_spare_from_before) {  // the marker there, unclaimed, since before the step: not the tip that was lost
+      m.n_spare = 1;
+      m.spare_h[0] = m.spare_w[0] = back;
+      m.spare_born[0] = 10.0 - 0.05;
+      m.spare_frames[0] = 13;
+      m.spare_not_of[0] = 0;
+    }
+    Frame f2 = frame_at(now, true);
+    Work w2 = through_continuity(m, f2, out);
+    EXPECT_EQ(w2.cand_of[2], c.expect_tip ? 5 : 4) << "second look " << c.second_look_s << " s, tip back after " << c.back_after_s << " s, "
+                                                    << c.back_mm << " mm from where it was lost";
+    EXPECT_EQ(w2.used_c[4], !c.expect_tip);
+    EXPECT_EQ((w2.jumped >> 2 & 1) != 0, c.expect_tip);  // the tip is a newcomer: the ghost test vets it
+    for (int k : {0, 1, 3, 4}) EXPECT_EQ(w2.cand_of[k], k < 2 ? k : k - 1);  // the others keep their markers
+  }
+}
+
 // The ghost test (3d): a tip that comes back and makes the labeller change its mind about the
 // tracks seen all along is doubted, but only if that mind was settled (kSettledFrames frames
 // with all five in a row). Here the labeller had taken the thumb for the index and back (the

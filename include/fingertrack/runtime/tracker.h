@@ -59,6 +59,11 @@ struct TrackerConfig {
   /// Markers no track took are followed from frame to frame, and none is taken by a track that
   /// had a marker of its own beside it (a tip is in one place): ghosts stay out.
   bool ghost_memory = true;
+  /// A hidden track that comes back by a long step took the first marker in its widened gate;
+  /// for this long after (s) a marker that appears where it lost its tip (within 12 mm, and
+  /// within half the step) is taken instead: a ghost that came just before the tip is given up
+  /// for it. 0: never.
+  double second_look_s = 0.05;
   LabelModel labels;            ///< how the labeller's evidence and the track history decide the labels (label_filter.h)
   /// How far a tip may stray from its track between frames before two tracks trading markers
   /// becomes implausible (m): the sd of the association's motion model, to which 0.15 m/s of
