@@ -432,10 +432,9 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
   w.matched = 5;
 }
 
-// 3c. The labeller's evidence, when all five tracks have a marker. (With a hidden tip at its held
-// position the labeller's view of the others is skewed: measured on the hard cases, such partial
-// evidence did slightly worse than none.)
-void Tracker::Impl::observe(Work& w) noexcept {
+// 3c. The labeller's evidence, when all five tracks have a marker, and of four when the fifth
+// was hidden only just (TrackerConfig::partial_evidence_s).
+void Tracker::Impl::observe(const FrameInput& in, Work& w) noexcept {
   w.observed = w.matched == 5;
   if (w.observed) {
     std::array<Eigen::Vector3f, 5> slots;
@@ -451,6 +450,34 @@ void Tracker::Impl::observe(Work& w) noexcept {
         for (int f = 0; f < 5; ++f) w.step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
     }
     w.lab_finger_of_track = w.lab.finger_of_slot;
+  }
+  // One tip hidden, seen within partial_evidence_s: the labeller speaks of the other four, the
+  // hidden tip at its last place, and says nothing of the hidden track. Tips hidden in turn frame
+  // after frame (a fist, a grasp: flexion occludes) otherwise leave the labels without evidence
+  // for as long (a 60-s take: a thumb/index swap after a pinch held 1.29 s, one tip or another
+  // hidden in nearly every frame). Only a tip just hidden: its last place stands for it well
+  // enough, where a tip hidden 0.2 s skews the labeller's view of the others (on the real
+  // capture: labels over the whole take 100 -> 99.93 %).
+  if (!w.observed && w.matched == 4 && cfg.partial_evidence_s > 0) {
+    int miss = -1;
+    for (int k = 0; k < 5; ++k)
+      if (w.cand_of[k] < 0) miss = k;
+    if (w.alive[miss] && unseen(in, miss) <= cfg.partial_evidence_s + 1e-9) {
+      std::array<Eigen::Vector3f, 5> slots;
+      for (int k = 0; k < 5; ++k) slots[k] = k == miss ? tip[k] : cand[w.cand_of[k]];
+      float raw[25];
+      kernels::V15 x;
+      Impl::features(slots, scale, x);
+      labeller_from(x, raw);
+      if (nets->kind == LabellerKind::Assignment) {
+        assignment_costs(raw, w.step.cost);
+      } else {
+        for (int k = 0; k < 5; ++k)
+          for (int f = 0; f < 5; ++f) w.step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
+      }
+      w.step.cost[miss].fill(0.0f);
+      w.partial = true;
+    }
   }
 }
 
@@ -505,6 +532,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       pending_refill |= static_cast<uint8_t>(1u << k);
       settle_until[k] = in.time + cfg.labels.settle_s;
     }
+  if (w.partial) w.step.observed = true;  // four tracks' evidence (observe); nothing was doubted without all five
   if (w.observed) {
     w.step.observed = true;
     w.step.refilled = pending_refill;
@@ -760,7 +788,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, bool pose, const std::a
   m.find_candidates(in, w);
   m.continue_tracks(in, w, out);
   m.take_up_dead_tracks(in, w);
-  m.observe(w);
+  m.observe(in, w);
   m.doubt_newcomers(in, w, out);
   m.swap_evidence(in, w);
   m.remember_spares(in, w);

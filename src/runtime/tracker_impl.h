@@ -260,6 +260,7 @@ struct Tracker::Impl {
     int matched = 0;           // tracks with a marker
     uint8_t refilled_now = 0;  // tracks taken up anew this frame
     bool observed = false;     // all five tracks have a marker and the labeller spoke
+    bool partial = false;      // four have, the fifth just hidden: the labeller spoke of the four
     Labels lab;
     std::array<int, 5> lab_finger_of_track{};
     kernels::V15 lab_x;
@@ -273,7 +274,7 @@ struct Tracker::Impl {
   void find_candidates(const FrameInput& in, Work& w) noexcept;
   void continue_tracks(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
   void take_up_dead_tracks(const FrameInput& in, Work& w) noexcept;
-  void observe(Work& w) noexcept;
+  void observe(const FrameInput& in, Work& w) noexcept;
   void doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
   void swap_evidence(const FrameInput& in, Work& w) noexcept;
   void remember_spares(const FrameInput& in, Work& w) noexcept;

@@ -1,6 +1,7 @@
 // The stages of Tracker::run one by one (src/runtime/tracker_impl.h), each on a frame made for it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fingertrack/io/bundle.h"
@@ -311,6 +312,47 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
   }
 }
 
+// The labeller's evidence of four (3c): with the ring tip hidden for at most partial_evidence_s,
+// the labeller speaks of the other four tracks (the hidden tip at its last place) and the label
+// filter hears it, of the hidden track nothing; hidden longer, or with partial_evidence_s 0, the
+// frame tells the filter nothing (as every frame without all five did before).
+TEST(TrackerStages, OneTipJustHiddenTheLabellerSpeaksOfTheOtherFour) {
+  const auto [tips, scale] = simulated_tips();
+  for (const double hidden_s : {0.02, 0.2}) {
+    for (const double partial_s : {TrackerConfig{}.partial_evidence_s, 0.0}) {
+      TrackerConfig cfg;
+      cfg.scale = scale;
+      cfg.partial_evidence_s = partial_s;
+      Tracker tr(model(), cfg);
+      auto& m = TrackerInternals::of(tr);
+      const double now = 10.0;
+      for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
+      m.ever_seen = 0x1f;
+      m.intact = 0x1f;
+      m.seen_time[3] = now - hidden_s;
+      m.tip_age[3] = static_cast<int>(hidden_s * 240);
+      Frame f({tips[0], tips[1], tips[2], tips[4]}, now);
+      FrameOutput out{};
+      Work w = through_continuity(m, f, out);
+      m.take_up_dead_tracks(f.in, w);
+      ASSERT_EQ(w.cand_of[3], -1) << "the ring track is held";
+      ASSERT_EQ(w.matched, 4);
+      m.observe(f.in, w);
+      m.doubt_newcomers(f.in, w, out);
+      EXPECT_FALSE(w.observed);  // not a frame with all five: nothing is vetted by it
+      const bool expect = partial_s > 0 && hidden_s <= partial_s;
+      EXPECT_EQ(w.step.observed, expect) << "hidden " << hidden_s << " s, partial_evidence_s " << partial_s;
+      if (!expect) continue;
+      for (int f2 = 0; f2 < 5; ++f2) EXPECT_EQ(w.step.cost[3][f2], 0.0f);  // nothing of the hidden track
+      for (int k : {0, 1, 2, 4}) {  // each of the four cheapest as its own finger: the labeller knows them
+        const auto& c = w.step.cost[k];
+        EXPECT_EQ(std::min_element(c.begin(), c.end()) - c.begin(), k) << "track " << k;
+      }
+      EXPECT_EQ(w.step.refilled, 0);
+    }
+  }
+}
+
 // The ghost test (3d): a tip that comes back and makes the labeller change its mind about the
 // tracks seen all along is doubted, but only if that mind was settled (kSettledFrames frames
 // with all five in a row). Here the labeller had taken the thumb for the index and back (the
@@ -336,7 +378,7 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     Work w = through_continuity(m, f, out);
     ASSERT_EQ(w.cand_of[2], 2);
     m.take_up_dead_tracks(f.in, w);
-    m.observe(w);
+    m.observe(f.in, w);
     ASSERT_TRUE(w.observed);
     for (int k = 0; k < 5; ++k) ASSERT_EQ(w.lab_finger_of_track[k], k) << "the labeller says the truth";
     m.doubt_newcomers(f.in, w, out);
@@ -386,7 +428,7 @@ TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
       if (c != out_c) other[k++] = c;
     EXPECT_LE(confidence(other), chosen + 1e-6f) << "leaving out candidate " << out_c;
   }
-  m.observe(w);
+  m.observe(f.in, w);
   EXPECT_TRUE(w.observed);
   // Labels given (solve's second pass): the tracks take exactly that permutation.
   m.doubt_newcomers(f.in, w, out);

@@ -64,6 +64,11 @@ struct TrackerConfig {
   /// within half the step) is taken instead: a ghost that came just before the tip is given up
   /// for it. 0: never.
   double second_look_s = 0.05;
+  /// In a frame with one tip hidden for at most this long (s), the labeller's evidence of the
+  /// other four tracks (the hidden tip at its last place) still reaches the label filter, not of
+  /// the hidden track: tips hidden in turn (a fist, a grasp) otherwise leave the labels without
+  /// evidence while they last. 0: evidence only from frames with all five.
+  double partial_evidence_s = 0.1;
   LabelModel labels;            ///< how the labeller's evidence and the track history decide the labels (label_filter.h)
   /// How far a tip may stray from its track between frames before two tracks trading markers
   /// becomes implausible (m): the sd of the association's motion model, to which 0.15 m/s of
