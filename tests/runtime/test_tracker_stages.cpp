@@ -79,6 +79,17 @@ Work through_continuity(Impl& m, const Frame& f, FrameOutput& out) {
   m.continue_tracks(f.in, w, out);
   return w;
 }
+// A tracker of cfg at the given scale whose every track had its tip (tips, finger order) a frame
+// before `now`, labelled so by the labeller for 100 frames with all five: a settled tracker for
+// a stage to start from.
+Tracker settled_tracker(TrackerConfig cfg, float scale, const std::array<Eigen::Vector3f, 5>& tips, double now) {
+  cfg.scale = scale;
+  Tracker tr(model(), cfg);
+  auto& m = TrackerInternals::of(tr);
+  for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
+  m.ever_seen = 0x1f;
+  return tr;
+}
 }  // namespace
 
 TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
@@ -217,13 +228,10 @@ TEST(TrackerStages, AHeldTrackTakesAFarMarkerNobodyClaimedAfterRetakeS) {
   for (const double unseen_s : {0.05, 0.15}) {
     for (const double retake_s : {0.0, TrackerConfig{}.retake_s}) {
       TrackerConfig cfg;
-      cfg.scale = scale;
       cfg.retake_s = retake_s;
-      Tracker tr(model(), cfg);
-      auto& m = TrackerInternals::of(tr);
       const double now = 10.0;
-      for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
-      m.ever_seen = 0x1f;
+      Tracker tr = settled_tracker(cfg, scale, tips, now);
+      auto& m = TrackerInternals::of(tr);
       // The index track was last seen 9 cm from where its tip is now (beyond the widest gate).
       m.tip[1] = tips[1] + Eigen::Vector3f(0, 0.09f, 0);
       m.seen_time[1] = now - unseen_s;
@@ -262,13 +270,10 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
                        Case{0.0, 1 / 240.0, 1, false, false}, Case{look, 1 / 240.0, 16, false, false}, Case{look, 1 / 240.0, 1, true, false}}) {
     const Eigen::Vector3f back = tips[2] + Eigen::Vector3f(0.001f * c.back_mm, 0, 0);
     TrackerConfig cfg;
-    cfg.scale = scale;
     cfg.second_look_s = c.second_look_s;
-    Tracker tr(model(), cfg);
-    auto& m = TrackerInternals::of(tr);
     double now = 10.0;
-    for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
-    m.ever_seen = 0x1f;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
     m.seen_time[2] = now - 0.2;
     m.tip_age[2] = 48;
     FrameOutput out{};
@@ -321,13 +326,10 @@ TEST(TrackerStages, OneTipJustHiddenTheLabellerSpeaksOfTheOtherFour) {
   for (const double hidden_s : {0.02, 0.2}) {
     for (const double partial_s : {TrackerConfig{}.partial_evidence_s, 0.0}) {
       TrackerConfig cfg;
-      cfg.scale = scale;
       cfg.partial_evidence_s = partial_s;
-      Tracker tr(model(), cfg);
-      auto& m = TrackerInternals::of(tr);
       const double now = 10.0;
-      for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
-      m.ever_seen = 0x1f;
+      Tracker tr = settled_tracker(cfg, scale, tips, now);
+      auto& m = TrackerInternals::of(tr);
       m.intact = 0x1f;
       m.seen_time[3] = now - hidden_s;
       m.tip_age[3] = static_cast<int>(hidden_s * 240);
