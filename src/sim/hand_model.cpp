@@ -315,10 +315,6 @@ double solve_thumb_to(const HandParams& h, Dof& q, const Vec3& target) {
   return (target - tip(q)).norm();
 }
 
-}  // namespace ft::sim
-
-namespace ft::sim {
-
 double fingertip_radius(const HandParams& h, int finger) { return 1.5 * h.skin[finger][kTipLevel]; }
 
 namespace {
@@ -381,7 +377,6 @@ double fingertip_overlap(const HandParams& h, const HandState& s, int a, int b) 
 }
 
 Dof separate_fingertips(const HandParams& h, const Dof& in) {
-  const auto& lim = joint_limits();
   Dof q = in;
   HandState s;
   forward_kinematics(h, q, s);
@@ -421,8 +416,7 @@ Dof separate_fingertips(const HandParams& h, const Dof& in) {
       q[c[k].dof] += step * g[k];
       if (c[k].follower >= 0) q[c[k].follower] += 2.0 / 3.0 * step * g[k];
     }
-    for (int i = 0; i < kDof; ++i) q[i] = std::clamp(q[i], lim.lo[i], lim.hi[i]);
-    q = apply_couplings(q);
+    q = apply_couplings(q);  // within the limits (it clamps first) and the couplings
     forward_kinematics(h, q, s);
   }
   return q;
