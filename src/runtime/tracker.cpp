@@ -436,21 +436,6 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
 // was hidden only just (TrackerConfig::partial_evidence_s).
 void Tracker::Impl::observe(const FrameInput& in, Work& w) noexcept {
   w.observed = w.matched == 5;
-  if (w.observed) {
-    std::array<Eigen::Vector3f, 5> slots;
-    for (int k = 0; k < 5; ++k) slots[k] = cand[w.cand_of[k]];
-    float raw[25];
-    Impl::features(slots, scale, w.lab_x);
-    labeller_from(w.lab_x, raw);
-    w.lab = decode_labels(nets->kind, raw);
-    if (nets->kind == LabellerKind::Assignment) {
-      assignment_costs(raw, w.step.cost);
-    } else {
-      for (int k = 0; k < 5; ++k)
-        for (int f = 0; f < 5; ++f) w.step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
-    }
-    w.lab_finger_of_track = w.lab.finger_of_slot;
-  }
   // One tip hidden, seen within partial_evidence_s: the labeller speaks of the other four, the
   // hidden tip at its last place, and says nothing of the hidden track. Tips hidden in turn frame
   // after frame (a fist, a grasp: flexion occludes) otherwise leave the labels without evidence
@@ -458,27 +443,34 @@ void Tracker::Impl::observe(const FrameInput& in, Work& w) noexcept {
   // hidden in nearly every frame). Only a tip just hidden: its last place stands for it well
   // enough, where a tip hidden 0.2 s skews the labeller's view of the others (on the real
   // capture: labels over the whole take 100 -> 99.93 %).
-  if (!w.observed && w.matched == 4 && cfg.partial_evidence_s > 0) {
-    int miss = -1;
+  int miss = -1;
+  if (!w.observed) {
+    if (w.matched != 4 || cfg.partial_evidence_s <= 0) return;
     for (int k = 0; k < 5; ++k)
       if (w.cand_of[k] < 0) miss = k;
-    if (w.alive[miss] && unseen(in, miss) <= cfg.partial_evidence_s + 1e-9) {
-      std::array<Eigen::Vector3f, 5> slots;
-      for (int k = 0; k < 5; ++k) slots[k] = k == miss ? tip[k] : cand[w.cand_of[k]];
-      float raw[25];
-      kernels::V15 x;
-      Impl::features(slots, scale, x);
-      labeller_from(x, raw);
-      if (nets->kind == LabellerKind::Assignment) {
-        assignment_costs(raw, w.step.cost);
-      } else {
-        for (int k = 0; k < 5; ++k)
-          for (int f = 0; f < 5; ++f) w.step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
-      }
-      w.step.cost[miss].fill(0.0f);
-      w.partial = true;
-    }
+    if (!w.alive[miss] || unseen(in, miss) > cfg.partial_evidence_s + 1e-9) return;
+    w.partial = true;
   }
+  // The slots as the tips will stand (tips_in_finger_order: a held tip at its last place), so
+  // the pose reuses these features.
+  std::array<Eigen::Vector3f, 5> slots;
+  for (int k = 0; k < 5; ++k) slots[k] = k == miss ? tip[k] : cand[w.cand_of[k]];
+  float raw[25];
+  Impl::features(slots, scale, w.lab_x);
+  w.lab_x_is_tips = true;
+  labeller_from(w.lab_x, raw);
+  if (nets->kind == LabellerKind::Assignment) {
+    assignment_costs(raw, w.step.cost);
+  } else {
+    for (int k = 0; k < 5; ++k)
+      for (int f = 0; f < 5; ++f) w.step.cost[k][f] = std::abs(raw[k] - kFingerCodes[f]) / 0.1f;
+  }
+  if (w.partial) {
+    w.step.cost[miss].fill(0.0f);
+    return;
+  }
+  w.lab = decode_labels(nets->kind, raw);
+  w.lab_finger_of_track = w.lab.finger_of_slot;
 }
 
 // 3d. Newcomers that would change the labeller's mind about the tracks seen all along stay out.
@@ -512,7 +504,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       w.cand_of[k] = -1;
       --w.matched;
     }
-    if (w.doubted) w.observed = false;
+    if (w.doubted) w.observed = w.lab_x_is_tips = false;  // a doubted track is held at its last place
   }
   if (w.observed) unvetted = 0;  // vetted (or doubted long enough)
   for (int k = 0; k < 5; ++k) {
@@ -666,6 +658,7 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, const std::array<
     const int k = w.track_of_finger[f];
     if (w.chosen[f] >= 0 || given[f] >= 0) {
       const int c = w.chosen[f] >= 0 ? w.chosen[f] : given[f];
+      if (w.chosen[f] < 0) w.lab_x_is_tips = false;  // a tip given here, not the one the labeller saw
       w.tips[f] = cand[c];
       out.marker_of_finger[f] = cand_index[c];
     } else if (w.alive[k] || (w.doubted >> k & 1) || (ever_seen >> k & 1)) {
@@ -718,8 +711,9 @@ void Tracker::Impl::pose_and_world(const FrameInput& in, Work& w, FrameOutput& o
   std::array<Eigen::Vector3f, 15> j;
   std::array<Eigen::Vector3f, 20> c;
   V15 x;
-  if (w.observed) {
-    // The labeller's features, reordered by finger: no second transform.
+  if (w.lab_x_is_tips) {
+    // The labeller's features (a held tip at its last place, as in w.tips), reordered by finger:
+    // no second transform.
     for (int k = 0; k < 5; ++k) x.segment<3>(3 * finger_of_track[k]) = w.lab_x.segment<3>(3 * k);
   } else {
     Impl::features(w.tips, scale, x);

@@ -261,6 +261,7 @@ struct Tracker::Impl {
     uint8_t refilled_now = 0;  // tracks taken up anew this frame
     bool observed = false;     // all five tracks have a marker and the labeller spoke
     bool partial = false;      // four have, the fifth just hidden: the labeller spoke of the four
+    bool lab_x_is_tips = false;  // lab_x holds the features of the tips the pose will see (in track order)
     Labels lab;
     std::array<int, 5> lab_finger_of_track{};
     kernels::V15 lab_x;

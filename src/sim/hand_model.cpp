@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -358,7 +359,8 @@ struct Control {
   int dof;
   int follower = -1;  // the DIP, moved by 2/3 of the PIP's step (the coupling's centre)
 };
-int controls_of(int f, std::array<Control, 4>& out) {
+// Writes finger f's controls at out, returns how many.
+int controls_of(int f, Control* out) {
   if (f == 0) {
     for (int k = 0; k < 4; ++k) out[k] = {dof_index(0, k)};
     return 4;
@@ -376,6 +378,14 @@ double fingertip_overlap(const HandParams& h, const HandState& s, int a, int b) 
   return fingertip_radius(h, a) + fingertip_radius(h, b) - segment_distance(a0, a1, b0, b1);
 }
 
+FingertipOverlap deepest_fingertip_overlap(const HandParams& h, const HandState& s) {
+  FingertipOverlap d{-std::numeric_limits<double>::infinity(), -1, -1};
+  for (int a = 0; a < kFingers; ++a)
+    for (int b = a + 1; b < kFingers; ++b)
+      if (const double o = fingertip_overlap(h, s, a, b); o > d.depth) d = {o, a, b};
+  return d;
+}
+
 Dof separate_fingertips(const HandParams& h, const Dof& in) {
   Dof q = in;
   HandState s;
@@ -384,20 +394,11 @@ Dof separate_fingertips(const HandParams& h, const Dof& in) {
   // the two fingers' joints that removes it to first order (a touch, and a hair more so that
   // the next pair's step does not bring it back at once).
   for (int it = 0; it < 12; ++it) {
-    int pa = -1, pb = -1;
-    double worst = 1e-5;
-    for (int a = 0; a < kFingers; ++a)
-      for (int b = a + 1; b < kFingers; ++b) {
-        const double o = fingertip_overlap(h, s, a, b);
-        if (o > worst) worst = o, pa = a, pb = b;
-      }
-    if (pa < 0) break;
+    const auto [worst, pa, pb] = deepest_fingertip_overlap(h, s);
+    if (worst <= 1e-5) break;
     std::array<Control, 8> c;
-    std::array<Control, 4> ca, cb;
-    const int na = controls_of(pa, ca), nb = controls_of(pb, cb);
-    int n = 0;
-    for (int k = 0; k < na; ++k) c[n++] = ca[k];
-    for (int k = 0; k < nb; ++k) c[n++] = cb[k];
+    int n = controls_of(pa, c.data());
+    n += controls_of(pb, c.data() + n);
     std::array<double, 8> g{};
     double g2 = 0;
     HandState sd;

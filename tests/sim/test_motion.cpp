@@ -129,10 +129,7 @@ TEST(Motion, FingertipsMeetButNeverPassThroughEachOther) {
     auto deepest = [&h](const Dof& q) {
       HandState s;
       forward_kinematics(h, q, s);
-      double w = -1;
-      for (int a = 0; a < kFingers; ++a)
-        for (int b = a + 1; b < kFingers; ++b) w = std::max(w, fingertip_overlap(h, s, a, b));
-      return w;
+      return deepest_fingertip_overlap(h, s).depth;
     };
     size_t planned_through = 0, touching = 0, same = 0;
     double worst = -1, largest_step = 0;

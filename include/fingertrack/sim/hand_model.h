@@ -102,6 +102,12 @@ void finger_points(const HandParams& h, const Dof& q, int finger, std::array<Vec
 double fingertip_radius(const HandParams& h, int finger);
 /// How far the distal phalanges of fingers a and b, as capsules, overlap in pose s (m; <= 0: apart).
 double fingertip_overlap(const HandParams& h, const HandState& s, int a, int b);
+/// The deepest of the ten pairs' overlaps in pose s (m; <= 0: no two fingertips touch) and its fingers.
+struct FingertipOverlap {
+  double depth;
+  int a, b;
+};
+FingertipOverlap deepest_fingertip_overlap(const HandParams& h, const HandState& s);
 /// The pose q with no two fingertips through each other: each overlap removed by the smallest
 /// change of the two fingers' joints (thumb: its four; fingers: MCP flexion and abduction, PIP
 /// with its DIP), within the limits and couplings. q itself where nothing overlaps; a pose that
