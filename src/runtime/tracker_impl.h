@@ -142,8 +142,16 @@ struct Tracker::Impl {
   static constexpr float kSpareGate = 0.006f;  // a spare's step from frame to frame (m)
   static constexpr float kRetakeApart = 0.015f;  // a held track does not retake a marker this close to another track's (m)
   // How far from its held tip a held track may retake a marker: 3 cm + 0.6 m/s x the time unseen,
-  // up to 12 cm (tips seen back after 0.1-0.13 s: 7-10 cm; another hand's markers: 18-20 cm).
-  static constexpr float kRetakeReach = 0.03f, kRetakeSpeed = 0.6f, kRetakeReachMax = 0.12f;
+  // up to 15 cm (tips seen back after 0.1-0.13 s: 7-10 cm, and 12.6 cm after a fast extension
+  // while hidden, kept out 0.95 s at 12 cm (simulated 10-minute take); another hand's markers:
+  // 18-20 cm).
+  static constexpr float kRetakeReach = 0.03f, kRetakeSpeed = 0.6f, kRetakeReachMax = 0.15f;
+  // A tip back this close to where its track lost it (m) within TrackerConfig::back_in_place_s
+  // is no newcomer (the tips came back within 8 mm: 8, 12 and 20 mm gave the same labels).
+  // Nor one closer than this to another track's marker (m): two fingertips' markers do not come
+  // that close (simulated since the fingertip contacts: never within 8 mm; the real capture's
+  // closest 15.6 mm), a tip that passed through another in the takes of before did (0.8 mm).
+  static constexpr float kBackInPlace = 0.012f, kBackInPlaceApart = 0.008f;
   std::array<Eigen::Vector3f, kSpares> spare_h{}, spare_w{};
   std::array<uint8_t, kSpares> spare_not_of{};
   std::array<double, kSpares> spare_born{};  // when each spare appeared (s), and frames since

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/labelling.h"
@@ -357,36 +358,56 @@ TEST(TrackerStages, OneTipJustHiddenTheLabellerSpeaksOfTheOtherFour) {
 
 // The ghost test (3d): a tip that comes back and makes the labeller change its mind about the
 // tracks seen all along is doubted, but only if that mind was settled (kSettledFrames frames
-// with all five in a row). Here the labeller had taken the thumb for the index and back (the
-// reference of tracks 0 and 1 swapped) and, with the middle tip back, says the truth: after 11
-// such frames that is the labeller undoing its mistake, and the middle tip is taken; after 100
-// it is the newcomer changing a settled mind, and the middle track stays held.
+// with all five in a row), and not if it came back where its track lost it after a moment
+// (back_in_place_s). Here the labeller had taken the thumb for the index and back (the
+// reference of tracks 0 and 1 swapped) and, with the middle tip back, says the truth. Back 15 mm
+// from where it was lost: after 11 such frames that is the labeller undoing its mistake, and the
+// middle tip is taken; after 100 it is the newcomer changing a settled mind, and the middle track
+// stays held. Back where it was lost: taken after 0.05 or 0.1 s, doubted after 0.15 s, with
+// back_in_place_s 0, or with another track's marker 5 mm from it (no fingertip comes so close).
 TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
   const auto [tips, scale] = simulated_tips();
-  for (const int ref_frames : {11, 100}) {
+  struct Case {
+    int ref_frames;
+    float lost_from_mm;
+    double hidden_s, back_in_place_s;
+    bool doubted;
+    float ring_beside_mm = 0;  // > 0: the ring's marker this far from the middle's (fingertips never come so close)
+  };
+  const double back_s = TrackerConfig{}.back_in_place_s;
+  ASSERT_GE(back_s, 0.1);
+  for (const Case& c : {Case{11, 15, 0.1, back_s, false}, Case{100, 15, 0.1, back_s, true}, Case{100, 0, 0.05, back_s, false},
+                        Case{100, 0, 0.1, back_s, false}, Case{100, 0, 0.15, back_s, true}, Case{100, 0, 0.1, 0.0, true},
+                        Case{100, 0, 0.1, back_s, true, 5}}) {
     TrackerConfig cfg;
     cfg.scale = scale;
+    cfg.back_in_place_s = c.back_in_place_s;
     Tracker tr(model(), cfg);
     auto& m = TrackerInternals::of(tr);
     const double now = 10.0;
-    for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = ref_frames;
+    for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = c.ref_frames;
     m.ever_seen = 0x1f;
     m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
     m.intact = 0x1f;
-    m.tip_age[2] = 24;  // the middle tip back after 0.1 s
-    m.seen_time[2] = now - 0.1;
-    Frame f({tips[0], tips[1], tips[2], tips[3], tips[4]}, now);
+    m.tip[2] += Eigen::Vector3f(0, 0, 1e-3f * c.lost_from_mm);  // where the middle track lost its tip
+    m.tip_age[2] = static_cast<int>(std::lround(240 * c.hidden_s));  // the middle tip back after hidden_s
+    m.seen_time[2] = now - c.hidden_s;
+    auto ring = tips[3];
+    if (c.ring_beside_mm > 0) m.tip[3] = ring = tips[2] + Eigen::Vector3f(1e-3f * c.ring_beside_mm, 0, 0);
+    Frame f({tips[0], tips[1], tips[2], ring, tips[4]}, now);
     FrameOutput out{};
     Work w = through_continuity(m, f, out);
-    ASSERT_EQ(w.cand_of[2], 2);
+    const std::string what = std::to_string(c.ref_frames) + " frames, back " + std::to_string(c.lost_from_mm) + " mm from where lost after " +
+                             std::to_string(c.hidden_s) + " s, back_in_place_s " + std::to_string(c.back_in_place_s) +
+                             ", ring " + std::to_string(c.ring_beside_mm) + " mm beside";
+    ASSERT_EQ(w.cand_of[2], 2) << what;
     m.take_up_dead_tracks(f.in, w);
     m.observe(f.in, w);
     ASSERT_TRUE(w.observed);
     for (int k = 0; k < 5; ++k) ASSERT_EQ(w.lab_finger_of_track[k], k) << "the labeller says the truth";
     m.doubt_newcomers(f.in, w, out);
-    const bool settled = ref_frames == 100;  // 11 frames: not settled (kSettledFrames)
-    EXPECT_EQ(w.cand_of[2], settled ? -1 : 2) << ref_frames;
-    EXPECT_EQ(w.observed, !settled) << ref_frames;
+    EXPECT_EQ(w.cand_of[2], c.doubted ? -1 : 2) << what;
+    EXPECT_EQ(w.observed, !c.doubted) << what;
   }
 }
 
