@@ -147,10 +147,11 @@ struct Tracker::Impl {
   // 18-20 cm).
   static constexpr float kRetakeReach = 0.03f, kRetakeSpeed = 0.6f, kRetakeReachMax = 0.15f;
   // A tip back this close to where its track lost it (m) within TrackerConfig::back_in_place_s
-  // is no newcomer (the tips came back within 8 mm: 8, 12 and 20 mm gave the same labels).
-  // Nor one closer than this to another track's marker (m): two fingertips' markers do not come
-  // that close (simulated since the fingertip contacts: never within 8 mm; the real capture's
-  // closest 15.6 mm), a tip that passed through another in the takes of before did (0.8 mm).
+  // is no newcomer (the tips came back within 8 mm: 8, 12 and 20 mm gave the same labels);
+  // except in a frame with two tracks' markers closer than kBackInPlaceApart (m): two
+  // fingertips' markers do not come that close (simulated since the fingertip contacts: never
+  // within 8 mm; the real capture's closest 15.6 mm), tips that passed through each other in the
+  // takes of before did (0.8 mm).
   static constexpr float kBackInPlace = 0.012f, kBackInPlaceApart = 0.008f;
   std::array<Eigen::Vector3f, kSpares> spare_h{}, spare_w{};
   std::array<uint8_t, kSpares> spare_not_of{};
