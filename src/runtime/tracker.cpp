@@ -486,18 +486,21 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
   // and the labeller, never on the labels, so a second pass with other labels
   // (process_labelled) keeps the same tracks.
   // Two tracks' markers closer than fingertips' markers come: no tip counts as back in place.
-  bool crowded = false;
-  for (int i = 0; i < 5; ++i)
-    for (int j = i + 1; j < 5; ++j)
-      if (w.cand_of[i] >= 0 && w.cand_of[j] >= 0 && (cand[w.cand_of[i]] - cand[w.cand_of[j]]).norm() < Impl::kBackInPlaceApart) crowded = true;
+  // Asked only of a tip that would be (most frames have none).
+  auto crowded = [&]() {
+    for (int i = 0; i < 5; ++i)
+      for (int j = i + 1; j < 5; ++j)
+        if (w.cand_of[i] >= 0 && w.cand_of[j] >= 0 && (cand[w.cand_of[i]] - cand[w.cand_of[j]]).norm() < Impl::kBackInPlaceApart) return true;
+    return false;
+  };
   for (int k = 0; k < 5; ++k) {
     if (w.cand_of[k] < 0) continue;
     // A marker that was a spare last frame is not the one the track had.
     const bool anew = ((w.refilled_now | w.jumped) >> k & 1) || w.spare_of[w.cand_of[k]] >= 0;
     // A tip back by the track's own short step where it was lost, after a moment, is the tip
     // it had (TrackerConfig::back_in_place_s), whatever the labeller now says of the others.
-    const bool back = !anew && !crowded && tip_age[k] > 0 && unseen(in, k) <= cfg.back_in_place_s + 1e-9 &&
-                      (cand[w.cand_of[k]] - tip[k]).norm() <= Impl::kBackInPlace;
+    const bool back = !anew && tip_age[k] > 0 && unseen(in, k) <= cfg.back_in_place_s + 1e-9 &&
+                      (cand[w.cand_of[k]] - tip[k]).norm() <= Impl::kBackInPlace && !crowded();
     if (anew || (tip_age[k] > 0 && !back)) w.newcomer |= static_cast<uint8_t>(1u << k);
   }
   unvetted |= w.newcomer;

@@ -380,13 +380,11 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
                         Case{100, 0, 0.1, back_s, false}, Case{100, 0, 0.15, back_s, true}, Case{100, 0, 0.1, 0.0, true},
                         Case{100, 0, 0.1, back_s, true, 5}}) {
     TrackerConfig cfg;
-    cfg.scale = scale;
     cfg.back_in_place_s = c.back_in_place_s;
-    Tracker tr(model(), cfg);
-    auto& m = TrackerInternals::of(tr);
     const double now = 10.0;
-    for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = c.ref_frames;
-    m.ever_seen = 0x1f;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    m.lab_ref_n.fill(c.ref_frames);
     m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
     m.intact = 0x1f;
     m.tip[2] += Eigen::Vector3f(0, 0, 1e-3f * c.lost_from_mm);  // where the middle track lost its tip

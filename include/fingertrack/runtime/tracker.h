@@ -58,9 +58,10 @@ struct TrackerConfig {
   double whole_take_doubt_newcomer_s = 0.5;
   /// A tip hidden at most this long (s) that comes back within 12 mm of where its track lost it,
   /// by the track's own step, is the tip the track had: no newcomer, so the ghost test does not
-  /// doubt it (not in a frame where two tracks' markers are within 8 mm). (Simulated 60-s take: a thumb back 0.03 s after it was hidden in a pinch, the
-  /// labeller unsure of thumb and index, was doubted and held out 0.25 s live, 0.29 s over the
-  /// whole take.) 0: every tip that comes back is vetted.
+  /// doubt it (not in a frame where two tracks' markers are within 8 mm). (Simulated 60-s take:
+  /// a thumb back 0.03 s after it was hidden in a pinch, the labeller unsure of thumb and index,
+  /// was doubted and held out 0.25 s live, 0.29 s over the whole take.) 0: every tip that comes
+  /// back is vetted.
   double back_in_place_s = 0.1;
   /// Markers no track took are followed from frame to frame, and none is taken by a track that
   /// had a marker of its own beside it (a tip is in one place): ghosts stay out.
