@@ -92,6 +92,9 @@ void Tracker::reset() noexcept {
   m.unvetted = 0;
   m.steady_since.fill(0);
   m.steady_frames.fill(0);
+  m.steady_paused = 0;
+  m.back_since.fill(-1e300);
+  m.back_frames.fill(0);
   m.n_spare = 0;
   m.jump_open = 0;
   m.seen_time.fill(-1e300);
@@ -502,6 +505,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     const bool back = !anew && tip_age[k] > 0 && unseen(in, k) <= cfg.back_in_place_s + 1e-9 &&
                       (cand[w.cand_of[k]] - tip[k]).norm() <= Impl::kBackInPlace && !crowded();
     if (anew || (tip_age[k] > 0 && !back)) w.newcomer |= static_cast<uint8_t>(1u << k);
+    if (back) w.back |= static_cast<uint8_t>(1u << k);
   }
   unvetted |= w.newcomer;
   if (w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
@@ -524,12 +528,23 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // A track that loses its marker (not to doubt) starts afresh with the next one.
     if (w.cand_of[k] < 0 && !(w.doubted >> k & 1)) unvetted &= static_cast<uint8_t>(~(1u << k));
     if (!(unvetted >> k & 1)) doubt_frames[k] = 0;
-    // How long each track has had a vetted marker without a break (for the ghost memory).
-    if (w.cand_of[k] >= 0 && !(unvetted >> k & 1)) {
-      if (steady_frames[k] == 0) steady_since[k] = in.time;
-      ++steady_frames[k];
+    // How long each track has had a vetted marker without a break (for the ghost memory). A tip
+    // back in place after a flicker (kFlicker) is no break: it is the tip the track had
+    // (simulated 10-minute take: the ring hidden 5 frames, then a ghost 22 mm off that a fresh
+    // spell could not exclude, taken by the ring's track when the tip went again, held 0.71 s).
+    const uint8_t bit = static_cast<uint8_t>(1u << k);
+    if (w.cand_of[k] >= 0 && !(unvetted & bit)) {
+      const bool resume = (steady_paused & bit) && (w.back & bit) && unseen(in, k) <= Impl::kFlicker + 1e-9;
+      if (steady_frames[k] == 0 || ((steady_paused & bit) && !resume)) steady_since[k] = in.time, steady_frames[k] = 0, back_since[k] = -1e300;
+      if (resume) back_since[k] = in.time, back_frames[k] = 0;
+      steady_paused &= static_cast<uint8_t>(~bit);
+      steady_frames[k] = std::min(steady_frames[k] + 1, 1 << 30);  // days of a live hand: no overflow
+      back_frames[k] = std::min(back_frames[k] + 1, 1 << 30);
+    } else if (w.cand_of[k] < 0 && !(w.doubted & bit) && steady_frames[k] > 0) {
+      steady_paused |= bit;
     } else {
       steady_frames[k] = 0;
+      steady_paused &= static_cast<uint8_t>(~bit);
     }
   }
   for (int k = 0; k < 5; ++k)
@@ -575,8 +590,8 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
     if (!w.alive[i] || !w.alive[j] || (a < 0 && b < 0)) continue;
     float d;
     if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
-    else if (a >= 0 && tip_age[i] > 0) d = assoc(j, a) - assoc(i, a);  // i takes a marker again: j's?
-    else if (b >= 0 && tip_age[j] > 0) d = assoc(i, b) - assoc(j, b);
+    else if (a >= 0 && (tip_age[i] > 0 || (w.jumped >> i & 1))) d = assoc(j, a) - assoc(i, a);  // i takes a marker again or anew: j's?
+    else if (b >= 0 && (tip_age[j] > 0 || (w.jumped >> j & 1))) d = assoc(i, b) - assoc(j, b);
     else continue;
     // A swap this implausible never beats the other transitions: left out (it costs time).
     if (d < 50) w.step.swap[q] = std::max(d, 0.0f);
@@ -615,8 +630,12 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     spare_born[n] = q >= 0 ? prev_born[q] : in.time;
     spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
     const double age = Impl::elapsed(in.time, spare_born[n], spare_frames[n]);
+    // After a flicker, only a marker that came once the tip had been back a moment (kFlicker): one
+    // that came with it may be the tip, and what came back in place a ghost (simulated 60-s
+    // takes: a ghost where a tip was lost 2 frames before, the tip beside it a frame later).
     for (int k = 0; k < 5; ++k)
-      if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof) not_of |= static_cast<uint8_t>(1u << k);
+      if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof && Impl::elapsed(in.time, back_since[k], back_frames[k]) - age >= Impl::kFlicker)
+        not_of |= static_cast<uint8_t>(1u << k);
     spare_h[n] = cand[c];
     spare_w[n] = world_of(in, c);
     spare_not_of[n] = not_of;

@@ -134,6 +134,9 @@ struct Tracker::Impl {
   std::array<int, 5> doubt_frames{};
   std::array<double, 5> steady_since{};      // since when a track has had a vetted marker without a break
   std::array<int, 5> steady_frames{};
+  uint8_t steady_paused = 0;                 // tracks hidden after a steady spell: it goes on if the tip comes back in place
+  std::array<double, 5> back_since{};        // when the spell went on after a flicker (-inf: it did not)
+  std::array<int, 5> back_frames{};
   // Time since `since` (s); from frames at 240 Hz when the caller gives no increasing times.
   static double elapsed(double now, double since, int frames) noexcept { return now > since ? now - since : frames / 240.0; }
   // Markers no track took last frame (ghosts, mostly), hand and world frame, and per marker the
@@ -160,6 +163,7 @@ struct Tracker::Impl {
   // Where a fingertip can be: between these multiples of the scale from the hand frame's origin
   // (candidates outside are no fingertip's; tips outside make the pose out of range).
   static constexpr float kReachMin = 0.3f, kReachMax = 1.4f;
+  static constexpr double kFlicker = 0.03;    // a tip back in place after at most this long (s) keeps its steady spell
   static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
   // A hidden track that came back by a long step (continue_tracks): where it had lost its tip
   // (hand frame), how far the step went and when; a marker that appears nearer to that place
@@ -275,6 +279,7 @@ struct Tracker::Impl {
     std::array<int, 5> lab_finger_of_track{};
     kernels::V15 lab_x;
     uint8_t doubted = 0, newcomer = 0;
+    uint8_t back = 0;          // tracks whose tip came back in place (TrackerConfig::back_in_place_s)
     std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
     std::array<int, 5> track_of_finger{};
     std::array<Eigen::Vector3f, 5> tips;  // hand frame, finger order

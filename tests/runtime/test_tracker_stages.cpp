@@ -16,6 +16,7 @@ namespace ft {
 struct TrackerInternals {
   static Tracker::Impl& of(Tracker& t) { return *t.impl_; }
   using Work = Tracker::Impl::Work;
+  static constexpr double kFlicker = Tracker::Impl::kFlicker;
 };
 }  // namespace ft
 
@@ -406,6 +407,96 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     m.doubt_newcomers(f.in, w, out);
     EXPECT_EQ(w.cand_of[2], c.doubted ? -1 : 2) << what;
     EXPECT_EQ(w.observed, !c.doubted) << what;
+  }
+}
+
+// The ghost memory's steady spell (3d, 3f) through a flicker: the ring tip hidden 5 frames comes
+// back where it was lost, and a ghost 22 mm from it appears 9 frames later, three frames before
+// the tip goes again (the simulated 10-minute take, frame 64396). The track's spell did not
+// break in the flicker (kFlicker), so the ghost came while the track had held its tip far longer
+// than kSpareProof: it is not the ring's tip, and the held ring track never takes it. Not when
+// the other marker came a frame after the return (then either may be the tip: in the 60-s takes
+// a ghost came back in place and the tip appeared beside it), nor when the tip was hidden 13
+// frames (more than kFlicker: the spell starts again at the return, too late to speak against the
+// ghost), nor with the ghost memory off: there the track takes the other marker.
+TEST(TrackerStages, ATipBackAfterAFlickerKeepsItsSpellAgainstAGhost) {
+  const auto [tips, scale] = simulated_tips();
+  const Eigen::Vector3f ghost = tips[3] + Eigen::Vector3f(0, 0, 0.022f);
+  struct Case {
+    int hidden_frames, ghost_after;  // frames the ring tip is hidden; frames after its return the ghost appears
+    bool ghost_memory, ghost_taken;
+  };
+  ASSERT_LT(5 / 240.0, TrackerInternals::kFlicker);
+  ASSERT_GT(13 / 240.0, TrackerInternals::kFlicker);
+  ASSERT_GT(9 / 240.0, TrackerInternals::kFlicker);
+  for (const Case c : {Case{5, 9, true, false}, Case{5, 1, true, true}, Case{13, 9, true, true}, Case{5, 9, false, true}}) {
+    TrackerConfig cfg = fixed_scale();
+    cfg.scale = scale;
+    cfg.ghost_memory = c.ghost_memory;
+    Tracker tr(model(), cfg);
+    FrameOutput out{};
+    double t = 10.0;
+    auto run = [&](int frames, bool ring, bool with_ghost) {
+      for (int i = 0; i < frames; ++i, t += 1 / 240.0) {
+        std::vector<Eigen::Vector3f> mk{tips[0], tips[1], tips[2], tips[4]};
+        if (ring) mk.push_back(tips[3]);
+        if (with_ghost) mk.push_back(ghost);
+        tr.process(Frame(mk, t).in, out);
+      }
+    };
+    run(240, true, false);
+    ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip";
+    run(c.hidden_frames, false, false);
+    run(c.ghost_after, true, false);
+    run(3, true, true);
+    ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip, the ghost beside it";
+    bool taken = false;
+    for (int i = 0; i < 30; ++i) {
+      run(1, false, true);  // the ghost is marker 4 now
+      taken = taken || out.marker_of_finger[3] == 4;
+    }
+    EXPECT_EQ(taken, c.ghost_taken) << "hidden " << c.hidden_frames << " frames, the ghost " << c.ghost_after << " frames after, ghost memory "
+                                    << c.ghost_memory;
+  }
+}
+
+// Swap evidence (3e) when a track takes a marker anew while another has none: the marker may be
+// the other's. The ring tip hidden 0.05 s; the middle track steps 16 mm to a marker 25 mm from
+// where the ring was lost (the simulated 60-s seed 6, frame 13224: the middle track had held the
+// ring's marker, which went as the middle's came back beside it). A long step (jumped) offers the
+// middle/ring swap to the label filter; a short one does not, nor does the step of a track that
+// keeps its marker while all have theirs.
+TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
+  const auto [tips, scale] = simulated_tips();
+  int pair = -1;
+  for (int q = 0; q < kPairs; ++q)
+    if (track_pair(q) == std::array<int, 2>{2, 3}) pair = q;
+  ASSERT_GE(pair, 0);
+  for (const float step_mm : {16.0f, 3.0f}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    const Eigen::Vector3f to = tips[2] + Eigen::Vector3f(0, 0, 1e-3f * step_mm);
+    m.tip[3] = to + Eigen::Vector3f(0.025f, 0, 0);  // where the ring track lost its tip
+    m.seen_time[3] = now - 0.05;
+    m.tip_age[3] = 12;
+    Frame f({tips[0], tips[1], to, tips[4]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[2], 2) << "the middle track takes the marker";
+    ASSERT_EQ(w.cand_of[3], -1);
+    ASSERT_EQ((w.jumped >> 2 & 1) != 0, step_mm > 12);
+    m.swap_evidence(f.in, w);
+    if (step_mm > 12) {
+      EXPECT_LT(w.step.swap[pair], 1.0f) << "offered, nearly free beyond swap_base";
+    } else {
+      EXPECT_TRUE(std::isinf(w.step.swap[pair])) << "a short step keeps the marker the track had";
+    }
+    for (int q = 0; q < kPairs; ++q) {
+      if (q == pair) continue;
+      EXPECT_TRUE(std::isinf(w.step.swap[q])) << "pair " << q << ": neither track took a marker anew";
+    }
   }
 }
 
