@@ -616,6 +616,15 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     steady[k] = w.cand_of[k] >= 0 && steady_frames[k] > 0 ? Impl::elapsed(in.time, steady_since[k], steady_frames[k]) : -1.0;
     if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
   }
+  // A track that loses a marker it had held only briefly no longer speaks against the markers
+  // that came beside it: the one it held may have been the ghost (simulated 60-s take: an index
+  // track took a ghost 4 frames after its tip went, and the tip, back 0.11 s later, was kept out
+  // 0.45 s, beyond the ghost's life).
+  uint8_t dropped = 0;
+  for (int k = 0; k < 5; ++k)
+    if (w.cand_of[k] < 0 && !(w.doubted >> k & 1) && tip_age[k] == 0 && steady_frames[k] > 0 &&
+        Impl::elapsed(in.time, steady_since[k], steady_frames[k]) < Impl::kYoungSpell)
+      dropped |= static_cast<uint8_t>(1u << k);
   bool taken[kMaxCandidates] = {};
   for (int k = 0; k < 5; ++k)
     if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
@@ -626,7 +635,7 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
   for (int c = 0; c < w.nc && n < Impl::kSpares; ++c) {
     if (taken[c]) continue;
     const int q = w.spare_of[c];
-    uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh) : uint8_t{0};
+    uint8_t not_of = q >= 0 ? static_cast<uint8_t>(prev_not_of[q] & ~fresh & ~dropped) : uint8_t{0};
     spare_born[n] = q >= 0 ? prev_born[q] : in.time;
     spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
     const double age = Impl::elapsed(in.time, spare_born[n], spare_frames[n]);

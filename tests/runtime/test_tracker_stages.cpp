@@ -17,6 +17,7 @@ struct TrackerInternals {
   static Tracker::Impl& of(Tracker& t) { return *t.impl_; }
   using Work = Tracker::Impl::Work;
   static constexpr double kFlicker = Tracker::Impl::kFlicker;
+  static constexpr double kYoungSpell = Tracker::Impl::kYoungSpell;
 };
 }  // namespace ft
 
@@ -457,6 +458,49 @@ TEST(TrackerStages, ATipBackAfterAFlickerKeepsItsSpellAgainstAGhost) {
     }
     EXPECT_EQ(taken, c.ghost_taken) << "hidden " << c.hidden_frames << " frames, the ghost " << c.ghost_after << " frames after, ghost memory "
                                     << c.ghost_memory;
+  }
+}
+
+// The ghost memory's exclusions end with a marker held briefly (3f, kYoungSpell): the index tip
+// hidden, its track takes a ghost 14 mm off 4 frames later (not back in place, which would be taken
+// for the tip after a flicker); the tip comes back 18 mm from the ghost 0.11 s after that (so the
+// ghost, held longer than kSpareProof, speaks against it), and the ghost goes a frame later (the
+// simulated 60-s take of seed 16, frame 7829). The track then takes its tip; had it held the ghost
+// 0.3 s before the tip came (longer than kYoungSpell), what it held would have counted as its tip
+// and the tip stays out.
+TEST(TrackerStages, AMarkerHeldBrieflyAndLostNoLongerSpeaksAgainstTheTipBesideIt) {
+  const auto [tips, scale] = simulated_tips();
+  const Eigen::Vector3f ghost = tips[1] + Eigen::Vector3f(0, 0, 0.014f), back = tips[1] + Eigen::Vector3f(0, 0, -0.004f);
+  ASSERT_LT(0.11 + 1 / 240.0, TrackerInternals::kYoungSpell);
+  ASSERT_GT(0.3, TrackerInternals::kYoungSpell);
+  for (const double held_s : {0.11, 0.3}) {
+    TrackerConfig cfg = fixed_scale();
+    cfg.scale = scale;
+    Tracker tr(model(), cfg);
+    FrameOutput out{};
+    double t = 10.0;
+    // Markers 0-3: thumb, middle, ring, little; then what else is there, in the order given.
+    auto run = [&](int frames, std::vector<Eigen::Vector3f> more) {
+      for (int i = 0; i < frames; ++i, t += 1 / 240.0) {
+        std::vector<Eigen::Vector3f> mk{tips[0], tips[2], tips[3], tips[4]};
+        mk.insert(mk.end(), more.begin(), more.end());
+        tr.process(Frame(mk, t).in, out);
+      }
+    };
+    run(240, {tips[1]});
+    ASSERT_EQ(out.marker_of_finger[1], 4) << "the index track has its tip";
+    run(4, {});
+    run(static_cast<int>(std::lround(held_s * 240)), {ghost});
+    ASSERT_EQ(out.marker_of_finger[1], 4) << "the index track holds the ghost";
+    run(1, {ghost, back});
+    ASSERT_EQ(out.marker_of_finger[1], 4) << "the tip that came back is kept out while the ghost is there";
+    int taken_after = -1;
+    for (int i = 0; i < 100 && taken_after < 0; ++i) {
+      run(1, {back});  // the ghost has gone: the tip is marker 4
+      if (out.marker_of_finger[1] == 4) taken_after = i;
+    }
+    const bool taken = taken_after >= 0;
+    EXPECT_EQ(taken, held_s < TrackerInternals::kYoungSpell) << "the ghost held " << held_s << " s before the tip came back";
   }
 }
 

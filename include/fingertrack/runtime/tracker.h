@@ -65,7 +65,8 @@ struct TrackerConfig {
   double back_in_place_s = 0.1;
   /// Markers no track took are followed from frame to frame, and none is taken by a track that
   /// had a marker of its own beside it (a tip is in one place): ghosts stay out. A tip back in
-  /// place after a flicker (hidden at most 0.03 s) keeps the spell it had before it.
+  /// place after a flicker (hidden at most 0.03 s) keeps the spell it had before it; a marker
+  /// held less than 0.25 s and lost no longer speaks against those that came beside it.
   bool ghost_memory = true;
   /// A hidden track that comes back by a long step took the first marker in its widened gate;
   /// for this long after (s) a marker that appears where it lost its tip (within 12 mm, and
