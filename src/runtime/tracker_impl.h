@@ -164,8 +164,8 @@ struct Tracker::Impl {
   // (candidates outside are no fingertip's; tips outside make the pose out of range).
   static constexpr float kReachMin = 0.3f, kReachMax = 1.4f;
   static constexpr double kFlicker = 0.03;    // a tip back in place after at most this long (s) keeps its steady spell
-  static constexpr double kSpareProof = 0.1;
-  static constexpr double kYoungSpell = 0.25;  // a marker held less long (s) and lost no longer speaks against the spares beside it  // how long a track's marker must have been there before a spare (s)
+  static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
+  static constexpr double kYoungSpell = 0.25;  // a marker held less long (s) and lost no longer speaks against the spares beside it
   // A hidden track that came back by a long step (continue_tracks): where it had lost its tip
   // (hand frame), how far the step went and when; a marker that appears nearer to that place
   // within TrackerConfig::second_look_s of the step is taken instead (the step took a ghost
