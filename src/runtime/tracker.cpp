@@ -610,21 +610,20 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
   // beside it. Only a marker the track had held, vetted, for kSpareProof before the spare
   // appeared speaks against it: a ghost that filled an occluded tip's place says nothing of the
   // tip that comes back beside it. A track taken up anew starts without its old exclusions.
-  uint8_t fresh = 0;
-  std::array<double, 5> steady{};
-  for (int k = 0; k < 5; ++k) {
-    steady[k] = w.cand_of[k] >= 0 && steady_frames[k] > 0 ? Impl::elapsed(in.time, steady_since[k], steady_frames[k]) : -1.0;
-    if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) fresh |= static_cast<uint8_t>(1u << k);
-  }
   // A track that loses a marker it had held only briefly no longer speaks against the markers
   // that came beside it: the one it held may have been the ghost (simulated 60-s take: an index
   // track took a ghost 4 frames after its tip went, and the tip, back 0.11 s later, was kept out
   // 0.45 s, beyond the ghost's life).
-  uint8_t dropped = 0;
-  for (int k = 0; k < 5; ++k)
-    if (w.cand_of[k] < 0 && !(w.doubted >> k & 1) && tip_age[k] == 0 && steady_frames[k] > 0 &&
-        Impl::elapsed(in.time, steady_since[k], steady_frames[k]) < Impl::kYoungSpell)
-      dropped |= static_cast<uint8_t>(1u << k);
+  uint8_t fresh = 0, dropped = 0;
+  std::array<double, 5> steady{}, since_back{};
+  for (int k = 0; k < 5; ++k) {
+    const uint8_t bit = static_cast<uint8_t>(1u << k);
+    const double spell = steady_frames[k] > 0 ? Impl::elapsed(in.time, steady_since[k], steady_frames[k]) : -1.0;
+    steady[k] = w.cand_of[k] >= 0 ? spell : -1.0;
+    since_back[k] = Impl::elapsed(in.time, back_since[k], back_frames[k]);
+    if (w.refilled_now & bit && w.cand_of[k] >= 0) fresh |= bit;
+    if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0 && spell >= 0 && spell < Impl::kYoungSpell) dropped |= bit;
+  }
   bool taken[kMaxCandidates] = {};
   for (int k = 0; k < 5; ++k)
     if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
@@ -643,7 +642,7 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     // that came with it may be the tip, and what came back in place a ghost (simulated 60-s
     // takes: a ghost where a tip was lost 2 frames before, the tip beside it a frame later).
     for (int k = 0; k < 5; ++k)
-      if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof && Impl::elapsed(in.time, back_since[k], back_frames[k]) - age >= Impl::kFlicker)
+      if (steady[k] >= 0 && steady[k] - age >= Impl::kSpareProof && since_back[k] - age >= Impl::kFlicker)
         not_of |= static_cast<uint8_t>(1u << k);
     spare_h[n] = cand[c];
     spare_w[n] = world_of(in, c);

@@ -93,6 +93,10 @@ Tracker settled_tracker(TrackerConfig cfg, float scale, const std::array<Eigen::
   m.ever_seen = 0x1f;
   return tr;
 }
+// Frames of still markers at 240 Hz from time t on (t goes on with them); out: the last frame's.
+void run_still(Tracker& tr, FrameOutput& out, double& t, int frames, const std::vector<Eigen::Vector3f>& markers) {
+  for (int i = 0; i < frames; ++i, t += 1 / 240.0) tr.process(Frame(markers, t).in, out);
+}
 }  // namespace
 
 TEST(TrackerStages, HandFrameFromTheBodyHeldForAWhileThenLost) {
@@ -438,12 +442,10 @@ TEST(TrackerStages, ATipBackAfterAFlickerKeepsItsSpellAgainstAGhost) {
     FrameOutput out{};
     double t = 10.0;
     auto run = [&](int frames, bool ring, bool with_ghost) {
-      for (int i = 0; i < frames; ++i, t += 1 / 240.0) {
-        std::vector<Eigen::Vector3f> mk{tips[0], tips[1], tips[2], tips[4]};
-        if (ring) mk.push_back(tips[3]);
-        if (with_ghost) mk.push_back(ghost);
-        tr.process(Frame(mk, t).in, out);
-      }
+      std::vector<Eigen::Vector3f> mk{tips[0], tips[1], tips[2], tips[4]};
+      if (ring) mk.push_back(tips[3]);
+      if (with_ghost) mk.push_back(ghost);
+      run_still(tr, out, t, frames, mk);
     };
     run(240, true, false);
     ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip";
@@ -480,12 +482,10 @@ TEST(TrackerStages, AMarkerHeldBrieflyAndLostNoLongerSpeaksAgainstTheTipBesideIt
     FrameOutput out{};
     double t = 10.0;
     // Markers 0-3: thumb, middle, ring, little; then what else is there, in the order given.
-    auto run = [&](int frames, std::vector<Eigen::Vector3f> more) {
-      for (int i = 0; i < frames; ++i, t += 1 / 240.0) {
-        std::vector<Eigen::Vector3f> mk{tips[0], tips[2], tips[3], tips[4]};
-        mk.insert(mk.end(), more.begin(), more.end());
-        tr.process(Frame(mk, t).in, out);
-      }
+    auto run = [&](int frames, const std::vector<Eigen::Vector3f>& more) {
+      std::vector<Eigen::Vector3f> mk{tips[0], tips[2], tips[3], tips[4]};
+      mk.insert(mk.end(), more.begin(), more.end());
+      run_still(tr, out, t, frames, mk);
     };
     run(240, {tips[1]});
     ASSERT_EQ(out.marker_of_finger[1], 4) << "the index track has its tip";
