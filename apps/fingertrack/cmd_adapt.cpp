@@ -27,7 +27,8 @@ struct AdaptArgs {
   int takes = 12;
   double lr = 3e-4;
   bool fit_mounting = false, no_fine_tune = false;
-  double spread = 1.0;
+  double spread = 1.0, marker_mm = 4;
+  bool marker_given = false;
   int hands = 6, frames = 240, threads = 1;
   uint64_t seed = 1;
 };
@@ -120,9 +121,15 @@ void add_adapt(CLI::App& app, Runner& run) {
   c->add_option("--spread", a->spread, "the simulated hands spread this many times the fit's standard deviations around it")->check(CLI::Range(0.0, 10.0));
   c->add_option("--learning-rate", a->lr, "fine-tuning learning rate (Adam)")->check(CLI::Range(1e-7, 1.0));
   c->add_option("--hand", a->hand, "skip the fit: simulate this hand (hand.json of an earlier adapt, or a simulated take's truth.json)");
+  auto* marker = c->add_option("--marker-diameter", a->marker_mm,
+                               "diameter of the markers (mm), as the lab put them on (a glove's included): given, not fitted, as the tips do "
+                               "not tell it; it sets how far the fitted hand's markers sit off its bones (docs/adapt.md: 12 mm markers taken "
+                               "for 4 mm ones cost a third of what adapting gains)")
+                     ->check(CLI::Range(1.0, 30.0));
   c->add_option("--threads", a->threads, "LibTorch threads")->check(CLI::Range(1, 256));
   c->add_option("--seed", a->seed, "seed of the simulation and the training");
-  c->callback([a, &run]() {
+  c->callback([a, marker, &run]() {
+    a->marker_given = marker->count() > 0;
     run = [a]() {
       const auto t0 = std::chrono::steady_clock::now();
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
@@ -158,6 +165,7 @@ void add_adapt(CLI::App& app, Runner& run) {
       if (a->hand.empty()) {
         sim::HandFitOptions fo;
         fo.frames = a->frames;
+        fo.marker_radius = a->marker_mm / 2000;
         if (a->fit_mounting) {
           fo.mount_sd_m = 0.02;
           fo.mount_sd_rad = 0.35;
@@ -194,6 +202,8 @@ void add_adapt(CLI::App& app, Runner& run) {
                        list.c_str());
         }
         fit_warnings = odd;
+        std::printf("%-28s %12s %12.1f %12s  %s\n", "marker diameter (mm)", "", a->marker_mm, "",
+                    a->marker_given ? "given (--marker-diameter), not fitted" : "not fitted: 4 mm unless --marker-diameter says otherwise");
         hands = train::hands_around(fit, a->hands, a->seed, a->spread);
       } else {
         fit.hand = sim::read_hand_json(a->hand);
@@ -201,8 +211,10 @@ void add_adapt(CLI::App& app, Runner& run) {
           throw std::invalid_argument(a->hand + ": a " + std::string(side_name(fit.hand.side)) + " hand, but " + a->in + " is taken as a " +
                                       std::string(side_name(cfg.side)) + " one");
         fit.hand.hand_T_body = Pose{};  // the take's mounting is the calibration's
+        if (a->marker_given) fit.hand.marker_radius = a->marker_mm / 2000;
         hands.assign(static_cast<size_t>(a->hands), fit.hand);
-        std::printf("hand from %s (not fitted): length %.1f mm\n", a->hand.c_str(), fit.hand.hand_length * 1000);
+        std::printf("hand from %s (not fitted): length %.1f mm, markers %.1f mm (%s)\n", a->hand.c_str(), fit.hand.hand_length * 1000,
+                    fit.hand.marker_radius * 2000, a->marker_given ? "--marker-diameter" : "the file's");
       }
       if (!a->no_fine_tune && a->hands * a->takes < 2)
         throw std::invalid_argument("adapt holds out whole simulated takes: --hands times --simulate-takes must be at least 2");
@@ -264,7 +276,8 @@ void add_adapt(CLI::App& app, Runner& run) {
       }
       // The fitted hand beside the nominal one of its length, flat and in a fist.
       {
-        const auto nominal = sim::nominal_hand(fit.hand.hand_length, fit.hand.side);
+        auto nominal = sim::nominal_hand(fit.hand.hand_length, fit.hand.side);
+        nominal.marker_radius = fit.hand.marker_radius;
         std::vector<render::HandView> views;
         const auto lib = sim::key_poses(nominal);
         for (const char* pose : {"flat", "fist"}) {

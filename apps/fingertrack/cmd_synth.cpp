@@ -15,7 +15,7 @@ struct SynthArgs {
   std::vector<double> centre, volume;
   std::string layout = "train20", side, out, pose;
   double seconds = 60, rate = 240, hand_length = 0, noise_mm = 0.2, occlusion = 0.2, ghosts = 0.3;
-  double mount_mm = 0, mount_deg = 0, slide = 1.0, grasps = -1;
+  double mount_mm = 0, mount_deg = 0, slide = 1.0, grasps = -1, marker_mm = 4;
   uint64_t seed = 1, hand_seed = 0;
   bool unlabelled = false, pass_through = false;
 };
@@ -42,6 +42,9 @@ void add_synth(CLI::App& app, Runner& run) {
       ->check(CLI::NonNegativeNumber);
   c->add_option("--ghosts", a->ghosts, "ghost markers per second")->check(CLI::NonNegativeNumber);
   c->add_option("--slide", a->slide, "scale of skin sliding (0 = markers fixed to the bones)")->check(CLI::NonNegativeNumber);
+  c->add_option("--marker-diameter", a->marker_mm,
+                 "diameter of the markers (mm): the SPEC's lab uses 4 mm; the real Qualisys capture of ../shared/fixtures 12 mm on a glove")
+      ->check(CLI::Range(1.0, 30.0));
   c->add_option("--mount-offset", a->mount_mm, "sd of the rigid body's placement error (mm)")->check(CLI::NonNegativeNumber);
   c->add_option("--mount-rotation", a->mount_deg, "sd of the rigid body's rotation error (degrees)")->check(CLI::NonNegativeNumber);
   c->add_option("--centre", a->centre, "centre of the volume the hand moves in: X,Y,Z (m, y up; default 0,1.1,0)")->expected(3)->delimiter(',');
@@ -70,6 +73,7 @@ void add_synth(CLI::App& app, Runner& run) {
       if (!a->side.empty()) o.population.side = parse_side(a->side);
       o.population.mount_offset = a->mount_mm / 1000;
       o.population.mount_rotation = a->mount_deg * M_PI / 180;
+      o.population.marker_diameter = a->marker_mm / 1000;
       o.capture.layout = parse_layout(a->layout);
       o.capture.unlabelled = a->unlabelled;
       o.capture.noise = a->noise_mm / 1000;

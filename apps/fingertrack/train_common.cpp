@@ -33,6 +33,7 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
     sim::PopulationOptions po;
     po.side = a.right_only || i % 2 == 0 ? Side::Right : Side::Left;
     po.fixed_length = a.hand_length;
+    po.marker_diameter = a.marker_mm / 1000;
     const auto hand = sim::sample_hand(rng, po);
     for (int k = 0; k < a.takes_per_hand; ++k) {
       sim::MotionOptions mo;

@@ -20,6 +20,7 @@ struct SimulationArgs {
   double occlusion = 0.2;    ///< occlusion bursts per marker per second
   double hand_length = 0;    ///< > 0: every hand this long (m)
   double grasps = sim::MotionOptions{}.grasp_share;  ///< share of the poses that are grasps of objects
+  double marker_mm = 4;      ///< the markers' diameter (mm): the lab's, 4 mm as the SPEC's
   bool right_only = false;
 };
 /// Simulated labelled train20 takes.

@@ -49,10 +49,11 @@ std::vector<HandFit::Param> prior_params(const HandFitOptions& o) {
 
 // The hand of a parameter vector, for a right hand (the fit works in the right hand's frame);
 // the same steps as sample_hand, with the draws replaced by the parameters.
-HandParams right_hand_of(const double* th) {
+HandParams right_hand_of(const double* th, double marker_radius) {
   const double L = std::exp(th[0]);
   HandParams h = nominal_hand(L, Side::Right);
   h.group = "fitted";
+  h.marker_radius = marker_radius;  // the lab's markers, given: the tips do not tell it
   const Vec3 mcp3 = h.base[2];
   for (int f = 0; f < kFingers; ++f)
     for (int k = 0; k < 3; ++k) h.seg[f][k] *= std::exp(th[1 + f]);
@@ -181,7 +182,7 @@ struct Problem {
   }
   double prior_cost(const VecP& th) const { return ((th - mean).cwiseQuotient(sd)).squaredNorm(); }
   double cost(const VecP& th, const std::vector<Dof>& qs) const {
-    const HandParams h = right_hand_of(th.data());
+    const HandParams h = right_hand_of(th.data(), o.marker_radius);
     double c = prior_cost(th);
     for (size_t i = 0; i < obs.size(); ++i) c += frame_cost(h, th, qs[i], i);
     return c;
@@ -227,7 +228,7 @@ struct Problem {
   // with 1,200 frames and weaker pose terms). Not repeated
   // between joint steps: that left more frames stranded on exact tips (0.2 -> 0.8 mm rms).
   void refine_angles(int steps) {
-    const HandParams h = right_hand_of(theta.data());
+    const HandParams h = right_hand_of(theta.data(), o.marker_radius);
     const Mat3 r = mount_r(theta);
     const Vec3 t = mount_t(theta);
     for (size_t i = 0; i < obs.size(); ++i)
@@ -280,14 +281,14 @@ struct Problem {
     n.g.resize(m);
     n.hth.setZero();
     n.gth.setZero();
-    const HandParams h0 = right_hand_of(theta.data());
+    const HandParams h0 = right_hand_of(theta.data(), o.marker_radius);
     std::array<HandParams, kMountRot> hk;
     std::array<double, kMountRot> eps_t{};
     for (int k = 0; k < kMountRot; ++k) {
       VecP t = theta;
       eps_t[k] = 1e-6 * std::max(1.0, std::abs(theta[k]));
       t[k] += eps_t[k];
-      hk[k] = right_hand_of(t.data());
+      hk[k] = right_hand_of(t.data(), o.marker_radius);
     }
     const Mat3 r = mount_r(theta);
     const Vec3 t = mount_t(theta);
@@ -331,7 +332,7 @@ std::array<Vec3, 5> tip_markers(const HandParams& h, const Dof& q) {
 
 HandParams hand_of_theta(const HandFit& fit, const std::vector<double>& theta) {
   if (theta.size() != kParams) throw std::invalid_argument("hand_of_theta: expected " + std::to_string(kParams) + " parameters");
-  HandParams h = right_hand_of(theta.data());
+  HandParams h = right_hand_of(theta.data(), fit.hand.marker_radius);
   h.side = fit.hand.side;
   return h;
 }
@@ -455,8 +456,8 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
     p.constrained = p.prior_sd > 1e-5 && p.sd < 0.5 * p.prior_sd;  // a prior that narrow holds it: not the take's doing
   }
   // Derived measures, their prior and posterior spread through the Jacobian at the fit.
-  auto measures = [](const VecP& th) {
-    const HandParams h = right_hand_of(th.data());
+  auto measures = [&opt](const VecP& th) {
+    const HandParams h = right_hand_of(th.data(), opt.marker_radius);
     std::array<double, 8> m{};
     for (int f = 0; f < kFingers; ++f) m[static_cast<size_t>(f)] = h.seg[f][0] + h.seg[f][1] + h.seg[f][2];
     m[5] = h.hand_length;
@@ -481,7 +482,7 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
     p.constrained = p.sd < 0.5 * p.prior_sd;
     fit.measures.push_back(p);
   }
-  fit.hand = right_hand_of(pb.theta.data());
+  fit.hand = right_hand_of(pb.theta.data(), opt.marker_radius);
   fit.hand.side = side;
   const Mat3 r = rotation_of(&pb.theta[kMountRot]);
   const Vec3 t(pb.theta[kMountT], pb.theta[kMountT + 1], pb.theta[kMountT + 2]);
@@ -489,7 +490,7 @@ HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, c
   fit.correction.q = Quat(r.transpose());
   fit.correction.t = -(r.transpose() * t);
   std::vector<double> res;
-  const HandParams h = right_hand_of(pb.theta.data());
+  const HandParams h = right_hand_of(pb.theta.data(), opt.marker_radius);
   double ss = 0;
   for (size_t i = 0; i < pb.obs.size(); ++i) {
     for (int f = 0; f < 5; ++f) {
@@ -520,7 +521,8 @@ std::string hand_fit_to_json(const HandFit& fit) {
                   {"constrained", p.constrained}});
   j["measures"] = ms;
   j["not_fitted"] = {"the split of each finger's length between its phalanges (population proportions)",
-                     "soft tissue between bones and markers (population mean)", "the wrist (not seen by the tips)"};
+                     "soft tissue between bones and markers (population mean)", "the wrist (not seen by the tips)",
+                     "the markers' diameter (given: adapt --marker-diameter, 4 mm unless said; hand.marker_radius_m)"};
   j["theta"] = fit.theta;
   j["covariance"] = fit.cov;
   j["mount_correction"] = {{"q_xyzw", {fit.correction.q.x(), fit.correction.q.y(), fit.correction.q.z(), fit.correction.q.w()}},

@@ -186,6 +186,7 @@ HandParams sample_hand(std::mt19937_64& rng, const PopulationOptions& opt) {
   h.thumb_yaw += 4.0 * kDeg * n01(rng);
   h.thumb_pitch += 4.0 * kDeg * n01(rng);
   h.opposition *= std::exp(0.15 * n01(rng));
+  h.marker_radius = opt.marker_diameter / 2;  // a lab's choice, not the person's: no draw
   if (opt.mount_offset > 0 || opt.mount_rotation > 0) {
     const Vec3 axis = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
     h.hand_T_body.q = Quat(Eigen::AngleAxisd(opt.mount_rotation * n01(rng), axis));

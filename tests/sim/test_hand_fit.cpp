@@ -6,6 +6,7 @@
 
 #include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/sim/motion.h"
+#include "fingertrack/sim/poses.h"
 
 namespace ft::sim {
 namespace {
@@ -69,6 +70,54 @@ TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
   std::printf("segments: mean error %.2f mm, worst %.2f mm; finger lengths worst %.2f mm, mean signed %+.2f mm\n", sum_seg / n_seg * 1000,
               worst_seg * 1000, worst_len * 1000, bias_len * 1000);
   EXPECT_LT(worst_seg, 0.003);
+}
+
+// A lab's larger markers (12 mm, a glove's) sit 4 mm farther off the bones than the 4 mm the fit
+// assumes unless told. Told, the fitted hand's markers are where the person's are and its
+// segments as well found as with small markers; not told, every marker the fitted hand puts
+// out is millimetres off (end to end: docs/adapt.md, "Larger markers").
+TEST(HandFit, TheMarkersDiameterGivenFindsTheMarkersOfAHandWithLargeMarkers) {
+  double told = 0, untold = 0, worst_seg = 0;
+  for (int i = 0; i < 4; ++i) {
+    std::mt19937_64 rng(7200 + i);
+    PopulationOptions po;
+    po.side = i % 2 ? Side::Left : Side::Right;
+    po.marker_diameter = 0.012;
+    const HandParams truth = sample_hand(rng, po);
+    const auto tips = tips_of(truth, 30, 60 + i);
+    HandFitOptions right, wrong;
+    right.marker_radius = 0.006;
+    const HandFit a = fit_hand(tips, truth.side, right), b = fit_hand(tips, truth.side, wrong);
+    EXPECT_DOUBLE_EQ(a.hand.marker_radius, 0.006);
+    EXPECT_DOUBLE_EQ(b.hand.marker_radius, 0.002);
+    EXPECT_DOUBLE_EQ(hand_of_theta(a, a.theta).marker_radius, 0.006);  // the hands simulated around the fit keep it
+    // The 20 skin markers of each fitted hand against the person's, over poses of the library.
+    const auto lib = key_poses(truth);
+    double ea = 0, eb = 0;
+    int n = 0;
+    for (const char* name : {"flat", "spread", "fist", "pinch_index", "cylinder"}) {
+      const KeyPose* k = find_key_pose(lib, name);
+      ASSERT_NE(k, nullptr) << name;
+      std::array<std::array<Vec3, kJoints>, 3> m;
+      const HandParams* hs[3] = {&truth, &a.hand, &b.hand};
+      for (int h = 0; h < 3; ++h) {
+        HandState st;
+        forward_kinematics(*hs[h], k->q, st);
+        skin_markers(*hs[h], st, {}, m[static_cast<size_t>(h)]);
+      }
+      for (int j = 0; j < kJoints; ++j) {
+        if (joint_level(j) == kTipLevel) continue;  // measured, not predicted
+        ea += (m[1][j] - m[0][j]).norm(), eb += (m[2][j] - m[0][j]).norm(), ++n;
+      }
+    }
+    for (int f = 0; f < kFingers; ++f)
+      for (int k = 0; k < 3; ++k) worst_seg = std::max(worst_seg, std::abs(a.hand.seg[f][k] - truth.seg[f][k]));
+    std::printf("hand %d: skin markers %.2f mm off told the markers' size, %.2f mm not told\n", i, ea / n * 1000, eb / n * 1000);
+    told += ea / n / 4, untold += eb / n / 4;
+  }
+  std::printf("mean: %.2f mm told, %.2f mm not told; segments told: worst %.2f mm\n", told * 1000, untold * 1000, worst_seg * 1000);
+  EXPECT_LT(told, 0.6 * untold);
+  EXPECT_LT(worst_seg, 0.004);  // small markers: 4.0 mm the worst of 180 (docs/adapt.md)
 }
 
 // Many frames of grasps only: every finger of every frame reaches its tip (none left on a poor

@@ -153,6 +153,36 @@ TEST(Population, IndividualsDiffer) {
   EXPECT_NEAR(a.seg[1][0] / b.seg[1][0], 1.0, 0.2);
 }
 
+// The markers' size is the lab's, not the person's: the same seed draws the same person, whose
+// markers then sit farther off the bones by the difference of the radii, along the skin normal.
+TEST(Population, TheMarkersDiameterIsTheLabsAndLiftsEveryMarkerByTheDifference) {
+  PopulationOptions small, large;
+  large.marker_diameter = 0.012;
+  std::mt19937_64 r1(11), r2(11);
+  const auto a = sample_hand(r1, small), b = sample_hand(r2, large);
+  EXPECT_DOUBLE_EQ(a.marker_radius, 0.002);
+  EXPECT_DOUBLE_EQ(b.marker_radius, 0.006);
+  EXPECT_EQ(a.seg, b.seg);
+  EXPECT_EQ(a.skin, b.skin);
+  EXPECT_EQ(r1(), r2());  // no draw taken for it: what follows in a take is the same too
+  Dof q{};
+  q[dof_index(2, 0)] = 40 * kDeg;
+  q[dof_index(2, 2)] = 60 * kDeg;
+  q = apply_couplings(q);
+  HandState sa, sb;
+  forward_kinematics(a, q, sa);
+  forward_kinematics(b, q, sb);
+  std::array<Vec3, kJoints> ma, mb;
+  skin_markers(a, sa, {}, ma);
+  skin_markers(b, sb, {}, mb);
+  for (int j = 0; j < kJoints; ++j) {
+    EXPECT_LT((sa.joint[j] - sb.joint[j]).norm(), 1e-12) << joint_name(j);
+    const Vec3 up = ma[j] - sa.joint[j];  // the marker's lift off its joint centre (or nail)
+    EXPECT_NEAR((mb[j] - ma[j]).norm(), 0.004, 1e-9) << joint_name(j);
+    EXPECT_GT((mb[j] - ma[j]).dot(up), 0) << joint_name(j);
+  }
+}
+
 TEST(KeyPoses, LibraryHasTheNamedPosesAndPinchesClose) {
   const auto names = key_pose_names();
   EXPECT_GE(names.size(), 20u);

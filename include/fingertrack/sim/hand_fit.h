@@ -42,6 +42,10 @@ struct HandFitOptions {
   /// Prior on the rigid body's mounting error, around the calibration given: a rotation of the
   /// whole hand is nearly the same to the tips as flexing every knuckle, so it is not left free.
   double mount_sd_m = 0.002, mount_sd_rad = 0.035;
+  /// Radius of the markers (m): the lab's choice, given, not fitted. How far a marker sits off
+  /// the bone is not told by the tips (on simulated takes with 12 mm markers the fit's residual
+  /// was lowest at 4-8 mm, not 12); taken wrong, it moves every finger (docs/adapt.md).
+  double marker_radius = 0.002;
 };
 
 struct HandFit {

@@ -62,6 +62,7 @@ struct PopulationOptions {
   std::optional<Side> side;  ///< nullopt: either, at random
   double mount_offset = 0;  ///< sd of the rigid body's placement error (m)
   double mount_rotation = 0;  ///< sd of its rotation error (rad)
+  double marker_diameter = 0.004;  ///< the markers' diameter (m): 4 mm as the SPEC's lab, larger on gloves
 };
 /// Draws one person from the population: length, sex/age group, proportions, spacing.
 HandParams sample_hand(std::mt19937_64& rng, const PopulationOptions& opt = {});
