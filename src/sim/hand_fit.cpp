@@ -339,6 +339,8 @@ HandParams hand_of_theta(const HandFit& fit, const std::vector<double>& theta) {
 
 HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, const HandFitOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
+  if (!(opt.marker_radius > 0 && opt.marker_radius < 0.025))
+    throw std::invalid_argument("fit_hand: marker radius " + std::to_string(opt.marker_radius) + " m; expected 0 to 0.025 m");
   if (tips_hand.size() < 30)
     throw std::invalid_argument("fit_hand: " + std::to_string(tips_hand.size()) + " frames with all five fingertips; at least 30 are needed");
   const bool left = side == Side::Left;

@@ -138,6 +138,8 @@ HandParams nominal_hand(double L, Side side) {
 }
 
 HandParams sample_hand(std::mt19937_64& rng, const PopulationOptions& opt) {
+  if (!(opt.marker_diameter > 0 && opt.marker_diameter < 0.05))
+    throw std::invalid_argument("sample_hand: marker diameter " + std::to_string(opt.marker_diameter) + " m; expected 0 to 0.05 m");
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> n01(0, 1);
   double L;

@@ -91,6 +91,11 @@ TEST(HandFit, TheMarkersDiameterGivenFindsTheMarkersOfAHandWithLargeMarkers) {
     EXPECT_DOUBLE_EQ(a.hand.marker_radius, 0.006);
     EXPECT_DOUBLE_EQ(b.hand.marker_radius, 0.002);
     EXPECT_DOUBLE_EQ(hand_of_theta(a, a.theta).marker_radius, 0.006);  // the hands simulated around the fit keep it
+    if (i == 0) {
+      HandFitOptions none;
+      none.marker_radius = 0;
+      EXPECT_THROW(fit_hand(tips, truth.side, none), std::invalid_argument);
+    }
     // The 20 skin markers of each fitted hand against the person's, over poses of the library.
     const auto lib = key_poses(truth);
     double ea = 0, eb = 0;

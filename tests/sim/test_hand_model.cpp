@@ -181,6 +181,9 @@ TEST(Population, TheMarkersDiameterIsTheLabsAndLiftsEveryMarkerByTheDifference) 
     EXPECT_NEAR((mb[j] - ma[j]).norm(), 0.004, 1e-9) << joint_name(j);
     EXPECT_GT((mb[j] - ma[j]).dot(up), 0) << joint_name(j);
   }
+  PopulationOptions none;
+  none.marker_diameter = 0;
+  EXPECT_THROW(sample_hand(r1, none), std::invalid_argument);
 }
 
 TEST(KeyPoses, LibraryHasTheNamedPosesAndPinchesClose) {
