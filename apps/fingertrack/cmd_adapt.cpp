@@ -124,7 +124,7 @@ void add_adapt(CLI::App& app, Runner& run) {
   auto* marker = c->add_option("--marker-diameter", a->marker_mm,
                                "diameter of the markers (mm), as the lab put them on (a glove's included): given, not fitted, as the tips do "
                                "not tell it; it sets how far the fitted hand's markers sit off its bones (docs/adapt.md: 12 mm markers taken "
-                               "for 4 mm ones cost a third of what adapting gains)")
+                               "for 4 mm ones cost two thirds of what adapting gains)")
                      ->check(CLI::Range(1.0, 30.0));
   c->add_option("--threads", a->threads, "LibTorch threads")->check(CLI::Range(1, 256));
   c->add_option("--seed", a->seed, "seed of the simulation and the training");

@@ -44,7 +44,8 @@ struct HandFitOptions {
   double mount_sd_m = 0.002, mount_sd_rad = 0.035;
   /// Radius of the markers (m): the lab's choice, given, not fitted. How far a marker sits off
   /// the bone is not told by the tips (on simulated takes with 12 mm markers the fit's residual
-  /// was lowest at 4-8 mm, not 12); taken wrong, it moves every finger (docs/adapt.md).
+  /// was lowest with 4-8 mm markers assumed, not 12); taken wrong, it moves every finger
+  /// (docs/adapt.md, "Larger markers").
   double marker_radius = 0.002;
 };
 
