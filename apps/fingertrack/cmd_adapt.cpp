@@ -132,6 +132,7 @@ void add_adapt(CLI::App& app, Runner& run) {
     a->marker_given = marker->count() > 0;
     run = [a]() {
       const auto t0 = std::chrono::steady_clock::now();
+      const double marker_radius = a->marker_mm / 2000;
       const std::string dir = a->model.empty() ? default_model_dir() : a->model;
       const auto bundle = read_bundle(dir);
       if (!bundle.has_centres())
@@ -165,7 +166,7 @@ void add_adapt(CLI::App& app, Runner& run) {
       if (a->hand.empty()) {
         sim::HandFitOptions fo;
         fo.frames = a->frames;
-        fo.marker_radius = a->marker_mm / 2000;
+        fo.marker_radius = marker_radius;
         if (a->fit_mounting) {
           fo.mount_sd_m = 0.02;
           fo.mount_sd_rad = 0.35;
@@ -211,7 +212,7 @@ void add_adapt(CLI::App& app, Runner& run) {
           throw std::invalid_argument(a->hand + ": a " + std::string(side_name(fit.hand.side)) + " hand, but " + a->in + " is taken as a " +
                                       std::string(side_name(cfg.side)) + " one");
         fit.hand.hand_T_body = Pose{};  // the take's mounting is the calibration's
-        if (a->marker_given) fit.hand.marker_radius = a->marker_mm / 2000;
+        if (a->marker_given) fit.hand.marker_radius = marker_radius;
         hands.assign(static_cast<size_t>(a->hands), fit.hand);
         std::printf("hand from %s (not fitted): length %.1f mm, markers %.1f mm (%s)\n", a->hand.c_str(), fit.hand.hand_length * 1000,
                     fit.hand.marker_radius * 2000, a->marker_given ? "--marker-diameter" : "the file's");

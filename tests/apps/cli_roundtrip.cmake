@@ -110,6 +110,13 @@ expect("wrote .*moving-cal.json")
 if(EXISTS ${FIXTURES}/qualisys-tsv/hand_recording.tsv)  # real: no flat hand in it (12.9 mm)
   run_fails("hand_recording.tsv: the fingertips are 1[0-9][.][0-9] mm rms from the flat hand"
             ${BIN} calibrate ${FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${DIR}/real-cal.json)
+  # docs/real-hands.md's middle-marker check, and which way each marker lies off (--offsets).
+  run(${BIN} solve ${FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels -o ${DIR}/real-solved.csv)
+  run(python3 ${SRC}/scripts/middle-markers ${DIR}/real-solved.csv --offsets)
+  foreach(f Thumb Index Middle Ring Pinky)
+    expect("${f} +[0-9.]+ mm mean, +[0-9.]+ mm p95 \\(6000 frames\\); offset in the rigid body's frame \\([-+][0-9.]+, [-+][0-9.]+, [-+][0-9.]+\\) mm")
+  endforeach()
+  expect("all +1[01][.][0-9] mm mean")  # 11.4 mm with the default model (docs/real-hands.md)
 endif()
 # eval takes the calibration as solve does: a rigid body mounted 6 mm / 8 degrees off (sd) is
 # scored far better with the calibration of a flat pose of the same hand and mounting.

@@ -32,11 +32,13 @@ std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, ui
 
 double finger_length(const HandParams& h, int f) { return h.seg[f][0] + h.seg[f][1] + h.seg[f][2]; }
 
-// The i-th unseen hand of a test: drawn from seed, right and left in turn.
-HandParams unseen_hand(uint64_t seed, int i) {
+// The i-th unseen hand of a test: drawn from seed, right and left in turn, with markers of the
+// given diameter (m).
+HandParams unseen_hand(uint64_t seed, int i, double marker_diameter = PopulationOptions{}.marker_diameter) {
   std::mt19937_64 rng(seed);
   PopulationOptions po;
   po.side = i % 2 ? Side::Left : Side::Right;
+  po.marker_diameter = marker_diameter;
   return sample_hand(rng, po);
 }
 
@@ -79,11 +81,7 @@ TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
 TEST(HandFit, TheMarkersDiameterGivenFindsTheMarkersOfAHandWithLargeMarkers) {
   double told = 0, untold = 0, worst_seg = 0;
   for (int i = 0; i < 4; ++i) {
-    std::mt19937_64 rng(7200 + i);
-    PopulationOptions po;
-    po.side = i % 2 ? Side::Left : Side::Right;
-    po.marker_diameter = 0.012;
-    const HandParams truth = sample_hand(rng, po);
+    const HandParams truth = unseen_hand(7200 + i, i, 0.012);
     const auto tips = tips_of(truth, 30, 60 + i);
     HandFitOptions right, wrong;
     right.marker_radius = 0.006;
