@@ -97,6 +97,8 @@ void Tracker::reset() noexcept {
   m.back_frames.fill(0);
   m.n_spare = 0;
   m.jump_open = 0;
+  m.anchor_open = 0;
+  m.young = 0;
   m.seen_time.fill(-1e300);
   m.radii_n = m.radii_pos = m.since_update = 0;
   m.last_radius_time = -1e300;
@@ -212,6 +214,7 @@ bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept 
       const Pose to_new = world_T_hand.inverse() * held;
       auto over = [&](Eigen::Vector3f& p) { p = mirror_if(to_new * mirror_if(p.cast<double>(), left), left).cast<float>(); };
       for (auto& p : tip) over(p);
+      for (auto& p : anchor) over(p);
       for (int q = 0; q < n_spare; ++q) over(spare_h[q]);
     }
     last_body_t = in.world_T_body.t;
@@ -379,14 +382,17 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
       if (spare_not_of[q] & missing_bits) return false;
       // There before a track lost its tip (another hand's marker, a reflection): not that tip.
       const double age = Impl::elapsed(in.time, spare_born[q], spare_frames[q]);
+      // A track that lost a young marker lost its tip when it left its anchor (keep_anchors).
       for (int k = 0; k < 5; ++k)
-        if ((missing_bits >> k & 1) && age >= unseen(in, k)) return false;
+        if ((missing_bits >> k & 1) && age >= unseen(in, k) && !((anchor_open >> k & 1) && age < since_anchor(in, k))) return false;
     }
+    auto reach = [](double unseen_s) { return std::min(kRetakeReach + kRetakeSpeed * static_cast<float>(unseen_s), kRetakeReachMax); };
     for (int k = 0; k < 5; ++k) {
       if (w.cand_of[k] >= 0 && (cand[c] - cand[w.cand_of[k]]).norm() < kRetakeApart) return false;
-      // Within a fast fingertip's reach of where the track lost its tip (another hand is not).
-      const float reach = std::min(kRetakeReach + kRetakeSpeed * static_cast<float>(unseen(in, k)), kRetakeReachMax);
-      if ((missing_bits >> k & 1) && (cand[c] - tip[k]).norm() > reach) return false;
+      // Within a fast fingertip's reach of where the track lost its tip (another hand is not), or of its anchor.
+      if ((missing_bits >> k & 1) && (cand[c] - tip[k]).norm() > reach(unseen(in, k)) &&
+          !((anchor_open >> k & 1) && (cand[c] - anchor[k]).norm() <= reach(since_anchor(in, k))))
+        return false;
     }
     return true;
   };
@@ -423,9 +429,25 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
     ++comb[k];
     for (int q = k + 1; q < missing; ++q) comb[q] = comb[q - 1] + 1;
   }
-  if (held)
+  if (held) {
+    // Not the tip the track lost, unless the labeller only trades the track's finger with that of
+    // a track holding a young marker (keep_anchors): that one may have stepped to this tip, and
+    // the label filter weighs the trade (swap_evidence).
+    int differ[2] = {-1, -1}, n_differ = 0;
     for (int sl = 0; sl < 5; ++sl)
-      if (best_labels.finger_of_slot[sl] != lab_ref[track_of_slot[sl]]) return;  // not the tip the track lost
+      if (best_labels.finger_of_slot[sl] != lab_ref[track_of_slot[sl]]) {
+        if (n_differ == 2) return;
+        differ[n_differ++] = sl;
+      }
+    if (n_differ == 1) return;
+    if (n_differ == 2) {
+      const int s0 = differ[0], s1 = differ[1], t0 = track_of_slot[s0], t1 = track_of_slot[s1];
+      const bool traded = best_labels.finger_of_slot[s0] == lab_ref[t1] && best_labels.finger_of_slot[s1] == lab_ref[t0];
+      auto young_held = [&](int t) { return w.cand_of[t] >= 0 && (young >> t & 1) && (anchor_open >> t & 1); };
+      const bool one_taking_one_young = (missing_bits >> t0 & 1) ? young_held(t1) : (missing_bits >> t1 & 1) && young_held(t0);
+      if (!traded || !one_taking_one_young) return;
+    }
+  }
   for (int k = 0; k < missing; ++k) {
     const int t = track_of_slot[w.matched + k];
     w.cand_of[t] = best[w.matched + k];
@@ -571,6 +593,42 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
   }
 }
 
+// 3d'. Each track's anchor (tracker_impl.h): the last marker it was sure of while it holds a young one.
+void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
+  for (int k = 0; k < 5; ++k) {
+    const uint8_t bit = static_cast<uint8_t>(1u << k);
+    const bool has = w.cand_of[k] >= 0;
+    // From one frame to the next, a step faster than a fingertip moves in the hand is no tip's
+    // own (simulated: a pinky track stepped 28 mm in 1/240 s to a ghost as its tip went; a fist
+    // closing at 14 mm a frame is a tip's).
+    auto too_fast = [&] {
+      const double dt = in.time > seen_time[k] ? in.time - seen_time[k] : 1 / 240.0;
+      return (cand[w.cand_of[k]] - tip[k]).norm() > Impl::kGhostStepSpeed * dt;
+    };
+    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())))) {
+      // Taken by a long step after being hidden, by a step too fast from one frame to the next
+      // (a ghost may have come as the tip went), or taken up while held: young. Not every
+      // newcomer: a tip that moved while hidden (the real capture: a middle tip back 25 mm off
+      // after 0.1 s, then the ring's beside where the middle was lost, which a misled labeller
+      // would have traded for it). The tip the track had is the anchor unless that was young too
+      // (then the one before stays).
+      if (!(young & bit)) anchor[k] = tip[k], anchor_seen[k] = seen_time[k], anchor_frames[k] = tip_age[k], anchor_open |= bit;
+      young |= bit;
+      young_since[k] = in.time;
+      young_frames[k] = 0;
+    } else if (young & bit) {
+      ++young_frames[k];
+      // Held long enough (the tip it lost may have been hidden meanwhile): sure of it now.
+      if (has && Impl::elapsed(in.time, young_since[k], young_frames[k]) >= Impl::kYoungSpell) young &= static_cast<uint8_t>(~bit), anchor_open &= static_cast<uint8_t>(~bit);
+    }
+    if (anchor_open & bit) {
+      ++anchor_frames[k];
+      // An anchor older than the hold: the track is dead or taken up anew; the anchor says nothing.
+      if (since_anchor(in, k) > cfg.hold_s) anchor_open &= static_cast<uint8_t>(~bit), young &= static_cast<uint8_t>(~bit);
+    }
+  }
+}
+
 // 3e. How plausible it is that two tracks traded their markers, for the label filter.
 void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
   // How plausible it is that continuity took one track's marker for another's and the other's
@@ -584,13 +642,26 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
     const float sd = std::min(static_cast<float>(cfg.swap_sd) + 0.15f * static_cast<float>(unseen(in, k)), 0.03f);
     return (cand[c] - tip[k]).squaredNorm() / (2 * sd * sd);
   };
+  // A track with a young marker is weighed from its anchor when another track takes a marker
+  // again: the young one may be a ghost and the other track have taken the tip it lost
+  // (simulated: a ring track stepped to a ghost 38 mm off, the index's track, hidden 8 frames,
+  // took the ring's tip back 8 mm from where it was lost, and the two kept each other's labels
+  // for 10 s live and over the whole take).
+  auto assoc_from_anchor = [&](int k, int c) {
+    const float sd = std::min(static_cast<float>(cfg.swap_sd) + 0.15f * static_cast<float>(since_anchor(in, k)), 0.03f);
+    return (cand[c] - anchor[k]).squaredNorm() / (2 * sd * sd);
+  };
+  auto again = [&](int k) { return tip_age[k] > 0 || (w.jumped >> k & 1); };
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
     const int a = w.cand_of[i], b = w.cand_of[j];
     if (!w.alive[i] || !w.alive[j] || (a < 0 && b < 0)) continue;
     float d;
-    if (a >= 0 && b >= 0) d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
-    else if (a >= 0 && (tip_age[i] > 0 || (w.jumped >> i & 1))) d = assoc(j, a) - assoc(i, a);  // i takes a marker again or anew: j's?
+    if (a >= 0 && b >= 0) {
+      d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
+      if (again(i) && !again(j) && (anchor_open >> j & 1)) d = std::min(d, assoc(i, b) + assoc_from_anchor(j, a) - assoc(i, a) - assoc_from_anchor(j, b));
+      if (again(j) && !again(i) && (anchor_open >> i & 1)) d = std::min(d, assoc(j, a) + assoc_from_anchor(i, b) - assoc(j, b) - assoc_from_anchor(i, a));
+    } else if (a >= 0 && (tip_age[i] > 0 || (w.jumped >> i & 1))) d = assoc(j, a) - assoc(i, a);  // i takes a marker again or anew: j's?
     else if (b >= 0 && (tip_age[j] > 0 || (w.jumped >> j & 1))) d = assoc(i, b) - assoc(j, b);
     else continue;
     // A swap this implausible never beats the other transitions: left out (it costs time).
@@ -618,7 +689,9 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
   std::array<double, 5> steady{}, since_back{};
   for (int k = 0; k < 5; ++k) {
     const uint8_t bit = static_cast<uint8_t>(1u << k);
-    const double spell = steady_frames[k] > 0 ? Impl::elapsed(in.time, steady_since[k], steady_frames[k]) : -1.0;
+    double spell = steady_frames[k] > 0 ? Impl::elapsed(in.time, steady_since[k], steady_frames[k]) : -1.0;
+    // A young marker's spell is its own (keep_anchors): the step to it may have taken a ghost.
+    if (spell >= 0 && (young & bit)) spell = std::min(spell, Impl::elapsed(in.time, young_since[k], young_frames[k]));
     steady[k] = w.cand_of[k] >= 0 ? spell : -1.0;
     since_back[k] = Impl::elapsed(in.time, back_since[k], back_frames[k]);
     if (w.refilled_now & bit && w.cand_of[k] >= 0) fresh |= bit;
@@ -824,6 +897,7 @@ void Tracker::run(const FrameInput& in, int forced_perm, bool pose, const std::a
   m.take_up_dead_tracks(in, w);
   m.observe(in, w);
   m.doubt_newcomers(in, w, out);
+  m.keep_anchors(in, w);
   m.swap_evidence(in, w);
   m.remember_spares(in, w);
   // The step's duration, for the misled state's cost per second; unknown where the times do

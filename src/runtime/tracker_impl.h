@@ -165,7 +165,7 @@ struct Tracker::Impl {
   static constexpr float kReachMin = 0.3f, kReachMax = 1.4f;
   static constexpr double kFlicker = 0.03;    // a tip back in place after at most this long (s) keeps its steady spell
   static constexpr double kSpareProof = 0.1;  // how long a track's marker must have been there before a spare (s)
-  static constexpr double kYoungSpell = 0.25;  // a marker held less long (s) and lost no longer speaks against the spares beside it
+  static constexpr double kYoungSpell = 0.25;  // a marker held less long (s) is young: lost, it no longer speaks against the spares beside it; stepped to, its track keeps its anchor (below)
   // A hidden track that came back by a long step (continue_tracks): where it had lost its tip
   // (hand frame), how far the step went and when; a marker that appears nearer to that place
   // within TrackerConfig::second_look_s of the step is taken instead (the step took a ghost
@@ -177,6 +177,21 @@ struct Tracker::Impl {
   uint8_t jump_open = 0;
   static constexpr float kSecondLookShare = 0.5f;  // the nearer marker within this share of the step
   static constexpr float kSecondLookNear = 0.012f;  // and within this of where the tip was lost (m)
+  // A track's anchor: the last marker it was sure of, while the one it holds now is young. A
+  // marker a track takes again by a long step or takes up while held (jumped, refilled) is young
+  // until it has been held kYoungSpell; the tip the track had before it, where and when last
+  // seen (time, and frames since for callers without times), stays its anchor meanwhile: the
+  // young marker may be a ghost, and the tip the track lost what another track takes again
+  // (swap_evidence) or what comes back after the young marker went (take_up_dead_tracks).
+  std::array<Eigen::Vector3f, 5> anchor{};
+  std::array<double, 5> anchor_seen{};
+  std::array<int, 5> anchor_frames{};
+  uint8_t anchor_open = 0;
+  std::array<double, 5> young_since{};
+  std::array<int, 5> young_frames{};
+  uint8_t young = 0;
+  static constexpr float kGhostStepSpeed = 4.0f;  // m/s: a step from one frame to the next faster than a fingertip moves in the hand
+  double since_anchor(const FrameInput& in, int k) const noexcept { return elapsed(in.time, anchor_seen[k], anchor_frames[k]); }
   int n_spare = 0;
   bool have_joints = false;
   std::array<Eigen::Vector3f, 15> joints_h{};  // last good predicted joints, hand frame (right-handed)
@@ -292,6 +307,7 @@ struct Tracker::Impl {
   void take_up_dead_tracks(const FrameInput& in, Work& w) noexcept;
   void observe(const FrameInput& in, Work& w) noexcept;
   void doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& out) noexcept;
+  void keep_anchors(const FrameInput& in, Work& w) noexcept;
   void swap_evidence(const FrameInput& in, Work& w) noexcept;
   void remember_spares(const FrameInput& in, Work& w) noexcept;
   void decide_labels(int forced_perm, Work& w, FrameOutput& out) noexcept;

@@ -544,6 +544,146 @@ TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
   }
 }
 
+// Swap evidence (3e) when a track takes a marker again while another holds one it stepped to a
+// moment ago: the step may have taken a ghost, and the marker taken again be the tip it lost.
+// The simulated take behind it (hand 6002, seed 6013, frame 2506): the ring tip hidden 0.06 s, its
+// track stepped to a ghost 38 mm off; the index hidden 8 frames, its track took the ring's tip
+// back 8 mm from where it was lost (36 mm from the index's); index and ring kept each other's
+// labels for 10 s, live and over the whole take. Weighed from where the ring track lost its tip
+// the trade is plausible and offered to the label filter; once the stepped-to marker is no longer
+// young (kYoungSpell) it is not.
+TEST(TrackerStages, ATrackTakingAMarkerAgainMayHaveTheTipAnotherLostBeforeStepping) {
+  const auto [tips, scale] = simulated_tips();
+  int pair = -1;
+  for (int q = 0; q < kPairs; ++q)
+    if (track_pair(q) == std::array<int, 2>{1, 3}) pair = q;
+  ASSERT_GE(pair, 0);
+  const Eigen::Vector3f ring = tips[3];                                         // where the ring tip was lost
+  const Eigen::Vector3f index = ring + Eigen::Vector3f(0, 0.036f, 0);           // the index tip
+  const Eigen::Vector3f ghost = ring + Eigen::Vector3f(0, 0.028f, 0.026f);      // 38 mm from the ring, 27 mm from the index
+  const Eigen::Vector3f ring_back = ring + Eigen::Vector3f(0.008f, 0, 0);       // 8 mm from where it was lost
+  for (const double held_s : {0.06, TrackerInternals::kYoungSpell + 0.05}) {
+    TrackerConfig cfg;
+    double now = 10.0;
+    std::array<Eigen::Vector3f, 5> start = tips;
+    start[1] = index;
+    Tracker tr = settled_tracker(cfg, scale, start, now);
+    auto& m = TrackerInternals::of(tr);
+    m.seen_time[3] = now - 0.06;
+    m.tip_age[3] = 15;
+    FrameOutput out{};
+    // What the stages after continuity keep of a frame: the anchors, each track's marker as its last tip.
+    auto keep = [&](const Frame& f, Work& w) {
+      m.keep_anchors(f.in, w);
+      for (int k = 0; k < 5; ++k)
+        if (w.cand_of[k] >= 0) m.tip[k] = m.cand[w.cand_of[k]], m.tip_age[k] = 0, m.seen_time[k] = f.in.time;
+        else ++m.tip_age[k];
+    };
+    Frame f1({tips[0], index, tips[2], tips[4], ghost}, now);
+    Work w1 = through_continuity(m, f1, out);
+    ASSERT_EQ(w1.cand_of[3], 4) << "the hidden ring track steps to the ghost";
+    ASSERT_TRUE(w1.jumped >> 3 & 1);
+    keep(f1, w1);
+    const double t_hide = now + held_s;
+    for (now += 1 / 240.0; now < t_hide - 1e-9; now += 1 / 240.0) {  // the ghost held, the index seen
+      Frame f({tips[0], index, tips[2], tips[4], ghost}, now);
+      Work w = through_continuity(m, f, out);
+      ASSERT_EQ(w.cand_of[3], 4);
+      keep(f, w);
+    }
+    for (int i = 0; i < 8; ++i, now += 1 / 240.0) {  // the index hidden 8 frames
+      Frame f({tips[0], tips[2], tips[4], ghost}, now);
+      Work w = through_continuity(m, f, out);
+      ASSERT_EQ(w.cand_of[1], -1);
+      keep(f, w);
+    }
+    Frame f2({tips[0], tips[2], tips[4], ghost, ring_back}, now);
+    Work w2 = through_continuity(m, f2, out);
+    ASSERT_EQ(w2.cand_of[1], 4) << "the index track takes the ring's tip by a long step";
+    ASSERT_EQ(w2.cand_of[3], 3) << "the ring track keeps the ghost";
+    m.keep_anchors(f2.in, w2);
+    m.swap_evidence(f2.in, w2);
+    if (held_s < TrackerInternals::kYoungSpell) {
+      EXPECT_LT(w2.step.swap[pair], 1.0f) << "offered, nearly free beyond swap_base";
+    } else {
+      EXPECT_TRUE(std::isinf(w2.step.swap[pair])) << "the ghost held " << held_s << " s is the ring track's marker";
+    }
+  }
+}
+
+// A held track takes up a marker (3b) only if the labeller then labels all five tracks as it last
+// did, or trades only this track's finger with that of a track holding a young marker: that one
+// may have stepped to this track's tip (the simulated take behind it, hand 7023, seed 7123, frame
+// 6522: in a fist the thumb's track stepped to the ring's tip; the thumb came back, unclaimed,
+// and was kept out until the ring's track died 0.8 s later). The ring track hidden 0.15 s, 8 cm
+// from the thumb's tip; the thumb's track holds the ring's tip: with that marker young the ring
+// track takes the thumb's tip and the trade is offered to the label filter; with it settled, not.
+// Which markers are young (3d'): one a hidden track takes by a long step, and one a track seen the
+// frame before steps to faster than a fingertip moves in the hand (kGhostStepSpeed: 28 mm in 1/240 s,
+// the simulated pinky of hand 7071, seed 7171, frame 882, which stepped to a ghost as its tip
+// went); not a long step a fingertip makes (14 mm in 1/240 s, a fist closing), nor a short one.
+// A young marker's track keeps the tip it had as its anchor.
+TEST(TrackerStages, AMarkerSteppedToTooFastForAFingertipIsYoung) {
+  const auto [tips, scale] = simulated_tips();
+  struct Case {
+    float step_mm;
+    bool hidden_before, expect_young;
+  };
+  for (const Case c : {Case{28, false, true}, Case{14, false, false}, Case{5, false, false}, Case{20, true, true}}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    if (c.hidden_before) m.seen_time[4] = now - 0.05, m.tip_age[4] = 11;
+    const Eigen::Vector3f to = tips[4] + Eigen::Vector3f(0, 0, -0.001f * c.step_mm);
+    Frame f({tips[0], tips[1], tips[2], tips[3], to}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[4], 4) << c.step_mm << " mm";
+    ASSERT_EQ((w.jumped >> 4 & 1) != 0, c.step_mm > 12) << "a long step (more than 0.4 x the gate)";
+    m.keep_anchors(f.in, w);
+    EXPECT_EQ((m.young >> 4 & 1) != 0, c.expect_young) << c.step_mm << " mm, hidden before " << c.hidden_before;
+    EXPECT_EQ((m.anchor_open >> 4 & 1) != 0, c.expect_young);
+    if (c.expect_young) EXPECT_LT((m.anchor[4] - tips[4]).norm(), 1e-6f) << "the tip it had";
+    EXPECT_EQ(m.young & 0x0f, 0) << "the others kept their markers";
+  }
+}
+
+TEST(TrackerStages, AHeldTrackTakesATipTheLabellerTradesWithAYoungTrack) {
+  const auto [tips, scale] = simulated_tips();
+  int pair = -1;
+  for (int q = 0; q < kPairs; ++q)
+    if (track_pair(q) == std::array<int, 2>{0, 3}) pair = q;
+  ASSERT_GE(pair, 0);
+  for (const bool thumb_young : {true, false}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    m.tip[0] = tips[3];  // the thumb's track holds the ring's tip
+    if (thumb_young) {
+      m.young = m.anchor_open = 0x1;
+      m.anchor[0] = tips[0];
+      m.anchor_seen[0] = now - 0.1;
+      m.young_since[0] = now - 0.05;
+    }
+    m.tip[3] = tips[0] + Eigen::Vector3f(0, 0, 0.08f);  // where the ring's track lost its tip
+    m.seen_time[3] = now - 0.15;
+    m.tip_age[3] = 36;
+    Frame f({tips[3], tips[1], tips[2], tips[4], tips[0]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[0], 0);
+    ASSERT_EQ(w.cand_of[3], -1) << "beyond the ring track's gate";
+    m.take_up_dead_tracks(f.in, w);
+    EXPECT_EQ(w.cand_of[3], thumb_young ? 4 : -1) << (thumb_young ? "young" : "settled") << " thumb track";
+    if (!thumb_young) continue;
+    EXPECT_EQ(w.refilled_now, 0x8);
+    m.swap_evidence(f.in, w);
+    EXPECT_LT(w.step.swap[pair], 1.0f) << "the trade offered, nearly free beyond swap_base";
+  }
+}
+
 TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
   const auto [tips, scale] = simulated_tips();
   TrackerConfig cfg;
