@@ -99,6 +99,7 @@ void Tracker::reset() noexcept {
   m.jump_open = 0;
   m.anchor_open = 0;
   m.young = 0;
+  m.seen_twice = 0;
   m.seen_time.fill(-1e300);
   m.radii_n = m.radii_pos = m.since_update = 0;
   m.last_radius_time = -1e300;
@@ -215,6 +216,7 @@ bool Tracker::Impl::hand_frame(const FrameInput& in, FrameOutput& out) noexcept 
       auto over = [&](Eigen::Vector3f& p) { p = mirror_if(to_new * mirror_if(p.cast<double>(), left), left).cast<float>(); };
       for (auto& p : tip) over(p);
       for (auto& p : anchor) over(p);
+      for (auto& p : tip_before) over(p);
       for (int q = 0; q < n_spare; ++q) over(spare_h[q]);
     }
     last_body_t = in.world_T_body.t;
@@ -605,7 +607,13 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
       const double dt = in.time > seen_time[k] ? in.time - seen_time[k] : 1 / 240.0;
       return (cand[w.cand_of[k]] - tip[k]).norm() > Impl::kGhostStepSpeed * dt;
     };
-    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())))) {
+    // Seen in the two frames before: a step unlike the one before it (kGhostAccel), however short.
+    auto jerked = [&] {
+      if (tip_age[k] != 0 || !(seen_twice & bit)) return false;
+      const double dt = in.time > seen_time[k] ? in.time - seen_time[k] : 1 / 240.0;
+      return (cand[w.cand_of[k]] - 2 * tip[k] + tip_before[k]).norm() > Impl::kGhostAccel * dt * dt;
+    };
+    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked())) {
       // Taken by a long step after being hidden, by a step too fast from one frame to the next
       // (a ghost may have come as the tip went), or taken up while held: young. Not every
       // newcomer: a tip that moved while hidden (the real capture: a middle tip back 25 mm off
@@ -803,6 +811,10 @@ bool Tracker::Impl::tips_in_finger_order(const FrameInput& in, const std::array<
   }
   for (int k = 0; k < 5; ++k) {
     if (w.cand_of[k] >= 0) {
+      // The same marker in the last two frames: seen the frame before, and no newcomer now.
+      const bool twice = tip_age[k] == 0 && !(w.newcomer >> k & 1);
+      seen_twice = twice ? static_cast<uint8_t>(seen_twice | (1u << k)) : static_cast<uint8_t>(seen_twice & ~(1u << k));
+      tip_before[k] = tip[k];
       tip[k] = cand[w.cand_of[k]];
       ever_seen |= static_cast<uint8_t>(1u << k);
       tip_age[k] = 0;

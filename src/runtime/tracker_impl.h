@@ -109,6 +109,8 @@ struct Tracker::Impl {
   double body_seen_time = 0;  // time of the last frame with the body (s)
   // Five tracks (continuity only) and which finger each is (the label filter's belief).
   std::array<Eigen::Vector3f, 5> tip{};      // last position per track, hand frame (right-handed)
+  std::array<Eigen::Vector3f, 5> tip_before{};  // and the one the frame before, where seen_twice
+  uint8_t seen_twice = 0;                    // tracks with the same marker in the last two frames (no newcomer)
   std::array<int, 5> tip_age{};              // frames since seen (the hold itself is a time: TrackerConfig::hold_s)
   std::array<double, 5> seen_time{};         // when each track last had a marker (s)
   LabelFilter filter;
@@ -190,6 +192,11 @@ struct Tracker::Impl {
   std::array<double, 5> young_since{};
   std::array<int, 5> young_frames{};
   uint8_t young = 0;
+  // m/s^2: a marker whose step differs from the step before by more than this (a fingertip's
+  // second difference, over the frame time squared) is no tip's own (simulated: 570 and 705 m/s^2
+  // where a ghost took over a tip 10 mm off as it went; tips at most 260 m/s^2 at 240 Hz in 8
+  // takes, the real capture's 188 at 100 Hz).
+  static constexpr float kGhostAccel = 400.0f;
   static constexpr float kGhostStepSpeed = 4.0f;  // m/s: a step from one frame to the next faster than a fingertip moves in the hand
   double since_anchor(const FrameInput& in, int k) const noexcept { return elapsed(in.time, anchor_seen[k], anchor_frames[k]); }
   int n_spare = 0;

@@ -618,6 +618,51 @@ TEST(TrackerStages, ATrackTakingAMarkerAgainMayHaveTheTipAnotherLostBeforeSteppi
 // and was kept out until the ring's track died 0.8 s later). The ring track hidden 0.15 s, 8 cm
 // from the thumb's tip; the thumb's track holds the ring's tip: with that marker young the ring
 // track takes the thumb's tip and the trade is offered to the label filter; with it settled, not.
+// Which markers are young (3d'): one a hidden track takes by a long step; one a track seen the
+// frame before steps to faster than a fingertip moves in the hand (kGhostStepSpeed: 28 mm in
+// 1/240 s, the simulated pinky of hand 7071, seed 7171, frame 882, which stepped to a ghost as its
+// tip went); and one whose step, however short, is unlike the step before it (kGhostAccel: a
+// pinky at rest stepping 10 mm, hand 501, seed 513, frame 5231, a ghost taking over as the tip
+// went). Not a long step a fingertip makes (14 mm in 1/240 s, a fist closing, after a step as
+// long), nor a short one. A young marker's track keeps the tip it had as its anchor.
+TEST(TrackerStages, AMarkerSteppedToUnlikeAFingertipIsYoung) {
+  const auto [tips, scale] = simulated_tips();
+  struct Case {
+    float step_mm, step_before_mm;  // this frame's step and the one before, the same way
+    bool hidden_before, expect_young;
+  };
+  for (const Case c : {Case{28, 28, false, true}, Case{14, 14, false, false}, Case{5, 5, false, false}, Case{20, 0, true, true},
+                       Case{10, 0, false, true}, Case{10, 10, false, false}}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    const Eigen::Vector3f way(0, 0, -0.001f);
+    m.tip_before = tips;
+    m.tip_before[4] = tips[4] - way * c.step_before_mm;
+    m.seen_twice = 0x1f;
+    if (c.hidden_before) m.seen_time[4] = now - 0.05, m.tip_age[4] = 11, m.seen_twice = 0x0f;
+    const Eigen::Vector3f to = tips[4] + way * c.step_mm;
+    Frame f({tips[0], tips[1], tips[2], tips[3], to}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[4], 4) << c.step_mm << " mm";
+    ASSERT_EQ((w.jumped >> 4 & 1) != 0, c.step_mm > 12) << "a long step (more than 0.4 x the gate)";
+    m.keep_anchors(f.in, w);
+    EXPECT_EQ((m.young >> 4 & 1) != 0, c.expect_young) << c.step_mm << " mm after " << c.step_before_mm << " mm, hidden before " << c.hidden_before;
+    EXPECT_EQ((m.anchor_open >> 4 & 1) != 0, c.expect_young);
+    if (c.expect_young) EXPECT_LT((m.anchor[4] - tips[4]).norm(), 1e-6f) << "the tip it had";
+    EXPECT_EQ(m.young & 0x0f, 0) << "the others kept their markers";
+  }
+}
+
+// A held track takes up a marker (3b) only if the labeller then labels all five tracks as it last
+// did, or trades only this track's finger with that of a track holding a young marker: that one
+// may have stepped to this track's tip (the simulated take behind it, hand 7023, seed 7123, frame
+// 6522: in a fist the thumb's track stepped to the ring's tip; the thumb came back, unclaimed,
+// and was kept out until the ring's track died 0.8 s later). The ring track hidden 0.15 s, 8 cm
+// from the thumb's tip; the thumb's track holds the ring's tip: with that marker young the ring
+// track takes the thumb's tip and the trade is offered to the label filter; with it settled, not.
 // Which markers are young (3d'): one a hidden track takes by a long step, and one a track seen the
 // frame before steps to faster than a fingertip moves in the hand (kGhostStepSpeed: 28 mm in 1/240 s,
 // the simulated pinky of hand 7071, seed 7171, frame 882, which stepped to a ghost as its tip
