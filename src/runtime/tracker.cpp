@@ -600,26 +600,22 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
   for (int k = 0; k < 5; ++k) {
     const uint8_t bit = static_cast<uint8_t>(1u << k);
     const bool has = w.cand_of[k] >= 0;
+    const double dt = in.time > seen_time[k] ? in.time - seen_time[k] : 1 / 240.0;  // since the frame before, when seen then
     // From one frame to the next, a step faster than a fingertip moves in the hand is no tip's
     // own (simulated: a pinky track stepped 28 mm in 1/240 s to a ghost as its tip went; a fist
     // closing at 14 mm a frame is a tip's).
-    auto too_fast = [&] {
-      const double dt = in.time > seen_time[k] ? in.time - seen_time[k] : 1 / 240.0;
-      return (cand[w.cand_of[k]] - tip[k]).norm() > Impl::kGhostStepSpeed * dt;
-    };
-    // Seen in the two frames before: a step unlike the one before it (kGhostAccel), however short.
+    auto too_fast = [&] { return (cand[w.cand_of[k]] - tip[k]).norm() > Impl::kGhostStepSpeed * dt; };
+    // The same marker in the two frames before: a step unlike the one before it (kGhostAccel), however short.
     auto jerked = [&] {
-      if (tip_age[k] != 0 || !(seen_twice & bit)) return false;
-      const double dt = in.time > seen_time[k] ? in.time - seen_time[k] : 1 / 240.0;
-      return (cand[w.cand_of[k]] - 2 * tip[k] + tip_before[k]).norm() > Impl::kGhostAccel * dt * dt;
+      return tip_age[k] == 0 && (seen_twice & bit) && (cand[w.cand_of[k]] - 2 * tip[k] + tip_before[k]).norm() > Impl::kGhostAccel * dt * dt;
     };
     if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked())) {
-      // Taken by a long step after being hidden, by a step too fast from one frame to the next
-      // (a ghost may have come as the tip went), or taken up while held: young. Not every
-      // newcomer: a tip that moved while hidden (the real capture: a middle tip back 25 mm off
-      // after 0.1 s, then the ring's beside where the middle was lost, which a misled labeller
-      // would have traded for it). The tip the track had is the anchor unless that was young too
-      // (then the one before stays).
+      // Taken by a long step after being hidden, by a step too fast or unlike the one before from
+      // one frame to the next (a ghost may have come as the tip went), or taken up while held:
+      // young. Not every newcomer: a tip that moved while hidden (the real capture: a middle tip
+      // back 25 mm off after 0.1 s, then the ring's beside where the middle was lost, which a
+      // misled labeller would have traded for it). The tip the track had is the anchor unless
+      // that was young too (then the one before stays).
       if (!(young & bit)) anchor[k] = tip[k], anchor_seen[k] = seen_time[k], anchor_frames[k] = tip_age[k], anchor_open |= bit;
       young |= bit;
       young_since[k] = in.time;
@@ -669,8 +665,8 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
       d = assoc(i, b) + assoc(j, a) - assoc(i, a) - assoc(j, b);
       if (again(i) && !again(j) && (anchor_open >> j & 1)) d = std::min(d, assoc(i, b) + assoc_from_anchor(j, a) - assoc(i, a) - assoc_from_anchor(j, b));
       if (again(j) && !again(i) && (anchor_open >> i & 1)) d = std::min(d, assoc(j, a) + assoc_from_anchor(i, b) - assoc(j, b) - assoc_from_anchor(i, a));
-    } else if (a >= 0 && (tip_age[i] > 0 || (w.jumped >> i & 1))) d = assoc(j, a) - assoc(i, a);  // i takes a marker again or anew: j's?
-    else if (b >= 0 && (tip_age[j] > 0 || (w.jumped >> j & 1))) d = assoc(i, b) - assoc(j, b);
+    } else if (a >= 0 && again(i)) d = assoc(j, a) - assoc(i, a);  // i takes a marker again or anew: j's?
+    else if (b >= 0 && again(j)) d = assoc(i, b) - assoc(j, b);
     else continue;
     // A swap this implausible never beats the other transitions: left out (it costs time).
     if (d < 50) w.step.swap[q] = std::max(d, 0.0f);

@@ -180,8 +180,8 @@ struct Tracker::Impl {
   static constexpr float kSecondLookShare = 0.5f;  // the nearer marker within this share of the step
   static constexpr float kSecondLookNear = 0.012f;  // and within this of where the tip was lost (m)
   // A track's anchor: the last marker it was sure of, while the one it holds now is young. A
-  // marker a track takes again by a long step or takes up while held (jumped, refilled) is young
-  // until it has been held kYoungSpell; the tip the track had before it, where and when last
+  // marker a track takes again by a long step, steps to too fast or unlike its step before
+  // (kGhostStepSpeed, kGhostAccel), or takes up while held is young until held kYoungSpell; the tip the track had before it, where and when last
   // seen (time, and frames since for callers without times), stays its anchor meanwhile: the
   // young marker may be a ghost, and the tip the track lost what another track takes again
   // (swap_evidence) or what comes back after the young marker went (take_up_dead_tracks).
