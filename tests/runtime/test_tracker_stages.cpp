@@ -93,6 +93,12 @@ Tracker settled_tracker(TrackerConfig cfg, float scale, const std::array<Eigen::
   m.ever_seen = 0x1f;
   return tr;
 }
+// The index of the pair of tracks a and b (a < b) in LabelStep::swap, -1 if none.
+int pair_of(int a, int b) {
+  for (int q = 0; q < kPairs; ++q)
+    if (track_pair(q) == std::array<int, 2>{a, b}) return q;
+  return -1;
+}
 // Frames of still markers at 240 Hz from time t on (t goes on with them); out: the last frame's.
 void run_still(Tracker& tr, FrameOutput& out, double& t, int frames, const std::vector<Eigen::Vector3f>& markers) {
   for (int i = 0; i < frames; ++i, t += 1 / 240.0) tr.process(Frame(markers, t).in, out);
@@ -512,9 +518,7 @@ TEST(TrackerStages, AMarkerHeldBrieflyAndLostNoLongerSpeaksAgainstTheTipBesideIt
 // keeps its marker while all have theirs.
 TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
   const auto [tips, scale] = simulated_tips();
-  int pair = -1;
-  for (int q = 0; q < kPairs; ++q)
-    if (track_pair(q) == std::array<int, 2>{2, 3}) pair = q;
+  const int pair = pair_of(2, 3);
   ASSERT_GE(pair, 0);
   for (const float step_mm : {16.0f, 3.0f}) {
     TrackerConfig cfg;
@@ -554,9 +558,7 @@ TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
 // young (kYoungSpell) it is not.
 TEST(TrackerStages, ATrackTakingAMarkerAgainMayHaveTheTipAnotherLostBeforeStepping) {
   const auto [tips, scale] = simulated_tips();
-  int pair = -1;
-  for (int q = 0; q < kPairs; ++q)
-    if (track_pair(q) == std::array<int, 2>{1, 3}) pair = q;
+  const int pair = pair_of(1, 3);
   ASSERT_GE(pair, 0);
   const Eigen::Vector3f ring = tips[3];                                         // where the ring tip was lost
   const Eigen::Vector3f index = ring + Eigen::Vector3f(0, 0.036f, 0);           // the index tip
@@ -611,13 +613,6 @@ TEST(TrackerStages, ATrackTakingAMarkerAgainMayHaveTheTipAnotherLostBeforeSteppi
   }
 }
 
-// A held track takes up a marker (3b) only if the labeller then labels all five tracks as it last
-// did, or trades only this track's finger with that of a track holding a young marker: that one
-// may have stepped to this track's tip (the simulated take behind it, hand 7023, seed 7123, frame
-// 6522: in a fist the thumb's track stepped to the ring's tip; the thumb came back, unclaimed,
-// and was kept out until the ring's track died 0.8 s later). The ring track hidden 0.15 s, 8 cm
-// from the thumb's tip; the thumb's track holds the ring's tip: with that marker young the ring
-// track takes the thumb's tip and the trade is offered to the label filter; with it settled, not.
 // Which markers are young (3d'): one a hidden track takes by a long step; one a track seen the
 // frame before steps to faster than a fingertip moves in the hand (kGhostStepSpeed: 28 mm in
 // 1/240 s, the simulated pinky of hand 7071, seed 7171, frame 882, which stepped to a ghost as its
@@ -663,42 +658,9 @@ TEST(TrackerStages, AMarkerSteppedToUnlikeAFingertipIsYoung) {
 // and was kept out until the ring's track died 0.8 s later). The ring track hidden 0.15 s, 8 cm
 // from the thumb's tip; the thumb's track holds the ring's tip: with that marker young the ring
 // track takes the thumb's tip and the trade is offered to the label filter; with it settled, not.
-// Which markers are young (3d'): one a hidden track takes by a long step, and one a track seen the
-// frame before steps to faster than a fingertip moves in the hand (kGhostStepSpeed: 28 mm in 1/240 s,
-// the simulated pinky of hand 7071, seed 7171, frame 882, which stepped to a ghost as its tip
-// went); not a long step a fingertip makes (14 mm in 1/240 s, a fist closing), nor a short one.
-// A young marker's track keeps the tip it had as its anchor.
-TEST(TrackerStages, AMarkerSteppedToTooFastForAFingertipIsYoung) {
-  const auto [tips, scale] = simulated_tips();
-  struct Case {
-    float step_mm;
-    bool hidden_before, expect_young;
-  };
-  for (const Case c : {Case{28, false, true}, Case{14, false, false}, Case{5, false, false}, Case{20, true, true}}) {
-    TrackerConfig cfg;
-    const double now = 10.0;
-    Tracker tr = settled_tracker(cfg, scale, tips, now);
-    auto& m = TrackerInternals::of(tr);
-    if (c.hidden_before) m.seen_time[4] = now - 0.05, m.tip_age[4] = 11;
-    const Eigen::Vector3f to = tips[4] + Eigen::Vector3f(0, 0, -0.001f * c.step_mm);
-    Frame f({tips[0], tips[1], tips[2], tips[3], to}, now);
-    FrameOutput out{};
-    Work w = through_continuity(m, f, out);
-    ASSERT_EQ(w.cand_of[4], 4) << c.step_mm << " mm";
-    ASSERT_EQ((w.jumped >> 4 & 1) != 0, c.step_mm > 12) << "a long step (more than 0.4 x the gate)";
-    m.keep_anchors(f.in, w);
-    EXPECT_EQ((m.young >> 4 & 1) != 0, c.expect_young) << c.step_mm << " mm, hidden before " << c.hidden_before;
-    EXPECT_EQ((m.anchor_open >> 4 & 1) != 0, c.expect_young);
-    if (c.expect_young) EXPECT_LT((m.anchor[4] - tips[4]).norm(), 1e-6f) << "the tip it had";
-    EXPECT_EQ(m.young & 0x0f, 0) << "the others kept their markers";
-  }
-}
-
 TEST(TrackerStages, AHeldTrackTakesATipTheLabellerTradesWithAYoungTrack) {
   const auto [tips, scale] = simulated_tips();
-  int pair = -1;
-  for (int q = 0; q < kPairs; ++q)
-    if (track_pair(q) == std::array<int, 2>{0, 3}) pair = q;
+  const int pair = pair_of(0, 3);
   ASSERT_GE(pair, 0);
   for (const bool thumb_young : {true, false}) {
     TrackerConfig cfg;
