@@ -14,7 +14,7 @@ namespace ft::cli {
 namespace {
 struct CalibArgs {
   std::string in, out, body = "Hand", side = "auto";
-  double seconds = 0, start = 0;
+  double seconds = 0, start = 0, marker_mm = 4;
   bool any_pose = false;
 };
 }  // namespace
@@ -33,6 +33,10 @@ void add_calibrate(CLI::App& app, Runner& run) {
               "write the calibration even when the tips do not look like a flat, open hand (over 10 mm rms from the fitted flat hand)");
   c->add_option("--side", a->side, "left, right or auto (from the take's names, else the side that fits better)")
       ->check(CLI::IsMember({"left", "right", "auto"}));
+  c->add_option("--marker-diameter", a->marker_mm,
+                "diameter of the fingertip markers (mm; default 4, the SPEC's): a 12 mm marker on a glove sits 4 mm farther off the nail, "
+                "and the frame fitted for 4 mm ones sits that much off")
+      ->check(CLI::Range(1.0, 30.0));
   c->callback([a, &run]() {
     run = [a]() {
       ReadOptions ro;
@@ -66,7 +70,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
         if (const auto it = t.meta.find("hand_side"); it != t.meta.end()) side = side_from_name(it->second);
       sim::FlatHandCalibration cal;
       try {
-        cal = sim::calibrate_flat_hand(tips_body, side);
+        cal = sim::calibrate_flat_hand(tips_body, side, a->marker_mm / 2000);
       } catch (const std::invalid_argument& e) {
         throw std::invalid_argument(a->in + ": " + e.what());
       }
@@ -89,14 +93,16 @@ void add_calibrate(CLI::App& app, Runner& run) {
       j["plane_residual_m"] = cal.plane_rms;
       j["fit_rms_m"] = cal.fit_rms;
       j["frames"] = cal.frames;
+      j["marker_diameter_m"] = a->marker_mm / 1000;
       j["source"] = a->in;
       j["note"] = "the flat pose of a nominal hand fitted to the fingertips; on simulated hands of the whole population the "
                   "mounting comes out within about 9 mm (mean) and 5.5 degrees";
       write_calibration(a->out, CalibrationFile{hb, cal.scale, cal.side}, j.dump());
       std::printf("calibrated from %zu frames: scale %.1f mm, %s hand of about %.0f mm, mounting rotation %.1f degrees, offset %.1f mm; "
-                  "fingertips %.1f mm rms from the fitted flat hand\n",
+                  "fingertips %.1f mm rms from the fitted flat hand (markers of %g mm%s)\n",
                   cal.frames, cal.scale * 1000, side_name(cal.side).data(), cal.hand_length * 1000,
-                  Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000, cal.fit_rms * 1000);
+                  Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000, cal.fit_rms * 1000, a->marker_mm,
+                  a->marker_mm == 4 ? ", the default: --marker-diameter for others" : "");
       std::printf("wrote %s\n", a->out.c_str());
       return 0;
     };

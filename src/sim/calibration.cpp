@@ -3,6 +3,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "fingertrack/core/features.h"
 #include "fingertrack/core/rigid.h"
@@ -15,8 +16,9 @@ namespace ft::sim {
 namespace {
 
 // The five fingertip markers of a nominal hand held flat, in the hand frame.
-std::array<Vec3, 5> flat_tips(double length, Side side) {
-  const HandParams h = nominal_hand(length, side);
+std::array<Vec3, 5> flat_tips(double length, Side side, double marker_radius) {
+  HandParams h = nominal_hand(length, side);
+  h.marker_radius = marker_radius;
   const auto lib = key_poses(h);
   const KeyPose* flat = find_key_pose(lib, "flat");
   HandState st;
@@ -45,15 +47,15 @@ struct Fit {
 
 // Alternates: correspondences by the tips' order across the hand (z), the nominal hand of the
 // length their spread gives, and the rigid fit of its flat tips to the observed mean tips.
-Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose& start) {
-  const double k = spread(flat_tips(0.19, side)) / 0.19;  // spread per metre of hand length
+Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose& start, double marker_radius) {
+  const double k = spread(flat_tips(0.19, side, marker_radius)) / 0.19;  // spread per metre of hand length
   double observed = 0;
   for (const auto& fr : tips) observed += spread(fr);
   observed /= static_cast<double>(tips.size());
   Fit fit;
   fit.body_T_hand = start;
   fit.length = std::clamp(observed / k, 0.12, 0.26);
-  const auto model = flat_tips(fit.length, side);
+  const auto model = flat_tips(fit.length, side, marker_radius);
   std::array<int, 5> finger_of_rank{0, 1, 2, 3, 4};
   std::sort(finger_of_rank.begin(), finger_of_rank.end(), [&](int a, int b) { return model[a].z() < model[b].z(); });
   const std::vector<Vec3> model_v(model.begin(), model.end());
@@ -89,8 +91,10 @@ Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose
 
 }  // namespace
 
-FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips, std::optional<Side> side) {
+FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips, std::optional<Side> side, double marker_radius) {
   if (tips.size() < 10) throw std::invalid_argument("fewer than 10 frames show the rigid body and exactly five fingertips");
+  if (!(marker_radius > 0 && marker_radius < 0.025))
+    throw std::invalid_argument("marker radius " + std::to_string(marker_radius) + " m; expected 0 to 0.025 m");
   // A first frame from the tips' plane (its normal towards the body on the back of the hand)
   // and their mean direction, with the origin at the body's: where the fit starts.
   Vec3 cen = Vec3::Zero();
@@ -121,7 +125,7 @@ FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& 
   Side fitted = Side::Right;
   for (const Side s : {Side::Right, Side::Left}) {
     if (side && s != *side) continue;
-    const Fit f = fit_side(tips, s, start);
+    const Fit f = fit_side(tips, s, start, marker_radius);
     if (f.rms < best.rms) best = f, fitted = s;
   }
   FlatHandCalibration out;

@@ -13,7 +13,7 @@ struct FlatTake {
   sim::Synth s;
   std::vector<std::array<Vec3, 5>> tips_body;
 };
-FlatTake flat_take(uint64_t seed, double mount_m, double mount_rad, Side side) {
+FlatTake flat_take(uint64_t seed, double mount_m, double mount_rad, Side side, double marker_diameter = 0.004) {
   sim::SynthOptions o;
   o.motion.seconds = 3;
   o.motion.seed = seed;
@@ -25,6 +25,7 @@ FlatTake flat_take(uint64_t seed, double mount_m, double mount_rad, Side side) {
   o.population.mount_offset = mount_m;
   o.population.mount_rotation = mount_rad;
   o.population.side = side;
+  o.population.marker_diameter = marker_diameter;
   FlatTake f{sim::synthesize(o), {}};
   const auto& t = f.s.capture.take;
   const auto& b = t.rigid_bodies.at(0);
@@ -65,6 +66,28 @@ TEST(Calibration, FlatHandGivesTheMountingAndTheSide) {
   // degrees (a fit of the tips' plane and mean direction alone was 11-18 degrees off).
   EXPECT_LT(sum_t / n, 0.7 * sum_before / n);
   EXPECT_LT(worst_r, 8.0);
+}
+
+// A lab's 12 mm markers (a glove's): the markers sit 4 mm farther off the nails than the 4 mm ones
+// the nominal hand has, and a frame fitted for those sits off by about that; told their size,
+// calibrate fits the hand they are on. Eight hands of the population, both sides, the rigid body
+// 6 mm / 8 degrees (sd) off.
+TEST(Calibration, TheMarkersDiameterGivenPutsTheFrameWhereTheHandIs) {
+  double told = 0, not_told = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const FlatTake f = flat_take(seed, 0.006, 0.14, seed % 2 ? Side::Left : Side::Right, 0.012);
+    const Pose& truth = f.s.hand.hand_T_body;
+    const auto a = sim::calibrate_flat_hand(f.tips_body, std::nullopt, 0.006);
+    const auto b = sim::calibrate_flat_hand(f.tips_body);
+    told += (a.hand_T_body.t - truth.t).norm(), not_told += (b.hand_T_body.t - truth.t).norm();
+    std::printf("seed %d: told 12 mm %.1f mm off, not told (4 mm) %.1f mm off\n", int(seed), (a.hand_T_body.t - truth.t).norm() * 1000,
+                (b.hand_T_body.t - truth.t).norm() * 1000);
+  }
+  std::printf("mean: told %.1f mm, not told %.1f mm\n", told / 8 * 1000, not_told / 8 * 1000);
+  // Measured: 9.6 mm told against 10.9 mm not told (7 of the 8 hands nearer), within the
+  // calibration's own error on the population (9.1 mm with 4 mm markers, above).
+  EXPECT_LT(told, not_told);
+  EXPECT_THROW(sim::calibrate_flat_hand(flat_take(1, 0, 0, Side::Right).tips_body, std::nullopt, 0.0), std::invalid_argument);
 }
 
 TEST(Calibration, AHandThatIsNotFlatFitsNoFlatHand) {
