@@ -31,8 +31,8 @@ inline constexpr double kFlatHandMaxFitRms = 0.010;
 /// mean position against the nominal hand's (of the length that matches their spread) gives the
 /// finger direction and where the canonical origin lies. side: the hand given, or nullopt: whichever fits
 /// better. marker_radius: the lab's markers' (m; the SPEC's 4 mm markers unless said): a larger
-/// marker sits farther off the nail, and a frame fitted with the wrong size sits off by the
-/// difference. Throws std::invalid_argument with fewer than 10 frames or a radius outside 0-25 mm.
+/// marker sits farther off the nail, and a frame fitted with the wrong size sits farther from the
+/// hand. Throws std::invalid_argument with fewer than 10 frames or a radius outside 0-25 mm.
 FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips_body, std::optional<Side> side = std::nullopt,
                                         double marker_radius = 0.002);
 
