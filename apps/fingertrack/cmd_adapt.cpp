@@ -121,11 +121,10 @@ void add_adapt(CLI::App& app, Runner& run) {
   c->add_option("--spread", a->spread, "the simulated hands spread this many times the fit's standard deviations around it")->check(CLI::Range(0.0, 10.0));
   c->add_option("--learning-rate", a->lr, "fine-tuning learning rate (Adam)")->check(CLI::Range(1e-7, 1.0));
   c->add_option("--hand", a->hand, "skip the fit: simulate this hand (hand.json of an earlier adapt, or a simulated take's truth.json)");
-  auto* marker = c->add_option("--marker-diameter", a->marker_mm,
+  auto* marker = add_marker_diameter(c, "--marker-diameter", a->marker_mm,
                                "diameter of the markers (mm), as the lab put them on (a glove's included): given, not fitted, as the tips do "
                                "not tell it; it sets how far the fitted hand's markers sit off its bones (docs/adapt.md: 12 mm markers taken "
-                               "for 4 mm ones cost two thirds of what adapting gains)")
-                     ->check(CLI::Range(1.0, 30.0));
+                               "for 4 mm ones cost two thirds of what adapting gains)");
   c->add_option("--threads", a->threads, "LibTorch threads")->check(CLI::Range(1, 256));
   c->add_option("--seed", a->seed, "seed of the simulation and the training");
   c->callback([a, marker, &run]() {
@@ -277,8 +276,7 @@ void add_adapt(CLI::App& app, Runner& run) {
       }
       // The fitted hand beside the nominal one of its length, flat and in a fist.
       {
-        auto nominal = sim::nominal_hand(fit.hand.hand_length, fit.hand.side);
-        nominal.marker_radius = fit.hand.marker_radius;
+        const auto nominal = sim::nominal_hand(fit.hand.hand_length, fit.hand.side, fit.hand.marker_radius);
         std::vector<render::HandView> views;
         const auto lib = sim::key_poses(nominal);
         for (const char* pose : {"flat", "fist"}) {

@@ -33,10 +33,9 @@ void add_calibrate(CLI::App& app, Runner& run) {
               "write the calibration even when the tips do not look like a flat, open hand (over 10 mm rms from the fitted flat hand)");
   c->add_option("--side", a->side, "left, right or auto (from the take's names, else the side that fits better)")
       ->check(CLI::IsMember({"left", "right", "auto"}));
-  c->add_option("--marker-diameter", a->marker_mm,
+  add_marker_diameter(c, "--marker-diameter", a->marker_mm,
                 "diameter of the fingertip markers (mm; default 4, the SPEC's): a 12 mm marker on a glove sits 4 mm farther off the nail; "
-                "told its size, the frame comes nearer the hand (simulated, 12 mm markers: 10.9 -> 9.6 mm from the truth)")
-      ->check(CLI::Range(1.0, 30.0));
+                "told its size, the frame comes nearer the hand (simulated, 12 mm markers: 10.9 -> 9.6 mm from the truth)");
   c->callback([a, &run]() {
     run = [a]() {
       ReadOptions ro;

@@ -42,9 +42,8 @@ void add_synth(CLI::App& app, Runner& run) {
       ->check(CLI::NonNegativeNumber);
   c->add_option("--ghosts", a->ghosts, "ghost markers per second")->check(CLI::NonNegativeNumber);
   c->add_option("--slide", a->slide, "scale of skin sliding (0 = markers fixed to the bones)")->check(CLI::NonNegativeNumber);
-  c->add_option("--marker-diameter", a->marker_mm,
-                 "diameter of the markers (mm): the SPEC's lab uses 4 mm; the real Qualisys capture of ../shared/fixtures 12 mm on a glove")
-      ->check(CLI::Range(1.0, 30.0));
+  add_marker_diameter(c, "--marker-diameter", a->marker_mm,
+                 "diameter of the markers (mm): the SPEC's lab uses 4 mm; the real Qualisys capture of ../shared/fixtures 12 mm on a glove");
   c->add_option("--mount-offset", a->mount_mm, "sd of the rigid body's placement error (mm)")->check(CLI::NonNegativeNumber);
   c->add_option("--mount-rotation", a->mount_deg, "sd of the rigid body's rotation error (degrees)")->check(CLI::NonNegativeNumber);
   c->add_option("--centre", a->centre, "centre of the volume the hand moves in: X,Y,Z (m, y up; default 0,1.1,0)")->expected(3)->delimiter(',');

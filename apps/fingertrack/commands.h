@@ -14,6 +14,10 @@
 namespace ft::cli {
 
 using Runner = std::function<int()>;
+/// The markers' diameter option of synth, train, adapt and calibrate (mm, 1-30; default 4, the SPEC's).
+inline CLI::Option* add_marker_diameter(CLI::App* c, const std::string& name, double& mm, const std::string& help) {
+  return c->add_option(name, mm, help)->check(CLI::Range(1.0, 30.0));
+}
 /// Each adds its subcommand to app and sets run to what it executes when chosen.
 void add_synth(CLI::App& app, Runner& run);
 void add_info(CLI::App& app, Runner& run);

@@ -3,7 +3,6 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <stdexcept>
-#include <string>
 
 #include "fingertrack/core/features.h"
 #include "fingertrack/core/rigid.h"
@@ -17,8 +16,7 @@ namespace {
 
 // The five fingertip markers of a nominal hand held flat, in the hand frame.
 std::array<Vec3, 5> flat_tips(double length, Side side, double marker_radius) {
-  HandParams h = nominal_hand(length, side);
-  h.marker_radius = marker_radius;
+  const HandParams h = nominal_hand(length, side, marker_radius);
   const auto lib = key_poses(h);
   const KeyPose* flat = find_key_pose(lib, "flat");
   HandState st;
@@ -93,8 +91,7 @@ Fit fit_side(const std::vector<std::array<Vec3, 5>>& tips, Side side, const Pose
 
 FlatHandCalibration calibrate_flat_hand(const std::vector<std::array<Vec3, 5>>& tips, std::optional<Side> side, double marker_radius) {
   if (tips.size() < 10) throw std::invalid_argument("fewer than 10 frames show the rigid body and exactly five fingertips");
-  if (!(marker_radius > 0 && marker_radius < 0.025))
-    throw std::invalid_argument("marker radius " + std::to_string(marker_radius) + " m; expected 0 to 0.025 m");
+  check_marker_radius(marker_radius, "calibrate_flat_hand");
   // A first frame from the tips' plane (its normal towards the body on the back of the hand)
   // and their mean direction, with the origin at the body's: where the fit starts.
   Vec3 cen = Vec3::Zero();

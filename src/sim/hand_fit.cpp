@@ -51,9 +51,8 @@ std::vector<HandFit::Param> prior_params(const HandFitOptions& o) {
 // the same steps as sample_hand, with the draws replaced by the parameters.
 HandParams right_hand_of(const double* th, double marker_radius) {
   const double L = std::exp(th[0]);
-  HandParams h = nominal_hand(L, Side::Right);
+  HandParams h = nominal_hand(L, Side::Right, marker_radius);  // the lab's markers, given: the tips do not tell it
   h.group = "fitted";
-  h.marker_radius = marker_radius;  // the lab's markers, given: the tips do not tell it
   const Vec3 mcp3 = h.base[2];
   for (int f = 0; f < kFingers; ++f)
     for (int k = 0; k < 3; ++k) h.seg[f][k] *= std::exp(th[1 + f]);
@@ -339,8 +338,7 @@ HandParams hand_of_theta(const HandFit& fit, const std::vector<double>& theta) {
 
 HandFit fit_hand(const std::vector<std::array<Vec3, 5>>& tips_hand, Side side, const HandFitOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (!(opt.marker_radius > 0 && opt.marker_radius < 0.025))
-    throw std::invalid_argument("fit_hand: marker radius " + std::to_string(opt.marker_radius) + " m; expected 0 to 0.025 m");
+  check_marker_radius(opt.marker_radius, "fit_hand");
   if (tips_hand.size() < 30)
     throw std::invalid_argument("fit_hand: " + std::to_string(tips_hand.size()) + " frames with all five fingertips; at least 30 are needed");
   const bool left = side == Side::Left;

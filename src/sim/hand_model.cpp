@@ -109,8 +109,9 @@ Dof apply_couplings(const Dof& in) {
   return q;
 }
 
-HandParams nominal_hand(double L, Side side) {
+HandParams nominal_hand(double L, Side side, double marker_radius) {
   HandParams h;
+  h.marker_radius = marker_radius;
   h.hand_length = L;
   h.side = side;
   const double a = kWristToMcp3 * L;
@@ -137,9 +138,13 @@ HandParams nominal_hand(double L, Side side) {
   return h;
 }
 
+void check_marker_radius(double radius, const std::string& who) {
+  if (!(radius > 0 && radius < 0.025))
+    throw std::invalid_argument(who + ": marker radius " + std::to_string(radius) + " m; expected 0 to 0.025 m");
+}
+
 HandParams sample_hand(std::mt19937_64& rng, const PopulationOptions& opt) {
-  if (!(opt.marker_diameter > 0 && opt.marker_diameter < 0.05))
-    throw std::invalid_argument("sample_hand: marker diameter " + std::to_string(opt.marker_diameter) + " m; expected 0 to 0.05 m");
+  check_marker_radius(opt.marker_diameter / 2, "sample_hand (half the marker diameter)");
   std::uniform_real_distribution<double> u(0, 1);
   std::normal_distribution<double> n01(0, 1);
   double L;

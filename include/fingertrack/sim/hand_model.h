@@ -53,8 +53,10 @@ struct HandParams {
   std::vector<BodyMarker> body_markers;        ///< rigid-body markers in the body frame
 };
 
-/// A mean hand of the given length (no individual variation).
-HandParams nominal_hand(double hand_length, Side side = Side::Right);
+/// A mean hand of the given length (no individual variation), its markers of the given radius (m).
+HandParams nominal_hand(double hand_length, Side side = Side::Right, double marker_radius = HandParams{}.marker_radius);
+/// Throws std::invalid_argument (who in front) unless 0 < radius < 25 mm: the radius (m) of a lab's markers.
+void check_marker_radius(double radius, const std::string& who);
 
 struct PopulationOptions {
   double min_length = 0.14, max_length = 0.23;
