@@ -97,7 +97,7 @@ void Tracker::reset() noexcept {
   m.back_frames.fill(0);
   m.n_spare = 0;
   m.jump_open = 0;
-  m.anchor_open = 0;
+  m.anchor_open = m.anchor_sure = 0;
   m.young = 0;
   m.seen_twice = 0;
   m.seen_time.fill(-1e300);
@@ -351,6 +351,35 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     w.jumped |= static_cast<uint8_t>(1u << k);
     jump_open &= static_cast<uint8_t>(~(1u << k));
   }
+  // The same look from a young marker's anchor (keep_anchors), for as long as it is young, where
+  // the track had held the anchor's marker kSpareProof or longer: a marker that no track took,
+  // that was not there before the step, and that comes back right where the track was last
+  // sure of its tip (within kAnchorLookNear, and within kSecondLookShare of the young marker's
+  // distance from there) is that tip; the young one was a ghost (simulated 120-s take: a pinky
+  // track stepped 35 mm to a ghost as its tip went, the tip came back 1.4 mm from its anchor
+  // 0.12 s later, after the window above, and was left unclaimed for 1.2 s). A separate pass, so
+  // that a marker another track's second look gave up in this frame is seen whatever the
+  // tracks' order.
+  for (int k = 0; k < 5; ++k) {
+    const uint8_t bit = static_cast<uint8_t>(1u << k);
+    const int c0 = w.cand_of[k];
+    if (c0 < 0 || (w.jumped & bit) || !(young & bit) || !(anchor_open & bit & anchor_sure)) continue;
+    int bc = -1;
+    float bd = std::min(Impl::kAnchorLookNear, Impl::kSecondLookShare * (cand[c0] - anchor[k]).norm());
+    for (int c = 0; c < w.nc; ++c) {
+      if (w.used_c[c]) continue;
+      if (const int q = w.spare_of[c]; q >= 0 && spare_born[q] < young_since[k]) continue;  // there before the step
+      const float d = (cand[c] - anchor[k]).norm();
+      if (d < bd) bd = d, bc = c;
+    }
+    if (bc < 0) continue;
+    w.used_c[c0] = false;
+    w.used_c[bc] = true;
+    w.cand_of[k] = bc;
+    w.cont_conf[k] = 0.5f;
+    w.jumped |= bit;  // vetted as a newcomer, as the second look's
+    w.anchor_back |= bit;
+  }
 }
 
 // 3b. Dead tracks take up the candidates nobody claimed: the subset the labeller is surest of.
@@ -557,6 +586,9 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // (simulated 10-minute take: the ring hidden 5 frames, then a ghost 22 mm off that a fresh
     // spell could not exclude, taken by the ring's track when the tip went again, held 0.71 s).
     const uint8_t bit = static_cast<uint8_t>(1u << k);
+    // Whether the tip the track had until now was held, vetted, as long as a spare must be seen
+    // to speak against a track (keep_anchors: an anchor to take back).
+    if (steady_frames[k] > 0 && Impl::elapsed(seen_time[k], steady_since[k], steady_frames[k]) >= Impl::kSpareProof) w.held_sure |= bit;
     if (w.cand_of[k] >= 0 && !(unvetted & bit)) {
       const bool resume = (steady_paused & bit) && (w.back & bit) && unseen(in, k) <= Impl::kFlicker + 1e-9;
       if (steady_frames[k] == 0 || ((steady_paused & bit) && !resume)) steady_since[k] = in.time, steady_frames[k] = 0, back_since[k] = -1e300;
@@ -609,6 +641,11 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
     auto jerked = [&] {
       return tip_age[k] == 0 && (seen_twice & bit) && (cand[w.cand_of[k]] - 2 * tip[k] + tip_before[k]).norm() > Impl::kGhostAccel * dt * dt;
     };
+    if (has && (w.anchor_back & bit)) {
+      // Back at its anchor (continue_tracks): the track has the tip it was sure of again.
+      young &= static_cast<uint8_t>(~bit), anchor_open &= static_cast<uint8_t>(~bit);
+      continue;
+    }
     if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked())) {
       // Taken by a long step after being hidden, by a step too fast or unlike the one before from
       // one frame to the next (a ghost may have come as the tip went), or taken up while held:
@@ -616,7 +653,13 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
       // back 25 mm off after 0.1 s, then the ring's beside where the middle was lost, which a
       // misled labeller would have traded for it). The tip the track had is the anchor unless
       // that was young too (then the one before stays).
-      if (!(young & bit)) anchor[k] = tip[k], anchor_seen[k] = seen_time[k], anchor_frames[k] = tip_age[k], anchor_open |= bit;
+      if (!(young & bit)) {
+        anchor[k] = tip[k], anchor_seen[k] = seen_time[k], anchor_frames[k] = tip_age[k], anchor_open |= bit;
+        // Sure of it: held, vetted, kSpareProof or longer (a track's newcomer of three frames is
+        // no anchor to take back: the old generator's take 4, a middle track back at such a
+        // marker, 0.23 s wrong; with kYoungSpell instead, a grasp take lost 0.1 s).
+        anchor_sure = static_cast<uint8_t>((w.held_sure & bit) ? anchor_sure | bit : anchor_sure & ~bit);
+      }
       young |= bit;
       young_since[k] = in.time;
       young_frames[k] = 0;

@@ -179,6 +179,7 @@ struct Tracker::Impl {
   uint8_t jump_open = 0;
   static constexpr float kSecondLookShare = 0.5f;  // the nearer marker within this share of the step
   static constexpr float kSecondLookNear = 0.012f;  // and within this of where the tip was lost (m)
+  static constexpr float kAnchorLookNear = 0.005f;  // the same look from a young marker's anchor: within this of it (m)
   // A track's anchor: the last marker it was sure of, while the one it holds now is young. A
   // marker a track takes again by a long step, steps to too fast or unlike its step before
   // (kGhostStepSpeed, kGhostAccel), or takes up while held is young until held kYoungSpell; the tip the track had before it, where and when last
@@ -189,6 +190,7 @@ struct Tracker::Impl {
   std::array<double, 5> anchor_seen{};
   std::array<int, 5> anchor_frames{};
   uint8_t anchor_open = 0;
+  uint8_t anchor_sure = 0;  // anchors held kSpareProof or longer before the step: a young track takes its tip back there (continue_tracks)
   std::array<double, 5> young_since{};
   std::array<int, 5> young_frames{};
   uint8_t young = 0;
@@ -303,6 +305,8 @@ struct Tracker::Impl {
     kernels::V15 lab_x;
     uint8_t doubted = 0, newcomer = 0;
     uint8_t back = 0;          // tracks whose tip came back in place (TrackerConfig::back_in_place_s)
+    uint8_t held_sure = 0;     // tracks whose tip until this frame was held, vetted, kSpareProof or longer (doubt_newcomers)
+    uint8_t anchor_back = 0;   // tracks that left a young marker for one back at their anchor (continue_tracks)
     std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
     std::array<int, 5> track_of_finger{};
     std::array<Eigen::Vector3f, 5> tips;  // hand frame, finger order

@@ -343,12 +343,12 @@ TEST(SolveTake, AFingerWithoutAMarkerTakesTheTrackItsLifeGives) {
   EXPECT_EQ(given, 0u);  // frames 3-7 would be five: more than the two it holds
 }
 
-// A simulated take (120 s, seed 48: a tip kept out while its marker was in view, for 1 s: a
+// A simulated take (120 s, seed 24: a tip kept out while its marker was in view, for 0.5 s: a
 // newcomer doubted, a tip back while a ghost held its place): over the whole take a
 // finger takes the take's track its life supports, and no more ghosts; live is unchanged
 // (nothing to look ahead to).
 TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
-  const auto s = test::live_take(48, 120, Side::Right);
+  const auto s = test::live_take(24, 120, Side::Right);
   SolveOptions opt;
   opt.tracker.side = Side::Right;
   const size_t quarter_second = 60;
@@ -357,14 +357,15 @@ TEST(SolveTake, WholeTakeLabelsLeaveNoFingerWithoutItsMarkerInView) {
   const auto before = solve(s, without);
   ASSERT_GT(before.longest_missing, 2 * quarter_second) << "the take no longer has its case";
   const auto now = solve(s, opt);
-  // Measured: the longest such run 240 -> 0 frames, the longest wrong run 446 -> 206, labels right
-  // 139,847 -> 140,120 (seed 5 was the case before the fingertips' contacts of 2026-12-22; seed 24
+  // Measured: the longest such run 126 -> 0 frames, the longest wrong run 201 -> 75, labels right
+  // 141,207 -> 141,346 (seed 5 was the case before the fingertips' contacts of 2026-12-22; seed 24
   // until the brief-hold rule of the ghost memory, 2026-12-23, after which the tracks alone kept
   // that tip out for 126 frames instead of 240; seed 34 until the anchor of a young marker, the
-  // same day, after which 23 frames: a search of seeds 1-80 printed each).
+  // same day, after which 23 frames; seed 48 until the anchor's look, 2026-12-23, after which 30
+  // frames and seed 24 again: a search of seeds 1-100 printed each).
   EXPECT_LE(now.longest_missing, quarter_second / 4);
   EXPECT_LT(now.longest_wrong, before.longest_wrong);
-  EXPECT_GT(now.right, before.right + 200);
+  EXPECT_GT(now.right, before.right + 100);
   EXPECT_EQ(now.observations, before.observations);
   EXPECT_LE(now.stray, before.stray);
   // Every marker a finger is given is one no other finger holds.

@@ -18,6 +18,7 @@ struct TrackerInternals {
   using Work = Tracker::Impl::Work;
   static constexpr double kFlicker = Tracker::Impl::kFlicker;
   static constexpr double kYoungSpell = Tracker::Impl::kYoungSpell;
+  static constexpr double kSpareProof = Tracker::Impl::kSpareProof;
 };
 }  // namespace ft
 
@@ -471,17 +472,24 @@ TEST(TrackerStages, ATipBackAfterAFlickerKeepsItsSpellAgainstAGhost) {
 
 // The ghost memory's exclusions end with a marker held briefly (3f, kYoungSpell): the index tip
 // hidden, its track takes a ghost 14 mm off 4 frames later (not back in place, which would be taken
-// for the tip after a flicker); the tip comes back 18 mm from the ghost 0.11 s after that (so the
+// for the tip after a flicker); the tip comes back 20 mm from the ghost 0.11 s after that (so the
 // ghost, held longer than kSpareProof, speaks against it), and the ghost goes a frame later (the
 // simulated 60-s take of seed 16, frame 7829). The track then takes its tip; had it held the ghost
 // 0.3 s before the tip came (longer than kYoungSpell), what it held would have counted as its tip
-// and the tip stays out.
+// and the tip stays out. The tip back 6 mm from where the track lost it, beyond the anchor's look
+// (3a); back 4 mm from there, the young marker's track takes it at once, the ghost still there.
 TEST(TrackerStages, AMarkerHeldBrieflyAndLostNoLongerSpeaksAgainstTheTipBesideIt) {
   const auto [tips, scale] = simulated_tips();
-  const Eigen::Vector3f ghost = tips[1] + Eigen::Vector3f(0, 0, 0.014f), back = tips[1] + Eigen::Vector3f(0, 0, -0.004f);
+  const Eigen::Vector3f ghost = tips[1] + Eigen::Vector3f(0, 0, 0.014f);
   ASSERT_LT(0.11 + 1 / 240.0, TrackerInternals::kYoungSpell);
   ASSERT_GT(0.3, TrackerInternals::kYoungSpell);
-  for (const double held_s : {0.11, 0.3}) {
+  struct Case {
+    double held_s;
+    float back_mm;
+  };
+  for (const Case c : {Case{0.11, 6}, Case{0.3, 6}, Case{0.11, 4}, Case{0.3, 4}}) {
+    const Eigen::Vector3f back = tips[1] + Eigen::Vector3f(0, 0, -0.001f * c.back_mm);
+    const std::string what = "the ghost held " + std::to_string(c.held_s) + " s, the tip back " + std::to_string(c.back_mm) + " mm from where it was lost";
     TrackerConfig cfg = fixed_scale();
     cfg.scale = scale;
     Tracker tr(model(), cfg);
@@ -496,17 +504,18 @@ TEST(TrackerStages, AMarkerHeldBrieflyAndLostNoLongerSpeaksAgainstTheTipBesideIt
     run(240, {tips[1]});
     ASSERT_EQ(out.marker_of_finger[1], 4) << "the index track has its tip";
     run(4, {});
-    run(static_cast<int>(std::lround(held_s * 240)), {ghost});
+    run(static_cast<int>(std::lround(c.held_s * 240)), {ghost});
     ASSERT_EQ(out.marker_of_finger[1], 4) << "the index track holds the ghost";
     run(1, {ghost, back});
-    ASSERT_EQ(out.marker_of_finger[1], 4) << "the tip that came back is kept out while the ghost is there";
+    const bool at_once = c.back_mm < 5 && c.held_s < TrackerInternals::kYoungSpell;
+    EXPECT_EQ(out.marker_of_finger[1], at_once ? 5 : 4) << (at_once ? "taken back at the anchor: " : "kept out while the ghost is there: ") << what;
     int taken_after = -1;
     for (int i = 0; i < 100 && taken_after < 0; ++i) {
       run(1, {back});  // the ghost has gone: the tip is marker 4
       if (out.marker_of_finger[1] == 4) taken_after = i;
     }
     const bool taken = taken_after >= 0;
-    EXPECT_EQ(taken, held_s < TrackerInternals::kYoungSpell) << "the ghost held " << held_s << " s before the tip came back";
+    EXPECT_EQ(taken, c.held_s < TrackerInternals::kYoungSpell) << what;
   }
 }
 
@@ -646,8 +655,91 @@ TEST(TrackerStages, AMarkerSteppedToUnlikeAFingertipIsYoung) {
     m.keep_anchors(f.in, w);
     EXPECT_EQ((m.young >> 4 & 1) != 0, c.expect_young) << c.step_mm << " mm after " << c.step_before_mm << " mm, hidden before " << c.hidden_before;
     EXPECT_EQ((m.anchor_open >> 4 & 1) != 0, c.expect_young);
-    if (c.expect_young) EXPECT_LT((m.anchor[4] - tips[4]).norm(), 1e-6f) << "the tip it had";
+    if (c.expect_young) {
+      EXPECT_LT((m.anchor[4] - tips[4]).norm(), 1e-6f) << "the tip it had";
+    }
     EXPECT_EQ(m.young & 0x0f, 0) << "the others kept their markers";
+  }
+}
+// A young marker's track takes its tip back where it was last sure of it (3a, the anchor's
+// look): the simulated 120-s take's pinky, hidden 0.03 s, stepped 35 mm to a ghost; its tip came
+// back 1.4 mm from the anchor 0.12 s later, after the second look's window. Not a marker
+// farther from the anchor than kAnchorLookNear, nor one back after the young spell, nor one
+// that was there, unclaimed, before the step, nor where the track had held a marker less than
+// kSpareProof before the step (the old generator's take 4: a middle track's newcomer of three
+// frames, which came back a frame after the track stepped to its own tip).
+TEST(TrackerStages, AYoungTrackTakesItsTipBackAtItsAnchor) {
+  const auto [tips, scale] = simulated_tips();
+  const Eigen::Vector3f ghost = tips[4] + Eigen::Vector3f(0.03f, 0.01f, 0.015f);  // 35 mm off
+  struct Case {
+    double back_after_s;
+    float back_mm;
+    bool tip_a_spare_from_before;
+    double held_before_s;  // how long the track had its tip, vetted, before it was hidden
+    bool expect_tip;
+  };
+  const double young = TrackerInternals::kYoungSpell;
+  for (const Case c : {Case{0.12, 1.4f, false, 1.0, true}, Case{0.12, 4, false, 1.0, true}, Case{0.12, 8, false, 1.0, false},
+                       Case{young + 0.02, 1.4f, false, 1.0, false}, Case{0.12, 1.4f, true, 1.0, false},
+                       Case{0.12, 1.4f, false, TrackerInternals::kSpareProof - 0.05, false}}) {
+    TrackerConfig cfg;
+    double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    for (int k = 0; k < 5; ++k) m.steady_since[k] = now - 1 / 240.0 - 1.0, m.steady_frames[k] = 240;
+    m.seen_time[4] = now - 0.03;
+    m.tip_age[4] = 7;
+    m.steady_since[4] = m.seen_time[4] - c.held_before_s;
+    m.steady_frames[4] = static_cast<int>(std::lround(c.held_before_s * 240));
+    m.steady_paused = 0x10;  // hidden since
+    FrameOutput out{};
+    // The stages after continuity up to the anchors, then what tips_in_finger_order keeps.
+    auto keep = [&](const Frame& f, Work& w) {
+      m.take_up_dead_tracks(f.in, w);
+      m.observe(f.in, w);
+      m.doubt_newcomers(f.in, w, out);
+      m.keep_anchors(f.in, w);
+      m.remember_spares(f.in, w);
+      for (int k = 0; k < 5; ++k)
+        if (w.cand_of[k] >= 0) m.tip[k] = m.cand[w.cand_of[k]], m.tip_age[k] = 0, m.seen_time[k] = f.in.time;
+        else ++m.tip_age[k];
+    };
+    const std::vector<Eigen::Vector3f> others{tips[0], tips[1], tips[2], tips[3], ghost};
+    Frame f1(others, now);
+    Work w1 = through_continuity(m, f1, out);
+    ASSERT_EQ(w1.cand_of[4], 4) << "the hidden pinky track steps to the ghost";
+    keep(f1, w1);
+    ASSERT_EQ(w1.cand_of[4], 4) << "the ghost passes the newcomer's test";
+    ASSERT_TRUE(m.young >> 4 & 1);
+    ASSERT_LT((m.anchor[4] - tips[4]).norm(), 1e-6f);
+    for (now += 1 / 240.0; now < 10.0 + c.back_after_s - 1e-9; now += 1 / 240.0) {  // the ghost alone
+      Frame f(others, now);
+      Work w = through_continuity(m, f, out);
+      ASSERT_EQ(w.cand_of[4], 4);
+      keep(f, w);
+    }
+    if (c.tip_a_spare_from_before) {  // the marker there, unclaimed, since before the step
+      m.n_spare = 1;
+      m.spare_h[0] = m.spare_w[0] = tips[4] + Eigen::Vector3f(0.001f * c.back_mm, 0, 0);
+      m.spare_born[0] = 10.0 - 0.01;
+      m.spare_frames[0] = 29;
+      m.spare_not_of[0] = 0;
+    }
+    std::vector<Eigen::Vector3f> mk = others;
+    mk.push_back(tips[4] + Eigen::Vector3f(0.001f * c.back_mm, 0, 0));
+    Frame f2(mk, now);
+    Work w2 = through_continuity(m, f2, out);
+    const std::string what = "back " + std::to_string(c.back_mm) + " mm from the anchor after " + std::to_string(c.back_after_s) +
+                             " s, the anchor held " + std::to_string(c.held_before_s) + " s";
+    EXPECT_EQ(w2.cand_of[4], c.expect_tip ? 5 : 4) << what;
+    EXPECT_EQ(w2.used_c[4], !c.expect_tip) << what;
+    EXPECT_EQ((w2.jumped >> 4 & 1) != 0, c.expect_tip) << "the tip is a newcomer: the ghost test vets it; " << what;
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(w2.cand_of[k], k) << "the others keep their markers; " << what;
+    m.keep_anchors(f2.in, w2);
+    if (c.expect_tip) {
+      EXPECT_FALSE(m.young >> 4 & 1) << "back on its tip, the track is sure of it again";
+      EXPECT_FALSE(m.anchor_open >> 4 & 1);
+    }
   }
 }
 
@@ -670,7 +762,9 @@ TEST(TrackerStages, AHeldTrackTakesATipTheLabellerTradesWithAYoungTrack) {
     m.tip[0] = tips[3];  // the thumb's track holds the ring's tip
     if (thumb_young) {
       m.young = m.anchor_open = 0x1;
-      m.anchor[0] = tips[0];
+      // 10 mm from where the thumb's tip comes back (it moved while hidden): farther than the
+      // anchor's own look (3a) takes it back from.
+      m.anchor[0] = tips[0] + Eigen::Vector3f(0.01f, 0, 0);
       m.anchor_seen[0] = now - 0.1;
       m.young_since[0] = now - 0.05;
     }
