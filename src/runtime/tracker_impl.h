@@ -145,7 +145,10 @@ struct Tracker::Impl {
   // tracks that had a marker of their own while it was there: it is none of theirs.
   static constexpr int kSpares = 8;
   static constexpr float kSpareGate = 0.006f;  // a spare's step from frame to frame (m)
-  static constexpr float kRetakeApart = 0.015f;  // a held track does not retake a marker this close to another track's (m)
+  // A held track does not retake a marker this close to another track's (m): a ghost or a split
+  // beside that tip. Not more: in a fist the tips come 12 mm apart (simulated 120-s take, seed 71:
+  // with 15 mm a middle tip back beside the ring's was kept out 0.79 s).
+  static constexpr float kRetakeApart = 0.010f;
   // How far from its held tip a held track may retake a marker: 3 cm + 0.6 m/s x the time unseen,
   // up to 15 cm (tips seen back after 0.1-0.13 s: 7-10 cm, and 12.6 cm after a fast extension
   // while hidden, kept out 0.95 s at 12 cm (simulated 10-minute take); another hand's markers:

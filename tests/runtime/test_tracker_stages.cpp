@@ -265,6 +265,31 @@ TEST(TrackerStages, AHeldTrackTakesAFarMarkerNobodyClaimedAfterRetakeS) {
   }
 }
 
+// The same retake beside another track's marker (3b): in a fist the tips come 12 mm apart (the
+// simulated 120-s take of seed 71: the middle tip back 12 mm from the ring's after 0.15 s hidden,
+// kept out 0.79 s while 15 mm were asked); a marker closer than kRetakeApart (10 mm) to another
+// track's is not taken (a ghost or a split beside that tip).
+TEST(TrackerStages, AHeldTrackRetakesATipBesideAnotherAsInAFist) {
+  const auto [tips, scale] = simulated_tips();
+  for (const float apart_mm : {12.0f, 8.0f}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    const Eigen::Vector3f back = tips[3] + (tips[2] - tips[3]).normalized() * (0.001f * apart_mm);
+    m.tip[2] = back + Eigen::Vector3f(0, 0, 0.09f);  // lost 9 cm away (beyond the widest gate)
+    m.seen_time[2] = now - 0.15;
+    m.tip_age[2] = 36;
+    Frame f({tips[0], tips[1], tips[3], tips[4], back}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[2], -1) << "beyond the gate";
+    m.take_up_dead_tracks(f.in, w);
+    EXPECT_EQ(w.cand_of[2], apart_mm >= 10 ? 4 : -1) << "the middle's tip " << apart_mm << " mm from the ring's";
+    EXPECT_EQ(w.cand_of[3], 2);  // the others keep their markers
+  }
+}
+
 // The second look (3a): a middle tip hidden 0.2 s; a ghost 35 mm above it comes a frame before
 // the tip does, and the middle track takes it by a long step. When the tip comes back where it
 // was lost (within 12 mm) within second_look_s, the track takes it instead; not after that, not
