@@ -271,13 +271,33 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
   std::fill(w.spare_of, w.spare_of + w.nc, int8_t{-1});
   if (w.n_alive > 0) {
     // Continuity: each track takes the nearest candidate within a gate that widens while it
-    // is unseen (closest pairs first); a track with none is held, a ghost stays unused.
-    // The gate widens with the time unseen at a fast fingertip's speed in the hand (0.2 m/s),
-    // up to 8 cm: the same at any frame rate.
-    std::array<float, 5 * kMaxCandidates> dist;
+    // is unseen (closest pairs first, in the hand: not in shares of the gates, which gave a
+    // hidden track's wide gate the marker of a track seen a frame before, nearer to it: the real
+    // capture's ring, 10 against 17 mm, 0.24 s wrong live); a track with none is held, a ghost
+    // stays unused. The gate widens with the time unseen at a fast fingertip's speed in the
+    // hand (0.2 m/s), up to 8 cm: the same at any frame rate.
+    std::array<float, 5 * kMaxCandidates> dist, key;
     for (int k = 0; k < 5; ++k) {
       const float g = std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f);
-      for (int c = 0; c < w.nc; ++c) dist[static_cast<size_t>(k * w.nc + c)] = w.alive[k] ? (cand[c] - tip[k]).norm() / g : 2.0f;
+      // A hidden track that lost a young marker (keep_anchors): its tip may be back where the
+      // track was sure of it, so the nearer of the two places counts (simulated grasp take: a
+      // ring tip back 1 mm from its anchor after its track's ghost went, taken by the index's
+      // track, hidden, 34 mm off, 0.38 s wrong).
+      const bool from_anchor = w.alive[k] && tip_age[k] > 0 && ((young & anchor_open & anchor_sure) >> k & 1);
+      const float ga = std::min(gate + 0.2f * static_cast<float>(since_anchor(in, k)), 0.08f);
+      for (int c = 0; c < w.nc; ++c) {
+        const size_t i = static_cast<size_t>(k * w.nc + c);
+        if (!w.alive[k]) {
+          dist[i] = 2.0f, key[i] = 1e30f;
+          continue;
+        }
+        const float d = (cand[c] - tip[k]).norm();
+        dist[i] = d / g, key[i] = d;
+        if (from_anchor) {
+          const float da = (cand[c] - anchor[k]).norm();
+          if (da / ga < dist[i]) dist[i] = da / ga, key[i] = da;
+        }
+      }
     }
     // A marker that continues one nobody took last frame is not the tip of a track that had a
     // marker of its own beside it (a tip is in one place): those tracks do not take it.
@@ -293,14 +313,17 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       for (int k = 0; k < 5; ++k)
         if ((spare_not_of[q] >> k & 1) && bd < (cand[bc] - tip[k]).norm()) dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f;
     }
+    for (size_t i = 0; i < static_cast<size_t>(5 * w.nc); ++i)
+      if (dist[i] >= 1.0f) key[i] = 1e30f;
     bool done_k[5] = {};
     for (int it = 0; it < 5; ++it) {
-      float best = 1.0f;
+      float best_key = 1e29f;
       int bk = -1, bc = -1;
       for (int k = 0; k < 5; ++k)
         for (int c = 0; c < w.nc; ++c)
-          if (!done_k[k] && !w.used_c[c] && dist[static_cast<size_t>(k * w.nc + c)] < best) best = dist[static_cast<size_t>(k * w.nc + c)], bk = k, bc = c;
+          if (!done_k[k] && !w.used_c[c] && key[static_cast<size_t>(k * w.nc + c)] < best_key) best_key = key[static_cast<size_t>(k * w.nc + c)], bk = k, bc = c;
       if (bk < 0) break;
+      const float best = dist[static_cast<size_t>(bk * w.nc + bc)];
       done_k[bk] = w.used_c[bc] = true;
       w.cand_of[bk] = bc;
       w.cont_conf[bk] = 1.0f - 0.5f * best;

@@ -234,6 +234,63 @@ TEST(TrackerStages, TheHoldIsATimeAtAnyRate) {
   }
 }
 
+// Continuity (3a) gives a marker to the track nearest it, whatever the tracks' gates: the real
+// Qualisys capture, frame 3967: the ring's track, seen a frame before, 10 mm from a marker; the
+// middle's, hidden 0.11 s (its gate widened), 17 mm from it; the middle's track took it, and the
+// ring was wrong for 0.24 s live. Here the ring's last tip 12 mm from the marker, the middle's,
+// hidden 0.15 s, 18 mm: nearer in the middle's widened gate (0.30 of it against the ring's
+// 0.39), farther in the hand.
+TEST(TrackerStages, ContinuityGivesAMarkerToTheNearestTrack) {
+  const auto [tips, scale] = simulated_tips();
+  TrackerConfig cfg;
+  const double now = 10.0;
+  Tracker tr = settled_tracker(cfg, scale, tips, now);
+  auto& m = TrackerInternals::of(tr);
+  const Eigen::Vector3f marker = tips[3] + Eigen::Vector3f(0, 0, 0.012f);
+  m.tip[2] = marker + Eigen::Vector3f(0, 0.018f, 0);
+  m.seen_time[2] = now - 0.15;
+  m.tip_age[2] = 36;
+  Frame f({tips[0], tips[1], marker, tips[4]}, now);
+  FrameOutput out{};
+  Work w = through_continuity(m, f, out);
+  EXPECT_EQ(w.cand_of[3], 2) << "the ring's track, nearest";
+  EXPECT_EQ(w.cand_of[2], -1);
+  EXPECT_FALSE(w.jumped >> 3 & 1) << "a short step (0.39 of its gate)";
+}
+
+// A hidden track that lost a young marker is near where it was sure of its tip (3a): the simulated
+// grasp take 7 (hand 8007), frame 4411: the ring's track had stepped to a ghost 39 mm from its
+// anchor; the ghost went, and a frame later the ring's tip came back 1 mm from the anchor, 34 mm
+// from where the index's track, hidden 0.18 s, had lost its own: the index's track took it, and
+// the ring was wrong for 0.38 s live. Without the anchor (settled) the index's track takes it.
+TEST(TrackerStages, AHiddenYoungTrackIsNearItsAnchor) {
+  const auto [tips, scale] = simulated_tips();
+  for (const bool young : {true, false}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    const Eigen::Vector3f back = tips[3] + Eigen::Vector3f(0.001f, 0, 0);
+    m.tip[3] = tips[3] + Eigen::Vector3f(0, 0, 0.039f);  // the ghost, gone a frame ago
+    m.seen_time[3] = now - 2 / 240.0;
+    m.tip_age[3] = 1;
+    if (young) {
+      m.young = m.anchor_open = m.anchor_sure = 0x8;
+      m.anchor[3] = tips[3];
+      m.anchor_seen[3] = now - 0.06;
+      m.young_since[3] = now - 0.05;
+    }
+    m.tip[1] = back + Eigen::Vector3f(0, 0.034f, 0);  // where the index's track lost its tip
+    m.seen_time[1] = now - 0.18;
+    m.tip_age[1] = 43;
+    Frame f({tips[0], tips[2], tips[4], back}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    EXPECT_EQ(w.cand_of[3], young ? 3 : -1) << (young ? "young" : "settled") << " ring track";
+    EXPECT_EQ(w.cand_of[1], young ? -1 : 3);
+  }
+}
+
 // A tip hidden while it moved fast comes back beyond its track's gate: once the track has been
 // held for retake_s it takes the marker nobody claimed, as a dead track does, not a second
 // later when the hold ends; held for less, or with retake_s 0, it is held on.
