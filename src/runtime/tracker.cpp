@@ -288,7 +288,7 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       for (int c = 0; c < w.nc; ++c) {
         const size_t i = static_cast<size_t>(k * w.nc + c);
         if (!w.alive[k]) {
-          dist[i] = 2.0f, key[i] = 1e30f;
+          dist[i] = 2.0f;
           continue;
         }
         const float d = (cand[c] - tip[k]).norm();
@@ -313,15 +313,15 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       for (int k = 0; k < 5; ++k)
         if ((spare_not_of[q] >> k & 1) && bd < (cand[bc] - tip[k]).norm()) dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f;
     }
-    for (size_t i = 0; i < static_cast<size_t>(5 * w.nc); ++i)
-      if (dist[i] >= 1.0f) key[i] = 1e30f;
     bool done_k[5] = {};
     for (int it = 0; it < 5; ++it) {
-      float best_key = 1e29f;
+      float best_key = 1e30f;
       int bk = -1, bc = -1;
       for (int k = 0; k < 5; ++k)
-        for (int c = 0; c < w.nc; ++c)
-          if (!done_k[k] && !w.used_c[c] && key[static_cast<size_t>(k * w.nc + c)] < best_key) best_key = key[static_cast<size_t>(k * w.nc + c)], bk = k, bc = c;
+        for (int c = 0; c < w.nc; ++c) {
+          const size_t i = static_cast<size_t>(k * w.nc + c);
+          if (!done_k[k] && !w.used_c[c] && dist[i] < 1.0f && key[i] < best_key) best_key = key[i], bk = k, bc = c;
+        }
       if (bk < 0) break;
       const float best = dist[static_cast<size_t>(bk * w.nc + bc)];
       done_k[bk] = w.used_c[bc] = true;
