@@ -288,7 +288,7 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       for (int c = 0; c < w.nc; ++c) {
         const size_t i = static_cast<size_t>(k * w.nc + c);
         if (!w.alive[k]) {
-          dist[i] = 2.0f;
+          dist[i] = 2.0f, key[i] = 1e30f;  // no pair (key set all the same: nothing reads it unset)
           continue;
         }
         const float d = (cand[c] - tip[k]).norm();
@@ -609,8 +609,9 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // (simulated 10-minute take: the ring hidden 5 frames, then a ghost 22 mm off that a fresh
     // spell could not exclude, taken by the ring's track when the tip went again, held 0.71 s).
     const uint8_t bit = static_cast<uint8_t>(1u << k);
-    // Whether the tip the track had until now was held, vetted, as long as a spare must be seen
-    // to speak against a track (keep_anchors: an anchor to take back).
+    // Whether the tip the track had until now was held, vetted, kSpareProof or longer (the
+    // time a marker must have been held to speak against a spare beside it): an anchor to take
+    // back (keep_anchors).
     if (steady_frames[k] > 0 && Impl::elapsed(seen_time[k], steady_since[k], steady_frames[k]) >= Impl::kSpareProof) w.held_sure |= bit;
     if (w.cand_of[k] >= 0 && !(unvetted & bit)) {
       const bool resume = (steady_paused & bit) && (w.back & bit) && unseen(in, k) <= Impl::kFlicker + 1e-9;
