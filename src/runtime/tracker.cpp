@@ -338,6 +338,25 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
   // within kSecondLookShare of the step's length), is the tip: the track takes it instead, as a
   // newcomer. Not later, nor further: a tip that moved while hidden is what the step took, and a
   // ghost may come where it was (ordinary motion: 16 mm from there 0.15 s on, taken for 1.4 s).
+  // Track k takes instead the candidate nearest `at` within `within` (m) that no track took and
+  // that was not a spare before `since` (s); the track's marker goes back unused. Whether it did.
+  auto take_instead = [&](int k, const Eigen::Vector3f& at, float within, double since) {
+    int bc = -1;
+    float bd = within;
+    for (int c = 0; c < w.nc; ++c) {
+      if (w.used_c[c]) continue;
+      if (const int q = w.spare_of[c]; q >= 0 && spare_born[q] < since) continue;  // there before the step
+      const float d = (cand[c] - at).norm();
+      if (d < bd) bd = d, bc = c;
+    }
+    if (bc < 0) return false;
+    w.used_c[w.cand_of[k]] = false;
+    w.used_c[bc] = true;
+    w.cand_of[k] = bc;
+    w.cont_conf[k] = 0.5f;
+    w.jumped |= static_cast<uint8_t>(1u << k);  // a newcomer: the ghost test vets it
+    return true;
+  };
   for (int k = 0; k < 5; ++k) {
     const int c0 = w.cand_of[k];
     if (c0 < 0) {
@@ -358,21 +377,8 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       jump_open &= static_cast<uint8_t>(~(1u << k));
       continue;
     }
-    int bc = -1;
-    float bd = std::min({Impl::kSecondLookNear, Impl::kSecondLookShare * jump_dist[k], (cand[c0] - jump_from[k]).norm()});
-    for (int c = 0; c < w.nc; ++c) {
-      if (w.used_c[c]) continue;
-      if (const int q = w.spare_of[c]; q >= 0 && spare_born[q] < jump_time[k]) continue;  // there before the step
-      const float d = (cand[c] - jump_from[k]).norm();
-      if (d < bd) bd = d, bc = c;
-    }
-    if (bc < 0) continue;
-    w.used_c[c0] = false;
-    w.used_c[bc] = true;
-    w.cand_of[k] = bc;
-    w.cont_conf[k] = 0.5f;
-    w.jumped |= static_cast<uint8_t>(1u << k);
-    jump_open &= static_cast<uint8_t>(~(1u << k));
+    const float within = std::min({Impl::kSecondLookNear, Impl::kSecondLookShare * jump_dist[k], (cand[c0] - jump_from[k]).norm()});
+    if (take_instead(k, jump_from[k], within, jump_time[k])) jump_open &= static_cast<uint8_t>(~(1u << k));
   }
   // The same look from a young marker's anchor (keep_anchors), for as long as it is young, where
   // the track had held the anchor's marker kSpareProof or longer: a marker that no track took,
@@ -387,21 +393,8 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     const uint8_t bit = static_cast<uint8_t>(1u << k);
     const int c0 = w.cand_of[k];
     if (c0 < 0 || (w.jumped & bit) || !(young & bit) || !(anchor_open & bit & anchor_sure)) continue;
-    int bc = -1;
-    float bd = std::min(Impl::kAnchorLookNear, Impl::kSecondLookShare * (cand[c0] - anchor[k]).norm());
-    for (int c = 0; c < w.nc; ++c) {
-      if (w.used_c[c]) continue;
-      if (const int q = w.spare_of[c]; q >= 0 && spare_born[q] < young_since[k]) continue;  // there before the step
-      const float d = (cand[c] - anchor[k]).norm();
-      if (d < bd) bd = d, bc = c;
-    }
-    if (bc < 0) continue;
-    w.used_c[c0] = false;
-    w.used_c[bc] = true;
-    w.cand_of[k] = bc;
-    w.cont_conf[k] = 0.5f;
-    w.jumped |= bit;  // vetted as a newcomer, as the second look's
-    w.anchor_back |= bit;
+    const float within = std::min(Impl::kAnchorLookNear, Impl::kSecondLookShare * (cand[c0] - anchor[k]).norm());
+    if (take_instead(k, anchor[k], within, young_since[k])) w.anchor_back |= bit;
   }
 }
 
