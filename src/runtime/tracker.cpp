@@ -284,7 +284,7 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       // ring tip back 1 mm from its anchor after its track's ghost went, taken by the index's
       // track, hidden, 34 mm off, 0.38 s wrong).
       const bool from_anchor = w.alive[k] && tip_age[k] > 0 && ((young & anchor_open & anchor_sure) >> k & 1);
-      const float ga = std::min(gate + 0.2f * static_cast<float>(since_anchor(in, k)), 0.08f);
+      const float ga = from_anchor ? std::min(gate + 0.2f * static_cast<float>(since_anchor(in, k)), 0.08f) : 1.0f;  // the anchor's gate
       for (int c = 0; c < w.nc; ++c) {
         const size_t i = static_cast<size_t>(k * w.nc + c);
         if (!w.alive[k]) {

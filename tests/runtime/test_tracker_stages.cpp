@@ -94,6 +94,12 @@ Tracker settled_tracker(TrackerConfig cfg, float scale, const std::array<Eigen::
   m.ever_seen = 0x1f;
   return tr;
 }
+// Track k of m last had its tip `seconds` before `now`: unseen since (frames at 240 Hz).
+template <class Impl>
+void unseen_for(Impl& m, int k, double now, double seconds) {
+  m.seen_time[k] = now - seconds;
+  m.tip_age[k] = static_cast<int>(std::lround(240 * seconds));
+}
 // The index of the pair of tracks a and b (a < b) in LabelStep::swap, -1 if none.
 int pair_of(int a, int b) {
   for (int q = 0; q < kPairs; ++q)
@@ -248,8 +254,7 @@ TEST(TrackerStages, ContinuityGivesAMarkerToTheNearestTrack) {
   auto& m = TrackerInternals::of(tr);
   const Eigen::Vector3f marker = tips[3] + Eigen::Vector3f(0, 0, 0.012f);
   m.tip[2] = marker + Eigen::Vector3f(0, 0.018f, 0);
-  m.seen_time[2] = now - 0.15;
-  m.tip_age[2] = 36;
+  unseen_for(m, 2, now, 0.15);
   Frame f({tips[0], tips[1], marker, tips[4]}, now);
   FrameOutput out{};
   Work w = through_continuity(m, f, out);
@@ -281,8 +286,7 @@ TEST(TrackerStages, AHiddenYoungTrackIsNearItsAnchor) {
       m.young_since[3] = now - 0.05;
     }
     m.tip[1] = back + Eigen::Vector3f(0, 0.034f, 0);  // where the index's track lost its tip
-    m.seen_time[1] = now - 0.18;
-    m.tip_age[1] = 43;
+    unseen_for(m, 1, now, 0.18);
     Frame f({tips[0], tips[2], tips[4], back}, now);
     FrameOutput out{};
     Work w = through_continuity(m, f, out);
@@ -335,8 +339,7 @@ TEST(TrackerStages, AHeldTrackRetakesATipBesideAnotherAsInAFist) {
     auto& m = TrackerInternals::of(tr);
     const Eigen::Vector3f back = tips[3] + (tips[2] - tips[3]).normalized() * (0.001f * apart_mm);
     m.tip[2] = back + Eigen::Vector3f(0, 0, 0.09f);  // lost 9 cm away (beyond the widest gate)
-    m.seen_time[2] = now - 0.15;
-    m.tip_age[2] = 36;
+    unseen_for(m, 2, now, 0.15);
     Frame f({tips[0], tips[1], tips[3], tips[4], back}, now);
     FrameOutput out{};
     Work w = through_continuity(m, f, out);
@@ -370,8 +373,7 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
     double now = 10.0;
     Tracker tr = settled_tracker(cfg, scale, tips, now);
     auto& m = TrackerInternals::of(tr);
-    m.seen_time[2] = now - 0.2;
-    m.tip_age[2] = 48;
+    unseen_for(m, 2, now, 0.2);
     FrameOutput out{};
     // Candidates 0-3 the other tips, 4 the ghost, 5 the middle tip once it is back.
     auto frame_at = [&](double t, bool with_tip) {
@@ -483,8 +485,7 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
     m.intact = 0x1f;
     m.tip[2] += Eigen::Vector3f(0, 0, 1e-3f * c.lost_from_mm);  // where the middle track lost its tip
-    m.tip_age[2] = static_cast<int>(std::lround(240 * c.hidden_s));  // the middle tip back after hidden_s
-    m.seen_time[2] = now - c.hidden_s;
+    unseen_for(m, 2, now, c.hidden_s);  // the middle tip back after hidden_s
     auto ring = tips[3];
     if (c.ring_beside_mm > 0) m.tip[3] = ring = tips[2] + Eigen::Vector3f(1e-3f * c.ring_beside_mm, 0, 0);
     Frame f({tips[0], tips[1], tips[2], ring, tips[4]}, now);
@@ -618,8 +619,7 @@ TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
     auto& m = TrackerInternals::of(tr);
     const Eigen::Vector3f to = tips[2] + Eigen::Vector3f(0, 0, 1e-3f * step_mm);
     m.tip[3] = to + Eigen::Vector3f(0.025f, 0, 0);  // where the ring track lost its tip
-    m.seen_time[3] = now - 0.05;
-    m.tip_age[3] = 12;
+    unseen_for(m, 3, now, 0.05);
     Frame f({tips[0], tips[1], to, tips[4]}, now);
     FrameOutput out{};
     Work w = through_continuity(m, f, out);
@@ -769,8 +769,7 @@ TEST(TrackerStages, AYoungTrackTakesItsTipBackAtItsAnchor) {
     Tracker tr = settled_tracker(cfg, scale, tips, now);
     auto& m = TrackerInternals::of(tr);
     for (int k = 0; k < 5; ++k) m.steady_since[k] = now - 1 / 240.0 - 1.0, m.steady_frames[k] = 240;
-    m.seen_time[4] = now - 0.03;
-    m.tip_age[4] = 7;
+    unseen_for(m, 4, now, 0.03);
     m.steady_since[4] = m.seen_time[4] - c.held_before_s;
     m.steady_frames[4] = static_cast<int>(std::lround(c.held_before_s * 240));
     m.steady_paused = 0x10;  // hidden since
@@ -851,8 +850,7 @@ TEST(TrackerStages, AHeldTrackTakesATipTheLabellerTradesWithAYoungTrack) {
       m.young_since[0] = now - 0.05;
     }
     m.tip[3] = tips[0] + Eigen::Vector3f(0, 0, 0.08f);  // where the ring's track lost its tip
-    m.seen_time[3] = now - 0.15;
-    m.tip_age[3] = 36;
+    unseen_for(m, 3, now, 0.15);
     Frame f({tips[3], tips[1], tips[2], tips[4], tips[0]}, now);
     FrameOutput out{};
     Work w = through_continuity(m, f, out);
