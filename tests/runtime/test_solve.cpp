@@ -343,6 +343,72 @@ TEST(SolveTake, AFingerWithoutAMarkerTakesTheTrackItsLifeGives) {
   EXPECT_EQ(given, 0u);  // frames 3-7 would be five: more than the two it holds
 }
 
+// The take's tracks that continue one another: a marker lost for a moment and taken up again
+// where it was, in the rigid body's frame, under another track.
+TEST(SolveTake, ATrackTakenUpAgainWhereItEndedContinuesIt) {
+  Take t;
+  t.rate = 100;
+  t.frames = 30;
+  t.markers.resize(9);
+  auto seen = [&](size_t m, size_t from, size_t to, double x) {  // track m in view in [from, to) at (x, 0, 0) in the body's frame
+    t.markers[m].labelled = false;
+    t.markers[m].p = TrackPoints(t.frames);
+    for (size_t f = from; f < to; ++f) t.markers[m].p.set(f, Vec3(0.5 + x, 0.2 * f / 30.0, 0));
+  };
+  RigidBodyTrack body;  // moving along y: the tracks are compared in its frame, not the world's
+  for (size_t f = 0; f < t.frames; ++f) {
+    Pose p;
+    p.t = Vec3(0, 0.2 * f / 30.0, 0);
+    body.world_T_body.push_back(p);
+    body.valid.push_back(1);
+  }
+  seen(0, 0, 10, 0.0);
+  seen(1, 12, 30, 0.001);  // 2 frames later, 1 mm off: continues track 0
+  seen(2, 0, 15, 0.1);
+  seen(3, 16, 30, 0.2);    // 100 mm off: another marker
+  seen(4, 0, 5, 0.05);
+  seen(5, 20, 30, 0.05);   // the same place, 15 frames later (more than 0.1 s)
+  seen(6, 0, 10, 0.3);
+  seen(7, 11, 30, 0.301);  // two tracks start where track 6 ended: neither continues it
+  seen(8, 12, 30, 0.302);
+  const auto next = continued_tracks(t, body);
+  EXPECT_EQ(next, (std::vector<int32_t>{1, -1, -1, -1, -1, -1, -1, -1, -1}));
+  // In the world frame track 1 starts 20 mm from where track 0 ended: without the body's motion
+  // taken out, nothing continues.
+  RigidBodyTrack still = body;
+  for (auto& p : still.world_T_body) p = Pose::identity();
+  EXPECT_EQ(continued_tracks(t, still)[0], -1);
+}
+
+// A finger's life across two of the take's tracks: the second track's fill supports the first's.
+TEST(SolveTake, AFingerTakesBothTracksOfALifeTheSystemBroke) {
+  Take t;
+  t.rate = 100;
+  t.frames = 20;
+  t.markers.resize(2);
+  for (size_t m = 0; m < 2; ++m) t.markers[m].p = TrackPoints(t.frames);
+  for (size_t f = 0; f < 6; ++f) t.markers[0].p.set(f, Vec3(0.1, 0, 0));   // finger 1's marker, lost at frame 6
+  for (size_t f = 8; f < 20; ++f) t.markers[1].p.set(f, Vec3(0.1, 0, 0));  // and back where it was at frame 8
+  const std::vector<uint8_t> perms(t.frames, 0);  // identity: track k is finger k
+  std::vector<std::array<int32_t, 5>> ids(t.frames, {-1, -1, -1, -1, -1});
+  for (size_t f = 0; f < 2; ++f) ids[f][1] = 0;    // the tracker held it two frames, then doubted it
+  for (size_t f = 14; f < 20; ++f) ids[f][1] = 1;  // and took it again six frames after it was back
+  auto frames_of_1 = [&](const std::vector<int32_t>& next) {
+    std::vector<std::pair<size_t, int32_t>> g;
+    for (const auto& x : tips_from_track_life(t, perms, ids, next))
+      if (x.finger == 1) g.emplace_back(x.frame, x.track);
+    return g;
+  };
+  std::vector<std::pair<size_t, int32_t>> second, both;
+  for (size_t f = 8; f < 14; ++f) second.emplace_back(f, 1);
+  for (size_t f = 2; f < 6; ++f) both.emplace_back(f, 0);
+  both.insert(both.end(), second.begin(), second.end());
+  // Alone, track 0 is held two frames, too few for the four after them: only track 1 is filled.
+  EXPECT_EQ(frames_of_1({}), second);
+  // One life: track 1's frames, once given, support track 0's (frames 6 and 7 are out of view).
+  EXPECT_EQ(frames_of_1({1, -1}), both);
+}
+
 // A simulated take (120 s, seed 24: a tip kept out while its marker was in view, for 0.5 s: a
 // newcomer doubted, a tip back while a ghost held its place): over the whole take a
 // finger takes the take's track its life supports, and no more ghosts; live is unchanged

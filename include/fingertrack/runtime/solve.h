@@ -71,9 +71,19 @@ struct GivenTip {
 /// there, if it holds it, beyond that stretch, for at least as long as the stretch lasts (a
 /// ghost taken for a moment is not filled in). perms: the labels per frame
 /// (permutations()); track_ids: the take's track each of the tracker's five tracks held per
-/// frame (-1: none). A track two fingers would take in one frame goes to neither. Sorted by
-/// frame, then finger.
-std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<uint8_t>& perms, const std::vector<std::array<int32_t, 5>>& track_ids);
+/// frame (-1: none). A track two fingers would take in one frame goes to neither. What one
+/// round gives supports the next, until a round gives nothing more. Sorted by frame, then finger.
+/// next: the take's track that continues each track after a gap (continued_tracks; empty:
+/// none), so that a marker the mocap system lost for a moment and took up again under another
+/// track is one life, filled one track at a time.
+std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<uint8_t>& perms, const std::vector<std::array<int32_t, 5>>& track_ids,
+                                           const std::vector<int32_t>& next = {});
+
+/// The take's tracks that continue one another: next[i] is the track that starts at most
+/// max_gap_s after track i ended, within max_apart_m of where it ended in the rigid body's
+/// frame, where neither has another such partner (-1: none). A tip held still while it flickers
+/// in and out of view (a fist) is one marker to the system's tracks only between its gaps.
+std::vector<int32_t> continued_tracks(const Take& take, const RigidBodyTrack& body, double max_gap_s = 0.1, double max_apart_m = 0.005);
 
 /// One solved frame, as the sink gets it.
 struct SolvedFrame {
