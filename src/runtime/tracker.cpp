@@ -336,8 +336,10 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
   // came back, held 0.32 s). A marker that no track took and that was not there before the step,
   // appearing within second_look_s of it where the tip was lost (within kSecondLookNear, and
   // within kSecondLookShare of the step's length), is the tip: the track takes it instead, as a
-  // newcomer. Not later, nor further: a tip that moved while hidden is what the step took, and a
-  // ghost may come where it was (ordinary motion: 16 mm from there 0.15 s on, taken for 1.4 s).
+  // newcomer (a grasp: a thumb hidden 0.14 s stepped 45 mm to a ghost, its tip back 17 mm from
+  // where it was lost a frame later). Not later, nor further: a tip that moved while hidden is
+  // what the step took, and a ghost may come where it was (ordinary motion: 16 mm from there
+  // 0.15 s on, taken for 1.4 s).
   // Track k takes instead the candidate nearest `at` within `within` (m) that no track took and
   // that was not a spare before `since` (s); the track's marker goes back unused. Whether it did.
   auto take_instead = [&](int k, const Eigen::Vector3f& at, float within, double since) {

@@ -350,23 +350,28 @@ TEST(TrackerStages, AHeldTrackRetakesATipBesideAnotherAsInAFist) {
   }
 }
 
-// The second look (3a): a middle tip hidden 0.2 s; a ghost 35 mm above it comes a frame before
-// the tip does, and the middle track takes it by a long step. When the tip comes back where it
-// was lost (within 12 mm) within second_look_s, the track takes it instead; not after that, not
-// with second_look_s 0, not a marker further from that place (the tip moved while hidden, and
-// the step had taken it), and not a marker that was there, unclaimed, before the step.
+// The second look (3a): a middle tip hidden 0.2 s; a ghost 35 mm above it (or further) comes a
+// frame before the tip does, and the middle track takes it by a long step. When the tip comes
+// back near where it was lost (within 20 mm and within half the step) within second_look_s, the
+// track takes it instead (a grasp take: a thumb back 17 mm from where it was lost, the ghost
+// 45 mm; not taken with 12 mm); not after that, not with second_look_s 0, not a marker further
+// from that place (the tip moved while hidden, and the step had taken it), and not a marker that
+// was there, unclaimed, before the step.
 TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
   const auto [tips, scale] = simulated_tips();
-  const Eigen::Vector3f ghost = tips[2] + Eigen::Vector3f(0, 0.035f, 0);
   struct Case {
     double second_look_s, back_after_s;
     float back_mm;  // how far from where it was lost the tip comes back
     bool tip_a_spare_from_before;
     bool expect_tip;
+    float ghost_mm = 35;  // how far from there the ghost is
   };
   const double look = TrackerConfig{}.second_look_s;
   for (const Case c : {Case{look, 1 / 240.0, 1, false, true}, Case{look, 0.04, 8, false, true}, Case{look, 0.08, 1, false, false},
-                       Case{0.0, 1 / 240.0, 1, false, false}, Case{look, 1 / 240.0, 16, false, false}, Case{look, 1 / 240.0, 1, true, false}}) {
+                       Case{0.0, 1 / 240.0, 1, false, false}, Case{look, 1 / 240.0, 16, false, true}, Case{look, 1 / 240.0, 19, false, false},
+                       Case{look, 1 / 240.0, 17, false, true, 45}, Case{look, 1 / 240.0, 22, false, false, 50},
+                       Case{look, 1 / 240.0, 1, true, false}}) {
+    const Eigen::Vector3f ghost = tips[2] + Eigen::Vector3f(0, 0.001f * c.ghost_mm, 0);
     const Eigen::Vector3f back = tips[2] + Eigen::Vector3f(0.001f * c.back_mm, 0, 0);
     TrackerConfig cfg;
     cfg.second_look_s = c.second_look_s;
@@ -408,7 +413,7 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
     Frame f2 = frame_at(now, true);
     Work w2 = through_continuity(m, f2, out);
     EXPECT_EQ(w2.cand_of[2], c.expect_tip ? 5 : 4) << "second look " << c.second_look_s << " s, tip back after " << c.back_after_s << " s, "
-                                                    << c.back_mm << " mm from where it was lost";
+                                                    << c.back_mm << " mm from where it was lost, the ghost " << c.ghost_mm << " mm";
     EXPECT_EQ(w2.used_c[4], !c.expect_tip);
     EXPECT_EQ((w2.jumped >> 2 & 1) != 0, c.expect_tip);  // the tip is a newcomer: the ghost test vets it
     for (int k : {0, 1, 3, 4}) EXPECT_EQ(w2.cand_of[k], k < 2 ? k : k - 1);  // the others keep their markers

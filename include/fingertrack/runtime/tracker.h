@@ -69,7 +69,7 @@ struct TrackerConfig {
   /// held less than 0.25 s and lost no longer speaks against those that came beside it.
   bool ghost_memory = true;
   /// A hidden track that comes back by a long step took the first marker in its widened gate;
-  /// for this long after (s) a marker that appears where it lost its tip (within 12 mm, and
+  /// for this long after (s) a marker that appears where it lost its tip (within 20 mm, and
   /// within half the step) is taken instead: a ghost that came just before the tip is given up
   /// for it. 0: never.
   double second_look_s = 0.05;
