@@ -191,7 +191,8 @@ std::vector<GivenTip> tips_from_track_life(const Take& take, const std::vector<u
   };
   std::vector<GivenTip> all;
   // A fill of one track of a life supports the fill of the track before or after it in the
-  // next round, until no round gives more.
+  // next round, until no round gives more (at most 64; 18 simulated fresh takes and a 60-minute
+  // one needed one to four).
   for (int round = 0; round < 64; ++round) {
     std::vector<GivenTip> out;
     auto give = [&](size_t from, size_t to, int finger, int32_t l) {

@@ -580,9 +580,24 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
   }
   unvetted |= w.newcomer;
   if (w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
+    // A settled mind changed about a track seen all along is the newcomers' doing where it
+    // involves them: a newcomer now labelled other than it was (or never settled), or a track
+    // beside now given a newcomer's finger. Two tracks beside that trade their fingers for a
+    // frame are the labeller's own doubt, not a ghost's (the real capture, frame 4289: a thumb
+    // back, ring and little traded for one frame, the thumb doubted; 60-s seed 12 live 99.942 ->
+    // 99.986 %).
+    uint8_t newcomers_fingers = 0;
+    bool newcomer_moved = false;
+    for (int j = 0; j < 5; ++j) {
+      if (!(unvetted >> j & 1) || w.cand_of[j] < 0) continue;
+      if (lab_ref_n[j] < Impl::kSettledFrames) newcomer_moved = true;
+      else newcomers_fingers |= static_cast<uint8_t>(1u << lab_ref[j]), newcomer_moved = newcomer_moved || w.lab_finger_of_track[j] != lab_ref[j];
+    }
     bool conflict = false;
     for (int k = 0; k < 5; ++k)
-      if (!(unvetted >> k & 1) && (intact >> k & 1) && lab_ref_n[k] >= Impl::kSettledFrames && w.lab_finger_of_track[k] != lab_ref[k]) conflict = true;
+      if (!(unvetted >> k & 1) && (intact >> k & 1) && lab_ref_n[k] >= Impl::kSettledFrames && w.lab_finger_of_track[k] != lab_ref[k] &&
+          (newcomer_moved || (newcomers_fingers >> w.lab_finger_of_track[k] & 1)))
+        conflict = true;
     for (int k = 0; k < 5 && conflict; ++k) {
       if (!(unvetted >> k & 1)) continue;
       if (doubt_frames[k] == 0) doubt_since[k] = in.time;

@@ -461,12 +461,15 @@ TEST(TrackerStages, OneTipJustHiddenTheLabellerSpeaksOfTheOtherFour) {
 // The ghost test (3d): a tip that comes back and makes the labeller change its mind about the
 // tracks seen all along is doubted, but only if that mind was settled (kSettledFrames frames
 // with all five in a row), and not if it came back where its track lost it after a moment
-// (back_in_place_s). Here the labeller had taken the thumb for the index and back (the
-// reference of tracks 0 and 1 swapped) and, with the middle tip back, says the truth. Back 15 mm
+// (back_in_place_s). Here the labeller had taken the index for the middle and back (the
+// reference of tracks 1 and 2 swapped) and, with the middle tip back, says the truth. Back 15 mm
 // from where it was lost: after 11 such frames that is the labeller undoing its mistake, and the
 // middle tip is taken; after 100 it is the newcomer changing a settled mind, and the middle track
 // stays held. Back where it was lost: taken after 0.05 or 0.1 s, doubted after 0.15 s, with
 // back_in_place_s 0, or with another track's marker 5 mm from it (no fingertip comes so close).
+// A mind changed only about tracks beside it (thumb and index swapped before) is no newcomer's
+// doing: its tip is taken (the real capture, frame 4289: a thumb back, the labeller's mind about
+// ring and little turned for a frame; doubted before 2026-12-23's fourth session).
 TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
   const auto [tips, scale] = simulated_tips();
   struct Case {
@@ -475,19 +478,21 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     double hidden_s, back_in_place_s;
     bool doubted;
     float ring_beside_mm = 0;  // > 0: the ring's marker this far from the middle's (fingertips never come so close)
+    bool swapped_beside = false;  // the reference of thumb and index swapped instead
   };
   const double back_s = TrackerConfig{}.back_in_place_s;
   ASSERT_GE(back_s, 0.1);
   for (const Case& c : {Case{11, 15, 0.1, back_s, false}, Case{100, 15, 0.1, back_s, true}, Case{100, 0, 0.05, back_s, false},
                         Case{100, 0, 0.1, back_s, false}, Case{100, 0, 0.15, back_s, true}, Case{100, 0, 0.1, 0.0, true},
-                        Case{100, 0, 0.1, back_s, true, 5}}) {
+                        Case{100, 0, 0.1, back_s, true, 5}, Case{100, 15, 0.1, back_s, false, 0, true}}) {
     TrackerConfig cfg;
     cfg.back_in_place_s = c.back_in_place_s;
     const double now = 10.0;
     Tracker tr = settled_tracker(cfg, scale, tips, now);
     auto& m = TrackerInternals::of(tr);
     m.lab_ref_n.fill(c.ref_frames);
-    m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
+    if (c.swapped_beside) m.lab_ref[0] = 1, m.lab_ref[1] = 0;  // what it said of the thumb and index tracks
+    else m.lab_ref[1] = 2, m.lab_ref[2] = 1;                      // of the index and middle tracks
     m.intact = 0x1f;
     m.tip[2] += Eigen::Vector3f(0, 0, 1e-3f * c.lost_from_mm);  // where the middle track lost its tip
     unseen_for(m, 2, now, c.hidden_s);  // the middle tip back after hidden_s
@@ -498,7 +503,7 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     Work w = through_continuity(m, f, out);
     const std::string what = std::to_string(c.ref_frames) + " frames, back " + std::to_string(c.lost_from_mm) + " mm from where lost after " +
                              std::to_string(c.hidden_s) + " s, back_in_place_s " + std::to_string(c.back_in_place_s) +
-                             ", ring " + std::to_string(c.ring_beside_mm) + " mm beside";
+                             ", ring " + std::to_string(c.ring_beside_mm) + " mm beside" + (c.swapped_beside ? ", thumb and index swapped" : "");
     ASSERT_EQ(w.cand_of[2], 2) << what;
     m.take_up_dead_tracks(f.in, w);
     m.observe(f.in, w);
