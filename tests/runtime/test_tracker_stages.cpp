@@ -515,6 +515,42 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
   }
 }
 
+// The ghost test's doubt through a flicker (3d): a middle tip doubted 0.1 s (the labeller's
+// settled mind about index and middle changed by it), hidden 0.05 s, back where it was doubted:
+// its doubt goes on and ends doubt_newcomer_s after it began, as if it had never gone (simulated
+// fresh take 66: a middle tip flickering in a fist, the labeller wrong about it, doubted afresh
+// each time for 0.34 s). Back 10 mm from there, or after 0.15 s hidden, it is doubted afresh.
+TEST(TrackerStages, ADoubtGoesOnThroughAFlicker) {
+  const auto [tips, scale] = simulated_tips();
+  const double doubt = TrackerConfig{}.doubt_newcomer_s;
+  ASSERT_NEAR(doubt, 0.25, 1e-9);
+  struct Case {
+    double hidden_s;
+    float back_mm;
+    bool taken;  // at 0.27 s after the first doubt
+  };
+  for (const Case c : {Case{0.05, 0, true}, Case{0.05, 10, false}, Case{0.15, 0, false}}) {
+    double t = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, t);
+    auto& m = TrackerInternals::of(tr);
+    m.lab_ref[1] = 2, m.lab_ref[2] = 1;  // what it said of the index and middle tracks
+    m.intact = 0x1f;
+    m.tip[2] += Eigen::Vector3f(0, 0, 0.015f);  // where the middle track lost its tip: 15 mm off, no tip back in place
+    unseen_for(m, 2, t, 0.1);
+    const std::vector<Eigen::Vector3f> all{tips[0], tips[1], tips[2], tips[3], tips[4]};
+    auto back = all;
+    back[2] += Eigen::Vector3f(0.001f * c.back_mm, 0, 0);
+    FrameOutput out{};
+    const double first = t;
+    run_still(tr, out, t, 24, all);  // 0.1 s doubted
+    ASSERT_LT(out.marker_of_finger[2], 0) << "the middle tip is doubted";
+    run_still(tr, out, t, static_cast<int>(std::lround(240 * c.hidden_s)), {tips[0], tips[1], tips[3], tips[4]});
+    while (t < first + 0.27) run_still(tr, out, t, 1, back);
+    const std::string what = "hidden " + std::to_string(c.hidden_s) + " s, back " + std::to_string(c.back_mm) + " mm from where doubted";
+    EXPECT_EQ(out.marker_of_finger[2] >= 0, c.taken) << what;
+  }
+}
+
 // The ghost memory's steady spell (3d, 3f) through a flicker: the ring tip hidden 5 frames comes
 // back where it was lost, and a ghost 22 mm from it appears 9 frames later, three frames before
 // the tip goes again (the simulated 10-minute take, frame 64396). The track's spell did not

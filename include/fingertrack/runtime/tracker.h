@@ -50,7 +50,8 @@ struct TrackerConfig {
   float min_confidence = 0.5f;  ///< below this the labeller is "unsure"
   /// A marker a track takes again (after being unseen) that makes the labeller change its mind
   /// about the tracks seen all along (where the change involves it: it labelled anew, or a track
-  /// given its finger) is left out, the track held, for up to this long (s): the ghost test. 0: never. Live a doubted tip is a held tip the user sees, so the doubt is
+  /// given its finger) is left out, the track held, for up to this long (s): the ghost test; a
+  /// marker doubted, gone at most 0.1 s and back where it was doubted goes on with its doubt. 0: never. Live a doubted tip is a held tip the user sees, so the doubt is
   /// short (0.25 s; 0.5 s before 2026-12-22: docs/real-hands.md).
   double doubt_newcomer_s = 0.25;
   /// The same for solve's whole-take labels (both passes): a real tip doubted there is given
