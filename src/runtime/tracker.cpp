@@ -605,7 +605,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
         // A marker doubted, gone a moment and back where it was doubted is the same marker: its
         // doubt goes on (simulated fresh take 66: a middle tip flickering in a fist, the labeller
         // wrong about it, doubted afresh each time it came, 0.34 s live -> 0.11 s).
-        if (doubt_kept_frames[k] > 0 && in.time - doubt_last[k] <= Impl::kDoubtFlicker + 1e-9 &&
+        if (doubt_kept_frames[k] > 0 && Impl::elapsed(in.time, doubt_last[k], doubt_gap_frames[k] + 1) <= Impl::kDoubtFlicker + 1e-9 &&
             (cand[w.cand_of[k]] - doubt_at[k]).norm() <= Impl::kDoubtPlace)
           doubt_since[k] = doubt_kept_since[k], doubt_frames[k] = doubt_kept_frames[k];
         else
@@ -625,8 +625,9 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // A track that loses its marker (not to doubt) starts afresh with the next one.
     if (w.cand_of[k] < 0 && !(w.doubted >> k & 1)) unvetted &= static_cast<uint8_t>(~(1u << k));
     if (!(unvetted >> k & 1)) {
-      if (doubt_frames[k] > 0 && w.cand_of[k] < 0) doubt_kept_since[k] = doubt_since[k], doubt_kept_frames[k] = doubt_frames[k];
+      if (doubt_frames[k] > 0 && w.cand_of[k] < 0) doubt_kept_since[k] = doubt_since[k], doubt_kept_frames[k] = doubt_frames[k], doubt_gap_frames[k] = 1;
       else if (w.cand_of[k] >= 0) doubt_kept_frames[k] = 0;  // a vetted marker: nothing to go on with
+      else if (doubt_kept_frames[k] > 0) ++doubt_gap_frames[k];
       doubt_frames[k] = 0;
     }
     // How long each track has had a vetted marker without a break (for the ghost memory). A tip

@@ -295,6 +295,7 @@ struct Tracker::Impl {
   std::array<double, 5> doubt_last{};
   std::array<double, 5> doubt_kept_since{};
   std::array<int, 5> doubt_kept_frames{};
+  std::array<int, 5> doubt_gap_frames{};  // frames since doubted last (for callers without times)
   static constexpr double kDoubtFlicker = 0.1;   // s
   static constexpr float kDoubtPlace = 0.003f;  // m, in the hand frame
 
