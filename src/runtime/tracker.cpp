@@ -89,7 +89,7 @@ void Tracker::reset() noexcept {
   m.intact = 0;
   m.doubt_since.fill(0);
   m.doubt_frames.fill(0);
-  m.doubt_kept_frames.fill(0);
+  m.doubt_paused = 0;
   m.unvetted = 0;
   m.steady_since.fill(0);
   m.steady_frames.fill(0);
@@ -601,16 +601,17 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
         conflict = true;
     for (int k = 0; k < 5 && conflict; ++k) {
       if (!(unvetted >> k & 1)) continue;
-      if (doubt_frames[k] == 0) {
+      const uint8_t bit = static_cast<uint8_t>(1u << k);
+      if (doubt_paused & bit) {
         // A marker doubted, gone a moment and back where it was doubted is the same marker: its
         // doubt goes on (simulated fresh take 66: a middle tip flickering in a fist, the labeller
         // wrong about it, doubted afresh each time it came, 0.34 s live -> 0.11 s).
-        if (doubt_kept_frames[k] > 0 && Impl::elapsed(in.time, doubt_last[k], doubt_gap_frames[k] + 1) <= Impl::kDoubtFlicker + 1e-9 &&
-            (cand[w.cand_of[k]] - doubt_at[k]).norm() <= Impl::kDoubtPlace)
-          doubt_since[k] = doubt_kept_since[k], doubt_frames[k] = doubt_kept_frames[k];
-        else
-          doubt_since[k] = in.time;
+        doubt_paused &= static_cast<uint8_t>(~bit);
+        if (Impl::elapsed(in.time, doubt_last[k], doubt_gap_frames[k] + 1) > Impl::kDoubtFlicker + 1e-9 ||
+            (cand[w.cand_of[k]] - doubt_at[k]).norm() > Impl::kDoubtPlace)
+          doubt_frames[k] = 0;
       }
+      if (doubt_frames[k] == 0) doubt_since[k] = in.time;
       if (Impl::elapsed(in.time, doubt_since[k], doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;  // the labeller may be right after all
       ++doubt_frames[k];
       doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
@@ -625,10 +626,10 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // A track that loses its marker (not to doubt) starts afresh with the next one.
     if (w.cand_of[k] < 0 && !(w.doubted >> k & 1)) unvetted &= static_cast<uint8_t>(~(1u << k));
     if (!(unvetted >> k & 1)) {
-      if (doubt_frames[k] > 0 && w.cand_of[k] < 0) doubt_kept_since[k] = doubt_since[k], doubt_kept_frames[k] = doubt_frames[k], doubt_gap_frames[k] = 1;
-      else if (w.cand_of[k] >= 0) doubt_kept_frames[k] = 0;  // a vetted marker: nothing to go on with
-      else if (doubt_kept_frames[k] > 0) ++doubt_gap_frames[k];
-      doubt_frames[k] = 0;
+      const uint8_t bit = static_cast<uint8_t>(1u << k);
+      if (w.cand_of[k] >= 0) doubt_paused &= static_cast<uint8_t>(~bit), doubt_frames[k] = 0;  // a vetted marker: nothing to go on with
+      else if (doubt_paused & bit) ++doubt_gap_frames[k];
+      else if (doubt_frames[k] > 0) doubt_paused |= bit, doubt_gap_frames[k] = 1;  // lost while doubted: paused
     }
     // How long each track has had a vetted marker without a break (for the ghost memory). A tip
     // back in place after a flicker (kFlicker) is no break: it is the tip the track had

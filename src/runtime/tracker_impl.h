@@ -287,14 +287,13 @@ struct Tracker::Impl {
   void pose_from(const kernels::V15& x, std::array<Eigen::Vector3f, 15>& j) const noexcept { nets->pose_from(x, j, scale); }
   void centres_from(const kernels::V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept { nets->centres_from(x, c, scale); }
 
-  // A doubt that ended with the track's marker gone: where and when the marker was doubted last,
-  // since when and for how many frames. The same marker back there within kDoubtFlicker goes on
-  // with that doubt instead of a fresh one (doubt_newcomers; after the
-  // state the per-frame path reads every frame, which keeps its layout).
+  // A doubt paused with the track's marker gone (its doubt_since and doubt_frames kept): where and
+  // when the marker was doubted last. The same marker back there within kDoubtFlicker goes on
+  // with that doubt instead of a fresh one (doubt_newcomers; after the state the per-frame path
+  // reads every frame, which keeps its layout).
+  uint8_t doubt_paused = 0;
   std::array<Eigen::Vector3f, 5> doubt_at{};
   std::array<double, 5> doubt_last{};
-  std::array<double, 5> doubt_kept_since{};
-  std::array<int, 5> doubt_kept_frames{};
   std::array<int, 5> doubt_gap_frames{};  // frames since doubted last (for callers without times)
   static constexpr double kDoubtFlicker = 0.1;   // s
   static constexpr float kDoubtPlace = 0.003f;  // m, in the hand frame
