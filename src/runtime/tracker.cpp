@@ -87,6 +87,7 @@ void Tracker::reset() noexcept {
   m.lab_ref.fill(-1);
   m.lab_ref_n.fill(0);
   m.intact = 0;
+  m.intact_lost = 0;
   m.doubt_since.fill(0);
   m.doubt_frames.fill(0);
   m.doubt_paused = 0;
@@ -578,6 +579,14 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
                       (cand[w.cand_of[k]] - tip[k]).norm() <= Impl::kBackInPlace && !crowded();
     if (anew || (tip_age[k] > 0 && !back)) w.newcomer |= static_cast<uint8_t>(1u << k);
     if (back) w.back |= static_cast<uint8_t>(1u << k);
+    // A tip back in place is the tip the track had: where it had been seen all along before it
+    // went, it still speaks for the labeller's settled mind (simulated ghost-heavy take 4: the
+    // middle tip back in place while the thumb was hidden; a ghost the thumb's track then took
+    // changed the labeller's mind about the middle track, and no track seen all along was left
+    // to say so: held 1.4 s).
+    const uint8_t bit = static_cast<uint8_t>(1u << k);
+    if (back && (intact_lost & bit)) intact |= bit;
+    intact_lost &= static_cast<uint8_t>(~bit);
   }
   unvetted |= w.newcomer;
   if (w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
@@ -620,6 +629,24 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       --w.matched;
     }
     if (w.doubted) w.observed = w.lab_x_is_tips = false;  // a doubted track is held at its last place
+  } else if (!w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
+    // A doubt goes on through frames without all five, while the doubted marker stays where it
+    // was doubted the frame before: taken there, it would become the track's tip, and the track
+    // would follow it rather than its own tip when that came back (simulated ghost-heavy take 4:
+    // a ghost doubted for the hidden thumb, taken while the little finger was hidden for 12
+    // frames, held 1.4 s, the thumb's tip back 60 mm from it).
+    for (int k = 0; k < 5; ++k) {
+      const uint8_t bit = static_cast<uint8_t>(1u << k);
+      if (!(unvetted & bit) || w.cand_of[k] < 0 || doubt_frames[k] == 0 || (doubt_paused & bit)) continue;
+      if (Impl::elapsed(in.time, doubt_since[k], doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;
+      if ((cand[w.cand_of[k]] - doubt_at[k]).norm() > Impl::kDoubtPlace) continue;
+      ++doubt_frames[k];
+      doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
+      w.doubted |= bit;
+      w.cand_of[k] = -1;
+      --w.matched;
+    }
+    if (w.doubted) w.partial = w.lab_x_is_tips = false;  // four tracks' evidence would have had it
   }
   if (w.observed) unvetted = 0;  // vetted (or doubted long enough)
   for (int k = 0; k < 5; ++k) {
@@ -647,7 +674,10 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       steady_paused &= static_cast<uint8_t>(~bit);
       steady_frames[k] = std::min(steady_frames[k] + 1, 1 << 30);  // days of a live hand: no overflow
       back_frames[k] = std::min(back_frames[k] + 1, 1 << 30);
-    } else if (w.cand_of[k] < 0 && !(w.doubted & bit) && steady_frames[k] > 0) {
+    } else if (w.cand_of[k] < 0 && steady_frames[k] > 0) {
+      // Hidden, or its marker doubted (then the track is held as if hidden: the tip it had was
+      // held long, an anchor to take back; simulated 120-s take, seed 37: a ring track's ghost
+      // doubted, its tip then not counted sure, a second ghost held 0.15 s live).
       steady_paused |= bit;
     } else {
       steady_frames[k] = 0;
@@ -670,11 +700,16 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       lab_ref[k] = static_cast<int8_t>(w.lab_finger_of_track[k]);
     }
     intact = 0x1f;
+    intact_lost = 0;
     for (int k = 0; k < 5; ++k)
       if (w.cand_of[k] >= 0 && w.lab.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
   } else {
-    for (int k = 0; k < 5; ++k)
-      if (w.cand_of[k] < 0) intact &= static_cast<uint8_t>(~(1u << k));
+    for (int k = 0; k < 5; ++k) {
+      const uint8_t bit = static_cast<uint8_t>(1u << k);
+      if (w.cand_of[k] >= 0) continue;
+      if ((intact & bit) && !(w.doubted & bit)) intact_lost |= bit;
+      intact &= static_cast<uint8_t>(~bit);
+    }
   }
 }
 
@@ -697,7 +732,12 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
       young &= static_cast<uint8_t>(~bit), anchor_open &= static_cast<uint8_t>(~bit);
       continue;
     }
-    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked())) {
+    // Back in place, but not right where it was lost: it may be a ghost that came as the tip went,
+    // and the tip come back after it (simulated ghost-heavy take 9: a ring track back at a ghost
+    // 10 mm off two frames after its tip went, the tip back 1 mm from where it was lost 16 frames
+    // later, kept out 1 s).
+    auto back_off = [&] { return (w.back & bit) && (cand[w.cand_of[k]] - tip[k]).norm() > Impl::kAnchorLookNear; };
+    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked() || back_off())) {
       // Taken by a long step after being hidden, by a step too fast or unlike the one before from
       // one frame to the next (a ghost may have come as the tip went), or taken up while held:
       // young. Not every newcomer: a tip that moved while hidden (the real capture: a middle tip

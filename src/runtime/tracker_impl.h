@@ -131,6 +131,7 @@ struct Tracker::Impl {
   // a few frames (simulated 10-minute take: 16 -> 7 wrong runs > 0.25 s; 3 before, 12-32 the same).
   static constexpr int kSettledFrames = 24;
   uint8_t intact = 0;                        // tracks with a marker in every frame since that frame
+  uint8_t intact_lost = 0;                   // tracks intact until they lost their marker, since then unseen
   uint8_t unvetted = 0;                      // tracks whose marker came anew and no frame has vetted yet
   std::array<double, 5> doubt_since{};
   std::array<int, 5> doubt_frames{};

@@ -465,8 +465,10 @@ TEST(TrackerStages, OneTipJustHiddenTheLabellerSpeaksOfTheOtherFour) {
 // reference of tracks 1 and 2 swapped) and, with the middle tip back, says the truth. Back 15 mm
 // from where it was lost: after 11 such frames that is the labeller undoing its mistake, and the
 // middle tip is taken; after 100 it is the newcomer changing a settled mind, and the middle track
-// stays held. Back where it was lost: taken after 0.05 or 0.1 s, doubted after 0.15 s, with
-// back_in_place_s 0, or with another track's marker 5 mm from it (no fingertip comes so close).
+// stays held. Back where it was lost: taken after 0.05, 0.1 or 0.125 s (the simulated ghost-heavy
+// take 4's middle tip; doubted with back_in_place_s 0.1 s before), doubted after back_in_place_s +
+// 0.05 s, with back_in_place_s 0, or with another track's marker 5 mm from it (no fingertip comes
+// so close).
 // A mind changed only about tracks beside it (thumb and index swapped before) is no newcomer's
 // doing: its tip is taken (the real capture, frame 4289: a thumb back, the labeller's mind about
 // ring and little turned for a frame; doubted before 2026-12-23's fourth session).
@@ -481,9 +483,9 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
     bool swapped_beside = false;  // the reference of thumb and index swapped instead
   };
   const double back_s = TrackerConfig{}.back_in_place_s;
-  ASSERT_GE(back_s, 0.1);
+  ASSERT_GE(back_s, 0.125);
   for (const Case& c : {Case{11, 15, 0.1, back_s, false}, Case{100, 15, 0.1, back_s, true}, Case{100, 0, 0.05, back_s, false},
-                        Case{100, 0, 0.1, back_s, false}, Case{100, 0, 0.15, back_s, true}, Case{100, 0, 0.1, 0.0, true},
+                        Case{100, 0, 0.1, back_s, false}, Case{100, 0, 0.125, back_s, false}, Case{100, 0, back_s + 0.05, back_s, true}, Case{100, 0, 0.1, 0.0, true},
                         Case{100, 0, 0.1, back_s, true, 5}, Case{100, 15, 0.1, back_s, false, 0, true}}) {
     TrackerConfig cfg;
     cfg.back_in_place_s = c.back_in_place_s;
@@ -548,6 +550,104 @@ TEST(TrackerStages, ADoubtGoesOnThroughAFlicker) {
     while (t < first + 0.27) run_still(tr, out, t, 1, back);
     const std::string what = "hidden " + std::to_string(c.hidden_s) + " s, back " + std::to_string(c.back_mm) + " mm from where doubted";
     EXPECT_EQ(out.marker_of_finger[2] >= 0, c.taken) << what;
+  }
+}
+
+// The ghost test's witnesses (3d): a track whose tip went and came back in place (within
+// back_in_place_s) since the last frame with all five is the tip it had, and speaks for the
+// labeller's settled mind as a track seen all along does (simulated ghost-heavy take 4: the middle
+// tip back in place in a frame without the thumb; the thumb's track then stepped to a ghost, the
+// labeller's mind about the middle track changed with it, and the ghost was taken and held 1.4 s).
+// Here the labeller had taken the thumb for the middle and back (the reference of tracks 0 and 2
+// swapped) and says the truth with the thumb back 20 mm off: the middle back in place makes that
+// the newcomer's doing, and the thumb is doubted; the middle back 15 mm off (a newcomer itself)
+// speaks for nothing, and the thumb is taken.
+TEST(TrackerStages, ATipBackInPlaceStillSpeaksForTheLabellersMind) {
+  const auto [tips, scale] = simulated_tips();
+  for (const float middle_off_mm : {0.0f, 15.0f}) {
+    double t = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, t);
+    auto& m = TrackerInternals::of(tr);
+    m.lab_ref[0] = 2, m.lab_ref[2] = 0;
+    m.intact = 0x1f;
+    FrameOutput out{};
+    const Eigen::Vector3f middle = tips[2] + Eigen::Vector3f(0.001f * middle_off_mm, 0, 0);
+    run_still(tr, out, t, 6, {tips[1], tips[3], tips[4]});  // thumb and middle hidden
+    run_still(tr, out, t, 6, {tips[1], middle, tips[3], tips[4]});  // the middle back, the thumb still hidden
+    const std::string what = "the middle back " + std::to_string(middle_off_mm) + " mm from where it was lost";
+    ASSERT_EQ(out.marker_of_finger[2], 1) << what;
+    Frame f({tips[0] + Eigen::Vector3f(0, 0, 0.02f), tips[1], middle, tips[3], tips[4]}, t);
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[0], 0) << what;
+    m.take_up_dead_tracks(f.in, w);
+    m.observe(f.in, w);
+    ASSERT_TRUE(w.observed) << what;
+    for (int k = 0; k < 5; ++k) ASSERT_EQ(w.lab_finger_of_track[k], k) << "the labeller says the truth; " << what;
+    m.doubt_newcomers(f.in, w, out);
+    EXPECT_EQ(w.cand_of[0], middle_off_mm == 0 ? -1 : 0) << what;
+  }
+}
+
+// The ghost test's doubt through frames without all five (3d): a middle tip back 15 mm from where
+// its track lost it, doubted (the labeller's settled mind about index and middle changed by it),
+// stays doubted while the little finger is hidden for 12 frames, and its track is held where it
+// lost its tip: a marker that then appears there is the one continuity gives it. Taken in those
+// frames, the doubted marker would have become the track's tip and the track followed it
+// (simulated ghost-heavy take 4: a ghost doubted for the hidden thumb, taken so, held 1.4 s while
+// the thumb's tip was back 60 mm from it). The track's steady spell from before stays paused, as
+// while hidden: its tip was held long, an anchor to take back (keep_anchors).
+TEST(TrackerStages, ADoubtGoesOnThroughFramesWithoutAllFive) {
+  const auto [tips, scale] = simulated_tips();
+  double t = 10.0;
+  Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, t);
+  auto& m = TrackerInternals::of(tr);
+  m.lab_ref[1] = 2, m.lab_ref[2] = 1;  // what it said of the index and middle tracks
+  m.intact = 0x1f;
+  const Eigen::Vector3f lost = tips[2] + Eigen::Vector3f(0, 0, 0.015f);  // where the middle track lost its tip
+  m.tip[2] = lost;
+  unseen_for(m, 2, t, 0.1);
+  m.steady_since[2] = m.seen_time[2] - 1.0, m.steady_frames[2] = 240, m.steady_paused = 0x04;  // held 1 s before
+  FrameOutput out{};
+  run_still(tr, out, t, 12, {tips[0], tips[1], tips[2], tips[3], tips[4]});
+  ASSERT_LT(out.marker_of_finger[2], 0) << "the middle tip is doubted";
+  for (int i = 0; i < 12; ++i) {
+    run_still(tr, out, t, 1, {tips[0], tips[1], tips[2], tips[3]});
+    EXPECT_LT(out.marker_of_finger[2], 0) << "still doubted without the little finger, frame " << i;
+  }
+  EXPECT_LT((m.tip[2] - lost).norm(), 1e-6f) << "held where it lost its tip";
+  EXPECT_GT(m.steady_frames[2], 0);
+  EXPECT_TRUE(m.steady_paused >> 2 & 1) << "the spell from before paused, not ended";
+  Frame f({tips[0], tips[1], tips[2], tips[3], tips[4], lost + Eigen::Vector3f(0.001f, 0, 0)}, t);
+  Work w = through_continuity(m, f, out);
+  EXPECT_EQ(w.cand_of[2], 5) << "the marker where the tip was lost";
+}
+
+// A tip back in place (3d) but not right where its track lost it is young (3d', kAnchorLookNear):
+// it may be a ghost that came as the tip went, and the tip may come back after it (simulated
+// ghost-heavy take 9: a ring track back at a ghost 10 mm off two frames after its tip went, the tip
+// back 1 mm from where it was lost 16 frames later, kept out 1 s). The anchor's look (3a) then takes
+// the tip back; a marker back 4 mm off is the tip, and keeps its track.
+TEST(TrackerStages, ATipBackInPlaceButNotRightThereIsYoung) {
+  const auto [tips, scale] = simulated_tips();
+  for (const float back_mm : {10.0f, 4.0f}) {
+    TrackerConfig cfg;
+    cfg.scale = scale;
+    Tracker tr(model(), cfg);
+    auto& m = TrackerInternals::of(tr);
+    FrameOutput out{};
+    double t = 10.0;
+    const Eigen::Vector3f back = tips[3] + Eigen::Vector3f(0, 0, 0.001f * back_mm);
+    run_still(tr, out, t, 240, {tips[0], tips[1], tips[2], tips[4], tips[3]});
+    ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip";
+    run_still(tr, out, t, 2, {tips[0], tips[1], tips[2], tips[4]});
+    run_still(tr, out, t, 16, {tips[0], tips[1], tips[2], tips[4], back});
+    const std::string what = "back " + std::to_string(back_mm) + " mm from where it was lost";
+    ASSERT_EQ(out.marker_of_finger[3], 4) << "taken back in place; " << what;
+    const int ring = static_cast<int>(std::find(m.finger_of_track.begin(), m.finger_of_track.end(), 3) - m.finger_of_track.begin());
+    ASSERT_LT(ring, 5);
+    EXPECT_EQ((m.young >> ring & 1) != 0, back_mm > 5) << "the ring track's marker young; " << what;
+    run_still(tr, out, t, 1, {tips[0], tips[1], tips[2], tips[4], back, tips[3] + Eigen::Vector3f(0.001f, 0, 0)});
+    EXPECT_EQ(out.marker_of_finger[3], back_mm > 5 ? 5 : 4) << what;
   }
 }
 

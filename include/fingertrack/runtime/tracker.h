@@ -61,9 +61,10 @@ struct TrackerConfig {
   /// by the track's own step, is the tip the track had: no newcomer, so the ghost test does not
   /// doubt it (not in a frame where two tracks' markers are within 8 mm). (Simulated 60-s take:
   /// a thumb back 0.03 s after it was hidden in a pinch, the labeller unsure of thumb and index,
-  /// was doubted and held out 0.25 s live, 0.29 s over the whole take.) 0: every tip that comes
-  /// back is vetted.
-  double back_in_place_s = 0.1;
+  /// was doubted and held out 0.25 s live, 0.29 s over the whole take; 0.1 s until the simulated
+  /// ghost-heavy take 4, whose middle tip came back in place after 0.125 s.) 0: every tip that
+  /// comes back is vetted.
+  double back_in_place_s = 0.15;
   /// Markers no track took are followed from frame to frame, and none is taken by a track that
   /// had a marker of its own beside it (a tip is in one place): ghosts stay out. A tip back in
   /// place after a flicker (hidden at most 0.03 s) keeps the spell it had before it; a marker
