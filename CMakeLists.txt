@@ -154,6 +154,7 @@ add_library(ft_sim
   src/sim/motion.cpp
   src/sim/calibration.cpp
   src/sim/hand_fit.cpp
+  src/sim/perturb.cpp
   src/sim/markers.cpp
   src/sim/bvh_export.cpp)
 target_include_directories(ft_sim PUBLIC include PRIVATE src)
@@ -202,6 +203,7 @@ add_executable(fingertrack
   apps/fingertrack/main.cpp
   apps/fingertrack/cmd_synth.cpp
   apps/fingertrack/cmd_info.cpp
+  apps/fingertrack/cmd_perturb.cpp
   apps/fingertrack/cmd_render.cpp
   apps/fingertrack/cmd_stats.cpp
   apps/fingertrack/cmd_train.cpp

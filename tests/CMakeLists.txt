@@ -22,7 +22,7 @@ endfunction()
 ft_test(test_core core/test_topology.cpp core/test_stats.cpp core/test_rigid.cpp core/test_take.cpp core/test_label_filter.cpp core/test_joint_frames.cpp)
 ft_test(test_io io/test_c3d.cpp io/test_motive_csv.cpp io/test_qualisys_tsv.cpp io/test_bvh.cpp io/test_truth.cpp io/test_hostile_input.cpp)
 target_compile_definitions(test_io PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-ft_test(test_sim sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_calibration.cpp sim/test_render.cpp sim/test_hand_fit.cpp sim/test_kinematic_fit.cpp)
+ft_test(test_sim sim/test_perturb.cpp sim/test_hand_model.cpp sim/test_motion.cpp sim/test_capture.cpp sim/test_calibration.cpp sim/test_render.cpp sim/test_hand_fit.cpp sim/test_kinematic_fit.cpp)
 target_link_libraries(test_sim PRIVATE ft_render)
 ft_test(test_train train/test_train.cpp)
 target_link_libraries(test_train PRIVATE ft_train opencv_dnn opencv_core)
@@ -85,6 +85,13 @@ set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT 30
 if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   ft_expect(cli.label_reference_qualisys "against the stripped labels: (100\\.000|99\\.9[0-9]*) %" ${FT_BIN} label
             ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels -o ${CLI_DIR}/qualisys-relabelled.csv)
+  # The real capture with ghosts added at synth's rate (perturb): solve still labels it (seed 1:
+  # 100 % over the whole take, docs/real-hands.md, "The real capture with ghosts added").
+  ft_expect(cli.perturb_qualisys "added [0-9]+ ghosts.*wrote .*labels against the truth: (100\\.000|99\\.9[0-9]*) %" bash -c
+            "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-ghosts.c3d --ghosts 0.3 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-ghosts.c3d --strip-labels -o ${CLI_DIR}/qualisys-ghosts-solved.csv")
+  # Asked to write over its input, perturb refuses (a non-zero exit status, the reason named) and leaves it as it was.
+  add_test(NAME cli.perturb_refuses_its_input COMMAND bash -c
+           "cp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv && ! ${FT_BIN} perturb ${CLI_DIR}/perturb-in.tsv -o ${CLI_DIR}/perturb-in.tsv 2> ${CLI_DIR}/perturb-err.txt && grep -q 'is the input take' ${CLI_DIR}/perturb-err.txt && cmp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv")
 endif()
 
 # Every reader's fuzz target, run briefly without libFuzzer (tests/fuzz/standalone_main.cpp):

@@ -33,6 +33,7 @@ void add_replay(CLI::App& app, Runner& run);
 void add_serve(CLI::App& app, Runner& run);
 void add_discover(CLI::App& app, Runner& run);
 void add_adapt(CLI::App& app, Runner& run);
+void add_perturb(CLI::App& app, Runner& run);
 
 /// The simulator's ground truth beside a take, for scoring: nullopt when there is none, or
 /// when the one there belongs to another take or is malformed (said on stderr: never scored).

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   ft::cli::add_solve(app, run);
   ft::cli::add_calibrate(app, run);
   ft::cli::add_adapt(app, run);
+  ft::cli::add_perturb(app, run);
   ft::cli::add_replay(app, run);
   ft::cli::add_serve(app, run);
   ft::cli::add_discover(app, run);

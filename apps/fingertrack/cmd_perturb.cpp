@@ -1,0 +1,74 @@
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.h"
+#include "progress.h"
+#include "fingertrack/io/formats.h"
+#include "fingertrack/sim/perturb.h"
+
+namespace ft::cli {
+
+namespace {
+struct PerturbArgs {
+  std::string in, out, body = "Hand";
+  std::vector<std::string> near, body_markers;
+  double ghosts = 3, occlusion = 0, occlusion_median = 0.04;
+  uint64_t seed = 1;
+};
+}  // namespace
+
+void add_perturb(CLI::App& app, Runner& run) {
+  auto a = std::make_shared<PerturbArgs>();
+  auto* c = app.add_subcommand("perturb",
+                               "Add ghosts and occlusions to a recorded take, as synth makes them: a real capture under a worse "
+                               "lab's conditions, to check the tracker on real motion (solve OUT --strip-labels scores it). "
+                               "Writes a new take (.c3d or .csv); the input is read only.");
+  c->add_option("take", a->in, "the take (.c3d, .csv, .tsv)")->required()->check(CLI::ExistingFile);
+  c->add_option("-o,--output", a->out, "the perturbed take (.c3d or .csv), not the input")->required();
+  c->add_option("--ghosts", a->ghosts, "ghost markers per second, near the markers perturbed (synth's default 0.3; here 3, ten times that)")
+      ->check(CLI::Range(0.0, 1000.0));
+  c->add_option("--occlusion", a->occlusion, "occlusion bursts per marker per second of the markers perturbed (synth's default 0.2; here 0)")
+      ->check(CLI::Range(0.0, 100.0));
+  c->add_option("--occlusion-median", a->occlusion_median, "median occlusion burst (s)")->check(CLI::Range(0.001, 1.0));
+  c->add_option("--near", a->near, "markers to perturb, by name; default: those named as fingertips (<Finger>_Tip, little_tip)");
+  c->add_option("--seed", a->seed, "random seed; the same seed gives the same perturbation");
+  c->add_option("--body", a->body, "rigid body name");
+  c->add_option("--body-markers", a->body_markers, "markers to solve the rigid body from when the file stores none (default: hand_*)");
+  run = [a]() {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(a->out) && fs::equivalent(a->in, a->out, ec))
+      throw std::invalid_argument(a->out + ": is the input take; perturb writes a new one and never alters what was recorded");
+    ReadOptions ro;
+    ro.rigid_body_name = a->body;
+    ro.rigid_body_markers = a->body_markers;
+    const Take in = read_take_shown("perturb", a->in, ro);
+    std::vector<size_t> near;
+    if (a->near.empty()) {
+      near = sim::fingertip_markers(in);
+      if (near.empty()) throw std::invalid_argument(a->in + ": no marker is named as a fingertip (<Finger>_Tip); name the markers to perturb with --near");
+    } else {
+      for (const auto& name : a->near) {
+        const auto i = in.find_marker(name);
+        if (!i) throw std::invalid_argument(a->in + ": --near " + name + ": no marker of that name");
+        near.push_back(*i);
+      }
+    }
+    sim::PerturbOptions o;
+    o.ghosts = a->ghosts;
+    o.occlusion = a->occlusion;
+    o.occlusion_median = a->occlusion_median;
+    o.seed = a->seed;
+    const auto r = sim::perturb_take(in, near, o);
+    write_take(a->out, r.take);
+    const double secs = in.frames / in.rate;
+    std::printf("perturbed %zu markers of %s (%zu frames, %.1f s):\n", near.size(), a->in.c_str(), in.frames, secs);
+    std::printf("  added %zu ghosts (%.2f per second, seen %zu frames in all), as unlabelled tracks\n", r.ghosts, secs > 0 ? r.ghosts / secs : 0.0,
+                r.ghost_frames);
+    std::printf("  hid %zu frames of them in %zu occlusion bursts\n", r.hidden_frames, r.bursts);
+    std::printf("wrote %s\n", a->out.c_str());
+    return 0;
+  };
+}
+
+}  // namespace ft::cli

@@ -1,0 +1,39 @@
+// Ghosts and occlusions added to a recorded take, as the simulator makes them: a real capture
+// (or any take) under the conditions of a worse lab, to check the tracker on real motion.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fingertrack/core/take.h"
+
+namespace ft::sim {
+
+struct PerturbOptions {
+  double ghosts = 0;                ///< ghost markers per second (the simulator's default is 0.3)
+  double occlusion = 0;             ///< occlusion bursts per marker per second, of the markers perturbed
+  double occlusion_median = 0.04;   ///< median burst length (s)
+  uint64_t seed = 1;
+  int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
+};
+
+struct PerturbResult {
+  Take take;                        ///< the input with the ghosts appended and the bursts hidden
+  size_t ghosts = 0;                ///< ghost tracks added
+  size_t ghost_frames = 0;          ///< frames in which they are seen, all together
+  size_t bursts = 0;                ///< occlusion bursts
+  size_t hidden_frames = 0;         ///< frames of the perturbed markers hidden by them (seen before)
+};
+
+/// A copy of `in` with ghosts near the markers `near` (indices into in.markers): each a
+/// reflection 5-40 mm from one of them in a random direction, following it while it is seen,
+/// for a lognormal time (median 0.06 s), as `synth` makes them; and with occlusion bursts of
+/// those markers (lognormal lengths, `occlusion_median`, at most 1 s). The same seed gives the
+/// same perturbation. Throws std::invalid_argument naming the take for an index out of range.
+PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, const PerturbOptions& opt);
+
+/// The markers named as fingertips (<Finger>_Tip, any case, after a prefix such as "Hand:"), in
+/// the take's order: what `perturb` disturbs unless told other markers.
+std::vector<size_t> fingertip_markers(const Take& t);
+
+}  // namespace ft::sim

@@ -1,0 +1,84 @@
+#include "fingertrack/sim/perturb.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "fingertrack/core/topology.h"
+
+namespace ft::sim {
+
+std::vector<size_t> fingertip_markers(const Take& t) {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    if (const auto j = joint_from_label(t.markers[i].name); j && joint_level(*j) == kTipLevel) out.push_back(i);
+  return out;
+}
+
+PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, const PerturbOptions& opt) {
+  for (size_t i : near)
+    if (i >= in.markers.size())
+      throw std::invalid_argument((in.source.empty() ? std::string("take") : in.source) + ": no marker " + std::to_string(i) + " to perturb (it has " +
+                                  std::to_string(in.markers.size()) + ")");
+  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0))
+    throw std::invalid_argument("perturb: ghosts and occlusion rates must be >= 0 and the median burst > 0");
+  PerturbResult r{in, 0, 0, 0, 0};
+  Take& t = r.take;
+  const size_t n = t.frames;
+  if (n == 0 || near.empty() || !(t.rate > 0)) return r;
+  const double dt = 1.0 / t.rate;
+  std::mt19937_64 rng(opt.seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> n01(0, 1);
+
+  // Occlusions first, so that a ghost follows what is still seen of its marker. A marker already
+  // hidden in a frame stays so; only frames it was seen in count as hidden by a burst.
+  std::lognormal_distribution<double> burst(std::log(opt.occlusion_median), 0.8);
+  for (size_t i : near) {
+    MarkerTrack& m = t.markers[i];
+    size_t left = 0;
+    for (size_t f = 0; f < n; ++f) {
+      if (left == 0 && u(rng) < opt.occlusion * dt) {
+        left = std::clamp<size_t>(static_cast<size_t>(burst(rng) * t.rate), 1, static_cast<size_t>(std::max(1.0, t.rate)));
+        ++r.bursts;
+      }
+      if (left == 0) continue;
+      --left;
+      if (finite(m.p[f])) m.p.set(f, nan_vec()), ++r.hidden_frames;
+    }
+  }
+
+  // Ghost IDs after every unlabelled ID the take has, so that none is taken twice.
+  int next_id = opt.first_id;
+  for (const auto& m : in.markers) {
+    const auto name = strip_prefix(m.name);
+    int id = 0;
+    if (std::from_chars(name.data(), name.data() + name.size(), id).ec == std::errc{}) next_id = std::max(next_id, id + 1);
+  }
+  // The simulator's reflections (src/sim/markers.cpp): near a marker, 5-40 mm off in a random
+  // direction, lognormal lives of median 0.06 s, at most 2 s; each follows its marker and ends
+  // where the marker is no longer seen.
+  std::lognormal_distribution<double> life(std::log(0.06), 0.9);
+  for (size_t f = 0; f < n; ++f) {
+    if (u(rng) >= opt.ghosts * dt) continue;
+    const size_t anchor = near[static_cast<size_t>(u(rng) * static_cast<double>(near.size())) % near.size()];
+    const Vec3 dir = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
+    const double dist = 0.005 + 0.035 * u(rng);
+    const size_t len = std::clamp<size_t>(static_cast<size_t>(life(rng) * t.rate), 1, static_cast<size_t>(std::max(1.0, 2 * t.rate)));
+    const TrackPoints& a = t.markers[anchor].p;
+    MarkerTrack g{"Unlabeled:" + std::to_string(next_id), false, TrackPoints(n)};
+    size_t seen = 0;
+    for (size_t k = f; k < std::min(n, f + len) && finite(a[k]); ++k) g.p.set(k, a[k] + dir * dist), ++seen;
+    if (seen == 0) continue;  // its marker not seen in that frame: nothing to reflect
+    ++next_id;
+    ++r.ghosts;
+    r.ghost_frames += seen;
+    t.markers.push_back(std::move(g));
+  }
+  t.check_consistent();
+  return r;
+}
+
+}  // namespace ft::sim
