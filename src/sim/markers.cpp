@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "sim/ghost_model.h"
 #include "fingertrack/core/rigid.h"
 #include "fingertrack/sim/capture.h"
 
@@ -169,16 +170,14 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
       segs.push_back(std::move(s));
     }
   }
-  std::lognormal_distribution<double> ghost_life(std::log(0.06), 0.9);
+  std::lognormal_distribution<double> ghost_life(std::log(ghost_model::kMedianLife), ghost_model::kLifeSigma);
   for (size_t f = 0; f < n; ++f) {
     if (u(rng) >= opt.ghosts * dt) continue;
     // A reflection near a marker of the hand (a nail, a joint, the rigid body).
     const int anchor = joints[static_cast<size_t>(u(rng) * joints.size()) % joints.size()];
-    const Vec3 dir = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
-    const double dist = 0.005 + 0.035 * u(rng);
-    const size_t len = std::clamp<size_t>(static_cast<size_t>(ghost_life(rng) * m.rate), 1, static_cast<size_t>(2 * m.rate));
+    const auto [offset, len] = ghost_model::draw(rng, u, n01, ghost_life, m.rate);
     Segment s{-1, f, std::min(n, f + len), {}};
-    for (size_t g = s.start; g < s.end; ++g) s.p.push_back(noisy_src(clean[g][anchor] + dir * dist, static_cast<size_t>(anchor), g));
+    for (size_t g = s.start; g < s.end; ++g) s.p.push_back(noisy_src(clean[g][anchor] + offset, static_cast<size_t>(anchor), g));
     segs.push_back(std::move(s));
   }
   std::sort(segs.begin(), segs.end(), [](const Segment& x, const Segment& y) {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "fingertrack/core/topology.h"
+#include "sim/ghost_model.h"
 
 namespace ft::sim {
 
@@ -57,20 +58,17 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     int id = 0;
     if (std::from_chars(name.data(), name.data() + name.size(), id).ec == std::errc{}) next_id = std::max(next_id, id + 1);
   }
-  // The simulator's reflections (src/sim/markers.cpp): near a marker, 5-40 mm off in a random
-  // direction, lognormal lives of median 0.06 s, at most 2 s; each follows its marker and ends
-  // where the marker is no longer seen.
-  std::lognormal_distribution<double> life(std::log(0.06), 0.9);
+  // The simulator's reflections (ghost_model.h); each follows its marker and ends where the
+  // marker is no longer seen.
+  std::lognormal_distribution<double> life(std::log(ghost_model::kMedianLife), ghost_model::kLifeSigma);
   for (size_t f = 0; f < n; ++f) {
     if (u(rng) >= opt.ghosts * dt) continue;
     const size_t anchor = near[static_cast<size_t>(u(rng) * static_cast<double>(near.size())) % near.size()];
-    const Vec3 dir = Vec3(n01(rng), n01(rng), n01(rng)).normalized();
-    const double dist = 0.005 + 0.035 * u(rng);
-    const size_t len = std::clamp<size_t>(static_cast<size_t>(life(rng) * t.rate), 1, static_cast<size_t>(std::max(1.0, 2 * t.rate)));
+    const auto [offset, len] = ghost_model::draw(rng, u, n01, life, t.rate);
     const TrackPoints& a = t.markers[anchor].p;
     MarkerTrack g{"Unlabeled:" + std::to_string(next_id), false, TrackPoints(n)};
     size_t seen = 0;
-    for (size_t k = f; k < std::min(n, f + len) && finite(a[k]); ++k) g.p.set(k, a[k] + dir * dist), ++seen;
+    for (size_t k = f; k < std::min(n, f + len) && finite(a[k]); ++k) g.p.set(k, a[k] + offset), ++seen;
     if (seen == 0) continue;  // its marker not seen in that frame: nothing to reflect
     ++next_id;
     ++r.ghosts;
