@@ -12,7 +12,7 @@ namespace {
 struct PerturbArgs {
   std::string in, out, body = "Hand";
   std::vector<std::string> near, body_markers;
-  double ghosts = 3, occlusion = 0, occlusion_median = 0.04;
+  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04;
   uint64_t seed = 1;
 };
 }  // namespace
@@ -25,9 +25,9 @@ void add_perturb(CLI::App& app, Runner& run) {
                                "Writes a new take (.c3d or .csv); the input is read only.");
   c->add_option("take", a->in, "the take (.c3d, .csv, .tsv)")->required()->check(CLI::ExistingFile);
   c->add_option("-o,--output", a->out, "the perturbed take (.c3d or .csv), not the input")->required();
-  c->add_option("--ghosts", a->ghosts, "ghost markers per second, near the markers perturbed (synth's default 0.3; here 3, ten times that)")
+  c->add_option("--ghosts", a->ghosts, "ghost markers per second, near the markers perturbed (synth's default, 0.3; 3 for ten times that)")
       ->check(CLI::Range(0.0, 1000.0));
-  c->add_option("--occlusion", a->occlusion, "occlusion bursts per marker per second of the markers perturbed (synth's default 0.2; here 0)")
+  c->add_option("--occlusion", a->occlusion, "occlusion bursts per marker per second of the markers perturbed (default 0: the take's own; synth's is 0.2)")
       ->check(CLI::Range(0.0, 100.0));
   c->add_option("--occlusion-median", a->occlusion_median, "median occlusion burst (s)")->check(CLI::Range(0.001, 1.0));
   c->add_option("--near", a->near, "markers to perturb, by name; default: those named as fingertips (<Finger>_Tip, little_tip)");
