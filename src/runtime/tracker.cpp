@@ -87,7 +87,6 @@ void Tracker::reset() noexcept {
   m.lab_ref.fill(-1);
   m.lab_ref_n.fill(0);
   m.intact = 0;
-  m.intact_lost = 0;
   m.doubt_since.fill(0);
   m.doubt_frames.fill(0);
   m.doubt_paused = 0;
@@ -583,12 +582,20 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // went, it still speaks for the labeller's settled mind (simulated ghost-heavy take 4: the
     // middle tip back in place while the thumb was hidden; a ghost the thumb's track then took
     // changed the labeller's mind about the middle track, and no track seen all along was left
-    // to say so: held 1.4 s).
-    const uint8_t bit = static_cast<uint8_t>(1u << k);
-    if (back && (intact_lost & bit)) intact |= bit;
-    intact_lost &= static_cast<uint8_t>(~bit);
+    // to say so: held 1.4 s). Any other marker after a gap is not the one it had.
+    if (tip_age[k] > 0 && !back) intact &= static_cast<uint8_t>(~(1u << k));
   }
   unvetted |= w.newcomer;
+  // Track k's marker left out, doubted, for up to doubt_newcomer_s from doubt_since (then the
+  // labeller may be right after all, and it is kept).
+  auto doubt = [&](int k) {
+    if (Impl::elapsed(in.time, doubt_since[k], doubt_frames[k]) >= cfg.doubt_newcomer_s) return;
+    ++doubt_frames[k];
+    doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
+    w.doubted |= static_cast<uint8_t>(1u << k);
+    w.cand_of[k] = -1;
+    --w.matched;
+  };
   if (w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
     // A settled mind changed about a track seen all along is the newcomers' doing where it
     // involves them: a newcomer now labelled other than it was (or never settled), or a track
@@ -621,12 +628,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
           doubt_frames[k] = 0;
       }
       if (doubt_frames[k] == 0) doubt_since[k] = in.time;
-      if (Impl::elapsed(in.time, doubt_since[k], doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;  // the labeller may be right after all
-      ++doubt_frames[k];
-      doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
-      w.doubted |= static_cast<uint8_t>(1u << k);
-      w.cand_of[k] = -1;
-      --w.matched;
+      doubt(k);
     }
     if (w.doubted) w.observed = w.lab_x_is_tips = false;  // a doubted track is held at its last place
   } else if (!w.observed && cfg.doubt_newcomer_s > 0 && unvetted) {
@@ -637,14 +639,9 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     // frames, held 1.4 s, the thumb's tip back 60 mm from it).
     for (int k = 0; k < 5; ++k) {
       const uint8_t bit = static_cast<uint8_t>(1u << k);
-      if (!(unvetted & bit) || w.cand_of[k] < 0 || doubt_frames[k] == 0 || (doubt_paused & bit)) continue;
-      if (Impl::elapsed(in.time, doubt_since[k], doubt_frames[k]) >= cfg.doubt_newcomer_s) continue;
-      if ((cand[w.cand_of[k]] - doubt_at[k]).norm() > Impl::kDoubtPlace) continue;
-      ++doubt_frames[k];
-      doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
-      w.doubted |= bit;
-      w.cand_of[k] = -1;
-      --w.matched;
+      if ((unvetted & bit) && w.cand_of[k] >= 0 && doubt_frames[k] > 0 && !(doubt_paused & bit) &&
+          (cand[w.cand_of[k]] - doubt_at[k]).norm() <= Impl::kDoubtPlace)
+        doubt(k);
     }
     if (w.doubted) w.partial = w.lab_x_is_tips = false;  // four tracks' evidence would have had it
   }
@@ -700,16 +697,12 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       lab_ref[k] = static_cast<int8_t>(w.lab_finger_of_track[k]);
     }
     intact = 0x1f;
-    intact_lost = 0;
     for (int k = 0; k < 5; ++k)
       if (w.cand_of[k] >= 0 && w.lab.confidence[k] < cfg.min_confidence) out.flags |= kFlagLowConfidence;
   } else {
-    for (int k = 0; k < 5; ++k) {
-      const uint8_t bit = static_cast<uint8_t>(1u << k);
-      if (w.cand_of[k] >= 0) continue;
-      if ((intact & bit) && !(w.doubted & bit)) intact_lost |= bit;
-      intact &= static_cast<uint8_t>(~bit);
-    }
+    // A hidden track stays intact until it takes a marker (decided then, above); a doubted
+    // marker was not its tip.
+    intact &= static_cast<uint8_t>(~w.doubted);
   }
 }
 

@@ -130,8 +130,7 @@ struct Tracker::Impl {
   // frames with all five in a row (0.1 s at 240 Hz): not for the labeller undoing a mistake of
   // a few frames (simulated 10-minute take: 16 -> 7 wrong runs > 0.25 s; 3 before, 12-32 the same).
   static constexpr int kSettledFrames = 24;
-  uint8_t intact = 0;                        // tracks with a marker in every frame since that frame
-  uint8_t intact_lost = 0;                   // tracks intact until they lost their marker, since then unseen
+  uint8_t intact = 0;                        // tracks whose tip since that frame is the one they had then (seen, or back in place)
   uint8_t unvetted = 0;                      // tracks whose marker came anew and no frame has vetted yet
   std::array<double, 5> doubt_since{};
   std::array<int, 5> doubt_frames{};
