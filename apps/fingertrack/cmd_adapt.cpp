@@ -38,8 +38,7 @@ std::array<int, kFingers> labelled_tip_tracks(const Take& t) {
   std::array<int, kFingers> out;
   out.fill(-1);
   for (size_t i = 0; i < t.markers.size(); ++i)
-    if (const auto j = joint_from_label(t.markers[i].name); t.markers[i].labelled && j && joint_level(*j) == kTipLevel)
-      out[joint_finger(*j)] = static_cast<int>(i);
+    if (const auto f = fingertip_from_label(t.markers[i].name); t.markers[i].labelled && f) out[*f] = static_cast<int>(i);
   return out;
 }
 bool all_labelled(const std::array<int, kFingers>& tracks) {

@@ -56,9 +56,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
         std::vector<Vec3> tips;
         for (const auto& m : t.markers) {
           if (!finite(m.p[f])) continue;
-          const auto n = m.name;
-          const bool tip = !m.labelled || (n.size() > 4 && (n.substr(n.size() - 4) == "_Tip" || n.substr(n.size() - 4) == "_tip"));
-          if (!tip) continue;
+          if (m.labelled && !fingertip_from_label(m.name)) continue;  // the unlabelled cloud, or tips named as such
           const Vec3 p = h * m.p[f];
           if (p.norm() > 0.05 && p.norm() < 0.3) tips.push_back(p);
         }

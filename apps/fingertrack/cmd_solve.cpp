@@ -150,9 +150,9 @@ void add_solve(CLI::App& app, Runner& run) {
       if (a->strip) {
         size_t stripped = 0;
         for (size_t i = 0; i < in.markers.size(); ++i)
-          if (const auto j = joint_from_label(in.markers[i].name); in.markers[i].labelled && j && joint_level(*j) == kTipLevel) {
+          if (const auto f = fingertip_from_label(in.markers[i].name); in.markers[i].labelled && f) {
             in.markers[i].labelled = false;
-            truth_finger[i] = joint_finger(*j);
+            truth_finger[i] = *f;
             ++stripped;
           }
         if (stripped == 0) throw std::invalid_argument(a->in + ": --strip-labels: no marker is labelled as a fingertip (<Finger>_Tip)");
@@ -168,7 +168,7 @@ void add_solve(CLI::App& app, Runner& run) {
       if (truth)
         for (size_t i = 0; i < in.markers.size(); ++i)
           if (const auto t = truth->labels.find(in.markers[i].name); t != truth->labels.end())
-            if (const auto j = joint_from_label(t->second); j && joint_level(*j) == kTipLevel) truth_finger[i] = joint_finger(*j);
+            if (const auto f = fingertip_from_label(t->second)) truth_finger[i] = *f;
       const bool score_labels = std::any_of(truth_finger.begin(), truth_finger.end(), [](int f) { return f >= 0; });
       LabelScore labels;
       labels.long_frames = static_cast<size_t>(0.25 * in.rate);

@@ -45,6 +45,12 @@ std::optional<int> joint_from_label(std::string_view label) {
   return std::nullopt;
 }
 
+std::optional<int> fingertip_from_label(std::string_view label) {
+  const auto j = joint_from_label(label);
+  if (!j || joint_level(*j) != kTipLevel) return std::nullopt;
+  return joint_finger(*j);
+}
+
 Layout parse_layout(std::string_view s) {
   if (iequals(s, "train20")) return Layout::Train20;
   if (iequals(s, "live5")) return Layout::Live5;

@@ -14,7 +14,7 @@ namespace ft::sim {
 std::vector<size_t> fingertip_markers(const Take& t) {
   std::vector<size_t> out;
   for (size_t i = 0; i < t.markers.size(); ++i)
-    if (const auto j = joint_from_label(t.markers[i].name); j && joint_level(*j) == kTipLevel) out.push_back(i);
+    if (fingertip_from_label(t.markers[i].name)) out.push_back(i);
   return out;
 }
 

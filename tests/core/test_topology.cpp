@@ -24,6 +24,17 @@ TEST(Topology, LabelsMatchCaseInsensitivelyAfterPrefix) {
   EXPECT_FALSE(joint_from_label("Unlabeled:12"));
 }
 
+TEST(Topology, FingertipLabelsNameTheirFinger) {
+  EXPECT_EQ(fingertip_from_label("Hand:Index_Tip"), 1);
+  EXPECT_EQ(fingertip_from_label("thumb_tip"), 0);
+  EXPECT_EQ(fingertip_from_label("little_tip"), 4);  // Qualisys' name of the pinky
+  EXPECT_EQ(fingertip_from_label("PINKY_TIP"), 4);
+  EXPECT_FALSE(fingertip_from_label("Index_DIP"));
+  EXPECT_FALSE(fingertip_from_label("index_middle"));
+  EXPECT_FALSE(fingertip_from_label("Foot_Tip"));
+  EXPECT_FALSE(fingertip_from_label("Unlabeled:3"));
+}
+
 TEST(Topology, Layouts) {
   EXPECT_EQ(layout_joints(Layout::Train20).size(), 20u);
   const auto live = layout_joints(Layout::Live5);

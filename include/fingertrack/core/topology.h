@@ -44,6 +44,8 @@ bool iequals(std::string_view a, std::string_view b);
 std::string_view strip_prefix(std::string_view label);
 /// Joint index for a label such as "hand:index_pip"; nullopt when it names no joint.
 std::optional<int> joint_from_label(std::string_view label);
+/// The finger whose tip a label names ("Index_Tip", "hand:little_tip"); nullopt for any other label.
+std::optional<int> fingertip_from_label(std::string_view label);
 
 enum class Layout { Train20, Live5 };
 /// Parses "train20" / "live5"; throws std::invalid_argument otherwise.
