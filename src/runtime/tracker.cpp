@@ -730,7 +730,29 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
     // 10 mm off two frames after its tip went, the tip back 1 mm from where it was lost 16 frames
     // later, kept out 1 s).
     auto back_off = [&] { return (w.back & bit) && (cand[w.cand_of[k]] - tip[k]).norm() > Impl::kAnchorLookNear; };
-    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked() || back_off())) {
+    // A step from one frame to the next to a marker that may continue last frame's spare beside
+    // the track, with a marker that came only now about as near (both within kContestShare of
+    // the step): either may be the tip, the one taken the ghost that stood beside it (the real
+    // capture with ghosts added, seed 4: a ring tip stepped 7.4 mm in 1/100 s, the track took
+    // the ghost, 4.6 mm from its last place, and the tip, left beside it, was kept out 1.03 s).
+    // Not without such a spare: a tip that steps as a ghost appears beside it is the tip, and the
+    // ghost memory keeps the ghost out (simulated 10-minute take, a fist closing at 5 mm a frame).
+    auto contested = [&] {
+      if (tip_age[k] != 0) return false;
+      const Eigen::Vector3f& taken_p = cand[w.cand_of[k]];
+      const float d = (taken_p - tip[k]).norm();
+      if (d < Impl::kContestMin) return false;
+      bool from_spare = false;
+      for (int q = 0; q < n_spare; ++q) from_spare = from_spare || (taken_p - spare_h[q]).norm() < Impl::kContestShare * d;
+      if (!from_spare) return false;
+      for (int c = 0; c < w.nc; ++c) {
+        bool taken = false;
+        for (int q = 0; q < 5; ++q) taken = taken || w.cand_of[q] == c;
+        if (!taken && w.spare_of[c] < 0 && (cand[c] - tip[k]).norm() < Impl::kContestShare * d) return true;
+      }
+      return false;
+    };
+    if (has && ((w.refilled_now & bit) || ((w.jumped & bit) && (tip_age[k] > 0 || too_fast())) || jerked() || back_off() || contested())) {
       // Taken by a long step after being hidden, by a step too fast or unlike the one before from
       // one frame to the next (a ghost may have come as the tip went), or taken up while held:
       // young. Not every newcomer: a tip that moved while hidden (the real capture: a middle tip

@@ -182,6 +182,8 @@ struct Tracker::Impl {
   uint8_t jump_open = 0;
   static constexpr float kSecondLookShare = 0.5f;  // the nearer marker within this share of the step
   static constexpr float kSecondLookNear = 0.020f;  // and within this of where the tip was lost (m; 12 mm before 2026-12-23: a grasp's thumb back 17 mm from there)
+  static constexpr float kContestMin = 0.003f;   // a step shorter than this (m) is the tip's own, whatever comes beside it
+  static constexpr float kContestShare = 2.0f;   // a new marker within this multiple of the step contests it
   static constexpr float kAnchorLookNear = 0.005f;  // the same look from a young marker's anchor: within this of it (m)
   // A track's anchor: the last marker it was sure of, while the one it holds now is young. A
   // marker a track takes again by a long step, steps to too fast or unlike its step before

@@ -651,6 +651,48 @@ TEST(TrackerStages, ATipBackInPlaceButNotRightThereIsYoung) {
   }
 }
 
+// A contested step (3d'): a ghost has stood 8.6 mm beside the ring tip for 9 frames; then the tip
+// steps 6.9 mm from one frame to the next, the ghost with it, and the ghost comes nearer the ring's
+// last place (5.1 mm) than the tip. The track takes the ghost, but its marker is young (the tip,
+// new beside it, is about as near), so once the ghost goes the tip is the ring's again within a
+// few frames, instead of being kept out by the ghost memory until the hold ends (the real capture
+// with ghosts added, seed 4: 1.03 s). A step of the tip's own with a new marker farther off
+// (beyond kContestShare of the step) leaves the marker as it was.
+TEST(TrackerStages, AStepWithANewMarkerAboutAsNearIsYoung) {
+  const auto [tips, scale] = simulated_tips();
+  const Eigen::Vector3f off(-0.005f, 0, -0.007f), move(0.004f, 0.004f, 0.004f);
+  for (const bool contested : {true, false}) {
+    TrackerConfig cfg;
+    cfg.scale = scale;
+    Tracker tr(model(), cfg);
+    auto& m = TrackerInternals::of(tr);
+    FrameOutput out{};
+    double t = 10.0;
+    run_still(tr, out, t, 240, {tips[0], tips[1], tips[2], tips[4], tips[3]});
+    ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip";
+    const int ring = static_cast<int>(std::find(m.finger_of_track.begin(), m.finger_of_track.end(), 3) - m.finger_of_track.begin());
+    ASSERT_LT(ring, 5);
+    if (!contested) {
+      // The tip steps on its own; a marker comes 2.5 times the step from its last place.
+      const Eigen::Vector3f step(0.003f, 0, 0);
+      run_still(tr, out, t, 1, {tips[0], tips[1], tips[2], tips[4], tips[3] + step, tips[3] + Eigen::Vector3f(0, 0.0075f, 0)});
+      EXPECT_EQ(out.marker_of_finger[3], 4) << "the tip that stepped";
+      EXPECT_FALSE(m.young >> ring & 1) << "no marker came about as near: not young";
+      continue;
+    }
+    run_still(tr, out, t, 9, {tips[0], tips[1], tips[2], tips[4], tips[3], tips[3] + off});
+    ASSERT_EQ(out.marker_of_finger[3], 4) << "the ghost beside the ring tip is not it";
+    ASSERT_FALSE(m.young >> ring & 1);
+    const Eigen::Vector3f moved = tips[3] + move;
+    run_still(tr, out, t, 1, {tips[0], tips[1], tips[2], tips[4], moved + off, moved});
+    ASSERT_EQ(tr.last_marker_of_track()[ring], 4) << "the track took the ghost, nearer its last place";
+    EXPECT_TRUE(m.young >> ring & 1) << "the tip came beside it about as near: the marker taken is young";
+    run_still(tr, out, t, 2, {tips[0], tips[1], tips[2], tips[4], moved + off, moved});
+    run_still(tr, out, t, 3, {tips[0], tips[1], tips[2], tips[4], moved});  // the ghost goes
+    EXPECT_EQ(out.marker_of_finger[3], 4) << "the tip is the ring's again";
+  }
+}
+
 // The ghost memory's steady spell (3d, 3f) through a flicker: the ring tip hidden 5 frames comes
 // back where it was lost, and a ghost 22 mm from it appears 9 frames later, three frames before
 // the tip goes again (the simulated 10-minute take, frame 64396). The track's spell did not
