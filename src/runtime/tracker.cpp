@@ -481,8 +481,12 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
   }
   if (held) {
     // Not the tip the track lost, unless the labeller only trades the track's finger with that of
-    // a track holding a young marker (keep_anchors): that one may have stepped to this tip, and
-    // the label filter weighs the trade (swap_evidence).
+    // a track holding a young marker (keep_anchors) or one it took anew that no frame with all
+    // five has vetted: that one may have stepped to this tip, or taken it back as its own (two
+    // tips hidden together and back one by one: the real capture with ghosts added at ten times
+    // synth's rate, seed 5, a ring tip back first, taken by the middle's track, and the middle's
+    // tip, back 0.03 s later, left unclaimed 1.65 s), and the label filter weighs the trade
+    // (swap_evidence).
     int differ[2] = {-1, -1}, n_differ = 0;
     for (int sl = 0; sl < 5; ++sl)
       if (best_labels.finger_of_slot[sl] != lab_ref[track_of_slot[sl]]) {
@@ -493,7 +497,7 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
     if (n_differ == 2) {
       const int s0 = differ[0], s1 = differ[1], t0 = track_of_slot[s0], t1 = track_of_slot[s1];
       const bool traded = best_labels.finger_of_slot[s0] == lab_ref[t1] && best_labels.finger_of_slot[s1] == lab_ref[t0];
-      auto young_held = [&](int t) { return w.cand_of[t] >= 0 && (young >> t & 1) && (anchor_open >> t & 1); };
+      auto young_held = [&](int t) { return w.cand_of[t] >= 0 && (((young & anchor_open) | unvetted) >> t & 1); };
       const bool one_taking_one_young = (missing_bits >> t0 & 1) ? young_held(t1) : (missing_bits >> t1 & 1) && young_held(t0);
       if (!traded || !one_taking_one_young) return;
     }

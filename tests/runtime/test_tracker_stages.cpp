@@ -350,6 +350,35 @@ TEST(TrackerStages, AHeldTrackRetakesATipBesideAnotherAsInAFist) {
   }
 }
 
+// The retake (3b) when two tips were hidden together and came back one by one: the ring's came
+// first and the middle's track, hidden too, took it as its own; the middle's tip, back beside
+// it, is nobody's. With it the labeller trades the two tracks' fingers. The middle's track may
+// take it where the ring's track holds a marker it took anew that no frame with all five has
+// vetted (the real capture with ghosts added at 3 per second, seed 5: left unclaimed 1.65 s, the
+// label filter then trading the two); not where the ring's marker is vetted (the labeller is
+// then turning on a settled track, and the newcomer is likely a ghost).
+TEST(TrackerStages, AHeldTrackRetakesItsTipWhereAnUnvettedTrackTookAnother) {
+  const auto [tips, scale] = simulated_tips();
+  for (const bool unvetted : {true, false}) {
+    TrackerConfig cfg;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    m.tip[3] = tips[2];  // the ring's track holds the middle's tip
+    m.unvetted = unvetted ? 0x8 : 0;
+    m.tip[2] = tips[2] + Eigen::Vector3f(0, 0, 0.09f);  // the middle's track lost its tip 9 cm away
+    unseen_for(m, 2, now, 0.15);
+    Frame f({tips[0], tips[1], tips[2], tips[4], tips[3]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    ASSERT_EQ(w.cand_of[3], 2) << "the ring's track keeps the marker it has";
+    ASSERT_EQ(w.cand_of[2], -1) << "beyond the gate";
+    m.take_up_dead_tracks(f.in, w);
+    EXPECT_EQ(w.cand_of[2], unvetted ? 4 : -1) << (unvetted ? "unvetted" : "vetted") << " ring track";
+    EXPECT_EQ(w.cand_of[3], 2);
+  }
+}
+
 // The second look (3a): a middle tip hidden 0.2 s; a ghost 35 mm above it (or further) comes a
 // frame before the tip does, and the middle track takes it by a long step. When the tip comes
 // back near where it was lost (within 20 mm and within half the step) within second_look_s, the
