@@ -312,7 +312,8 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       if (bc < 0) continue;
       w.spare_of[bc] = static_cast<int8_t>(q);
       for (int k = 0; k < 5; ++k)
-        if ((spare_not_of[q] >> k & 1) && bd < (cand[bc] - tip[k]).norm()) dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f;
+        if ((spare_not_of[q] >> k & 1) && bd < (cand[bc] - tip[k]).norm())
+          dist[static_cast<size_t>(k * w.nc + bc)] = 2.0f, w.kept_from[bc] |= static_cast<uint8_t>(1u << k);
     }
     bool done_k[5] = {};
     for (int it = 0; it < 5; ++it) {
@@ -741,6 +742,13 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
     // the ghost, 4.6 mm from its last place, and the tip, left beside it, was kept out 1.03 s).
     // Not without such a spare: a tip that steps as a ghost appears beside it is the tip, and the
     // ghost memory keeps the ghost out (simulated 10-minute take, a fist closing at 5 mm a frame).
+    // The other marker may also be one the ghost memory kept from the track as the spare going
+    // on, if nearer than the one taken: which of two markers goes on as the spare is as open as
+    // which the tip is (the real capture with ghosts and occlusions added, seed 9: a ring tip
+    // stepped 7.2 mm, to 5 mm from where the ghost beside it had been, and was kept from the
+    // ring's track as that ghost; the track took the ghost 14 mm off, and the tip only 0.28 s
+    // later). Not one farther: that is the ghost going on beside the tip (simulated ghost-heavy
+    // take 3: a ring tip at 1 m/s, a ghost 6 mm beside it; 0.05 s wrong when it counted).
     auto contested = [&] {
       if (tip_age[k] != 0) return false;
       const Eigen::Vector3f& taken_p = cand[w.cand_of[k]];
@@ -752,7 +760,9 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
       for (int c = 0; c < w.nc; ++c) {
         bool taken = false;
         for (int q = 0; q < 5; ++q) taken = taken || w.cand_of[q] == c;
-        if (!taken && w.spare_of[c] < 0 && (cand[c] - tip[k]).norm() < Impl::kContestShare * d) return true;
+        if (taken) continue;
+        const float dc = (cand[c] - tip[k]).norm();
+        if ((w.spare_of[c] < 0 && dc < Impl::kContestShare * d) || ((w.kept_from[c] & bit) && dc < d)) return true;
       }
       return false;
     };
@@ -852,7 +862,8 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     steady[k] = w.cand_of[k] >= 0 ? spell : -1.0;
     since_back[k] = Impl::elapsed(in.time, back_since[k], back_frames[k]);
     if (w.refilled_now & bit && w.cand_of[k] >= 0) fresh |= bit;
-    if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0 && spell >= 0 && spell < Impl::kYoungSpell) dropped |= bit;
+    // So does one that loses a young marker it never held vetted (a long step to it: keep_anchors).
+    if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0 && (spell >= 0 ? spell < Impl::kYoungSpell : (young & bit) != 0)) dropped |= bit;
   }
   bool taken[kMaxCandidates] = {};
   for (int k = 0; k < 5; ++k)

@@ -309,6 +309,7 @@ struct Tracker::Impl {
     int n_alive = 0;
     bool used_c[detail::kMaxCandidates] = {};
     int8_t spare_of[detail::kMaxCandidates];  // the spare of last frame a candidate continues, or -1
+    uint8_t kept_from[detail::kMaxCandidates] = {};  // tracks the ghost memory kept each candidate from (continue_tracks)
     uint8_t jumped = 0;        // tracks whose marker moved further than 0.4 x the gate since last seen
     LabelStep step;            // what this frame tells the label filter
     int matched = 0;           // tracks with a marker

@@ -722,6 +722,44 @@ TEST(TrackerStages, AStepWithANewMarkerAboutAsNearIsYoung) {
   }
 }
 
+// The same when the tip the track steps past is one the ghost memory kept from it (3a, 3d', 3f),
+// at 100 Hz: a ghost has stood 7.9 mm beside the ring tip; the tip steps 7.3 mm, to 5 mm from
+// where the ghost was, and goes on as the ghost as far as the ghost memory can tell; the ghost
+// itself steps 7 mm, out of a spare's reach, 14.3 mm from the ring's last place. The ring's
+// track, kept from its tip, takes the ghost; its marker is young, and when the ghost goes two
+// frames later the tip, no longer held against the track (a young marker it never held vetted,
+// the thumb hidden meanwhile), is the ring's again (the real capture with ghosts and occlusions
+// added, seed 9: 0.28 s wrong before).
+TEST(TrackerStages, AStepPastATipTheGhostMemoryKeptOutIsYoung) {
+  const auto [tips, scale] = simulated_tips();
+  TrackerConfig cfg;
+  cfg.scale = scale;
+  Tracker tr(model(), cfg);
+  auto& m = TrackerInternals::of(tr);
+  FrameOutput out{};
+  double t = 10.0;
+  auto run = [&](int frames, const std::vector<Eigen::Vector3f>& mk) {
+    for (int i = 0; i < frames; ++i, t += 0.01) tr.process(Frame(mk, t).in, out);
+  };
+  auto mm = [](float x, float y, float z) { return Eigen::Vector3f(0.001f * x, 0.001f * y, 0.001f * z); };
+  const Eigen::Vector3f last = tips[3], ghost = last + mm(5.3f, 5.8f, -1.7f), tip_on = last + mm(4.8f, 4.5f, 3.1f),
+                        ghost_on = last + mm(10.1f, 10.0f, 1.3f);
+  ASSERT_LT((tip_on - ghost).norm(), (ghost_on - ghost).norm()) << "the tip is the nearer to where the ghost was";
+  run(100, {tips[0], tips[1], tips[2], tips[4], last});
+  ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip";
+  const int ring = static_cast<int>(std::find(m.finger_of_track.begin(), m.finger_of_track.end(), 3) - m.finger_of_track.begin());
+  ASSERT_LT(ring, 5);
+  run(9, {tips[0], tips[1], tips[2], tips[4], last, ghost});
+  ASSERT_EQ(out.marker_of_finger[3], 4) << "the ghost beside the ring tip is not it";
+  // The thumb hidden from here on, as in the capture: no frame with all five vets the ghost.
+  run(1, {tips[1], tips[2], tips[4], ghost_on, tip_on});
+  ASSERT_EQ(tr.last_marker_of_track()[ring], 3) << "kept from its tip, the ring's track took the ghost";
+  EXPECT_TRUE(m.young >> ring & 1) << "a tip it was kept from was nearer: the marker taken is young";
+  run(1, {tips[1], tips[2], tips[4], ghost_on, tip_on});
+  run(3, {tips[1], tips[2], tips[4], tip_on});  // the ghost goes
+  EXPECT_EQ(out.marker_of_finger[3], 3) << "the tip is the ring's again";
+}
+
 // The ghost memory's steady spell (3d, 3f) through a flicker: the ring tip hidden 5 frames comes
 // back where it was lost, and a ghost 22 mm from it appears 9 frames later, three frames before
 // the tip goes again (the simulated 10-minute take, frame 64396). The track's spell did not
