@@ -498,9 +498,10 @@ void Tracker::Impl::take_up_dead_tracks(const FrameInput& in, Work& w) noexcept 
     if (n_differ == 2) {
       const int s0 = differ[0], s1 = differ[1], t0 = track_of_slot[s0], t1 = track_of_slot[s1];
       const bool traded = best_labels.finger_of_slot[s0] == lab_ref[t1] && best_labels.finger_of_slot[s1] == lab_ref[t0];
-      auto young_held = [&](int t) { return w.cand_of[t] >= 0 && (((young & anchor_open) | unvetted) >> t & 1); };
-      const bool one_taking_one_young = (missing_bits >> t0 & 1) ? young_held(t1) : (missing_bits >> t1 & 1) && young_held(t0);
-      if (!traded || !one_taking_one_young) return;
+      // A marker the track may have taken from the held one: young, or new and not yet vetted.
+      auto unsure_held = [&](int t) { return w.cand_of[t] >= 0 && (((young & anchor_open) | unvetted) >> t & 1); };
+      const bool one_taking_one_unsure = (missing_bits >> t0 & 1) ? unsure_held(t1) : (missing_bits >> t1 & 1) && unsure_held(t0);
+      if (!traded || !one_taking_one_unsure) return;
     }
   }
   for (int k = 0; k < missing; ++k) {
