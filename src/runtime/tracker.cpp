@@ -714,6 +714,10 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
 
 // 3d'. Each track's anchor (tracker_impl.h): the last marker it was sure of while it holds a young one.
 void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
+  uint32_t taken_c = 0;  // the candidates some track holds (this stage changes none)
+  static_assert(detail::kMaxCandidates <= 32);
+  for (int k = 0; k < 5; ++k)
+    if (w.cand_of[k] >= 0) taken_c |= 1u << w.cand_of[k];
   for (int k = 0; k < 5; ++k) {
     const uint8_t bit = static_cast<uint8_t>(1u << k);
     const bool has = w.cand_of[k] >= 0;
@@ -759,9 +763,7 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
       for (int q = 0; q < n_spare; ++q) from_spare = from_spare || (taken_p - spare_h[q]).norm() < Impl::kContestShare * d;
       if (!from_spare) return false;
       for (int c = 0; c < w.nc; ++c) {
-        bool taken = false;
-        for (int q = 0; q < 5; ++q) taken = taken || w.cand_of[q] == c;
-        if (taken) continue;
+        if (taken_c >> c & 1) continue;
         const float dc = (cand[c] - tip[k]).norm();
         if ((w.spare_of[c] < 0 && dc < Impl::kContestShare * d) || ((w.kept_from[c] & bit) && dc < d)) return true;
       }

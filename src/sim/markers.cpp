@@ -3,7 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "sim/ghost_model.h"
+#include "sim/artefact_model.h"
 #include "fingertrack/core/rigid.h"
 #include "fingertrack/sim/capture.h"
 
@@ -84,7 +84,7 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
   // Visibility: occlusion bursts, more frequent for flexed fingers and touching markers.
   std::vector<std::vector<uint8_t>> vis(nsrc, std::vector<uint8_t>(n, 1));
   std::vector<size_t> hidden_left(nsrc, 0);
-  std::lognormal_distribution<double> burst(std::log(opt.occlusion_median), 0.8);
+  std::lognormal_distribution<double> burst(std::log(opt.occlusion_median), artefact_model::kBurstSigma);
   for (size_t f = 0; f < n; ++f) {
     if (progress && f % 4096 == 0) progress("occlusion", f, n);
     for (size_t s = 0; s < nsrc; ++s) {
@@ -106,7 +106,7 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
         rate *= opt.body_occlusion;
       }
       if (u(rng) < rate * dt) {
-        const size_t len = std::clamp<size_t>(static_cast<size_t>(burst(rng) * m.rate), 1, static_cast<size_t>(m.rate));
+        const size_t len = artefact_model::burst_frames(rng, burst, m.rate);
         vis[s][f] = 0;
         hidden_left[s] = len - 1;
       }
@@ -170,12 +170,12 @@ Capture simulate_capture(const HandParams& h, const Motion& m, const CaptureOpti
       segs.push_back(std::move(s));
     }
   }
-  std::lognormal_distribution<double> ghost_life(std::log(ghost_model::kMedianLife), ghost_model::kLifeSigma);
+  std::lognormal_distribution<double> ghost_life(std::log(artefact_model::kMedianLife), artefact_model::kLifeSigma);
   for (size_t f = 0; f < n; ++f) {
     if (u(rng) >= opt.ghosts * dt) continue;
     // A reflection near a marker of the hand (a nail, a joint, the rigid body).
     const int anchor = joints[static_cast<size_t>(u(rng) * joints.size()) % joints.size()];
-    const auto [offset, len] = ghost_model::draw(rng, u, n01, ghost_life, m.rate);
+    const auto [offset, len] = artefact_model::draw(rng, u, n01, ghost_life, m.rate);
     Segment s{-1, f, std::min(n, f + len), {}};
     for (size_t g = s.start; g < s.end; ++g) s.p.push_back(noisy_src(clean[g][anchor] + offset, static_cast<size_t>(anchor), g));
     segs.push_back(std::move(s));

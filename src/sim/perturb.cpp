@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "fingertrack/core/topology.h"
-#include "sim/ghost_model.h"
+#include "sim/artefact_model.h"
 
 namespace ft::sim {
 
@@ -36,13 +36,13 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
 
   // Occlusions first, so that a ghost follows what is still seen of its marker. A marker already
   // hidden in a frame stays so; only frames it was seen in count as hidden by a burst.
-  std::lognormal_distribution<double> burst(std::log(opt.occlusion_median), 0.8);
+  std::lognormal_distribution<double> burst(std::log(opt.occlusion_median), artefact_model::kBurstSigma);
   for (size_t i : near) {
     MarkerTrack& m = t.markers[i];
     size_t left = 0;
     for (size_t f = 0; f < n; ++f) {
       if (left == 0 && u(rng) < opt.occlusion * dt) {
-        left = std::clamp<size_t>(static_cast<size_t>(burst(rng) * t.rate), 1, static_cast<size_t>(std::max(1.0, t.rate)));
+        left = artefact_model::burst_frames(rng, burst, t.rate);
         ++r.bursts;
       }
       if (left == 0) continue;
@@ -58,13 +58,13 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     int id = 0;
     if (std::from_chars(name.data(), name.data() + name.size(), id).ec == std::errc{}) next_id = std::max(next_id, id + 1);
   }
-  // The simulator's reflections (ghost_model.h); each follows its marker and ends where the
+  // The simulator's reflections (artefact_model.h); each follows its marker and ends where the
   // marker is no longer seen.
-  std::lognormal_distribution<double> life(std::log(ghost_model::kMedianLife), ghost_model::kLifeSigma);
+  std::lognormal_distribution<double> life(std::log(artefact_model::kMedianLife), artefact_model::kLifeSigma);
   for (size_t f = 0; f < n; ++f) {
     if (u(rng) >= opt.ghosts * dt) continue;
     const size_t anchor = near[static_cast<size_t>(u(rng) * static_cast<double>(near.size())) % near.size()];
-    const auto [offset, len] = ghost_model::draw(rng, u, n01, life, t.rate);
+    const auto [offset, len] = artefact_model::draw(rng, u, n01, life, t.rate);
     const TrackPoints& a = t.markers[anchor].p;
     MarkerTrack g{"Unlabeled:" + std::to_string(next_id), false, TrackPoints(n)};
     size_t seen = 0;

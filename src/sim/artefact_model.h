@@ -1,5 +1,6 @@
-// The simulator's ghosts, reflections near a marker: one model for synth's captures
-// (markers.cpp) and for ghosts added to recorded takes (perturb.cpp).
+// The simulator's capture artefacts, ghosts (reflections near a marker) and occlusion bursts:
+// one model for synth's captures (markers.cpp) and for what perturb adds to recorded takes
+// (perturb.cpp).
 #pragma once
 #include <algorithm>
 #include <cstddef>
@@ -7,7 +8,7 @@
 
 #include "fingertrack/core/geometry.h"
 
-namespace ft::sim::ghost_model {
+namespace ft::sim::artefact_model {
 
 /// Median (s) and log-sd of a ghost's life; the longest it lives (s).
 inline constexpr double kMedianLife = 0.06, kLifeSigma = 0.9, kMaxLife = 2.0;
@@ -24,4 +25,14 @@ std::pair<Vec3, size_t> draw(Rng& rng, Uniform& u, Normal& n01, Life& life, doub
   return {dir * dist, len};
 }
 
-}  // namespace ft::sim::ghost_model
+/// Log-sd of an occlusion burst's length (its median is the caller's option).
+inline constexpr double kBurstSigma = 0.8;
+
+/// An occlusion burst's length in frames at `rate`, from the caller's
+/// lognormal(log median, kBurstSigma): 1 frame to a second.
+template <class Rng, class Burst>
+size_t burst_frames(Rng& rng, Burst& burst, double rate) {
+  return std::clamp<size_t>(static_cast<size_t>(burst(rng) * rate), 1, static_cast<size_t>(std::max(1.0, rate)));
+}
+
+}  // namespace ft::sim::artefact_model
