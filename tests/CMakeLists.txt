@@ -85,6 +85,10 @@ set_tests_properties(web.viewer PROPERTIES FIXTURES_REQUIRED web_take TIMEOUT 30
 if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   ft_expect(cli.label_reference_qualisys "against the stripped labels: (100\\.000|99\\.9[0-9]*) %" ${FT_BIN} label
             ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels -o ${CLI_DIR}/qualisys-relabelled.csv)
+  # The same with the stripped trajectories swapping where two markers pass within 30 mm (a
+  # capture system's swaps; 214 of them): still labelled by its markers (docs/experiments.md).
+  ft_expect(cli.label_reference_qualisys_swaps "[1-9][0-9][0-9]+ swaps.*against the stripped labels: (100\\.000|99\\.99[0-9]*) %" ${FT_BIN} label
+            ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --strip-labels --swap-within 30 -o ${CLI_DIR}/qualisys-relabelled-swaps.csv)
   # The real capture with ghosts added at synth's rate (perturb): solve still labels it (seed 1:
   # 100 % over the whole take, docs/real-hands.md, "The real capture with ghosts added").
   ft_expect(cli.perturb_qualisys "added [0-9]+ ghosts.*wrote .*labels against the truth: (100\\.000|99\\.9[0-9]*) %" bash -c

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include "commands.h"
 #include "progress.h"
@@ -21,6 +22,7 @@ struct LabelArgs {
   long reference_frame = -1;
   double reference_seconds = 5;
   bool strip = false;
+  double swap_within_mm = 0;
 };
 
 // The frame of a labelled take with the rigid body tracked and the most labelled markers seen.
@@ -41,8 +43,10 @@ int label_with_reference(const LabelArgs& a) {
   ReadOptions ro;
   ro.rigid_body_name = a.body;
   const Take original = read_take_shown("label", a.in, ro);
-  std::map<std::string, std::string> truth;
-  const Take in = a.strip ? train::strip_labels(original, &truth) : original;
+  std::vector<sim::TrajectorySwap> swaps;
+  const Take in = a.strip ? train::strip_labels(original, nullptr, a.swap_within_mm / 1000, &swaps) : original;
+  if (a.swap_within_mm > 0)
+    std::printf("stripped with the trajectories swapped where two markers passed within %.1f mm: %zu swaps\n", a.swap_within_mm, swaps.size());
   const Take ref_take = a.reference.empty() ? original : read_take_shown("label", a.reference, ro);
   // Only the first seconds of the reference are used: a short labelled calibration.
   const size_t window = static_cast<size_t>(std::max(1.0, a.reference_seconds * ref_take.rate));
@@ -67,18 +71,18 @@ int label_with_reference(const LabelArgs& a) {
   std::printf("labelled %zu of %zu tracks; %zu frames flagged unresolved (%s)\nwrote %s\n", labelled, r.track_label.size(), r.unresolved.size(),
               flags.c_str(), a.out.c_str());
   if (!a.strip) return 0;
-  // Score: each stripped observation against the label it had.
+  // Score: each observation of a labelled marker of the input against the label it had, by
+  // position (a track of the stripped cloud may carry two markers when they swapped).
   std::map<std::string, std::array<size_t, 3>> per;  // label -> right, wrong, missed
-  for (const auto& m : in.markers) {
-    const auto t = truth.find(m.name);
-    if (t == truth.end() || !ref.count(t->second)) continue;
-    for (size_t f = 0; f < in.frames; ++f) {
+  for (const auto& m : original.markers) {
+    if (!m.labelled || !ref.count(m.name)) continue;
+    for (size_t f = 0; f < original.frames; ++f) {
       if (!finite(m.p[f])) continue;
       std::string got;
       for (const auto& o2 : r.take.markers)
         if (o2.labelled && ref.count(o2.name) && o2.p[f] == m.p[f]) got = o2.name;
-      auto& c = per[t->second];
-      ++c[got == t->second ? 0 : got.empty() ? 2 : 1];
+      auto& c = per[m.name];
+      ++c[got == m.name ? 0 : got.empty() ? 2 : 1];
     }
   }
   size_t right = 0, n = 0;
@@ -140,6 +144,10 @@ void add_label(CLI::App& app, Runner& run) {
                                              "instead of the train20 hand model");
   c->add_option("--reference-frame", a->reference_frame, "frame of the reference to take the labels from (default: the one with the most labelled markers)");
   c->add_option("--reference-seconds", a->reference_seconds, "seconds of the reference used (the reference frame and the distances between markers)");
+  c->add_option("--swap-within", a->swap_within_mm, "a check against a capture system's swaps: the input's unlabelled trajectories (with --strip-labels "
+                                                   "the stripped ones) exchange their markers where two pass closer than this (mm); "
+                                                   "the score is by position, against the take as recorded")
+      ->check(CLI::Range(0.0, 100.0));
   c->add_flag("--strip-labels", a->strip, "treat the input's labels as unknown (Motive-style unlabelled tracks), label it by reference "
                                           "(itself, unless --reference) and score the result against the labels it had");
   c->callback([a, &run]() {
@@ -147,7 +155,20 @@ void add_label(CLI::App& app, Runner& run) {
       if (a->strip || !a->reference.empty()) return label_with_reference(*a);
       ReadOptions ro;
       ro.rigid_body_name = a->body;
-      const Take in = read_take_shown("label", a->in, ro);
+      const Take recorded = read_take_shown("label", a->in, ro);
+      // A check of the labeller against a capture system's swaps: the cloud's trajectories
+      // exchange their markers where two pass close; the score below is by position, so it
+      // holds the labels against the take as recorded.
+      std::optional<Take> swapped;
+      if (a->swap_within_mm > 0) {
+        swapped.emplace(recorded);
+        std::vector<size_t> cloud;
+        for (size_t i = 0; i < recorded.markers.size(); ++i)
+          if (!recorded.markers[i].labelled) cloud.push_back(i);
+        const auto ev = sim::swap_at_close_approaches(*swapped, cloud, a->swap_within_mm / 1000);
+        std::printf("the cloud's trajectories swapped where two markers passed within %.1f mm: %zu swaps\n", a->swap_within_mm, ev.size());
+      }
+      const Take& in = swapped ? *swapped : recorded;
       train::LabelOptions o;
       o.body = a->body;
       o.side = parse_side(a->side);
@@ -165,7 +186,7 @@ void add_label(CLI::App& app, Runner& run) {
       std::printf("labelled %zu of %zu tracks; hand model %.0f cm; %zu (re)seeds; %zu frames flagged unresolved (%s)\n", labelled,
                   r.track_label.size(), r.hand_length * 100, r.seeds, r.unresolved.size(), flags.c_str());
       std::printf("wrote %s\n", a->out.c_str());
-      if (const auto truth = truth_for_scoring(a->in)) score(in, r.take, *truth);
+      if (const auto truth = truth_for_scoring(a->in)) score(recorded, r.take, *truth);
       return 0;
     };
   });

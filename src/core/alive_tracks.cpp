@@ -1,6 +1,7 @@
 #include "fingertrack/core/alive_tracks.h"
 
 #include <algorithm>
+#include <cstdint>
 
 namespace ft {
 
@@ -30,6 +31,49 @@ const std::vector<size_t>& AliveTracks::at(size_t f) {
   changed |= std::erase_if(alive_, [&](size_t i) { return t_.markers[i].p.end_stored() <= f; }) > 0;
   if (changed) std::sort(alive_.begin(), alive_.end());
   return alive_;
+}
+
+std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss) {
+  std::vector<std::vector<size_t>> out(tracks.size());
+  std::vector<size_t> slot(t.markers.size(), SIZE_MAX);  // index into tracks
+  for (size_t k = 0; k < tracks.size(); ++k) slot.at(tracks[k]) = k;
+  AliveTracks alive(t, tracks);
+  auto tracked = [&](size_t f) { return f < body.valid.size() && body.valid[f]; };
+  // Body-frame positions of the alive tracks at f - 2, f - 1 and f, frame by frame.
+  std::vector<Vec3> now, prev, prev2;
+  std::vector<uint8_t> seen_now, seen_prev, seen_prev2;
+  now.assign(tracks.size(), Vec3::Zero()), prev = prev2 = now;
+  seen_now.assign(tracks.size(), 0), seen_prev = seen_prev2 = seen_now;
+  for (size_t f = 0; f < t.frames; ++f) {
+    std::swap(prev2, prev), std::swap(prev, now);
+    std::swap(seen_prev2, seen_prev), std::swap(seen_prev, seen_now);
+    const auto& live = alive.at(f);
+    for (size_t i : live) seen_now[slot[i]] = 0;
+    // Tracks that ended no longer matter; those not alive here keep stale flags that are
+    // cleared when they come alive (a track's span is one stretch).
+    if (!tracked(f)) {
+      std::fill(seen_now.begin(), seen_now.end(), 0);
+      continue;
+    }
+    const Pose body_T_world = body.world_T_body[f].inverse();
+    for (size_t i : live)
+      if (const Vec3& p = t.markers[i].p[f]; finite(p)) now[slot[i]] = body_T_world * p, seen_now[slot[i]] = 1;
+    for (size_t i : live) {
+      const size_t a = slot[i];
+      if (!seen_now[a] || !seen_prev[a]) continue;
+      // Where it was heading: on at its last velocity, or where it was (a fast finger that
+      // stops overshoots the first).
+      bool jumped = false;
+      for (const Vec3& heading : {seen_prev2[a] ? Vec3(2 * prev[a] - prev2[a]) : prev[a], prev[a]}) {
+        const double miss = (now[a] - heading).norm();
+        if (miss <= min_miss) continue;
+        for (size_t j : live)
+          if (const size_t b = slot[j]; b != a && seen_now[b] && 3 * (now[b] - heading).norm() <= miss) jumped = true;
+      }
+      if (jumped) out[a].push_back(f);
+    }
+  }
+  return out;
 }
 
 }  // namespace ft

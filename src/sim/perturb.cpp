@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -77,6 +79,47 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
   }
   t.check_consistent();
   return r;
+}
+
+std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within) {
+  std::sort(among.begin(), among.end());
+  among.erase(std::unique(among.begin(), among.end()), among.end());
+  for (size_t i : among)
+    if (i >= t.markers.size())
+      throw std::invalid_argument((t.source.empty() ? std::string("take") : t.source) + ": no marker " + std::to_string(i) + " to swap (it has " +
+                                  std::to_string(t.markers.size()) + ")");
+  std::vector<TrajectorySwap> ev;
+  const size_t apart = static_cast<size_t>(std::max(1.0, t.rate));
+  // The closest approaches of each pair of markers, in the take as recorded.
+  for (size_t x = 0; x < among.size(); ++x)
+    for (size_t y = x + 1; y < among.size(); ++y) {
+      const TrackPoints &p = t.markers[among[x]].p, &q = t.markers[among[y]].p;
+      auto dist = [&](size_t f) { return finite(p[f]) && finite(q[f]) ? (p[f] - q[f]).norm() : std::numeric_limits<double>::infinity(); };
+      size_t last = 0;
+      bool any = false;
+      for (size_t f = 1; f + 1 < t.frames; ++f) {
+        const double d = dist(f);
+        if (d < within && d <= dist(f - 1) && d <= dist(f + 1) && std::isfinite(dist(f - 1)) && std::isfinite(dist(f + 1)) && (!any || f - last >= apart)) {
+          ev.push_back({f, among[x], among[y], d});
+          last = f, any = true;
+        }
+      }
+    }
+  std::stable_sort(ev.begin(), ev.end(), [](const TrajectorySwap& u, const TrajectorySwap& v) { return u.frame < v.frame; });
+  // Each swap exchanges the tracks that carry the two markers at that moment (earlier swaps
+  // may have moved them); one pass in frame order writes every track anew.
+  std::vector<TrackPoints> recorded;
+  for (size_t i : among) recorded.push_back(std::move(t.markers[i].p)), t.markers[i].p = TrackPoints(t.frames);
+  std::vector<size_t> slot(t.markers.size(), SIZE_MAX), holder(among.size());  // marker -> its place in among; place -> track
+  for (size_t k = 0; k < among.size(); ++k) slot[among[k]] = k, holder[k] = among[k];
+  size_t e = 0;
+  for (size_t f = 0; f < t.frames; ++f) {
+    for (; e < ev.size() && ev[e].frame == f; ++e) std::swap(holder[slot[ev[e].a]], holder[slot[ev[e].b]]);
+    for (size_t k = 0; k < among.size(); ++k)
+      if (const Vec3& p = recorded[k][f]; finite(p)) t.markers[holder[k]].p.set(f, p);
+  }
+  t.check_consistent();
+  return ev;
 }
 
 }  // namespace ft::sim

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 
@@ -152,14 +153,12 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
 
   // Track through the take: the previous pose predicts the next. The first pass learns
   // where this person's markers sit relative to the nominal model; the second labels.
-  std::vector<std::map<int, size_t>> votes(in.markers.size());  // track -> label -> frames
   // Per track, the label of each frame of its stored span (-1: none); a take's tracks are
   // seen for seconds each, so this is about a byte per observation, not per track and frame.
   std::vector<std::vector<int8_t>> frame_label(in.markers.size());
   auto label_at = [&](size_t i, size_t f) -> int8_t& { return frame_label[i][f - in.markers[i].p.first_stored()]; };
   std::vector<std::vector<Vec3>> local_res(kJoints);
   auto track_pass = [&](bool learn) {
-    for (auto& v : votes) v.clear();
     for (size_t i = 0; i < frame_label.size(); ++i) frame_label[i].assign(in.markers[i].p.stored(), -1);
     res.unresolved.clear();
     res.seeds = 0;
@@ -199,10 +198,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
             local_res[jj].push_back(m.st.frame[jj].transpose() * (obs[o] - mk[jj]) + m.offset[jj]);
           }
       }
-      for (size_t o = 0; o < obs.size(); ++o) {
-        label_at(track[o], f) = static_cast<int8_t>(fit.assign[o]);
-        if (fit.assign[o] >= 0) votes[track[o]][fit.assign[o]]++;
-      }
+      for (size_t o = 0; o < obs.size(); ++o) label_at(track[o], f) = static_cast<int8_t>(fit.assign[o]);
     }
   };
   track_pass(true);
@@ -221,7 +217,9 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
   }
   track_pass(false);
 
-  // Each track takes its majority label; disagreeing stretches of a track are split off.
+  // Each piece of a track between the frames where it jumped (a capture system's swap, where
+  // two markers passed close) takes its majority label; a piece that disagrees with itself is
+  // labelled frame by frame.
   // The output: everything of the input but its markers (rebuilt below, so not copied first).
   Take out = in.empty_like();
   out.rigid_bodies = in.rigid_bodies;
@@ -230,53 +228,79 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
   std::vector<MarkerTrack> labelled(kJoints);
   for (int j = 0; j < kJoints; ++j) labelled[j] = {joint_name(j), true, TrackPoints(in.frames)};
   std::vector<MarkerTrack> rest;
-  // Tracks claim labels in order of how sure they are; a label already held by an
-  // overlapping track goes to the claimant's next choice, else its frames are labelled singly.
-  std::vector<int> track_choice(in.markers.size(), -1);
+  const auto jumps = trajectory_jumps(in, cloud, body);
+  struct Piece {
+    size_t track, f0, f1;             // frames [f0, f1) of the track
+    std::map<int, size_t> votes;      // label -> frames
+    size_t vis = 0;
+    int choice = -1;
+  };
+  std::vector<Piece> pieces;
+  std::vector<size_t> first_piece(in.markers.size(), SIZE_MAX), slot(in.markers.size(), SIZE_MAX);
+  for (size_t k = 0; k < cloud.size(); ++k) {
+    const size_t c = cloud[k];
+    const TrackPoints& src = in.markers[c].p;
+    first_piece[c] = pieces.size(), slot[c] = k;
+    for (size_t j = 0, f0 = src.first_stored(); j <= jumps[k].size() && f0 < src.end_stored(); ++j) {
+      const size_t f1 = j < jumps[k].size() ? jumps[k][j] : src.end_stored();
+      Piece p{c, f0, f1, {}, 0, -1};
+      for (size_t f = f0; f < f1; ++f)
+        if (finite(src[f])) {
+          ++p.vis;
+          if (const int l = label_at(c, f); l >= 0) ++p.votes[l];
+        }
+      pieces.push_back(std::move(p));
+      f0 = f1;
+    }
+  }
+  // Pieces claim labels in order of how sure they are; a label already held by an
+  // overlapping piece goes to the claimant's next choice, else its frames are labelled singly.
   {
     std::vector<std::pair<double, size_t>> order;
-    for (size_t c : cloud) {
+    for (size_t u = 0; u < pieces.size(); ++u) {
       size_t best = 0;
-      for (const auto& [l, n] : votes[c]) best = std::max(best, n);
-      const size_t vis = in.markers[c].visible_frames();
-      if (vis) order.push_back({static_cast<double>(best) / vis + 1e-7 * vis, c});
+      for (const auto& [l, n] : pieces[u].votes) best = std::max(best, n);
+      const size_t vis = pieces[u].vis;
+      if (vis) order.push_back({static_cast<double>(best) / vis + 1e-7 * vis, u});
     }
     std::sort(order.rbegin(), order.rend());
     std::vector<std::vector<uint8_t>> held(kJoints, std::vector<uint8_t>(in.frames, 0));
-    for (const auto& [conf, c] : order) {
+    for (const auto& [conf, u] : order) {
+      Piece& pc = pieces[u];
       std::vector<std::pair<size_t, int>> cand;
-      for (const auto& [l, n] : votes[c]) cand.push_back({n, l});
+      for (const auto& [l, n] : pc.votes) cand.push_back({n, l});
       std::sort(cand.rbegin(), cand.rend());
-      const auto& src = in.markers[c];
-      const size_t vis = src.visible_frames();
+      const TrackPoints& src = in.markers[pc.track].p;
       for (const auto& [n, l] : cand) {
-        if (static_cast<double>(n) < 0.3 * vis) break;
+        if (static_cast<double>(n) < 0.3 * pc.vis) break;
         bool clash = false;
-        for (size_t f = 0; f < in.frames && !clash; ++f) clash = finite(src.p[f]) && held[l][f];
+        for (size_t f = pc.f0; f < pc.f1 && !clash; ++f) clash = finite(src[f]) && held[l][f];
         if (clash) continue;
-        // Take it only if the track mostly agrees, or it is the best remaining explanation.
-        if (static_cast<double>(n) >= opt.min_agreement * vis || l == cand.front().second || n >= 0.5 * vis) {
-          track_choice[c] = l;
-          for (size_t f = 0; f < in.frames; ++f)
-            if (finite(src.p[f])) held[l][f] = 1;
+        // Take it only if the piece mostly agrees, or it is the best remaining explanation.
+        if (static_cast<double>(n) >= opt.min_agreement * pc.vis || l == cand.front().second || n >= 0.5 * pc.vis) {
+          pc.choice = l;
+          for (size_t f = pc.f0; f < pc.f1; ++f)
+            if (finite(src[f])) held[l][f] = 1;
         }
         break;
       }
     }
   }
   for (size_t i = 0; i < in.markers.size(); ++i) {
-    if (std::find(cloud.begin(), cloud.end(), i) == cloud.end()) {
+    if (slot[i] == SIZE_MAX) {
       rest.push_back(in.markers[i]);
       continue;
     }
-    const int label = track_choice[i];
     const auto& src = in.markers[i];
-    const bool agree = label >= 0;
+    const auto& jm = jumps[slot[i]];
     MarkerTrack left_over{src.name, false, TrackPoints(in.frames)};
     bool any_left = false;
-    for (size_t f = 0; f < in.frames; ++f) {
+    int track_label = -2;  // the one label of all its pieces; -1 when they differ or one is split
+    for (size_t u = first_piece[i]; u < pieces.size() && pieces[u].track == i; ++u) track_label = track_label == -2 || track_label == pieces[u].choice ? pieces[u].choice : -1;
+    for (size_t f = src.p.first_stored(); f < src.p.end_stored(); ++f) {
       if (!finite(src.p[f])) continue;
-      const int l = agree ? label : label_at(i, f);  // f is a frame it was seen in: inside its span
+      const Piece& pc = pieces[first_piece[i] + static_cast<size_t>(std::upper_bound(jm.begin(), jm.end(), f) - jm.begin())];
+      const int l = pc.choice >= 0 ? pc.choice : label_at(i, f);  // f is a frame it was seen in: inside its span
       if (l >= 0 && !finite(labelled[l].p[f])) {
         labelled[l].p.set(f, src.p[f]);
       } else {
@@ -285,7 +309,7 @@ LabelResult label_take(const Take& in, const LabelOptions& opt) {
         any_left = true;
       }
     }
-    res.track_label[src.name] = agree ? joint_name(label) : "";
+    res.track_label[src.name] = track_label >= 0 ? joint_name(track_label) : "";
     if (any_left) rest.push_back(std::move(left_over));
   }
   std::sort(res.unresolved.begin(), res.unresolved.end());

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
+#include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/core/assignment.h"
 
 namespace ft::train {
@@ -33,12 +35,25 @@ Reference reference_from_frame(const Take& t, size_t frame, const std::string& b
   return r;
 }
 
-Take strip_labels(const Take& in, std::map<std::string, std::string>* truth) {
+Take strip_labels(const Take& recorded, std::map<std::string, std::string>* truth, double swap_within, std::vector<sim::TrajectorySwap>* swaps) {
+  std::set<std::string> own;
+  for (const auto& b : recorded.rigid_bodies)
+    for (const auto& m : b.definition) own.insert(m.name);
+  // The capture system's swaps first: its trajectories carry on across them.
+  std::optional<Take> swapped;
+  if (swap_within > 0) {
+    swapped.emplace(recorded);
+    std::vector<size_t> among;
+    for (size_t i = 0; i < recorded.markers.size(); ++i)
+      if (!own.count(recorded.markers[i].name)) among.push_back(i);
+    auto ev = sim::swap_at_close_approaches(*swapped, among, swap_within);
+    if (swaps) *swaps = std::move(ev);
+  } else if (swaps) {
+    swaps->clear();
+  }
+  const Take& in = swapped ? *swapped : recorded;
   Take out = in;
   out.markers.clear();
-  std::set<std::string> own;
-  for (const auto& b : in.rigid_bodies)
-    for (const auto& m : b.definition) own.insert(m.name);
   int next = 1;
   for (const auto& m : in.markers) {
     if (own.count(m.name)) {
@@ -97,8 +112,14 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
   std::vector<size_t> tracks;
   for (size_t i = 0; i < in.markers.size(); ++i)
     if (!in.markers[i].labelled) tracks.push_back(i);
+  // A track is followed as one marker only between the frames where it jumped (a capture
+  // system's swap): its pieces. piece(k, f): the piece of track k at frame f, numbered over all.
+  const auto jumps = trajectory_jumps(in, tracks, body);
+  std::vector<int> piece_base(tracks.size() + 1, 0);
+  for (size_t k = 0; k < tracks.size(); ++k) piece_base[k + 1] = piece_base[k] + 1 + static_cast<int>(jumps[k].size());
+  auto piece = [&](size_t k, size_t f) { return piece_base[k] + static_cast<int>(std::upper_bound(jumps[k].begin(), jumps[k].end(), f) - jumps[k].begin()); };
 
-  // Per label: last two positions in the body frame, frames since seen, the track it was on.
+  // Per label: last two positions in the body frame, frames since seen, the piece of track it was on.
   struct State {
     Vec3 p1, p0;  // last and the one before
     int age = 1 << 20, seen = 0;
@@ -122,7 +143,7 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
   // frame_label[f][k]: the label (index) given to track k's point at frame f, -1 none.
   std::vector<std::vector<int>> given(in.frames);
   ReferenceLabelResult res;
-  std::vector<int> cand_track;
+  std::vector<int> cand_track, cand_piece;
   std::vector<Vec3> cand;
   std::vector<double> cost;
   constexpr double kInf = 1e9;
@@ -135,11 +156,13 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
     const Pose body_T_world = body.world_T_body[f].inverse();
     cand.clear();
     cand_track.clear();
+    cand_piece.clear();
     for (size_t k = 0; k < tracks.size(); ++k) {
       const Vec3& p = in.markers[tracks[k]].p[f];
       if (!finite(p)) continue;
       cand.push_back(body_T_world * p);
       cand_track.push_back(static_cast<int>(k));
+      cand_piece.push_back(piece(k, f));
     }
     const int nc = static_cast<int>(cand.size());
     cost.assign(static_cast<size_t>(nl) * nc, kInf);
@@ -160,7 +183,7 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
           const double dev = std::abs((cand[c] - st[anchor[l]].p1).norm() - a_mean[l]) / a_sd[l];
           d = 0.5 * d + 0.004 * dev;
         }
-        if (s.track >= 0 && cand_track[c] == s.track) d *= 0.5;  // the same track: the same marker
+        if (s.track >= 0 && cand_piece[c] == s.track) d *= 0.5;  // the same track, not jumped since: the same marker
         if (d <= gate[l]) cost[static_cast<size_t>(l) * nc + c] = d / gate[l];
       }
     }
@@ -177,13 +200,13 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
       // A rival within the ambiguity factor that is not the same track: flag the frame.
       const double best = cost[static_cast<size_t>(l) * nc + c];
       for (int o = 0; o < nc; ++o)
-        if (o != c && cost[static_cast<size_t>(l) * nc + o] < std::max(best * opt.ambiguity, 0.15) && cand_track[o] != s.track) ambiguous = true;
+        if (o != c && cost[static_cast<size_t>(l) * nc + o] < std::max(best * opt.ambiguity, 0.15) && cand_piece[o] != s.track) ambiguous = true;
       owner[c] = l;
       s.p0 = s.age == 0 ? s.p1 : cand[c];
       s.p1 = cand[c];
       s.seen = s.age == 0 ? s.seen + 1 : 1;
       s.age = 0;
-      s.track = cand_track[c];
+      s.track = cand_piece[c];
       given[f][static_cast<size_t>(cand_track[c])] = l;
     }
     for (int l = 0; l < nl; ++l)
@@ -191,8 +214,8 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
     if (ambiguous) res.unresolved.push_back(f);
   }
 
-  // Each track takes the label most of its frames got; a track that disagrees with itself is
-  // labelled frame by frame.
+  // Each piece of a track takes the label most of its frames got; a piece that disagrees with
+  // itself is labelled frame by frame.
   res.take = in;
   res.take.markers.clear();
   std::vector<MarkerTrack> out(nl);
@@ -202,21 +225,28 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
   std::vector<MarkerTrack> leftover;
   for (size_t k = 0; k < tracks.size(); ++k) {
     const auto& m = in.markers[tracks[k]];
-    std::vector<size_t> votes(nl + 1, 0);
-    size_t n = 0;
-    for (size_t f = 0; f < in.frames; ++f)
-      if (finite(m.p[f])) ++n, ++votes[given[f][k] + 1];
-    const size_t best = static_cast<size_t>(std::max_element(votes.begin() + 1, votes.end()) - votes.begin());
-    const bool whole = n && votes[best] >= opt.min_agreement * n;
     MarkerTrack rest{m.name, false, TrackPoints(in.frames)};
     bool any_rest = false;
-    for (size_t f = 0; f < in.frames; ++f) {
-      if (!finite(m.p[f])) continue;
-      const int l = whole ? static_cast<int>(best) - 1 : given[f][k];
-      if (l >= 0 && !finite(out[l].p[f])) out[l].p.set(f, m.p[f]);
-      else rest.p.set(f, m.p[f]), any_rest = true;
+    int track_label = -2;  // the one label of all its pieces; -1 when they differ or one is split
+    for (size_t j = 0, f0 = m.p.first_stored(); j <= jumps[k].size(); ++j) {
+      const size_t f1 = j < jumps[k].size() ? jumps[k][j] : m.p.end_stored();
+      std::vector<size_t> votes(nl + 1, 0);
+      size_t n = 0;
+      for (size_t f = f0; f < f1; ++f)
+        if (finite(m.p[f])) ++n, ++votes[given[f][k] + 1];
+      const size_t best = static_cast<size_t>(std::max_element(votes.begin() + 1, votes.end()) - votes.begin());
+      const bool whole = n && votes[best] >= opt.min_agreement * n;
+      for (size_t f = f0; f < f1; ++f) {
+        if (!finite(m.p[f])) continue;
+        const int l = whole ? static_cast<int>(best) - 1 : given[f][k];
+        if (l >= 0 && !finite(out[l].p[f])) out[l].p.set(f, m.p[f]);
+        else rest.p.set(f, m.p[f]), any_rest = true;
+      }
+      const int pl = whole ? static_cast<int>(best) - 1 : -1;
+      track_label = track_label == -2 || track_label == pl ? pl : -1;
+      f0 = f1;
     }
-    res.track_label[m.name] = whole ? names[best - 1] : "";
+    res.track_label[m.name] = track_label >= 0 ? names[static_cast<size_t>(track_label)] : "";
     if (any_rest) leftover.push_back(std::move(rest));  // nothing recorded is dropped
   }
   for (auto& t : out) res.take.markers.push_back(std::move(t));

@@ -57,6 +57,10 @@ endif()
 run(${BIN} synth --layout train20 --unlabelled --seconds 4 --seed 9 --side right -o ${DIR}/cloud.c3d)
 run(${BIN} label ${DIR}/cloud.c3d -o ${DIR}/labelled.c3d)
 expect("against the ground truth: 99\\.[5-9][0-9]* %|against the ground truth: 100\\.000 %")
+# The same cloud with its trajectories swapping where markers pass within 20 mm: scored by
+# position against the take as made, it is labelled as well.
+run(${BIN} label ${DIR}/cloud.c3d -o ${DIR}/labelled-swaps.c3d --swap-within 20)
+expect("within 20.0 mm: [1-9][0-9]* swaps.*against the ground truth: 99\\.[5-9][0-9]* %|within 20.0 mm: [1-9][0-9]* swaps.*against the ground truth: 100\\.000 %")
 run(${BIN} train ${DIR}/labelled.c3d -o ${DIR}/model --budget-seconds 4 --side right)
 expect("wrote .*model.json")
 if(NOT EXISTS ${DIR}/model/pose.onnx OR NOT EXISTS ${DIR}/model/labeller.onnx OR NOT EXISTS ${DIR}/model/curve-pose.csv)

@@ -135,6 +135,60 @@ TEST(AliveTracks, TheTracksWhoseSpanHoldsTheFrame) {
   EXPECT_EQ(listed.at(8), (std::vector<size_t>{1}));
 }
 
+// A capture system's trajectory jumps: two tracks that exchange their markers where the markers
+// pass 12 mm apart, and a track taken over by a marker beside it (its own going on as a new
+// track), are found at the frame they jumped, in the rigid body's frame (the body itself moving
+// fast); a fast finger that only changes its speed, a track that reappears after a gap, and
+// frames without the body are not.
+TEST(TrajectoryJumps, FoundWhereATrackTakesAnotherMarker) {
+  Take t;
+  t.frames = 100;
+  t.rate = 100;
+  RigidBodyTrack body;
+  for (size_t f = 0; f < t.frames; ++f) {
+    body.world_T_body.push_back({Quat(Eigen::AngleAxisd(0.05 * f, Vec3::UnitZ())), Vec3(0.01 * f, 0, 1)});  // 1 m/s and turning
+    body.valid.push_back(f < 80 || f > 85);
+  }
+  auto track = [&](const char* name, size_t from, size_t to, auto p_body) {
+    MarkerTrack m{name, false, TrackPoints(t.frames)};
+    for (size_t f = from; f < to; ++f) m.p.set(f, body.world_T_body[f] * p_body(f));
+    t.markers.push_back(std::move(m));
+  };
+  // Markers a and b move side by side 12 mm apart, 3 mm a frame; their tracks exchange them
+  // at frame 30.
+  auto a_at = [](size_t f) { return Vec3(0.1 + 0.003 * double(f), 0.006, 0); };
+  auto b_at = [](size_t f) { return Vec3(0.1 + 0.003 * double(f), -0.006, 0); };
+  track("ab", 0, 60, [&](size_t f) { return f < 30 ? a_at(f) : b_at(f); });  // 0
+  track("ba", 0, 60, [&](size_t f) { return f < 30 ? b_at(f) : a_at(f); });  // 1
+  // A marker whose track is taken over at frame 50 by a marker appearing 10 mm from it; its
+  // own marker goes on as a new track.
+  auto c_at = [](size_t) { return Vec3(0, 0.1, 0); };
+  track("c then d", 40, 70, [&](size_t f) { return f < 50 ? c_at(f) : Vec3(0.01, 0.1, 0); });  // 2
+  track("c again", 50, 70, c_at);                                                               // 3
+  // A fast finger (10 mm a frame) that stops at frame 20, another marker 30 mm beside it.
+  track("fast", 0, 40, [](size_t f) { return Vec3(-0.1, 0.01 * std::min<double>(f, 20), 0.05); });         // 4
+  track("beside", 0, 40, [](size_t f) { return Vec3(-0.1, 0.01 * std::min<double>(f, 20) + 0.03, 0.05); });  // 5
+  // A track seen again 8 mm away after a one-frame gap, where another marker sits: no step to judge.
+  track("gap", 0, 100, [](size_t f) { return Vec3(0, -0.1, f < 60 ? 0.0 : 0.008); });  // 6
+  t.markers[6].p.set(59, nan_vec());
+  track("gap's neighbour", 0, 100, [](size_t) { return Vec3(0, -0.1, 0.0); });  // 7
+  // Two tracks exchanging their markers while the body is not tracked (frame 82).
+  track("x", 70, 100, [](size_t f) { return Vec3(0.05, 0.05, f < 82 ? 0.0 : 0.02); });  // 8
+  track("y", 70, 100, [](size_t f) { return Vec3(0.05, 0.05, f < 82 ? 0.02 : 0.0); });  // 9
+  std::vector<size_t> all(t.markers.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const auto j = trajectory_jumps(t, all, body);
+  ASSERT_EQ(j.size(), all.size());
+  const std::vector<size_t> none;
+  EXPECT_EQ(j[0], (std::vector<size_t>{30}));
+  EXPECT_EQ(j[1], (std::vector<size_t>{30}));
+  EXPECT_EQ(j[2], (std::vector<size_t>{50}));
+  for (size_t k = 3; k < all.size(); ++k) EXPECT_EQ(j[k], none) << t.markers[k].name;
+  // Asked about the two exchanging tracks alone, the same; asked about one, no marker to jump to.
+  EXPECT_EQ(trajectory_jumps(t, {1, 0}, body)[1], (std::vector<size_t>{30}));
+  EXPECT_EQ(trajectory_jumps(t, {0}, body)[0], none);
+}
+
 TEST(StreamTime, StepsAlongTheStreamAndNothingOverAJump) {
   EXPECT_NEAR(stream_step(10.0, 10.0 + 1.0 / 240), 1.0 / 240, 1e-12);
   EXPECT_NEAR(stream_step(10.0, 10.4), 0.4, 1e-12);  // a stall of 0.4 s still counts

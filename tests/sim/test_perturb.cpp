@@ -148,3 +148,53 @@ TEST(Perturb, BadInputIsRefusedWithTheTake) {
   o.ghosts = -1;
   EXPECT_THROW(sim::perturb_take(in, {0}, o), std::invalid_argument);
 }
+
+// A capture system's swaps (sim::swap_at_close_approaches): where two markers pass closer than
+// asked (a local minimum of their distance), their tracks exchange what follows, at most once a
+// second per pair; nothing is lost or moved, markers not asked about stay as they are.
+TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
+  Take t;
+  t.rate = 100;
+  t.frames = 600;
+  t.source = "swaps.c3d";
+  // a and b 10 mm apart at frames 100, 150 and 400 (their distance a sum of dips), 40 mm
+  // otherwise; c passes a at 10 mm at frame 300 but is not asked about; b hidden at 500.
+  auto gap = [](double f) {
+    double g = 0.04;
+    for (double at : {100.0, 150.0, 400.0}) g -= 0.03 * std::exp(-0.5 * (f - at) * (f - at) / 25.0);
+    return g;
+  };
+  MarkerTrack a{"a", true, TrackPoints(t.frames)}, b{"b", true, TrackPoints(t.frames)}, c{"c", true, TrackPoints(t.frames)};
+  for (size_t f = 0; f < t.frames; ++f) {
+    a.p.set(f, Vec3(0.001 * f, 0, 0));
+    if (f != 500) b.p.set(f, Vec3(0.001 * f, gap(f), 0));
+    c.p.set(f, Vec3(0.001 * f, 0.05 - 0.04 * std::exp(-0.5 * (f - 300.0) * (f - 300.0) / 25.0), 0));
+  }
+  t.markers = {a, b, c};
+  const Take recorded = t;
+  const auto ev = sim::swap_at_close_approaches(t, {1, 0}, 0.015);
+  ASSERT_EQ(ev.size(), 2u);  // frame 150 is within a second of 100
+  EXPECT_EQ(ev[0].frame, 100u);
+  EXPECT_EQ(ev[1].frame, 400u);
+  EXPECT_NEAR(ev[0].distance, 0.01, 1e-6);
+  EXPECT_EQ(std::min(ev[0].a, ev[0].b), 0u);
+  EXPECT_EQ(std::max(ev[0].a, ev[0].b), 1u);
+  for (size_t f = 0; f < t.frames; ++f) {
+    const bool swapped = f >= 100 && f < 400;
+    const TrackPoints& ra = recorded.markers[swapped ? 1 : 0].p;
+    const TrackPoints& rb = recorded.markers[swapped ? 0 : 1].p;
+    EXPECT_TRUE(t.markers[0].p[f] == ra[f] || (!finite(t.markers[0].p[f]) && !finite(ra[f]))) << f;
+    EXPECT_TRUE(t.markers[1].p[f] == rb[f] || (!finite(t.markers[1].p[f]) && !finite(rb[f]))) << f;
+    EXPECT_TRUE(t.markers[2].p[f] == recorded.markers[2].p[f]) << f;
+  }
+  EXPECT_EQ(t.markers[0].visible_frames() + t.markers[1].visible_frames(), 2 * t.frames - 1);
+  // Nothing closer than asked: no swap; a marker out of range is refused naming the take.
+  Take again = recorded;
+  EXPECT_TRUE(sim::swap_at_close_approaches(again, {0, 1}, 0.009).empty());
+  try {
+    sim::swap_at_close_approaches(again, {0, 7}, 0.015);
+    FAIL() << "an index out of range";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("swaps.c3d"), std::string::npos) << e.what();
+  }
+}

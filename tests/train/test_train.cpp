@@ -545,6 +545,29 @@ TEST(ReferenceLabel, RealQualisysCaptureWithLabelsStripped) {
   EXPECT_EQ(obs_labelled, obs_out);
 }
 
+// The same capture with its trajectories swapping wherever two markers pass within 30 mm (214
+// swaps, as a capture system's trajectories swap where markers pass close): each track is
+// followed only between the frames where it jumped, so the labels follow the markers, not the
+// tracks (86.5 % before, every stretch after a swap given the track's first label).
+TEST(ReferenceLabel, RealCaptureWhoseTrajectoriesSwapWhereMarkersPassClose) {
+  FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
+  const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
+  std::vector<sim::TrajectorySwap> swaps;
+  const Take cloud = strip_labels(t, nullptr, 0.03, &swaps);
+  EXPECT_GT(swaps.size(), 100u);
+  const auto ref = reference_from_frame(t, 0, "Hand");
+  const auto r = label_by_reference(cloud, ref, ReferenceLabelOptions{}, reference_anchors(t, ref, 0, 500));
+  size_t right = 0, n = 0;
+  for (const auto& m : t.markers) {
+    if (!m.labelled || !ref.count(m.name)) continue;
+    const auto& out = r.take.markers[*r.take.find_marker(m.name)];
+    for (size_t f = 0; f < t.frames; ++f)
+      if (finite(m.p[f])) ++n, right += out.p[f] == m.p[f];
+  }
+  EXPECT_GT(n, 60000u);
+  EXPECT_GT(static_cast<double>(right) / n, 0.9995) << right << " of " << n;
+}
+
 TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
   sim::SynthOptions o;
   o.motion.seconds = 10;
@@ -576,6 +599,36 @@ TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
   Take bare = s.capture.take;
   bare.rigid_bodies.clear();
   ft::test::expect_error([&] { label_take(bare, lo); }, {"no rigid body 'Hand'"});
+}
+
+// The same cloud with its trajectories swapping wherever two markers pass within 20 mm (a
+// capture system's swaps): each piece of a track between the frames where it jumped takes a
+// label of its own, so the labels follow the markers (85.6 % before, each track taking one label
+// for its whole life).
+TEST(OfflineLabel, ACloudWhoseTrajectoriesSwapIsLabelledByItsMarkers) {
+  sim::SynthOptions o;
+  o.motion.seconds = 10;
+  o.motion.seed = 21;
+  o.population.side = Side::Right;
+  o.capture.unlabelled = true;
+  const auto s = sim::synthesize(o);
+  Take swapped = s.capture.take;
+  std::vector<size_t> cloud;
+  for (size_t i = 0; i < swapped.markers.size(); ++i)
+    if (!swapped.markers[i].labelled) cloud.push_back(i);
+  EXPECT_GT(sim::swap_at_close_approaches(swapped, cloud, 0.02).size(), 100u);
+  const auto r = label_take(swapped, LabelOptions{});
+  // Scored by position against the take as made: the swaps moved no observation.
+  size_t right = 0, total = 0;
+  for (const auto& m : s.capture.take.markers) {
+    if (m.labelled) continue;
+    const auto j = joint_from_label(s.capture.truth.labels.at(m.name));
+    if (!j) continue;
+    for (size_t f = 0; f < m.p.size(); ++f)
+      if (finite(m.p[f])) ++total, right += r.take.markers[*j].p[f] == m.p[f];
+  }
+  EXPECT_GT(total, 20u * 2000);
+  EXPECT_GT(static_cast<double>(right) / total, 0.995) << right << " of " << total;
 }
 
 // adapt: the simulated hands around a fit, and fine-tuning that keeps the base's labeller.

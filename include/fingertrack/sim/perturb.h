@@ -32,6 +32,21 @@ struct PerturbResult {
 /// same perturbation. Throws std::invalid_argument naming the take for an index out of range.
 PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, const PerturbOptions& opt);
 
+/// One exchange of two tracks' markers (swap_at_close_approaches).
+struct TrajectorySwap {
+  size_t frame = 0;      ///< the first frame each track carries the other's marker
+  size_t a = 0, b = 0;   ///< the two markers (indices into the take's markers as given)
+  double distance = 0;   ///< how close they passed (m)
+};
+
+/// A capture system's trajectory swaps, as its trajectories are made: where two of the
+/// markers `among` (indices into t.markers, each once) pass close (a local minimum of their distance below
+/// `within` m, both seen in the frames around it; at most one per pair and second), the two
+/// tracks exchange their markers from that frame on. The positions are unchanged; only which
+/// track carries them. Returns the swaps in time order. Throws std::invalid_argument naming the
+/// take for an index out of range.
+std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within);
+
 /// The markers named as fingertips (<Finger>_Tip, any case, after a prefix such as "Hand:"), in
 /// the take's order: what `perturb` disturbs unless told other markers.
 std::vector<size_t> fingertip_markers(const Take& t);

@@ -1,7 +1,8 @@
 // Offline labelling of 20-marker takes (paper §3.2): the unlabelled cloud is fitted, frame
 // by frame, with the kinematic hand model (nearest-neighbour assignment plus motion
 // prediction through the previous frame's pose), seeded from the key poses it recognises;
-// each marker track then takes the label most of its frames agree on.
+// each marker track (each piece of it between the frames where it jumped: a capture system's
+// swap, core/alive_tracks.h) then takes the label most of its frames agree on.
 #pragma once
 #include <functional>
 #include <map>
@@ -18,7 +19,7 @@ struct LabelOptions {
   Side side = Side::Right;
   double gate = 0.02;          ///< a marker farther than this from every model marker stays unlabelled (m)
   double reseed_rms = 0.008;   ///< re-seed when the fit is worse than this (m)
-  double min_agreement = 0.8;  ///< a track whose frames agree less than this is split at label changes
+  double min_agreement = 0.8;  ///< a piece of a track whose frames agree less than this is labelled frame by frame
   /// Called every 1,024 frames of each fitting pass with the frame reached (a long take's
   /// progress on the terminal); may be empty.
   std::function<void(size_t frame)> on_frame;

@@ -2,7 +2,8 @@
 // labeller then recognises). Each label is followed in the hand's rigid-body frame by
 // nearest-neighbour assignment (Hungarian, gated) to its motion-predicted position; a label
 // lost in a gap is looked for again around its last position, then its reference position;
-// each input track finally takes the label most of its frames agree on.
+// each input track (each piece of it between the frames where it jumped: a capture system's
+// swap) finally takes the label most of its frames agree on.
 #pragma once
 #include <cstdint>
 #include <map>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "fingertrack/core/take.h"
+#include "fingertrack/sim/perturb.h"
 
 namespace ft::train {
 
@@ -51,7 +53,11 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
 
 /// The labelled markers as an unlabelled cloud, as Motive delivers one: each visible run
 /// becomes a track of its own ("Unlabeled:N"); the rigid body is kept. track_truth receives
-/// track name -> original label.
-Take strip_labels(const Take& in, std::map<std::string, std::string>* track_truth = nullptr);
+/// track name -> the label of the marker it starts with. With swap_within > 0 (m) the
+/// trajectories also swap where two markers pass closer than that, as a capture system's do
+/// (sim::swap_at_close_approaches, before the runs are cut; `swaps` receives them): a run may
+/// then carry another marker after a swap, so score by position against `in`.
+Take strip_labels(const Take& in, std::map<std::string, std::string>* track_truth = nullptr, double swap_within = 0,
+                  std::vector<sim::TrajectorySwap>* swaps = nullptr);
 
 }  // namespace ft::train
