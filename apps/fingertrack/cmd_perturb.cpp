@@ -12,7 +12,7 @@ namespace {
 struct PerturbArgs {
   std::string in, out, body = "Hand";
   std::vector<std::string> near, body_markers;
-  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04;
+  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0;
   uint64_t seed = 1;
 };
 }  // namespace
@@ -30,6 +30,9 @@ void add_perturb(CLI::App& app, Runner& run) {
   c->add_option("--occlusion", a->occlusion, "occlusion bursts per marker per second of the markers perturbed (default 0: the take's own; synth's is 0.2)")
       ->check(CLI::Range(0.0, 100.0));
   c->add_option("--occlusion-median", a->occlusion_median, "median occlusion burst (s)")->check(CLI::Range(0.001, 1.0));
+  c->add_option("--merge-within", a->merge_within_mm, "where two of the markers perturbed pass closer than this (mm), the cameras see one: "
+                                                     "the midpoint on one of their tracks, the other unseen (default 0: never)")
+      ->check(CLI::Range(0.0, 100.0));
   c->add_option("--near", a->near, "markers to perturb, by name; default: those named as fingertips (<Finger>_Tip, little_tip)");
   c->add_option("--seed", a->seed, "random seed; the same seed gives the same perturbation");
   c->add_option("--body", a->body, "rigid body name");
@@ -58,6 +61,7 @@ void add_perturb(CLI::App& app, Runner& run) {
     o.ghosts = a->ghosts;
     o.occlusion = a->occlusion;
     o.occlusion_median = a->occlusion_median;
+    o.merge_within = a->merge_within_mm / 1000;
     o.seed = a->seed;
     const auto r = sim::perturb_take(in, near, o);
     write_take(a->out, r.take);
@@ -66,6 +70,8 @@ void add_perturb(CLI::App& app, Runner& run) {
     std::printf("  added %zu ghosts (%.2f per second, seen %zu frames in all), as unlabelled tracks\n", r.ghosts, secs > 0 ? r.ghosts / secs : 0.0,
                 r.ghost_frames);
     std::printf("  hid %zu frames of them in %zu occlusion bursts\n", r.hidden_frames, r.bursts);
+    if (a->merge_within_mm > 0)
+      std::printf("  saw two as one in %zu stretches (%zu frames) where they passed within %.1f mm\n", r.merges, r.merged_frames, a->merge_within_mm);
     std::printf("wrote %s\n", a->out.c_str());
     return 0;
   };

@@ -25,8 +25,8 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     if (i >= in.markers.size())
       throw std::invalid_argument((in.source.empty() ? std::string("take") : in.source) + ": no marker " + std::to_string(i) + " to perturb (it has " +
                                   std::to_string(in.markers.size()) + ")");
-  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0))
-    throw std::invalid_argument("perturb: ghosts and occlusion rates must be >= 0 and the median burst > 0");
+  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0) || !(opt.merge_within >= 0))
+    throw std::invalid_argument("perturb: ghosts and occlusion rates and the merge distance must be >= 0 and the median burst > 0");
   PerturbResult r{in, 0, 0, 0, 0};
   Take& t = r.take;
   const size_t n = t.frames;
@@ -51,6 +51,33 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
       --left;
       if (finite(m.p[f])) m.p.set(f, nan_vec()), ++r.hidden_frames;
     }
+  }
+
+  // Merges, after the occlusions and before the ghosts (which reflect what is seen): two markers
+  // closer than merge_within are one blob to the cameras, reconstructed at its centre. Drawn
+  // from a generator of their own, so the other artefacts stay as without merges.
+  if (opt.merge_within > 0) {
+    std::mt19937_64 merge_rng(opt.seed ^ 0x6d657267652dULL);
+    std::bernoulli_distribution first_keeps(0.5);
+    for (size_t x = 0; x < near.size(); ++x)
+      for (size_t y = x + 1; y < near.size(); ++y) {
+        if (near[x] == near[y]) continue;
+        TrackPoints &a = t.markers[near[x]].p, &b = t.markers[near[y]].p;
+        auto close = [&](size_t f) { return finite(a[f]) && finite(b[f]) && (a[f] - b[f]).norm() < opt.merge_within; };
+        for (size_t f = 0; f < n;) {
+          if (!close(f)) {
+            ++f;
+            continue;
+          }
+          const bool a_keeps = first_keeps(merge_rng);
+          ++r.merges;
+          for (; f < n && close(f); ++f, ++r.merged_frames) {
+            const Vec3 centre = 0.5 * (a[f] + b[f]);
+            (a_keeps ? a : b).set(f, centre);
+            (a_keeps ? b : a).set(f, nan_vec());
+          }
+        }
+      }
   }
 
   // Ghost IDs after every unlabelled ID the take has, so that none is taken twice.

@@ -198,3 +198,58 @@ TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
     EXPECT_NE(std::string(e.what()).find("swaps.c3d"), std::string::npos) << e.what();
   }
 }
+
+// Two markers closer than merge_within are one blob to the cameras: the midpoint on one of the
+// two tracks, the other unseen, only while they are that close; markers not perturbed are never
+// merged; the ghosts and bursts are those of the same seed without merges.
+TEST(Perturb, MarkersThatPassCloseAreSeenAsOne) {
+  Take t;
+  t.rate = 100;
+  t.frames = 300;
+  t.source = "merge.c3d";
+  // Index and middle 30 mm apart but 10 mm in frames 100-139 and 200-219; ring always 12 mm
+  // from the little finger, which is not perturbed.
+  const char* names[] = {"Index_Tip", "Middle_Tip", "Ring_Tip", "Pinky_Tip"};
+  for (int k = 0; k < 4; ++k) t.markers.push_back({names[k], true, TrackPoints(t.frames)});
+  auto close = [](size_t f) { return (f >= 100 && f < 140) || (f >= 200 && f < 220); };
+  for (size_t f = 0; f < t.frames; ++f) {
+    const double x = 0.001 * f;
+    t.markers[0].p.set(f, Vec3(x, 0, 0));
+    t.markers[1].p.set(f, Vec3(x, close(f) ? 0.01 : 0.03, 0));
+    t.markers[2].p.set(f, Vec3(x, 0.1, 0));
+    t.markers[3].p.set(f, Vec3(x, 0.112, 0));
+  }
+  sim::PerturbOptions o;
+  o.merge_within = 0.015;
+  o.ghosts = 2;
+  o.occlusion = 0.5;
+  o.seed = 3;
+  const std::vector<size_t> near{0, 1, 2};
+  const auto r = sim::perturb_take(t, near, o);
+  sim::PerturbOptions plain = o;
+  plain.merge_within = 0;
+  const auto p = sim::perturb_take(t, near, plain);
+  EXPECT_EQ(r.bursts, p.bursts);
+  EXPECT_EQ(r.ghosts, p.ghosts);
+  EXPECT_GE(r.merges, 2u);  // a burst may split a stretch in two
+  size_t merged = 0;
+  for (size_t f = 0; f < t.frames; ++f) {
+    const Vec3 &a = r.take.markers[0].p[f], &b = r.take.markers[1].p[f];
+    const bool both_seen = finite(p.take.markers[0].p[f]) && finite(p.take.markers[1].p[f]);
+    if (close(f) && both_seen) {
+      ++merged;
+      EXPECT_NE(finite(a), finite(b)) << f;  // one of the two, never both
+      const Vec3& seen = finite(a) ? a : b;
+      EXPECT_NEAR((seen - Vec3(0.001 * f, 0.005, 0)).norm(), 0, 1e-12) << f;  // the midpoint
+    } else {
+      // Elsewhere as without merges.
+      EXPECT_TRUE(a == p.take.markers[0].p[f] || (!finite(a) && !finite(p.take.markers[0].p[f]))) << f;
+      EXPECT_TRUE(b == p.take.markers[1].p[f] || (!finite(b) && !finite(p.take.markers[1].p[f]))) << f;
+    }
+    EXPECT_TRUE(r.take.markers[3].p[f] == t.markers[3].p[f]) << f;  // not perturbed: never merged
+  }
+  EXPECT_EQ(r.merged_frames, merged);
+  EXPECT_GT(merged, 40u);
+  o.merge_within = -1;
+  EXPECT_THROW(sim::perturb_take(t, near, o), std::invalid_argument);
+}

@@ -13,6 +13,10 @@ struct PerturbOptions {
   double ghosts = 0;                ///< ghost markers per second (the simulator's default is 0.3)
   double occlusion = 0;             ///< occlusion bursts per marker per second, of the markers perturbed
   double occlusion_median = 0.04;   ///< median burst length (s)
+  /// Where two of the markers perturbed pass closer than this (m), the cameras see one blob:
+  /// its centre, the midpoint, carried by one of the two tracks (drawn per stretch), the other
+  /// unseen. 0: none (the other artefacts are then as without this option, seed for seed).
+  double merge_within = 0;
   uint64_t seed = 1;
   int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
 };
@@ -23,13 +27,15 @@ struct PerturbResult {
   size_t ghost_frames = 0;          ///< frames in which they are seen, all together
   size_t bursts = 0;                ///< occlusion bursts
   size_t hidden_frames = 0;         ///< frames of the perturbed markers hidden by them (seen before)
+  size_t merges = 0;                ///< stretches in which two markers were seen as one
+  size_t merged_frames = 0;         ///< their frames, all together
 };
 
 /// A copy of `in` with ghosts near the markers `near` (indices into in.markers): each a
 /// reflection 5-40 mm from one of them in a random direction, following it while it is seen,
 /// for a lognormal time (median 0.06 s), as `synth` makes them; and with occlusion bursts of
-/// those markers (lognormal lengths, `occlusion_median`, at most 1 s). The same seed gives the
-/// same perturbation. Throws std::invalid_argument naming the take for an index out of range.
+/// those markers (lognormal lengths, `occlusion_median`, at most 1 s); and, if asked, two of them
+/// seen as one where they pass close (`merge_within`). The same seed gives the same perturbation. Throws std::invalid_argument naming the take for an index out of range.
 PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, const PerturbOptions& opt);
 
 /// One exchange of two tracks' markers (swap_at_close_approaches).
