@@ -44,9 +44,15 @@ int label_with_reference(const LabelArgs& a) {
   ro.rigid_body_name = a.body;
   const Take original = read_take_shown("label", a.in, ro);
   std::vector<sim::TrajectorySwap> swaps;
-  const Take in = a.strip ? train::strip_labels(original, nullptr, a.swap_within_mm / 1000, &swaps) : original;
+  Take in = a.strip ? train::strip_labels(original, nullptr, a.swap_within_mm / 1000, &swaps) : original;
+  if (!a.strip && a.swap_within_mm > 0) {  // the input's own cloud swaps
+    std::vector<size_t> cloud;
+    for (size_t i = 0; i < in.markers.size(); ++i)
+      if (!in.markers[i].labelled) cloud.push_back(i);
+    swaps = sim::swap_at_close_approaches(in, cloud, a.swap_within_mm / 1000);
+  }
   if (a.swap_within_mm > 0)
-    std::printf("stripped with the trajectories swapped where two markers passed within %.1f mm: %zu swaps\n", a.swap_within_mm, swaps.size());
+    std::printf("the cloud's trajectories swapped where two markers passed within %.1f mm: %zu swaps\n", a.swap_within_mm, swaps.size());
   const Take ref_take = a.reference.empty() ? original : read_take_shown("label", a.reference, ro);
   // Only the first seconds of the reference are used: a short labelled calibration.
   const size_t window = static_cast<size_t>(std::max(1.0, a.reference_seconds * ref_take.rate));

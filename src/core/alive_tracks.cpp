@@ -47,10 +47,10 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
   for (size_t f = 0; f < t.frames; ++f) {
     std::swap(prev2, prev), std::swap(prev, now);
     std::swap(seen_prev2, seen_prev), std::swap(seen_prev, seen_now);
+    // Only the alive tracks' flags are read: a track's span is one stretch, so a track coming
+    // alive has never had its flags set.
     const auto& live = alive.at(f);
     for (size_t i : live) seen_now[slot[i]] = 0;
-    // Tracks that ended no longer matter; those not alive here keep stale flags that are
-    // cleared when they come alive (a track's span is one stretch).
     if (!tracked(f)) {
       std::fill(seen_now.begin(), seen_now.end(), 0);
       continue;

@@ -31,9 +31,9 @@ class AliveTracks {
 /// by a marker beside it while its own went on as a new track. For each of `tracks` (indices
 /// into t.markers), the frames f, increasing, at which its step from f - 1 lands more than
 /// `min_miss` (m) from where it was heading (on at constant velocity, or staying where it was)
-/// while another of the tracks is seen at f at most a third as far from there. Positions are taken in the rigid body's frame
-/// (the hand's own motion left out); frames where `body` is not tracked are never such frames.
-/// The labellers follow a track only between these frames.
+/// while another of the tracks is seen at f at most a third as far from there. Positions are
+/// taken in the rigid body's frame (the hand's own motion left out); frames where `body` is not
+/// tracked are never such frames. The labellers follow a track only between these frames.
 std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss = 0.005);
 
 }  // namespace ft

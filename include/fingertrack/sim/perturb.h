@@ -35,7 +35,8 @@ struct PerturbResult {
 /// reflection 5-40 mm from one of them in a random direction, following it while it is seen,
 /// for a lognormal time (median 0.06 s), as `synth` makes them; and with occlusion bursts of
 /// those markers (lognormal lengths, `occlusion_median`, at most 1 s); and, if asked, two of them
-/// seen as one where they pass close (`merge_within`). The same seed gives the same perturbation. Throws std::invalid_argument naming the take for an index out of range.
+/// seen as one where they pass close (`merge_within`). The same seed gives the same
+/// perturbation. Throws std::invalid_argument naming the take for an index out of range.
 PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, const PerturbOptions& opt);
 
 /// One exchange of two tracks' markers (swap_at_close_approaches).
@@ -46,8 +47,8 @@ struct TrajectorySwap {
 };
 
 /// A capture system's trajectory swaps, as its trajectories are made: where two of the
-/// markers `among` (indices into t.markers, each once) pass close (a local minimum of their distance below
-/// `within` m, both seen in the frames around it; at most one per pair and second), the two
+/// markers `among` (indices into t.markers) pass close (a local minimum of their distance
+/// below `within` m, both seen in the frames around it; at most one per pair and second), the two
 /// tracks exchange their markers from that frame on. The positions are unchanged; only which
 /// track carries them. Returns the swaps in time order. Throws std::invalid_argument naming the
 /// take for an index out of range.
