@@ -94,7 +94,7 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   ft_expect(cli.perturb_qualisys "added [0-9]+ ghosts.*wrote .*labels against the truth: (100\\.000|99\\.9[0-9]*) %" bash -c
             "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-ghosts.c3d --ghosts 0.3 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-ghosts.c3d --strip-labels -o ${CLI_DIR}/qualisys-ghosts-solved.csv")
   # Markers seen as one where they pass within 18 mm (12 mm markers: a 6 mm gap), real motion:
-  # solve still labels the whole take (seed 1: 99.969 %, no run over 0.25 s; docs/real-hands.md).
+  # solve still labels the whole take (100.000 %, no run over 0.25 s; docs/real-hands.md).
   ft_expect(cli.perturb_merges_qualisys "saw two as one in [1-9][0-9]* stretches.*labels against the truth: (100\\.000|99\\.9[0-9]*) % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
             "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-merges.c3d --ghosts 0 --merge-within 18 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-merges.c3d --strip-labels -o ${CLI_DIR}/qualisys-merges-solved.csv")
   # Asked to write over its input, perturb refuses (a non-zero exit status, the reason named) and leaves it as it was.

@@ -31,7 +31,7 @@ void add_perturb(CLI::App& app, Runner& run) {
       ->check(CLI::Range(0.0, 100.0));
   c->add_option("--occlusion-median", a->occlusion_median, "median occlusion burst (s)")->check(CLI::Range(0.001, 1.0));
   c->add_option("--merge-within", a->merge_within_mm, "where two of the markers perturbed pass closer than this (mm), the cameras see one: "
-                                                     "the midpoint on one of their tracks, the other unseen (default 0: never)")
+                                                     "their midpoint, an unlabelled track of its own, both markers unseen (default 0: never)")
       ->check(CLI::Range(0.0, 100.0));
   c->add_option("--near", a->near, "markers to perturb, by name; default: those named as fingertips (<Finger>_Tip, little_tip)");
   c->add_option("--seed", a->seed, "random seed; the same seed gives the same perturbation");

@@ -53,12 +53,19 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     }
   }
 
+  // Unlabelled IDs after every one the take has, so that none is taken twice.
+  int next_id = opt.first_id;
+  for (const auto& m : in.markers) {
+    const auto name = strip_prefix(m.name);
+    int id = 0;
+    if (std::from_chars(name.data(), name.data() + name.size(), id).ec == std::errc{}) next_id = std::max(next_id, id + 1);
+  }
+
   // Merges, after the occlusions and before the ghosts (which reflect what is seen): two markers
-  // closer than merge_within are one blob to the cameras, reconstructed at its centre. Drawn
-  // from a generator of their own, so the other artefacts stay as without merges.
+  // closer than merge_within are one blob to the cameras, reconstructed at its centre, which is
+  // neither marker: a track of its own while it lasts, both markers unseen.
   if (opt.merge_within > 0) {
-    std::mt19937_64 merge_rng(opt.seed ^ 0x6d657267652dULL);
-    std::bernoulli_distribution first_keeps(0.5);
+    std::vector<MarkerTrack> blobs;
     for (size_t x = 0; x < near.size(); ++x)
       for (size_t y = x + 1; y < near.size(); ++y) {
         if (near[x] == near[y]) continue;
@@ -69,24 +76,18 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
             ++f;
             continue;
           }
-          const bool a_keeps = first_keeps(merge_rng);
-          ++r.merges;
+          MarkerTrack blob{"Unlabeled:" + std::to_string(next_id++), false, TrackPoints(n)};
           for (; f < n && close(f); ++f, ++r.merged_frames) {
-            const Vec3 centre = 0.5 * (a[f] + b[f]);
-            (a_keeps ? a : b).set(f, centre);
-            (a_keeps ? b : a).set(f, nan_vec());
+            blob.p.set(f, 0.5 * (a[f] + b[f]));
+            a.set(f, nan_vec()), b.set(f, nan_vec());
           }
+          blobs.push_back(std::move(blob));
+          ++r.merges;
         }
       }
+    for (auto& m : blobs) t.markers.push_back(std::move(m));
   }
 
-  // Ghost IDs after every unlabelled ID the take has, so that none is taken twice.
-  int next_id = opt.first_id;
-  for (const auto& m : in.markers) {
-    const auto name = strip_prefix(m.name);
-    int id = 0;
-    if (std::from_chars(name.data(), name.data() + name.size(), id).ec == std::errc{}) next_id = std::max(next_id, id + 1);
-  }
   // The simulator's reflections (artefact_model.h); each follows its marker and ends where the
   // marker is no longer seen.
   std::lognormal_distribution<double> life(std::log(artefact_model::kMedianLife), artefact_model::kLifeSigma);

@@ -199,9 +199,9 @@ TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
   }
 }
 
-// Two markers closer than merge_within are one blob to the cameras: the midpoint on one of the
-// two tracks, the other unseen, only while they are that close; markers not perturbed are never
-// merged; the ghosts and bursts are those of the same seed without merges.
+// Two markers closer than merge_within are one blob to the cameras: the midpoint, a track of
+// its own per stretch, both markers unseen while they are that close; markers not perturbed are
+// never merged; the bursts are those of the same seed without merges.
 TEST(Perturb, MarkersThatPassCloseAreSeenAsOne) {
   Take t;
   t.rate = 100;
@@ -221,7 +221,6 @@ TEST(Perturb, MarkersThatPassCloseAreSeenAsOne) {
   }
   sim::PerturbOptions o;
   o.merge_within = 0.015;
-  o.ghosts = 2;
   o.occlusion = 0.5;
   o.seed = 3;
   const std::vector<size_t> near{0, 1, 2};
@@ -230,21 +229,27 @@ TEST(Perturb, MarkersThatPassCloseAreSeenAsOne) {
   plain.merge_within = 0;
   const auto p = sim::perturb_take(t, near, plain);
   EXPECT_EQ(r.bursts, p.bursts);
-  EXPECT_EQ(r.ghosts, p.ghosts);
-  EXPECT_GE(r.merges, 2u);  // a burst may split a stretch in two
+  ASSERT_EQ(r.take.markers.size(), 4 + r.merges);  // one track per merged stretch
+  EXPECT_GE(r.merges, 2u);                         // a burst may split a stretch in two
   size_t merged = 0;
   for (size_t f = 0; f < t.frames; ++f) {
-    const Vec3 &a = r.take.markers[0].p[f], &b = r.take.markers[1].p[f];
     const bool both_seen = finite(p.take.markers[0].p[f]) && finite(p.take.markers[1].p[f]);
+    size_t blobs = 0;
+    for (size_t i = 4; i < r.take.markers.size(); ++i)
+      if (const Vec3& q = r.take.markers[i].p[f]; finite(q)) {
+        ++blobs;
+        EXPECT_NEAR((q - Vec3(0.001 * f, 0.005, 0)).norm(), 0, 1e-12) << f;  // the midpoint
+        EXPECT_FALSE(r.take.markers[i].labelled);
+      }
     if (close(f) && both_seen) {
       ++merged;
-      EXPECT_NE(finite(a), finite(b)) << f;  // one of the two, never both
-      const Vec3& seen = finite(a) ? a : b;
-      EXPECT_NEAR((seen - Vec3(0.001 * f, 0.005, 0)).norm(), 0, 1e-12) << f;  // the midpoint
+      EXPECT_EQ(blobs, 1u) << f;
+      EXPECT_FALSE(finite(r.take.markers[0].p[f]) || finite(r.take.markers[1].p[f])) << f;  // neither seen
     } else {
       // Elsewhere as without merges.
-      EXPECT_TRUE(a == p.take.markers[0].p[f] || (!finite(a) && !finite(p.take.markers[0].p[f]))) << f;
-      EXPECT_TRUE(b == p.take.markers[1].p[f] || (!finite(b) && !finite(p.take.markers[1].p[f]))) << f;
+      EXPECT_EQ(blobs, 0u) << f;
+      for (int k = 0; k < 2; ++k)
+        EXPECT_TRUE(r.take.markers[k].p[f] == p.take.markers[k].p[f] || (!finite(r.take.markers[k].p[f]) && !finite(p.take.markers[k].p[f]))) << f;
     }
     EXPECT_TRUE(r.take.markers[3].p[f] == t.markers[3].p[f]) << f;  // not perturbed: never merged
   }

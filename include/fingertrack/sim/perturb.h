@@ -14,8 +14,8 @@ struct PerturbOptions {
   double occlusion = 0;             ///< occlusion bursts per marker per second, of the markers perturbed
   double occlusion_median = 0.04;   ///< median burst length (s)
   /// Where two of the markers perturbed pass closer than this (m), the cameras see one blob:
-  /// its centre, the midpoint, carried by one of the two tracks (drawn per stretch), the other
-  /// unseen. 0: none (the other artefacts are then as without this option, seed for seed).
+  /// its centre, the midpoint, an unlabelled track of its own (neither marker's) while they are
+  /// that close, both markers unseen. 0: none (the take is then as without this option).
   double merge_within = 0;
   uint64_t seed = 1;
   int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
