@@ -568,27 +568,36 @@ TEST(ReferenceLabel, RealCaptureWhoseTrajectoriesSwapWhereMarkersPassClose) {
   EXPECT_GT(static_cast<double>(right) / n, 0.9995) << right << " of " << n;
 }
 
-TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
+namespace {
+// A 10-s simulated train20 capture of a right hand, delivered as an unlabelled cloud.
+sim::Synth simulated_cloud() {
   sim::SynthOptions o;
   o.motion.seconds = 10;
   o.motion.seed = 21;
   o.population.side = Side::Right;
   o.capture.unlabelled = true;
-  const auto s = sim::synthesize(o);
-  LabelOptions lo;
-  const auto r = label_take(s.capture.take, lo);
-  // Score every observation of a hand marker against the truth.
+  return sim::synthesize(o);
+}
+// Every observation of a hand marker of the cloud as made, against the labelled take, by
+// position: {right, total}.
+std::pair<size_t, size_t> labelled_right(const sim::Synth& s, const Take& labelled) {
   size_t right = 0, total = 0;
   for (const auto& m : s.capture.take.markers) {
     if (m.labelled) continue;
     const auto j = joint_from_label(s.capture.truth.labels.at(m.name));
     if (!j) continue;
-    for (size_t f = 0; f < m.p.size(); ++f) {
-      if (!finite(m.p[f])) continue;
-      ++total;
-      right += r.take.markers[*j].p[f] == m.p[f];
-    }
+    for (size_t f = 0; f < m.p.size(); ++f)
+      if (finite(m.p[f])) ++total, right += labelled.markers[*j].p[f] == m.p[f];
   }
+  return {right, total};
+}
+}  // namespace
+
+TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
+  const auto s = simulated_cloud();
+  LabelOptions lo;
+  const auto r = label_take(s.capture.take, lo);
+  const auto [right, total] = labelled_right(s, r.take);
   EXPECT_GT(total, 20u * 2000);
   EXPECT_GT(static_cast<double>(right) / total, 0.995);
   // Nothing is lost: every input observation is somewhere in the output.
@@ -606,27 +615,15 @@ TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
 // label of its own, so the labels follow the markers (85.6 % before, each track taking one label
 // for its whole life).
 TEST(OfflineLabel, ACloudWhoseTrajectoriesSwapIsLabelledByItsMarkers) {
-  sim::SynthOptions o;
-  o.motion.seconds = 10;
-  o.motion.seed = 21;
-  o.population.side = Side::Right;
-  o.capture.unlabelled = true;
-  const auto s = sim::synthesize(o);
+  const auto s = simulated_cloud();
   Take swapped = s.capture.take;
   std::vector<size_t> cloud;
   for (size_t i = 0; i < swapped.markers.size(); ++i)
     if (!swapped.markers[i].labelled) cloud.push_back(i);
   EXPECT_GT(sim::swap_at_close_approaches(swapped, cloud, 0.02).size(), 100u);
   const auto r = label_take(swapped, LabelOptions{});
-  // Scored by position against the take as made: the swaps moved no observation.
-  size_t right = 0, total = 0;
-  for (const auto& m : s.capture.take.markers) {
-    if (m.labelled) continue;
-    const auto j = joint_from_label(s.capture.truth.labels.at(m.name));
-    if (!j) continue;
-    for (size_t f = 0; f < m.p.size(); ++f)
-      if (finite(m.p[f])) ++total, right += r.take.markers[*j].p[f] == m.p[f];
-  }
+  // Scored by position against the cloud as made: the swaps moved no observation.
+  const auto [right, total] = labelled_right(s, r.take);
   EXPECT_GT(total, 20u * 2000);
   EXPECT_GT(static_cast<double>(right) / total, 0.995) << right << " of " << total;
 }
