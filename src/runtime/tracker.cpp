@@ -617,12 +617,24 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       else newcomers_fingers |= static_cast<uint8_t>(1u << lab_ref[j]), newcomer_moved = newcomer_moved || w.lab_finger_of_track[j] != lab_ref[j];
     }
     bool conflict = false;
+    uint8_t taken_fingers = 0;  // the fingers the tracks seen all along were newly given
     for (int k = 0; k < 5; ++k)
       if (!(unvetted >> k & 1) && (intact >> k & 1) && lab_ref_n[k] >= Impl::kSettledFrames && w.lab_finger_of_track[k] != lab_ref[k] &&
           (newcomer_moved || (newcomers_fingers >> w.lab_finger_of_track[k] & 1)))
-        conflict = true;
+        conflict = true, taken_fingers |= static_cast<uint8_t>(1u << w.lab_finger_of_track[k]);
     for (int k = 0; k < 5 && conflict; ++k) {
       if (!(unvetted >> k & 1)) continue;
+      // Only the newcomers the changed mind involves are doubted: one new this frame, one never
+      // settled, one now labelled other than it was, or one whose finger a track seen all along
+      // was given. A marker taken in an earlier frame that it leaves as it was is its tip (the
+      // real capture with merges at 22 mm, frame 2373: middle and ring apart again, the ring's
+      // tip doubted, and the thumb, unvetted since a frame of the merge that hid five, held with
+      // it for 0.25 s). One new this frame stays doubted (without that, a pinch whose tips pass
+      // through each other, the old generator's 60-s seed 12, went 100 -> 99.545 % over the
+      // whole take, a thumb run of 0.67 s).
+      if (w.cand_of[k] >= 0 && !(w.newcomer >> k & 1) && lab_ref_n[k] >= Impl::kSettledFrames && w.lab_finger_of_track[k] == lab_ref[k] &&
+          !(taken_fingers >> lab_ref[k] & 1))
+        continue;
       const uint8_t bit = static_cast<uint8_t>(1u << k);
       if (doubt_paused & bit) {
         // A marker doubted, gone a moment and back where it was doubted is the same marker: its

@@ -546,6 +546,36 @@ TEST(TrackerStages, ANewcomerIsDoubtedOnlyForChangingASettledMind) {
   }
 }
 
+// Only the newcomers a changed mind involves are doubted (3d): the index and middle tracks'
+// settled labels traded, the middle tip back 15 mm from where it was lost (doubted, as above),
+// and the thumb's marker in place but unvetted since a frame without all five (the real capture
+// with merges at 22 mm: held with it for 0.25 s), labelled the thumb as before and its finger
+// given to no other track: the thumb keeps its marker.
+TEST(TrackerStages, ANewcomerTheChangedMindLeavesAsItWasIsNotDoubted) {
+  const auto [tips, scale] = simulated_tips();
+  const double now = 10.0;
+  Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
+  auto& m = TrackerInternals::of(tr);
+  m.lab_ref[1] = 2, m.lab_ref[2] = 1;  // what it said of the index and middle tracks
+  m.intact = 0x1f;
+  m.tip[2] += Eigen::Vector3f(0, 0, 0.015f);  // where the middle track lost its tip
+  unseen_for(m, 2, now, 0.1);
+  m.unvetted = 0x01;  // the thumb's marker not vetted by a frame with all five since it took it
+  Frame f({tips[0], tips[1], tips[2], tips[3], tips[4]}, now);
+  FrameOutput out{};
+  Work w = through_continuity(m, f, out);
+  ASSERT_EQ(w.cand_of[0], 0);
+  ASSERT_EQ(w.cand_of[2], 2);
+  m.take_up_dead_tracks(f.in, w);
+  m.observe(f.in, w);
+  ASSERT_TRUE(w.observed);
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(w.lab_finger_of_track[k], k) << "the labeller says the truth";
+  m.doubt_newcomers(f.in, w, out);
+  EXPECT_EQ(w.cand_of[2], -1);  // the middle tip that changed its mind: doubted
+  EXPECT_EQ(w.cand_of[0], 0);   // the thumb it left as it was: kept
+  EXPECT_EQ(w.doubted, 0x04);
+}
+
 // The ghost test's doubt through a flicker (3d): a middle tip doubted 0.1 s (the labeller's
 // settled mind about index and middle changed by it), hidden 0.05 s, back where it was doubted:
 // its doubt goes on and ends doubt_newcomer_s after it began, as if it had never gone (simulated
