@@ -627,7 +627,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       // Only the newcomers the changed mind involves are doubted: one new this frame, one never
       // settled, one now labelled other than it was, or one whose finger a track seen all along
       // was given. A marker taken in an earlier frame that it leaves as it was is its tip (the
-      // real capture with merges at 22 mm, frame 2373: middle and ring apart again, the ring's
+      // real capture with simulated merges at 22 mm, frame 2373: middle and ring apart, the ring's
       // tip doubted, and the thumb, unvetted since a frame of the merge that hid five, held with
       // it for 0.25 s). One new this frame stays doubted (without that, a pinch whose tips pass
       // through each other, the old generator's 60-s seed 12, went 100 -> 99.545 % over the
