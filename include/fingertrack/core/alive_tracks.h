@@ -28,8 +28,8 @@ class AliveTracks {
 
 /// Where a capture system's trajectory probably jumped from one marker to another: two tracks
 /// that exchanged their markers where the markers passed close (a swap), or a track taken over
-/// by a marker beside it while its own went on as a new track. For each of `tracks` (indices
-/// into t.markers), the frames f, increasing, at which its step from f - 1 lands more than
+/// by a marker beside it while its own went on as a new track. For each of `tracks` (indices,
+/// each once, into t.markers), the frames f, increasing, at which its step from f - 1 lands more than
 /// `min_miss` (m) from where it was heading (on at constant velocity, or staying where it was)
 /// while another of the tracks is seen at f at most a third as far from there. Positions are
 /// taken in the rigid body's frame (the hand's own motion left out); frames where `body` is not
