@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "progress.h"
+#include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/core/topology.h"
 #include "fingertrack/train/offline_label.h"
@@ -45,12 +46,8 @@ int label_with_reference(const LabelArgs& a) {
   const Take original = read_take_shown("label", a.in, ro);
   std::vector<sim::TrajectorySwap> swaps;
   Take in = a.strip ? train::strip_labels(original, nullptr, a.swap_within_mm / 1000, &swaps) : original;
-  if (!a.strip && a.swap_within_mm > 0) {  // the input's own cloud swaps
-    std::vector<size_t> cloud;
-    for (size_t i = 0; i < in.markers.size(); ++i)
-      if (!in.markers[i].labelled) cloud.push_back(i);
-    swaps = sim::swap_at_close_approaches(in, cloud, a.swap_within_mm / 1000);
-  }
+  if (!a.strip && a.swap_within_mm > 0)  // the input's own cloud swaps
+    swaps = sim::swap_at_close_approaches(in, unlabelled_tracks(in), a.swap_within_mm / 1000);
   if (a.swap_within_mm > 0)
     std::printf("the cloud's trajectories swapped where two markers passed within %.1f mm: %zu swaps\n", a.swap_within_mm, swaps.size());
   const Take ref_take = a.reference.empty() ? original : read_take_shown("label", a.reference, ro);
@@ -168,10 +165,7 @@ void add_label(CLI::App& app, Runner& run) {
       std::optional<Take> swapped;
       if (a->swap_within_mm > 0) {
         swapped.emplace(recorded);
-        std::vector<size_t> cloud;
-        for (size_t i = 0; i < recorded.markers.size(); ++i)
-          if (!recorded.markers[i].labelled) cloud.push_back(i);
-        const auto ev = sim::swap_at_close_approaches(*swapped, cloud, a->swap_within_mm / 1000);
+        const auto ev = sim::swap_at_close_approaches(*swapped, unlabelled_tracks(recorded), a->swap_within_mm / 1000);
         std::printf("the cloud's trajectories swapped where two markers passed within %.1f mm: %zu swaps\n", a->swap_within_mm, ev.size());
       }
       const Take& in = swapped ? *swapped : recorded;

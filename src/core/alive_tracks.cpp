@@ -5,15 +5,14 @@
 
 namespace ft {
 
-// The stored span of a track holds every frame it was seen in (take.h).
-namespace {
 std::vector<size_t> unlabelled_tracks(const Take& t) {
   std::vector<size_t> v;
   for (size_t i = 0; i < t.markers.size(); ++i)
     if (!t.markers[i].labelled) v.push_back(i);
   return v;
 }
-}  // namespace
+
+// The stored span of a track holds every frame it was seen in (take.h).
 
 AliveTracks::AliveTracks(const Take& t) : AliveTracks(t, unlabelled_tracks(t)) {}
 

@@ -119,15 +119,17 @@ std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t
   std::vector<TrajectorySwap> ev;
   const size_t apart = static_cast<size_t>(std::max(1.0, t.rate));
   // The closest approaches of each pair of markers, in the take as recorded.
+  std::vector<double> dist(t.frames);  // the pair's distance per frame (infinite where either is unseen)
   for (size_t x = 0; x < among.size(); ++x)
     for (size_t y = x + 1; y < among.size(); ++y) {
       const TrackPoints &p = t.markers[among[x]].p, &q = t.markers[among[y]].p;
-      auto dist = [&](size_t f) { return finite(p[f]) && finite(q[f]) ? (p[f] - q[f]).norm() : std::numeric_limits<double>::infinity(); };
+      for (size_t f = 0; f < t.frames; ++f)
+        dist[f] = finite(p[f]) && finite(q[f]) ? (p[f] - q[f]).norm() : std::numeric_limits<double>::infinity();
       size_t last = 0;
       bool any = false;
       for (size_t f = 1; f + 1 < t.frames; ++f) {
-        const double d = dist(f);
-        if (d < within && d <= dist(f - 1) && d <= dist(f + 1) && std::isfinite(dist(f - 1)) && std::isfinite(dist(f + 1)) && (!any || f - last >= apart)) {
+        const double d = dist[f];
+        if (d < within && d <= dist[f - 1] && d <= dist[f + 1] && std::isfinite(dist[f - 1]) && std::isfinite(dist[f + 1]) && (!any || f - last >= apart)) {
           ev.push_back({f, among[x], among[y], d});
           last = f, any = true;
         }

@@ -52,8 +52,10 @@ Take strip_labels(const Take& recorded, std::map<std::string, std::string>* trut
     swaps->clear();
   }
   const Take& in = swapped ? *swapped : recorded;
-  Take out = in;
-  out.markers.clear();
+  Take out = in.empty_like();  // everything but the markers, rebuilt below
+  out.rigid_bodies = in.rigid_bodies;
+  out.source = in.source;
+  out.format = in.format;
   int next = 1;
   for (const auto& m : in.markers) {
     if (own.count(m.name)) {
@@ -109,9 +111,7 @@ ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, co
   std::vector<Vec3> ref_p;
   for (const auto& [n, p] : ref) names.push_back(n), ref_p.push_back(p);
   const int nl = static_cast<int>(names.size());
-  std::vector<size_t> tracks;
-  for (size_t i = 0; i < in.markers.size(); ++i)
-    if (!in.markers[i].labelled) tracks.push_back(i);
+  const std::vector<size_t> tracks = unlabelled_tracks(in);
   // A track is followed as one marker only between the frames where it jumped (a capture
   // system's swap): its pieces. piece(k, f): the piece of track k at frame f, numbered over all.
   const auto jumps = trajectory_jumps(in, tracks, body);

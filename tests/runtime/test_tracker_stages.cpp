@@ -83,12 +83,16 @@ Work through_continuity(Impl& m, const Frame& f, FrameOutput& out) {
   m.continue_tracks(f.in, w, out);
   return w;
 }
+// A fresh tracker of cfg (the default configuration unless given) at the given scale.
+Tracker tracker_at(float scale, TrackerConfig cfg = {}) {
+  cfg.scale = scale;
+  return Tracker(model(), cfg);
+}
 // A tracker of cfg at the given scale whose every track had its tip (tips, finger order) a frame
 // before `now`, labelled so by the labeller for 100 frames with all five: a settled tracker for
 // a stage to start from.
 Tracker settled_tracker(TrackerConfig cfg, float scale, const std::array<Eigen::Vector3f, 5>& tips, double now) {
-  cfg.scale = scale;
-  Tracker tr(model(), cfg);
+  Tracker tr = tracker_at(scale, cfg);
   auto& m = TrackerInternals::of(tr);
   for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = now - 1 / 240.0, m.lab_ref[k] = static_cast<int8_t>(k), m.lab_ref_n[k] = 100;
   m.ever_seen = 0x1f;
@@ -689,9 +693,7 @@ TEST(TrackerStages, ADoubtGoesOnThroughFramesWithoutAllFive) {
 TEST(TrackerStages, ATipBackInPlaceButNotRightThereIsYoung) {
   const auto [tips, scale] = simulated_tips();
   for (const float back_mm : {10.0f, 4.0f}) {
-    TrackerConfig cfg;
-    cfg.scale = scale;
-    Tracker tr(model(), cfg);
+    Tracker tr = tracker_at(scale);
     auto& m = TrackerInternals::of(tr);
     FrameOutput out{};
     double t = 10.0;
@@ -721,9 +723,7 @@ TEST(TrackerStages, AStepWithANewMarkerAboutAsNearIsYoung) {
   const auto [tips, scale] = simulated_tips();
   const Eigen::Vector3f off(-0.005f, 0, -0.007f), move(0.004f, 0.004f, 0.004f);
   for (const bool contested : {true, false}) {
-    TrackerConfig cfg;
-    cfg.scale = scale;
-    Tracker tr(model(), cfg);
+    Tracker tr = tracker_at(scale);
     auto& m = TrackerInternals::of(tr);
     FrameOutput out{};
     double t = 10.0;
@@ -762,9 +762,7 @@ TEST(TrackerStages, AStepWithANewMarkerAboutAsNearIsYoung) {
 // added, seed 9: 0.28 s wrong before).
 TEST(TrackerStages, AStepPastATipTheGhostMemoryKeptOutIsYoung) {
   const auto [tips, scale] = simulated_tips();
-  TrackerConfig cfg;
-  cfg.scale = scale;
-  Tracker tr(model(), cfg);
+  Tracker tr = tracker_at(scale);
   auto& m = TrackerInternals::of(tr);
   FrameOutput out{};
   double t = 10.0;
@@ -1152,9 +1150,7 @@ TEST(TrackerStages, AHeldTrackTakesATipTheLabellerTradesWithAYoungTrack) {
 
 TEST(TrackerStages, DeadTracksTakeUpTheCandidatesAndTheLabelsGivenAreKept) {
   const auto [tips, scale] = simulated_tips();
-  TrackerConfig cfg;
-  cfg.scale = scale;
-  Tracker tr(model(), cfg);
+  Tracker tr = tracker_at(scale);
   auto& m = TrackerInternals::of(tr);
   // Nothing seen before: every track is dead; five tips in a shuffled order and a stray marker
   // under the palm. The tracks take the five the labeller is surest of (the sum of its

@@ -6,6 +6,7 @@
 #include <random>
 #include <set>
 
+#include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/core/assignment.h"
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/features.h"
@@ -617,10 +618,7 @@ TEST(OfflineLabel, LabelsASimulatedCloudAlmostPerfectly) {
 TEST(OfflineLabel, ACloudWhoseTrajectoriesSwapIsLabelledByItsMarkers) {
   const auto s = simulated_cloud();
   Take swapped = s.capture.take;
-  std::vector<size_t> cloud;
-  for (size_t i = 0; i < swapped.markers.size(); ++i)
-    if (!swapped.markers[i].labelled) cloud.push_back(i);
-  EXPECT_GT(sim::swap_at_close_approaches(swapped, cloud, 0.02).size(), 100u);
+  EXPECT_GT(sim::swap_at_close_approaches(swapped, unlabelled_tracks(swapped), 0.02).size(), 100u);
   const auto r = label_take(swapped, LabelOptions{});
   // Scored by position against the cloud as made: the swaps moved no observation.
   const auto [right, total] = labelled_right(s, r.take);

@@ -7,6 +7,9 @@
 
 namespace ft {
 
+/// The indices of the take's unlabelled tracks (its marker cloud), in the file's order.
+std::vector<size_t> unlabelled_tracks(const Take& t);
+
 /// The unlabelled tracks visible around each frame, visited in frame order. Motive-style
 /// clouds give every re-acquired marker a track of its own (thousands in a long take), each
 /// visible for a while: looking at only the live ones keeps a frame's cost independent of the
