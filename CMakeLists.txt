@@ -195,7 +195,8 @@ add_library(ft_train
   src/train/sweep.cpp
   src/train/adapt.cpp
   src/train/offline_label.cpp
-  src/train/reference_label.cpp)
+  src/train/reference_label.cpp
+  src/train/label_audit.cpp)
 target_include_directories(ft_train PUBLIC include PRIVATE src)
 target_link_libraries(ft_train PUBLIC ft_io ft_sim ft_core ft_runtime ft_torch PRIVATE nlohmann_json::nlohmann_json onnx onnx_proto protobuf::libprotobuf)
 

@@ -8,9 +8,11 @@
 
 #include "commands.h"
 #include "progress.h"
+#include "train_common.h"
 #include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/core/topology.h"
+#include "fingertrack/train/label_audit.h"
 #include "fingertrack/train/offline_label.h"
 #include "fingertrack/train/reference_label.h"
 #include "fingertrack/io/truth.h"
@@ -22,21 +24,47 @@ struct LabelArgs {
   std::string in, out, side = "right", body = "Hand", reference;
   long reference_frame = -1;
   double reference_seconds = 5;
-  bool strip = false;
+  bool strip = false, check = false;
   double swap_within_mm = 0;
 };
 
-// The frame of a labelled take with the rigid body tracked and the most labelled markers seen.
-size_t best_reference_frame(const Take& t, const std::string& body, size_t frames) {
-  const size_t b = t.rigid_body_index(body);
-  size_t best = 0, most = 0;
-  for (size_t f = 0; f < std::min(frames, t.frames); ++f) {
-    if (!t.rigid_bodies[b].valid[f]) continue;
-    size_t n = 0;
-    for (const auto& m : t.markers) n += m.labelled && finite(m.p[f]);
-    if (n > most) most = n, best = f;
+// The input's own labels checked (train/label_audit.h), as train checks them: where a label's
+// trajectory jumps, the frames a fresh labelling disputes; with -o, each disputed observation
+// as CSV. Exit status 0 either way: what is found is the result.
+int check_labels(const LabelArgs& a, bool side_given) {
+  ReadOptions ro;
+  ro.rigid_body_name = a.body;
+  const Take t = read_take_shown("label", a.in, ro);
+  const auto r = train::audit_labels(t, a.body, side_given ? std::optional<Side>(parse_side(a.side)) : std::nullopt);
+  size_t labelled = 0;
+  for (const auto& m : t.markers) labelled += m.labelled;
+  std::printf("%s: %zu labelled markers (%zu of them the rigid bodies' own, not checked), %zu frames\n", a.in.c_str(), labelled,
+              labelled - r.markers, t.frames);
+  if (r.markers == 0) {
+    std::printf("no labelled marker besides the rigid bodies' own: nothing to check\n");
+  } else if (r.jumps.empty()) {
+    std::printf("no label's trajectory jumps onto another marker: the labels are not disputed\n");
+  } else {
+    std::map<std::string, size_t> per;
+    for (const auto& j : r.jumps) ++per[j.label];
+    std::printf("%zu times a label's trajectory jumped onto another marker:", r.jumps.size());
+    for (const auto& [l, n] : per) std::printf(" %s %zu;", l.c_str(), n);
+    std::printf("\nlabelled afresh from positions (%s): another label for %zu of %zu observations (%.3f %%), in %zu frames (%s)\n",
+                r.labeller.c_str(), r.disputed_observations, r.observations,
+                100.0 * static_cast<double>(r.disputed_observations) / static_cast<double>(std::max<size_t>(1, r.observations)), r.disputed.size(),
+                r.disputed.empty() ? "none" : frame_stretches(r.disputed).c_str());
+    std::map<std::pair<std::string, std::string>, size_t> pairs;
+    for (const auto& d : r.disputes) ++pairs[{d.label, d.afresh}];
+    for (const auto& [k, n] : pairs) std::printf("  %-16s labelled %-16s afresh: %zu observations\n", k.first.c_str(), k.second.c_str(), n);
   }
-  return best;
+  if (!a.out.empty()) {
+    std::ofstream o(a.out);
+    if (!o) throw std::runtime_error(a.out + ": cannot write");
+    o << "frame,time_s,label,labelled_afresh\n";
+    for (const auto& d : r.disputes) o << d.frame << ',' << t.start_time + d.frame / t.rate << ',' << d.label << ',' << d.afresh << '\n';
+    std::printf("wrote %s (%zu disputed observations)\n", a.out.c_str(), r.disputes.size());
+  }
+  return 0;
 }
 
 // Labelling by reference, scored against the labels that were stripped.
@@ -53,7 +81,7 @@ int label_with_reference(const LabelArgs& a) {
   const Take ref_take = a.reference.empty() ? original : read_take_shown("label", a.reference, ro);
   // Only the first seconds of the reference are used: a short labelled calibration.
   const size_t window = static_cast<size_t>(std::max(1.0, a.reference_seconds * ref_take.rate));
-  const size_t rf = a.reference_frame >= 0 ? static_cast<size_t>(a.reference_frame) : best_reference_frame(ref_take, a.body, window);
+  const size_t rf = a.reference_frame >= 0 ? static_cast<size_t>(a.reference_frame) : train::best_reference_frame(ref_take, a.body, window);
   const auto ref = train::reference_from_frame(ref_take, rf, a.body);
   train::ReferenceLabelOptions o;
   o.body = a.body;
@@ -140,7 +168,7 @@ void add_label(CLI::App& app, Runner& run) {
                                         "recognised key poses). Writes the labelled take and <stem>.flags.csv with the frames "
                                         "it could not resolve; scores itself when ground truth lies beside the input.");
   c->add_option("input", a->in, "take with an unlabelled marker cloud and the hand's rigid body")->required();
-  c->add_option("-o,--output", a->out, "labelled take (.c3d or .csv)")->required();
+  c->add_option("-o,--output", a->out, "labelled take (.c3d or .csv); with --check, the disputed observations (.csv)");
   c->add_option("--side", a->side, "left or right")->check(CLI::IsMember({"left", "right"}));
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body");
   c->add_option("--reference", a->reference, "any marker layout: a labelled take whose labels are followed (from one of its frames) "
@@ -153,8 +181,17 @@ void add_label(CLI::App& app, Runner& run) {
       ->check(CLI::Range(0.0, 100.0));
   c->add_flag("--strip-labels", a->strip, "treat the input's labels as unknown (Motive-style unlabelled tracks), label it by reference "
                                           "(itself, unless --reference) and score the result against the labels it had");
-  c->callback([a, &run]() {
-    run = [a]() {
+  c->add_flag("--check", a->check, "check the input's own labels, as train does: where a label's trajectory jumps onto another marker (a "
+                                    "swap), label the take afresh from positions (a train20 take with --side: by the hand model; else by reference) "
+                                    "and list the frames where the two disagree; writes nothing but -o's list (.csv)");
+  c->callback([a, c, &run]() {
+    run = [a, c]() {
+      if (a->check) {
+        if (a->strip || !a->reference.empty() || a->swap_within_mm > 0)
+          throw std::invalid_argument("label --check checks the input's own labels: not with --strip-labels, --reference or --swap-within");
+        return check_labels(*a, c->count("--side") > 0);
+      }
+      if (a->out.empty()) throw std::invalid_argument("label: -o/--output is required (the labelled take)");
       if (a->strip || !a->reference.empty()) return label_with_reference(*a);
       ReadOptions ro;
       ro.rigid_body_name = a->body;

@@ -26,6 +26,17 @@ std::vector<train::TakeSource> load_sources(const std::vector<std::string>& file
   return out;
 }
 
+std::string frame_stretches(const std::vector<size_t>& frames, size_t most) {
+  std::string out;
+  size_t shown = 0, i = 0;
+  for (; i < frames.size() && shown < most; ++i) {
+    const size_t from = i;
+    while (i + 1 < frames.size() && frames[i + 1] == frames[i] + 1) ++i;
+    out += (shown++ ? ", " : "") + std::to_string(frames[from]) + (i > from ? "-" + std::to_string(frames[i]) : "");
+  }
+  return out + (i < frames.size() ? ", ..." : "");
+}
+
 std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64_t seed) {
   std::vector<train::TakeSource> out;
   for (int i = 0; i < a.hands; ++i) {

@@ -25,6 +25,8 @@ struct SimulationArgs {
 };
 /// Simulated labelled train20 takes.
 std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64_t seed);
+/// Increasing frames as stretches "a-b, c, ...", the first `most` of them, then ", ..." if more.
+std::string frame_stretches(const std::vector<size_t>& frames, size_t most = 6);
 /// Prints an evaluation table to stdout.
 void print_report(const train::EvalReport& r);
 

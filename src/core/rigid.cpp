@@ -76,6 +76,17 @@ std::vector<size_t> marker_columns(const Take& take, const std::string& body, co
 }
 }  // namespace
 
+std::vector<bool> rigid_body_markers(const Take& take, const std::string& body) {
+  std::vector<bool> own(take.markers.size(), false);
+  for (const auto& b : take.rigid_bodies) {
+    if (!body.empty() && b.name != body) continue;
+    for (const auto& d : b.definition)
+      for (size_t i = 0; i < take.markers.size(); ++i)
+        own[i] = own[i] || iequals(take.markers[i].name, d.name) || iequals(take.markers[i].name, b.name + ":" + d.name);
+  }
+  return own;
+}
+
 std::vector<size_t> body_marker_columns(const Take& take, const RigidBodyTrack& body) { return marker_columns(take, body.name, body.definition); }
 
 void resolve_from_definition(const Take& take, RigidBodyTrack& body) {

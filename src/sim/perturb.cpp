@@ -25,9 +25,9 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     if (i >= in.markers.size())
       throw std::invalid_argument((in.source.empty() ? std::string("take") : in.source) + ": no marker " + std::to_string(i) + " to perturb (it has " +
                                   std::to_string(in.markers.size()) + ")");
-  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0) || !(opt.merge_within >= 0))
-    throw std::invalid_argument("perturb: ghosts and occlusion rates and the merge distance must be >= 0 and the median burst > 0");
-  PerturbResult r{in, 0, 0, 0, 0};
+  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0) || !(opt.merge_within >= 0) || !(opt.swap_within >= 0))
+    throw std::invalid_argument("perturb: ghosts and occlusion rates and the merge and swap distances must be >= 0 and the median burst > 0");
+  PerturbResult r{in, 0, 0, 0, 0, 0, 0, {}};
   Take& t = r.take;
   const size_t n = t.frames;
   if (n == 0 || near.empty() || !(t.rate > 0)) return r;
@@ -105,6 +105,9 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     r.ghost_frames += seen;
     t.markers.push_back(std::move(g));
   }
+  // Last, as a capture system makes its trajectories from what it sees (the ghosts above follow
+  // their markers, not the tracks that carry them).
+  if (opt.swap_within > 0) r.swaps = swap_at_close_approaches(t, near, opt.swap_within);
   t.check_consistent();
   return r;
 }

@@ -140,8 +140,11 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
     auto [it, added] = person_ids.emplace(s.person, static_cast<int>(out.persons.size()));
     if (added) out.persons.push_back(s.person);
     const auto& b = s.take.rigid_bodies[c.body];
+    auto skip = s.left_out.begin();
     for (size_t f = 0; f < s.take.frames; ++f) {
       if (!b.valid[f]) continue;
+      while (skip != s.left_out.end() && *skip < f) ++skip;
+      if (skip != s.left_out.end() && *skip == f) continue;
       bool all = true;
       for (int j = 0; j < kJoints && all; ++j) all = finite(s.take.markers[c.joint[j]].p[f]) && (!centres || finite(s.centres.markers[jc[j]].p[f]));
       if (!all) continue;

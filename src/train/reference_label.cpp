@@ -9,6 +9,7 @@
 
 #include "fingertrack/core/alive_tracks.h"
 #include "fingertrack/core/assignment.h"
+#include "fingertrack/core/rigid.h"
 
 namespace ft::train {
 
@@ -22,12 +23,12 @@ Reference reference_from_frame(const Take& t, size_t frame, const std::string& b
   const auto& b = find_body(t, body);
   if (frame >= t.frames || !b.valid[frame])
     throw std::invalid_argument("reference frame " + std::to_string(frame) + ": the rigid body '" + body + "' is not tracked there");
-  std::set<std::string> own;
-  for (const auto& m : b.definition) own.insert(m.name);
+  const auto own = rigid_body_markers(t, b.name);
   const Pose body_T_world = b.world_T_body[frame].inverse();
   Reference r;
-  for (const auto& m : t.markers) {
-    if (!m.labelled || own.count(m.name) || !finite(m.p[frame])) continue;
+  for (size_t i = 0; i < t.markers.size(); ++i) {
+    const auto& m = t.markers[i];
+    if (!m.labelled || own[i] || !finite(m.p[frame])) continue;
     const Vec3 p = body_T_world * m.p[frame];
     if (p.norm() <= radius) r[m.name] = p;
   }
@@ -35,17 +36,27 @@ Reference reference_from_frame(const Take& t, size_t frame, const std::string& b
   return r;
 }
 
+size_t best_reference_frame(const Take& t, const std::string& body, size_t frames) {
+  const size_t b = t.rigid_body_index(body);
+  size_t best = 0, most = 0;
+  for (size_t f = 0; f < std::min(frames, t.frames); ++f) {
+    if (!t.rigid_bodies[b].valid[f]) continue;
+    size_t n = 0;
+    for (const auto& m : t.markers) n += m.labelled && finite(m.p[f]);
+    if (n > most) most = n, best = f;
+  }
+  return best;
+}
+
 Take strip_labels(const Take& recorded, std::map<std::string, std::string>* truth, double swap_within, std::vector<sim::TrajectorySwap>* swaps) {
-  std::set<std::string> own;
-  for (const auto& b : recorded.rigid_bodies)
-    for (const auto& m : b.definition) own.insert(m.name);
+  const auto own = rigid_body_markers(recorded);
   // The capture system's swaps first: its trajectories carry on across them.
   std::optional<Take> swapped;
   if (swap_within > 0) {
     swapped.emplace(recorded);
     std::vector<size_t> among;
     for (size_t i = 0; i < recorded.markers.size(); ++i)
-      if (!own.count(recorded.markers[i].name)) among.push_back(i);
+      if (!own[i]) among.push_back(i);
     auto ev = sim::swap_at_close_approaches(*swapped, among, swap_within);
     if (swaps) *swaps = std::move(ev);
   } else if (swaps) {
@@ -57,8 +68,9 @@ Take strip_labels(const Take& recorded, std::map<std::string, std::string>* trut
   out.source = in.source;
   out.format = in.format;
   int next = 1;
-  for (const auto& m : in.markers) {
-    if (own.count(m.name)) {
+  for (size_t i = 0; i < in.markers.size(); ++i) {
+    const auto& m = in.markers[i];
+    if (own[i]) {
       out.markers.push_back(m);  // the rigid body's markers stay as they are
       continue;
     }

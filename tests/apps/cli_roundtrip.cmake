@@ -66,6 +66,28 @@ expect("wrote .*model.json")
 if(NOT EXISTS ${DIR}/model/pose.onnx OR NOT EXISTS ${DIR}/model/labeller.onnx OR NOT EXISTS ${DIR}/model/curve-pose.csv)
   message(FATAL_ERROR "train wrote no ONNX files or curves")
 endif()
+# The take's labels swapped where two joint markers pass within 12 mm (perturb: an auto-labeller's
+# swaps): label --check finds them (the take as labelled is not disputed), train relabels those
+# frames by default and says so, or stops when asked to; the file stays as it was.
+run(${BIN} perturb ${DIR}/labelled.c3d --near joints --swap-within 12 --ghosts 0 -o ${DIR}/labels-swapped.c3d)
+expect("exchanged two trajectories [1-9][0-9]* times where their markers passed within 12.0 mm")
+run(${BIN} label ${DIR}/labelled.c3d --check)
+expect("no label's trajectory jumps onto another marker: the labels are not disputed")
+file(SHA256 ${DIR}/labels-swapped.c3d swapped_sha)
+run(${BIN} label ${DIR}/labels-swapped.c3d --check --side right -o ${DIR}/labels-disputed.csv)
+expect("labelled afresh from positions \\(hand model\\): another label for [1-9][0-9]* of [0-9]+ observations")
+file(STRINGS ${DIR}/labels-disputed.csv disputed LIMIT_COUNT 2)
+if(NOT disputed MATCHES "^frame,time_s,label,labelled_afresh;[0-9]+,[0-9.]+,[A-Za-z]+_[A-Za-z]+,[A-Za-z]+_[A-Za-z]+$")
+  message(FATAL_ERROR "label --check -o: not the disputed observations: ${disputed}")
+endif()
+run_rc(0 ${BIN} train ${DIR}/labels-swapped.c3d -o ${DIR}/model-swapped --budget-seconds 2 --side right)
+expect("labels-swapped.c3d: [1-9][0-9]* times a label's trajectory jumped onto another marker.*hand model.*another label for [0-9.]+ % of the take's labelled observations, in [1-9][0-9]* frames.*trained on as labelled afresh there")
+run_fails("labels-swapped.c3d: [1-9][0-9]* times a label's trajectory jumped.*--swapped-labels error" ${BIN} train ${DIR}/labels-swapped.c3d -o ${DIR}/model-swapped
+          --budget-seconds 2 --side right --swapped-labels error)
+file(SHA256 ${DIR}/labels-swapped.c3d swapped_sha_after)
+if(NOT swapped_sha STREQUAL swapped_sha_after)
+  message(FATAL_ERROR "train or label --check changed the take it read")
+endif()
 run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model --json)
 expect("^\\{\"cm_per_frame\":[0-9.]+.*\"label_accuracy\":.*\"mm_per_joint\":")
 # Going on from the default model (train --init): the bundle says so, and it labels the take

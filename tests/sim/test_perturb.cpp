@@ -199,6 +199,37 @@ TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
   }
 }
 
+// perturb's swaps come last: the same as swapping the markers of the take perturbed without
+// them (the ghosts follow their markers, not the tracks that carry them), labels included.
+TEST(Perturb, SwapsComeAfterTheGhostsAndCarryTheLabels) {
+  Take t = tips_take();
+  // The index tip dips to 8 mm from the thumb's at frame 1,000.
+  for (size_t f = 900; f < 1100; ++f) {
+    const double d = 0.1 - 0.092 * std::exp(-0.5 * (f - 1000.0) * (f - 1000.0) / 400.0);
+    t.markers[1].p.set(f, t.markers[0].p[f] + Vec3(d, 0, 0));
+  }
+  sim::PerturbOptions o;
+  o.ghosts = 3;
+  o.seed = 4;
+  const auto plain = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  o.swap_within = 0.01;
+  const auto r = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  ASSERT_EQ(r.swaps.size(), 1u);
+  EXPECT_EQ(r.swaps[0].frame, 1000u);
+  Take expected = plain.take;
+  const auto ev = sim::swap_at_close_approaches(expected, {0, 1, 2, 3, 4}, 0.01);
+  ASSERT_EQ(ev.size(), 1u);
+  ASSERT_EQ(r.take.markers.size(), expected.markers.size());
+  for (size_t i = 0; i < expected.markers.size(); ++i) {
+    EXPECT_EQ(r.take.markers[i].name, expected.markers[i].name);
+    EXPECT_TRUE(same_track(r.take.markers[i].p, expected.markers[i].p)) << i;
+  }
+  // From the swap on, the thumb's label is on the index's marker.
+  EXPECT_TRUE(r.take.markers[0].p[1500] == plain.take.markers[1].p[1500]);
+  EXPECT_TRUE(r.take.markers[0].p[500] == plain.take.markers[0].p[500]);
+  EXPECT_TRUE(plain.swaps.empty());
+}
+
 // Two markers closer than merge_within are one blob to the cameras: the midpoint, a track of
 // its own per stretch, both markers unseen while they are that close; markers not perturbed are
 // never merged; the bursts are those of the same seed without merges.

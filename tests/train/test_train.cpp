@@ -20,6 +20,7 @@
 #include "fingertrack/train/adapt.h"
 #include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/io/formats.h"
+#include "fingertrack/train/label_audit.h"
 #include "fingertrack/train/offline_label.h"
 #include "fingertrack/train/reference_label.h"
 #include "fingertrack/core/topology.h"
@@ -624,6 +625,123 @@ TEST(OfflineLabel, ACloudWhoseTrajectoriesSwapIsLabelledByItsMarkers) {
   const auto [right, total] = labelled_right(s, r.take);
   EXPECT_GT(total, 20u * 2000);
   EXPECT_GT(static_cast<double>(right) / total, 0.995) << right << " of " << total;
+}
+
+// A labelled take's own labels checked before training (label_audit.h): labels that never
+// jump are used as they are, without labelling the take afresh; labels that swap where two
+// joint markers pass close (a capture system's or an auto-labeller's swap) are disputed in the
+// frames where they are wrong, and those frames are not trained on.
+namespace {
+sim::Synth simulated_labelled_take() {
+  sim::SynthOptions o;
+  o.motion.seconds = 10;
+  o.motion.seed = 22;
+  o.population.side = Side::Right;
+  return sim::synthesize(o);
+}
+}  // namespace
+
+TEST(LabelAudit, LabelsThatNeverJumpAreUsedAsTheyAre) {
+  const auto s = simulated_labelled_take();
+  const auto a = audit_labels(s.capture.take, "Hand");
+  EXPECT_TRUE(a.jumps.empty());
+  EXPECT_FALSE(a.relabelled);
+  EXPECT_TRUE(a.disputed.empty());
+  Take bare = s.capture.take;
+  bare.rigid_bodies.clear();
+  ft::test::expect_error([&] { audit_labels(bare, "Hand"); }, {"no rigid body 'Hand'"});
+}
+
+namespace {
+// The frames in which some of `markers` carries another observation in `audited` than in `made`
+// (the frames whose labels a swap made wrong), and how many of those the audit disputed and how
+// many frames it disputed needlessly.
+struct Caught {
+  size_t wrong = 0, caught = 0, needless = 0;
+};
+Caught caught(const Take& made, const Take& audited, const std::vector<size_t>& markers, const LabelAudit& a) {
+  std::set<size_t> wrong;
+  for (size_t i : markers)
+    for (size_t f = 0; f < made.frames; ++f)
+      if (finite(audited.markers[i].p[f]) && !(audited.markers[i].p[f] == made.markers[i].p[f])) wrong.insert(f);
+  const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
+  Caught c;
+  c.wrong = wrong.size();
+  for (size_t f : wrong) c.caught += disputed.count(f);
+  for (size_t f : disputed) c.needless += !wrong.count(f);
+  return c;
+}
+}  // namespace
+
+// Both fresh labellings, the hand model (side given) and by reference (no side): the frames the
+// swaps made wrong are disputed, and hardly another; relabelled there, the take is the take as
+// made; left out, collect_samples skips them.
+TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOut) {
+  const auto s = simulated_labelled_take();
+  const Take& made = s.capture.take;
+  std::vector<size_t> joints;
+  for (size_t i = 0; i < made.markers.size(); ++i)
+    if (made.markers[i].labelled && joint_from_label(made.markers[i].name)) joints.push_back(i);
+  ASSERT_EQ(joints.size(), static_cast<size_t>(kJoints));
+  Take swapped = made;
+  EXPECT_GE(sim::swap_at_close_approaches(swapped, joints, 0.012).size(), 5u);
+  for (const std::optional<Side> side : {std::optional<Side>(Side::Right), std::optional<Side>()}) {
+    SCOPED_TRACE(side ? "hand model" : "by reference");
+    const auto a = audit_labels(swapped, "Hand", side);
+    EXPECT_TRUE(a.relabelled);
+    EXPECT_EQ(a.labeller.rfind(side ? "hand model" : "by reference", 0), 0u) << a.labeller;
+    EXPECT_FALSE(a.jumps.empty());
+    const Caught c = caught(made, swapped, joints, a);
+    ASSERT_GT(c.wrong, 100u);
+    EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
+    EXPECT_LE(c.needless, 0.01 * (made.frames - c.wrong)) << c.needless;
+    EXPECT_EQ(a.disputes.size(), a.disputed_observations);
+    // Relabelled in the disputed frames: the recorded observations, as the take was made.
+    Take fixed = swapped;
+    relabel_disputed(fixed, a);
+    size_t same = 0, seen = 0;
+    for (size_t i : joints)
+      for (size_t f : a.disputed)
+        if (finite(fixed.markers[i].p[f])) ++seen, same += fixed.markers[i].p[f] == made.markers[i].p[f];
+    EXPECT_GT(seen, 0.9 * a.observations * a.disputed.size() / made.frames);
+    EXPECT_GE(same, 0.999 * seen) << same << " of " << seen;
+    // Left out instead: collect_samples skips those frames and keeps the rest.
+    TakeSource src = make_source(swapped, Side::Right);
+    const size_t all = collect_samples({src}).size();
+    src.left_out = a.disputed;
+    const auto kept = collect_samples({src});
+    EXPECT_LT(kept.size(), all);
+    EXPECT_GE(kept.size() + a.disputed.size(), all);
+    const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
+    for (size_t f : kept.frame) EXPECT_FALSE(disputed.count(f)) << f;
+  }
+  Take other = made;
+  other.frames = 10;
+  const auto a = audit_labels(swapped, "Hand", Side::Right);
+  ft::test::expect_error([&] { relabel_disputed(other, a); }, {"the label audit is of another take"});
+}
+
+// The real capture's labels (Qualisys, its own labelling): no label jumps, so nothing is looked
+// at further; with its ten finger markers' labels swapped wherever two pass within 30 mm, the
+// frames made wrong are found by reference (any layout), and no others.
+TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
+  FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
+  const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
+  const auto as_recorded = audit_labels(t, "Hand");
+  EXPECT_TRUE(as_recorded.jumps.empty());
+  EXPECT_FALSE(as_recorded.relabelled);
+  std::vector<size_t> fingers;
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    for (const char* f : {"thumb_", "index_", "middle_", "ring_", "little_"})
+      if (t.markers[i].name.rfind(f, 0) == 0) fingers.push_back(i);
+  ASSERT_EQ(fingers.size(), 10u);
+  Take swapped = t;
+  EXPECT_GT(sim::swap_at_close_approaches(swapped, fingers, 0.03).size(), 100u);
+  const auto a = audit_labels(swapped, "Hand");
+  const Caught c = caught(t, swapped, fingers, a);
+  ASSERT_GT(c.wrong, 3000u);
+  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
+  EXPECT_LE(c.needless, 0.01 * (t.frames - c.wrong)) << c.needless;
 }
 
 // adapt: the simulated hands around a fit, and fine-tuning that keeps the base's labeller.

@@ -33,6 +33,10 @@ RigidBodyTrack solve_rigid_body(const Take& take, const std::string& body_name,
 /// preferred, else "<marker>"; throws std::invalid_argument when one is missing.
 std::vector<size_t> body_marker_columns(const Take& take, const RigidBodyTrack& body);
 
+/// For each of the take's markers, whether it is one of a rigid body's own (`body`'s, or any
+/// body's when empty): named "<body>:<marker>" or "<marker>" after its definition, any case.
+std::vector<bool> rigid_body_markers(const Take& take, const std::string& body = "");
+
 /// Re-solves the poses of a rigid body whose definition is known from the take's
 /// markers named "<body>:<marker>" or "<marker>"; frames with fewer than 3 markers are invalid.
 void resolve_from_definition(const Take& take, RigidBodyTrack& body);

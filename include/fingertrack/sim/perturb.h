@@ -9,6 +9,13 @@
 
 namespace ft::sim {
 
+/// One exchange of two tracks' markers (swap_at_close_approaches).
+struct TrajectorySwap {
+  size_t frame = 0;      ///< the first frame each track carries the other's marker
+  size_t a = 0, b = 0;   ///< the two markers (indices into the take's markers as given)
+  double distance = 0;   ///< how close they passed (m)
+};
+
 struct PerturbOptions {
   double ghosts = 0;                ///< ghost markers per second (the simulator's default is 0.3)
   double occlusion = 0;             ///< occlusion bursts per marker per second, of the markers perturbed
@@ -17,6 +24,10 @@ struct PerturbOptions {
   /// its centre, the midpoint, an unlabelled track of its own (neither marker's) while they are
   /// that close, both markers unseen. 0: none (the take is then as without this option).
   double merge_within = 0;
+  /// Where two of the markers perturbed pass closer than this (m), their trajectories exchange
+  /// from there on, labels included (swap_at_close_approaches, after everything else): a capture
+  /// system's swap, or a labelling's. 0: none.
+  double swap_within = 0;
   uint64_t seed = 1;
   int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
 };
@@ -29,22 +40,17 @@ struct PerturbResult {
   size_t hidden_frames = 0;         ///< frames of the perturbed markers hidden by them (seen before)
   size_t merges = 0;                ///< stretches in which two markers were seen as one
   size_t merged_frames = 0;         ///< their frames, all together
+  std::vector<TrajectorySwap> swaps;  ///< the exchanges made (swap_within), in time order
 };
 
 /// A copy of `in` with ghosts near the markers `near` (indices into in.markers): each a
 /// reflection 5-40 mm from one of them in a random direction, following it while it is seen,
 /// for a lognormal time (median 0.06 s), as `synth` makes them; and with occlusion bursts of
 /// those markers (lognormal lengths, `occlusion_median`, at most 1 s); and, if asked, two of them
-/// seen as one where they pass close (`merge_within`). The same seed gives the same
+/// seen as one where they pass close (`merge_within`); and their trajectories exchanged where they
+/// pass close (`swap_within`). The same seed gives the same
 /// perturbation. Throws std::invalid_argument naming the take for an index out of range.
 PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, const PerturbOptions& opt);
-
-/// One exchange of two tracks' markers (swap_at_close_approaches).
-struct TrajectorySwap {
-  size_t frame = 0;      ///< the first frame each track carries the other's marker
-  size_t a = 0, b = 0;   ///< the two markers (indices into the take's markers as given)
-  double distance = 0;   ///< how close they passed (m)
-};
 
 /// A capture system's trajectory swaps, as its trajectories are made: where two of the
 /// markers `among` (indices into t.markers) pass close (a local minimum of their distance

@@ -25,6 +25,8 @@ struct TakeSource {
   /// Joint centres of the take's frames, JC_<Finger>_<Joint> in the world (the simulator's
   /// ground truth); no markers: not known.
   Take centres;
+  /// Frames not to learn from, increasing (labels disputed: label_audit.h); the others are used.
+  std::vector<size_t> left_out;
 };
 
 /// The side a take's own names say: meta "hand_side", else a "Left"/"L" prefix of its markers; nullopt when they do not say.

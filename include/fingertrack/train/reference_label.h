@@ -33,6 +33,10 @@ struct ReferenceLabelResult {
 /// The reference: label -> position in the rigid body's frame (one labelled frame).
 using Reference = std::map<std::string, Vec3>;
 
+/// The frame among the first `frames` of a labelled take with the rigid body tracked and the
+/// most labelled markers seen (the first of equals; 0 when none shows the body).
+size_t best_reference_frame(const Take& take, const std::string& body, size_t frames);
+
 /// The labelled markers of `take` within `radius` of its rigid body at `frame`, in the body
 /// frame (markers of the rigid body itself excluded). Throws when the frame lacks the body.
 Reference reference_from_frame(const Take& take, size_t frame, const std::string& body, double radius = 0.25);

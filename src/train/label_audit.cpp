@@ -1,0 +1,125 @@
+#include "fingertrack/train/label_audit.h"
+
+#include <algorithm>
+#include <array>
+#include <optional>
+#include <stdexcept>
+
+#include "fingertrack/core/alive_tracks.h"
+#include "fingertrack/core/rigid.h"
+#include "fingertrack/core/topology.h"
+#include "fingertrack/train/offline_label.h"
+#include "fingertrack/train/reference_label.h"
+
+namespace ft::train {
+
+LabelAudit audit_labels(const Take& take, const std::string& body, std::optional<Side> side) {
+  LabelAudit a;
+  const auto& rb = take.rigid_bodies[take.rigid_body_index(body)];
+  const auto own = rigid_body_markers(take);  // the rigid bodies' markers: they are the frame, not labels to check
+  std::vector<size_t> labelled;
+  for (size_t i = 0; i < take.markers.size(); ++i)
+    if (take.markers[i].labelled && !own[i]) labelled.push_back(i);
+  a.markers = labelled.size();
+  const auto jumps = trajectory_jumps(take, labelled, rb);
+  for (size_t k = 0; k < labelled.size(); ++k)
+    for (size_t f : jumps[k]) a.jumps.push_back({f, take.markers[labelled[k]].name});
+  if (a.jumps.empty()) return a;
+  std::stable_sort(a.jumps.begin(), a.jumps.end(), [](const LabelJump& x, const LabelJump& y) { return x.frame < y.frame; });
+
+  const Take stripped = strip_labels(take);
+  // The hand model where it knows the layout (all 20 joints labelled, the side given), else by
+  // reference. The stripped cloud's tracks are the take's visible runs, which both labellers
+  // follow only between their jumps, so a swapped run is labelled by the marker it carries.
+  std::array<bool, kJoints> named{};
+  for (size_t i : labelled)
+    if (const auto j = joint_from_label(take.markers[i].name)) named[*j] = true;
+  std::optional<Take> fresh_take;
+  Reference ref;
+  const bool hand_model = side && std::all_of(named.begin(), named.end(), [](bool n) { return n; });
+  // What a label is compared by: the joint for the hand model (its names are the canonical
+  // ones, the take's may carry a prefix or another case), else the name.
+  auto key = [&](const std::string& name) {
+    if (!hand_model) return name;
+    const auto j = joint_from_label(name);
+    return j ? joint_name(*j) : name;
+  };
+  if (hand_model) {
+    LabelOptions o;
+    o.body = body;
+    o.side = *side;
+    fresh_take = label_take(stripped, o).take;
+    a.labeller = "hand model";
+    for (size_t i : labelled)
+      if (joint_from_label(take.markers[i].name)) ref[key(take.markers[i].name)] = Vec3::Zero();  // the labels compared
+  } else {
+    // Seeded from the take's own labels where they are most to be trusted: before the first
+    // jump (within the reference labeller's 5 s), its frame and the distances between its
+    // markers (anchors learnt across a swap would tie a label to the wrong marker); else from
+    // its first 5 s.
+    const size_t window = static_cast<size_t>(std::max(1.0, 5 * take.rate));
+    const size_t first_jump = a.jumps.front().frame;
+    a.reference_frame = best_reference_frame(take, body, std::min(window, first_jump));
+    size_t until = std::min(a.reference_frame + window, first_jump);
+    if (!rb.valid[a.reference_frame] || until <= a.reference_frame) {
+      a.reference_frame = best_reference_frame(take, body, window);
+      until = a.reference_frame + window;
+    }
+    ref = reference_from_frame(take, a.reference_frame, body);
+    ReferenceLabelOptions o;
+    o.body = body;
+    fresh_take = label_by_reference(stripped, ref, o, reference_anchors(take, ref, a.reference_frame, until - a.reference_frame)).take;
+    a.reference_until = until;
+    a.labeller = "by reference, frames " + std::to_string(a.reference_frame) + "-" + std::to_string(until - 1) + " taken as right";
+  }
+  a.relabelled = true;
+  std::vector<std::pair<std::string, const TrackPoints*>> given;  // label (its key) -> its track, afresh
+  for (const auto& m : fresh_take->markers)
+    if (m.labelled && ref.count(key(m.name))) given.push_back({key(m.name), &m.p});
+  std::vector<std::string> keys;
+  for (size_t i : labelled) keys.push_back(key(take.markers[i].name));
+  for (size_t k = 0; k < labelled.size(); ++k) {
+    if (!ref.count(keys[k])) continue;
+    const auto g = std::find_if(given.begin(), given.end(), [&](const auto& x) { return x.first == keys[k]; });
+    a.afresh.push_back({labelled[k], g != given.end() ? *g->second : TrackPoints(take.frames)});
+  }
+  for (size_t f = 0; f < take.frames; ++f) {
+    bool disputed = false;
+    for (size_t k = 0; k < labelled.size(); ++k) {
+      const auto& m = take.markers[labelled[k]];
+      const Vec3& p = m.p[f];
+      if (!finite(p) || !ref.count(keys[k])) continue;
+      ++a.observations;
+      // Positions are copied, not computed, so the same observation compares equal.
+      const auto other = std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first != keys[k] && (*g.second)[f] == p; });
+      if (other == given.end()) continue;
+      ++a.disputed_observations;
+      a.disputes.push_back({f, m.name, other->first});
+      disputed = true;
+    }
+    if (disputed) a.disputed.push_back(f);
+  }
+  return a;
+}
+
+void relabel_disputed(Take& take, const LabelAudit& audit) {
+  for (const auto& [i, fresh] : audit.afresh)
+    if (i >= take.markers.size() || fresh.size() != take.frames)
+      throw std::invalid_argument((take.source.empty() ? std::string("take") : take.source) + ": the label audit is of another take");
+  std::vector<Vec3> seen;  // the frame's recorded observations of the markers compared
+  for (size_t f : audit.disputed) {
+    seen.clear();
+    for (const auto& [i, fresh] : audit.afresh)
+      if (finite(take.markers[i].p[f])) seen.push_back(take.markers[i].p[f]);
+    // Only the recorded observations change hands: a point the fresh labelling took from
+    // elsewhere (a ghost, a stray marker) is not given to a joint.
+    for (const auto& [i, fresh] : audit.afresh) {
+      const Vec3& q = fresh[f];
+      const bool recorded = finite(q) && std::any_of(seen.begin(), seen.end(), [&](const Vec3& p) { return p == q; });
+      take.markers[i].p.set(f, recorded ? q : nan_vec());
+    }
+  }
+  take.check_consistent();
+}
+
+}  // namespace ft::train
