@@ -11,7 +11,7 @@ namespace ft::cli {
 namespace {
 struct EvalArgs {
   std::vector<std::string> takes;
-  std::string model, side = "auto", calibration, body = "Hand", kinematic_fit = "auto";
+  std::string model, side = "auto", calibration, body = "Hand", kinematic_fit = "auto", swapped_labels = "relabel";
   bool json = false;
   uint64_t seed = 1;
 };
@@ -30,6 +30,7 @@ void add_eval(CLI::App& app, Runner& run) {
                 "MODEL/calibration.json if present");
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body in the takes");
   c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
+  add_swapped_labels(c, a->swapped_labels, "scored against");
   c->add_flag("--json", a->json, "print exactly one JSON object");
   c->add_option("--seed", a->seed, "seed of the shuffling");
   c->callback([a, &run]() {
@@ -61,6 +62,8 @@ void add_eval(CLI::App& app, Runner& run) {
           }
         }
         check_calibration_side(found, a->takes[i], s.side, "evaluated");
+        // Scored against labels that swapped, a model would be charged for the take's errors.
+        if (a->swapped_labels != "keep") check_take_labels(s, a->swapped_labels, "scored against");
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
       }
       // An adapted model's hand (read once): every take must be of its side.

@@ -8,7 +8,6 @@
 #include "commands.h"
 #include "fingertrack/io/json_field.h"
 #include "fingertrack/train/export.h"
-#include "fingertrack/train/label_audit.h"
 #include "fingertrack/train/sweep.h"
 #include "train_common.h"
 
@@ -37,47 +36,6 @@ void only_keys(const JsonField& f, std::initializer_list<const char*> keys) {
       f.fail("unknown key '" + k + "' (known: " + list + ")");
     }
   }
-}
-
-// A labelled take's labels checked before training on them (train/label_audit.h): where they
-// jump, the take is labelled afresh and the frames the two disagree on are trained on as labelled
-// afresh, or left out, or training stops (`what`: --swapped-labels). A take whose labels do not
-// jump is used as it is.
-void audit_source(train::TakeSource& s, const std::string& what) {
-  const std::string& file = s.take.source;
-  // The hand model, on the side training takes the hand for.
-  const auto a = train::audit_labels(s.take, s.body, s.side);
-  if (a.jumps.empty()) return;
-  std::string head = file + ": " + std::to_string(a.jumps.size()) + " times a label's trajectory jumped onto another marker (";
-  for (size_t k = 0; k < std::min<size_t>(a.jumps.size(), 4); ++k)
-    head += (k ? ", " : "") + a.jumps[k].label + " at frame " + std::to_string(a.jumps[k].frame);
-  head += (a.jumps.size() > 4 ? ", ...)" : ")") + std::string("; labelled afresh from positions (") + a.labeller + ")";
-  if (a.disputed.empty()) {
-    std::fprintf(stderr, "%s: agrees with the take's labels in every frame, nothing changed\n", head.c_str());
-    return;
-  }
-  const double share = 100.0 * static_cast<double>(a.disputed_observations) / static_cast<double>(std::max<size_t>(1, a.observations));
-  char said[512];
-  std::snprintf(said, sizeof said, "another label for %.2f %% of the take's labelled observations, in %zu frames (%s)", share, a.disputed.size(),
-                frame_stretches(a.disputed).c_str());
-  const std::string list = "fingertrack label " + file + " --check --side " + std::string(side_name(s.side)) + " lists them";
-  // Most of the take disputed: either its labels are mostly wrong or the fresh labelling is;
-  // relabelling or leaving out most of the take would hide which.
-  if (share > 50)
-    throw std::invalid_argument(head + ": " + said + "; either most of its labels are wrong or the fresh labelling is (is the side right? " +
-                                "--side left|right; " + list + "); --swapped-labels keep trains on the labels as they are");
-  if (what == "error")
-    throw std::invalid_argument(head + ": " + said + " (--swapped-labels error; " + list +
-                                "); --swapped-labels relabel trains on them as labelled afresh, leave-out without them");
-  if (what == "relabel") {
-    std::fprintf(stderr, "%s: %s: trained on as labelled afresh there (in memory: the file is as it was; --swapped-labels leave-out leaves those frames out; %s)\n",
-                 head.c_str(), said, list.c_str());
-    train::relabel_disputed(s.take, a);
-    return;
-  }
-  std::fprintf(stderr, "%s: %s: those frames are left out of training (--swapped-labels relabel trains on them as labelled afresh, keep as they were; %s)\n",
-               head.c_str(), said, list.c_str());
-  s.left_out = a.disputed;
 }
 
 void apply_config(const std::string& path, train::BundleOptions& o) {
@@ -148,11 +106,7 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--side", a->side, "left, right or auto (from the take's names)")->check(CLI::IsMember({"left", "right", "auto"}));
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body in the takes");
   c->add_option("--threads", a->threads, "LibTorch threads");
-  c->add_option("--swapped-labels", a->swapped_labels,
-                "where a take's labels jump onto another marker's trajectory (a swap), the take is labelled afresh from positions: "
-                "relabel (the frames where the two disagree are trained on as labelled afresh; the file is not changed), leave-out (those "
-                "frames are not trained on), error (stop), keep (train on the labels as they are)")
-      ->check(CLI::IsMember({"leave-out", "relabel", "error", "keep"}));
+  add_swapped_labels(c, a->swapped_labels, "trained on");
   c->add_option("--simulate-hands", a->sim.hands, "train on this many simulated hands of the population as well (right and left)");
   c->add_option("--simulate-takes", a->sim.takes_per_hand, "takes per simulated hand");
   c->add_option("--simulate-seconds", a->sim.seconds, "seconds per simulated take");
@@ -193,7 +147,7 @@ void add_train(CLI::App& app, Runner& run) {
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
       auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)), a->body);
       if (a->swapped_labels != "keep")
-        for (auto& s : sources) audit_source(s, a->swapped_labels);
+        for (auto& s : sources) check_take_labels(s, a->swapped_labels, "trained on");
       if (!a->persons.empty()) {
         if (a->persons.size() != sources.size())
           throw std::invalid_argument("--persons names " + std::to_string(a->persons.size()) + " persons for " + std::to_string(sources.size()) + " takes");

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "fingertrack/io/formats.h"
+#include "fingertrack/train/label_audit.h"
 #include "fingertrack/sim/capture.h"
 #include "fingertrack/core/topology.h"
 
@@ -35,6 +36,51 @@ std::string frame_stretches(const std::vector<size_t>& frames, size_t most) {
     out += (shown++ ? ", " : "") + std::to_string(frames[from]) + (i > from ? "-" + std::to_string(frames[i]) : "");
   }
   return out + (i < frames.size() ? ", ..." : "");
+}
+
+void check_take_labels(train::TakeSource& s, const std::string& what, const std::string& use) {
+  const std::string& file = s.take.source;
+  // The hand model, on the side the take is used as.
+  const auto a = train::audit_labels(s.take, s.body, s.side);
+  if (a.jumps.empty()) return;
+  std::string head = file + ": " + std::to_string(a.jumps.size()) + " times a label's trajectory jumped onto another marker (";
+  for (size_t k = 0; k < std::min<size_t>(a.jumps.size(), 4); ++k)
+    head += (k ? ", " : "") + a.jumps[k].label + " at frame " + std::to_string(a.jumps[k].frame);
+  head += (a.jumps.size() > 4 ? ", ...)" : ")") + std::string("; labelled afresh from positions (") + a.labeller + ")";
+  if (a.disputed.empty()) {
+    std::fprintf(stderr, "%s: agrees with the take's labels in every frame, nothing changed\n", head.c_str());
+    return;
+  }
+  const double share = 100.0 * static_cast<double>(a.disputed_observations) / static_cast<double>(std::max<size_t>(1, a.observations));
+  char said[512];
+  std::snprintf(said, sizeof said, "another label for %.2f %% of the take's labelled observations, in %zu frames (%s)", share, a.disputed.size(),
+                frame_stretches(a.disputed).c_str());
+  const std::string list = "fingertrack label " + file + " --check --side " + std::string(side_name(s.side)) + " lists them";
+  // Most of the take disputed: either its labels are mostly wrong or the fresh labelling is;
+  // relabelling or leaving out most of the take would hide which.
+  if (share > 50)
+    throw std::invalid_argument(head + ": " + said + "; either most of its labels are wrong or the fresh labelling is (is the side right? " +
+                                "--side left|right; " + list + "); --swapped-labels keep: " + use + " the labels as they are");
+  if (what == "error")
+    throw std::invalid_argument(head + ": " + said + " (--swapped-labels error; " + list +
+                                "); --swapped-labels relabel: " + use + " them as labelled afresh, leave-out: without them");
+  if (what == "relabel") {
+    std::fprintf(stderr, "%s: %s: %s as labelled afresh there (in memory: the file is as it was; --swapped-labels leave-out leaves those frames out; %s)\n",
+                 head.c_str(), said, use.c_str(), list.c_str());
+    train::relabel_disputed(s.take, a);
+    return;
+  }
+  std::fprintf(stderr, "%s: %s: those frames are left out (--swapped-labels relabel: %s as labelled afresh, keep: as they were; %s)\n",
+               head.c_str(), said, use.c_str(), list.c_str());
+  s.left_out = a.disputed;
+}
+
+void add_swapped_labels(CLI::App* c, std::string& what, const std::string& use) {
+  c->add_option("--swapped-labels", what,
+                "where a take's labels jump onto another marker's trajectory (a swap), the take is labelled afresh from positions: relabel "
+                "(the frames where the two disagree are " + use + " as labelled afresh; the file is not changed), leave-out (those frames "
+                "are not), error (stop), keep (the labels as they are)")
+      ->check(CLI::IsMember({"relabel", "leave-out", "error", "keep"}));
 }
 
 std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64_t seed) {

@@ -7,6 +7,10 @@
 #include "fingertrack/sim/motion.h"
 #include "fingertrack/train/evaluate.h"
 
+namespace CLI {
+class App;
+}
+
 namespace ft::cli {
 
 /// Reads takes (any format) into training sources; side: left, right or auto.
@@ -25,6 +29,14 @@ struct SimulationArgs {
 };
 /// Simulated labelled train20 takes.
 std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64_t seed);
+/// A labelled take's own labels checked before it is used (train/label_audit.h): where they
+/// jump, the take is labelled afresh and the frames the two disagree on are relabelled, left
+/// out, or an error (`what`: --swapped-labels relabel|leave-out|error; keep: not called); `use`
+/// says on the terminal what is done with the frames ("trained on"). A take whose labels do not
+/// jump is used as it is.
+void check_take_labels(train::TakeSource& s, const std::string& what, const std::string& use);
+/// train's and eval's --swapped-labels option (default: what `what` holds).
+void add_swapped_labels(CLI::App* c, std::string& what, const std::string& use);
 /// Increasing frames as stretches "a-b, c, ...", the first `most` of them, then ", ..." if more.
 std::string frame_stretches(const std::vector<size_t>& frames, size_t most = 6);
 /// Prints an evaluation table to stdout.

@@ -84,9 +84,12 @@ run_rc(0 ${BIN} train ${DIR}/labels-swapped.c3d -o ${DIR}/model-swapped --budget
 expect("labels-swapped.c3d: [1-9][0-9]* times a label's trajectory jumped onto another marker.*hand model.*another label for [0-9.]+ % of the take's labelled observations, in [1-9][0-9]* frames.*trained on as labelled afresh there")
 run_fails("labels-swapped.c3d: [1-9][0-9]* times a label's trajectory jumped.*--swapped-labels error" ${BIN} train ${DIR}/labels-swapped.c3d -o ${DIR}/model-swapped
           --budget-seconds 2 --side right --swapped-labels error)
+# eval scores against the labels as labelled afresh there too (a model is not charged for the take's swaps).
+run_rc(0 ${BIN} eval ${DIR}/labels-swapped.c3d --model ${DIR}/model --side right --json)
+expect("another label for [0-9.]+ % of the take's labelled observations.*scored against as labelled afresh there")
 file(SHA256 ${DIR}/labels-swapped.c3d swapped_sha_after)
 if(NOT swapped_sha STREQUAL swapped_sha_after)
-  message(FATAL_ERROR "train or label --check changed the take it read")
+  message(FATAL_ERROR "train, eval or label --check changed the take it read")
 endif()
 run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model --json)
 expect("^\\{\"cm_per_frame\":[0-9.]+.*\"label_accuracy\":.*\"mm_per_joint\":")
