@@ -52,9 +52,10 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
     return;
   }
   const double share = 100.0 * static_cast<double>(a.disputed_observations) / static_cast<double>(std::max<size_t>(1, a.observations));
-  char said[512];
-  std::snprintf(said, sizeof said, "another label for %.2f %% of the take's labelled observations, in %zu frames (%s)", share, a.disputed.size(),
-                frame_stretches(a.disputed).c_str());
+  char pct[32];
+  std::snprintf(pct, sizeof pct, "%.2f", share);
+  const std::string said = std::string("another label for ") + pct + " % of the take's labelled observations, in " + std::to_string(a.disputed.size()) +
+                           " frames (" + frame_stretches(a.disputed) + ")";
   const std::string list = "fingertrack label " + file + " --check --side " + std::string(side_name(s.side)) + " lists them";
   // Most of the take disputed: either its labels are mostly wrong or the fresh labelling is;
   // relabelling or leaving out most of the take would hide which.
@@ -66,12 +67,12 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
                                 "); --swapped-labels relabel: " + use + " them as labelled afresh, leave-out: without them");
   if (what == "relabel") {
     std::fprintf(stderr, "%s: %s: %s as labelled afresh there (in memory: the file is as it was; --swapped-labels leave-out leaves those frames out; %s)\n",
-                 head.c_str(), said, use.c_str(), list.c_str());
+                 head.c_str(), said.c_str(), use.c_str(), list.c_str());
     train::relabel_disputed(s.take, a);
     return;
   }
   std::fprintf(stderr, "%s: %s: those frames are left out (--swapped-labels relabel: %s as labelled afresh, keep: as they were; %s)\n",
-               head.c_str(), said, use.c_str(), list.c_str());
+               head.c_str(), said.c_str(), use.c_str(), list.c_str());
   s.left_out = a.disputed;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <set>
 #include <stdexcept>
 
 #include "fingertrack/core/alive_tracks.h"
@@ -35,7 +36,7 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
   for (size_t i : labelled)
     if (const auto j = joint_from_label(take.markers[i].name)) named[*j] = true;
   std::optional<Take> fresh_take;
-  Reference ref;
+  std::set<std::string> compared;  // the labels (their keys) compared with the fresh labelling's
   const bool hand_model = side && std::all_of(named.begin(), named.end(), [](bool n) { return n; });
   // What a label is compared by: the joint for the hand model (its names are the canonical
   // ones, the take's may carry a prefix or another case), else the name.
@@ -51,7 +52,7 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
     fresh_take = label_take(stripped, o).take;
     a.labeller = "hand model";
     for (size_t i : labelled)
-      if (joint_from_label(take.markers[i].name)) ref[key(take.markers[i].name)] = Vec3::Zero();  // the labels compared
+      if (joint_from_label(take.markers[i].name)) compared.insert(key(take.markers[i].name));
   } else {
     // Seeded from the take's own labels where they are most to be trusted: before the first
     // jump (within the reference labeller's 5 s), its frame and the distances between its
@@ -65,21 +66,21 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
       a.reference_frame = best_reference_frame(take, body, window);
       until = a.reference_frame + window;
     }
-    ref = reference_from_frame(take, a.reference_frame, body);
+    const Reference ref = reference_from_frame(take, a.reference_frame, body);
+    for (const auto& [label, p] : ref) compared.insert(label);
     ReferenceLabelOptions o;
     o.body = body;
     fresh_take = label_by_reference(stripped, ref, o, reference_anchors(take, ref, a.reference_frame, until - a.reference_frame)).take;
-    a.reference_until = until;
     a.labeller = "by reference, frames " + std::to_string(a.reference_frame) + "-" + std::to_string(until - 1) + " taken as right";
   }
-  a.relabelled = true;
+  a.labelled_afresh = true;
   std::vector<std::pair<std::string, const TrackPoints*>> given;  // label (its key) -> its track, afresh
   for (const auto& m : fresh_take->markers)
-    if (m.labelled && ref.count(key(m.name))) given.push_back({key(m.name), &m.p});
+    if (m.labelled && compared.count(key(m.name))) given.push_back({key(m.name), &m.p});
   std::vector<std::string> keys;
   for (size_t i : labelled) keys.push_back(key(take.markers[i].name));
   for (size_t k = 0; k < labelled.size(); ++k) {
-    if (!ref.count(keys[k])) continue;
+    if (!compared.count(keys[k])) continue;
     const auto g = std::find_if(given.begin(), given.end(), [&](const auto& x) { return x.first == keys[k]; });
     a.afresh.push_back({labelled[k], g != given.end() ? *g->second : TrackPoints(take.frames)});
   }
@@ -88,7 +89,7 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
     for (size_t k = 0; k < labelled.size(); ++k) {
       const auto& m = take.markers[labelled[k]];
       const Vec3& p = m.p[f];
-      if (!finite(p) || !ref.count(keys[k])) continue;
+      if (!finite(p) || !compared.count(keys[k])) continue;
       ++a.observations;
       // Positions are copied, not computed, so the same observation compares equal.
       const auto other = std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first != keys[k] && (*g.second)[f] == p; });

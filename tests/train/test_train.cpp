@@ -645,7 +645,7 @@ TEST(LabelAudit, LabelsThatNeverJumpAreUsedAsTheyAre) {
   const auto s = simulated_labelled_take();
   const auto a = audit_labels(s.capture.take, "Hand");
   EXPECT_TRUE(a.jumps.empty());
-  EXPECT_FALSE(a.relabelled);
+  EXPECT_FALSE(a.labelled_afresh);
   EXPECT_TRUE(a.disputed.empty());
   Take bare = s.capture.take;
   bare.rigid_bodies.clear();
@@ -688,7 +688,7 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
   for (const std::optional<Side> side : {std::optional<Side>(Side::Right), std::optional<Side>()}) {
     SCOPED_TRACE(side ? "hand model" : "by reference");
     const auto a = audit_labels(swapped, "Hand", side);
-    EXPECT_TRUE(a.relabelled);
+    EXPECT_TRUE(a.labelled_afresh);
     EXPECT_EQ(a.labeller.rfind(side ? "hand model" : "by reference", 0), 0u) << a.labeller;
     EXPECT_FALSE(a.jumps.empty());
     const Caught c = caught(made, swapped, joints, a);
@@ -729,7 +729,7 @@ TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
   const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
   const auto as_recorded = audit_labels(t, "Hand");
   EXPECT_TRUE(as_recorded.jumps.empty());
-  EXPECT_FALSE(as_recorded.relabelled);
+  EXPECT_FALSE(as_recorded.labelled_afresh);
   std::vector<size_t> fingers;
   for (size_t i = 0; i < t.markers.size(); ++i)
     for (const char* f : {"thumb_", "index_", "middle_", "ring_", "little_"})

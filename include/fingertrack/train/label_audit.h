@@ -3,7 +3,8 @@
 // pass close: training pairs with two joints exchanged, which more than doubled a trained
 // model's error (docs/experiments.md). The check finds where a label's trajectory jumps onto
 // another marker's heading (trajectory_jumps) and, only then, labels the take afresh from
-// positions with its labels stripped, so that the frames where the two disagree can be left out.
+// positions with its labels stripped, so that the frames where the two disagree can be
+// relabelled (relabel_disputed) or left out (TakeSource::left_out).
 #pragma once
 #include <cstddef>
 #include <optional>
@@ -31,11 +32,10 @@ struct DisputedLabel {
 struct LabelAudit {
   size_t markers = 0;             ///< the labelled markers looked at (the rigid bodies' own excepted)
   std::vector<LabelJump> jumps;   ///< in frame order; none: the labels were not looked at further
-  bool relabelled = false;        ///< whether the take was labelled afresh (only where there are jumps)
+  bool labelled_afresh = false;   ///< whether the take was labelled afresh (only where there are jumps)
   std::string labeller;           ///< which labelled it afresh: "hand model" or "by reference, frames A-B taken as right"
   size_t reference_frame = 0;     ///< by reference: the frame whose labels seeded it
-  size_t reference_until = 0;     ///< by reference: the end of the frames whose labels were taken as right (exclusive)
-  size_t observations = 0;        ///< observations of the labelled markers compared (when relabelled)
+  size_t observations = 0;        ///< observations of the labelled markers compared (when labelled afresh)
   size_t disputed_observations = 0;  ///< of them, given another marker's label afresh
   /// The frames in which some labelled marker was given another's label afresh, increasing. A
   /// marker the fresh labelling left unlabelled disputes nothing.
