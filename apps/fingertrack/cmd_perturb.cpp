@@ -13,7 +13,7 @@ namespace {
 struct PerturbArgs {
   std::string in, out, body = "Hand";
   std::vector<std::string> near, body_markers;
-  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0, swap_within_mm = 0;
+  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0, swap_within_mm = 0, swap_hidden_ms = 0;
   uint64_t seed = 1;
 };
 }  // namespace
@@ -38,6 +38,9 @@ void add_perturb(CLI::App& app, Runner& run) {
   c->add_option("--swap-within", a->swap_within_mm, "where two of the markers perturbed pass closer than this (mm), their trajectories exchange "
                                                    "from there on, labels included: a capture system's or a labelling's swap (default 0: never)")
       ->check(CLI::Range(0.0, 100.0));
+  c->add_option("--swap-hidden", a->swap_hidden_ms, "with --swap-within: both markers unseen for this long (ms) around each swap, so that "
+                                                   "they come back the other way round (default 0)")
+      ->check(CLI::Range(0.0, 1000.0));
   c->add_option("--near", a->near, "markers to perturb, by name, or 'joints' for every marker named as a hand joint (<Finger>_<Joint>); "
                                    "default: those named as fingertips (<Finger>_Tip, little_tip)");
   c->add_option("--seed", a->seed, "random seed; the same seed gives the same perturbation");
@@ -73,6 +76,7 @@ void add_perturb(CLI::App& app, Runner& run) {
     o.occlusion_median = a->occlusion_median;
     o.merge_within = a->merge_within_mm / 1000;
     o.swap_within = a->swap_within_mm / 1000;
+    o.swap_hidden = a->swap_hidden_ms / 1000;
     o.seed = a->seed;
     const auto r = sim::perturb_take(in, near, o);
     write_take(a->out, r.take);

@@ -32,7 +32,8 @@ const std::vector<size_t>& AliveTracks::at(size_t f) {
   return alive_;
 }
 
-std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss) {
+std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss,
+                                                   size_t max_gap) {
   std::vector<std::vector<size_t>> out(tracks.size());
   std::vector<size_t> slot(t.markers.size(), SIZE_MAX);  // index into tracks
   for (size_t k = 0; k < tracks.size(); ++k) slot.at(tracks[k]) = k;
@@ -43,6 +44,9 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
   std::vector<uint8_t> seen_now, seen_prev, seen_prev2;
   now.assign(tracks.size(), Vec3::Zero()), prev = prev2 = now;
   seen_now.assign(tracks.size(), 0), seen_prev = seen_prev2 = seen_now;
+  // Across gaps (max_gap > 0): each track's last body-frame position, the frame it was seen in.
+  std::vector<Vec3> last(max_gap ? tracks.size() : 0, Vec3::Zero()), last_v = last;  // and its velocity then (m per frame)
+  std::vector<size_t> last_f(max_gap ? tracks.size() : 0, SIZE_MAX);
   for (size_t f = 0; f < t.frames; ++f) {
     std::swap(prev2, prev), std::swap(prev, now);
     std::swap(seen_prev2, seen_prev), std::swap(seen_prev, seen_now);
@@ -57,8 +61,34 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
     const Pose body_T_world = body.world_T_body[f].inverse();
     for (size_t i : live)
       if (const Vec3& p = t.markers[i].p[f]; finite(p)) now[slot[i]] = body_T_world * p, seen_now[slot[i]] = 1;
+    if (max_gap)
+      for (size_t i : live) {
+        const size_t a = slot[i];
+        // Back after a short gap: heading on at its last velocity, or where it was; a marker
+        // coming back far from its heading says little alone (the finger changed its speed
+        // while unseen), so only an exchange: another track now seen at most a third as far
+        // from this one's heading, while this one is at most a third as far from that one's
+        // (two markers hidden together and given back the other way round).
+        if (!seen_now[a] || seen_prev[a] || last_f[a] == SIZE_MAX || f - last_f[a] - 1 > max_gap) continue;
+        auto heading = [&](size_t k, bool moving) { return moving ? Vec3(last[k] + double(f - last_f[k]) * last_v[k]) : last[k]; };
+        bool jumped = false;
+        for (const bool moving : {true, false}) {
+          const Vec3 ha = heading(a, moving);
+          const double miss = (now[a] - ha).norm();
+          if (miss <= min_miss) continue;
+          for (size_t j : live) {
+            const size_t b = slot[j];
+            if (b == a || !seen_now[b] || last_f[b] == SIZE_MAX || 3 * (now[b] - ha).norm() > miss) continue;
+            const Vec3 hb = heading(b, moving);
+            const double miss_b = (now[b] - hb).norm();
+            jumped = jumped || (miss_b > min_miss && 3 * (now[a] - hb).norm() <= miss_b);
+          }
+        }
+        if (jumped) out[a].push_back(f);
+      }
     for (size_t i : live) {
       const size_t a = slot[i];
+      if (max_gap && seen_now[a]) last_v[a] = seen_prev[a] ? Vec3(now[a] - prev[a]) : Vec3::Zero(), last[a] = now[a], last_f[a] = f;
       if (!seen_now[a] || !seen_prev[a]) continue;
       // Where it was heading: on at its last velocity, or where it was (a fast finger that
       // stops overshoots the first).

@@ -107,12 +107,13 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
   }
   // Last, as a capture system makes its trajectories from what it sees (the ghosts above follow
   // their markers, not the tracks that carry them).
-  if (opt.swap_within > 0) r.swaps = swap_at_close_approaches(t, near, opt.swap_within);
+  if (opt.swap_within > 0)
+    r.swaps = swap_at_close_approaches(t, near, opt.swap_within, static_cast<size_t>(std::lround(opt.swap_hidden * t.rate)));
   t.check_consistent();
   return r;
 }
 
-std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within) {
+std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within, size_t hidden) {
   std::sort(among.begin(), among.end());
   among.erase(std::unique(among.begin(), among.end()), among.end());
   for (size_t i : among)
@@ -151,6 +152,10 @@ std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t
     for (size_t k = 0; k < among.size(); ++k)
       if (const Vec3& p = recorded[k][f]; finite(p)) t.markers[holder[k]].p.set(f, p);
   }
+  // Both unseen around the moment they exchange (the cameras lost them as they touched).
+  for (const auto& e : ev)
+    for (size_t f = e.frame - std::min(e.frame, hidden / 2); f < std::min(t.frames, e.frame + (hidden + 1) / 2); ++f)
+      t.markers[e.a].p.set(f, nan_vec()), t.markers[e.b].p.set(f, nan_vec());
   t.check_consistent();
   return ev;
 }

@@ -22,7 +22,8 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
   for (size_t i = 0; i < take.markers.size(); ++i)
     if (take.markers[i].labelled && !own[i]) labelled.push_back(i);
   a.markers = labelled.size();
-  const auto jumps = trajectory_jumps(take, labelled, rb);
+  // Also across gaps of up to 0.1 s: labels exchanged as two markers hidden together come back.
+  const auto jumps = trajectory_jumps(take, labelled, rb, 0.005, static_cast<size_t>(0.1 * take.rate));
   for (size_t k = 0; k < labelled.size(); ++k)
     for (size_t f : jumps[k]) a.jumps.push_back({f, take.markers[labelled[k]].name});
   if (a.jumps.empty()) return a;

@@ -189,6 +189,47 @@ TEST(TrajectoryJumps, FoundWhereATrackTakesAnotherMarker) {
   EXPECT_EQ(trajectory_jumps(t, {0}, body)[0], none);
 }
 
+// Across a gap (max_gap): two markers hidden together and carried on the other way round are a
+// jump when they come back, at most max_gap frames later; a marker back far from where it was
+// beside one that stayed put is not (the finger moved while unseen), nor an exchange after a
+// longer gap, nor anything without max_gap.
+TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
+  Take t;
+  t.frames = 100;
+  t.rate = 100;
+  RigidBodyTrack body;
+  for (size_t f = 0; f < t.frames; ++f) {
+    body.world_T_body.push_back({Quat(Eigen::AngleAxisd(0.05 * f, Vec3::UnitZ())), Vec3(0.01 * f, 0, 1)});
+    body.valid.push_back(1);
+  }
+  auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) {
+    MarkerTrack m{name, true, TrackPoints(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f)
+      if (f < hide_from || f >= hide_to) m.p.set(f, body.world_T_body[f] * p_body(f));
+    t.markers.push_back(std::move(m));
+  };
+  // p and q 12 mm apart, 1 mm a frame, both unseen in frames 30-34, exchanged from 35 on.
+  auto p_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), 0.006, 0); };
+  auto q_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), -0.006, 0); };
+  track("p", [&](size_t f) { return f < 35 ? p_at(f) : q_at(f); }, 30, 35);  // 0
+  track("q", [&](size_t f) { return f < 35 ? q_at(f) : p_at(f); }, 30, 35);  // 1
+  // r and s the same, but unseen for 20 frames (60-79).
+  auto r_at = [](size_t) { return Vec3(0, 0.1, 0); };
+  auto s_at = [](size_t) { return Vec3(0, 0.112, 0); };
+  track("r", [&](size_t f) { return f < 80 ? r_at(f) : s_at(f); }, 60, 80);  // 2
+  track("s", [&](size_t f) { return f < 80 ? s_at(f) : r_at(f); }, 60, 80);  // 3
+  // u back 15 mm from where it was after 4 frames unseen; v stayed there, seen throughout.
+  track("u", [](size_t f) { return Vec3(-0.1, 0, f < 50 ? 0.0 : 0.015); }, 46, 50);  // 4
+  track("v", [](size_t) { return Vec3(-0.1, 0.002, 0.0); }, 0, 0);                   // 5
+  const std::vector<size_t> all{0, 1, 2, 3, 4, 5}, none;
+  const auto j = trajectory_jumps(t, all, body, 0.005, 10);
+  EXPECT_EQ(j[0], (std::vector<size_t>{35}));
+  EXPECT_EQ(j[1], (std::vector<size_t>{35}));
+  for (size_t k = 2; k < all.size(); ++k) EXPECT_EQ(j[k], none) << t.markers[k].name;
+  for (const auto& k : trajectory_jumps(t, all, body)) EXPECT_EQ(k, none);  // no max_gap: nothing across gaps
+  EXPECT_EQ(trajectory_jumps(t, all, body, 0.005, 20)[2], (std::vector<size_t>{80}));  // a gap of 20 frames allowed
+}
+
 TEST(StreamTime, StepsAlongTheStreamAndNothingOverAJump) {
   EXPECT_NEAR(stream_step(10.0, 10.0 + 1.0 / 240), 1.0 / 240, 1e-12);
   EXPECT_NEAR(stream_step(10.0, 10.4), 0.4, 1e-12);  // a stall of 0.4 s still counts

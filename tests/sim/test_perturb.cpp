@@ -188,6 +188,16 @@ TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
     EXPECT_TRUE(t.markers[2].p[f] == recorded.markers[2].p[f]) << f;
   }
   EXPECT_EQ(t.markers[0].visible_frames() + t.markers[1].visible_frames(), 2 * t.frames - 1);
+  // hidden: both unseen for that many frames around each swap, the rest as without.
+  Take h = recorded;
+  ASSERT_EQ(sim::swap_at_close_approaches(h, {0, 1}, 0.015, 6).size(), 2u);
+  for (size_t f = 0; f < t.frames; ++f) {
+    const bool around = (f >= 97 && f < 103) || (f >= 397 && f < 403);
+    for (size_t k : {0, 1}) {
+      if (around) EXPECT_FALSE(finite(h.markers[k].p[f])) << f;
+      else EXPECT_TRUE(h.markers[k].p[f] == t.markers[k].p[f] || (!finite(h.markers[k].p[f]) && !finite(t.markers[k].p[f]))) << f;
+    }
+  }
   // Nothing closer than asked: no swap; a marker out of range is refused naming the take.
   Take again = recorded;
   EXPECT_TRUE(sim::swap_at_close_approaches(again, {0, 1}, 0.009).empty());

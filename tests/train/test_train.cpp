@@ -715,6 +715,14 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
     const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
     for (size_t f : kept.frame) EXPECT_FALSE(disputed.count(f)) << f;
   }
+  // Hidden together as they swap (a labeller's mistake as two markers come back): found as well.
+  Take hidden = made;
+  EXPECT_GE(sim::swap_at_close_approaches(hidden, joints, 0.012, 10).size(), 5u);
+  const auto ah = audit_labels(hidden, "Hand", Side::Right);
+  const Caught ch = caught(made, hidden, joints, ah);
+  ASSERT_GT(ch.wrong, 100u);
+  EXPECT_GE(ch.caught, 0.99 * ch.wrong) << ch.caught << " of " << ch.wrong;
+  EXPECT_LE(ch.needless, 0.01 * (made.frames - ch.wrong)) << ch.needless;
   Take other = made;
   other.frames = 10;
   const auto a = audit_labels(swapped, "Hand", Side::Right);

@@ -37,6 +37,10 @@ class AliveTracks {
 /// while another of the tracks is seen at f at most a third as far from there. Positions are
 /// taken in the rigid body's frame (the hand's own motion left out); frames where `body` is not
 /// tracked are never such frames. The labellers follow a track only between these frames.
-std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss = 0.005);
+/// With `max_gap` > 0 also a track seen again after at most that many frames unseen, its heading
+/// where it was last seen (in the rigid body's frame): two markers hidden together and carried
+/// on the other way round (a labelled take's labels exchanged across an occlusion).
+std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss = 0.005,
+                                                   size_t max_gap = 0);
 
 }  // namespace ft

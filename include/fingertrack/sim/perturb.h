@@ -28,6 +28,9 @@ struct PerturbOptions {
   /// from there on, labels included (swap_at_close_approaches, after everything else): a capture
   /// system's swap, or a labelling's. 0: none.
   double swap_within = 0;
+  /// Both markers unseen for this long (s) around each swap, so that they are carried on the
+  /// other way round across a gap (a labeller's mistake as they come back); 0: seen throughout.
+  double swap_hidden = 0;
   uint64_t seed = 1;
   int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
 };
@@ -56,9 +59,10 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
 /// markers `among` (indices into t.markers) pass close (a local minimum of their distance
 /// below `within` m, both seen in the frames around it; at most one per pair and second), the two
 /// tracks exchange their markers from that frame on. The positions are unchanged; only which
-/// track carries them. Returns the swaps in time order. Throws std::invalid_argument naming the
-/// take for an index out of range.
-std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within);
+/// track carries them, except that with `hidden` > 0 both are unseen for that many frames around
+/// each swap (centred on it). Returns the swaps in time order. Throws std::invalid_argument
+/// naming the take for an index out of range.
+std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within, size_t hidden = 0);
 
 /// The markers named as fingertips (<Finger>_Tip, any case, after a prefix such as "Hand:"), in
 /// the take's order: what `perturb` disturbs unless told other markers.
