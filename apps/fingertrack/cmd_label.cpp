@@ -31,11 +31,13 @@ struct LabelArgs {
 // The input's own labels checked (train/label_audit.h), as train checks them: where a label's
 // trajectory jumps, the frames a fresh labelling disputes; with -o, each disputed observation
 // as CSV. Exit status 0 either way: what is found is the result.
-int check_labels(const LabelArgs& a, bool side_given) {
+int check_labels(const LabelArgs& a) {
   ReadOptions ro;
   ro.rigid_body_name = a.body;
   const Take t = read_take_shown("label", a.in, ro);
-  const auto r = train::audit_labels(t, a.body, side_given ? std::optional<Side>(parse_side(a.side)) : std::nullopt);
+  // A train20 take by the hand model, on the side given (right unless told, as label labels);
+  // any other layout by reference.
+  const auto r = train::audit_labels(t, a.body, parse_side(a.side));
   size_t labelled = 0;
   for (const auto& m : t.markers) labelled += m.labelled;
   std::printf("%s: %zu labelled markers (%zu of them the rigid bodies' own, not checked), %zu frames\n", a.in.c_str(), labelled,
@@ -182,14 +184,14 @@ void add_label(CLI::App& app, Runner& run) {
   c->add_flag("--strip-labels", a->strip, "treat the input's labels as unknown (Motive-style unlabelled tracks), label it by reference "
                                           "(itself, unless --reference) and score the result against the labels it had");
   c->add_flag("--check", a->check, "check the input's own labels, as train does: where a label's trajectory jumps onto another marker (a "
-                                    "swap), label the take afresh from positions (a train20 take with --side: by the hand model; else by reference) "
+                                    "swap), label the take afresh from positions (a train20 take by the hand model, on --side; any other layout by reference) "
                                     "and list the frames where the two disagree; writes nothing but -o's list (.csv)");
-  c->callback([a, c, &run]() {
-    run = [a, c]() {
+  c->callback([a, &run]() {
+    run = [a]() {
       if (a->check) {
         if (a->strip || !a->reference.empty() || a->swap_within_mm > 0)
           throw std::invalid_argument("label --check checks the input's own labels: not with --strip-labels, --reference or --swap-within");
-        return check_labels(*a, c->count("--side") > 0);
+        return check_labels(*a);
       }
       if (a->out.empty()) throw std::invalid_argument("label: -o/--output is required (the labelled take)");
       if (a->strip || !a->reference.empty()) return label_with_reference(*a);

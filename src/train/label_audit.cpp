@@ -71,7 +71,11 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
     for (const auto& [label, p] : ref) compared.insert(label);
     ReferenceLabelOptions o;
     o.body = body;
-    fresh_take = label_by_reference(stripped, ref, o, reference_anchors(take, ref, a.reference_frame, until - a.reference_frame)).take;
+    // The stretch before the first jump may be short and still: of partners about as steady,
+    // the nearer (0.5 mm of sd per 100 mm of distance; on the real capture swapped at 20 mm the
+    // middle tip was otherwise tied to the index's middle marker, docs/real-hands.md).
+    fresh_take =
+        label_by_reference(stripped, ref, o, reference_anchors(take, ref, a.reference_frame, until - a.reference_frame, 0.005)).take;
     a.labeller = "by reference, frames " + std::to_string(a.reference_frame) + "-" + std::to_string(until - 1) + " taken as right";
   }
   a.labelled_afresh = true;

@@ -88,7 +88,7 @@ Take strip_labels(const Take& recorded, std::map<std::string, std::string>* trut
   return out;
 }
 
-Anchors reference_anchors(const Take& t, const Reference& ref, size_t first, size_t count) {
+Anchors reference_anchors(const Take& t, const Reference& ref, size_t first, size_t count, double nearness) {
   const size_t end = count > t.frames - std::min(first, t.frames) ? t.frames : first + count;
   std::vector<const MarkerTrack*> tr;
   std::vector<std::string> names;
@@ -96,7 +96,7 @@ Anchors reference_anchors(const Take& t, const Reference& ref, size_t first, siz
     if (const auto i = t.find_marker(n)) tr.push_back(&t.markers[*i]), names.push_back(n);
   Anchors out;
   for (size_t a = 0; a < tr.size(); ++a) {
-    double best = std::numeric_limits<double>::infinity(), best_mean = 0;
+    double best = std::numeric_limits<double>::infinity(), best_mean = 0, best_sd = 0;
     size_t arg = a;
     for (size_t b = 0; b < tr.size(); ++b) {
       if (b == a) continue;
@@ -110,9 +110,10 @@ Anchors reference_anchors(const Take& t, const Reference& ref, size_t first, siz
       }
       if (n < 10 || n < vis / 2) continue;
       const double sd = std::sqrt(std::max(0.0, s2 / n - (s / n) * (s / n)));
-      if (sd < best) best = sd, best_mean = s / n, arg = b;
+      const double score = sd + nearness * s / n;
+      if (score < best) best = score, best_sd = sd, best_mean = s / n, arg = b;
     }
-    if (arg != a) out[names[a]] = {names[arg], best_mean, best};
+    if (arg != a) out[names[a]] = {names[arg], best_mean, best_sd};
   }
   return out;
 }

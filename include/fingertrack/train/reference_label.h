@@ -50,7 +50,10 @@ struct Anchor {
 };
 using Anchors = std::map<std::string, Anchor>;
 /// Only frames [first, first + count) of the labelled take are used (a short calibration).
-Anchors reference_anchors(const Take& labelled, const Reference& ref, size_t first = 0, size_t count = SIZE_MAX);
+/// `nearness` (sd per distance, 0: none) prefers, of partners about as steady, the nearer: in a
+/// short stretch of little motion a marker of another finger may keep its distance as steadily
+/// as the finger's own.
+Anchors reference_anchors(const Take& labelled, const Reference& ref, size_t first = 0, size_t count = SIZE_MAX, double nearness = 0);
 
 /// Labels the unlabelled tracks of `in` with the reference's labels.
 ReferenceLabelResult label_by_reference(const Take& in, const Reference& ref, const ReferenceLabelOptions& opt, const Anchors& anchors = {});
