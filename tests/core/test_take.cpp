@@ -140,15 +140,24 @@ TEST(AliveTracks, TheTracksWhoseSpanHoldsTheFrame) {
 // track), are found at the frame they jumped, in the rigid body's frame (the body itself moving
 // fast); a fast finger that only changes its speed, a track that reappears after a gap, and
 // frames without the body are not.
+namespace {
+// A rigid body moving at 1 m/s and turning, over `frames` frames, tracked where `tracked` says.
+template <class Tracked>
+RigidBodyTrack moving_body(size_t frames, Tracked tracked) {
+  RigidBodyTrack body;
+  for (size_t f = 0; f < frames; ++f) {
+    body.world_T_body.push_back({Quat(Eigen::AngleAxisd(0.05 * f, Vec3::UnitZ())), Vec3(0.01 * f, 0, 1)});
+    body.valid.push_back(tracked(f));
+  }
+  return body;
+}
+}  // namespace
+
 TEST(TrajectoryJumps, FoundWhereATrackTakesAnotherMarker) {
   Take t;
   t.frames = 100;
   t.rate = 100;
-  RigidBodyTrack body;
-  for (size_t f = 0; f < t.frames; ++f) {
-    body.world_T_body.push_back({Quat(Eigen::AngleAxisd(0.05 * f, Vec3::UnitZ())), Vec3(0.01 * f, 0, 1)});  // 1 m/s and turning
-    body.valid.push_back(f < 80 || f > 85);
-  }
+  const RigidBodyTrack body = moving_body(t.frames, [](size_t f) { return f < 80 || f > 85; });
   auto track = [&](const char* name, size_t from, size_t to, auto p_body) {
     MarkerTrack m{name, false, TrackPoints(t.frames)};
     for (size_t f = from; f < to; ++f) m.p.set(f, body.world_T_body[f] * p_body(f));
@@ -197,11 +206,7 @@ TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
   Take t;
   t.frames = 100;
   t.rate = 100;
-  RigidBodyTrack body;
-  for (size_t f = 0; f < t.frames; ++f) {
-    body.world_T_body.push_back({Quat(Eigen::AngleAxisd(0.05 * f, Vec3::UnitZ())), Vec3(0.01 * f, 0, 1)});
-    body.valid.push_back(1);
-  }
+  const RigidBodyTrack body = moving_body(t.frames, [](size_t) { return true; });
   auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) {
     MarkerTrack m{name, true, TrackPoints(t.frames)};
     for (size_t f = 0; f < t.frames; ++f)

@@ -571,15 +571,16 @@ TEST(ReferenceLabel, RealCaptureWhoseTrajectoriesSwapWhereMarkersPassClose) {
 }
 
 namespace {
-// A 10-s simulated train20 capture of a right hand, delivered as an unlabelled cloud.
-sim::Synth simulated_cloud() {
+// A 10-s simulated train20 capture of a right hand, labelled or delivered as an unlabelled cloud.
+sim::Synth simulated_train20(uint64_t seed, bool unlabelled) {
   sim::SynthOptions o;
   o.motion.seconds = 10;
-  o.motion.seed = 21;
+  o.motion.seed = seed;
   o.population.side = Side::Right;
-  o.capture.unlabelled = true;
+  o.capture.unlabelled = unlabelled;
   return sim::synthesize(o);
 }
+sim::Synth simulated_cloud() { return simulated_train20(21, true); }
 // Every observation of a hand marker of the cloud as made, against the labelled take, by
 // position: {right, total}.
 std::pair<size_t, size_t> labelled_right(const sim::Synth& s, const Take& labelled) {
@@ -630,15 +631,9 @@ TEST(OfflineLabel, ACloudWhoseTrajectoriesSwapIsLabelledByItsMarkers) {
 // A labelled take's own labels checked before training (label_audit.h): labels that never
 // jump are used as they are, without labelling the take afresh; labels that swap where two
 // joint markers pass close (a capture system's or an auto-labeller's swap) are disputed in the
-// frames where they are wrong, and those frames are not trained on.
+// frames where they are wrong, and those frames are relabelled or left out.
 namespace {
-sim::Synth simulated_labelled_take() {
-  sim::SynthOptions o;
-  o.motion.seconds = 10;
-  o.motion.seed = 22;
-  o.population.side = Side::Right;
-  return sim::synthesize(o);
-}
+sim::Synth simulated_labelled_take() { return simulated_train20(22, false); }
 }  // namespace
 
 TEST(LabelAudit, LabelsThatNeverJumpAreUsedAsTheyAre) {
