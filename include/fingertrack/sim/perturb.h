@@ -30,6 +30,7 @@ struct PerturbOptions {
   double swap_within = 0;
   /// Both markers unseen for this long (s) around each swap, so that they are carried on the
   /// other way round across a gap (a labeller's mistake as they come back); 0: seen throughout.
+  /// The ghosts are made before, so one may be seen in those frames beside its hidden marker.
   double swap_hidden = 0;
   uint64_t seed = 1;
   int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
