@@ -13,7 +13,7 @@ namespace {
 struct PerturbArgs {
   std::string in, out, body = "Hand";
   std::vector<std::string> near, body_markers;
-  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0, swap_within_mm = 0, swap_hidden_ms = 0;
+  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0, swap_within_mm = 0, swap_hidden_ms = 0, takeover = 0;
   uint64_t seed = 1;
 };
 }  // namespace
@@ -41,6 +41,9 @@ void add_perturb(CLI::App& app, Runner& run) {
   c->add_option("--swap-hidden", a->swap_hidden_ms, "with --swap-within: both markers unseen for this long (ms) around each swap, so that "
                                                    "they come back the other way round (default 0)")
       ->check(CLI::Range(0.0, 1000.0));
+  c->add_option("--takeover", a->takeover, "share of the ghosts of labelled markers that take their marker's label while seen, the marker going "
+                                          "on unlabelled meanwhile: an auto-labeller's takeover (default 0)")
+      ->check(CLI::Range(0.0, 1.0));
   c->add_option("--near", a->near, "markers to perturb, by name, or 'joints' for every marker named as a hand joint (<Finger>_<Joint>); "
                                    "default: those named as fingertips (<Finger>_Tip, little_tip)");
   c->add_option("--seed", a->seed, "random seed; the same seed gives the same perturbation");
@@ -77,6 +80,7 @@ void add_perturb(CLI::App& app, Runner& run) {
     o.merge_within = a->merge_within_mm / 1000;
     o.swap_within = a->swap_within_mm / 1000;
     o.swap_hidden = a->swap_hidden_ms / 1000;
+    o.takeover = a->takeover;
     o.seed = a->seed;
     const auto r = sim::perturb_take(in, near, o);
     write_take(a->out, r.take);
@@ -87,6 +91,7 @@ void add_perturb(CLI::App& app, Runner& run) {
     std::printf("  hid %zu frames of them in %zu occlusion bursts\n", r.hidden_frames, r.bursts);
     if (a->merge_within_mm > 0)
       std::printf("  saw two as one in %zu stretches (%zu frames) where they passed within %.1f mm\n", r.merges, r.merged_frames, a->merge_within_mm);
+    if (a->takeover > 0) std::printf("  %zu ghosts took their marker's label while seen\n", r.takeovers);
     if (a->swap_within_mm > 0)
       std::printf("  exchanged two trajectories %zu times where their markers passed within %.1f mm\n", r.swaps.size(), a->swap_within_mm);
     std::printf("wrote %s\n", a->out.c_str());

@@ -25,9 +25,11 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     if (i >= in.markers.size())
       throw std::invalid_argument((in.source.empty() ? std::string("take") : in.source) + ": no marker " + std::to_string(i) + " to perturb (it has " +
                                   std::to_string(in.markers.size()) + ")");
-  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0) || !(opt.merge_within >= 0) || !(opt.swap_within >= 0))
-    throw std::invalid_argument("perturb: ghosts and occlusion rates and the merge and swap distances must be >= 0 and the median burst > 0");
-  PerturbResult r{in, 0, 0, 0, 0, 0, 0, {}};
+  if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0) || !(opt.merge_within >= 0) || !(opt.swap_within >= 0) ||
+      !(opt.takeover >= 0 && opt.takeover <= 1))
+    throw std::invalid_argument("perturb: ghosts and occlusion rates and the merge and swap distances must be >= 0, the median burst > 0 "
+                                "and the takeover share within 0-1");
+  PerturbResult r{in, 0, 0, 0, 0, 0, 0, 0, {}};
   Take& t = r.take;
   const size_t n = t.frames;
   if (n == 0 || near.empty() || !(t.rate > 0)) return r;
@@ -91,6 +93,10 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
   // The simulator's reflections (artefact_model.h); each follows its marker and ends where the
   // marker is no longer seen.
   std::lognormal_distribution<double> life(std::log(artefact_model::kMedianLife), artefact_model::kLifeSigma);
+  struct Made {
+    size_t ghost, anchor, from, frames;
+  };
+  std::vector<Made> made;  // each ghost: its track, its marker, the frames it is seen
   for (size_t f = 0; f < n; ++f) {
     if (u(rng) >= opt.ghosts * dt) continue;
     const size_t anchor = near[static_cast<size_t>(u(rng) * static_cast<double>(near.size())) % near.size()];
@@ -103,7 +109,26 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
     ++next_id;
     ++r.ghosts;
     r.ghost_frames += seen;
+    made.push_back({t.markers.size(), anchor, f, seen});
     t.markers.push_back(std::move(g));
+  }
+  // Takeovers: a labelled marker's label carried on with its ghost while the ghost is seen, the
+  // marker itself on the ghost's unlabelled track meanwhile (an auto-labeller's mistake). Drawn
+  // from a generator of their own, so that everything else is as without them.
+  if (opt.takeover > 0) {
+    std::mt19937_64 pick(opt.seed ^ 0x74616b656f766572ULL);
+    std::vector<size_t> busy(t.markers.size(), 0);  // per marker: the frame its last takeover ended
+    for (const Made& g : made) {
+      // One ghost at a time takes a label (ghosts in frame order, so only the earlier counts).
+      if (u(pick) >= opt.takeover || !t.markers[g.anchor].labelled || g.from < busy[g.anchor]) continue;
+      busy[g.anchor] = g.from + g.frames;
+      TrackPoints &own = t.markers[g.anchor].p, &ghost = t.markers[g.ghost].p;
+      for (size_t k = g.from; k < g.from + g.frames; ++k) {
+        const Vec3 p = own[k];
+        own.set(k, ghost[k]), ghost.set(k, p);
+      }
+      ++r.takeovers;
+    }
   }
   // Last, as a capture system makes its trajectories from what it sees (the ghosts above follow
   // their markers, not the tracks that carry them).

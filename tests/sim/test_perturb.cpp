@@ -240,6 +240,57 @@ TEST(Perturb, SwapsComeAfterTheGhostsAndCarryTheLabels) {
   EXPECT_TRUE(plain.swaps.empty());
 }
 
+// Takeovers: with takeover 1 every ghost of a labelled marker carries that marker's label while
+// it is seen, the marker going on on the ghost's track; everything else as without them.
+TEST(Perturb, AGhostTakesItsMarkersLabelWhenAsked) {
+  const Take t = tips_take();
+  sim::PerturbOptions o;
+  o.ghosts = 3;
+  o.seed = 9;
+  const auto plain = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  o.takeover = 1;
+  const auto r = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  ASSERT_GT(plain.ghosts, 10u);
+  EXPECT_EQ(r.ghosts, plain.ghosts);
+  // Every perturbed marker here is labelled; a ghost beside one that already took its label does not.
+  EXPECT_GT(r.takeovers, plain.ghosts * 8 / 10);
+  EXPECT_LE(r.takeovers, plain.ghosts);
+  EXPECT_EQ(plain.takeovers, 0u);
+  ASSERT_EQ(r.take.markers.size(), plain.take.markers.size());
+  size_t taken = 0, ghosts_taking = 0;
+  for (size_t g = t.markers.size(); g < r.take.markers.size(); ++g) {
+    bool took = false;
+    for (size_t f = 0; f < t.frames; ++f) {
+      if (!finite(plain.take.markers[g].p[f])) continue;
+      if (r.take.markers[g].p[f] == plain.take.markers[g].p[f]) continue;  // a ghost that took no label
+      // The ghost's track now holds some marker's recorded point, and that marker's label the ghost.
+      size_t owner = 0;
+      while (owner < 5 && !(r.take.markers[g].p[f] == plain.take.markers[owner].p[f])) ++owner;
+      ASSERT_LT(owner, 5u) << g << " " << f;
+      EXPECT_TRUE(r.take.markers[owner].p[f] == plain.take.markers[g].p[f]) << g << " " << f;
+      ++taken, took = true;
+    }
+    ghosts_taking += took;
+  }
+  EXPECT_EQ(ghosts_taking, r.takeovers);
+  EXPECT_GT(taken, 0u);
+  // Nothing else changed: the markers' points where no ghost took them.
+  for (size_t i = 0; i < 5; ++i)
+    for (size_t f = 0; f < t.frames; f += 7)
+      if (finite(r.take.markers[i].p[f]) && !(r.take.markers[i].p[f] == plain.take.markers[i].p[f])) {
+        bool ghost_there = false;
+        for (size_t g = t.markers.size(); g < r.take.markers.size(); ++g) ghost_there |= r.take.markers[i].p[f] == plain.take.markers[g].p[f];
+        EXPECT_TRUE(ghost_there) << i << " " << f;
+      }
+  o.takeover = 1.5;
+  try {
+    sim::perturb_take(t, {0}, o);
+    FAIL() << "a takeover share above 1";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("takeover share within 0-1"), std::string::npos) << e.what();
+  }
+}
+
 // Two markers closer than merge_within are one blob to the cameras: the midpoint, a track of
 // its own per stretch, both markers unseen while they are that close; markers not perturbed are
 // never merged; the bursts are those of the same seed without merges.

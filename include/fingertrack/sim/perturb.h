@@ -32,6 +32,10 @@ struct PerturbOptions {
   /// other way round across a gap (a labeller's mistake as they come back); 0: seen throughout.
   /// The ghosts are made before, so one may be seen in those frames beside its hidden marker.
   double swap_hidden = 0;
+  /// Share of the ghosts of labelled markers that take their marker's label while they are seen,
+  /// the marker itself going on meanwhile on the ghost's unlabelled track (an auto-labeller's
+  /// takeover); 0: none, everything else as without it.
+  double takeover = 0;
   uint64_t seed = 1;
   int first_id = 900;               ///< first ID of the ghosts' unlabelled tracks ("Unlabeled:<id>")
 };
@@ -44,6 +48,7 @@ struct PerturbResult {
   size_t hidden_frames = 0;         ///< frames of the perturbed markers hidden by them (seen before)
   size_t merges = 0;                ///< stretches in which two markers were seen as one
   size_t merged_frames = 0;         ///< their frames, all together
+  size_t takeovers = 0;             ///< ghosts that took their marker's label
   std::vector<TrajectorySwap> swaps;  ///< the exchanges made (swap_within), in time order
 };
 
