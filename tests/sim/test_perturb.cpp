@@ -44,6 +44,16 @@ bool same_track(const TrackPoints& a, const TrackPoints& b) {
   }
   return true;
 }
+// The five tips perturbed with 3 ghosts a second and `seed`, without and with what `also` sets.
+template <class Also>
+std::pair<sim::PerturbResult, sim::PerturbResult> with_and_without(const Take& t, uint64_t seed, Also also) {
+  sim::PerturbOptions o;
+  o.ghosts = 3;
+  o.seed = seed;
+  auto plain = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  also(o);
+  return {std::move(plain), sim::perturb_take(t, {0, 1, 2, 3, 4}, o)};
+}
 }  // namespace
 
 TEST(Perturb, FingertipMarkersAreFoundByName) {
@@ -218,12 +228,7 @@ TEST(Perturb, SwapsComeAfterTheGhostsAndCarryTheLabels) {
     const double d = 0.1 - 0.092 * std::exp(-0.5 * (f - 1000.0) * (f - 1000.0) / 400.0);
     t.markers[1].p.set(f, t.markers[0].p[f] + Vec3(d, 0, 0));
   }
-  sim::PerturbOptions o;
-  o.ghosts = 3;
-  o.seed = 4;
-  const auto plain = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
-  o.swap_within = 0.01;
-  const auto r = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  const auto [plain, r] = with_and_without(t, 4, [](sim::PerturbOptions& o) { o.swap_within = 0.01; });
   ASSERT_EQ(r.swaps.size(), 1u);
   EXPECT_EQ(r.swaps[0].frame, 1000u);
   Take expected = plain.take;
@@ -244,12 +249,7 @@ TEST(Perturb, SwapsComeAfterTheGhostsAndCarryTheLabels) {
 // it is seen, the marker going on on the ghost's track; everything else as without them.
 TEST(Perturb, AGhostTakesItsMarkersLabelWhenAsked) {
   const Take t = tips_take();
-  sim::PerturbOptions o;
-  o.ghosts = 3;
-  o.seed = 9;
-  const auto plain = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
-  o.takeover = 1;
-  const auto r = sim::perturb_take(t, {0, 1, 2, 3, 4}, o);
+  const auto [plain, r] = with_and_without(t, 9, [](sim::PerturbOptions& o) { o.takeover = 1; });
   ASSERT_GT(plain.ghosts, 10u);
   EXPECT_EQ(r.ghosts, plain.ghosts);
   // Every perturbed marker here is labelled; a ghost beside one that already took its label does not.
@@ -282,6 +282,7 @@ TEST(Perturb, AGhostTakesItsMarkersLabelWhenAsked) {
         for (size_t g = t.markers.size(); g < r.take.markers.size(); ++g) ghost_there |= r.take.markers[i].p[f] == plain.take.markers[g].p[f];
         EXPECT_TRUE(ghost_there) << i << " " << f;
       }
+  sim::PerturbOptions o;
   o.takeover = 1.5;
   try {
     sim::perturb_take(t, {0}, o);
