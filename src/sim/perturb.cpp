@@ -171,16 +171,17 @@ std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t
   for (size_t i : among) recorded.push_back(std::move(t.markers[i].p)), t.markers[i].p = TrackPoints(t.frames);
   std::vector<size_t> slot(t.markers.size(), SIZE_MAX), holder(among.size());  // marker -> its place in among; place -> track
   for (size_t k = 0; k < among.size(); ++k) slot[among[k]] = k, holder[k] = among[k];
+  // Both markers unseen around the moment they exchange (the cameras lost them as they touched),
+  // whichever tracks carry them then.
+  for (const auto& x : ev)
+    for (size_t f = x.frame - std::min(x.frame, hidden / 2); f < std::min(t.frames, x.frame + (hidden + 1) / 2); ++f)
+      recorded[slot[x.a]].set(f, nan_vec()), recorded[slot[x.b]].set(f, nan_vec());
   size_t e = 0;
   for (size_t f = 0; f < t.frames; ++f) {
     for (; e < ev.size() && ev[e].frame == f; ++e) std::swap(holder[slot[ev[e].a]], holder[slot[ev[e].b]]);
     for (size_t k = 0; k < among.size(); ++k)
       if (const Vec3& p = recorded[k][f]; finite(p)) t.markers[holder[k]].p.set(f, p);
   }
-  // Both unseen around the moment they exchange (the cameras lost them as they touched).
-  for (const auto& e : ev)
-    for (size_t f = e.frame - std::min(e.frame, hidden / 2); f < std::min(t.frames, e.frame + (hidden + 1) / 2); ++f)
-      t.markers[e.a].p.set(f, nan_vec()), t.markers[e.b].p.set(f, nan_vec());
   t.check_consistent();
   return ev;
 }

@@ -712,7 +712,13 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
   }
   // Hidden together as they swap (a labeller's mistake as two markers come back): found as well.
   Take hidden = made;
-  EXPECT_GE(sim::swap_at_close_approaches(hidden, joints, 0.012, 10).size(), 5u);
+  const auto hidden_swaps = sim::swap_at_close_approaches(hidden, joints, 0.012, 10);
+  EXPECT_GE(hidden_swaps.size(), 5u);
+  // The two markers of each swap are seen nowhere around it, whichever tracks carry them then.
+  for (const auto& e : hidden_swaps)
+    for (size_t f = e.frame - std::min<size_t>(e.frame, 5); f < std::min(made.frames, e.frame + 5); ++f)
+      for (size_t i : joints)
+        EXPECT_FALSE(hidden.markers[i].p[f] == made.markers[e.a].p[f] || hidden.markers[i].p[f] == made.markers[e.b].p[f]) << f;
   const auto ah = audit_labels(hidden, "Hand", Side::Right);
   const Caught ch = caught(made, hidden, joints, ah);
   ASSERT_GT(ch.wrong, 100u);
