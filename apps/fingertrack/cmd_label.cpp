@@ -44,26 +44,48 @@ int check_labels(const LabelArgs& a) {
               labelled - r.markers, t.frames);
   if (r.markers == 0) {
     std::printf("no labelled marker besides the rigid bodies' own: nothing to check\n");
-  } else if (r.jumps.empty()) {
-    std::printf("no label's trajectory jumps onto another marker: the labels are not disputed\n");
+  } else if (r.jumps.empty() && r.takeovers.empty()) {
+    std::printf("no label's trajectory jumps onto another marker, nor is taken over: the labels are not disputed\n");
   } else {
+    if (!r.takeovers.empty()) {
+      size_t frames = 0;
+      for (const auto& k : r.takeovers) frames += k.to - k.from;
+      std::printf("%zu times a label was carried on with a marker beside its own while its own went on unlabelled (%zu frames):\n",
+                  r.takeovers.size(), frames);
+      for (const auto& k : r.takeovers)
+        std::printf("  %-16s frames %zu-%zu, its marker on %s\n", k.label.c_str(), k.from, k.to - 1, k.by.c_str());
+    }
+  }
+  if (!r.jumps.empty()) {
     std::map<std::string, size_t> per;
     for (const auto& j : r.jumps) ++per[j.label];
     std::printf("%zu times a label's trajectory jumped onto another marker:", r.jumps.size());
     for (const auto& [l, n] : per) std::printf(" %s %zu;", l.c_str(), n);
-    std::printf("\nlabelled afresh from positions (%s): another label for %zu of %zu observations (%.3f %%), in %zu frames (%s)\n",
-                r.labeller.c_str(), r.disputed_observations, r.observations,
-                100.0 * static_cast<double>(r.disputed_observations) / static_cast<double>(std::max<size_t>(1, r.observations)), r.disputed.size(),
-                r.disputed.empty() ? "none" : frame_stretches(r.disputed).c_str());
+    std::vector<size_t> frames;  // of the fresh labelling's disputes
     std::map<std::pair<std::string, std::string>, size_t> pairs;
-    for (const auto& d : r.disputes) ++pairs[{d.label, d.afresh}];
-    for (const auto& [k, n] : pairs) std::printf("  %-16s labelled %-16s afresh: %zu observations\n", k.first.c_str(), k.second.c_str(), n);
+    for (const auto& d : r.disputes)
+      if (!d.takeover) {
+        ++pairs[{d.label, d.afresh}];
+        if (frames.empty() || frames.back() != d.frame) frames.push_back(d.frame);
+      }
+    size_t n = 0;
+    for (const auto& [k, c] : pairs) n += c;
+    std::printf("\nlabelled afresh from positions (%s): another label for %zu of %zu observations (%.3f %%), in %zu frames (%s)\n",
+                r.labeller.c_str(), n, r.observations, 100.0 * static_cast<double>(n) / static_cast<double>(std::max<size_t>(1, r.observations)),
+                frames.size(), frames.empty() ? "none" : frame_stretches(frames).c_str());
+    for (const auto& [k, c] : pairs) std::printf("  %-16s labelled %-16s afresh: %zu observations\n", k.first.c_str(), k.second.c_str(), c);
   }
+  if (!r.disputes.empty() && !r.takeovers.empty())
+    std::printf("disputed: %zu of %zu observations (%.3f %%), in %zu frames\n", r.disputed_observations, r.observations,
+                100.0 * static_cast<double>(r.disputed_observations) / static_cast<double>(std::max<size_t>(1, r.observations)), r.disputed.size());
   if (!a.out.empty()) {
     std::ofstream o(a.out);
     if (!o) throw std::runtime_error(a.out + ": cannot write");
-    o << "frame,time_s,label,labelled_afresh\n";
-    for (const auto& d : r.disputes) o << d.frame << ',' << t.start_time + d.frame / t.rate << ',' << d.label << ',' << d.afresh << '\n';
+    // labelled_afresh: the fresh labelling's label, or for a takeover the unlabelled track that
+    // carried the label's own marker.
+    o << "frame,time_s,label,labelled_afresh,why\n";
+    for (const auto& d : r.disputes)
+      o << d.frame << ',' << t.start_time + d.frame / t.rate << ',' << d.label << ',' << d.afresh << ',' << (d.takeover ? "takeover" : "afresh") << '\n';
     std::printf("wrote %s (%zu disputed observations)\n", a.out.c_str(), r.disputes.size());
   }
   return 0;

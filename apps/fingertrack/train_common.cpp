@@ -42,11 +42,20 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
   const std::string& file = s.take.source;
   // The hand model, on the side the take is used as.
   const auto a = train::audit_labels(s.take, s.body, s.side);
-  if (a.jumps.empty()) return;
-  std::string head = file + ": " + std::to_string(a.jumps.size()) + " times a label's trajectory jumped onto another marker (";
-  for (size_t k = 0; k < std::min<size_t>(a.jumps.size(), 4); ++k)
-    head += (k ? ", " : "") + a.jumps[k].label + " at frame " + std::to_string(a.jumps[k].frame);
-  head += (a.jumps.size() > 4 ? ", ...)" : ")") + std::string("; labelled afresh from positions (") + a.labeller + ")";
+  if (a.jumps.empty() && a.takeovers.empty()) return;
+  std::string head = file + ": ";
+  if (!a.takeovers.empty()) {
+    head += std::to_string(a.takeovers.size()) + " times a label was carried on with a marker beside its own while its own went on unlabelled (";
+    for (size_t k = 0; k < std::min<size_t>(a.takeovers.size(), 4); ++k)
+      head += (k ? ", " : "") + a.takeovers[k].label + " frames " + std::to_string(a.takeovers[k].from) + "-" + std::to_string(a.takeovers[k].to - 1);
+    head += (a.takeovers.size() > 4 ? ", ...)" : ")") + std::string(a.jumps.empty() ? "" : "; ");
+  }
+  if (!a.jumps.empty()) {
+    head += std::to_string(a.jumps.size()) + " times a label's trajectory jumped onto another marker (";
+    for (size_t k = 0; k < std::min<size_t>(a.jumps.size(), 4); ++k)
+      head += (k ? ", " : "") + a.jumps[k].label + " at frame " + std::to_string(a.jumps[k].frame);
+    head += (a.jumps.size() > 4 ? ", ...)" : ")") + std::string("; labelled afresh from positions (") + a.labeller + ")";
+  }
   if (a.disputed.empty()) {
     std::fprintf(stderr, "%s: agrees with the take's labels in every frame, nothing changed\n", head.c_str());
     return;
@@ -54,7 +63,8 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
   const double share = 100.0 * static_cast<double>(a.disputed_observations) / static_cast<double>(std::max<size_t>(1, a.observations));
   char pct[32];
   std::snprintf(pct, sizeof pct, "%.2f", share);
-  const std::string said = std::string("another label for ") + pct + " % of the take's labelled observations, in " + std::to_string(a.disputed.size()) +
+  const std::string said = std::string(a.jumps.empty() ? "taken over for " : a.takeovers.empty() ? "another label for " : "another label or taken over for ") +
+                           pct + " % of the take's labelled observations, in " + std::to_string(a.disputed.size()) +
                            " frames (" + frame_stretches(a.disputed) + ")";
   const std::string list = "fingertrack label " + file + " --check --side " + std::string(side_name(s.side)) + " lists them";
   // Most of the take disputed: either its labels are mostly wrong or the fresh labelling is;
@@ -66,8 +76,11 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
     throw std::invalid_argument(head + ": " + said + " (--swapped-labels error; " + list +
                                 "); --swapped-labels relabel: " + use + " them as labelled afresh, leave-out: without them");
   if (what == "relabel") {
-    std::fprintf(stderr, "%s: %s: %s as labelled afresh there (in memory: the file is as it was; --swapped-labels leave-out leaves those frames out; %s)\n",
-                 head.c_str(), said.c_str(), use.c_str(), list.c_str());
+    const std::string how = a.jumps.empty()       ? "with each label's own marker"
+                            : a.takeovers.empty() ? "as labelled afresh"
+                                                  : "as labelled afresh, the takeovers with each label's own marker,";
+    std::fprintf(stderr, "%s: %s: %s %s there (in memory: the file is as it was; --swapped-labels leave-out leaves those frames out; %s)\n",
+                 head.c_str(), said.c_str(), use.c_str(), how.c_str(), list.c_str());
     train::relabel_disputed(s.take, a);
     return;
   }
@@ -78,9 +91,10 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
 
 void add_swapped_labels(CLI::App* c, std::string& what, const std::string& use) {
   c->add_option("--swapped-labels", what,
-                "where a take's labels jump onto another marker's trajectory (a swap), the take is labelled afresh from positions: relabel "
-                "(the frames where the two disagree are " + use + " as labelled afresh; the file is not changed), leave-out (those frames "
-                "are not), error (stop), keep (the labels as they are)")
+                "where a take's labels jump onto another marker's trajectory (a swap), the take is labelled afresh from positions; where a "
+                "label went on with a marker beside its own while its own went on unlabelled (a takeover), those frames are disputed: relabel "
+                "(the frames where the two disagree are " + use + " as labelled afresh, a takeover's with the label's own marker; the file "
+                "is not changed), leave-out (those frames are not), error (stop), keep (the labels as they are)")
       ->check(CLI::IsMember({"relabel", "leave-out", "error", "keep"}));
 }
 

@@ -105,4 +105,76 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
   return out;
 }
 
+std::vector<TrackTakeover> label_takeovers(const Take& t, const std::vector<size_t>& labelled, const std::vector<size_t>& unlabelled,
+                                           const RigidBodyTrack& body, double min_miss) {
+  std::vector<TrackTakeover> out;
+  auto tracked = [&](size_t f) { return f < body.valid.size() && body.valid[f]; };
+  // A track's body-frame point at f, if it is seen there and the body tracked.
+  auto at = [&](size_t i, size_t f, Vec3& p) {
+    if (f >= t.frames || !tracked(f) || !finite(t.markers[i].p[f])) return false;
+    p = body.world_T_body[f].inverse() * t.markers[i].p[f];
+    return true;
+  };
+  // Where a track seen at f - 1 was heading at f: on at its last velocity, or staying.
+  auto headings = [&](size_t i, size_t f, Vec3 h[2]) {
+    Vec3 p1, p2;
+    if (f < 1 || !at(i, f - 1, p1)) return 0;
+    h[0] = p1;
+    if (f >= 2 && at(i, f - 2, p2)) return h[1] = 2 * p1 - p2, 2;
+    return 1;
+  };
+  // Whether `i`'s point at f lands away from its own heading and at most a third as far from
+  // `j`'s (j's marker carried on by i).
+  auto onto = [&](size_t i, size_t j, size_t f, const Vec3& p) {
+    Vec3 hi[2], hj[2];
+    const int ni = headings(i, f, hi), nj = headings(j, f, hj);
+    for (int a = 0; a < ni; ++a) {
+      const double miss = (p - hi[a]).norm();
+      if (miss <= min_miss) continue;
+      for (int b = 0; b < nj; ++b)
+        if (3 * (p - hj[b]).norm() <= miss) return true;
+    }
+    return false;
+  };
+  // Where each run of an unlabelled track begins, in frame order (a labelled track taken over
+  // is busy until its takeover ends).
+  std::vector<std::pair<size_t, size_t>> starts;  // frame, track
+  for (const size_t u : unlabelled) {
+    const TrackPoints& up = t.markers.at(u).p;
+    for (size_t f = up.first_stored(); f < up.end_stored(); ++f)
+      if (finite(up[f]) && (f == 0 || !finite(up[f - 1]))) starts.push_back({f, u});
+  }
+  std::sort(starts.begin(), starts.end());
+  std::vector<size_t> busy_until(t.markers.size(), 0);
+  for (const auto& [f, u] : starts) {
+    Vec3 q;
+    if (!at(u, f, q)) continue;
+    // The labelled track whose heading the new marker continues best (relative to its miss).
+    size_t best = SIZE_MAX;
+    double best_ratio = 1.0 / 3;
+    for (const size_t l : labelled) {
+      Vec3 p, h[2];
+      if (busy_until.at(l) > f || !at(l, f, p)) continue;
+      const int n = headings(l, f, h);
+      for (int a = 0; a < n; ++a) {
+        const double miss = (p - h[a]).norm();
+        if (miss <= min_miss) continue;
+        if (const double r = (q - h[a]).norm() / miss; r <= best_ratio) best_ratio = r, best = l;
+      }
+    }
+    if (best == SIZE_MAX) continue;
+    const TrackPoints &up = t.markers[u].p, &lp = t.markers[best].p;
+    size_t to = f + 1;
+    for (; to < t.frames && finite(up[to]) && finite(lp[to]); ++to) {
+      // The two exchanging back while both are seen: the label back on its marker.
+      Vec3 p;
+      if (at(best, to, p) && onto(best, u, to, p)) break;
+    }
+    out.push_back({best, u, f, to});
+    busy_until[best] = to;
+  }
+  std::sort(out.begin(), out.end(), [](const TrackTakeover& a, const TrackTakeover& b) { return a.from < b.from || (a.from == b.from && a.track < b.track); });
+  return out;
+}
+
 }  // namespace ft

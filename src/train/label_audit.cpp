@@ -14,20 +14,56 @@
 
 namespace ft::train {
 
-LabelAudit audit_labels(const Take& take, const std::string& body, std::optional<Side> side) {
+namespace {
+// The take with its takeovers given back.
+void give_back(Take& t, const std::vector<LabelTakeover>& takeovers) {
+  for (const auto& k : takeovers)
+    for (size_t f = k.from; f < k.to; ++f) {
+      const Vec3 p = t.markers[k.track].p[f], q = t.markers[k.other].p[f];
+      t.markers[k.track].p.set(f, q), t.markers[k.other].p.set(f, p);
+    }
+}
+}  // namespace
+
+LabelAudit audit_labels(const Take& original, const std::string& body, std::optional<Side> side) {
   LabelAudit a;
-  const auto& rb = take.rigid_bodies[take.rigid_body_index(body)];
-  const auto own = rigid_body_markers(take);  // the rigid bodies' markers: they are the frame, not labels to check
-  std::vector<size_t> labelled;
-  for (size_t i = 0; i < take.markers.size(); ++i)
-    if (take.markers[i].labelled && !own[i]) labelled.push_back(i);
+  const auto& rb = original.rigid_bodies[original.rigid_body_index(body)];
+  const auto own = rigid_body_markers(original);  // the rigid bodies' markers: they are the frame, not labels to check
+  std::vector<size_t> labelled, cloud;
+  for (size_t i = 0; i < original.markers.size(); ++i)
+    if (original.markers[i].labelled && !own[i]) labelled.push_back(i);
+    else if (!original.markers[i].labelled) cloud.push_back(i);
   a.markers = labelled.size();
+  for (const auto& k : label_takeovers(original, labelled, cloud, rb, 0.005))
+    a.takeovers.push_back({k.from, k.to, original.markers[k.track].name, original.markers[k.other].name, k.track, k.other});
+  // The rest is looked for with the takeovers given back.
+  std::optional<Take> given_back;
+  if (!a.takeovers.empty()) give_back(given_back.emplace(original), a.takeovers);
+  const Take& take = given_back ? *given_back : original;
   // Also across gaps of up to 0.1 s: labels exchanged as two markers hidden together come back.
   const auto jumps = trajectory_jumps(take, labelled, rb, 0.005, static_cast<size_t>(0.1 * take.rate));
   for (size_t k = 0; k < labelled.size(); ++k)
     for (size_t f : jumps[k]) a.jumps.push_back({f, take.markers[labelled[k]].name});
-  if (a.jumps.empty()) return a;
   std::stable_sort(a.jumps.begin(), a.jumps.end(), [](const LabelJump& x, const LabelJump& y) { return x.frame < y.frame; });
+  // A takeover's frames are disputed whatever a fresh labelling says: the label's own marker
+  // was seen elsewhere.
+  std::set<std::pair<size_t, std::string>> seen_disputes;
+  std::set<size_t> frames;
+  for (const auto& k : a.takeovers)
+    for (size_t f = k.from; f < k.to; ++f) {
+      a.disputes.push_back({f, k.label, k.by, true});
+      seen_disputes.insert({f, k.label});
+      frames.insert(f);
+    }
+  if (a.jumps.empty()) {
+    if (!a.takeovers.empty())
+      for (size_t i : labelled)
+        for (size_t f = 0; f < take.frames; ++f) a.observations += finite(take.markers[i].p[f]);
+    a.disputed_observations = a.disputes.size();
+    a.disputed.assign(frames.begin(), frames.end());
+    std::stable_sort(a.disputes.begin(), a.disputes.end(), [](const DisputedLabel& x, const DisputedLabel& y) { return x.frame < y.frame; });
+    return a;
+  }
 
   const Take stripped = strip_labels(take);
   // The hand model where it knows the layout (all 20 joints labelled, the side given), else by
@@ -90,7 +126,6 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
     a.afresh.push_back({labelled[k], g != given.end() ? *g->second : TrackPoints(take.frames)});
   }
   for (size_t f = 0; f < take.frames; ++f) {
-    bool disputed = false;
     for (size_t k = 0; k < labelled.size(); ++k) {
       const auto& m = take.markers[labelled[k]];
       const Vec3& p = m.p[f];
@@ -99,21 +134,32 @@ LabelAudit audit_labels(const Take& take, const std::string& body, std::optional
       // Positions are copied, not computed, so the same observation compares equal.
       const auto other = std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first != keys[k] && (*g.second)[f] == p; });
       if (other == given.end()) continue;
-      ++a.disputed_observations;
       a.disputes.push_back({f, m.name, other->first});
-      disputed = true;
+      seen_disputes.insert({f, m.name});
+      frames.insert(f);
     }
-    if (disputed) a.disputed.push_back(f);
   }
+  a.disputed_observations = seen_disputes.size();
+  a.disputed.assign(frames.begin(), frames.end());
+  std::stable_sort(a.disputes.begin(), a.disputes.end(), [](const DisputedLabel& x, const DisputedLabel& y) { return x.frame < y.frame; });
   return a;
 }
 
 void relabel_disputed(Take& take, const LabelAudit& audit) {
+  const std::string who = take.source.empty() ? std::string("take") : take.source;
   for (const auto& [i, fresh] : audit.afresh)
-    if (i >= take.markers.size() || fresh.size() != take.frames)
-      throw std::invalid_argument((take.source.empty() ? std::string("take") : take.source) + ": the label audit is of another take");
+    if (i >= take.markers.size() || fresh.size() != take.frames) throw std::invalid_argument(who + ": the label audit is of another take");
+  for (const auto& k : audit.takeovers)
+    if (std::max(k.track, k.other) >= take.markers.size() || k.to > take.frames || take.markers[k.track].name != k.label ||
+        take.markers[k.other].name != k.by)
+      throw std::invalid_argument(who + ": the label audit is of another take");
+  give_back(take, audit.takeovers);
+  // The fresh labelling's disputed frames (a takeover's frames are given back above).
+  std::set<size_t> afresh_frames;
+  for (const auto& d : audit.disputes)
+    if (!d.takeover) afresh_frames.insert(d.frame);
   std::vector<Vec3> seen;  // the frame's recorded observations of the markers compared
-  for (size_t f : audit.disputed) {
+  for (size_t f : afresh_frames) {
     seen.clear();
     for (const auto& [i, fresh] : audit.afresh)
       if (finite(take.markers[i].p[f])) seen.push_back(take.markers[i].p[f]);

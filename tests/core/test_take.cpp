@@ -235,6 +235,65 @@ TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
   EXPECT_EQ(trajectory_jumps(t, all, body, 0.005, 20)[2], (std::vector<size_t>{80}));  // a gap of 20 frames allowed
 }
 
+// A label carried on with a reflection beside its marker while the marker goes on as a new
+// unlabelled track (an auto-labeller's takeover): found from the frame the label leaves its
+// marker to the frame it comes back, or to where either is lost; a reflection that appears
+// beside a marker whose label stays on it is not one, nor a label's step elsewhere while no new
+// track continues it, nor anything where the body is not tracked.
+TEST(LabelTakeovers, FoundWhereALabelLeavesItsMarkerForAMarkerBeside) {
+  Take t;
+  t.frames = 120;
+  t.rate = 100;
+  const RigidBodyTrack body = moving_body(t.frames, [](size_t f) { return f < 100 || f > 105; });
+  auto track = [&](const char* name, bool labelled, auto seen, auto p_body) {
+    MarkerTrack m{name, labelled, TrackPoints(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f)
+      if (seen(f)) m.p.set(f, body.world_T_body[f] * p_body(f));
+    t.markers.push_back(std::move(m));
+  };
+  auto always = [](size_t) { return true; };
+  // a moves 2 mm a frame; a reflection 12 mm beside it in frames 30-39 takes its label, a going
+  // on unlabelled meanwhile; the label comes back to a at frame 40.
+  auto a_at = [](size_t f) { return Vec3(0.1 + 0.002 * double(f), 0, 0); };
+  auto a_ghost = [&](size_t f) { return Vec3(a_at(f) + Vec3(0, 0.012, 0)); };
+  auto in = [](size_t from, size_t to) { return [=](size_t f) { return f >= from && f < to; }; };
+  track("a", true, always, [&](size_t f) { return f >= 30 && f < 40 ? a_ghost(f) : a_at(f); });  // 0
+  track("a's marker meanwhile", false, in(30, 40), a_at);                                        // 1
+  // b stays; a reflection 8 mm beside it takes its label in frames 50-59 and keeps its track
+  // after the label comes back (the two exchanging back while both are seen).
+  auto b_at = [](size_t) { return Vec3(0, 0.1, 0); };
+  auto b_ghost = [](size_t) { return Vec3(0.008, 0.1, 0); };
+  track("b", true, always, [&](size_t f) { return f >= 50 && f < 60 ? b_ghost(f) : b_at(f); });        // 2
+  track("b's marker, then its reflection", false, in(50, 70), [&](size_t f) { return f < 60 ? b_at(f) : b_ghost(f); });  // 3
+  // c's label taken at frame 20; c is hidden at frame 45: the takeover ends there.
+  auto c_at = [](size_t) { return Vec3(0, -0.1, 0); };
+  track("c", true, in(0, 80), [&](size_t f) { return f >= 20 && f < 45 ? Vec3(c_at(f) + Vec3(0, 0, 0.01)) : c_at(f); });  // 4
+  track("c's marker meanwhile", false, in(20, 45), c_at);                                                               // 5
+  // d keeps its label while a reflection appears 10 mm beside it: no takeover.
+  auto d_at = [](size_t f) { return Vec3(-0.1, 0.001 * double(f), 0); };
+  track("d", true, always, d_at);                                                                  // 6
+  track("d's reflection", false, in(60, 70), [&](size_t f) { return Vec3(d_at(f) + Vec3(0.01, 0, 0)); });  // 7
+  // e steps 10 mm at frame 70, no new track where it was heading (a stray 40 mm off appears).
+  track("e", true, always, [](size_t f) { return Vec3(-0.1, -0.1, f < 70 ? 0.0 : 0.01); });   // 8
+  track("stray", false, in(70, 80), [](size_t) { return Vec3(-0.1, -0.06, 0.0); });          // 9
+  // g's label taken while the body is not tracked (frame 102): nothing is judged there.
+  auto g_at = [](size_t) { return Vec3(0.05, 0.05, 0); };
+  track("g", true, always, [&](size_t f) { return f >= 102 && f < 110 ? Vec3(g_at(f) + Vec3(0, 0, 0.02)) : g_at(f); });  // 10
+  track("g's marker meanwhile", false, in(102, 110), g_at);                                                              // 11
+  const std::vector<size_t> labelled{0, 2, 4, 6, 8, 10}, unlabelled{1, 3, 5, 7, 9, 11};
+  const auto k = label_takeovers(t, labelled, unlabelled, body);
+  ASSERT_EQ(k.size(), 3u);
+  auto is = [](const TrackTakeover& x, size_t track, size_t other, size_t from, size_t to) {
+    return x.track == track && x.other == other && x.from == from && x.to == to;
+  };
+  EXPECT_TRUE(is(k[0], 4, 5, 20, 45)) << k[0].track << " " << k[0].from << "-" << k[0].to;
+  EXPECT_TRUE(is(k[1], 0, 1, 30, 40)) << k[1].track << " " << k[1].from << "-" << k[1].to;
+  EXPECT_TRUE(is(k[2], 2, 3, 50, 60)) << k[2].track << " " << k[2].from << "-" << k[2].to;
+  // Only the unlabelled tracks named may be what took over; none named, none found.
+  EXPECT_TRUE(label_takeovers(t, labelled, {}, body).empty());
+  EXPECT_EQ(label_takeovers(t, labelled, {3}, body).size(), 1u);
+}
+
 TEST(StreamTime, StepsAlongTheStreamAndNothingOverAJump) {
   EXPECT_NEAR(stream_step(10.0, 10.0 + 1.0 / 240), 1.0 / 240, 1e-12);
   EXPECT_NEAR(stream_step(10.0, 10.4), 0.4, 1e-12);  // a stall of 0.4 s still counts

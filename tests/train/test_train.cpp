@@ -12,6 +12,7 @@
 #include "fingertrack/core/features.h"
 #include "fingertrack/core/labelling.h"
 #include "fingertrack/sim/capture.h"
+#include "fingertrack/sim/perturb.h"
 #include "fingertrack/train/dataset.h"
 #include "fingertrack/train/evaluate.h"
 #include "fingertrack/train/export.h"
@@ -751,6 +752,113 @@ TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
   ASSERT_GT(c.wrong, 3000u);
   EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
   EXPECT_LE(c.needless, 0.01 * (t.frames - c.wrong)) << c.needless;
+}
+
+namespace {
+// Of `markers`, the observations of `relabelled` that are `made`'s, and all of them.
+std::pair<size_t, size_t> same_observations(const Take& made, const Take& relabelled, const std::vector<size_t>& markers) {
+  size_t same = 0, seen = 0;
+  for (size_t i : markers)
+    for (size_t f = 0; f < made.frames; ++f)
+      if (finite(relabelled.markers[i].p[f])) ++seen, same += relabelled.markers[i].p[f] == made.markers[i].p[f];
+  return {same, seen};
+}
+}  // namespace
+
+// A label carried on with a ghost beside its marker while the marker goes on unlabelled
+// (perturb's takeover, an auto-labeller's mistake): those frames are disputed, and no other,
+// without labelling the take afresh; relabelled, each label has its own marker's observations
+// back. With swaps in the same take, both are found. The same ghosts without takeovers: nothing.
+TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
+  const auto s = simulated_labelled_take();
+  const Take& made = s.capture.take;
+  std::vector<size_t> joints;
+  for (size_t i = 0; i < made.markers.size(); ++i)
+    if (made.markers[i].labelled && joint_from_label(made.markers[i].name)) joints.push_back(i);
+  sim::PerturbOptions o;
+  o.ghosts = 3;
+  o.seed = 5;
+  const auto plain = sim::perturb_take(made, joints, o);
+  EXPECT_TRUE(audit_labels(plain.take, "Hand", Side::Right).takeovers.empty());
+  o.takeover = 1;
+  const auto taken = sim::perturb_take(made, joints, o);
+  ASSERT_GT(taken.takeovers, 10u);
+  const auto a = audit_labels(taken.take, "Hand", Side::Right);
+  EXPECT_GE(a.takeovers.size(), taken.takeovers * 95 / 100);
+  EXPECT_LE(a.takeovers.size(), taken.takeovers);
+  EXPECT_TRUE(a.jumps.empty());
+  EXPECT_FALSE(a.labelled_afresh);
+  const Caught c = caught(plain.take, taken.take, joints, a);
+  ASSERT_GT(c.wrong, 50u);
+  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
+  EXPECT_EQ(c.needless, 0u);
+  EXPECT_EQ(a.disputes.size(), a.disputed_observations);
+  for (const auto& d : a.disputes) EXPECT_TRUE(d.takeover && d.afresh.rfind("Unlabeled:", 0) == 0) << d.frame << " " << d.afresh;
+  Take fixed = taken.take;
+  relabel_disputed(fixed, a);
+  const auto [same, seen] = same_observations(plain.take, fixed, joints);
+  EXPECT_EQ(seen, same_observations(plain.take, plain.take, joints).second);  // nothing lost
+  EXPECT_GE(same, seen - (c.wrong - c.caught) * 2) << same << " of " << seen;
+  // Left out instead: collect_samples skips those frames and keeps the rest.
+  TakeSource src = make_source(taken.take, Side::Right);
+  const size_t all = collect_samples({src}).size();
+  src.left_out = a.disputed;
+  const auto kept = collect_samples({src});
+  EXPECT_LT(kept.size(), all);
+  EXPECT_GE(kept.size() + a.disputed.size(), all);
+  const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
+  for (size_t f : kept.frame) EXPECT_FALSE(disputed.count(f)) << f;
+  // Swaps too (labelled afresh by the hand model): both found, and relabelled as made.
+  o.swap_within = 0.012;
+  const auto both = sim::perturb_take(made, joints, o);
+  ASSERT_GE(both.swaps.size(), 5u);
+  const auto ab = audit_labels(both.take, "Hand", Side::Right);
+  EXPECT_TRUE(ab.labelled_afresh);
+  EXPECT_GE(ab.takeovers.size(), taken.takeovers * 95 / 100);
+  const Caught cb = caught(plain.take, both.take, joints, ab);
+  EXPECT_GE(cb.caught, 0.99 * cb.wrong) << cb.caught << " of " << cb.wrong;
+  EXPECT_LE(cb.needless, 0.01 * (made.frames - cb.wrong)) << cb.needless;
+  Take fixed_both = both.take;
+  relabel_disputed(fixed_both, ab);
+  const auto [same_b, seen_b] = same_observations(plain.take, fixed_both, joints);
+  EXPECT_GE(same_b, 0.999 * seen_b) << same_b << " of " << seen_b;
+  // An audit of another take is refused.
+  Take renamed = taken.take;
+  renamed.markers[a.takeovers.front().other].name = "Unlabeled:other";
+  ft::test::expect_error([&] { relabel_disputed(renamed, a); }, {"the label audit is of another take"});
+}
+
+// The real capture (Qualisys, 100 Hz) with ghosts at ten times synth's rate beside its ten
+// finger markers, each taking its marker's label: the takeovers are found by the same test
+// (no fresh labelling), and no frame needlessly; the same ghosts without takeovers: nothing.
+TEST(LabelAudit, RealCaptureTakeoversAreFound) {
+  FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
+  const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
+  std::vector<size_t> fingers;
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    for (const char* f : {"thumb_", "index_", "middle_", "ring_", "little_"})
+      if (t.markers[i].name.rfind(f, 0) == 0) fingers.push_back(i);
+  ASSERT_EQ(fingers.size(), 10u);
+  sim::PerturbOptions o;
+  o.ghosts = 3;
+  o.seed = 3;
+  const auto plain = sim::perturb_take(t, fingers, o);
+  const auto none = audit_labels(plain.take, "Hand");
+  EXPECT_TRUE(none.takeovers.empty());
+  EXPECT_TRUE(none.jumps.empty());
+  o.takeover = 1;
+  const auto taken = sim::perturb_take(t, fingers, o);
+  ASSERT_GT(taken.takeovers, 100u);
+  const auto a = audit_labels(taken.take, "Hand");
+  EXPECT_GE(a.takeovers.size(), taken.takeovers * 98 / 100);
+  const Caught c = caught(plain.take, taken.take, fingers, a);
+  ASSERT_GT(c.wrong, 1000u);
+  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
+  EXPECT_EQ(c.needless, 0u);
+  Take fixed = taken.take;
+  relabel_disputed(fixed, a);
+  const auto [same, seen] = same_observations(plain.take, fixed, fingers);
+  EXPECT_GE(same, 0.999 * seen) << same << " of " << seen;
 }
 
 // adapt: the simulated hands around a fit, and fine-tuning that keeps the base's labeller.

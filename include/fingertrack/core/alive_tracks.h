@@ -43,4 +43,22 @@ class AliveTracks {
 std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss = 0.005,
                                                    size_t max_gap = 0);
 
+/// A labelled track that carried on with a marker beside its own (a reflection, a stray marker)
+/// while its own went on as an unlabelled track (an auto-labeller's takeover): in frames
+/// [from, to) `track`'s points are `other`'s marker's and the other way round.
+struct TrackTakeover {
+  size_t track = 0, other = 0;  ///< indices into t.markers
+  size_t from = 0, to = 0;
+};
+
+/// The takeovers of `labelled` tracks by markers of the `unlabelled` ones (indices into
+/// t.markers), by frame. One begins at a frame f where a labelled track's step jumps, as in
+/// trajectory_jumps (more than `min_miss` from its heading), while an unlabelled track seen at f
+/// but not at f - 1 lies at most a third as far from that heading: its own marker on a new
+/// track. It lasts while both are seen, until the labelled track steps back onto the unlabelled
+/// one's heading (the label given back); each unlabelled run takes over at most one track.
+/// Positions in the rigid body's frame; no takeover begins where `body` is not tracked.
+std::vector<TrackTakeover> label_takeovers(const Take& t, const std::vector<size_t>& labelled, const std::vector<size_t>& unlabelled,
+                                           const RigidBodyTrack& body, double min_miss = 0.005);
+
 }  // namespace ft
