@@ -13,7 +13,7 @@ namespace {
 struct PerturbArgs {
   std::string in, out, body = "Hand";
   std::vector<std::string> near, body_markers;
-  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0, swap_within_mm = 0, swap_hidden_ms = 0, takeover = 0;
+  double ghosts = 0.3, occlusion = 0, occlusion_median = 0.04, merge_within_mm = 0, swap_within_mm = 0, swap_hidden_ms = 0, swap_stagger_ms = 0, takeover = 0;
   uint64_t seed = 1;
 };
 }  // namespace
@@ -40,6 +40,9 @@ void add_perturb(CLI::App& app, Runner& run) {
       ->check(CLI::Range(0.0, 100.0));
   c->add_option("--swap-hidden", a->swap_hidden_ms, "with --swap-within: both markers unseen for this long (ms) around each swap, so that "
                                                    "they come back the other way round (default 0)")
+      ->check(CLI::Range(0.0, 1000.0));
+  c->add_option("--swap-stagger", a->swap_stagger_ms, "with --swap-hidden: the second marker of each swap unseen this much longer (ms), so "
+                                                     "that the first comes back, with the other's label, while it is still hidden (default 0)")
       ->check(CLI::Range(0.0, 1000.0));
   c->add_option("--takeover", a->takeover, "share of the ghosts of labelled markers that take their marker's label while seen, the marker going "
                                           "on unlabelled meanwhile: an auto-labeller's takeover (default 0)")
@@ -80,6 +83,7 @@ void add_perturb(CLI::App& app, Runner& run) {
     o.merge_within = a->merge_within_mm / 1000;
     o.swap_within = a->swap_within_mm / 1000;
     o.swap_hidden = a->swap_hidden_ms / 1000;
+    o.swap_stagger = a->swap_stagger_ms / 1000;
     o.takeover = a->takeover;
     o.seed = a->seed;
     const auto r = sim::perturb_take(in, near, o);

@@ -47,6 +47,16 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
   // Across gaps (max_gap > 0): each track's last body-frame position, the frame it was seen in.
   std::vector<Vec3> last(max_gap ? tracks.size() : 0, Vec3::Zero()), last_v = last;  // and its velocity then (m per frame)
   std::vector<size_t> last_f(max_gap ? tracks.size() : 0, SIZE_MAX);
+  // A track back after a gap onto the heading of one still hidden: the exchange is judged when
+  // that one comes back (two markers hidden together, given back the other way round one after
+  // the other). What the first was heading for before its gap is kept for that.
+  struct Pending {
+    size_t a, b, f;     // slots; the frame a came back
+    Vec3 last, last_v;  // a's before its gap
+    size_t last_f;
+    bool moving;
+  };
+  std::vector<Pending> pending;
   for (size_t f = 0; f < t.frames; ++f) {
     std::swap(prev2, prev), std::swap(prev, now);
     std::swap(seen_prev2, seen_prev), std::swap(seen_prev, seen_now);
@@ -76,9 +86,22 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
           const Vec3 ha = heading(a, moving);
           const double miss = (now[a] - ha).norm();
           if (miss <= min_miss) continue;
+          // Given back by one still hidden before: this one onto its heading then, and it onto
+          // this one's now.
+          for (const Pending& q : pending) {
+            if (q.b != a || q.moving != moving || f - q.f > max_gap) continue;
+            const Vec3 hq = moving ? Vec3(q.last + double(f - q.last_f) * q.last_v) : q.last;
+            if (3 * (now[a] - hq).norm() <= miss) out[q.a].push_back(q.f), jumped = true;
+          }
           for (size_t j : live) {
             const size_t b = slot[j];
-            if (b == a || !seen_now[b] || last_f[b] == SIZE_MAX || 3 * (now[b] - ha).norm() > miss) continue;
+            if (b == a || last_f[b] == SIZE_MAX || f - last_f[b] - 1 > max_gap) continue;
+            if (!seen_now[b]) {
+              // Onto the heading of one hidden since at most max_gap: judged when it is back.
+              if (last_f[b] < f && 3 * (now[a] - heading(b, moving)).norm() <= miss) pending.push_back({a, b, f, last[a], last_v[a], last_f[a], moving});
+              continue;
+            }
+            if (3 * (now[b] - ha).norm() > miss) continue;
             const Vec3 hb = heading(b, moving);
             const double miss_b = (now[b] - hb).norm();
             jumped = jumped || (miss_b > min_miss && 3 * (now[a] - hb).norm() <= miss_b);
@@ -86,6 +109,7 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
         }
         if (jumped) out[a].push_back(f);
       }
+    if (max_gap) std::erase_if(pending, [&](const Pending& q) { return f - q.f >= max_gap; });
     for (size_t i : live) {
       const size_t a = slot[i];
       if (max_gap && seen_now[a]) last_v[a] = seen_prev[a] ? Vec3(now[a] - prev[a]) : Vec3::Zero(), last[a] = now[a], last_f[a] = f;
@@ -102,6 +126,8 @@ std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vect
       if (jumped) out[a].push_back(f);
     }
   }
+  // A pending exchange adds its first track's frame once the second is back: in order again.
+  for (auto& v : out) std::sort(v.begin(), v.end()), v.erase(std::unique(v.begin(), v.end()), v.end());
   return out;
 }
 

@@ -26,8 +26,8 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
       throw std::invalid_argument((in.source.empty() ? std::string("take") : in.source) + ": no marker " + std::to_string(i) + " to perturb (it has " +
                                   std::to_string(in.markers.size()) + ")");
   if (!(opt.ghosts >= 0) || !(opt.occlusion >= 0) || !(opt.occlusion_median > 0) || !(opt.merge_within >= 0) || !(opt.swap_within >= 0) ||
-      !(opt.takeover >= 0 && opt.takeover <= 1))
-    throw std::invalid_argument("perturb: ghosts and occlusion rates and the merge and swap distances must be >= 0, the median burst > 0 "
+      !(opt.takeover >= 0 && opt.takeover <= 1) || !(opt.swap_hidden >= 0) || !(opt.swap_stagger >= 0))
+    throw std::invalid_argument("perturb: ghosts and occlusion rates, the merge and swap distances and the swaps' hidden times must be >= 0, the median burst > 0 "
                                 "and the takeover share within 0-1");
   PerturbResult r{in, 0, 0, 0, 0, 0, 0, 0, {}};
   Take& t = r.take;
@@ -133,12 +133,13 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
   // Last, as a capture system makes its trajectories from what it sees (the ghosts above follow
   // their markers, not the tracks that carry them).
   if (opt.swap_within > 0)
-    r.swaps = swap_at_close_approaches(t, near, opt.swap_within, static_cast<size_t>(std::lround(opt.swap_hidden * t.rate)));
+    r.swaps = swap_at_close_approaches(t, near, opt.swap_within, static_cast<size_t>(std::lround(opt.swap_hidden * t.rate)),
+                                       opt.swap_hidden > 0 ? static_cast<size_t>(std::lround(opt.swap_stagger * t.rate)) : 0);
   t.check_consistent();
   return r;
 }
 
-std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within, size_t hidden) {
+std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within, size_t hidden, size_t stagger) {
   std::sort(among.begin(), among.end());
   among.erase(std::unique(among.begin(), among.end()), among.end());
   for (size_t i : among)
@@ -172,10 +173,13 @@ std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t
   std::vector<size_t> slot(t.markers.size(), SIZE_MAX), holder(among.size());  // marker -> its place in among; place -> track
   for (size_t k = 0; k < among.size(); ++k) slot[among[k]] = k, holder[k] = among[k];
   // Both markers unseen around the moment they exchange (the cameras lost them as they touched),
-  // whichever tracks carry them then.
+  // whichever tracks carry them then; the second back `stagger` frames after the first.
   for (const auto& x : ev)
-    for (size_t f = x.frame - std::min(x.frame, hidden / 2); f < std::min(t.frames, x.frame + (hidden + 1) / 2); ++f)
-      recorded[slot[x.a]].set(f, nan_vec()), recorded[slot[x.b]].set(f, nan_vec());
+    if (hidden > 0)
+      for (size_t f = x.frame - std::min(x.frame, hidden / 2); f < std::min(t.frames, x.frame + (hidden + 1) / 2 + stagger); ++f) {
+        if (f < x.frame + (hidden + 1) / 2) recorded[slot[x.a]].set(f, nan_vec());
+        recorded[slot[x.b]].set(f, nan_vec());
+      }
   size_t e = 0;
   for (size_t f = 0; f < t.frames; ++f) {
     for (; e < ev.size() && ev[e].frame == f; ++e) std::swap(holder[slot[ev[e].a]], holder[slot[ev[e].b]]);

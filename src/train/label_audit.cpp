@@ -40,8 +40,9 @@ LabelAudit audit_labels(const Take& original, const std::string& body, std::opti
   std::optional<Take> given_back;
   if (!a.takeovers.empty()) give_back(given_back.emplace(original), a.takeovers);
   const Take& take = given_back ? *given_back : original;
-  // Also across gaps of up to 0.1 s: labels exchanged as two markers hidden together come back.
-  const auto jumps = trajectory_jumps(take, labelled, rb, 0.005, static_cast<size_t>(0.1 * take.rate));
+  // Also across gaps of up to 0.25 s: labels exchanged as two markers hidden together come back,
+  // together or one after the other (0.1 s until 2026-12-24: staggered returns then went unseen).
+  const auto jumps = trajectory_jumps(take, labelled, rb, 0.005, static_cast<size_t>(0.25 * take.rate));
   for (size_t k = 0; k < labelled.size(); ++k)
     for (size_t f : jumps[k]) a.jumps.push_back({f, take.markers[labelled[k]].name});
   std::stable_sort(a.jumps.begin(), a.jumps.end(), [](const LabelJump& x, const LabelJump& y) { return x.frame < y.frame; });

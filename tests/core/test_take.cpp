@@ -235,6 +235,46 @@ TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
   EXPECT_EQ(trajectory_jumps(t, all, body, 0.005, 20)[2], (std::vector<size_t>{80}));  // a gap of 20 frames allowed
 }
 
+// Two markers hidden together and given back the other way round one after the other: the first
+// onto the heading of the other, still hidden, then the other onto the first's: both are jumps,
+// at the frames each came back (the same pair back together, as above, too). A marker back onto
+// a hidden one's heading while that one comes back where it was heading is not; nor an exchange
+// whose second comes back after max_gap.
+TEST(TrajectoryJumps, AcrossAGapAlsoWhereTheTwoComeBackOneAfterTheOther) {
+  Take t;
+  t.frames = 120;
+  t.rate = 100;
+  const RigidBodyTrack body = moving_body(t.frames, [](size_t) { return true; });
+  auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) {
+    MarkerTrack m{name, true, TrackPoints(t.frames)};
+    for (size_t f = 0; f < t.frames; ++f)
+      if (f < hide_from || f >= hide_to) m.p.set(f, body.world_T_body[f] * p_body(f));
+    t.markers.push_back(std::move(m));
+  };
+  // p and q 12 mm apart, 1 mm a frame, both unseen from frame 30; p's track back at 35 with
+  // q's marker, q's at 40 with p's.
+  auto p_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), 0.006, 0); };
+  auto q_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), -0.006, 0); };
+  track("p", [&](size_t f) { return f < 35 ? p_at(f) : q_at(f); }, 30, 35);  // 0
+  track("q", [&](size_t f) { return f < 40 ? q_at(f) : p_at(f); }, 30, 40);  // 1
+  // r back at 65 onto s's heading (s hidden since 60), but s back at 68 where it was: no exchange.
+  track("r", [](size_t f) { return Vec3(0, 0.1, f < 65 ? 0.0 : 0.012); }, 60, 65);  // 2
+  track("s", [](size_t) { return Vec3(0, 0.1, 0.012); }, 60, 68);                   // 3
+  // u and v exchanged, u back at 85, v only at 110 (after more than max_gap).
+  track("u", [](size_t f) { return Vec3(-0.1, 0, f < 85 ? 0.0 : 0.012); }, 80, 85);   // 4
+  track("v", [](size_t f) { return Vec3(-0.1, 0, f < 110 ? 0.012 : 0.0); }, 80, 110);  // 5
+  const std::vector<size_t> all{0, 1, 2, 3, 4, 5}, none;
+  const auto j = trajectory_jumps(t, all, body, 0.005, 15);
+  EXPECT_EQ(j[0], (std::vector<size_t>{35}));
+  EXPECT_EQ(j[1], (std::vector<size_t>{40}));
+  for (size_t k = 2; k < all.size(); ++k) EXPECT_EQ(j[k], none) << t.markers[k].name;
+  // With max_gap 40, u and v's exchange is within it.
+  const auto longer = trajectory_jumps(t, all, body, 0.005, 40);
+  EXPECT_EQ(longer[4], (std::vector<size_t>{85}));
+  EXPECT_EQ(longer[5], (std::vector<size_t>{110}));
+  for (const auto& k : trajectory_jumps(t, all, body)) EXPECT_EQ(k, none);
+}
+
 // A label carried on with a reflection beside its marker while the marker goes on as a new
 // unlabelled track (an auto-labeller's takeover): found from the frame the label leaves its
 // marker to the frame it comes back, or to where either is lost; a reflection that appears

@@ -208,6 +208,20 @@ TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
       else EXPECT_TRUE(h.markers[k].p[f] == t.markers[k].p[f] || (!finite(h.markers[k].p[f]) && !finite(t.markers[k].p[f]))) << f;
     }
   }
+  // stagger: the second marker of each swap (here b, marker 1) unseen that much longer, the
+  // first back as before; the rest as with hidden alone.
+  Take st = recorded;
+  ASSERT_EQ(sim::swap_at_close_approaches(st, {0, 1}, 0.015, 6, 4).size(), 2u);
+  for (size_t f = 0; f < t.frames; ++f) {
+    const bool later = (f >= 103 && f < 107) || (f >= 403 && f < 407);
+    if (!later) {
+      for (size_t k : {0, 1}) EXPECT_TRUE(st.markers[k].p[f] == h.markers[k].p[f] || (!finite(st.markers[k].p[f]) && !finite(h.markers[k].p[f]))) << f;
+      continue;
+    }
+    EXPECT_EQ(int(finite(st.markers[0].p[f])) + int(finite(st.markers[1].p[f])), 1) << f;
+    for (size_t k : {0, 1})
+      if (finite(st.markers[k].p[f])) EXPECT_TRUE(st.markers[k].p[f] == recorded.markers[0].p[f]) << f;
+  }
   // Nothing closer than asked: no swap; a marker out of range is refused naming the take.
   Take again = recorded;
   EXPECT_TRUE(sim::swap_at_close_approaches(again, {0, 1}, 0.009).empty());

@@ -725,6 +725,15 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
   ASSERT_GT(ch.wrong, 100u);
   EXPECT_GE(ch.caught, 0.99 * ch.wrong) << ch.caught << " of " << ch.wrong;
   EXPECT_LE(ch.needless, 0.01 * (made.frames - ch.wrong)) << ch.needless;
+  // Back one after the other (the second 0.1 s later, 0.14 s hidden in all): found as well.
+  Take staggered = made;
+  EXPECT_GE(sim::swap_at_close_approaches(staggered, joints, 0.012, 10, 24).size(), 5u);
+  const auto as = audit_labels(staggered, "Hand", Side::Right);
+  EXPECT_FALSE(as.jumps.empty());
+  const Caught cs = caught(made, staggered, joints, as);
+  ASSERT_GT(cs.wrong, 100u);
+  EXPECT_GE(cs.caught, 0.99 * cs.wrong) << cs.caught << " of " << cs.wrong;
+  EXPECT_LE(cs.needless, 0.01 * (made.frames - cs.wrong)) << cs.needless;
   Take other = made;
   other.frames = 10;
   const auto a = audit_labels(swapped, "Hand", Side::Right);
@@ -752,6 +761,14 @@ TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
   ASSERT_GT(c.wrong, 3000u);
   EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
   EXPECT_LE(c.needless, 0.01 * (t.frames - c.wrong)) << c.needless;
+  // Both hidden 50 ms as they swap and the second back 0.1 s after the first: found as well.
+  Take staggered = t;
+  EXPECT_GT(sim::swap_at_close_approaches(staggered, fingers, 0.03, 5, 10).size(), 100u);
+  const auto as = audit_labels(staggered, "Hand");
+  const Caught cs = caught(t, staggered, fingers, as);
+  ASSERT_GT(cs.wrong, 3000u);
+  EXPECT_GE(cs.caught, 0.99 * cs.wrong) << cs.caught << " of " << cs.wrong;
+  EXPECT_LE(cs.needless, 0.01 * (t.frames - cs.wrong)) << cs.needless;
 }
 
 namespace {

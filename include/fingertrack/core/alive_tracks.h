@@ -39,7 +39,9 @@ class AliveTracks {
 /// tracked are never such frames. The labellers follow a track only between these frames.
 /// With `max_gap` > 0 also a track seen again after at most that many frames unseen, its heading
 /// where it was last seen (in the rigid body's frame): two markers hidden together and carried
-/// on the other way round (a labelled take's labels exchanged across an occlusion).
+/// on the other way round (a labelled take's labels exchanged across an occlusion), back in the
+/// same frame or one after the other (the first onto the heading of the other, still hidden;
+/// then the other, within max_gap frames of both, onto the first's heading from before its gap).
 std::vector<std::vector<size_t>> trajectory_jumps(const Take& t, const std::vector<size_t>& tracks, const RigidBodyTrack& body, double min_miss = 0.005,
                                                    size_t max_gap = 0);
 

@@ -32,6 +32,10 @@ struct PerturbOptions {
   /// other way round across a gap (a labeller's mistake as they come back); 0: seen throughout.
   /// The ghosts are made before, so one may be seen in those frames beside its hidden marker.
   double swap_hidden = 0;
+  /// With swap_hidden: the second marker of each swap unseen this much longer (s), so that the
+  /// two come back one after the other (a reacquired marker given the other's label while that
+  /// one is still hidden); 0: back together.
+  double swap_stagger = 0;
   /// Share of the ghosts of labelled markers that take their marker's label while they are seen,
   /// the marker itself going on meanwhile on the ghost's unlabelled track (an auto-labeller's
   /// takeover); 0: none, everything else as without it.
@@ -66,9 +70,9 @@ PerturbResult perturb_take(const Take& in, const std::vector<size_t>& near, cons
 /// below `within` m, both seen in the frames around it; at most one per pair and second), the two
 /// tracks exchange their markers from that frame on. The positions are unchanged; only which
 /// track carries them, except that with `hidden` > 0 both are unseen for that many frames around
-/// each swap (centred on it). Returns the swaps in time order. Throws std::invalid_argument
-/// naming the take for an index out of range.
-std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within, size_t hidden = 0);
+/// each swap (centred on it), the second (`b`) `stagger` frames longer. Returns the swaps in time
+/// order. Throws std::invalid_argument naming the take for an index out of range.
+std::vector<TrajectorySwap> swap_at_close_approaches(Take& t, std::vector<size_t> among, double within, size_t hidden = 0, size_t stagger = 0);
 
 /// The markers named as fingertips (<Finger>_Tip, any case, after a prefix such as "Hand:"), in
 /// the take's order: what `perturb` disturbs unless told other markers.
