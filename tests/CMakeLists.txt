@@ -93,6 +93,11 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   # 100 % over the whole take, docs/real-hands.md, "The real capture with ghosts added").
   ft_expect(cli.perturb_qualisys "added [0-9]+ ghosts.*wrote .*labels against the truth: (100\\.000|99\\.9[0-9]*) %" bash -c
             "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-ghosts.c3d --ghosts 0.3 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-ghosts.c3d --strip-labels -o ${CLI_DIR}/qualisys-ghosts-solved.csv")
+  # Ten times synth's ghosts, seed 15: a ghost behind the ring tip taken for it as the tip stepped
+  # on (frame 5916); once the ghost goes the tip is taken back (live: no run over 0.25 s; 0.47 s
+  # before the tracker's fork rule, docs/real-hands.md).
+  ft_expect(cli.perturb_qualisys_ghosts_seed15 "added [0-9]+ ghosts.*labels against the truth: 99\\.9[0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
+            "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-ghosts15.c3d --ghosts 3 --seed 15 && ${FT_BIN} solve ${CLI_DIR}/qualisys-ghosts15.c3d --strip-labels --online -o ${CLI_DIR}/qualisys-ghosts15-solved.csv")
   # Markers seen as one where they pass within 18 mm (12 mm markers: a 6 mm gap), real motion:
   # solve still labels the whole take (100.000 %, no run over 0.25 s; docs/real-hands.md).
   ft_expect(cli.perturb_merges_qualisys "saw two as one in [1-9][0-9]* stretches.*labels against the truth: (100\\.000|99\\.9[0-9]*) % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c

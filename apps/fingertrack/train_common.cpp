@@ -66,12 +66,17 @@ void check_take_labels(train::TakeSource& s, const std::string& what, const std:
   const std::string said = std::string(a.jumps.empty() ? "taken over for " : a.takeovers.empty() ? "another label for " : "another label or taken over for ") +
                            pct + " % of the take's labelled observations, in " + std::to_string(a.disputed.size()) +
                            " frames (" + frame_stretches(a.disputed) + ")";
-  const std::string list = "fingertrack label " + file + " --check --side " + std::string(side_name(s.side)) + " lists them";
+  // The side matters to the check only where the hand model labelled afresh (label --check
+  // labels by reference, with no side, what train does too).
+  const bool side_matters = a.labeller == "hand model";
+  const std::string list =
+      "fingertrack label " + file + " --check" + (side_matters ? " --side " + std::string(side_name(s.side)) : std::string()) + " lists them";
   // Most of the take disputed: either its labels are mostly wrong or the fresh labelling is;
   // relabelling or leaving out most of the take would hide which.
   if (share > 50)
-    throw std::invalid_argument(head + ": " + said + "; either most of its labels are wrong or the fresh labelling is (is the side right? " +
-                                "--side left|right; " + list + "); --swapped-labels keep: " + use + " the labels as they are");
+    throw std::invalid_argument(head + ": " + said + "; either most of its labels are wrong or the fresh labelling is (" +
+                                (side_matters ? "is the side right? --side left|right; " : "") + list + "); --swapped-labels keep: " + use +
+                                " the labels as they are");
   if (what == "error")
     throw std::invalid_argument(head + ": " + said + " (--swapped-labels error; " + list +
                                 "); --swapped-labels relabel: " + use + " them as labelled afresh, leave-out: without them");

@@ -867,7 +867,7 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
   // that came beside it: the one it held may have been the ghost (simulated 60-s take: an index
   // track took a ghost 4 frames after its tip went, and the tip, back 0.11 s later, was kept out
   // 0.45 s, beyond the ghost's life).
-  uint8_t fresh = 0, dropped = 0;
+  uint8_t fresh = 0, dropped = 0, lost = 0;
   std::array<double, 5> steady{}, since_back{};
   for (int k = 0; k < 5; ++k) {
     const uint8_t bit = static_cast<uint8_t>(1u << k);
@@ -879,11 +879,13 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     if (w.refilled_now & bit && w.cand_of[k] >= 0) fresh |= bit;
     // So does one that loses a young marker it never held vetted (a long step to it: keep_anchors).
     if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0 && (spell >= 0 ? spell < Impl::kYoungSpell : (young & bit) != 0)) dropped |= bit;
+    if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0) lost |= bit;
   }
   bool taken[kMaxCandidates] = {};
   for (int k = 0; k < 5; ++k)
     if (w.cand_of[k] >= 0) taken[w.cand_of[k]] = true;
   const auto prev_not_of = spare_not_of;
+  const auto prev_fork = spare_fork;
   const auto prev_born = spare_born;
   const auto prev_frames = spare_frames;
   int n = 0;
@@ -894,6 +896,22 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     spare_born[n] = q >= 0 ? prev_born[q] : in.time;
     spare_frames[n] = q >= 0 ? prev_frames[q] + 1 : 1;
     const double age = Impl::elapsed(in.time, spare_born[n], spare_frames[n]);
+    // A marker that appeared nearer a track's heading than the one the track took (the track
+    // stepping to a ghost that came nearer its last place), when that track loses what it took
+    // soon after: the one that went was the ghost, so this one is no longer kept from it (the
+    // real capture with ten times synth's ghosts, seed 15: a ring tip kept out 0.42 s).
+    uint8_t fork = 0;
+    if (q >= 0) {
+      fork = prev_fork[q];
+    } else {
+      for (int k = 0; k < 5; ++k) {
+        const int ck = w.cand_of[k];
+        if (ck < 0 || tip_age[k] != 0 || !(seen_twice >> k & 1)) continue;
+        const Eigen::Vector3f heading = 2 * tip[k] - tip_before[k];
+        if ((cand[c] - heading).norm() < (cand[ck] - heading).norm()) fork |= static_cast<uint8_t>(1u << k);
+      }
+    }
+    if (age < Impl::kYoungSpell) not_of &= static_cast<uint8_t>(~(lost & fork));
     // After a flicker, only a marker that came once the tip had been back a moment (kFlicker): one
     // that came with it may be the tip, and what came back in place a ghost (simulated 60-s
     // takes: a ghost where a tip was lost 2 frames before, the tip beside it a frame later).
@@ -903,6 +921,7 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     spare_h[n] = cand[c];
     spare_w[n] = world_of(in, c);
     spare_not_of[n] = not_of;
+    spare_fork[n] = fork;
     ++n;
   }
   n_spare = n;

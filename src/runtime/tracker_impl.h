@@ -163,6 +163,9 @@ struct Tracker::Impl {
   static constexpr float kBackInPlace = 0.012f, kBackInPlaceApart = 0.008f;
   std::array<Eigen::Vector3f, kSpares> spare_h{}, spare_w{};
   std::array<uint8_t, kSpares> spare_not_of{};
+  // Tracks whose heading, when the spare appeared, it was nearer than the marker the track took:
+  // lost soon after, that track's marker was more likely the ghost (remember_spares).
+  std::array<uint8_t, kSpares> spare_fork{};
   std::array<double, kSpares> spare_born{};  // when each spare appeared (s), and frames since
   std::array<int, kSpares> spare_frames{};
   // Where a fingertip can be: between these multiples of the scale from the hand frame's origin

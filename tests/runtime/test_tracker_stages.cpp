@@ -885,6 +885,64 @@ TEST(TrackerStages, AMarkerHeldBrieflyAndLostNoLongerSpeaksAgainstTheTipBesideIt
   }
 }
 
+// A track that loses its marker soon after a marker appeared nearer its heading than the one it
+// took (3f) no longer speaks against that marker: the one that went was the ghost (the real
+// capture with ten times synth's ghosts, seed 15, frame 5916: the ring tip stepped on as a ghost
+// appeared just behind it, nearer the ring's last place, the track took the ghost, and when the
+// ghost went 5 frames later the tip, kept from the track as a marker beside its own, stayed out
+// 0.42 s, until the hold ended). Not a marker that appeared farther from the heading than the
+// one taken (a ghost beside a tip the track rightly took, the tip then hidden: the ghost stays
+// out). Fails without the rule.
+TEST(TrackerStages, ATrackThatLosesTheMarkerItSteppedToTakesTheOneNearerItsHeading) {
+  const auto [tips, scale] = simulated_tips();
+  // At 100 Hz, as the capture: once settled, the index tip steps 4.5 mm a frame, then slows to
+  // 1.5 mm a frame as a ghost appears 4.2 mm from it, behind (3.4 mm from the tip's last place,
+  // nearer than its step; the tip 0 mm from where the track was heading) or ahead (8.1 mm).
+  const double dt = 0.01;
+  ASSERT_LT(6 * dt, TrackerInternals::kYoungSpell);
+  for (const bool ghost_behind : {true, false}) {
+    const std::string what = std::string("a ghost ") + (ghost_behind ? "behind" : "ahead of") + " the tip";
+    const Eigen::Vector3f offset(-0.003f, 0, ghost_behind ? -0.003f : 0.003f);
+    TrackerConfig cfg = fixed_scale();
+    cfg.scale = scale;
+    Tracker tr(model(), cfg);
+    FrameOutput out{};
+    double t = 10.0;
+    Eigen::Vector3f tip = tips[1];
+    auto frame = [&](float step_mm, bool tip_seen, bool ghost) {
+      tip += Eigen::Vector3f(0, 0, 0.001f * step_mm);
+      std::vector<Eigen::Vector3f> mk{tips[0], tips[2], tips[3], tips[4]};
+      if (tip_seen) mk.push_back(tip);
+      if (ghost) mk.push_back(tip + offset);
+      tr.process(Frame(mk, t).in, out);
+      t += dt;
+    };
+    for (int k = 0; k < 100; ++k) frame(0, true, false);
+    for (int k = 0; k < 3; ++k) frame(4.5f, true, false);
+    ASSERT_EQ(out.marker_of_finger[1], 4) << "the index track has its tip";
+    frame(4.5f, true, true);
+    for (int k = 0; k < 4; ++k) frame(1.5f, true, true);
+    ASSERT_EQ(out.marker_of_finger[1], ghost_behind ? 5 : 4) << (ghost_behind ? "the track took the ghost: " : "the track kept its tip: ") << what;
+    if (!ghost_behind) {
+      // The tip hidden, the ghost still there: the track lost its marker, and the ghost stays out.
+      for (int k = 0; k < 10; ++k) {
+        frame(1.5f, false, true);
+        EXPECT_NE(out.marker_of_finger[1], 4) << "the ghost (marker 4 now) taken " << k << " frames after the tip went: " << what;
+      }
+      continue;
+    }
+    int taken_after = -1;
+    for (int k = 0; k < 40 && taken_after < 0; ++k) {
+      frame(1.5f, true, false);  // the ghost has gone: the tip is marker 4
+      if (out.marker_of_finger[1] == 4) taken_after = k;
+    }
+    // Taken once the doubt of a marker taken anew by a hidden track has passed (doubt_newcomers,
+    // about 0.25 s); without the rule not before the hold ends (1 s).
+    EXPECT_GE(taken_after, 0) << what;
+    EXPECT_LE(taken_after, 30) << what;
+  }
+}
+
 // Swap evidence (3e) when a track takes a marker anew while another has none: the marker may be
 // the other's. The ring tip hidden 0.05 s; the middle track steps 16 mm to a marker 25 mm from
 // where the ring was lost (the simulated 60-s seed 6, frame 13224: the middle track had held the
