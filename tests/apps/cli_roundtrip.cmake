@@ -1,6 +1,14 @@
 # Drives the CLI as a user would: synth to each format, then info on each, and on the fixtures.
 include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 
+# expect_csv_start(FILE REGEX WHAT): FILE's header and first row, joined by ';', match REGEX.
+function(expect_csv_start file regex what)
+  file(STRINGS ${file} rows LIMIT_COUNT 2)
+  if(NOT rows MATCHES "${regex}")
+    message(FATAL_ERROR "${what}: ${rows}")
+  endif()
+endfunction()
+
 # mm_per_joint(VAR): the mm per joint of the last run's `eval --json` output (empty if none).
 function(mm_per_joint var)
   string(REGEX MATCH "\"mm_per_joint\":([0-9.]+)" _ "${OUT}")
@@ -76,10 +84,8 @@ expect("no label's trajectory jumps onto another marker, nor is taken over: the 
 file(SHA256 ${DIR}/labels-swapped.c3d swapped_sha)
 run(${BIN} label ${DIR}/labels-swapped.c3d --check --side right -o ${DIR}/labels-disputed.csv)
 expect("labelled afresh from positions \\(hand model\\): another label for [1-9][0-9]* of [0-9]+ observations")
-file(STRINGS ${DIR}/labels-disputed.csv disputed LIMIT_COUNT 2)
-if(NOT disputed MATCHES "^frame,time_s,label,labelled_afresh,why;[0-9]+,[0-9.]+,[A-Za-z]+_[A-Za-z]+,[A-Za-z]+_[A-Za-z]+,afresh$")
-  message(FATAL_ERROR "label --check -o: not the disputed observations: ${disputed}")
-endif()
+expect_csv_start(${DIR}/labels-disputed.csv "^frame,time_s,label,labelled_afresh,why;[0-9]+,[0-9.]+,[A-Za-z]+_[A-Za-z]+,[A-Za-z]+_[A-Za-z]+,afresh$"
+                 "label --check -o: not the disputed observations")
 run_rc(0 ${BIN} train ${DIR}/labels-swapped.c3d -o ${DIR}/model-swapped --budget-seconds 2 --side right)
 expect("labels-swapped.c3d: [1-9][0-9]* times a label's trajectory jumped onto another marker.*hand model.*another label for [0-9.]+ % of the take's labelled observations, in [1-9][0-9]* frames.*trained on as labelled afresh there")
 run_fails("labels-swapped.c3d: [1-9][0-9]* times a label's trajectory jumped.*--swapped-labels error" ${BIN} train ${DIR}/labels-swapped.c3d -o ${DIR}/model-swapped
@@ -98,10 +104,8 @@ run(${BIN} perturb ${DIR}/labelled.c3d --near joints --ghosts 3 --takeover 1 -o 
 expect("[1-9][0-9]* ghosts took their marker's label while seen")
 run(${BIN} label ${DIR}/labels-taken.c3d --check --side right -o ${DIR}/labels-taken.csv)
 expect("[1-9][0-9]* times a label was carried on with a marker beside its own while its own went on unlabelled.*frames [0-9]+-[0-9]+, its marker on Unlabeled:[0-9]+")
-file(STRINGS ${DIR}/labels-taken.csv taken LIMIT_COUNT 2)
-if(NOT taken MATCHES "^frame,time_s,label,labelled_afresh,why;[0-9]+,[0-9.]+,[A-Za-z]+_[A-Za-z]+,Unlabeled:[0-9]+,takeover$")
-  message(FATAL_ERROR "label --check -o: not the takeovers: ${taken}")
-endif()
+expect_csv_start(${DIR}/labels-taken.csv "^frame,time_s,label,labelled_afresh,why;[0-9]+,[0-9.]+,[A-Za-z]+_[A-Za-z]+,Unlabeled:[0-9]+,takeover$"
+                 "label --check -o: not the takeovers")
 run_rc(0 ${BIN} train ${DIR}/labels-taken.c3d -o ${DIR}/model-taken --budget-seconds 2 --side right)
 expect("labels-taken.c3d: [1-9][0-9]* times a label was carried on.*taken over for [0-9.]+ % of the take's labelled observations.*trained on with each label's own marker there")
 run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model --json)

@@ -202,20 +202,35 @@ TEST(TrajectoryJumps, FoundWhereATrackTakesAnotherMarker) {
 // jump when they come back, at most max_gap frames later; a marker back far from where it was
 // beside one that stayed put is not (the finger moved while unseen), nor an exchange after a
 // longer gap, nor anything without max_gap.
-TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
+namespace {
+// A 100-Hz take of labelled tracks in a moving body's frame, each unseen in frames [from, to).
+struct GapTake {
   Take t;
-  t.frames = 100;
-  t.rate = 100;
-  const RigidBodyTrack body = moving_body(t.frames, [](size_t) { return true; });
-  auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) {
+  RigidBodyTrack body;
+  explicit GapTake(size_t frames) {
+    t.frames = frames;
+    t.rate = 100;
+    body = moving_body(frames, [](size_t) { return true; });
+  }
+  template <class P>
+  void track(const char* name, P p_body, size_t hide_from, size_t hide_to) {
     MarkerTrack m{name, true, TrackPoints(t.frames)};
     for (size_t f = 0; f < t.frames; ++f)
       if (f < hide_from || f >= hide_to) m.p.set(f, body.world_T_body[f] * p_body(f));
     t.markers.push_back(std::move(m));
-  };
-  // p and q 12 mm apart, 1 mm a frame, both unseen in frames 30-34, exchanged from 35 on.
-  auto p_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), 0.006, 0); };
-  auto q_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), -0.006, 0); };
+  }
+};
+// p and q 12 mm apart, 1 mm a frame.
+Vec3 p_at(size_t f) { return Vec3(0.1 + 0.001 * double(f), 0.006, 0); }
+Vec3 q_at(size_t f) { return Vec3(0.1 + 0.001 * double(f), -0.006, 0); }
+}  // namespace
+
+TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
+  GapTake g(100);
+  const Take& t = g.t;
+  const RigidBodyTrack& body = g.body;
+  auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) { g.track(name, p_body, hide_from, hide_to); };
+  // p and q both unseen in frames 30-34, exchanged from 35 on.
   track("p", [&](size_t f) { return f < 35 ? p_at(f) : q_at(f); }, 30, 35);  // 0
   track("q", [&](size_t f) { return f < 35 ? q_at(f) : p_at(f); }, 30, 35);  // 1
   // r and s the same, but unseen for 20 frames (60-79).
@@ -241,20 +256,11 @@ TEST(TrajectoryJumps, AcrossAGapOnlyTwoMarkersGivenBackTheOtherWayRound) {
 // a hidden one's heading while that one comes back where it was heading is not; nor an exchange
 // whose second comes back after max_gap.
 TEST(TrajectoryJumps, AcrossAGapAlsoWhereTheTwoComeBackOneAfterTheOther) {
-  Take t;
-  t.frames = 120;
-  t.rate = 100;
-  const RigidBodyTrack body = moving_body(t.frames, [](size_t) { return true; });
-  auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) {
-    MarkerTrack m{name, true, TrackPoints(t.frames)};
-    for (size_t f = 0; f < t.frames; ++f)
-      if (f < hide_from || f >= hide_to) m.p.set(f, body.world_T_body[f] * p_body(f));
-    t.markers.push_back(std::move(m));
-  };
-  // p and q 12 mm apart, 1 mm a frame, both unseen from frame 30; p's track back at 35 with
-  // q's marker, q's at 40 with p's.
-  auto p_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), 0.006, 0); };
-  auto q_at = [](size_t f) { return Vec3(0.1 + 0.001 * double(f), -0.006, 0); };
+  GapTake g(120);
+  const Take& t = g.t;
+  const RigidBodyTrack& body = g.body;
+  auto track = [&](const char* name, auto p_body, size_t hide_from, size_t hide_to) { g.track(name, p_body, hide_from, hide_to); };
+  // p and q both unseen from frame 30; p's track back at 35 with q's marker, q's at 40 with p's.
   track("p", [&](size_t f) { return f < 35 ? p_at(f) : q_at(f); }, 30, 35);  // 0
   track("q", [&](size_t f) { return f < 40 ? q_at(f) : p_at(f); }, 30, 40);  // 1
   // r back at 65 onto s's heading (s hidden since 60), but s back at 68 where it was: no exchange.

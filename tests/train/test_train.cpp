@@ -635,6 +635,13 @@ TEST(OfflineLabel, ACloudWhoseTrajectoriesSwapIsLabelledByItsMarkers) {
 // frames where they are wrong, and those frames are relabelled or left out.
 namespace {
 sim::Synth simulated_labelled_take() { return simulated_train20(22, false); }
+// The take's markers labelled as hand joints.
+std::vector<size_t> joint_markers(const Take& t) {
+  std::vector<size_t> joints;
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    if (t.markers[i].labelled && joint_from_label(t.markers[i].name)) joints.push_back(i);
+  return joints;
+}
 }  // namespace
 
 TEST(LabelAudit, LabelsThatNeverJumpAreUsedAsTheyAre) {
@@ -667,6 +674,17 @@ Caught caught(const Take& made, const Take& audited, const std::vector<size_t>& 
   for (size_t f : disputed) c.needless += !wrong.count(f);
   return c;
 }
+// The audit's disputed frames left out of `t` (a right hand): collect_samples skips them and keeps the rest.
+void expect_disputed_left_out(const Take& t, const LabelAudit& a) {
+  TakeSource src = make_source(t, Side::Right);
+  const size_t all = collect_samples({src}).size();
+  src.left_out = a.disputed;
+  const auto kept = collect_samples({src});
+  EXPECT_LT(kept.size(), all);
+  EXPECT_GE(kept.size() + a.disputed.size(), all);
+  const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
+  for (size_t f : kept.frame) EXPECT_FALSE(disputed.count(f)) << f;
+}
 }  // namespace
 
 // Both fresh labellings, the hand model (side given) and by reference (no side): the frames the
@@ -675,9 +693,7 @@ Caught caught(const Take& made, const Take& audited, const std::vector<size_t>& 
 TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOut) {
   const auto s = simulated_labelled_take();
   const Take& made = s.capture.take;
-  std::vector<size_t> joints;
-  for (size_t i = 0; i < made.markers.size(); ++i)
-    if (made.markers[i].labelled && joint_from_label(made.markers[i].name)) joints.push_back(i);
+  const std::vector<size_t> joints = joint_markers(made);
   ASSERT_EQ(joints.size(), static_cast<size_t>(kJoints));
   Take swapped = made;
   EXPECT_GE(sim::swap_at_close_approaches(swapped, joints, 0.012).size(), 5u);
@@ -702,14 +718,7 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
     EXPECT_GT(seen, 0.9 * a.observations * a.disputed.size() / made.frames);
     EXPECT_GE(same, 0.999 * seen) << same << " of " << seen;
     // Left out instead: collect_samples skips those frames and keeps the rest.
-    TakeSource src = make_source(swapped, Side::Right);
-    const size_t all = collect_samples({src}).size();
-    src.left_out = a.disputed;
-    const auto kept = collect_samples({src});
-    EXPECT_LT(kept.size(), all);
-    EXPECT_GE(kept.size() + a.disputed.size(), all);
-    const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
-    for (size_t f : kept.frame) EXPECT_FALSE(disputed.count(f)) << f;
+    expect_disputed_left_out(swapped, a);
   }
   // Hidden together as they swap (a labeller's mistake as two markers come back): found as well.
   Take hidden = made;
@@ -789,9 +798,7 @@ std::pair<size_t, size_t> same_observations(const Take& made, const Take& relabe
 TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
   const auto s = simulated_labelled_take();
   const Take& made = s.capture.take;
-  std::vector<size_t> joints;
-  for (size_t i = 0; i < made.markers.size(); ++i)
-    if (made.markers[i].labelled && joint_from_label(made.markers[i].name)) joints.push_back(i);
+  const std::vector<size_t> joints = joint_markers(made);
   sim::PerturbOptions o;
   o.ghosts = 3;
   o.seed = 5;
@@ -817,14 +824,7 @@ TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
   EXPECT_EQ(seen, same_observations(plain.take, plain.take, joints).second);  // nothing lost
   EXPECT_GE(same, seen - (c.wrong - c.caught) * 2) << same << " of " << seen;
   // Left out instead: collect_samples skips those frames and keeps the rest.
-  TakeSource src = make_source(taken.take, Side::Right);
-  const size_t all = collect_samples({src}).size();
-  src.left_out = a.disputed;
-  const auto kept = collect_samples({src});
-  EXPECT_LT(kept.size(), all);
-  EXPECT_GE(kept.size() + a.disputed.size(), all);
-  const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
-  for (size_t f : kept.frame) EXPECT_FALSE(disputed.count(f)) << f;
+  expect_disputed_left_out(taken.take, a);
   // Swaps too (labelled afresh by the hand model): both found, and relabelled as made.
   o.swap_within = 0.012;
   const auto both = sim::perturb_take(made, joints, o);
