@@ -48,22 +48,24 @@ LabelAudit audit_labels(const Take& original, const std::string& body, std::opti
   std::stable_sort(a.jumps.begin(), a.jumps.end(), [](const LabelJump& x, const LabelJump& y) { return x.frame < y.frame; });
   // A takeover's frames are disputed whatever a fresh labelling says: the label's own marker
   // was seen elsewhere.
-  std::set<std::pair<size_t, std::string>> seen_disputes;
-  std::set<size_t> frames;
+  std::set<std::pair<size_t, std::string>> disputed;  // (frame, label): an observation disputed once however many say so
   for (const auto& k : a.takeovers)
     for (size_t f = k.from; f < k.to; ++f) {
       a.disputes.push_back({f, k.label, k.by, true});
-      seen_disputes.insert({f, k.label});
-      frames.insert(f);
+      disputed.insert({f, k.label});
     }
+  auto finish = [&] {
+    a.disputed_observations = disputed.size();
+    for (const auto& [f, label] : disputed)
+      if (a.disputed.empty() || a.disputed.back() != f) a.disputed.push_back(f);
+    std::stable_sort(a.disputes.begin(), a.disputes.end(), [](const DisputedLabel& x, const DisputedLabel& y) { return x.frame < y.frame; });
+    return a;
+  };
   if (a.jumps.empty()) {
     if (!a.takeovers.empty())
       for (size_t i : labelled)
         for (size_t f = 0; f < take.frames; ++f) a.observations += finite(take.markers[i].p[f]);
-    a.disputed_observations = a.disputes.size();
-    a.disputed.assign(frames.begin(), frames.end());
-    std::stable_sort(a.disputes.begin(), a.disputes.end(), [](const DisputedLabel& x, const DisputedLabel& y) { return x.frame < y.frame; });
-    return a;
+    return finish();
   }
 
   const Take stripped = strip_labels(take);
@@ -136,14 +138,10 @@ LabelAudit audit_labels(const Take& original, const std::string& body, std::opti
       const auto other = std::find_if(given.begin(), given.end(), [&](const auto& g) { return g.first != keys[k] && (*g.second)[f] == p; });
       if (other == given.end()) continue;
       a.disputes.push_back({f, m.name, other->first});
-      seen_disputes.insert({f, m.name});
-      frames.insert(f);
+      disputed.insert({f, m.name});
     }
   }
-  a.disputed_observations = seen_disputes.size();
-  a.disputed.assign(frames.begin(), frames.end());
-  std::stable_sort(a.disputes.begin(), a.disputes.end(), [](const DisputedLabel& x, const DisputedLabel& y) { return x.frame < y.frame; });
-  return a;
+  return finish();
 }
 
 void relabel_disputed(Take& take, const LabelAudit& audit) {

@@ -674,6 +674,21 @@ Caught caught(const Take& made, const Take& audited, const std::vector<size_t>& 
   for (size_t f : disputed) c.needless += !wrong.count(f);
   return c;
 }
+// At least `min_wrong` frames made wrong; of them ≥ 99 % disputed, and ≤ 1 % of the `frames`
+// others needlessly.
+void expect_found(const Caught& c, size_t frames, size_t min_wrong) {
+  ASSERT_GT(c.wrong, min_wrong);
+  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
+  EXPECT_LE(c.needless, 0.01 * (frames - c.wrong)) << c.needless;
+}
+// The real capture's ten finger markers (<finger>_tip, <finger>_middle).
+std::vector<size_t> finger_markers(const Take& t) {
+  std::vector<size_t> fingers;
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    for (const char* f : {"thumb_", "index_", "middle_", "ring_", "little_"})
+      if (t.markers[i].name.rfind(f, 0) == 0) fingers.push_back(i);
+  return fingers;
+}
 // The audit's disputed frames left out of `t` (a right hand): collect_samples skips them and keeps the rest.
 void expect_disputed_left_out(const Take& t, const LabelAudit& a) {
   TakeSource src = make_source(t, Side::Right);
@@ -704,9 +719,7 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
     EXPECT_EQ(a.labeller.rfind(side ? "hand model" : "by reference", 0), 0u) << a.labeller;
     EXPECT_FALSE(a.jumps.empty());
     const Caught c = caught(made, swapped, joints, a);
-    ASSERT_GT(c.wrong, 100u);
-    EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
-    EXPECT_LE(c.needless, 0.01 * (made.frames - c.wrong)) << c.needless;
+    expect_found(c, made.frames, 100u);
     EXPECT_EQ(a.disputes.size(), a.disputed_observations);
     // Relabelled in the disputed frames: the recorded observations, as the take was made.
     Take fixed = swapped;
@@ -731,18 +744,14 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
         EXPECT_FALSE(hidden.markers[i].p[f] == made.markers[e.a].p[f] || hidden.markers[i].p[f] == made.markers[e.b].p[f]) << f;
   const auto ah = audit_labels(hidden, "Hand", Side::Right);
   const Caught ch = caught(made, hidden, joints, ah);
-  ASSERT_GT(ch.wrong, 100u);
-  EXPECT_GE(ch.caught, 0.99 * ch.wrong) << ch.caught << " of " << ch.wrong;
-  EXPECT_LE(ch.needless, 0.01 * (made.frames - ch.wrong)) << ch.needless;
+  expect_found(ch, made.frames, 100u);
   // Back one after the other (the second 0.1 s later, 0.14 s hidden in all): found as well.
   Take staggered = made;
   EXPECT_GE(sim::swap_at_close_approaches(staggered, joints, 0.012, 10, 24).size(), 5u);
   const auto as = audit_labels(staggered, "Hand", Side::Right);
   EXPECT_FALSE(as.jumps.empty());
   const Caught cs = caught(made, staggered, joints, as);
-  ASSERT_GT(cs.wrong, 100u);
-  EXPECT_GE(cs.caught, 0.99 * cs.wrong) << cs.caught << " of " << cs.wrong;
-  EXPECT_LE(cs.needless, 0.01 * (made.frames - cs.wrong)) << cs.needless;
+  expect_found(cs, made.frames, 100u);
   Take other = made;
   other.frames = 10;
   const auto a = audit_labels(swapped, "Hand", Side::Right);
@@ -758,26 +767,19 @@ TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
   const auto as_recorded = audit_labels(t, "Hand");
   EXPECT_TRUE(as_recorded.jumps.empty());
   EXPECT_FALSE(as_recorded.labelled_afresh);
-  std::vector<size_t> fingers;
-  for (size_t i = 0; i < t.markers.size(); ++i)
-    for (const char* f : {"thumb_", "index_", "middle_", "ring_", "little_"})
-      if (t.markers[i].name.rfind(f, 0) == 0) fingers.push_back(i);
+  const std::vector<size_t> fingers = finger_markers(t);
   ASSERT_EQ(fingers.size(), 10u);
   Take swapped = t;
   EXPECT_GT(sim::swap_at_close_approaches(swapped, fingers, 0.03).size(), 100u);
   const auto a = audit_labels(swapped, "Hand");
   const Caught c = caught(t, swapped, fingers, a);
-  ASSERT_GT(c.wrong, 3000u);
-  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
-  EXPECT_LE(c.needless, 0.01 * (t.frames - c.wrong)) << c.needless;
+  expect_found(c, t.frames, 3000u);
   // Both hidden 50 ms as they swap and the second back 0.1 s after the first: found as well.
   Take staggered = t;
   EXPECT_GT(sim::swap_at_close_approaches(staggered, fingers, 0.03, 5, 10).size(), 100u);
   const auto as = audit_labels(staggered, "Hand");
   const Caught cs = caught(t, staggered, fingers, as);
-  ASSERT_GT(cs.wrong, 3000u);
-  EXPECT_GE(cs.caught, 0.99 * cs.wrong) << cs.caught << " of " << cs.wrong;
-  EXPECT_LE(cs.needless, 0.01 * (t.frames - cs.wrong)) << cs.needless;
+  expect_found(cs, t.frames, 3000u);
 }
 
 namespace {
@@ -851,10 +853,7 @@ TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
 TEST(LabelAudit, RealCaptureTakeoversAreFound) {
   FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
   const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
-  std::vector<size_t> fingers;
-  for (size_t i = 0; i < t.markers.size(); ++i)
-    for (const char* f : {"thumb_", "index_", "middle_", "ring_", "little_"})
-      if (t.markers[i].name.rfind(f, 0) == 0) fingers.push_back(i);
+  const std::vector<size_t> fingers = finger_markers(t);
   ASSERT_EQ(fingers.size(), 10u);
   sim::PerturbOptions o;
   o.ghosts = 3;
