@@ -21,7 +21,7 @@ namespace ft::cli {
 
 namespace {
 struct LabelArgs {
-  std::string in, out, side = "right", body = "Hand", reference;
+  std::string in, out, side = "right", body = "Hand", reference, against;
   long reference_frame = -1;
   double reference_seconds = 5;
   bool strip = false, check = false;
@@ -78,6 +78,16 @@ int check_labels(const LabelArgs& a) {
   if (!r.disputes.empty() && !r.takeovers.empty())
     std::printf("disputed: %zu of %zu observations (%.3f %%), in %zu frames\n", r.disputed_observations, r.observations,
                 100.0 * static_cast<double>(r.disputed_observations) / static_cast<double>(std::max<size_t>(1, r.observations)), r.disputed.size());
+  if (!a.against.empty()) {
+    // The check scored: which of the frames the perturbation made wrong it disputed.
+    const Take made = read_take_shown("label", a.against, ro);
+    const auto s = train::score_label_audit(t, made, r, a.body);
+    auto pct = [](size_t n, size_t of) { return 100.0 * static_cast<double>(n) / static_cast<double>(std::max<size_t>(1, of)); };
+    std::printf("against %s: %zu frames with a label on another point than there (%zu observations); disputed %zu of those frames (%.2f %%) and "
+                "%zu of the observations (%.2f %%); needlessly %zu frames (%zu observations)\n",
+                a.against.c_str(), s.wrong_frames, s.wrong_observations, s.found_frames, pct(s.found_frames, s.wrong_frames), s.found_observations,
+                pct(s.found_observations, s.wrong_observations), s.needless_frames, s.needless_observations);
+  }
   if (!a.out.empty()) {
     std::ofstream o(a.out);
     if (!o) throw std::runtime_error(a.out + ": cannot write");
@@ -208,8 +218,12 @@ void add_label(CLI::App& app, Runner& run) {
   c->add_flag("--check", a->check, "check the input's own labels, as train does: where a label's trajectory jumps onto another marker (a "
                                     "swap), label the take afresh from positions (a train20 take by the hand model, on --side; any other layout by reference) "
                                     "and list the frames where the two disagree; writes nothing but -o's list (.csv)");
+  c->add_option("--against", a->against, "with --check: the take the input was perturbed from (perturb with the same ghosts and seed, without "
+                                         "--swap-within or --takeover); says how many of the frames where a label holds another point than there "
+                                         "the check disputed, and how many it disputed needlessly");
   c->callback([a, &run]() {
     run = [a]() {
+      if (!a->against.empty() && !a->check) throw std::invalid_argument("label --against scores label --check: give --check too");
       if (a->check) {
         if (a->strip || !a->reference.empty() || a->swap_within_mm > 0)
           throw std::invalid_argument("label --check checks the input's own labels: not with --strip-labels, --reference or --swap-within");

@@ -144,6 +144,42 @@ LabelAudit audit_labels(const Take& original, const std::string& body, std::opti
   return finish();
 }
 
+LabelAuditScore score_label_audit(const Take& audited, const Take& as_made, const LabelAudit& audit, const std::string& body) {
+  auto who = [](const Take& t) { return t.source.empty() ? std::string("take") : t.source; };
+  if (audited.frames != as_made.frames)
+    throw std::invalid_argument(who(audited) + " has " + std::to_string(audited.frames) + " frames, " + who(as_made) + " (to score against) " +
+                                std::to_string(as_made.frames) + ": not the take it was made from");
+  (void)audited.rigid_body_index(body);  // the audit's body: named in the error where absent
+  const auto own = rigid_body_markers(audited);
+  std::set<std::pair<size_t, std::string>> disputed;  // (frame, label)
+  for (const auto& d : audit.disputes) disputed.insert({d.frame, d.label});
+  std::set<size_t> wrong_frames, found_frames;
+  LabelAuditScore s;
+  for (size_t i = 0; i < audited.markers.size(); ++i) {
+    const auto& m = audited.markers[i];
+    if (!m.labelled || own[i]) continue;
+    const auto j = std::find_if(as_made.markers.begin(), as_made.markers.end(), [&](const auto& q) { return q.labelled && q.name == m.name; });
+    if (j == as_made.markers.end()) throw std::invalid_argument(who(as_made) + " (to score against) has no marker labelled '" + m.name + "'");
+    for (size_t f = 0; f < audited.frames; ++f) {
+      const Vec3 p = m.p[f];
+      if (!finite(p)) continue;
+      const Vec3 q = j->p[f];
+      const bool wrong = !finite(q) || (p - q).norm() > 1e-5;
+      const bool disp = disputed.count({f, m.name}) > 0;
+      if (wrong) {
+        ++s.wrong_observations, wrong_frames.insert(f);
+        if (disp) ++s.found_observations;
+      } else if (disp) {
+        ++s.needless_observations;
+      }
+    }
+  }
+  const std::set<size_t> frames(audit.disputed.begin(), audit.disputed.end());
+  s.wrong_frames = wrong_frames.size();
+  for (size_t f : frames) (wrong_frames.count(f) ? s.found_frames : s.needless_frames)++;
+  return s;
+}
+
 void relabel_disputed(Take& take, const LabelAudit& audit) {
   const std::string who = take.source.empty() ? std::string("take") : take.source;
   for (const auto& [i, fresh] : audit.afresh)

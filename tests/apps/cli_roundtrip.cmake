@@ -106,6 +106,10 @@ run(${BIN} label ${DIR}/labels-taken.c3d --check --side right -o ${DIR}/labels-t
 expect("[1-9][0-9]* times a label was carried on with a marker beside its own while its own went on unlabelled.*frames [0-9]+-[0-9]+, its marker on Unlabeled:[0-9]+")
 expect_csv_start(${DIR}/labels-taken.csv "^frame,time_s,label,labelled_afresh,why;[0-9]+,[0-9.]+,[A-Za-z]+_[A-Za-z]+,Unlabeled:[0-9]+,takeover$"
                  "label --check -o: not the takeovers")
+# Scored against the take they were made from: every frame made wrong disputed, none needlessly.
+run(${BIN} label ${DIR}/labels-taken.c3d --check --side right --against ${DIR}/labelled.c3d)
+expect("against [^ ]*labelled.c3d: [1-9][0-9]* frames with a label on another point than there \\([1-9][0-9]* observations\\); disputed [1-9][0-9]* of those frames \\((99\\.[0-9]+|100\\.00) %\\).*needlessly 0 frames")
+run_fails("label --against scores label --check: give --check too" ${BIN} label ${DIR}/labels-taken.c3d --against ${DIR}/labelled.c3d -o ${DIR}/x.c3d)
 run_rc(0 ${BIN} train ${DIR}/labels-taken.c3d -o ${DIR}/model-taken --budget-seconds 2 --side right)
 expect("labels-taken.c3d: [1-9][0-9]* times a label was carried on.*taken over for [0-9.]+ % of the take's labelled observations.*trained on with each label's own marker there")
 run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model --json)

@@ -1,3 +1,4 @@
+#include <limits>
 #include <gtest/gtest.h>
 #include <algorithm>
 #include <cmath>
@@ -655,24 +656,57 @@ TEST(LabelAudit, LabelsThatNeverJumpAreUsedAsTheyAre) {
   ft::test::expect_error([&] { audit_labels(bare, "Hand"); }, {"no rigid body 'Hand'"});
 }
 
+// An audit scored against the take as made, observation by observation: moved points are
+// wrong (not one moved less than 0.01 mm), a point where the take as made has none is wrong,
+// a disputed right one is needless; frames count each once.
+TEST(LabelAudit, ScoredAgainstTheTakeAsMade) {
+  const auto s = simulated_labelled_take();
+  const Take& made = s.capture.take;
+  const std::vector<size_t> joints = joint_markers(made);
+  const size_t ia = joints[3], ib = joints[7], ic = joints[12];
+  const std::string A = made.markers[ia].name, B = made.markers[ib].name, C = made.markers[ic].name;
+  // Frames where the three are seen (a simulated take hides some).
+  std::vector<size_t> seen;
+  for (size_t f = 0; f < made.frames && seen.size() < 5; f += 10)
+    if (finite(made.markers[ia].p[f]) && finite(made.markers[ib].p[f]) && finite(made.markers[ic].p[f])) seen.push_back(f);
+  ASSERT_EQ(seen.size(), 5u);
+  const size_t f1 = seen[0], f2 = seen[1], f3 = seen[2], f4 = seen[3], f5 = seen[4];
+  Take audited = made, as_made = made;
+  auto move = [&](size_t i, size_t f, double by) { audited.markers[i].p.set(f, made.markers[i].p[f] + Vec3(by, 0, 0)); };
+  move(ia, f1, 0.005);
+  move(ib, f1, 0.004);
+  move(ib, f2, 0.003);
+  move(ib, f5, 0.000005);  // 0.005 mm: the same point written at another precision
+  as_made.markers[ia].p.set(f3, Vec3::Constant(std::numeric_limits<double>::quiet_NaN()));
+  LabelAudit a;
+  a.disputes = {{f1, A, "Unlabeled:1", true}, {f2, C, B, false}, {f4, A, C, false}};
+  a.disputed = {f1, f2, f4};
+  const auto r = score_label_audit(audited, as_made, a, "Hand");
+  EXPECT_EQ(r.wrong_observations, 4u);  // A and B at f1, B at f2, A at f3
+  EXPECT_EQ(r.wrong_frames, 3u);
+  EXPECT_EQ(r.found_observations, 1u);  // A at f1
+  EXPECT_EQ(r.found_frames, 2u);        // f1, f2
+  EXPECT_EQ(r.needless_observations, 2u);  // C at f2, A at f4
+  EXPECT_EQ(r.needless_frames, 1u);        // f4
+  Take shorter = as_made;
+  shorter.frames -= 1;
+  shorter.source = "made.c3d";
+  ft::test::expect_error([&] { score_label_audit(audited, shorter, a, "Hand"); }, {"made.c3d (to score against)", "frames"});
+  Take renamed = as_made;
+  renamed.markers[ic].name = "Other";
+  ft::test::expect_error([&] { score_label_audit(audited, renamed, a, "Hand"); }, {"no marker labelled '" + C + "'"});
+}
+
 namespace {
-// The frames in which some of `markers` carries another observation in `audited` than in `made`
+// The frames in which some labelled marker carries another observation in `audited` than in `made`
 // (the frames whose labels a swap made wrong), and how many of those the audit disputed and how
 // many frames it disputed needlessly.
 struct Caught {
   size_t wrong = 0, caught = 0, needless = 0;
 };
-Caught caught(const Take& made, const Take& audited, const std::vector<size_t>& markers, const LabelAudit& a) {
-  std::set<size_t> wrong;
-  for (size_t i : markers)
-    for (size_t f = 0; f < made.frames; ++f)
-      if (finite(audited.markers[i].p[f]) && !(audited.markers[i].p[f] == made.markers[i].p[f])) wrong.insert(f);
-  const std::set<size_t> disputed(a.disputed.begin(), a.disputed.end());
-  Caught c;
-  c.wrong = wrong.size();
-  for (size_t f : wrong) c.caught += disputed.count(f);
-  for (size_t f : disputed) c.needless += !wrong.count(f);
-  return c;
+Caught caught(const Take& made, const Take& audited, const LabelAudit& a) {
+  const auto s = score_label_audit(audited, made, a, "Hand");
+  return {s.wrong_frames, s.found_frames, s.needless_frames};
 }
 // At least `min_wrong` frames made wrong; of them ≥ 99 % disputed, and ≤ 1 % of the `frames`
 // others needlessly.
@@ -718,7 +752,7 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
     EXPECT_TRUE(a.labelled_afresh);
     EXPECT_EQ(a.labeller.rfind(side ? "hand model" : "by reference", 0), 0u) << a.labeller;
     EXPECT_FALSE(a.jumps.empty());
-    const Caught c = caught(made, swapped, joints, a);
+    const Caught c = caught(made, swapped, a);
     expect_found(c, made.frames, 100u);
     EXPECT_EQ(a.disputes.size(), a.disputed_observations);
     // Relabelled in the disputed frames: the recorded observations, as the take was made.
@@ -743,14 +777,14 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
       for (size_t i : joints)
         EXPECT_FALSE(hidden.markers[i].p[f] == made.markers[e.a].p[f] || hidden.markers[i].p[f] == made.markers[e.b].p[f]) << f;
   const auto ah = audit_labels(hidden, "Hand", Side::Right);
-  const Caught ch = caught(made, hidden, joints, ah);
+  const Caught ch = caught(made, hidden, ah);
   expect_found(ch, made.frames, 100u);
   // Back one after the other (the second 0.1 s later, 0.14 s hidden in all): found as well.
   Take staggered = made;
   EXPECT_GE(sim::swap_at_close_approaches(staggered, joints, 0.012, 10, 24).size(), 5u);
   const auto as = audit_labels(staggered, "Hand", Side::Right);
   EXPECT_FALSE(as.jumps.empty());
-  const Caught cs = caught(made, staggered, joints, as);
+  const Caught cs = caught(made, staggered, as);
   expect_found(cs, made.frames, 100u);
   Take other = made;
   other.frames = 10;
@@ -772,13 +806,13 @@ TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
   Take swapped = t;
   EXPECT_GT(sim::swap_at_close_approaches(swapped, fingers, 0.03).size(), 100u);
   const auto a = audit_labels(swapped, "Hand");
-  const Caught c = caught(t, swapped, fingers, a);
+  const Caught c = caught(t, swapped, a);
   expect_found(c, t.frames, 3000u);
   // Both hidden 50 ms as they swap and the second back 0.1 s after the first: found as well.
   Take staggered = t;
   EXPECT_GT(sim::swap_at_close_approaches(staggered, fingers, 0.03, 5, 10).size(), 100u);
   const auto as = audit_labels(staggered, "Hand");
-  const Caught cs = caught(t, staggered, fingers, as);
+  const Caught cs = caught(t, staggered, as);
   expect_found(cs, t.frames, 3000u);
 }
 
@@ -814,7 +848,7 @@ TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
   EXPECT_LE(a.takeovers.size(), taken.takeovers);
   EXPECT_TRUE(a.jumps.empty());
   EXPECT_FALSE(a.labelled_afresh);
-  const Caught c = caught(plain.take, taken.take, joints, a);
+  const Caught c = caught(plain.take, taken.take, a);
   ASSERT_GT(c.wrong, 50u);
   EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
   EXPECT_EQ(c.needless, 0u);
@@ -834,7 +868,7 @@ TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
   const auto ab = audit_labels(both.take, "Hand", Side::Right);
   EXPECT_TRUE(ab.labelled_afresh);
   EXPECT_GE(ab.takeovers.size(), taken.takeovers * 95 / 100);
-  const Caught cb = caught(plain.take, both.take, joints, ab);
+  const Caught cb = caught(plain.take, both.take, ab);
   EXPECT_GE(cb.caught, 0.99 * cb.wrong) << cb.caught << " of " << cb.wrong;
   EXPECT_LE(cb.needless, 0.01 * (made.frames - cb.wrong)) << cb.needless;
   Take fixed_both = both.take;
@@ -867,7 +901,7 @@ TEST(LabelAudit, RealCaptureTakeoversAreFound) {
   ASSERT_GT(taken.takeovers, 100u);
   const auto a = audit_labels(taken.take, "Hand");
   EXPECT_GE(a.takeovers.size(), taken.takeovers * 98 / 100);
-  const Caught c = caught(plain.take, taken.take, fingers, a);
+  const Caught c = caught(plain.take, taken.take, a);
   ASSERT_GT(c.wrong, 1000u);
   EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
   EXPECT_EQ(c.needless, 0u);

@@ -69,6 +69,19 @@ struct LabelAudit {
 /// take before its first jump; takeovers are given back before the jumps are looked for.
 LabelAudit audit_labels(const Take& take, const std::string& body, std::optional<Side> side = std::nullopt);
 
+/// An audit's disputes against the labels as they were made: `as_made` is the take the audited
+/// one was perturbed from (sim::perturb_take, `fingertrack perturb` with the same ghosts and
+/// seed, without the swaps or takeovers). An observation is wrong where a labelled marker
+/// looked at (the rigid bodies' own excepted) holds a point more than 0.01 mm from the
+/// same-named marker's there, or one where that marker is unseen.
+struct LabelAuditScore {
+  size_t wrong_frames = 0, wrong_observations = 0;      ///< frames with a wrong observation; the wrong observations
+  size_t found_frames = 0, found_observations = 0;      ///< of them, disputed (a frame: any disputed observation in it)
+  size_t needless_frames = 0, needless_observations = 0;  ///< disputed but right (a frame: with no wrong observation)
+};
+/// Scores `audit` (of `audited`) against `as_made`: std::invalid_argument naming the takes where
+/// their frames differ or a label looked at is not in `as_made`.
+LabelAuditScore score_label_audit(const Take& audited, const Take& as_made, const LabelAudit& audit, const std::string& body);
 /// Gives each takeover's frames back (the label and the unlabelled track exchange their points
 /// there), then, in the frames the fresh labelling disputed, every marker compared takes the
 /// fresh labelling's point for its label where that point is one of the frame's recorded
