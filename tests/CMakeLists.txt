@@ -98,6 +98,12 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   # before the tracker's fork rule, docs/real-hands.md).
   ft_expect(cli.perturb_qualisys_ghosts_seed15 "added [0-9]+ ghosts.*labels against the truth: 99\\.9[0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
             "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-ghosts15.c3d --ghosts 3 --seed 15 && ${FT_BIN} solve ${CLI_DIR}/qualisys-ghosts15.c3d --strip-labels --online -o ${CLI_DIR}/qualisys-ghosts15-solved.csv")
+  # Seed 16: middle and ring tips hidden 0.46 s come back one after the other into each other's
+  # tracks, the labeller trades them, and a ghost appears where the ring's tip was lost; the
+  # second look looks where the finger the track now is lost its tip (live: no run over 0.25 s;
+  # 0.98 s before, docs/real-hands.md).
+  ft_expect(cli.perturb_qualisys_ghosts_seed16 "added [0-9]+ ghosts.*labels against the truth: 99\\.9[0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
+            "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-ghosts16.c3d --ghosts 3 --seed 16 && ${FT_BIN} solve ${CLI_DIR}/qualisys-ghosts16.c3d --strip-labels --online -o ${CLI_DIR}/qualisys-ghosts16-solved.csv")
   # Markers seen as one where they pass within 18 mm (12 mm markers: a 6 mm gap), real motion:
   # solve still labels the whole take (100.000 %, no run over 0.25 s; docs/real-hands.md).
   ft_expect(cli.perturb_merges_qualisys "saw two as one in [1-9][0-9]* stretches.*labels against the truth: (100\\.000|99\\.9[0-9]*) % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c

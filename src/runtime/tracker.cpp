@@ -98,6 +98,7 @@ void Tracker::reset() noexcept {
   m.back_frames.fill(0);
   m.n_spare = 0;
   m.jump_open = 0;
+  m.finger_back_time.fill(-1e300);
   m.anchor_open = m.anchor_sure = 0;
   m.young = 0;
   m.seen_twice = 0;
@@ -361,6 +362,20 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     w.jumped |= static_cast<uint8_t>(1u << k);  // a newcomer: the ghost test vets it
     return true;
   };
+  // Where each finger's tip was lost (as the labeller last named the track that lost it) and
+  // when its track came back: the second look's place for a track the labeller has since traded.
+  for (int k = 0; k < 5; ++k)
+    if (w.cand_of[k] >= 0 && tip_age[k] > 0) finger_lost_at[lab_ref[k]] = tip[k], finger_back_time[lab_ref[k]] = in.time;
+  // Whether the labeller, in the last frame with all five, named track k another finger than
+  // at its step, traded with the track it now names k's finger of then, and surely so: the two
+  // named the other way round cost it kTradeSure more (its -log p).
+  auto traded_surely = [&](int k) {
+    const int nf = lab_ref[k], jf = jump_finger[k];
+    if (nf == jf) return false;
+    for (int j = 0; j < 5; ++j)
+      if (j != k && lab_ref[j] == jf) return lab_cost[k][jf] + lab_cost[j][nf] - lab_cost[k][nf] - lab_cost[j][jf] >= Impl::kTradeSure;
+    return false;
+  };
   for (int k = 0; k < 5; ++k) {
     const int c0 = w.cand_of[k];
     if (c0 < 0) {
@@ -368,8 +383,10 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       continue;
     }
     if ((w.jumped >> k & 1) && tip_age[k] > 0 && cfg.second_look_s > 0) {
+      jump_finger[k] = lab_ref[k];
       jump_from[k] = tip[k];
       jump_dist[k] = (cand[c0] - tip[k]).norm();
+      jump_lost_time[k] = in.time - unseen(in, k);
       jump_time[k] = in.time;
       jump_frames[k] = 0;
       jump_open |= static_cast<uint8_t>(1u << k);
@@ -381,8 +398,24 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       jump_open &= static_cast<uint8_t>(~(1u << k));
       continue;
     }
-    const float within = std::min({Impl::kSecondLookNear, Impl::kSecondLookShare * jump_dist[k], (cand[c0] - jump_from[k]).norm()});
-    if (take_instead(k, jump_from[k], within, jump_time[k])) jump_open &= static_cast<uint8_t>(~(1u << k));
+    // A track the labeller has surely traded since its step is the finger it now names: that
+    // finger's tip was lost elsewhere, and a marker beside where the track's own was lost is no
+    // sign of it (the real capture, ten times synth's ghosts, seed 16: middle and ring tips
+    // hidden 0.46 s, the ring's back first to the middle's track, the middle's then to the
+    // ring's track by a long step, the labeller trading the two, and a ghost 18 mm from where
+    // the ring's tip was lost taken for the middle's track's tip: 0.98 s wrong). It looks where
+    // that finger's tip was lost, if its track came back since this one lost its tip; else not at all.
+    Eigen::Vector3f from = jump_from[k];
+    if (traded_surely(k)) {
+      const int f = lab_ref[k];
+      if (finger_back_time[f] < jump_lost_time[k] - 1e-9) {
+        jump_open &= static_cast<uint8_t>(~(1u << k));
+        continue;
+      }
+      from = finger_lost_at[f];
+    }
+    const float within = std::min({Impl::kSecondLookNear, Impl::kSecondLookShare * jump_dist[k], (cand[c0] - from).norm()});
+    if (take_instead(k, from, within, jump_time[k])) jump_open &= static_cast<uint8_t>(~(1u << k));
   }
   // The same look from a young marker's anchor (keep_anchors), for as long as it is young, where
   // the track had held the anchor's marker kSpareProof or longer: a marker that no track took,
@@ -713,6 +746,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       const bool same = w.lab_finger_of_track[k] == lab_ref[k] && !(w.newcomer >> k & 1);
       lab_ref_n[k] = same ? std::min(lab_ref_n[k] + 1, 1000) : 1;
       lab_ref[k] = static_cast<int8_t>(w.lab_finger_of_track[k]);
+      lab_cost[k] = w.step.cost[k];
     }
     intact = 0x1f;
     for (int k = 0; k < 5; ++k)

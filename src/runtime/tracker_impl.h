@@ -303,6 +303,18 @@ struct Tracker::Impl {
   static constexpr double kDoubtFlicker = 0.1;   // s
   static constexpr float kDoubtPlace = 0.003f;  // m, in the hand frame
 
+  // The second look after a trade (continue_tracks; after the state the per-frame path reads
+  // every frame, as above).
+  std::array<double, 5> jump_lost_time{};  // when the track had lost the tip before its step (s)
+  std::array<int8_t, 5> jump_finger{};      // the finger the labeller named the track at its step (lab_ref)
+  // Per finger, where the track the labeller named so last lost its tip (hand frame) and when
+  // that track came back (s); the labeller's costs (-log p) of each track's fingers in the last
+  // frame with all five (with lab_ref).
+  std::array<Eigen::Vector3f, 5> finger_lost_at{};
+  std::array<double, 5> finger_back_time{};
+  std::array<std::array<float, 5>, 5> lab_cost{};
+  static constexpr float kTradeSure = 3.0f;  // nats: a trade the labeller is this much surer of than of the two as before
+
   // One frame's working state, passed from stage to stage (on the stack: nothing allocated).
   struct Work {
     int nc = 0;                                    // candidates (cand, cand_index)

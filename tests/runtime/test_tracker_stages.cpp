@@ -453,6 +453,62 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
   }
 }
 
+// The second look looks where the finger the track now is lost its tip (3a). Two tips hidden
+// together come back one after the other: the first, the ring's, nearer where the middle's
+// tip was lost, goes to the middle's track; the middle's tip, back there, goes to the ring's
+// track by a long step; the labeller then trades the two tracks' fingers; a ghost appears
+// beside where the ring's tip was lost (the real capture, ten times synth's ghosts, seed 16: the
+// ring's track gave the middle's tip up for it, 0.98 s wrong). The ring's track is the middle
+// now, and the middle's tip was lost where it came back: the ghost is not taken. Not traded,
+// or traded by a labeller unsure of it, the ghost is taken (the look as before); traded, but
+// the middle's lost place is older than the ring's loss, no look at all.
+TEST(TrackerStages, TheSecondLookLooksWhereTheTracksFingerNowLostItsTip) {
+  const auto [tips, scale] = simulated_tips();
+  const Eigen::Vector3f apart = (tips[2] - tips[3]).normalized();
+  const float d = (tips[2] - tips[3]).norm();
+  const Eigen::Vector3f ring_back = tips[2] - 0.3f * d * apart;                       // nearer the middle's lost place
+  const Eigen::Vector3f middle_back = tips[2] + std::max(0.0f, 0.036f - d) * apart;  // 36 mm or more from the ring's
+  const Eigen::Vector3f ghost = tips[3] + Eigen::Vector3f(0, 0, 0.012f);             // 12 mm from where the ring's tip was lost
+  enum class Traded { No, Yes, Unsure, LostBefore };
+  for (const Traded traded : {Traded::No, Traded::Yes, Traded::Unsure, Traded::LostBefore}) {
+    double now = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    unseen_for(m, 2, now, 0.2);
+    unseen_for(m, 3, now, 0.2);
+    FrameOutput out{};
+    auto keep = [&](const Frame& f, const Work& w) {
+      for (int k = 0; k < 5; ++k)
+        if (w.cand_of[k] >= 0) m.tip[k] = m.cand[w.cand_of[k]], m.tip_age[k] = 0, m.seen_time[k] = f.in.time;
+    };
+    const Frame a({tips[0], tips[1], ring_back, tips[4]}, now);
+    const Work wa = through_continuity(m, a, out);
+    ASSERT_EQ(wa.cand_of[2], 2) << "the middle's track takes the ring's tip";
+    ASSERT_EQ(wa.cand_of[3], -1);
+    keep(a, wa);
+    now += 1 / 240.0;
+    const Frame b({tips[0], tips[1], ring_back, tips[4], middle_back}, now);
+    const Work wb = through_continuity(m, b, out);
+    ASSERT_EQ(wb.cand_of[3], 4) << "the ring's track takes the middle's tip";
+    ASSERT_TRUE(wb.jumped >> 3 & 1) << "by a long step";
+    keep(b, wb);
+    if (traded != Traded::No) {
+      // As doubt_newcomers keeps the labeller's word, and its costs (-log p): the trade better by
+      // 8 nats, or by 1 (unsure: kTradeSure is 3).
+      m.lab_ref[2] = 3, m.lab_ref[3] = 2;
+      const float other = traded == Traded::Unsure ? 0.5f : 4.0f;
+      m.lab_cost[2] = {20, 20, other, 0, 20};
+      m.lab_cost[3] = {20, 20, 0, other, 20};
+    }
+    if (traded == Traded::LostBefore) m.finger_back_time[2] = 10.0 - 0.5;
+    now += 1 / 240.0;
+    const Frame c({tips[0], tips[1], ring_back, tips[4], middle_back, ghost}, now);
+    const Work wc = through_continuity(m, c, out);
+    EXPECT_EQ(wc.cand_of[3], traded == Traded::No || traded == Traded::Unsure ? 5 : 4) << "traded " << static_cast<int>(traded);
+    EXPECT_EQ(wc.cand_of[2], 2);
+  }
+}
+
 // The labeller's evidence of four (3c): with the ring tip hidden for at most partial_evidence_s,
 // the labeller speaks of the other four tracks (the hidden tip at its last place) and the label
 // filter hears it, of the hidden track nothing; hidden longer, or with partial_evidence_s 0, the
