@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 
@@ -20,8 +21,9 @@ struct EvalArgs {
 void add_eval(CLI::App& app, Runner& run) {
   auto a = std::make_shared<EvalArgs>();
   auto* c = app.add_subcommand("eval", "Evaluate a model on labelled train20 takes: shuffle the fingertips of every frame, "
-                                       "label them, estimate the 15 joints, compare with the recorded markers.");
-  c->add_option("takes", a->takes, "labelled train20 takes")->required();
+                                       "label them, estimate the 15 joints, compare with the recorded markers. Takes that label "
+                                       "their fingertips only (a five-marker capture) score the labels alone.");
+  c->add_option("takes", a->takes, "labelled train20 takes (or takes with labelled fingertips only)")->required();
   c->add_option("--model", a->model, "model directory (default: models/default)");
   c->add_option("--side", a->side, "left, right or auto: from the take's names, else from the markers' geometry")
       ->check(CLI::IsMember({"left", "right", "auto"}));
@@ -65,6 +67,22 @@ void add_eval(CLI::App& app, Runner& run) {
         // Scored against labels that swapped, a model would be charged for the take's errors.
         if (a->swapped_labels != "keep") check_take_labels(s, a->swapped_labels, "scored against");
         sides.push_back(a->takes[i] + ": " + std::string(side_name(s.side)) + " (" + how + ")");
+      }
+      // Takes that label their tips only (a five-marker capture): the labeller alone is scored.
+      const size_t with_joints = static_cast<size_t>(std::count_if(sources.begin(), sources.end(), [](const auto& s) { return train::has_all_joints(s.take); }));
+      if (with_joints > 0 && with_joints < sources.size())
+        throw std::invalid_argument("eval: some takes label all 20 joints and some only their tips: evaluate them apart (the tips-only ones score the labels alone)");
+      if (with_joints == 0) {
+        auto r = train::evaluate_labels(b, train::collect_tip_samples(sources), a->seed);
+        r.sides = sides;
+        r.calibration = cal_path;
+        if (a->json) std::printf("%s\n", train::report_json(r).c_str());
+        else {
+          std::printf("model: %s (labeller: %s); fingertips only: the labels of single frames scored\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str());
+          if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
+          print_report(r);
+        }
+        return 0;
       }
       // An adapted model's hand (read once): every take must be of its side.
       const std::optional<sim::HandParams> hand = sim::adapted_hand(dir, a->kinematic_fit, cal_path, sources.front().side);

@@ -31,6 +31,18 @@ Columns find_columns(const TakeSource& s, bool need_joints) {
 
 Pose world_T_hand(const TakeSource& s, const RigidBodyTrack& b, size_t f) { return b.world_T_body[f] * s.hand_T_body.inverse(); }
 
+// Calls fn(frame) for each frame of s whose rigid body is tracked and that is not left out.
+template <class F>
+void for_each_usable_frame(const TakeSource& s, const RigidBodyTrack& b, F&& fn) {
+  auto skip = s.left_out.begin();
+  for (size_t f = 0; f < s.take.frames; ++f) {
+    if (!b.valid[f]) continue;
+    while (skip != s.left_out.end() && *skip < f) ++skip;
+    if (skip != s.left_out.end() && *skip == f) continue;
+    fn(f);
+  }
+}
+
 Quat small_rotation(std::mt19937_64& rng, double sd) {
   std::normal_distribution<double> n(0, 1);
   const Vec3 v(n(rng) * sd, n(rng) * sd, n(rng) * sd);
@@ -140,14 +152,10 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
     auto [it, added] = person_ids.emplace(s.person, static_cast<int>(out.persons.size()));
     if (added) out.persons.push_back(s.person);
     const auto& b = s.take.rigid_bodies[c.body];
-    auto skip = s.left_out.begin();
-    for (size_t f = 0; f < s.take.frames; ++f) {
-      if (!b.valid[f]) continue;
-      while (skip != s.left_out.end() && *skip < f) ++skip;
-      if (skip != s.left_out.end() && *skip == f) continue;
+    for_each_usable_frame(s, b, [&](size_t f) {
       bool all = true;
       for (int j = 0; j < kJoints && all; ++j) all = finite(s.take.markers[c.joint[j]].p[f]) && (!centres || finite(s.centres.markers[jc[j]].p[f]));
-      if (!all) continue;
+      if (!all) return;
       const Pose h = world_T_hand(s, b, f).inverse();
       std::array<Vec3, kTips> tips;
       std::array<Vec3, kPredicted> joints;
@@ -164,9 +172,43 @@ PoseSamples collect_samples(const std::vector<TakeSource>& sources) {
       out.take.push_back(static_cast<int>(t));
       out.person.push_back(it->second);
       out.frame.push_back(f);
-    }
+    });
   }
   return out;
+}
+
+TipSamples collect_tip_samples(const std::vector<TakeSource>& sources) {
+  TipSamples out;
+  for (size_t t = 0; t < sources.size(); ++t) {
+    const auto& s = sources[t];
+    const Columns c = find_columns(s, false);
+    const double scale = s.scale > 0 ? s.scale : take_hand_scale(s);
+    const auto& b = s.take.rigid_bodies[c.body];
+    for_each_usable_frame(s, b, [&](size_t f) {
+      const Pose h = world_T_hand(s, b, f).inverse();
+      std::array<Vec3, kTips> tips;
+      bool all = true;
+      for (int fi = 0; fi < kFingers && all; ++fi) {
+        const Vec3& p = s.take.markers[c.joint[joint_index(fi, kTipLevel)]].p[f];
+        all = finite(p);
+        tips[fi] = to_right_hand(h * p, s.side);
+      }
+      if (!all) return;
+      out.tips.push_back(tips);
+      out.scale.push_back(static_cast<float>(scale));
+      out.take.push_back(static_cast<int>(t));
+      out.frame.push_back(f);
+    });
+  }
+  return out;
+}
+
+bool has_all_joints(const Take& take) {
+  std::array<bool, kJoints> seen{};
+  for (const auto& m : take.markers)
+    if (m.labelled)
+      if (auto j = joint_from_label(m.name)) seen[*j] = true;
+  return std::all_of(seen.begin(), seen.end(), [](bool b) { return b; });
 }
 
 Split parse_split(const std::string& s) {

@@ -63,7 +63,14 @@ SideDecision detect_side(const ModelBundle& b, const TakeSource& src) {
   // as a cloud in the hand frame.
   TakeSource s = src;
   s.side = Side::Right;
-  const PoseSamples ps = collect_samples({s});
+  // A take without joint markers by its tips alone (a train20 take by the frames it is evaluated on).
+  TipSamples ps;
+  if (has_all_joints(s.take)) {
+    PoseSamples all = collect_samples({s});
+    ps.tips = std::move(all.tips), ps.scale = std::move(all.scale);
+  } else {
+    ps = collect_tip_samples({s});
+  }
   TrackerConfig cfg;
   cfg.scale = ps.size() ? ps.scale[0] : b.default_scale;
   std::vector<float> m(15);
@@ -78,26 +85,52 @@ SideDecision detect_side(const ModelBundle& b, const TakeSource& src) {
       static_cast<size_t>(rate));
 }
 
-EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand) {
-  EvalReport r;
-  r.frames = s.size();
+namespace {
+// Each frame's tips in a random order (seed), and the finger of each slot.
+struct Shuffled {
+  std::vector<std::array<Vec3, kTips>> tips;
+  std::vector<std::array<int, kTips>> truth;
+};
+Shuffled shuffle_tips(const std::vector<std::array<Vec3, kTips>>& tips, uint64_t seed) {
+  Shuffled sh{std::vector<std::array<Vec3, kTips>>(tips.size()), std::vector<std::array<int, kTips>>(tips.size())};
   std::mt19937_64 rng(seed);
-  std::vector<std::array<Vec3, kTips>> shuffled(s.size());
-  std::vector<std::array<int, kTips>> truth(s.size());
   std::array<int, kTips> perm{0, 1, 2, 3, 4};
-  for (size_t i = 0; i < s.size(); ++i) {
+  for (size_t i = 0; i < tips.size(); ++i) {
     std::shuffle(perm.begin(), perm.end(), rng);
-    for (int slot = 0; slot < kTips; ++slot) shuffled[i][slot] = s.tips[i][perm[slot]];
-    truth[i] = perm;
+    for (int slot = 0; slot < kTips; ++slot) sh.tips[i][slot] = tips[i][perm[slot]];
+    sh.truth[i] = perm;
   }
-  auto p = predict(b, shuffled, s.scale);
+  return sh;
+}
+// The labeller's labels of the shuffled tips against the truth: frames, accuracy, per finger.
+void score_labels(const BatchPrediction& p, const Shuffled& sh, EvalReport& r) {
+  const size_t n = sh.tips.size();
   size_t right = 0;
   std::array<size_t, kFingers> fr{};
-  for (size_t i = 0; i < s.size(); ++i)
+  for (size_t i = 0; i < n; ++i)
     for (int slot = 0; slot < kTips; ++slot)
-      if (p.labels[i].finger_of_slot[slot] == truth[i][slot]) ++right, ++fr[truth[i][slot]];
-  r.label_accuracy = s.size() ? static_cast<double>(right) / (5.0 * s.size()) : 0;
-  for (int f = 0; f < kFingers; ++f) r.finger_label_accuracy[f] = s.size() ? static_cast<double>(fr[f]) / s.size() : 0;
+      if (p.labels[i].finger_of_slot[slot] == sh.truth[i][slot]) ++right, ++fr[sh.truth[i][slot]];
+  r.frames = n;
+  r.label_accuracy = n ? static_cast<double>(right) / (5.0 * n) : 0;
+  for (int f = 0; f < kFingers; ++f) r.finger_label_accuracy[f] = n ? static_cast<double>(fr[f]) / n : 0;
+}
+}  // namespace
+
+EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed) {
+  EvalReport r;
+  const Shuffled sh = shuffle_tips(s.tips, seed);
+  score_labels(predict(b, sh.tips, s.scale), sh, r);
+  r.labels_only = true;
+  return r;
+}
+
+EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand) {
+  EvalReport r;
+  const Shuffled sh = shuffle_tips(s.tips, seed);
+  const auto& shuffled = sh.tips;
+  const auto& truth = sh.truth;
+  auto p = predict(b, shuffled, s.scale);
+  score_labels(p, sh, r);
   if (hand) fit_samples_onto_hand(*hand, s, shuffled, p);
   r.end_to_end = summarize_errors(s, p.joints);
   if (s.has_centres() && !p.centres.empty()) {
@@ -125,11 +158,15 @@ std::string report_json(const EvalReport& r) {
   j["frames"] = r.frames;
   j["label_accuracy"] = r.label_accuracy;
   for (int f = 0; f < kFingers; ++f) j["per_finger_label_accuracy"][std::string(finger_name(f))] = r.finger_label_accuracy[f];
+  j["sides"] = r.sides;
+  if (!r.calibration.empty()) j["calibration"] = r.calibration;
+  if (r.labels_only) {
+    j["labels_only"] = true;  // no joint markers: no pose error to report
+    return j.dump();
+  }
   const auto e = errs(r.end_to_end);
   for (auto it = e.begin(); it != e.end(); ++it) j[it.key()] = it.value();
   j["true_labels"] = errs(r.true_labels);
-  j["sides"] = r.sides;
-  if (!r.calibration.empty()) j["calibration"] = r.calibration;
   if (!r.kinematic_fit.empty()) j["kinematic_fit"] = r.kinematic_fit;
   if (r.centres_mm >= 0) j["centres_mm_per_joint"] = r.centres_mm;
   return j.dump();

@@ -911,6 +911,58 @@ TEST(LabelAudit, RealCaptureTakeoversAreFound) {
   EXPECT_GE(same, 0.999 * seen) << same << " of " << seen;
 }
 
+// A take that labels its fingertips only (a five-marker capture): eval scores the labeller
+// alone on it, on the frames where the tips and the body are seen (a train20 take's frames with
+// all 20 among them, the same tips there), and its side is found from the tips.
+TEST(Evaluate, TakesWithTheirTipsOnlyScoreTheLabelsAlone) {
+  const auto s = simulated_labelled_take();
+  const Take& made = s.capture.take;
+  Take tips_only = made;
+  std::erase_if(tips_only.markers, [](const auto& m) {
+    const auto j = joint_from_label(m.name);
+    return m.labelled && j && joint_level(*j) != kTipLevel;
+  });
+  EXPECT_TRUE(has_all_joints(made));
+  EXPECT_FALSE(has_all_joints(tips_only));
+  const PoseSamples all = collect_samples({make_source(made, Side::Right)});
+  const TipSamples tips = collect_tip_samples({make_source(tips_only, Side::Right)});
+  ASSERT_GT(all.size(), 100u);
+  ASSERT_GE(tips.size(), all.size());
+  size_t i = 0;
+  while (i < tips.size() && tips.frame[i] != all.frame[0]) ++i;
+  ASSERT_LT(i, tips.size());
+  for (int f = 0; f < kFingers; ++f) EXPECT_EQ(tips.tips[i][f], all.tips[0][f]);
+  EXPECT_EQ(tips.scale[i], all.scale[0]);
+  const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  const EvalReport r = evaluate_labels(b, tips, 1);
+  EXPECT_TRUE(r.labels_only);
+  EXPECT_EQ(r.frames, tips.size());
+  EXPECT_GT(r.label_accuracy, 0.98);
+  EXPECT_NE(report_json(r).find("\"labels_only\":true"), std::string::npos);
+  EXPECT_EQ(report_json(r).find("mm_per_joint"), std::string::npos);
+  // 10 s are too few to decide (p 0.03), but every stretch that tells fits right better.
+  const auto side = detect_side(b, make_source(tips_only, Side::Right));
+  EXPECT_GT(side.for_right, 3) << side.describe();
+  EXPECT_EQ(side.for_left, 0) << side.describe();
+  // Mirrored (taken for a left hand), the labeller is wrong nearly everywhere.
+  EXPECT_LT(evaluate_labels(b, collect_tip_samples({make_source(tips_only, Side::Left)}), 1).label_accuracy, 0.5);
+}
+
+// The real capture's single frames (its five tips; docs/real-hands.md): the labeller right for
+// at least 98 % of them, its side found from the tips.
+TEST(Evaluate, RealCaptureTipsScoreTheLabelsAlone) {
+  FT_REQUIRE_FIXTURE("qualisys-tsv/hand_recording.tsv");
+  const Take t = read_take(test::fixture("qualisys-tsv/hand_recording.tsv"));
+  EXPECT_FALSE(has_all_joints(t));
+  const ModelBundle b = read_bundle(std::string(FT_SOURCE_DIR) + "/models/default");
+  const auto side = detect_side(b, make_source(t, Side::Right));
+  ASSERT_TRUE(side.decided()) << side.describe();
+  EXPECT_EQ(*side.side, Side::Right);
+  const TipSamples tips = collect_tip_samples({make_source(t, Side::Right)});
+  EXPECT_GT(tips.size(), 5000u);
+  EXPECT_GE(evaluate_labels(b, tips, 1).label_accuracy, 0.98);
+}
+
 // adapt: the simulated hands around a fit, and fine-tuning that keeps the base's labeller.
 TEST(Adapt, HandsAroundAFitSpreadOnlyWhereTheFitIsUnsure) {
   std::mt19937_64 rng(11);

@@ -55,6 +55,20 @@ struct PoseSamples {
 /// Every frame with the rigid body, all 5 tips and all 15 joint markers visible.
 PoseSamples collect_samples(const std::vector<TakeSource>& sources);
 
+/// The fingertips alone: every frame with the rigid body and the five labelled tips visible
+/// (the frames left out excepted), for takes without joint markers (a five-marker capture).
+struct TipSamples {
+  std::vector<std::array<Vec3, kTips>> tips;  ///< hand frame, right-handed, metres, finger order
+  std::vector<float> scale;                   ///< per sample: its take's hand scale (m)
+  std::vector<int> take;                      ///< index into the source list
+  std::vector<size_t> frame;
+  size_t size() const { return tips.size(); }
+};
+/// The tips of each source's frames (std::invalid_argument naming the take and the tip where one is not labelled).
+TipSamples collect_tip_samples(const std::vector<TakeSource>& sources);
+/// Whether the take labels all 20 train20 joints (else only its tips can be evaluated).
+bool has_all_joints(const Take& take);
+
 /// Hand scale of a take from its fingertip candidates (the live system's rule).
 double take_hand_scale(const TakeSource& s);
 

@@ -28,6 +28,7 @@ struct EvalReport {
   std::vector<std::string> sides;  ///< per take: the side used and how it was found
   std::string calibration;         ///< the calibration file whose mounting and scale were used ("": none)
   std::string kinematic_fit;       ///< the hand.json the joints were fitted onto ("": the networks' own)
+  bool labels_only = false;        ///< the takes have no joint markers: the labels scored, no pose error measured
 };
 
 /// Decides a take's side from its fingertips (side.h: the side whose labeller explains them
@@ -38,6 +39,9 @@ SideDecision detect_side(const ModelBundle& b, const TakeSource& s);
 /// hand: the person's hand (adapt's hand.json), onto which the predicted joints are fitted
 /// frame by frame as solve does (sim/kinematic_fit.h); none: the networks' joints.
 EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand = nullptr);
+/// Evaluates the bundle's labeller alone on the samples' fingertips (already in right-hand
+/// frames): shuffled as evaluate shuffles them, labelled, scored; labels_only set.
+EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed);
 /// Summary of pose errors of a batch of predictions.
 ErrorSummary summarize_errors(const PoseSamples& s, const std::vector<std::array<Vec3, kPredicted>>& joints);
 
