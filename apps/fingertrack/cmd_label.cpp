@@ -218,9 +218,9 @@ void add_label(CLI::App& app, Runner& run) {
   c->add_flag("--check", a->check, "check the input's own labels, as train does: where a label's trajectory jumps onto another marker (a "
                                     "swap), label the take afresh from positions (a train20 take by the hand model, on --side; any other layout by reference) "
                                     "and list the frames where the two disagree; writes nothing but -o's list (.csv)");
-  c->add_option("--against", a->against, "with --check: the take the input was perturbed from (perturb with the same ghosts and seed, without "
-                                         "--swap-within or --takeover); says how many of the frames where a label holds another point than there "
-                                         "the check disputed, and how many it disputed needlessly");
+  c->add_option("--against", a->against, "with --check: the take the input was made from (the recording or take before perturb; its "
+                                         "ghosts are unlabelled and do not count); says how many of the frames where a label holds another point "
+                                         "than there the check disputed, and how many it disputed needlessly");
   c->callback([a, &run]() {
     run = [a]() {
       if (!a->against.empty() && !a->check) throw std::invalid_argument("label --against scores label --check: give --check too");

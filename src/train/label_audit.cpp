@@ -153,7 +153,7 @@ LabelAuditScore score_label_audit(const Take& audited, const Take& as_made, cons
   const auto own = rigid_body_markers(audited);
   std::set<std::pair<size_t, std::string>> disputed;  // (frame, label)
   for (const auto& d : audit.disputes) disputed.insert({d.frame, d.label});
-  std::set<size_t> wrong_frames, found_frames;
+  std::set<size_t> wrong_frames;
   LabelAuditScore s;
   for (size_t i = 0; i < audited.markers.size(); ++i) {
     const auto& m = audited.markers[i];

@@ -70,8 +70,9 @@ struct LabelAudit {
 LabelAudit audit_labels(const Take& take, const std::string& body, std::optional<Side> side = std::nullopt);
 
 /// An audit's disputes against the labels as they were made: `as_made` is the take the audited
-/// one was perturbed from (sim::perturb_take, `fingertrack perturb` with the same ghosts and
-/// seed, without the swaps or takeovers). An observation is wrong where a labelled marker
+/// one was perturbed from (the recording or simulated take before sim::perturb_take or
+/// `fingertrack perturb`: its ghosts are unlabelled and do not count, so the same perturbation
+/// without swaps or takeovers serves too). An observation is wrong where a labelled marker
 /// looked at (the rigid bodies' own excepted) holds a point more than 0.01 mm from the
 /// same-named marker's there, or one where that marker is unseen.
 struct LabelAuditScore {
