@@ -364,14 +364,15 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
   };
   // Where each finger's tip was lost (as the labeller last named the track that lost it) and
   // when its track came back: the second look's place for a track the labeller has since traded.
+  // Before the labeller has seen all five (lab_ref -1) no track is named.
   for (int k = 0; k < 5; ++k)
-    if (w.cand_of[k] >= 0 && tip_age[k] > 0) finger_lost_at[lab_ref[k]] = tip[k], finger_back_time[lab_ref[k]] = in.time;
+    if (w.cand_of[k] >= 0 && tip_age[k] > 0 && lab_ref[k] >= 0) finger_lost_at[lab_ref[k]] = tip[k], finger_back_time[lab_ref[k]] = in.time;
   // Whether the labeller, in the last frame with all five, named track k another finger than
   // at its step, traded with the track it now names k's finger of then, and surely so: the two
   // named the other way round cost it kTradeSure more (its -log p).
   auto traded_surely = [&](int k) {
     const int nf = lab_ref[k], jf = jump_finger[k];
-    if (nf == jf) return false;
+    if (nf == jf || nf < 0 || jf < 0) return false;
     for (int j = 0; j < 5; ++j)
       if (j != k && lab_ref[j] == jf) return lab_cost[k][jf] + lab_cost[j][nf] - lab_cost[k][nf] - lab_cost[j][jf] >= Impl::kTradeSure;
     return false;

@@ -509,6 +509,29 @@ TEST(TrackerStages, TheSecondLookLooksWhereTheTracksFingerNowLostItsTip) {
   }
 }
 
+// Before the labeller has seen all five (a fresh tracker: lab_ref -1) a track that comes back
+// names no finger: nothing is kept of where a finger's tip was lost, and nothing beside it is
+// written (an index of -1 wrote over the state before finger_lost_at).
+TEST(TrackerStages, ATrackBackBeforeTheLabellerSawAllFiveNamesNoFinger) {
+  const auto [tips, scale] = simulated_tips();
+  Tracker tr = tracker_at(scale);
+  auto& m = TrackerInternals::of(tr);
+  for (int k = 0; k < 5; ++k) m.tip[k] = tips[k], m.tip_age[k] = 0, m.seen_time[k] = 10.0 - 1 / 240.0;
+  m.ever_seen = 0x1f;
+  unseen_for(m, 4, 10.0, 0.05);
+  ASSERT_EQ(m.lab_ref[4], -1);
+  m.jump_finger.fill(3);
+  m.jump_lost_time.fill(7.0);
+  FrameOutput out{};
+  const Work w = through_continuity(m, Frame({tips[0], tips[1], tips[2], tips[3], tips[4]}, 10.0), out);
+  ASSERT_EQ(w.cand_of[4], 4);
+  for (int f = 0; f < 5; ++f) {
+    EXPECT_EQ(m.finger_back_time[f], -1e300) << f;
+    EXPECT_EQ(m.jump_finger[f], 3) << f;
+    EXPECT_EQ(m.jump_lost_time[f], 7.0) << f;
+  }
+}
+
 // The labeller's evidence of four (3c): with the ring tip hidden for at most partial_evidence_s,
 // the labeller speaks of the other four tracks (the hidden tip at its last place) and the label
 // filter hears it, of the hidden track nothing; hidden longer, or with partial_evidence_s 0, the
