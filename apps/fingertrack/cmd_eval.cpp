@@ -72,30 +72,24 @@ void add_eval(CLI::App& app, Runner& run) {
       const size_t with_joints = static_cast<size_t>(std::count_if(sources.begin(), sources.end(), [](const auto& s) { return train::has_all_joints(s.take); }));
       if (with_joints > 0 && with_joints < sources.size())
         throw std::invalid_argument("eval: some takes label all 20 joints and some only their tips: evaluate them apart (the tips-only ones score the labels alone)");
-      if (with_joints == 0) {
-        auto r = train::evaluate_labels(b, train::collect_tip_samples(sources), a->seed);
-        r.sides = sides;
-        r.calibration = cal_path;
-        if (a->json) std::printf("%s\n", train::report_json(r).c_str());
-        else {
-          std::printf("model: %s (labeller: %s); fingertips only: the labels of single frames scored\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str());
-          if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
-          print_report(r);
-        }
-        return 0;
-      }
       // An adapted model's hand (read once): every take must be of its side.
-      const std::optional<sim::HandParams> hand = sim::adapted_hand(dir, a->kinematic_fit, cal_path, sources.front().side);
-      for (const auto& src : sources)
-        if (hand && src.side != hand->side) sim::adapted_hand(dir, a->kinematic_fit, cal_path, src.side);  // throws, naming both sides
-      auto samples = train::collect_samples(sources);
-      auto r = train::evaluate(b, samples, a->seed, hand ? &*hand : nullptr);
+      std::optional<sim::HandParams> hand;
+      train::EvalReport r;
+      if (with_joints == 0) {
+        r = train::evaluate_labels(b, train::collect_tip_samples(sources), a->seed);
+      } else {
+        hand = sim::adapted_hand(dir, a->kinematic_fit, cal_path, sources.front().side);
+        for (const auto& src : sources)
+          if (hand && src.side != hand->side) sim::adapted_hand(dir, a->kinematic_fit, cal_path, src.side);  // throws, naming both sides
+        r = train::evaluate(b, train::collect_samples(sources), a->seed, hand ? &*hand : nullptr);
+        if (hand) r.kinematic_fit = dir + "/hand.json";
+      }
       r.sides = sides;
       r.calibration = cal_path;
-      if (hand) r.kinematic_fit = dir + "/hand.json";
       if (a->json) std::printf("%s\n", train::report_json(r).c_str());
       else {
-        std::printf("model: %s (labeller: %s)\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str());
+        std::printf("model: %s (labeller: %s)%s\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str(),
+                    r.labels_only ? "; fingertips only: the labels of single frames scored" : "");
         if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
         print_report(r);
         if (hand) std::printf("joints fitted frame by frame onto the hand of %s (--kinematic-fit off gives the networks' own)\n", r.kinematic_fit.c_str());

@@ -134,17 +134,9 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
   return out;
 }
 
-void print_report(const train::EvalReport& r) {
-  std::printf("frames evaluated: %zu\n", r.frames);
-  std::printf("label_accuracy:   %.4f %%\n", r.label_accuracy * 100);
-  if (r.labels_only) {
-    // Tips alone (no joint markers): the labeller's accuracy is all there is to score.
-    std::printf("%-10s %16s\n", "finger", "label accuracy");
-    for (int f = 0; f < kFingers; ++f) std::printf("%-10s %15.3f%%\n", std::string(finger_name(f)).c_str(), r.finger_label_accuracy[f] * 100);
-    std::printf("pose: not measured (the takes label their fingertips only, no joint markers to compare with)\n");
-    for (const auto& s : r.sides) std::printf("side: %s\n", s.c_str());
-    return;
-  }
+namespace {
+// The pose errors of a report with joint markers: end to end and with true labels, per finger.
+void print_pose_errors(const train::EvalReport& r) {
   std::printf("%-22s %12s %12s %16s\n", "", "cm_per_frame", "mm_per_joint", "p95 mm per joint");
   std::printf("%-22s %12.3f %12.3f %16.3f\n", "end to end", r.end_to_end.cm_per_frame, r.end_to_end.mm_per_joint, r.end_to_end.p95_mm_per_joint);
   std::printf("%-22s %12.3f %12.3f %16.3f\n", "with true labels", r.true_labels.cm_per_frame, r.true_labels.mm_per_joint, r.true_labels.p95_mm_per_joint);
@@ -153,6 +145,20 @@ void print_report(const train::EvalReport& r) {
     std::printf("%-10s %15.3f%% %20.3f %20.3f\n", std::string(finger_name(f)).c_str(), r.finger_label_accuracy[f] * 100,
                 r.end_to_end.finger_mm[f], r.true_labels.finger_mm[f]);
   if (r.centres_mm >= 0) std::printf("joint centres, end to end: %.3f mm per joint (all 20)\n", r.centres_mm);
+}
+}  // namespace
+
+void print_report(const train::EvalReport& r) {
+  std::printf("frames evaluated: %zu\n", r.frames);
+  std::printf("label_accuracy:   %.4f %%\n", r.label_accuracy * 100);
+  if (r.labels_only) {
+    // Tips alone (no joint markers): the labeller's accuracy is all there is to score.
+    std::printf("%-10s %16s\n", "finger", "label accuracy");
+    for (int f = 0; f < kFingers; ++f) std::printf("%-10s %15.3f%%\n", std::string(finger_name(f)).c_str(), r.finger_label_accuracy[f] * 100);
+    std::printf("pose: not measured (the takes label their fingertips only, no joint markers to compare with)\n");
+  } else {
+    print_pose_errors(r);
+  }
   for (const auto& s : r.sides) std::printf("side: %s\n", s.c_str());
 }
 

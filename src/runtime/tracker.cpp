@@ -913,8 +913,8 @@ void Tracker::Impl::remember_spares(const FrameInput& in, Work& w) noexcept {
     since_back[k] = Impl::elapsed(in.time, back_since[k], back_frames[k]);
     if (w.refilled_now & bit && w.cand_of[k] >= 0) fresh |= bit;
     // So does one that loses a young marker it never held vetted (a long step to it: keep_anchors).
-    if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0 && (spell >= 0 ? spell < Impl::kYoungSpell : (young & bit) != 0)) dropped |= bit;
     if (w.cand_of[k] < 0 && !(w.doubted & bit) && tip_age[k] == 0) lost |= bit;
+    if ((lost & bit) && (spell >= 0 ? spell < Impl::kYoungSpell : (young & bit) != 0)) dropped |= bit;
   }
   bool taken[kMaxCandidates] = {};
   for (int k = 0; k < 5; ++k)

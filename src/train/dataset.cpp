@@ -15,13 +15,20 @@ struct Columns {
   std::array<int, kJoints> joint{};
 };
 
+// The marker labelled as each joint (-1: none).
+std::array<int, kJoints> joint_columns(const Take& t) {
+  std::array<int, kJoints> joint;
+  joint.fill(-1);
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    if (t.markers[i].labelled)
+      if (auto j = joint_from_label(t.markers[i].name)) joint[*j] = static_cast<int>(i);
+  return joint;
+}
+
 Columns find_columns(const TakeSource& s, bool need_joints) {
   Columns c;
   c.body = static_cast<int>(s.take.rigid_body_index(s.body));
-  c.joint.fill(-1);
-  for (size_t i = 0; i < s.take.markers.size(); ++i)
-    if (s.take.markers[i].labelled)
-      if (auto j = joint_from_label(s.take.markers[i].name)) c.joint[*j] = static_cast<int>(i);
+  c.joint = joint_columns(s.take);
   for (int j = 0; j < kJoints; ++j)
     if ((need_joints || joint_level(j) == kTipLevel) && c.joint[j] < 0)
       throw std::invalid_argument(s.take.source + ": no labelled marker " + joint_name(j) +
@@ -204,11 +211,8 @@ TipSamples collect_tip_samples(const std::vector<TakeSource>& sources) {
 }
 
 bool has_all_joints(const Take& take) {
-  std::array<bool, kJoints> seen{};
-  for (const auto& m : take.markers)
-    if (m.labelled)
-      if (auto j = joint_from_label(m.name)) seen[*j] = true;
-  return std::all_of(seen.begin(), seen.end(), [](bool b) { return b; });
+  const auto joint = joint_columns(take);
+  return std::all_of(joint.begin(), joint.end(), [](int i) { return i >= 0; });
 }
 
 Split parse_split(const std::string& s) {

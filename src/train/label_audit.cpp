@@ -23,16 +23,23 @@ void give_back(Take& t, const std::vector<LabelTakeover>& takeovers) {
       t.markers[k.track].p.set(f, q), t.markers[k.other].p.set(f, p);
     }
 }
+// The labelled markers an audit looks at: all but the rigid bodies' own (they are the frame, not labels to check).
+std::vector<size_t> audited_markers(const Take& t) {
+  const auto own = rigid_body_markers(t);
+  std::vector<size_t> out;
+  for (size_t i = 0; i < t.markers.size(); ++i)
+    if (t.markers[i].labelled && !own[i]) out.push_back(i);
+  return out;
+}
 }  // namespace
 
 LabelAudit audit_labels(const Take& original, const std::string& body, std::optional<Side> side) {
   LabelAudit a;
   const auto& rb = original.rigid_bodies[original.rigid_body_index(body)];
-  const auto own = rigid_body_markers(original);  // the rigid bodies' markers: they are the frame, not labels to check
-  std::vector<size_t> labelled, cloud;
+  const std::vector<size_t> labelled = audited_markers(original);
+  std::vector<size_t> cloud;
   for (size_t i = 0; i < original.markers.size(); ++i)
-    if (original.markers[i].labelled && !own[i]) labelled.push_back(i);
-    else if (!original.markers[i].labelled) cloud.push_back(i);
+    if (!original.markers[i].labelled) cloud.push_back(i);
   a.markers = labelled.size();
   for (const auto& k : label_takeovers(original, labelled, cloud, rb, 0.005))
     a.takeovers.push_back({k.from, k.to, original.markers[k.track].name, original.markers[k.other].name, k.track, k.other});
@@ -150,20 +157,19 @@ LabelAuditScore score_label_audit(const Take& audited, const Take& as_made, cons
     throw std::invalid_argument(who(audited) + " has " + std::to_string(audited.frames) + " frames, " + who(as_made) + " (to score against) " +
                                 std::to_string(as_made.frames) + ": not the take it was made from");
   (void)audited.rigid_body_index(body);  // the audit's body: named in the error where absent
-  const auto own = rigid_body_markers(audited);
   std::set<std::pair<size_t, std::string>> disputed;  // (frame, label)
   for (const auto& d : audit.disputes) disputed.insert({d.frame, d.label});
   std::set<size_t> wrong_frames;
   LabelAuditScore s;
-  for (size_t i = 0; i < audited.markers.size(); ++i) {
+  for (size_t i : audited_markers(audited)) {
     const auto& m = audited.markers[i];
-    if (!m.labelled || own[i]) continue;
-    const auto j = std::find_if(as_made.markers.begin(), as_made.markers.end(), [&](const auto& q) { return q.labelled && q.name == m.name; });
-    if (j == as_made.markers.end()) throw std::invalid_argument(who(as_made) + " (to score against) has no marker labelled '" + m.name + "'");
+    const auto j = as_made.find_marker(m.name);
+    if (!j || !as_made.markers[*j].labelled) throw std::invalid_argument(who(as_made) + " (to score against) has no marker labelled '" + m.name + "'");
+    const TrackPoints& made = as_made.markers[*j].p;
     for (size_t f = 0; f < audited.frames; ++f) {
       const Vec3 p = m.p[f];
       if (!finite(p)) continue;
-      const Vec3 q = j->p[f];
+      const Vec3 q = made[f];
       const bool wrong = !finite(q) || (p - q).norm() > 1e-5;
       const bool disp = disputed.count({f, m.name}) > 0;
       if (wrong) {
