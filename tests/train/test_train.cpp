@@ -698,22 +698,15 @@ TEST(LabelAudit, ScoredAgainstTheTakeAsMade) {
 }
 
 namespace {
-// The frames in which some labelled marker carries another observation in `audited` than in `made`
-// (the frames whose labels a swap made wrong), and how many of those the audit disputed and how
-// many frames it disputed needlessly.
-struct Caught {
-  size_t wrong = 0, caught = 0, needless = 0;
-};
-Caught caught(const Take& made, const Take& audited, const LabelAudit& a) {
-  const auto s = score_label_audit(audited, made, a, "Hand");
-  return {s.wrong_frames, s.found_frames, s.needless_frames};
-}
+// The audit of `audited` scored against the take as made (score_label_audit): the frames whose
+// labels a swap made wrong, how many of them it disputed, how many right ones needlessly.
+LabelAuditScore caught(const Take& made, const Take& audited, const LabelAudit& a) { return score_label_audit(audited, made, a, "Hand"); }
 // At least `min_wrong` frames made wrong; of them ≥ 99 % disputed, and ≤ 1 % of the `frames`
 // others needlessly.
-void expect_found(const Caught& c, size_t frames, size_t min_wrong) {
-  ASSERT_GT(c.wrong, min_wrong);
-  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
-  EXPECT_LE(c.needless, 0.01 * (frames - c.wrong)) << c.needless;
+void expect_found(const LabelAuditScore& c, size_t frames, size_t min_wrong) {
+  ASSERT_GT(c.wrong_frames, min_wrong);
+  EXPECT_GE(c.found_frames, 0.99 * c.wrong_frames) << c.found_frames << " of " << c.wrong_frames;
+  EXPECT_LE(c.needless_frames, 0.01 * (frames - c.wrong_frames)) << c.needless_frames;
 }
 // The real capture's ten finger markers (<finger>_tip, <finger>_middle).
 std::vector<size_t> finger_markers(const Take& t) {
@@ -752,7 +745,7 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
     EXPECT_TRUE(a.labelled_afresh);
     EXPECT_EQ(a.labeller.rfind(side ? "hand model" : "by reference", 0), 0u) << a.labeller;
     EXPECT_FALSE(a.jumps.empty());
-    const Caught c = caught(made, swapped, a);
+    const LabelAuditScore c = caught(made, swapped, a);
     expect_found(c, made.frames, 100u);
     EXPECT_EQ(a.disputes.size(), a.disputed_observations);
     // Relabelled in the disputed frames: the recorded observations, as the take was made.
@@ -777,14 +770,14 @@ TEST(LabelAudit, SwappedLabelsAreDisputedWhereTheyAreWrongThenRelabelledOrLeftOu
       for (size_t i : joints)
         EXPECT_FALSE(hidden.markers[i].p[f] == made.markers[e.a].p[f] || hidden.markers[i].p[f] == made.markers[e.b].p[f]) << f;
   const auto ah = audit_labels(hidden, "Hand", Side::Right);
-  const Caught ch = caught(made, hidden, ah);
+  const LabelAuditScore ch = caught(made, hidden, ah);
   expect_found(ch, made.frames, 100u);
   // Back one after the other (the second 0.1 s later, 0.14 s hidden in all): found as well.
   Take staggered = made;
   EXPECT_GE(sim::swap_at_close_approaches(staggered, joints, 0.012, 10, 24).size(), 5u);
   const auto as = audit_labels(staggered, "Hand", Side::Right);
   EXPECT_FALSE(as.jumps.empty());
-  const Caught cs = caught(made, staggered, as);
+  const LabelAuditScore cs = caught(made, staggered, as);
   expect_found(cs, made.frames, 100u);
   Take other = made;
   other.frames = 10;
@@ -806,13 +799,13 @@ TEST(LabelAudit, RealCaptureLabelsStandAndTheirSwapsAreFound) {
   Take swapped = t;
   EXPECT_GT(sim::swap_at_close_approaches(swapped, fingers, 0.03).size(), 100u);
   const auto a = audit_labels(swapped, "Hand");
-  const Caught c = caught(t, swapped, a);
+  const LabelAuditScore c = caught(t, swapped, a);
   expect_found(c, t.frames, 3000u);
   // Both hidden 50 ms as they swap and the second back 0.1 s after the first: found as well.
   Take staggered = t;
   EXPECT_GT(sim::swap_at_close_approaches(staggered, fingers, 0.03, 5, 10).size(), 100u);
   const auto as = audit_labels(staggered, "Hand");
-  const Caught cs = caught(t, staggered, as);
+  const LabelAuditScore cs = caught(t, staggered, as);
   expect_found(cs, t.frames, 3000u);
 }
 
@@ -848,17 +841,17 @@ TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
   EXPECT_LE(a.takeovers.size(), taken.takeovers);
   EXPECT_TRUE(a.jumps.empty());
   EXPECT_FALSE(a.labelled_afresh);
-  const Caught c = caught(plain.take, taken.take, a);
-  ASSERT_GT(c.wrong, 50u);
-  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
-  EXPECT_EQ(c.needless, 0u);
+  const LabelAuditScore c = caught(plain.take, taken.take, a);
+  ASSERT_GT(c.wrong_frames, 50u);
+  EXPECT_GE(c.found_frames, 0.99 * c.wrong_frames) << c.found_frames << " of " << c.wrong_frames;
+  EXPECT_EQ(c.needless_frames, 0u);
   EXPECT_EQ(a.disputes.size(), a.disputed_observations);
   for (const auto& d : a.disputes) EXPECT_TRUE(d.takeover && d.afresh.rfind("Unlabeled:", 0) == 0) << d.frame << " " << d.afresh;
   Take fixed = taken.take;
   relabel_disputed(fixed, a);
   const auto [same, seen] = same_observations(plain.take, fixed, joints);
   EXPECT_EQ(seen, same_observations(plain.take, plain.take, joints).second);  // nothing lost
-  EXPECT_GE(same, seen - (c.wrong - c.caught) * 2) << same << " of " << seen;
+  EXPECT_GE(same, seen - (c.wrong_frames - c.found_frames) * 2) << same << " of " << seen;
   // Left out instead: collect_samples skips those frames and keeps the rest.
   expect_disputed_left_out(taken.take, a);
   // Swaps too (labelled afresh by the hand model): both found, and relabelled as made.
@@ -868,9 +861,9 @@ TEST(LabelAudit, ALabelTakenOverByAGhostIsDisputedAndGivenBack) {
   const auto ab = audit_labels(both.take, "Hand", Side::Right);
   EXPECT_TRUE(ab.labelled_afresh);
   EXPECT_GE(ab.takeovers.size(), taken.takeovers * 95 / 100);
-  const Caught cb = caught(plain.take, both.take, ab);
-  EXPECT_GE(cb.caught, 0.99 * cb.wrong) << cb.caught << " of " << cb.wrong;
-  EXPECT_LE(cb.needless, 0.01 * (made.frames - cb.wrong)) << cb.needless;
+  const LabelAuditScore cb = caught(plain.take, both.take, ab);
+  EXPECT_GE(cb.found_frames, 0.99 * cb.wrong_frames) << cb.found_frames << " of " << cb.wrong_frames;
+  EXPECT_LE(cb.needless_frames, 0.01 * (made.frames - cb.wrong_frames)) << cb.needless_frames;
   Take fixed_both = both.take;
   relabel_disputed(fixed_both, ab);
   const auto [same_b, seen_b] = same_observations(plain.take, fixed_both, joints);
@@ -901,10 +894,10 @@ TEST(LabelAudit, RealCaptureTakeoversAreFound) {
   ASSERT_GT(taken.takeovers, 100u);
   const auto a = audit_labels(taken.take, "Hand");
   EXPECT_GE(a.takeovers.size(), taken.takeovers * 98 / 100);
-  const Caught c = caught(plain.take, taken.take, a);
-  ASSERT_GT(c.wrong, 1000u);
-  EXPECT_GE(c.caught, 0.99 * c.wrong) << c.caught << " of " << c.wrong;
-  EXPECT_EQ(c.needless, 0u);
+  const LabelAuditScore c = caught(plain.take, taken.take, a);
+  ASSERT_GT(c.wrong_frames, 1000u);
+  EXPECT_GE(c.found_frames, 0.99 * c.wrong_frames) << c.found_frames << " of " << c.wrong_frames;
+  EXPECT_EQ(c.needless_frames, 0u);
   Take fixed = taken.take;
   relabel_disputed(fixed, a);
   const auto [same, seen] = same_observations(plain.take, fixed, fingers);
