@@ -112,8 +112,11 @@ void add_train(CLI::App& app, Runner& run) {
   c->add_option("--simulate-seconds", a->sim.seconds, "seconds per simulated take");
   c->add_option("--simulate-occlusion", a->sim.occlusion, "occlusion bursts per marker per second in the simulated takes");
   c->add_option("--simulate-hand-length", a->sim.hand_length, "fixed hand length of the simulated hands (m)");
-  add_marker_diameter(c, "--simulate-marker-diameter", a->sim.marker_mm,
-                 "diameter of the simulated markers (mm; default 4): a lab whose markers are larger (a glove's) trains for them");
+  c->add_option("--simulate-marker-diameter", a->sim.marker_mm,
+                "diameter of the simulated markers (mm; default 4): a lab whose markers are larger (a glove's) trains for them; several, "
+                "comma-separated (4,8,12): the hands take them in turn, each size on right and left hands")
+      ->delimiter(',')
+      ->check(CLI::Range(1.0, 30.0));
   c->add_flag("--simulate-right-only", a->sim.right_only, "simulate right hands only");
   c->add_option("--simulate-grasps", a->sim.grasps, "share of the simulated poses that are grasps of objects (cylinders, spheres, handles, tools, pinches)")
       ->check(CLI::Range(0.0, 1.0));

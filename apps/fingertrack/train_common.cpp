@@ -110,7 +110,9 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
     sim::PopulationOptions po;
     po.side = a.right_only || i % 2 == 0 ? Side::Right : Side::Left;
     po.fixed_length = a.hand_length;
-    po.marker_diameter = a.marker_mm / 1000;
+    // Hands 2j and 2j + 1 (a right and a left one) take the j-th size, in turn.
+    const double marker_mm = a.marker_mm.empty() ? 4.0 : a.marker_mm[static_cast<size_t>(i / 2) % a.marker_mm.size()];
+    po.marker_diameter = marker_mm / 1000;
     const auto hand = sim::sample_hand(rng, po);
     for (int k = 0; k < a.takes_per_hand; ++k) {
       sim::MotionOptions mo;
@@ -124,8 +126,10 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
       auto cap = sim::simulate_capture(hand, motion, co);
       cap.take.meta["person"] = "sim-hand-" + std::to_string(seed) + "-" + std::to_string(i);
       char name[128];
-      std::snprintf(name, sizeof name, "simulated hand %d take %d (%s, %.1f cm)", i, k, std::string(side_name(hand.side)).c_str(),
-                    hand.hand_length * 100);
+      char markers[48] = "";
+      if (marker_mm != 4.0) std::snprintf(markers, sizeof markers, ", %g mm markers", marker_mm);
+      std::snprintf(name, sizeof name, "simulated hand %d take %d (%s, %.1f cm%s)", i, k, std::string(side_name(hand.side)).c_str(),
+                    hand.hand_length * 100, markers);
       cap.take.source = name;
       out.push_back(train::make_source(std::move(cap.take), hand.side));
       out.back().centres = train::joint_centres_of(cap.truth.points);

@@ -24,7 +24,7 @@ struct SimulationArgs {
   double occlusion = 0.2;    ///< occlusion bursts per marker per second
   double hand_length = 0;    ///< > 0: every hand this long (m)
   double grasps = sim::MotionOptions{}.grasp_share;  ///< share of the poses that are grasps of objects
-  double marker_mm = 4;      ///< the markers' diameter (mm): the lab's, 4 mm as the SPEC's
+  std::vector<double> marker_mm{4};  ///< the markers' diameters (mm): 4 as the SPEC's; several: the hands take them in turn, each size on right and left hands
   bool right_only = false;
 };
 /// Simulated labelled train20 takes.

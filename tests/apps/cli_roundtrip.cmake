@@ -124,6 +124,15 @@ if(NOT model_on MATCHES "\"initialised_from\"")
 endif()
 run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model-on --json)
 expect("\"label_accuracy\":(0\\.9[89]|1[,.])")
+# Simulated hands with several marker sizes: the hands take them in turn, right and left each,
+# and the bundle's data says which hand had which.
+run(${BIN} train -o ${DIR}/model-sizes --simulate-hands 4 --simulate-seconds 2 --simulate-marker-diameter 4,12 --budget-seconds 2)
+file(READ ${DIR}/model-sizes/model.json model_sizes)
+if(NOT model_sizes MATCHES "simulated hand 0 take 0 \\(right, [0-9.]+ cm\\)\"" OR NOT model_sizes MATCHES "simulated hand 1 take 0 \\(left, [0-9.]+ cm\\)\""
+   OR NOT model_sizes MATCHES "simulated hand 2 take 0 \\(right, [0-9.]+ cm, 12 mm markers\\)" OR NOT model_sizes MATCHES "simulated hand 3 take 0 \\(left, [0-9.]+ cm, 12 mm markers\\)")
+  message(FATAL_ERROR "train --simulate-marker-diameter 4,12: the hands' marker sizes are not 4, 4, 12, 12 mm in model.json")
+endif()
+run_fails("--simulate-marker-diameter.*0.5" ${BIN} train -o ${DIR}/model-sizes --simulate-hands 2 --simulate-marker-diameter 4,0.5)
 run(${BIN} synth --layout live5 --seconds 3 --seed 10 --side right -o ${DIR}/live.c3d)
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved.csv --side right)
 expect("against the ground truth: [0-9.]+ mm per predicted joint")
