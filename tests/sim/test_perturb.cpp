@@ -116,7 +116,9 @@ TEST(Perturb, AGhostReflectsOnlyAMarkerThatIsSeen) {
   ASSERT_GT(r.ghosts, 300u);
   for (size_t g = in.markers.size(); g < r.take.markers.size(); ++g)
     for (size_t f = 0; f < r.take.frames; ++f)
-      if (finite(r.take.markers[g].p[f])) ASSERT_TRUE(finite(in.markers[0].p[f])) << "a ghost at frame " << f << " with its marker unseen";
+      if (finite(r.take.markers[g].p[f])) {
+        ASSERT_TRUE(finite(in.markers[0].p[f])) << "a ghost at frame " << f << " with its marker unseen";
+      }
 }
 
 TEST(Perturb, OcclusionBurstsHideOnlyTheMarkersPerturbed) {
@@ -220,7 +222,9 @@ TEST(Perturb, TracksSwapWhereTheirMarkersPassClose) {
     }
     EXPECT_EQ(int(finite(st.markers[0].p[f])) + int(finite(st.markers[1].p[f])), 1) << f;
     for (size_t k : {0, 1})
-      if (finite(st.markers[k].p[f])) EXPECT_TRUE(st.markers[k].p[f] == recorded.markers[0].p[f]) << f;
+      if (finite(st.markers[k].p[f])) {
+        EXPECT_TRUE(st.markers[k].p[f] == recorded.markers[0].p[f]) << f;
+      }
   }
   // Nothing closer than asked: no swap; a marker out of range is refused naming the take.
   Take again = recorded;
