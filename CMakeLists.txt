@@ -29,7 +29,9 @@ if(FINGERTRACK_ARCH)
   endif()
 endif()
 if(FINGERTRACK_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # _GLIBCXX_ASSERTIONS: the standard library's bounds checks (operator[], front, back), which
+  # ASan misses inside a container's capacity; it changes no ABI, so LibTorch still links.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined -D_GLIBCXX_ASSERTIONS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # The tsan preset: ThreadSanitizer for the runtime's tests (trackers of several threads on one
