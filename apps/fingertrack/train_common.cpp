@@ -110,7 +110,7 @@ std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64
     sim::PopulationOptions po;
     po.side = a.right_only || i % 2 == 0 ? Side::Right : Side::Left;
     po.fixed_length = a.hand_length;
-    // Hands 2j and 2j + 1 (a right and a left one) take the j-th size, in turn.
+    // Hands 2j and 2j + 1 (a right and a left one, unless right only) take the j-th size, in turn.
     const double marker_mm = a.marker_mm.empty() ? 4.0 : a.marker_mm[static_cast<size_t>(i / 2) % a.marker_mm.size()];
     po.marker_diameter = marker_mm / 1000;
     const auto hand = sim::sample_hand(rng, po);
