@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "fingertrack/io/json_field.h"
+#include "fingertrack/train/evaluate.h"
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/sweep.h"
 #include "train_common.h"
@@ -15,7 +16,7 @@ namespace ft::cli {
 
 namespace {
 struct TrainArgs {
-  std::vector<std::string> takes, persons;
+  std::vector<std::string> takes, persons, check_labels;
   std::string out, config, split = "frames", labeller = "both", side = "auto", augment = "auto", init, body = "Hand";
   bool baseline = false;
   double budget = 120, test_fraction = 0.2;
@@ -84,6 +85,55 @@ void apply_config(const std::string& path, train::BundleOptions& o) {
 }
 }  // namespace
 
+namespace {
+// The labeller chosen on a lab's own frames (train --check-labels): the single-frame labels of
+// the takes' labelled tips, by the labeller trained and by the one it went on from (--init);
+// where the one gone on from is better, its labeller is kept. Labellers trained on from the
+// default on simulated hands differed on the real capture by more than their held-out figures
+// said (single frames 96.9-99.2 %, live labels 98.8-99.99 %: docs/real-hands.md).
+// Returns the line that says so.
+// The --check-labels takes, read (and their tips' labels checked) before anything is trained.
+std::vector<train::TakeSource> load_check_takes(const TrainArgs& a) {
+  auto sources = load_sources(a.check_labels, a.side == "auto" ? Side::Right : parse_side(a.side), a.body);
+  if (train::collect_tip_samples(sources).size() == 0)
+    throw std::invalid_argument("--check-labels: no frame of " + a.check_labels.front() + (a.check_labels.size() > 1 ? " and the others" : "") +
+                                " shows all five labelled fingertips and the rigid body");
+  return sources;
+}
+std::string choose_labeller_on_takes(const TrainArgs& a, std::vector<train::TakeSource> sources, ModelBundle& trained, const ModelBundle* from, nlohmann::json& info) {
+  const bool given = a.side != "auto";
+  for (size_t i = 0; i < sources.size(); ++i) {
+    auto& src = sources[i];
+    if (given) continue;
+    if (const auto named = train::named_side(src.take)) {
+      src.side = *named;
+      continue;
+    }
+    const auto d = train::detect_side(from ? *from : trained, src);
+    if (!d.decided()) throw std::invalid_argument(a.check_labels[i] + " (--check-labels): which hand it is was " + d.describe() + ": give --side left or --side right");
+    src.side = *d.side;
+  }
+  const auto tips = train::collect_tip_samples(sources);
+  const double mine = train::evaluate_labels(trained, tips, a.seed).label_accuracy;
+  nlohmann::json check = {{"takes", a.check_labels}, {"frames", tips.size()}, {"trained", mine}};
+  char line[512];
+  std::snprintf(line, sizeof line, "labels of single frames on the --check-labels takes (%zu frames): trained %.3f %%", tips.size(), mine * 100);
+  std::string said = line;
+  bool keep_from = false;
+  if (from && from->features == trained.features) {
+    const double theirs = train::evaluate_labels(*from, tips, a.seed).label_accuracy;
+    keep_from = theirs > mine;
+    check["init"] = theirs;
+    std::snprintf(line, sizeof line, ", %s's %.3f %% -> kept ", a.init.c_str(), theirs * 100);
+    said += line + (keep_from ? "the labeller of " + a.init + " (the held-out labelling above is the trained one's)" : std::string("the one trained"));
+  }
+  check["kept"] = keep_from ? "init" : "trained";
+  info["labeller_checked_on"] = check;
+  if (keep_from) trained.labeller_kind = from->labeller_kind, trained.labeller = from->labeller;
+  return said;
+}
+}  // namespace
+
 void add_train(CLI::App& app, Runner& run) {
   auto a = std::make_shared<TrainArgs>();
   auto* c = app.add_subcommand("train", "Train the labeller and the pose estimator on labelled train20 takes (or simulated "
@@ -125,6 +175,10 @@ void add_train(CLI::App& app, Runner& run) {
                 "go on from this model: every network starts from its weights (the labeller of its kind only); 'none': from random weights. "
                 "Default: random weights, and for two or more of a lab's takes with --augment auto and no --config, the default model as well, "
                 "chosen by validation on a held-out take");
+  c->add_option("--check-labels", a->check_labels,
+                "takes of the lab's own hands whose fingertips are labelled (tips alone will do): the trained labeller's single frames are "
+                "scored on them, and with --init beside the labeller it went on from, which is kept where it labels them better")
+      ->check(CLI::ExistingFile);
   c->callback([a, &run]() {
     run = [a]() {
       train::BundleOptions o;
@@ -148,6 +202,7 @@ void add_train(CLI::App& app, Runner& run) {
         o.init = &*init;
       }
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
+      const auto check_takes = a->check_labels.empty() ? std::vector<train::TakeSource>{} : load_check_takes(*a);
       auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)), a->body);
       if (a->swapped_labels != "keep")
         for (auto& s : sources) check_take_labels(s, a->swapped_labels, "trained on");
@@ -197,6 +252,7 @@ void add_train(CLI::App& app, Runner& run) {
       info["data"] = files;
       if (info.contains("initialised_from"))
         info["initialised_from"] = {{"model", o.init ? a->init : default_model_dir()}, {"its_data", info["initialised_from"]}};
+      const std::string checked = a->check_labels.empty() ? "" : choose_labeller_on_takes(*a, check_takes, r.bundle, o.init, info);
       r.bundle.info_json = info.dump();
       write_bundle(a->out, r.bundle);
       train::write_onnx(a->out + "/labeller.onnx", r.bundle.labeller, "fingertrack_labeller");
@@ -215,6 +271,7 @@ void add_train(CLI::App& app, Runner& run) {
       if (r.baseline_mm >= 0)
         std::printf("plain MLP baseline: %.3f mm per joint on the test part; the pose estimator (true labels): %.3f mm: %s\n", r.baseline_mm,
                     r.test.true_labels.mm_per_joint, r.test.true_labels.mm_per_joint <= r.baseline_mm ? "better" : "WORSE");
+      if (!checked.empty()) std::printf("%s\n", checked.c_str());
       std::printf("wrote %s/model.json, labeller.onnx, pose.onnx%s, curve-*.csv\n", a->out.c_str(), r.bundle.has_centres() ? ", centres.onnx" : "");
       return 0;
     };

@@ -133,6 +133,26 @@ if(NOT model_sizes MATCHES "simulated hand 0 take 0 \\(right, [0-9.]+ cm\\)\"" O
   message(FATAL_ERROR "train --simulate-marker-diameter 4,12: the hands' marker sizes are not 4, 4, 12, 12 mm in model.json")
 endif()
 run_fails("--simulate-marker-diameter.*0.5" ${BIN} train -o ${DIR}/model-sizes --simulate-hands 2 --simulate-marker-diameter 4,0.5)
+# A labeller checked on a lab's own frames (--check-labels): one wrecked by a learning rate of
+# 0.5 labels them worse than the default it went on from, whose labeller is then kept (the
+# bundle labels the take as the default does, and says so); a take without labelled tips is
+# refused before anything is trained.
+file(WRITE ${DIR}/wreck.json "{\"labeller\":{\"lr\":0.5}}")
+run(${BIN} train -o ${DIR}/model-checked --init ${SRC}/models/default --simulate-hands 2 --simulate-seconds 2 --budget-seconds 2
+    --labeller assignment --config ${DIR}/wreck.json --check-labels ${DIR}/labelled.c3d)
+expect("labels of single frames on the --check-labels takes \\([0-9]+ frames\\): trained [0-9.]+ %, .*models/default's [0-9.]+ % -> kept the labeller of .*models/default")
+run(${BIN} eval ${DIR}/labelled.c3d --model ${DIR}/model-checked --json)
+string(REGEX MATCH "\"label_accuracy\":[0-9.e-]+" checked_acc "${OUT}")
+run(${BIN} eval ${DIR}/labelled.c3d --model ${SRC}/models/default --json)
+string(REGEX MATCH "\"label_accuracy\":[0-9.e-]+" default_acc "${OUT}")
+if(NOT checked_acc OR NOT checked_acc STREQUAL default_acc)
+  message(FATAL_ERROR "train --check-labels kept the default's labeller, but the bundle labels the take otherwise: ${checked_acc} against ${default_acc}")
+endif()
+file(READ ${DIR}/model-checked/model.json model_checked)
+if(NOT model_checked MATCHES "\"labeller_checked_on\": {[^}]*\"kept\": \"init\"")
+  message(FATAL_ERROR "train --check-labels: model.json does not say the labeller gone on from was kept")
+endif()
+run_fails("cloud.c3d: no labelled marker Thumb_Tip" ${BIN} train -o ${DIR}/model-checked --simulate-hands 2 --check-labels ${DIR}/cloud.c3d)
 run(${BIN} synth --layout live5 --seconds 3 --seed 10 --side right -o ${DIR}/live.c3d)
 run(${BIN} solve ${DIR}/live.c3d -o ${DIR}/solved.csv --side right)
 expect("against the ground truth: [0-9.]+ mm per predicted joint")
