@@ -83,15 +83,7 @@ void apply_config(const std::string& path, train::BundleOptions& o) {
   }
   if (j.has("labeller_kind")) o.labeller_kind = j["labeller_kind"].one_of({"codes", "assignment", "both"});
 }
-}  // namespace
 
-namespace {
-// The labeller chosen on a lab's own frames (train --check-labels): the single-frame labels of
-// the takes' labelled tips, by the labeller trained and by the one it went on from (--init);
-// where the one gone on from is better, its labeller is kept. Labellers trained on from the
-// default on simulated hands differed on the real capture by more than their held-out figures
-// said (single frames 96.9-99.2 %, live labels 98.8-99.99 %: docs/real-hands.md).
-// Returns the line that says so.
 // The --check-labels takes, read (and their tips' labels checked) before anything is trained.
 std::vector<train::TakeSource> load_check_takes(const TrainArgs& a) {
   auto sources = load_sources(a.check_labels, a.side == "auto" ? Side::Right : parse_side(a.side), a.body);
@@ -100,6 +92,12 @@ std::vector<train::TakeSource> load_check_takes(const TrainArgs& a) {
                                 " shows all five labelled fingertips and the rigid body");
   return sources;
 }
+// The labeller chosen on a lab's own frames (train --check-labels): the single-frame labels of
+// the takes' labelled tips, by the labeller trained and by the one it went on from (--init);
+// where the one gone on from is better, its labeller is kept. Labellers trained on from the
+// default on simulated hands differed on the real capture by more than their held-out figures
+// said (single frames 96.9-99.2 %, live labels 98.8-99.99 %: docs/real-hands.md). Returns the
+// line that says so.
 std::string choose_labeller_on_takes(const TrainArgs& a, std::vector<train::TakeSource> sources, ModelBundle& trained, const ModelBundle* from, nlohmann::json& info) {
   const bool given = a.side != "auto";
   for (size_t i = 0; i < sources.size(); ++i) {
