@@ -48,21 +48,8 @@ void add_eval(CLI::App& app, Runner& run) {
       for (size_t i = 0; i < sources.size(); ++i) {
         auto& s = sources[i];
         if (cal) s.hand_T_body = cal->hand_T_body, s.scale = cal->scale;
-        std::string how = "given";
-        if (a->side == "auto") {
-          if (const auto named = train::named_side(s.take)) {
-            s.side = *named;
-            how = "from the take's names";
-          } else if (cal && cal->side) {
-            s.side = *cal->side;
-            how = "from the calibration " + cal_path;
-          } else {
-            const auto d = train::detect_side(b, s);
-            if (!d.decided()) throw std::invalid_argument(a->takes[i] + ": which hand it is was " + d.describe() + ": give --side left or --side right");
-            s.side = *d.side;
-            how = "from the fingertips: " + d.describe();
-          }
-        }
+        const std::string how = a->side != "auto" ? "given"
+                                : find_take_side(s, b, a->takes[i], cal ? cal->side : std::nullopt, "from the calibration " + cal_path);
         check_calibration_side(found, a->takes[i], s.side, "evaluated");
         // Scored against labels that swapped, a model would be charged for the take's errors.
         if (a->swapped_labels != "keep") check_take_labels(s, a->swapped_labels, "scored against");

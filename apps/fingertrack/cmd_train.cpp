@@ -99,18 +99,8 @@ std::vector<train::TakeSource> load_check_takes(const TrainArgs& a) {
 // said (single frames 96.9-99.2 %, live labels 98.8-99.99 %: docs/real-hands.md). Returns the
 // line that says so.
 std::string choose_labeller_on_takes(const TrainArgs& a, std::vector<train::TakeSource> sources, ModelBundle& trained, const ModelBundle* from, nlohmann::json& info) {
-  const bool given = a.side != "auto";
-  for (size_t i = 0; i < sources.size(); ++i) {
-    auto& src = sources[i];
-    if (given) continue;
-    if (const auto named = train::named_side(src.take)) {
-      src.side = *named;
-      continue;
-    }
-    const auto d = train::detect_side(from ? *from : trained, src);
-    if (!d.decided()) throw std::invalid_argument(a.check_labels[i] + " (--check-labels): which hand it is was " + d.describe() + ": give --side left or --side right");
-    src.side = *d.side;
-  }
+  if (a.side == "auto")
+    for (size_t i = 0; i < sources.size(); ++i) find_take_side(sources[i], from ? *from : trained, a.check_labels[i] + " (--check-labels)");
   const auto tips = train::collect_tip_samples(sources);
   const double mine = train::evaluate_labels(trained, tips, a.seed).label_accuracy;
   nlohmann::json check = {{"takes", a.check_labels}, {"frames", tips.size()}, {"trained", mine}};

@@ -103,6 +103,22 @@ void add_swapped_labels(CLI::App* c, std::string& what, const std::string& use) 
       ->check(CLI::IsMember({"relabel", "leave-out", "error", "keep"}));
 }
 
+std::string find_take_side(train::TakeSource& s, const ModelBundle& b, const std::string& take, const std::optional<Side>& calibrated,
+                           const std::string& how_calibrated) {
+  if (const auto named = train::named_side(s.take)) {
+    s.side = *named;
+    return "from the take's names";
+  }
+  if (calibrated) {
+    s.side = *calibrated;
+    return how_calibrated;
+  }
+  const auto d = train::detect_side(b, s);
+  if (!d.decided()) throw std::invalid_argument(take + ": which hand it is was " + d.describe() + ": give --side left or --side right");
+  s.side = *d.side;
+  return "from the fingertips: " + d.describe();
+}
+
 std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64_t seed) {
   std::vector<train::TakeSource> out;
   for (int i = 0; i < a.hands; ++i) {

@@ -1,5 +1,6 @@
 // Helpers shared by train, eval and sweep.
 #pragma once
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,11 @@ struct SimulationArgs {
   std::vector<double> marker_mm{4};  ///< the markers' diameters (mm): 4 as the SPEC's; several: the hands take them in turn, each size on right and left hands
   bool right_only = false;
 };
+/// Sets the side of a take given none: its names, else `calibrated` (the calibration `how_calibrated`
+/// says), else the fingertips as `b` labels them; std::invalid_argument naming `take` and asking
+/// for --side where they do not decide. Returns how the side was found.
+std::string find_take_side(train::TakeSource& s, const ModelBundle& b, const std::string& take, const std::optional<Side>& calibrated = std::nullopt,
+                           const std::string& how_calibrated = "");
 /// Simulated labelled train20 takes.
 std::vector<train::TakeSource> simulated_sources(const SimulationArgs& a, uint64_t seed);
 /// A labelled take's own labels checked before it is used (train/label_audit.h): where they
