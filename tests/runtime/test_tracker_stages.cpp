@@ -1059,6 +1059,65 @@ TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
   }
 }
 
+// Swap evidence (3e) when a track's newcomer is doubted: the trade is weighed with the doubted
+// marker (the real capture with simulated merges at 22 mm, frame 2373). The middle and ring tips
+// seen as one blob, held by the ring's track, the middle's track hidden 0.24 s; the blob splits
+// into the two tips, the middle's 0.5 mm nearer the blob. The ring's track steps to the middle's
+// tip, the middle's track to the ring's (a long step: a newcomer), which changes the labeller's
+// settled mind about the ring's track and is doubted. Continuity can tell the two apart by half
+// a millimetre only, so the middle/ring trade is offered to the label filter at about what that
+// half millimetre costs; before, the doubted track counted as having no marker and nothing was
+// offered (the two kept each other's labels 2.4 s live). A newcomer doubted since an earlier
+// frame is weighed as before.
+TEST(TrackerStages, ADoubtedNewcomerIsWeighedForATradeWithTheMarkerLeftOut) {
+  const auto [tips, scale] = simulated_tips();
+  const int pair = pair_of(2, 3);
+  ASSERT_GE(pair, 0);
+  float offered[2];
+  const float nearer_mm[2] = {0.5f, 3.0f};
+  for (int c = 0; c < 2; ++c) {
+    const double now = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    m.intact = 0x1f;
+    const Eigen::Vector3f across = tips[3] - tips[2];
+    const float apart = across.norm();
+    ASSERT_GT(apart, 0.012f);
+    m.tip[3] = tips[2] + (0.5f * apart - 1e-3f * nearer_mm[c]) * (across / apart);  // the blob, nearer the middle tip
+    m.tip[2] = tips[3] + Eigen::Vector3f(0, 0, 0.04f);  // where the middle's track lost its tip
+    unseen_for(m, 2, now, 0.24);
+    Frame f({tips[0], tips[1], tips[2], tips[3], tips[4]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    const std::string what = "the blob " + std::to_string(nearer_mm[c]) + " mm nearer the middle tip";
+    ASSERT_EQ(w.cand_of[3], 2) << what << ": the ring's track takes the middle tip";
+    ASSERT_EQ(w.cand_of[2], 3) << what << ": the middle's track takes the ring tip";
+    ASSERT_TRUE(w.jumped >> 2 & 1) << what;
+    m.take_up_dead_tracks(f.in, w);
+    m.observe(f.in, w);
+    ASSERT_TRUE(w.observed);
+    ASSERT_EQ(w.lab_finger_of_track[2], 3) << "the labeller says the truth";
+    ASSERT_EQ(w.lab_finger_of_track[3], 2);
+    m.doubt_newcomers(f.in, w, out);
+    ASSERT_EQ(w.doubted, 0x04) << what << ": the middle's track's newcomer is doubted";
+    m.keep_anchors(f.in, w);
+    Work later = w;
+    m.swap_evidence(f.in, w);
+    offered[c] = w.step.swap[pair];
+    EXPECT_TRUE(std::isfinite(offered[c])) << what << ": the trade is offered";
+    for (int q = 0; q < kPairs; ++q) {
+      if (q == pair) continue;
+      EXPECT_TRUE(std::isinf(w.step.swap[q])) << what << ", pair " << q;
+    }
+    // The same frame with the doubt begun a frame before: nothing offered, as before.
+    later.doubt_began = 0;
+    m.swap_evidence(f.in, later);
+    EXPECT_TRUE(std::isinf(later.step.swap[pair])) << what;
+  }
+  EXPECT_LT(offered[0], 10.0f) << "half a millimetre between the two: cheap (the labeller gives ~40 nats a frame for it)";
+  EXPECT_GT(offered[1], offered[0] + 10.0f) << "three millimetres: dearer";
+}
+
 // Swap evidence (3e) when a track takes a marker again while another holds one it stepped to a
 // moment ago: the step may have taken a ghost, and the marker taken again be the tip it lost.
 // The simulated take behind it (hand 6002, seed 6013, frame 2506): the ring tip hidden 0.06 s, its
