@@ -332,6 +332,39 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
       w.cont_conf[bk] = 1.0f - 0.5f * best;
       if (best > 0.4f) w.jumped |= static_cast<uint8_t>(1u << bk);  // a long step: doubted as a newcomer
     }
+    // A track seen last frame whose marker another track took now (by a short step of its own,
+    // the other's last place nearer it, the marker within kContestShare of that step of this
+    // track's last place: two tracks last seen within kRetakeApart) no longer speaks against the
+    // spares its marker kept from it: that marker was the other's. It takes the nearest of them
+    // within its gate, as a newcomer that the ghost test vets (the real capture with simulated
+    // merges at 22 mm, frame 1830: middle and ring tips apart after a merge, the middle's track
+    // stepped to the ring's tip, the middle's tip doubted as the ring's track's newcomer; the
+    // ring's track took its tip back 0.06 s later, and the middle's tip, kept from the middle's
+    // track as a spare beside its marker, stayed unclaimed for a second).
+    for (int k = 0; k < 5; ++k) {
+      if (!w.alive[k] || w.cand_of[k] >= 0 || tip_age[k] != 0) continue;
+      const float g = std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f);
+      bool taken = false;
+      for (int j = 0; j < 5; ++j) {
+        if (j == k || w.cand_of[j] < 0 || (w.jumped >> j & 1) || (tip[j] - tip[k]).norm() >= Impl::kRetakeApart) continue;
+        const Eigen::Vector3f& c = cand[w.cand_of[j]];
+        const float to_k = (c - tip[k]).norm();
+        // Contested: as near k's last place as kContestShare times the other's own step.
+        taken = taken || (to_k < 0.4f * g && to_k < Impl::kContestShare * (c - tip[j]).norm());
+      }
+      if (!taken) continue;
+      int bc = -1;
+      float bd = g;
+      for (int c = 0; c < w.nc; ++c) {
+        if (w.used_c[c] || !(w.kept_from[c] >> k & 1)) continue;
+        if (const float d = (cand[c] - tip[k]).norm(); d < bd) bd = d, bc = c;
+      }
+      if (bc < 0) continue;
+      w.used_c[bc] = true;
+      w.cand_of[k] = bc;
+      w.cont_conf[k] = 1.0f - 0.5f * bd / g;
+      w.jumped |= static_cast<uint8_t>(1u << k);
+    }
   }
   // A second look after a hidden track's long step: the step took the first marker within the
   // widened gate, and a ghost that appears beside a hidden tip comes first as often as not (hard

@@ -453,6 +453,49 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
   }
 }
 
+// A track whose marker another track took (3a) no longer speaks against the spare its marker
+// kept from it (the real capture with simulated merges at 22 mm, frame 1830). The ring's track,
+// hidden 0.06 s; the middle's track, seen a frame before; a spare 25 mm from the middle's tip,
+// kept from the middle's track by the ghost memory (a marker of its own beside it). The marker
+// beside the middle's tip is nearer where the ring lost its tip than the middle's last place:
+// the ring's track takes it, and the middle's track takes the spare as a newcomer (the ghost test
+// vets it). Without a track that took its marker, the middle's track is held and the spare
+// stays unused, as before.
+TEST(TrackerStages, ATrackWhoseMarkerAnotherTookTakesTheSpareItsMarkerKeptFromIt) {
+  const auto [tips, scale] = simulated_tips();
+  struct Case {
+    bool ring_takes;      // the marker beside the middle's tip is nearer where the ring lost its tip
+    bool expect_spare;    // the middle's track takes the spare
+  };
+  for (const Case c : {Case{true, true}, Case{false, false}}) {
+    const double now = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    const Eigen::Vector3f marker = tips[2] + Eigen::Vector3f(0, 0, 0.0036f);  // 3.6 mm from the middle's last place
+    m.tip[3] = marker + Eigen::Vector3f(c.ring_takes ? 0.0028f : 0.02f, 0, 0);  // where the ring lost its tip
+    unseen_for(m, 3, now, 0.06);
+    const Eigen::Vector3f spare = tips[2] + Eigen::Vector3f(0, 0.025f, 0);
+    m.n_spare = 1;
+    m.spare_h[0] = m.spare_w[0] = spare;
+    m.spare_born[0] = now - 0.06;
+    m.spare_frames[0] = 14;
+    m.spare_not_of[0] = 0x04;  // kept from the middle's track
+    const std::string what = c.ring_takes ? "the ring's track takes the middle's marker" : "nobody takes the middle's marker";
+    std::vector<Eigen::Vector3f> markers{tips[0], tips[1], marker, tips[4], spare};
+    if (!c.ring_takes) markers = {tips[0], tips[1], tips[4], spare};  // the middle's tip hidden instead
+    Frame f(markers, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    const int spare_c = static_cast<int>(markers.size()) - 1;
+    ASSERT_TRUE(w.kept_from[spare_c] >> 2 & 1) << what << ": the ghost memory keeps the spare from the middle's track";
+    if (c.ring_takes) {
+      ASSERT_EQ(w.cand_of[3], 2) << what;
+    }
+    EXPECT_EQ(w.cand_of[2], c.expect_spare ? spare_c : -1) << what;
+    EXPECT_EQ((w.jumped >> 2 & 1) != 0, c.expect_spare) << what << ": a newcomer";
+  }
+}
+
 // The second look looks where the finger the track now is lost its tip (3a). Two tips hidden
 // together come back one after the other: the first, the ring's, nearer where the middle's
 // tip was lost, goes to the middle's track; the middle's tip, back there, goes to the ring's
