@@ -666,7 +666,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     ++doubt_frames[k];
     doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
     w.doubted |= static_cast<uint8_t>(1u << k);
-    if (doubt_frames[k] == 1) w.doubt_began |= static_cast<uint8_t>(1u << k), w.doubted_cand[k] = w.cand_of[k];
+    if (doubt_frames[k] == 1) w.doubt_began |= static_cast<uint8_t>(1u << k), w.doubted_cand[k] = static_cast<int8_t>(w.cand_of[k]);
     w.cand_of[k] = -1;
     --w.matched;
   };
@@ -909,7 +909,7 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
   // 2373: middle and ring apart after 0.24 s as one blob, the ring's track, which held the
   // blob, stepped 11 mm to the middle's tip, the ring's tip doubted as the middle's track's
   // newcomer; with no trade weighed, the labels stayed swapped 2.4 s after the doubt).
-  auto marker_of = [&](int k) { return w.cand_of[k] >= 0 ? w.cand_of[k] : (w.doubt_began >> k & 1) ? w.doubted_cand[k] : -1; };
+  auto marker_of = [&](int k) { return w.cand_of[k] >= 0 ? w.cand_of[k] : (w.doubt_began >> k & 1) ? int{w.doubted_cand[k]} : -1; };
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
     const int a = marker_of(i), b = marker_of(j);

@@ -336,14 +336,14 @@ struct Tracker::Impl {
     std::array<int, 5> lab_finger_of_track{};
     kernels::V15 lab_x;
     uint8_t doubted = 0, newcomer = 0;
-    uint8_t doubt_began = 0;   // tracks whose doubt began this frame (doubted_cand: the marker left out)
-    std::array<int, 5> doubted_cand{-1, -1, -1, -1, -1};
     uint8_t back = 0;          // tracks whose tip came back in place (TrackerConfig::back_in_place_s)
     uint8_t held_sure = 0;     // tracks whose tip until this frame was held, vetted, kSpareProof or longer (doubt_newcomers)
     uint8_t anchor_back = 0;   // tracks that left a young marker for one back at their anchor (continue_tracks)
     std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
     std::array<int, 5> track_of_finger{};
     std::array<Eigen::Vector3f, 5> tips;  // hand frame, finger order
+    uint8_t doubt_began = 0;   // tracks whose doubt began this frame (doubted_cand: the marker left out)
+    std::array<int8_t, 5> doubted_cand{-1, -1, -1, -1, -1};
   };
   // The stages of a frame, in order (Tracker::run).
   bool hand_frame(const FrameInput& in, FrameOutput& out) noexcept;
