@@ -111,6 +111,12 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   # solve still labels the whole take (100.000 %, no run over 0.25 s; docs/real-hands.md).
   ft_expect(cli.perturb_merges_qualisys "saw two as one in [1-9][0-9]* stretches.*labels against the truth: (100\\.000|99\\.9[0-9]*) % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
             "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-merges.c3d --ghosts 0 --merge-within 18 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-merges.c3d --strip-labels -o ${CLI_DIR}/qualisys-merges-solved.csv")
+  # At 22 mm (a 10 mm gap) the middle and ring tips come out of merges in each other's tracks;
+  # the trade weighed with a doubted newcomer and a marker another track took keeping no spare
+  # out give live labels with no run over 0.25 s (99.742 %; 96.768 % with 2.4-s swaps before,
+  # docs/real-hands.md).
+  ft_expect(cli.perturb_merges22_qualisys_live "saw two as one in [1-9][0-9]* stretches.*labels against the truth: 99\\.[5-9][0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
+            "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-merges22.c3d --ghosts 0 --merge-within 22 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-merges22.c3d --strip-labels --online -o ${CLI_DIR}/qualisys-merges22-solved.csv")
   # Asked to write over its input, perturb refuses (a non-zero exit status, the reason named) and leaves it as it was.
   add_test(NAME cli.perturb_refuses_its_input COMMAND bash -c
            "cp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv && ! ${FT_BIN} perturb ${CLI_DIR}/perturb-in.tsv -o ${CLI_DIR}/perturb-in.tsv 2> ${CLI_DIR}/perturb-err.txt && grep -q 'is the input take' ${CLI_DIR}/perturb-err.txt && cmp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv")
