@@ -39,6 +39,11 @@ try {
     args: ['--no-sandbox', '--disable-dev-shm-usage', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
   });
   const page = await browser.newPage({ viewport: { width: 1200, height: 800 } });
+  // Software WebGL on two cores busy with other tests (ctest -j2) keeps the page's main thread
+  // from a click for longer than Playwright's default 30 s: the clean-clone run of 2026-12-24's
+  // seventh session timed out clicking #play (the test alone: 29 s in all). The test's own
+  // timeout (300 s, CMake) still bounds it.
+  page.setDefaultTimeout(120000);
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
   await page.goto(url);
