@@ -463,16 +463,14 @@ TEST(TrackerStages, AHiddenTrackGivesUpAGhostItSteppedToForItsTipComingBack) {
 // stays unused, as before.
 TEST(TrackerStages, ATrackWhoseMarkerAnotherTookTakesTheSpareItsMarkerKeptFromIt) {
   const auto [tips, scale] = simulated_tips();
-  struct Case {
-    bool ring_takes;      // the marker beside the middle's tip is nearer where the ring lost its tip
-    bool expect_spare;    // the middle's track takes the spare
-  };
-  for (const Case c : {Case{true, true}, Case{false, false}}) {
+  // ring_takes: the marker beside the middle's tip, nearer where the ring lost its tip, is there
+  // (and the middle's track should take the spare); else the middle's tip is hidden.
+  for (const bool ring_takes : {true, false}) {
     const double now = 10.0;
     Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
     auto& m = TrackerInternals::of(tr);
     const Eigen::Vector3f marker = tips[2] + Eigen::Vector3f(0, 0, 0.0036f);  // 3.6 mm from the middle's last place
-    m.tip[3] = marker + Eigen::Vector3f(c.ring_takes ? 0.0028f : 0.02f, 0, 0);  // where the ring lost its tip
+    m.tip[3] = marker + Eigen::Vector3f(ring_takes ? 0.0028f : 0.02f, 0, 0);  // where the ring lost its tip
     unseen_for(m, 3, now, 0.06);
     const Eigen::Vector3f spare = tips[2] + Eigen::Vector3f(0, 0.025f, 0);
     m.n_spare = 1;
@@ -480,19 +478,19 @@ TEST(TrackerStages, ATrackWhoseMarkerAnotherTookTakesTheSpareItsMarkerKeptFromIt
     m.spare_born[0] = now - 0.06;
     m.spare_frames[0] = 14;
     m.spare_not_of[0] = 0x04;  // kept from the middle's track
-    const std::string what = c.ring_takes ? "the ring's track takes the middle's marker" : "nobody takes the middle's marker";
+    const std::string what = ring_takes ? "the ring's track takes the middle's marker" : "nobody takes the middle's marker";
     std::vector<Eigen::Vector3f> markers{tips[0], tips[1], marker, tips[4], spare};
-    if (!c.ring_takes) markers = {tips[0], tips[1], tips[4], spare};  // the middle's tip hidden instead
+    if (!ring_takes) markers = {tips[0], tips[1], tips[4], spare};  // the middle's tip hidden instead
     Frame f(markers, now);
     FrameOutput out{};
     Work w = through_continuity(m, f, out);
     const int spare_c = static_cast<int>(markers.size()) - 1;
     ASSERT_TRUE(w.kept_from[spare_c] >> 2 & 1) << what << ": the ghost memory keeps the spare from the middle's track";
-    if (c.ring_takes) {
+    if (ring_takes) {
       ASSERT_EQ(w.cand_of[3], 2) << what;
     }
-    EXPECT_EQ(w.cand_of[2], c.expect_spare ? spare_c : -1) << what;
-    EXPECT_EQ((w.jumped >> 2 & 1) != 0, c.expect_spare) << what << ": a newcomer";
+    EXPECT_EQ(w.cand_of[2], ring_takes ? spare_c : -1) << what;
+    EXPECT_EQ((w.jumped >> 2 & 1) != 0, ring_takes) << what << ": a newcomer";
   }
 }
 
@@ -1110,8 +1108,8 @@ TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
 // settled mind about the ring's track and is doubted. Continuity can tell the two apart by half
 // a millimetre only, so the middle/ring trade is offered to the label filter at about what that
 // half millimetre costs; before, the doubted track counted as having no marker and nothing was
-// offered (the two kept each other's labels 2.4 s live). A newcomer doubted since an earlier
-// frame is weighed as before.
+// offered (the two kept each other's labels 2.4 s live). A newcomer whose doubt began in an
+// earlier frame (the frame's flag cleared) is weighed as before: nothing offered.
 TEST(TrackerStages, ADoubtedNewcomerIsWeighedForATradeWithTheMarkerLeftOut) {
   const auto [tips, scale] = simulated_tips();
   const int pair = pair_of(2, 3);
