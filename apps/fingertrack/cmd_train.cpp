@@ -98,7 +98,7 @@ std::vector<train::TakeSource> load_check_takes(const TrainArgs& a) {
 // default on simulated hands differed on the real capture by more than their held-out figures
 // said (single frames 96.9-99.2 %, live labels 98.8-99.99 %: docs/real-hands.md). Returns the
 // line that says so.
-std::string choose_labeller_on_takes(const TrainArgs& a, std::vector<train::TakeSource> sources, ModelBundle& trained, const ModelBundle* from, nlohmann::json& info) {
+std::string choose_labeller_on_takes(const TrainArgs& a, std::vector<train::TakeSource>& sources, ModelBundle& trained, const ModelBundle* from, nlohmann::json& info) {
   if (a.side == "auto")
     for (size_t i = 0; i < sources.size(); ++i) find_take_side(sources[i], from ? *from : trained, a.check_labels[i] + " (--check-labels)");
   const auto tips = train::collect_tip_samples(sources);
@@ -190,7 +190,7 @@ void add_train(CLI::App& app, Runner& run) {
         o.init = &*init;
       }
       if (a->takes.empty() && a->sim.hands == 0) throw std::invalid_argument("train needs takes or --simulate-hands");
-      const auto check_takes = a->check_labels.empty() ? std::vector<train::TakeSource>{} : load_check_takes(*a);
+      auto check_takes = a->check_labels.empty() ? std::vector<train::TakeSource>{} : load_check_takes(*a);
       auto sources = load_sources(a->takes, a->side == "auto" ? std::nullopt : std::optional<Side>(parse_side(a->side)), a->body);
       if (a->swapped_labels != "keep")
         for (auto& s : sources) check_take_labels(s, a->swapped_labels, "trained on");

@@ -279,8 +279,9 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     // stays unused. The gate widens with the time unseen at a fast fingertip's speed in the
     // hand (0.2 m/s), up to 8 cm: the same at any frame rate.
     std::array<float, 5 * kMaxCandidates> dist, key;
+    auto gate_of = [&](int k) { return std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f); };
     for (int k = 0; k < 5; ++k) {
-      const float g = std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f);
+      const float g = gate_of(k);
       // A hidden track that lost a young marker (keep_anchors): its tip may be back where the
       // track was sure of it, so the nearer of the two places counts (simulated grasp take: a
       // ring tip back 1 mm from its anchor after its track's ghost went, taken by the index's
@@ -343,7 +344,7 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     // track as a spare beside its marker, stayed unclaimed for a second).
     for (int k = 0; k < 5; ++k) {
       if (!w.alive[k] || w.cand_of[k] >= 0 || tip_age[k] != 0) continue;
-      const float g = std::min(gate + 0.2f * static_cast<float>(unseen(in, k)), 0.08f);
+      const float g = gate_of(k);
       bool taken = false;
       for (int j = 0; j < 5; ++j) {
         if (j == k || w.cand_of[j] < 0 || (w.jumped >> j & 1) || (tip[j] - tip[k]).norm() >= Impl::kRetakeApart) continue;
@@ -666,7 +667,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     ++doubt_frames[k];
     doubt_at[k] = cand[w.cand_of[k]], doubt_last[k] = in.time;
     w.doubted |= static_cast<uint8_t>(1u << k);
-    if (doubt_frames[k] == 1) w.doubt_began |= static_cast<uint8_t>(1u << k), w.doubted_cand[k] = static_cast<int8_t>(w.cand_of[k]);
+    if (doubt_frames[k] == 1) w.doubted_cand[k] = static_cast<int8_t>(w.cand_of[k]);
     w.cand_of[k] = -1;
     --w.matched;
   };
@@ -909,7 +910,7 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
   // 2373: middle and ring apart after 0.24 s as one blob, the ring's track, which held the
   // blob, stepped 11 mm to the middle's tip, the ring's tip doubted as the middle's track's
   // newcomer; with no trade weighed, the labels stayed swapped 2.4 s after the doubt).
-  auto marker_of = [&](int k) { return w.cand_of[k] >= 0 ? w.cand_of[k] : (w.doubt_began >> k & 1) ? int{w.doubted_cand[k]} : -1; };
+  auto marker_of = [&](int k) { return w.cand_of[k] >= 0 ? w.cand_of[k] : int{w.doubted_cand[k]}; };
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
     const int a = marker_of(i), b = marker_of(j);

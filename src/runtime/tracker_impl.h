@@ -342,8 +342,7 @@ struct Tracker::Impl {
     std::array<int, 5> chosen{-1, -1, -1, -1, -1};  // candidate per finger
     std::array<int, 5> track_of_finger{};
     std::array<Eigen::Vector3f, 5> tips;  // hand frame, finger order
-    uint8_t doubt_began = 0;   // tracks whose doubt began this frame (doubted_cand: the marker left out)
-    std::array<int8_t, 5> doubted_cand{-1, -1, -1, -1, -1};
+    std::array<int8_t, 5> doubted_cand{-1, -1, -1, -1, -1};  // per track whose doubt began this frame, the marker left out
   };
   // The stages of a frame, in order (Tracker::run).
   bool hand_frame(const FrameInput& in, FrameOutput& out) noexcept;

@@ -1151,7 +1151,7 @@ TEST(TrackerStages, ADoubtedNewcomerIsWeighedForATradeWithTheMarkerLeftOut) {
       EXPECT_TRUE(std::isinf(w.step.swap[q])) << what << ", pair " << q;
     }
     // The same frame with the doubt begun a frame before: nothing offered, as before.
-    later.doubt_began = 0;
+    later.doubted_cand.fill(-1);
     m.swap_evidence(f.in, later);
     EXPECT_TRUE(std::isinf(later.step.swap[pair])) << what;
   }
