@@ -217,6 +217,7 @@ add_executable(fingertrack
   apps/fingertrack/cmd_solve.cpp
   apps/fingertrack/cmd_adapt.cpp
   apps/fingertrack/take_setup.cpp
+  apps/fingertrack/motion_fit.cpp
   apps/fingertrack/cmd_calibrate.cpp
   apps/fingertrack/cmd_replay.cpp
   apps/fingertrack/cmd_serve.cpp

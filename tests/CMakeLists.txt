@@ -48,6 +48,9 @@ add_test(NAME cli.input_errors COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${
 set_tests_properties(cli.input_errors PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 add_test(NAME cli.adapt COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/adapt -DFIXTURES=${FT_FIXTURES} -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_adapt.cmake)
 set_tests_properties(cli.adapt PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
+add_test(NAME cli.calibrate_from_motion COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/calibrate-motion -DFIXTURES=${FT_FIXTURES}
+         -DSRC=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_calibrate_motion.cmake)
+set_tests_properties(cli.calibrate_from_motion PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 add_test(NAME cli.progress COMMAND ${CMAKE_COMMAND} -DBIN=${FT_BIN} -DDIR=${CLI_DIR}/progress -P ${CMAKE_CURRENT_SOURCE_DIR}/apps/cli_progress.cmake)
 set_tests_properties(cli.progress PROPERTIES TIMEOUT ${FT_CLI_TIMEOUT})
 

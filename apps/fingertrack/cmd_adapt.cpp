@@ -15,6 +15,7 @@
 #include "fingertrack/train/adapt.h"
 #include "fingertrack/train/export.h"
 #include "fingertrack/train/trainer.h"
+#include "motion_fit.h"
 #include "take_setup.h"
 #include "train_common.h"
 
@@ -32,63 +33,6 @@ struct AdaptArgs {
   int hands = 6, frames = 240, threads = 1;
   uint64_t seed = 1;
 };
-
-// The take's track labelled as each finger's tip (<Finger>_Tip), -1 where none is.
-std::array<int, kFingers> labelled_tip_tracks(const Take& t) {
-  std::array<int, kFingers> out;
-  out.fill(-1);
-  for (size_t i = 0; i < t.markers.size(); ++i)
-    if (const auto f = fingertip_from_label(t.markers[i].name); t.markers[i].labelled && f) out[*f] = static_cast<int>(i);
-  return out;
-}
-bool all_labelled(const std::array<int, kFingers>& tracks) {
-  return std::all_of(tracks.begin(), tracks.end(), [](int i) { return i >= 0; });
-}
-
-// The five fingertips (hand frame of the calibration, as measured) of every frame where they
-// are known: the take's own labels (<Finger>_Tip), else what solve labels with the base model,
-// keeping only the frames it is sure of (no flag but extra candidates).
-std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTrack& body, const std::shared_ptr<const TrackerModel>& model,
-                                               const TrackerConfig& cfg, std::string& how) {
-  std::vector<std::array<Vec3, 5>> out;
-  const auto named = labelled_tip_tracks(in);
-  if (all_labelled(named)) {
-    how = "the take's fingertip labels";
-    for (size_t f = 0; f < in.frames; ++f) {
-      if (!body.valid[f]) continue;
-      const Pose hand_T_world = cfg.hand_T_body * body.world_T_body[f].inverse();
-      std::array<Vec3, 5> t;
-      bool ok = true;
-      for (int k = 0; k < kFingers && ok; ++k) {
-        const Vec3 p = in.markers[static_cast<size_t>(named[k])].p[f];
-        ok = finite(p);
-        t[k] = hand_T_world * p;
-      }
-      if (ok) out.push_back(t);
-    }
-    return out;
-  }
-  how = "labelled by solve with the base model (whole take; frames it was sure of)";
-  SolveOptions so;
-  so.tracker = cfg;
-  const uint32_t unsure = kFlagBodyLost | kFlagBodyJump | kFlagTipOccluded | kFlagLowConfidence | kFlagOutOfRange | kFlagNotInitialised |
-                          kFlagFromHistory | kFlagAmbiguous;
-  solve_take(in, body, model, so, [&](const SolvedFrame& s) {
-    if ((s.output.flags & unsure) || !s.input.body_valid) return;
-    const Pose hand_T_world = cfg.hand_T_body * s.input.world_T_body.inverse();
-    std::array<Vec3, 5> t;
-    for (int k = 0; k < kFingers; ++k) {
-      const int m = s.output.marker_of_finger[k];
-      if (m < 0) return;
-      const float* p = s.input.markers + 3 * m;
-      t[k] = hand_T_world * Vec3(p[0], p[1], p[2]);
-    }
-    out.push_back(t);
-  });
-  return out;
-}
-
-Pose mirrored(const Pose& p) { return {Quat(mirror_z(p.q.toRotationMatrix())), mirror_z(p.t)}; }
 
 }  // namespace
 
@@ -140,16 +84,7 @@ void add_adapt(CLI::App& app, Runner& run) {
       const Take in = read_take_shown("adapt", a->in, ro);
       const size_t bi = in.rigid_body_index(a->body);
       const auto& body = in.rigid_bodies[bi];
-      // A take whose fingertips are labelled (a 20-marker take, a labelled capture) has no cloud for
-      // the side test to run on: it runs on a copy with those labels taken off.
-      std::optional<Take> stripped;
-      if (const auto tips = labelled_tip_tracks(in); a->side == "auto" && !in.meta.count("hand_side") && all_labelled(tips)) {
-        stripped = in;
-        for (int i : tips) stripped->markers[static_cast<size_t>(i)].labelled = false;
-      }
-      const Take& for_side = stripped ? *stripped : in;
-      const auto setup = setup_take(a->in, for_side, for_side.rigid_bodies[bi], bundle, dir, a->side, a->calibration, 0, TrackerConfig{});
-      stripped.reset();
+      const auto setup = setup_take_for_fit(a->in, in, bi, bundle, dir, a->side, a->calibration);
       const TrackerConfig& cfg = setup.cfg;
       const auto model = TrackerModel::load(bundle);
       train::set_torch_threads(a->threads);
@@ -166,8 +101,8 @@ void add_adapt(CLI::App& app, Runner& run) {
         fo.frames = a->frames;
         fo.marker_radius = marker_radius;
         if (a->fit_mounting) {
-          fo.mount_sd_m = 0.02;
-          fo.mount_sd_rad = 0.35;
+          fo.mount_sd_m = kFreeMountSdM;
+          fo.mount_sd_rad = kFreeMountSdRad;
         } else {
           fo.mount_sd_m = fo.mount_sd_rad = 1e-6;  // held at the calibration's
         }
@@ -235,16 +170,9 @@ void add_adapt(CLI::App& app, Runner& run) {
 
       // The mounting: the fit's correction, in the take's frame (a left hand's mirrored back).
       Pose hand_T_body = cfg.hand_T_body;
-      if (a->hand.empty() && a->fit_mounting) {  // held: exactly the calibration's, not its numerical echo
-        const Pose corr = cfg.side == Side::Left ? mirrored(fit.correction) : fit.correction;
-        hand_T_body = corr * cfg.hand_T_body;
-      }
+      if (a->hand.empty() && a->fit_mounting) hand_T_body = fitted_hand_T_body(fit, cfg);  // held: exactly the calibration's, not its numerical echo
       // The hand scale of the fit's own fingertips in the new frame (what the tracker then computes).
-      std::vector<std::array<Vec3, 5>> tips_new = tips;
-      const Pose step = hand_T_body * cfg.hand_T_body.inverse();
-      for (auto& t : tips_new)
-        for (auto& p : t) p = step * p;
-      const double scale = take_scale(tips_new);
+      const double scale = scale_in_frame(tips, cfg.hand_T_body, hand_T_body);
       auto info = nlohmann::json::parse(r.trained.bundle.info_json);
       info["adapted_from"] = {{"base_model", dir}, {"take", a->in}, {"hand", a->hand.empty() ? "fitted (hand.json)" : a->hand},
                               {"networks", a->no_fine_tune ? "the base model's (--no-fine-tune)" : "fine-tuned on the simulated hands"}};

@@ -8,31 +8,104 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/io/formats.h"
 #include "fingertrack/sim/calibration.h"
+#include "fingertrack/sim/hand_fit.h"
+#include "motion_fit.h"
 
 namespace ft::cli {
 
 namespace {
 struct CalibArgs {
-  std::string in, out, body = "Hand", side = "auto";
+  std::string in, out, body = "Hand", side = "auto", model, calibration;
   double seconds = 0, start = 0, marker_mm = 4;
-  bool any_pose = false;
+  bool any_pose = false, from_motion = false;
 };
+
+double degrees(const Quat& q) { return Eigen::AngleAxisd(q).angle() * 180 / M_PI; }
+
+// calibrate --from-motion: the simulator's hand fitted to the tips of [first, end), the
+// mounting free (adapt --fit-mounting's fit, without the model it writes).
+int calibrate_from_motion(const CalibArgs& a, const Take& t, size_t body_index, size_t first, size_t end) {
+  const std::string dir = a.model.empty() ? default_model_dir() : a.model;
+  const auto bundle = read_bundle(dir);
+  const auto setup = setup_take_for_fit(a.in, t, body_index, bundle, dir, a.side, a.calibration);
+  const TrackerConfig& cfg = setup.cfg;
+  std::string how;
+  const auto tips = labelled_tips(t, t.rigid_bodies[body_index], TrackerModel::load(bundle), cfg, how, first, end);
+  sim::HandFitOptions fo;
+  fo.marker_radius = a.marker_mm / 2000;
+  fo.mount_sd_m = kFreeMountSdM;
+  fo.mount_sd_rad = kFreeMountSdRad;
+  sim::HandFit fit;
+  try {
+    fit = sim::fit_hand(tips, cfg.side, fo);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(a.in + ": " + e.what() + " (frames with the rigid body and all five fingertips known: " + std::to_string(tips.size()) + ")");
+  }
+  const Pose hb = fitted_hand_T_body(fit, cfg);
+  const double scale = scale_in_frame(tips, cfg.hand_T_body, hb);
+  // How well the take fixed the mounting: the posterior sd of its rotation and translation.
+  double rot_sd = 0, move_sd = 0;
+  std::vector<std::string> odd;
+  for (const auto& p : fit.params) {
+    if (p.name.rfind("mount_rotation_", 0) == 0) rot_sd = std::max(rot_sd, p.sd);
+    else if (p.name.rfind("mount_translation_", 0) == 0) move_sd = std::max(move_sd, p.sd);
+    else if (p.prior_sd > 1e-5 && std::abs(p.value - p.prior_mean) > 3 * p.prior_sd) odd.push_back(p.name);
+  }
+  std::string odd_list;
+  for (const auto& n : odd) odd_list += (odd_list.empty() ? "" : ", ") + n;
+  if (!odd.empty())
+    std::fprintf(stderr,
+                 "fingertrack calibrate: warning: the hand fitted with this mounting lies more than 3 population standard deviations "
+                 "out in %s: the rigid body may be turned farther from the hand frame than the fit reaches (about 20 degrees, 20 mm); "
+                 "calibrate from a flat hand first and pass it with --calibration\n",
+                 odd_list.c_str());
+  nlohmann::json j;
+  j["method"] = "from-motion";
+  j["frames"] = fit.frames_used;
+  j["fit_rms_m"] = fit.rms_m;
+  j["hand_length_m"] = fit.hand.hand_length;
+  j["mount_rotation_sd_rad"] = rot_sd;
+  j["mount_translation_sd_m"] = move_sd;
+  j["marker_diameter_m"] = a.marker_mm / 1000;
+  j["outside_the_population"] = odd;
+  j["source"] = a.in;
+  j["started_from"] = setup.calibration_path.empty() ? "the rigid body's frame" : setup.calibration_path;
+  j["note"] = "the simulator's hand fitted to the fingertips over the take's motion, the mounting free (adapt --fit-mounting's fit); "
+              "on the real Qualisys capture, fitted on one half, the single-frame labels of the other half went from 97.6-99.4 % to 100 %";
+  write_calibration(a.out, CalibrationFile{hb, std::isfinite(scale) ? scale : bundle.default_scale, cfg.side}, j.dump());
+  std::printf("calibrated from the motion of %zu frames (%zu with all five fingertips: %s), %s hand (%s): mounting rotation %.1f degrees, "
+              "offset %.1f mm (+- %.1f degrees, %.1f mm; %.1f degrees, %.1f mm from %s); scale %.1f mm; fingertips %.2f mm rms from the "
+              "fitted hand of %.0f mm (markers of %g mm%s)\n",
+              fit.frames_used, tips.size(), how.c_str(), side_name(cfg.side).data(), setup.side_how.c_str(), degrees(hb.q), hb.t.norm() * 1000,
+              rot_sd * 180 / M_PI, move_sd * 1000, degrees(hb.q * cfg.hand_T_body.q.inverse()), (hb.t - cfg.hand_T_body.t).norm() * 1000,
+              setup.calibration_path.empty() ? "the rigid body's frame" : setup.calibration_path.c_str(), scale * 1000, fit.rms_m * 1000,
+              fit.hand.hand_length * 1000, a.marker_mm, a.marker_mm == 4 ? ", the default: --marker-diameter for others" : "");
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
 }  // namespace
 
 void add_calibrate(CLI::App& app, Runner& run) {
   auto a = std::make_shared<CalibArgs>();
   auto* c = app.add_subcommand("calibrate", "Estimate the rigid body's mounting (rotation and translation) and the hand scale from a "
-                                            "few seconds of a flat, open hand: the flat pose of a nominal hand of the tips' spread is "
-                                            "fitted to the fingertips. Writes calibration.json for solve, serve and the C API.");
-  c->add_option("input", a->in, "take of a flat, open hand (live5 cloud or labelled markers, with the rigid body)")->required();
+                                            "few seconds of a flat, open hand (the flat pose of a nominal hand of the tips' spread is "
+                                            "fitted to the fingertips), or with --from-motion from any varied motion (the simulator's "
+                                            "hand fitted over it). Writes calibration.json for solve, serve and the C API.");
+  c->add_option("input", a->in, "take of a flat, open hand, or of any motion with --from-motion (live5 cloud or labelled markers, with the rigid body)")->required();
   c->add_option("-o,--output", a->out, "calibration file, e.g. MODELDIR/calibration.json")->required();
   c->add_option("--seconds", a->seconds, "use only this many seconds of the take (0: all to its end)")->check(CLI::NonNegativeNumber);
   c->add_option("--start", a->start, "from this many seconds into the take (where the flat hand is held; default 0)")->check(CLI::NonNegativeNumber);
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body");
   c->add_flag("--any-pose", a->any_pose,
               "write the calibration even when the tips do not look like a flat, open hand (over 10 mm rms from the fitted flat hand)");
-  c->add_option("--side", a->side, "left, right or auto (from the take's names, else the side that fits better)")
+  c->add_option("--side", a->side, "left, right or auto (from the take's names, else the side that fits better; with --from-motion, its fingertips)")
       ->check(CLI::IsMember({"left", "right", "auto"}));
+  c->add_flag("--from-motion", a->from_motion,
+              "fit the mounting from any varied motion of the hand (30 s or more; a flat hand not needed): the simulator's hand is fitted "
+              "to the fingertips with the mounting free, within about 20 degrees and 20 mm of the rigid body's frame (or of --calibration's); "
+              "a cloud's fingertips are labelled by solve with --model first (docs/real-hands.md, \"The rigid body's mounting\")");
+  c->add_option("--model", a->model, "with --from-motion: the model that labels a cloud's fingertips and tests the side (default: the default model)");
+  c->add_option("--calibration", a->calibration, "with --from-motion: a calibration to start from (e.g. a flat hand's, for a rigid body turned farther)");
   add_marker_diameter(c, "--marker-diameter", a->marker_mm,
                 "diameter of the fingertip markers (mm; default 4, the SPEC's): a 12 mm marker on a glove sits 4 mm farther off the nail; "
                 "told its size, the frame comes nearer the hand (simulated, 12 mm markers: 10.9 -> 9.6 mm from the truth)");
@@ -49,6 +122,9 @@ void add_calibrate(CLI::App& app, Runner& run) {
         throw std::invalid_argument(a->in + msg);
       }
       const size_t frames = a->seconds > 0 ? std::min(t.frames, first + static_cast<size_t>(a->seconds * t.rate)) : t.frames;
+      if (a->from_motion && a->any_pose) throw std::invalid_argument("calibrate: --any-pose is the flat hand's; --from-motion takes any pose");
+      if (a->from_motion) return calibrate_from_motion(*a, t, t.rigid_body_index(a->body), first, frames);
+      if (!a->model.empty() || !a->calibration.empty()) throw std::invalid_argument("calibrate: --model and --calibration go with --from-motion");
       std::vector<std::array<Vec3, 5>> tips_body;
       for (size_t f = first; f < frames; ++f) {
         if (!b.valid[f]) continue;
@@ -81,7 +157,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
                       "2-6 mm; over %.0f mm it is not one): this take does not show a flat hand, and its calibration (mounting "
                       "turned %.1f degrees, moved %.1f mm) would put the hand frame off. Record a few seconds of the hand held "
                       "flat and open (or pick them with --start and --seconds); --any-pose writes it anyway; without a flat hand, "
-                      "'fingertrack adapt --fit-mounting' fits the mounting from any motion",
+                      "--from-motion fits the mounting from any varied motion",
                       cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000);
         throw std::invalid_argument(a->in + msg);
       }

@@ -51,7 +51,7 @@ struct SideDecision {
 inline constexpr double kBonesHoldTogether = 0.035;
 /// What to do when the bones say the hand frame is off: the advice of solve's bones line and of
 /// the side test (one wording for both).
-inline constexpr const char* kFrameOffAdvice = "fingertrack calibrate on a flat hand or adapt --fit-mounting";
+inline constexpr const char* kFrameOffAdvice = "fingertrack calibrate on a flat hand, or calibrate --from-motion on any motion";
 /// Whether a hand whose bones vary by spread over that many stretches of a second holds
 /// together: fewer than 10 say little (the first is the tracker starting), so they do.
 inline bool bones_hold_together(double spread, size_t stretches) { return !(stretches >= 10 && spread > kBonesHoldTogether); }
