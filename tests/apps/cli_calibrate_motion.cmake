@@ -1,5 +1,5 @@
 # calibrate --from-motion: the rigid body's mounting from any motion of the hand (no flat hand),
-# on a simulated left hand whose rigid body sits 9 degrees and 25 mm off the hand frame, and on
+# on a simulated left hand whose rigid body sits 4 degrees and 23 mm off the hand frame, and on
 # the real Qualisys capture (fitted on its first 30 s, checked on the last 30 s).
 include(${CMAKE_CURRENT_LIST_DIR}/cli_common.cmake)
 file(MAKE_DIRECTORY ${DIR})
