@@ -20,6 +20,7 @@ struct CalibArgs {
   bool any_pose = false, from_motion = false;
 };
 
+/// The angle of a rotation in degrees.
 double degrees(const Quat& q) { return Eigen::AngleAxisd(q).angle() * 180 / M_PI; }
 
 // calibrate --from-motion: the simulator's hand fitted to the tips of [first, end), the
@@ -158,7 +159,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
                       "turned %.1f degrees, moved %.1f mm) would put the hand frame off. Record a few seconds of the hand held "
                       "flat and open (or pick them with --start and --seconds); --any-pose writes it anyway; without a flat hand, "
                       "--from-motion fits the mounting from any varied motion",
-                      cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000);
+                      cal.fit_rms * 1000, sim::kFlatHandMaxFitRms * 1000, degrees(hb.q), hb.t.norm() * 1000);
         throw std::invalid_argument(a->in + msg);
       }
       nlohmann::json j;
@@ -174,7 +175,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       std::printf("calibrated from %zu frames: scale %.1f mm, %s hand of about %.0f mm, mounting rotation %.1f degrees, offset %.1f mm; "
                   "fingertips %.1f mm rms from the fitted flat hand (markers of %g mm%s)\n",
                   cal.frames, cal.scale * 1000, side_name(cal.side).data(), cal.hand_length * 1000,
-                  Eigen::AngleAxisd(hb.q).angle() * 180 / M_PI, hb.t.norm() * 1000, cal.fit_rms * 1000, a->marker_mm,
+                  degrees(hb.q), hb.t.norm() * 1000, cal.fit_rms * 1000, a->marker_mm,
                   a->marker_mm == 4 ? ", the default: --marker-diameter for others" : "");
       std::printf("wrote %s\n", a->out.c_str());
       return 0;

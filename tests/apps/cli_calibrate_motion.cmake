@@ -32,7 +32,7 @@ run(${BIN} eval ${DIR}/other20.c3d --side left --json)
 eval_json(labels_plain mm_plain)
 run(${BIN} eval ${DIR}/other20.c3d --side left --calibration ${DIR}/motion-cal.json --json)
 eval_json(labels_cal mm_cal)
-# (cmake has no floating-point comparison of this kind: a python one-liner)
+# (cmake's math() is integer-only: the scaled comparison is a python one-liner)
 execute_process(COMMAND python3 -c "import sys; p, c, lp, lc = map(float, sys.argv[1:]); sys.exit(0 if c < 0.67 * p and lc >= lp else 1)"
                         ${mm_plain} ${mm_cal} ${labels_plain} ${labels_cal} RESULT_VARIABLE better)
 if(NOT better EQUAL 0)
