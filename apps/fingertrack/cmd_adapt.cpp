@@ -124,12 +124,9 @@ void add_adapt(CLI::App& app, Runner& run) {
           std::printf("%-28s %7.1f +-%4.1f %12.1f %12.1f  %s\n", p.name.c_str(), p.prior_mean * 1000, p.prior_sd * 1000, p.value * 1000, p.sd * 1000,
                       p.constrained ? "constrained by the take" : "NOT constrained: stays near the population prior");
         // A hand far outside the population says the frame is wrong, not the hand.
-        std::vector<std::string> odd;
-        for (const auto& p : fit.params)
-          if (p.prior_sd > 1e-5 && std::abs(p.value - p.prior_mean) > 3 * p.prior_sd) odd.push_back(p.name);
+        const std::vector<std::string> odd = outside_the_population(fit, true);
         if (!odd.empty()) {
-          std::string list;
-          for (const auto& n : odd) list += (list.empty() ? "" : ", ") + n;
+          const std::string list = names_joined(odd);
           std::fprintf(stderr,
                        "fingertrack adapt: warning: the fitted hand lies more than 3 population standard deviations out in %s: the rigid "
                        "body is probably not mounted as the hand frame assumes; give a calibration (fingertrack calibrate) or --fit-mounting\n",

@@ -46,14 +46,12 @@ int calibrate_from_motion(const CalibArgs& a, const Take& t, size_t body_index, 
   const double scale = scale_in_frame(tips, cfg.hand_T_body, hb);
   // How well the take fixed the mounting: the posterior sd of its rotation and translation.
   double rot_sd = 0, move_sd = 0;
-  std::vector<std::string> odd;
   for (const auto& p : fit.params) {
     if (p.name.rfind("mount_rotation_", 0) == 0) rot_sd = std::max(rot_sd, p.sd);
-    else if (p.name.rfind("mount_translation_", 0) == 0) move_sd = std::max(move_sd, p.sd);
-    else if (p.prior_sd > 1e-5 && std::abs(p.value - p.prior_mean) > 3 * p.prior_sd) odd.push_back(p.name);
+    if (p.name.rfind("mount_translation_", 0) == 0) move_sd = std::max(move_sd, p.sd);
   }
-  std::string odd_list;
-  for (const auto& n : odd) odd_list += (odd_list.empty() ? "" : ", ") + n;
+  const std::vector<std::string> odd = outside_the_population(fit, false);  // the mounting is what is being found
+  const std::string odd_list = names_joined(odd);
   if (!odd.empty())
     std::fprintf(stderr,
                  "fingertrack calibrate: warning: the hand fitted with this mounting lies more than 3 population standard deviations "
@@ -115,7 +113,8 @@ void add_calibrate(CLI::App& app, Runner& run) {
       ReadOptions ro;
       ro.rigid_body_name = a->body;
       const Take t = read_take_shown("calibrate", a->in, ro);
-      const auto& b = t.rigid_bodies[t.rigid_body_index(a->body)];
+      const size_t body_index = t.rigid_body_index(a->body);
+      const auto& b = t.rigid_bodies[body_index];
       const size_t first = static_cast<size_t>(std::llround(a->start * t.rate));
       if (first >= t.frames) {
         char msg[256];
@@ -124,7 +123,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       }
       const size_t frames = a->seconds > 0 ? std::min(t.frames, first + static_cast<size_t>(a->seconds * t.rate)) : t.frames;
       if (a->from_motion && a->any_pose) throw std::invalid_argument("calibrate: --any-pose is the flat hand's; --from-motion takes any pose");
-      if (a->from_motion) return calibrate_from_motion(*a, t, t.rigid_body_index(a->body), first, frames);
+      if (a->from_motion) return calibrate_from_motion(*a, t, body_index, first, frames);
       if (!a->model.empty() || !a->calibration.empty()) throw std::invalid_argument("calibrate: --model and --calibration go with --from-motion");
       std::vector<std::array<Vec3, 5>> tips_body;
       for (size_t f = first; f < frames; ++f) {

@@ -1,6 +1,7 @@
 #include "motion_fit.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "fingertrack/core/topology.h"
@@ -70,6 +71,20 @@ std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTr
     out.push_back(t);
   });
   return out;
+}
+
+std::vector<std::string> outside_the_population(const sim::HandFit& fit, bool with_mounting) {
+  std::vector<std::string> out;
+  for (const auto& p : fit.params)
+    if ((with_mounting || p.name.rfind("mount_", 0) != 0) && p.prior_sd > 1e-5 && std::abs(p.value - p.prior_mean) > 3 * p.prior_sd)
+      out.push_back(p.name);
+  return out;
+}
+
+std::string names_joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
 
 Pose fitted_hand_T_body(const sim::HandFit& fit, const TrackerConfig& cfg) {

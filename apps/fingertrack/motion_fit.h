@@ -37,6 +37,12 @@ TakeSetup setup_take_for_fit(const std::string& take_path, const Take& in, size_
 std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTrack& body, const std::shared_ptr<const TrackerModel>& model,
                                                const TrackerConfig& cfg, std::string& how, size_t first = 0, size_t end = SIZE_MAX);
 
+/// The fitted parameters that lie more than 3 population standard deviations from their prior
+/// (held ones, prior sd ~0, left out; the mounting's only with_mounting): a hand that far out
+/// says the frame is wrong, not the hand. names_joined: them, joined by ", ".
+std::vector<std::string> outside_the_population(const sim::HandFit& fit, bool with_mounting);
+std::string names_joined(const std::vector<std::string>& names);
+
 /// The mounting a fit found: the fit's correction applied to cfg's mounting (a left hand's
 /// mirrored back into its own frame).
 Pose fitted_hand_T_body(const sim::HandFit& fit, const TrackerConfig& cfg);

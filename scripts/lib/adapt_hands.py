@@ -11,7 +11,10 @@ def hand_side(i):
 
 def synth_take(run, i, kind, path, extra=()):
     """Makes take `kind` (adapt: live5 to adapt on; test: live5 of another motion; test20: the same
-    motion, 20 markers) of hand i at path, with `run(*fingertrack_args)`."""
-    layout, seed = {"adapt": ("live5", 100 + i), "test": ("live5", 200 + i), "test20": ("train20", 200 + i)}[kind]
-    run("synth", "--layout", layout, "--seconds", "30", "--seed", str(seed), "--hand-seed", str(5000 + i),
-        "--side", hand_side(i), *extra, "-o", path)
+    motion, 20 markers; flat: 3 s of the flat hand, no occlusions or ghosts, for `calibrate`) of
+    hand i at path, with `run(*fingertrack_args)`."""
+    layout, seed, seconds, own = {"adapt": ("live5", 100 + i, 30, []), "test": ("live5", 200 + i, 30, []),
+                                  "test20": ("train20", 200 + i, 30, []),
+                                  "flat": ("live5", 300 + i, 3, ["--pose", "flat", "--occlusion", "0", "--ghosts", "0"])}[kind]
+    run("synth", "--layout", layout, "--seconds", str(seconds), "--seed", str(seed), "--hand-seed", str(5000 + i),
+        "--side", hand_side(i), *extra, *own, "-o", path)
