@@ -53,7 +53,7 @@ std::vector<std::array<Vec3, 5>> labelled_tips(const Take& in, const RigidBodyTr
     }
     return out;
   }
-  how = "labelled by solve with the base model (whole take; frames it was sure of)";
+  how = "labelled by solve with the model (whole take; frames it was sure of)";
   SolveOptions so;
   so.tracker = cfg;
   const uint32_t unsure = kFlagBodyLost | kFlagBodyJump | kFlagTipOccluded | kFlagLowConfidence | kFlagOutOfRange | kFlagNotInitialised |

@@ -18,7 +18,7 @@ run(${BIN} synth --layout train20 --seconds 30 --seed 204 ${mount} -o ${DIR}/oth
 # A cloud: its fingertips labelled by solve first (the side from the take's names; the real
 # capture below has none and is tested from its fingertips).
 run(${BIN} calibrate ${DIR}/motion.c3d -o ${DIR}/motion-cal.json --from-motion)
-expect("calibrated from the motion of 240 frames \\([0-9]+ with all five fingertips: labelled by solve with the base model.*\\), left hand \\(from the take's names\\)")
+expect("calibrated from the motion of 240 frames \\([0-9]+ with all five fingertips: labelled by solve with the model.*\\), left hand \\(from the take's names\\)")
 expect("mounting rotation [0-9.]+ degrees, offset [0-9.]+ mm \\(\\+- [0-9.]+ degrees, [0-9.]+ mm; [0-9.]+ degrees, [0-9.]+ mm from the rigid body's frame\\)")
 file(READ ${DIR}/motion-cal.json cal)
 string(JSON method GET "${cal}" method)
