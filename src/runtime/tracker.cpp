@@ -304,14 +304,38 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     }
     // A marker that continues one nobody took last frame is not the tip of a track that had a
     // marker of its own beside it (a tip is in one place): those tracks do not take it.
+    // Which marker continues the spare is decided with the track beside it: of the two markers
+    // nearest the spare's last place (within twice a spare's step), the one that moves the spare
+    // and a steady track (the same marker two frames running) less in all, the track taken on at
+    // its speed, where the other is that track's own nearest marker (the real capture's last 30 s,
+    // ghosts at ten times synth's rate, seed 17: a ghost 7 mm beside the middle tip, the two
+    // crossing; the tip 3.2 mm from the ghost's last place and 7.5 mm from where it was heading,
+    // the ghost 6.1 mm on and 13.6 mm from there: the tip was kept from its track as the spare
+    // going on, and the track stepped to the ghost, 1.25 s wrong live). From the track's last place instead of
+    // where it was heading, or for any track and not the one whose step it is, the sums took tips
+    // for ghosts (the whole capture at ten times, seed 2: a far track's sums, 0.45 s).
     for (int q = 0; q < (cfg.ghost_memory ? n_spare : 0); ++q) {
-      int bc = -1;
-      float bd = Impl::kSpareGate;
+      int bc = -1, c2 = -1;
+      float bd = 2 * Impl::kSpareGate, d2 = 2 * Impl::kSpareGate;
       for (int c = 0; c < w.nc; ++c) {
         const float d = std::min((cand[c] - spare_h[q]).norm(), (world_of(in, c) - spare_w[q]).norm());
-        if (d < bd) bd = d, bc = c;
+        if (d < bd) d2 = bd, c2 = bc, bd = d, bc = c;
+        else if (d < d2) d2 = d, c2 = c;
       }
-      if (bc < 0) continue;
+      if (bd >= Impl::kSpareGate) continue;
+      for (int k = 0; k < 5 && c2 >= 0; ++k) {
+        if (!(spare_not_of[q] >> k & 1) || !w.alive[k] || tip_age[k] != 0 || !(seen_twice >> k & 1)) continue;
+        const Eigen::Vector3f ahead = 2 * tip[k] - tip_before[k];
+        const float to_bc = (cand[bc] - ahead).norm();
+        if (to_bc + d2 >= (cand[c2] - ahead).norm() + bd) continue;
+        // Only for the track whose own step bc is (its nearest marker): for any other the sums say nothing.
+        bool nearest = true;
+        for (int c = 0; c < w.nc && nearest; ++c) nearest = (cand[c] - ahead).norm() >= to_bc;
+        if (nearest) {
+          std::swap(bc, c2), std::swap(bd, d2);
+          break;
+        }
+      }
       w.spare_of[bc] = static_cast<int8_t>(q);
       for (int k = 0; k < 5; ++k)
         if ((spare_not_of[q] >> k & 1) && bd < (cand[bc] - tip[k]).norm())
@@ -773,6 +797,14 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       pending_refill |= static_cast<uint8_t>(1u << k);
       settle_until[k] = in.time + cfg.labels.settle_s;
     }
+  // Four tracks' evidence is not taken while one of the four holds a marker that came by a long
+  // step or was taken up while held and that no frame with all five has vetted: without all five
+  // the ghost test cannot speak, and such a marker is as likely a ghost (the real capture in the
+  // fitted frame, ghosts at ten times synth's rate, seed 12: middle and ring hidden, the middle's
+  // track stepped 37 mm to a ghost 10 mm from the index tip, and four tracks' evidence traded
+  // index and middle, 0.38 s wrong live).
+  for (int k = 0; k < 5 && w.partial; ++k)
+    if (w.cand_of[k] >= 0 && (unvetted >> k & 1) && ((young | w.jumped | w.refilled_now) >> k & 1)) w.partial = w.lab_x_is_tips = false;
   if (w.partial) w.step.observed = true;  // four tracks' evidence (observe); nothing was doubted without all five
   if (w.observed) {
     w.step.observed = true;

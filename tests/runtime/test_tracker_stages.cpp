@@ -611,6 +611,88 @@ TEST(TrackerStages, OneTipJustHiddenTheLabellerSpeaksOfTheOtherFour) {
   }
 }
 
+// Four tracks' evidence (3c, 3d; the thumb tip just hidden) is not taken while one of the four
+// holds a marker that came by a long step (young, or stepped to in this frame) that no frame with
+// all five has vetted: the
+// ghost test cannot speak without all five, and such a marker is as likely a ghost (the real
+// capture in the fitted frame, ghosts at ten times synth's rate, seed 12: middle and ring hidden,
+// the middle's track stepped 37 mm to a ghost 10 mm from the index tip, and the four tracks'
+// evidence traded index and middle, 0.38 s wrong live). A marker unvetted but not of a long step
+// (a tip back by a short one), or young but vetted, leaves the four their say.
+TEST(TrackerStages, FourTracksDoNotSpeakWhileOneHoldsAnUnvettedMarkerOfALongStep) {
+  const auto [tips, scale] = simulated_tips();
+  enum Kind { kYoungUnvetted, kSteppedNow, kUnvettedOnly, kYoungOnly };
+  for (const Kind kind : {kYoungUnvetted, kSteppedNow, kUnvettedOnly, kYoungOnly}) {
+    const double now = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    m.intact = 0x1f;
+    unseen_for(m, 0, now, 0.02);  // the thumb tip just hidden
+    if (kind == kYoungUnvetted || kind == kUnvettedOnly) m.unvetted |= 0x04;
+    if (kind == kYoungUnvetted || kind == kYoungOnly) m.young |= 0x04;
+    if (kind == kSteppedNow) {
+      // The middle's track hidden 0.1 s (its gate 50 mm), its tip back 25 mm from where it was lost.
+      m.tip[2] = tips[2] + Eigen::Vector3f(0, 0, 0.025f);
+      unseen_for(m, 2, now, 0.1);
+    }
+    Frame f({tips[1], tips[2], tips[3], tips[4]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    m.take_up_dead_tracks(f.in, w);
+    ASSERT_EQ(w.matched, 4) << kind;
+    ASSERT_EQ(w.cand_of[2], 1) << kind;
+    ASSERT_EQ((w.jumped >> 2 & 1) != 0, kind == kSteppedNow) << kind << ": a long step";
+    m.observe(f.in, w);
+    ASSERT_TRUE(w.partial) << kind << ": the labeller spoke of the four";
+    m.doubt_newcomers(f.in, w, out);
+    const bool heard = kind == kUnvettedOnly || kind == kYoungOnly;
+    EXPECT_EQ(w.step.observed, heard) << kind;
+    EXPECT_EQ(w.partial, heard) << kind;
+    EXPECT_FALSE(w.observed) << kind;
+  }
+}
+
+// Which marker continues a spare is decided with the track beside it (3a): of the two markers
+// nearest the spare's last place, the one that moves the spare and the track (ahead at its speed)
+// less in all. A ghost 7.6 mm beside the middle tip; the tip steps 7 mm, to 3.3 mm from the
+// ghost's last place, and the ghost 6.5 mm on, 14 mm from the tip's last place (the real capture
+// with ghosts at ten times synth's rate, seed 17: the tip was kept from its track as the spare
+// going on, the track took the ghost, 1.25 s wrong live): the track takes the tip and the ghost
+// goes on as the spare, kept from it. With the ghost gone, the marker beside its place goes on
+// as the spare, kept from the track as before.
+TEST(TrackerStages, ASpareGoesOnAsTheMarkerThatMovesItAndTheTrackBesideItLess) {
+  const auto [tips, scale] = simulated_tips();
+  for (const bool ghost_seen : {true, false}) {
+    const double now = 10.0;
+    Tracker tr = settled_tracker(TrackerConfig{}, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    m.tip_before = tips;  // held still a frame before: ahead is where it was
+    m.seen_twice = 0x1f;
+    m.n_spare = 1;
+    m.spare_h[0] = m.spare_w[0] = tips[2] + Eigen::Vector3f(0, 0, 0.0076f);
+    m.spare_born[0] = now - 0.2;
+    m.spare_frames[0] = 48;
+    m.spare_not_of[0] = 0x04;  // kept from the middle's track
+    const Eigen::Vector3f tip = tips[2] + Eigen::Vector3f(0, 0.003f, 0.0063f), ghost = tips[2] + Eigen::Vector3f(0, 0, 0.0141f);
+    std::vector<Eigen::Vector3f> markers{tips[0], tips[1], tip, tips[3], tips[4]};
+    if (ghost_seen) markers.push_back(ghost);
+    Frame f(markers, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    for (const int k : {0, 1, 3, 4}) ASSERT_EQ(w.cand_of[k], k) << "ghost seen " << ghost_seen;
+    if (ghost_seen) {
+      EXPECT_EQ(w.cand_of[2], 2) << "the middle's track takes its tip";
+      EXPECT_EQ(w.spare_of[5], 0) << "the ghost goes on as the spare";
+      EXPECT_TRUE(w.kept_from[5] >> 2 & 1) << "kept from the middle's track";
+      EXPECT_EQ(w.spare_of[2], -1);
+    } else {
+      EXPECT_EQ(w.spare_of[2], 0) << "the marker beside the spare's place goes on as the spare";
+      EXPECT_TRUE(w.kept_from[2] >> 2 & 1);
+      EXPECT_EQ(w.cand_of[2], -1) << "the middle's track is held";
+    }
+  }
+}
+
 // The ghost test (3d): a tip that comes back and makes the labeller change its mind about the
 // tracks seen all along is doubted, but only if that mind was settled (kSettledFrames frames
 // with all five in a row), and not if it came back where its track lost it after a moment
@@ -875,8 +957,10 @@ TEST(TrackerStages, AStepWithANewMarkerAboutAsNearIsYoung) {
 // The same when the tip the track steps past is one the ghost memory kept from it (3a, 3d', 3f),
 // at 100 Hz: a ghost has stood 7.9 mm beside the ring tip; the tip steps 7.3 mm, to 5 mm from
 // where the ghost was, and goes on as the ghost as far as the ghost memory can tell; the ghost
-// itself steps 7 mm, out of a spare's reach, 14.3 mm from the ring's last place. The ring's
-// track, kept from its tip, takes the ghost; its marker is young, and when the ghost goes two
+// itself steps 12.3 mm, out of a spare's reach and beyond the two nearest markers that the joint
+// look weighs (ASpareGoesOnAsTheMarkerThatMovesItAndTheTrackBesideItLess: a ghost 7 mm on would
+// go on as the spare there, the tip given to its track), 19.8 mm from the ring's last place. The
+// ring's track, kept from its tip, takes the ghost; its marker is young, and when the ghost goes two
 // frames later the tip, no longer held against the track (a young marker it never held vetted,
 // the thumb hidden meanwhile), is the ring's again (the real capture with ghosts and occlusions
 // added, seed 9: 0.28 s wrong before).
@@ -891,7 +975,7 @@ TEST(TrackerStages, AStepPastATipTheGhostMemoryKeptOutIsYoung) {
   };
   auto mm = [](float x, float y, float z) { return Eigen::Vector3f(0.001f * x, 0.001f * y, 0.001f * z); };
   const Eigen::Vector3f last = tips[3], ghost = last + mm(5.3f, 5.8f, -1.7f), tip_on = last + mm(4.8f, 4.5f, 3.1f),
-                        ghost_on = last + mm(10.1f, 10.0f, 1.3f);
+                        ghost_on = last + mm(14.0f, 14.0f, 1.3f);
   ASSERT_LT((tip_on - ghost).norm(), (ghost_on - ghost).norm()) << "the tip is the nearer to where the ghost was";
   run(100, {tips[0], tips[1], tips[2], tips[4], last});
   ASSERT_EQ(out.marker_of_finger[3], 4) << "the ring track has its tip";
