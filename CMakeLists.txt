@@ -163,6 +163,12 @@ target_include_directories(ft_sim PUBLIC include PRIVATE src)
 target_link_libraries(ft_sim PUBLIC ft_hand ft_core ft_io PRIVATE nlohmann_json::nlohmann_json)
 
 # live: NatNet client and replay server, OSC (liblo), HTTP/WebSocket (Boost.Beast), the serve loop.
+# The hand fitted to a take's tips over its motion (calibrate --from-motion, adapt, Python):
+# the simulator's hand and the tracker that labels a cloud.
+add_library(ft_motion_fit STATIC src/sim/motion_fit.cpp)
+target_include_directories(ft_motion_fit PUBLIC include PRIVATE src)
+target_link_libraries(ft_motion_fit PUBLIC ft_sim ft_runtime)
+
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
@@ -223,7 +229,7 @@ add_executable(fingertrack
   apps/fingertrack/cmd_serve.cpp
   apps/fingertrack/cmd_discover.cpp)
 target_compile_definitions(fingertrack PRIVATE FT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(fingertrack PRIVATE ft_live ft_runtime ft_train ft_sim ft_io ft_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fingertrack PRIVATE ft_live ft_runtime ft_train ft_motion_fit ft_sim ft_io ft_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS fingertrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # The built viewer only (scripts/build-web), never its sources or node_modules.
 install(FILES web/index.html DESTINATION ${CMAKE_INSTALL_DATADIR}/fingertrack/web)
@@ -251,7 +257,7 @@ if(FINGERTRACK_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(fingertrack_py python/fingertrack_module.cpp)
   set_target_properties(fingertrack_py PROPERTIES OUTPUT_NAME fingertrack LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
-  target_link_libraries(fingertrack_py PRIVATE ft_runtime ft_hand ft_io)
+  target_link_libraries(fingertrack_py PRIVATE ft_runtime ft_motion_fit ft_hand ft_io)
   install(TARGETS fingertrack_py LIBRARY DESTINATION lib/python3/dist-packages)
 endif()
 

@@ -22,6 +22,9 @@
 #include "fingertrack/core/topology.h"
 #include "fingertrack/runtime/tracker.h"
 #include "fingertrack/runtime/fit_frame.h"
+#include "fingertrack/sim/motion_fit.h"
+
+#include <nlohmann/json.hpp>
 
 namespace py = pybind11;
 using namespace ft;
@@ -128,6 +131,47 @@ py::ssize_t check_take_arrays(const Array& markers, const Array& body_pos, const
   return nf;
 }
 
+// A take of the arrays solve takes (one marker track per column, the body as "Hand"); its rate
+// from the times, which must be evenly spaced (`what`: the caller, for the error).
+std::pair<Take, RigidBodyTrack> take_from_arrays(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
+                                                 const std::optional<py::array_t<bool>>& valid, const std::string& what) {
+  const py::ssize_t nf = check_take_arrays(markers, body_pos, body_quat_xyzw, times, valid), nm = markers.shape(1);
+  const auto tm = times.unchecked<1>();
+  Take take;
+  take.frames = static_cast<size_t>(nf);
+  take.start_time = nf > 0 ? tm(0) : 0;
+  take.rate = 240;
+  if (nf > 1) {
+    std::vector<double> dt(static_cast<size_t>(nf - 1));
+    for (py::ssize_t f = 1; f < nf; ++f) dt[static_cast<size_t>(f - 1)] = tm(f) - tm(f - 1);
+    std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
+    const double step = dt[dt.size() / 2];  // the median step: one late frame is named, not the first
+    if (!(step > 0) || !std::isfinite(step)) throw py::value_error("times must increase (a take's frame times)");
+    for (py::ssize_t f = 1; f < nf; ++f)
+      if (std::abs(tm(f) - tm(f - 1) - step) > 0.01 * step)
+        throw py::value_error("times are not evenly spaced at frame " + std::to_string(f) + " (step " + std::to_string(tm(f) - tm(f - 1)) +
+                              " s against " + std::to_string(step) + " s): " + what + " needs a take's frame rate");
+    take.rate = 1 / step;
+    if (const double r = std::round(take.rate); std::abs(take.rate - r) < 1e-6 * r) take.rate = r;  // 240, not 239.99999997
+  }
+  const auto mk = markers.unchecked<3>();
+  for (py::ssize_t i = 0; i < nm; ++i) {
+    MarkerTrack m{"m" + std::to_string(i), false, TrackPoints(take.frames)};
+    for (py::ssize_t f = 0; f < nf; ++f)
+      if (const Vec3 p(mk(f, i, 0), mk(f, i, 1), mk(f, i, 2)); finite(p)) m.p.set(static_cast<size_t>(f), p);
+    take.markers.push_back(std::move(m));
+  }
+  RigidBodyTrack body;
+  body.name = "Hand";
+  const auto bp = body_pos.unchecked<2>();
+  const auto bq = body_quat_xyzw.unchecked<2>();
+  for (py::ssize_t f = 0; f < nf; ++f) {
+    body.world_T_body.push_back(pose_xyzw(bp(f, 0), bp(f, 1), bp(f, 2), bq(f, 0), bq(f, 1), bq(f, 2), bq(f, 3)));
+    body.valid.push_back(valid ? valid->at(f) : 1);
+  }
+  return {std::move(take), std::move(body)};
+}
+
 class PyTracker {
  public:
   PyTracker(const std::optional<std::string>& model, const std::string& side, double scale, const std::optional<std::string>& calibration,
@@ -215,40 +259,8 @@ class PyTracker {
   /// Times must be evenly spaced (a take's frame rate).
   py::dict solve_whole_take(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
                             std::optional<py::array_t<bool>> valid) {
-    const py::ssize_t nf = check_take_arrays(markers, body_pos, body_quat_xyzw, times, valid), nm = markers.shape(1);
-    const auto tm = times.unchecked<1>();
-    Take take;
-    take.frames = static_cast<size_t>(nf);
-    take.start_time = nf > 0 ? tm(0) : 0;
-    take.rate = 240;
-    if (nf > 1) {
-      std::vector<double> dt(static_cast<size_t>(nf - 1));
-      for (py::ssize_t f = 1; f < nf; ++f) dt[static_cast<size_t>(f - 1)] = tm(f) - tm(f - 1);
-      std::nth_element(dt.begin(), dt.begin() + static_cast<long>(dt.size() / 2), dt.end());
-      const double step = dt[dt.size() / 2];  // the median step: one late frame is named, not the first
-      if (!(step > 0) || !std::isfinite(step)) throw py::value_error("times must increase (a take's frame times)");
-      for (py::ssize_t f = 1; f < nf; ++f)
-        if (std::abs(tm(f) - tm(f - 1) - step) > 0.01 * step)
-          throw py::value_error("times are not evenly spaced at frame " + std::to_string(f) + " (step " + std::to_string(tm(f) - tm(f - 1)) +
-                                " s against " + std::to_string(step) + " s): labels='whole_take' needs a take's frame rate");
-      take.rate = 1 / step;
-      if (const double r = std::round(take.rate); std::abs(take.rate - r) < 1e-6 * r) take.rate = r;  // 240, not 239.99999997
-    }
-    const auto mk = markers.unchecked<3>();
-    for (py::ssize_t i = 0; i < nm; ++i) {
-      MarkerTrack m{"m" + std::to_string(i), false, TrackPoints(take.frames)};
-      for (py::ssize_t f = 0; f < nf; ++f)
-        if (const Vec3 p(mk(f, i, 0), mk(f, i, 1), mk(f, i, 2)); finite(p)) m.p.set(static_cast<size_t>(f), p);
-      take.markers.push_back(std::move(m));
-    }
-    RigidBodyTrack body;
-    body.name = "Hand";
-    const auto bp = body_pos.unchecked<2>();
-    const auto bq = body_quat_xyzw.unchecked<2>();
-    for (py::ssize_t f = 0; f < nf; ++f) {
-      body.world_T_body.push_back(pose_xyzw(bp(f, 0), bp(f, 1), bp(f, 2), bq(f, 0), bq(f, 1), bq(f, 2), bq(f, 3)));
-      body.valid.push_back(valid ? valid->at(f) : 1);
-    }
+    const py::ssize_t nf = check_take_arrays(markers, body_pos, body_quat_xyzw, times, valid);
+    auto [take, body] = take_from_arrays(markers, body_pos, body_quat_xyzw, times, valid, "labels='whole_take'");
     SolvedArrays r(nf);
     SolveOptions opt;
     opt.tracker = tracker_->config();
@@ -267,6 +279,52 @@ class PyTracker {
       r.put(static_cast<py::ssize_t>(s.frame), *o, [&](size_t k) { return static_cast<int>(s.track_of_marker[k]); });
     });
     return r.dict();
+  }
+
+  /// The rigid body's mounting fitted from the take's motion (as `fingertrack calibrate
+  /// --from-motion`): the simulator's hand fitted to the tips with the mounting free, within
+  /// about 20 degrees and 20 mm of this tracker's frame (its calibration's, else the rigid
+  /// body's), the cloud's tips labelled by solve with this tracker's model and side. Writes
+  /// calibration.json to `output` if given.
+  py::dict calibrate_from_motion(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
+                                 std::optional<py::array_t<bool>> valid, double marker_diameter_mm, const std::optional<std::string>& output) {
+    if (!(marker_diameter_mm > 0) || !std::isfinite(marker_diameter_mm))
+      throw py::value_error("marker_diameter_mm must be a positive number of millimetres, not " + std::to_string(marker_diameter_mm));
+    const auto [take, body] = take_from_arrays(markers, body_pos, body_quat_xyzw, times, valid, "calibrate_from_motion");
+    const TrackerConfig& cfg = tracker_->config();
+    const sim::MotionCalibration mc = sim::calibrate_from_motion(take, body, tracker_->model(), cfg, marker_diameter_mm / 1000);
+    const Pose& hb = mc.hand_T_body;
+    const double scale = std::isfinite(mc.scale) ? mc.scale : bundle_.default_scale;
+    const Quat turn = hb.q * cfg.hand_T_body.q.inverse();
+    py::dict d;
+    d["hand_T_body_q_xyzw"] = py::make_tuple(hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w());
+    d["hand_T_body_t"] = py::make_tuple(hb.t.x(), hb.t.y(), hb.t.z());
+    d["scale_m"] = scale;
+    d["side"] = side_;
+    d["frames"] = mc.fit.frames_used;
+    d["tip_frames"] = mc.tip_frames;
+    d["tips_from"] = mc.how;
+    d["fit_rms_m"] = mc.fit.rms_m;
+    d["hand_length_m"] = mc.fit.hand.hand_length;
+    d["mount_rotation_sd_rad"] = mc.rotation_sd_rad;
+    d["mount_translation_sd_m"] = mc.translation_sd_m;
+    d["turned_deg"] = Eigen::AngleAxisd(turn).angle() * 180 / M_PI;  // from the frame it started in
+    d["moved_m"] = (hb.t - cfg.hand_T_body.t).norm();
+    d["outside_the_population"] = mc.outside;
+    if (output) {
+      nlohmann::json j;
+      j["method"] = "from-motion";
+      j["frames"] = mc.fit.frames_used;
+      j["fit_rms_m"] = mc.fit.rms_m;
+      j["hand_length_m"] = mc.fit.hand.hand_length;
+      j["mount_rotation_sd_rad"] = mc.rotation_sd_rad;
+      j["mount_translation_sd_m"] = mc.translation_sd_m;
+      j["marker_diameter_m"] = marker_diameter_mm / 1000;
+      j["outside_the_population"] = mc.outside;
+      j["source"] = "the Python module's Tracker.calibrate_from_motion";
+      write_calibration(*output, CalibrationFile{hb, scale, cfg.side}, j.dump());
+    }
+    return d;
   }
 
   void reset() {
@@ -418,6 +476,12 @@ PYBIND11_MODULE(fingertrack, m) {
            "joints (F, 20, 3), centres, marker_of_finger (F, 5) as columns of markers, confidence (F, 5), flags (F,). labels='online': "
            "as process() frame by frame (what serve gives); 'whole_take': as `fingertrack solve` by default, the labels the whole take "
            "supports best (frames it leaves ambiguous flagged), on fresh trackers; times evenly spaced")
+      .def("calibrate_from_motion", &PyTracker::calibrate_from_motion, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"),
+           py::arg("times"), py::arg("body_valid") = py::none(), py::arg("marker_diameter_mm") = 4.0, py::arg("output") = py::none(),
+           "The rigid body's mounting fitted from any 30 s of varied motion, as `fingertrack calibrate --from-motion` (no flat hand "
+           "needed): the arrays as solve() takes them (times evenly spaced), the tracker's model, side and frame; returns a dict "
+           "(hand_T_body_q_xyzw, hand_T_body_t, scale_m, turned_deg and moved_m from the tracker's frame, the fit's figures) and writes "
+           "calibration.json to output if given (then Tracker(calibration=output)). The tracker itself is not changed")
       .def("reset", &PyTracker::reset, "Forget the history: the next frame starts afresh")
       .def_property_readonly("side", &PyTracker::side)
       .def_property_readonly("kinematic_fit", &PyTracker::kinematic_fit, "whether the joints are fitted onto an adapted model's hand")

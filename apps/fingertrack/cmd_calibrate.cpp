@@ -30,27 +30,16 @@ int calibrate_from_motion(const CalibArgs& a, const Take& t, size_t body_index, 
   const auto bundle = read_bundle(dir);
   const auto setup = setup_take_for_fit(a.in, t, body_index, bundle, dir, a.side, a.calibration);
   const TrackerConfig& cfg = setup.cfg;
-  std::string how;
-  const auto tips = labelled_tips(t, t.rigid_bodies[body_index], TrackerModel::load(bundle), cfg, how, first, end);
-  sim::HandFitOptions fo;
-  fo.marker_radius = a.marker_mm / 2000;
-  fo.mount_sd_m = kFreeMountSdM;
-  fo.mount_sd_rad = kFreeMountSdRad;
-  sim::HandFit fit;
+  sim::MotionCalibration mc;
   try {
-    fit = sim::fit_hand(tips, cfg.side, fo);
+    mc = sim::calibrate_from_motion(t, t.rigid_bodies[body_index], TrackerModel::load(bundle), cfg, a.marker_mm / 1000, first, end);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(a.in + ": " + e.what() + " (frames with the rigid body and all five fingertips known: " + std::to_string(tips.size()) + ")");
+    throw std::invalid_argument(a.in + ": " + e.what());
   }
-  const Pose hb = fitted_hand_T_body(fit, cfg);
-  const double scale = scale_in_frame(tips, cfg.hand_T_body, hb);
-  // How well the take fixed the mounting: the posterior sd of its rotation and translation.
-  double rot_sd = 0, move_sd = 0;
-  for (const auto& p : fit.params) {
-    if (p.name.rfind("mount_rotation_", 0) == 0) rot_sd = std::max(rot_sd, p.sd);
-    if (p.name.rfind("mount_translation_", 0) == 0) move_sd = std::max(move_sd, p.sd);
-  }
-  const std::vector<std::string> odd = outside_the_population(fit, false);  // the mounting is what is being found
+  const sim::HandFit& fit = mc.fit;
+  const Pose& hb = mc.hand_T_body;
+  const double scale = mc.scale, rot_sd = mc.rotation_sd_rad, move_sd = mc.translation_sd_m;
+  const std::vector<std::string>& odd = mc.outside;
   const std::string odd_list = names_joined(odd);
   if (!odd.empty())
     std::fprintf(stderr,
@@ -75,7 +64,7 @@ int calibrate_from_motion(const CalibArgs& a, const Take& t, size_t body_index, 
   std::printf("calibrated from the motion of %zu frames (%zu with all five fingertips: %s), %s hand (%s): mounting rotation %.1f degrees, "
               "offset %.1f mm (+- %.1f degrees, %.1f mm; %.1f degrees, %.1f mm from %s); scale %.1f mm; fingertips %.2f mm rms from the "
               "fitted hand of %.0f mm (markers of %g mm%s)\n",
-              fit.frames_used, tips.size(), how.c_str(), side_name(cfg.side).data(), setup.side_how.c_str(), degrees(hb.q), hb.t.norm() * 1000,
+              fit.frames_used, mc.tip_frames, mc.how.c_str(), side_name(cfg.side).data(), setup.side_how.c_str(), degrees(hb.q), hb.t.norm() * 1000,
               rot_sd * 180 / M_PI, move_sd * 1000, degrees(hb.q * cfg.hand_T_body.q.inverse()), (hb.t - cfg.hand_T_body.t).norm() * 1000,
               setup.calibration_path.empty() ? "the rigid body's frame" : setup.calibration_path.c_str(), scale * 1000, fit.rms_m * 1000,
               fit.hand.hand_length * 1000, a.marker_mm, a.marker_mm == 4 ? ", the default: --marker-diameter for others" : "");

@@ -1,5 +1,6 @@
 """Tests of the Python module: the same frames as `solve --online`, batch equal to frame by frame,
 clear errors. Run by ctest with PYTHONPATH=<build>/python and FINGERTRACK=<build>/fingertrack."""
+import json
 import os
 import subprocess
 import sys
@@ -220,6 +221,59 @@ class Module(unittest.TestCase):
             ft.read_take(bad)
         with self.assertRaisesRegex(ValueError, "nowhere"):
             ft.Tracker(model=os.path.join(self.dir, "nowhere"))
+
+
+class MotionCalibration(unittest.TestCase):
+    """Tracker.calibrate_from_motion: the mounting `fingertrack calibrate --from-motion` fits, from arrays."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="fingertrack-python-cal-")
+        # A left hand whose rigid body sits off the hand frame (the CLI test's hand, docs/real-hands.md).
+        cls.take_path = os.path.join(cls.dir, "mounted.c3d")
+        run("synth", "--layout", "live5", "--seconds", "30", "--seed", "104", "--hand-seed", "5004", "--side", "left",
+            "--mount-rotation", "20", "--mount-offset", "12", "-o", cls.take_path)
+        cls.cli_cal = os.path.join(cls.dir, "cli-calibration.json")
+        run("calibrate", cls.take_path, "--from-motion", "-o", cls.cli_cal)
+        t = ft.read_take(cls.take_path)
+        unl = ~t["labelled"]
+        body = t["rigid_bodies"]["Hand"]
+        cls.args = (t["markers"][:, unl], body["pos"], body["quat_xyzw"], t["times"])
+        cls.valid = body["valid"]
+
+    def test_the_clis_mounting_from_arrays(self):
+        out = os.path.join(self.dir, "py-calibration.json")
+        r = ft.Tracker(side="left").calibrate_from_motion(*self.args, body_valid=self.valid, output=out)
+        with open(self.cli_cal) as f:
+            cli = json.load(f)
+        with open(out) as f:
+            written = json.load(f)
+        q, cq = np.array(r["hand_T_body_q_xyzw"]), np.array(cli["hand_T_body"]["q_xyzw"])
+        self.assertLess(min(np.abs(q - cq).max(), np.abs(q + cq).max()), 1e-6, f"{q} against the CLI's {cq}")
+        np.testing.assert_allclose(r["hand_T_body_t"], cli["hand_T_body"]["t"], atol=1e-6)
+        self.assertAlmostEqual(r["scale_m"], cli["scale_m"], delta=1e-6)
+        self.assertEqual(r["side"], "left")
+        self.assertGreater(r["tip_frames"], 0.5 * len(self.valid))
+        self.assertGreater(r["turned_deg"], 1.0)  # the rigid body is off the hand frame: the fit moved it
+        self.assertGreater(r["moved_m"], 0.005)
+        self.assertEqual(written["method"], "from-motion")
+        np.testing.assert_allclose(written["hand_T_body"]["t"], r["hand_T_body_t"], atol=1e-12)
+        # What it wrote is a calibration the tracker takes (and for this side only).
+        self.assertAlmostEqual(ft.Tracker(side="left", calibration=out).scale, r["scale_m"], delta=1e-12)
+        with self.assertRaisesRegex(ValueError, "calibrated on a left hand"):
+            ft.Tracker(side="right", calibration=out)
+
+    def test_errors_are_clear(self):
+        tr = ft.Tracker(side="left")
+        with self.assertRaisesRegex(ValueError, "marker_diameter_mm must be a positive number"):
+            tr.calibrate_from_motion(*self.args, marker_diameter_mm=0)
+        few = tuple(a[:20] for a in self.args)
+        with self.assertRaisesRegex(ValueError, "frames with the rigid body and all five fingertips known: [0-9]+"):
+            tr.calibrate_from_motion(*few)
+        times = self.args[3].copy()
+        times[100] += 0.5
+        with self.assertRaisesRegex(ValueError, "not evenly spaced at frame 100.*calibrate_from_motion needs a take's frame rate"):
+            tr.calibrate_from_motion(*self.args[:3], times)
 
 
 if __name__ == "__main__":
