@@ -311,9 +311,9 @@ void Tracker::Impl::continue_tracks(const FrameInput& in, Work& w, FrameOutput& 
     // ghosts at ten times synth's rate, seed 17: a ghost 7 mm beside the middle tip, the two
     // crossing; the tip 3.2 mm from the ghost's last place and 7.5 mm from where it was heading,
     // the ghost 6.1 mm on and 13.6 mm from there: the tip was kept from its track as the spare
-    // going on, and the track stepped to the ghost, 1.25 s wrong live). From the track's last place instead of
-    // where it was heading, or for any track and not the one whose step it is, the sums took tips
-    // for ghosts (the whole capture at ten times, seed 2: a far track's sums, 0.45 s).
+    // going on, and the track stepped to the ghost, 1.25 s wrong live). For any track and not the
+    // one whose step it is, the sums took tips for ghosts (the whole capture at ten times, seed 2:
+    // a track 135 mm off, 0.45 s); the heading keeps a fast tip's last place from standing for it.
     for (int q = 0; q < (cfg.ghost_memory ? n_spare : 0); ++q) {
       int bc = -1, c2 = -1;
       float bd = 2 * Impl::kSpareGate, d2 = 2 * Impl::kSpareGate;
@@ -797,12 +797,12 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       pending_refill |= static_cast<uint8_t>(1u << k);
       settle_until[k] = in.time + cfg.labels.settle_s;
     }
-  // Four tracks' evidence is not taken while one of the four holds a marker that came by a long
-  // step or was taken up while held and that no frame with all five has vetted: without all five
-  // the ghost test cannot speak, and such a marker is as likely a ghost (the real capture in the
-  // fitted frame, ghosts at ten times synth's rate, seed 12: middle and ring hidden, the middle's
-  // track stepped 37 mm to a ghost 10 mm from the index tip, and four tracks' evidence traded
-  // index and middle, 0.38 s wrong live).
+  // Four tracks' evidence is not taken while one of the four holds a marker that no frame with all
+  // five has vetted and that is young (keep_anchors: a long step, a step too fast or contested) or
+  // was stepped to or taken up in this frame: without all five the ghost test cannot speak, and
+  // such a marker is as likely a ghost (the real capture in the fitted frame, ghosts at ten times
+  // synth's rate, seed 12: middle and ring hidden, the middle's track stepped 37 mm to a ghost
+  // 10 mm from the index tip, and four tracks' evidence traded index and middle, 0.38 s wrong live).
   for (int k = 0; k < 5 && w.partial; ++k)
     if (w.cand_of[k] >= 0 && (unvetted >> k & 1) && ((young | w.jumped | w.refilled_now) >> k & 1)) w.partial = w.lab_x_is_tips = false;
   if (w.partial) w.step.observed = true;  // four tracks' evidence (observe); nothing was doubted without all five
