@@ -259,8 +259,8 @@ class PyTracker {
   /// Times must be evenly spaced (a take's frame rate).
   py::dict solve_whole_take(const Array& markers, const Array& body_pos, const Array& body_quat_xyzw, const Array& times,
                             std::optional<py::array_t<bool>> valid) {
-    const py::ssize_t nf = check_take_arrays(markers, body_pos, body_quat_xyzw, times, valid);
-    auto [take, body] = take_from_arrays(markers, body_pos, body_quat_xyzw, times, valid, "labels='whole_take'");
+    const auto [take, body] = take_from_arrays(markers, body_pos, body_quat_xyzw, times, valid, "labels='whole_take'");
+    const auto nf = static_cast<py::ssize_t>(take.frames);
     SolvedArrays r(nf);
     SolveOptions opt;
     opt.tracker = tracker_->config();
