@@ -167,7 +167,7 @@ target_link_libraries(ft_sim PUBLIC ft_hand ft_core ft_io PRIVATE nlohmann_json:
 # the simulator's hand and the tracker that labels a cloud.
 add_library(ft_motion_fit STATIC src/sim/motion_fit.cpp)
 target_include_directories(ft_motion_fit PUBLIC include PRIVATE src)
-target_link_libraries(ft_motion_fit PUBLIC ft_sim ft_runtime)
+target_link_libraries(ft_motion_fit PUBLIC ft_sim ft_runtime PRIVATE nlohmann_json::nlohmann_json)
 
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)

@@ -24,7 +24,6 @@
 #include "fingertrack/runtime/fit_frame.h"
 #include "fingertrack/sim/motion_fit.h"
 
-#include <nlohmann/json.hpp>
 
 namespace py = pybind11;
 using namespace ft;
@@ -311,19 +310,9 @@ class PyTracker {
     d["turned_deg"] = Eigen::AngleAxisd(turn).angle() * 180 / M_PI;  // from the frame it started in
     d["moved_m"] = (hb.t - cfg.hand_T_body.t).norm();
     d["outside_the_population"] = mc.outside;
-    if (output) {
-      nlohmann::json j;
-      j["method"] = "from-motion";
-      j["frames"] = mc.fit.frames_used;
-      j["fit_rms_m"] = mc.fit.rms_m;
-      j["hand_length_m"] = mc.fit.hand.hand_length;
-      j["mount_rotation_sd_rad"] = mc.rotation_sd_rad;
-      j["mount_translation_sd_m"] = mc.translation_sd_m;
-      j["marker_diameter_m"] = marker_diameter_mm / 1000;
-      j["outside_the_population"] = mc.outside;
-      j["source"] = "the Python module's Tracker.calibrate_from_motion";
-      write_calibration(*output, CalibrationFile{hb, scale, cfg.side}, j.dump());
-    }
+    if (output)
+      sim::write_motion_calibration(*output, mc, cfg.side, bundle_.default_scale, marker_diameter_mm / 1000,
+                                    {{"source", "the Python module's Tracker.calibrate_from_motion"}});
     return d;
   }
 

@@ -25,7 +25,7 @@ double degrees(const Quat& q) { return Eigen::AngleAxisd(q).angle() * 180 / M_PI
 
 // calibrate --from-motion: the simulator's hand fitted to the tips of [first, end), the
 // mounting free (adapt --fit-mounting's fit, without the model it writes).
-int calibrate_from_motion(const CalibArgs& a, const Take& t, size_t body_index, size_t first, size_t end) {
+int run_from_motion(const CalibArgs& a, const Take& t, size_t body_index, size_t first, size_t end) {
   const std::string dir = a.model.empty() ? default_model_dir() : a.model;
   const auto bundle = read_bundle(dir);
   const auto setup = setup_take_for_fit(a.in, t, body_index, bundle, dir, a.side, a.calibration);
@@ -38,35 +38,25 @@ int calibrate_from_motion(const CalibArgs& a, const Take& t, size_t body_index, 
   }
   const sim::HandFit& fit = mc.fit;
   const Pose& hb = mc.hand_T_body;
-  const double scale = mc.scale, rot_sd = mc.rotation_sd_rad, move_sd = mc.translation_sd_m;
-  const std::vector<std::string>& odd = mc.outside;
-  const std::string odd_list = names_joined(odd);
-  if (!odd.empty())
+  if (!mc.outside.empty())
     std::fprintf(stderr,
                  "fingertrack calibrate: warning: the hand fitted with this mounting lies more than 3 population standard deviations "
                  "out in %s: the rigid body may be turned farther from the hand frame than the fit reaches (about 20 degrees, 20 mm); "
                  "calibrate from a flat hand first and pass it with --calibration\n",
-                 odd_list.c_str());
-  nlohmann::json j;
-  j["method"] = "from-motion";
-  j["frames"] = fit.frames_used;
-  j["fit_rms_m"] = fit.rms_m;
-  j["hand_length_m"] = fit.hand.hand_length;
-  j["mount_rotation_sd_rad"] = rot_sd;
-  j["mount_translation_sd_m"] = move_sd;
-  j["marker_diameter_m"] = a.marker_mm / 1000;
-  j["outside_the_population"] = odd;
-  j["source"] = a.in;
-  j["started_from"] = setup.calibration_path.empty() ? "the rigid body's frame" : setup.calibration_path;
-  j["note"] = "the simulator's hand fitted to the fingertips over the take's motion, the mounting free (adapt --fit-mounting's fit); "
-              "on the real Qualisys capture, fitted on one half, the single-frame labels of the other half went from 97.6-99.4 % to 100 %";
-  write_calibration(a.out, CalibrationFile{hb, std::isfinite(scale) ? scale : bundle.default_scale, cfg.side}, j.dump());
+                 names_joined(mc.outside).c_str());
+  const std::string started_from = setup.calibration_path.empty() ? "the rigid body's frame" : setup.calibration_path;
+  sim::write_motion_calibration(
+      a.out, mc, cfg.side, bundle.default_scale, a.marker_mm / 1000,
+      {{"source", a.in},
+       {"started_from", started_from},
+       {"note", "the simulator's hand fitted to the fingertips over the take's motion, the mounting free (adapt --fit-mounting's fit); "
+                "on the real Qualisys capture, fitted on one half, the single-frame labels of the other half went from 97.6-99.4 % to 100 %"}});
   std::printf("calibrated from the motion of %zu frames (%zu with all five fingertips: %s), %s hand (%s): mounting rotation %.1f degrees, "
               "offset %.1f mm (+- %.1f degrees, %.1f mm; %.1f degrees, %.1f mm from %s); scale %.1f mm; fingertips %.2f mm rms from the "
               "fitted hand of %.0f mm (markers of %g mm%s)\n",
               fit.frames_used, mc.tip_frames, mc.how.c_str(), side_name(cfg.side).data(), setup.side_how.c_str(), degrees(hb.q), hb.t.norm() * 1000,
-              rot_sd * 180 / M_PI, move_sd * 1000, degrees(hb.q * cfg.hand_T_body.q.inverse()), (hb.t - cfg.hand_T_body.t).norm() * 1000,
-              setup.calibration_path.empty() ? "the rigid body's frame" : setup.calibration_path.c_str(), scale * 1000, fit.rms_m * 1000,
+              mc.rotation_sd_rad * 180 / M_PI, mc.translation_sd_m * 1000, degrees(hb.q * cfg.hand_T_body.q.inverse()),
+              (hb.t - cfg.hand_T_body.t).norm() * 1000, started_from.c_str(), mc.scale * 1000, fit.rms_m * 1000,
               fit.hand.hand_length * 1000, a.marker_mm, a.marker_mm == 4 ? ", the default: --marker-diameter for others" : "");
   std::printf("wrote %s\n", a.out.c_str());
   return 0;
@@ -112,7 +102,7 @@ void add_calibrate(CLI::App& app, Runner& run) {
       }
       const size_t frames = a->seconds > 0 ? std::min(t.frames, first + static_cast<size_t>(a->seconds * t.rate)) : t.frames;
       if (a->from_motion && a->any_pose) throw std::invalid_argument("calibrate: --any-pose is the flat hand's; --from-motion takes any pose");
-      if (a->from_motion) return calibrate_from_motion(*a, t, body_index, first, frames);
+      if (a->from_motion) return run_from_motion(*a, t, body_index, first, frames);
       if (!a->model.empty() || !a->calibration.empty()) throw std::invalid_argument("calibrate: --model and --calibration go with --from-motion");
       std::vector<std::array<Vec3, 5>> tips_body;
       for (size_t f = first; f < frames; ++f) {

@@ -5,7 +5,10 @@
 #include <optional>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "fingertrack/core/topology.h"
+#include "fingertrack/io/bundle.h"
 #include "fingertrack/runtime/solve.h"
 
 namespace ft::sim {
@@ -111,6 +114,21 @@ MotionCalibration calibrate_from_motion(const Take& take, const RigidBodyTrack& 
   }
   r.outside = outside_the_population(r.fit, false);
   return r;
+}
+
+void write_motion_calibration(const std::string& path, const MotionCalibration& mc, Side side, double fallback_scale,
+                              double marker_diameter_m, const std::vector<std::pair<std::string, std::string>>& strings) {
+  nlohmann::json j;
+  j["method"] = "from-motion";
+  j["frames"] = mc.fit.frames_used;
+  j["fit_rms_m"] = mc.fit.rms_m;
+  j["hand_length_m"] = mc.fit.hand.hand_length;
+  j["mount_rotation_sd_rad"] = mc.rotation_sd_rad;
+  j["mount_translation_sd_m"] = mc.translation_sd_m;
+  j["marker_diameter_m"] = marker_diameter_m;
+  j["outside_the_population"] = mc.outside;
+  for (const auto& [k, v] : strings) j[k] = v;
+  write_calibration(path, CalibrationFile{mc.hand_T_body, std::isfinite(mc.scale) ? mc.scale : fallback_scale, side}, j.dump());
 }
 
 }  // namespace ft::sim

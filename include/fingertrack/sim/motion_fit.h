@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fingertrack/core/geometry.h"
@@ -64,5 +65,11 @@ struct MotionCalibration {
 /// markers' size. std::invalid_argument when too few frames have all five tips.
 MotionCalibration calibrate_from_motion(const Take& take, const RigidBodyTrack& body, const std::shared_ptr<const TrackerModel>& model,
                                         const TrackerConfig& cfg, double marker_diameter_m, size_t first = 0, size_t end = SIZE_MAX);
+
+/// Writes mc as a calibration file (write_calibration): its mounting, its scale (fallback_scale
+/// where the take gave none) and side, and the fit's figures under "method": "from-motion";
+/// `strings`: the writer's own fields (source, note, ...).
+void write_motion_calibration(const std::string& path, const MotionCalibration& mc, Side side, double fallback_scale,
+                              double marker_diameter_m, const std::vector<std::pair<std::string, std::string>>& strings);
 
 }  // namespace ft::sim
