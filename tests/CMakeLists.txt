@@ -130,6 +130,12 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   # taken while it holds it (live: no run over 0.25 s; 0.38 s before).
   ft_expect(cli.perturb_qualisys_half_fitted_seed12 "added [0-9]+ ghosts.*labels against the truth: 99\\.9[0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
             "python3 ${PROJECT_SOURCE_DIR}/scripts/split-tsv ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv 3000 ${CLI_DIR}/half12-first.tsv ${CLI_DIR}/half12-second.tsv && ${FT_BIN} calibrate ${CLI_DIR}/half12-first.tsv --from-motion -o ${CLI_DIR}/half12-cal.json && ${FT_BIN} perturb ${CLI_DIR}/half12-second.tsv -o ${CLI_DIR}/half12.c3d --ghosts 3 --seed 12 && ${FT_BIN} solve ${CLI_DIR}/half12.c3d --strip-labels --side right --online --calibration ${CLI_DIR}/half12-cal.json -o ${CLI_DIR}/half12-solved.csv")
+  # Seed 1, the last 30 s: middle and ring hidden together and back one by one, the ring's track
+  # stepping 76 mm to the middle tip after 0.22 s unseen; its labels trade cheaply with the
+  # middle's track, back since (TrackerConfig::reopen_s), so the label filter follows the
+  # labeller at once (live: the longest run under 0.5 s; 1.41 s before).
+  ft_expect(cli.perturb_qualisys_half_ghosts_seed1 "added [0-9]+ ghosts.*labels against the truth: 99\\.[0-9]+ % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, [0-9]+ longer than 0\\.25 s, the longest [0-9]+ frames \\(0\\.[0-4][0-9] s\\)" bash -c
+            "python3 ${PROJECT_SOURCE_DIR}/scripts/split-tsv ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv 3000 ${CLI_DIR}/half1-first.tsv ${CLI_DIR}/half1-second.tsv && ${FT_BIN} perturb ${CLI_DIR}/half1-second.tsv -o ${CLI_DIR}/half1.c3d --ghosts 3 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/half1.c3d --strip-labels --side right --online -o ${CLI_DIR}/half1-solved.csv")
   # Asked to write over its input, perturb refuses (a non-zero exit status, the reason named) and leaves it as it was.
   add_test(NAME cli.perturb_refuses_its_input COMMAND bash -c
            "cp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv && ! ${FT_BIN} perturb ${CLI_DIR}/perturb-in.tsv -o ${CLI_DIR}/perturb-in.tsv 2> ${CLI_DIR}/perturb-err.txt && grep -q 'is the input take' ${CLI_DIR}/perturb-err.txt && cmp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv")

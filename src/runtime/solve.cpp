@@ -274,10 +274,11 @@ SolveSummary solve_take(const Take& in, const RigidBodyTrack& body, std::shared_
   if (!opt.online || lagged) {
     std::vector<LabelStep> steps(in.frames);
     TakeCloud cloud(in, body);
-    // The tracks do not depend on the swap model (only the label filter reads it), so the first
-    // pass of the whole-take labels may use the offline one and the second pass keeps its tracks.
+    // The tracks do not depend on the swap model or the reopening (only the label filter reads
+    // them), so the first pass of the whole-take labels may use the offline ones and the second
+    // pass keeps its tracks.
     TrackerConfig first_cfg = tracks_cfg;
-    if (!lagged) first_cfg.swap_sd = cfg.whole_take_swap_sd;
+    if (!lagged) first_cfg.swap_sd = cfg.whole_take_swap_sd, first_cfg.reopen_s = cfg.whole_take_reopen_s;
     Tracker first(model, first_cfg);
     if (fill) track_ids.resize(in.frames);
     const auto t0 = std::chrono::steady_clock::now();

@@ -82,6 +82,8 @@ void Tracker::reset() noexcept {
   m.finger_of_track = {0, 1, 2, 3, 4};
   m.pending_refill = 0;
   m.settle_until.fill(-1e300);
+  m.reopen_until.fill(-1e300);
+  m.sure_seen.fill(-1e300);
   m.ever_seen = 0;
   m.last_run_time = NAN;
   m.lab_ref.fill(-1);
@@ -796,6 +798,10 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) {
       pending_refill |= static_cast<uint8_t>(1u << k);
       settle_until[k] = in.time + cfg.labels.settle_s;
+    } else if ((w.jumped >> k & 1) && w.cand_of[k] >= 0 && tip_age[k] > 0 && cfg.reopen_s > 0 && unseen(in, k) >= cfg.retake_s - 1e-9) {
+      // swap_evidence; since the last tip it was sure of (keep_anchors).
+      reopen_until[k] = in.time + cfg.reopen_s;
+      reopen_lost[k] = sure_seen[k];
     }
   // Four tracks' evidence is not taken while one of the four holds a marker that no frame with all
   // five has vetted and that is young (keep_anchors: a long step, a step too fast or contested) or
@@ -910,6 +916,10 @@ void Tracker::Impl::keep_anchors(const FrameInput& in, Work& w) noexcept {
       // An anchor older than the hold: the track is dead or taken up anew; the anchor says nothing.
       if (since_anchor(in, k) > cfg.hold_s) anchor_open &= static_cast<uint8_t>(~bit), young &= static_cast<uint8_t>(~bit);
     }
+    // The last frame with a tip the track was sure of: held, vetted, kYoungSpell or longer (a
+    // ghost it held a moment after its tip went is none; swap_evidence's reopening).
+    if (has && !((young | unvetted) & bit) && steady_frames[k] > 0 && Impl::elapsed(in.time, steady_since[k], steady_frames[k]) >= Impl::kYoungSpell - 1e-9)
+      sure_seen[k] = in.time;
   }
 }
 
@@ -959,9 +969,22 @@ void Tracker::Impl::swap_evidence(const FrameInput& in, Work& w) noexcept {
     if (d < 50) w.step.swap[q] = std::max(d, 0.0f);
   }
   // Tracks taken up anew are still settling: their labels trade cheaply while evidence gathers.
+  // So do a track back by a long step after retake_s (TrackerConfig::reopen_s) and one whose
+  // marker came after the first last held a tip it was sure of: two tips hidden together and
+  // back one by one, the step may have taken the other's, within the widened gate where a held
+  // track's retake would have taken it up anew (the real capture's second half, ghosts at ten
+  // times synth's rate, seed 1: middle and ring hidden, the ring's tip back to the middle's
+  // track, then the ring's track, which had held a ghost, stepped 76 mm to the middle tip after
+  // 0.22 s unseen; the labeller sure at once that the two had traded, the labels held against it
+  // 1.07 s by the misled state). Not with a track that has held its marker since before: a
+  // labeller misled by a pose would rotate those tracks' labels through the one back (the first
+  // half in the rigid body's frame, synth's ghosts and occlusions, seed 4: 0 -> 0.70 s).
+  auto came_since = [&](int j, double t) { return steady_frames[j] > 0 && steady_since[j] > t; };
   for (int q = 0; q < kPairs; ++q) {
     const auto [i, j] = track_pair(q);
-    if (w.alive[i] && w.alive[j] && (in.time < settle_until[i] || in.time < settle_until[j]))
+    if (!w.alive[i] || !w.alive[j]) continue;
+    if (in.time < settle_until[i] || in.time < settle_until[j] || (in.time < reopen_until[i] && came_since(j, reopen_lost[i])) ||
+        (in.time < reopen_until[j] && came_since(i, reopen_lost[j])))
       w.step.swap[q] = std::min(w.step.swap[q], cfg.labels.settle_swap);
   }
 }

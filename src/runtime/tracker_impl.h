@@ -315,6 +315,14 @@ struct Tracker::Impl {
   std::array<std::array<float, 5>, 5> lab_cost{};
   static constexpr float kTradeSure = 3.0f;  // nats: a trade the labeller is this much surer of than of the two as before
 
+  // A track back by a long step after retake_s (TrackerConfig::reopen_s; swap_evidence): until
+  // when its labels trade cheaply, with a track whose marker came after when it last had a tip
+  // it was sure of; and per track when that was last (held, vetted, not young, kYoungSpell or
+  // longer: keep_anchors). After the state the per-frame path reads every frame, as above.
+  std::array<double, 5> reopen_until{};
+  std::array<double, 5> reopen_lost{};
+  std::array<double, 5> sure_seen{};
+
   // One frame's working state, passed from stage to stage (on the stack: nothing allocated).
   struct Work {
     int nc = 0;                                    // candidates (cand, cand_index)

@@ -1184,6 +1184,66 @@ TEST(TrackerStages, ATrackTakingAMarkerByALongStepMayHaveTakenAHiddenTracks) {
   }
 }
 
+// A track back by a long step within its widened gate after being unseen retake_s or longer
+// may have taken another track's tip, as one taken up anew (take_up_dead_tracks) may: for
+// reopen_s its labels trade cheaply with a track whose marker came after the first last had a
+// tip it was sure of (two tips hidden together and back one by one: the real capture's second
+// half, ghosts at ten times synth's rate, seed 1: the ring's tip back to the middle's track, then
+// the ring's track stepped 76 mm to the middle tip after 0.22 s unseen, and the labels were held
+// against the labeller 1.07 s). Not with a track that has held its marker since before (a
+// labeller misled by a pose would rotate those labels through it), not back sooner than
+// retake_s, not with reopen_s 0 (solve's whole take): then only continuity says (nothing is
+// offered here: neither tip is near the other track's).
+TEST(TrackerStages, ATrackBackByALongStepAfterRetakeSTradesCheaplyWithOneBackSince) {
+  const auto [tips, scale] = simulated_tips();
+  const int pair = pair_of(2, 3);
+  ASSERT_GE(pair, 0);
+  struct Case {
+    double hidden_s;
+    bool middle_back_since;  // the middle track's marker came after the ring's was lost
+    double reopen_s;
+    bool cheap;
+  };
+  const double reopen = TrackerConfig{}.reopen_s;
+  ASSERT_GT(reopen, 0);
+  for (const Case c : {Case{0.2, true, reopen, true}, Case{0.2, false, reopen, false}, Case{0.05, true, reopen, false}, Case{0.2, true, 0.0, false}}) {
+    TrackerConfig cfg;
+    cfg.reopen_s = c.reopen_s;
+    const double now = 10.0;
+    Tracker tr = settled_tracker(cfg, scale, tips, now);
+    auto& m = TrackerInternals::of(tr);
+    ASSERT_GE(c.hidden_s >= cfg.retake_s, c.hidden_s > 0.1);
+    unseen_for(m, 3, now, c.hidden_s);
+    m.sure_seen[3] = now - c.hidden_s;  // sure of its tip until it lost it
+    for (int k = 0; k < 5; ++k) m.steady_since[k] = now - 5, m.steady_frames[k] = 1200;  // held for 5 s
+    if (c.middle_back_since) m.steady_since[2] = now - c.hidden_s / 2, m.steady_frames[2] = static_cast<int>(std::lround(120 * c.hidden_s));
+    const Eigen::Vector3f back = tips[3] + Eigen::Vector3f(0, 0, 0.03f);  // 30 mm out of the palm's plane
+    Frame f({tips[0], tips[1], tips[2], back, tips[4]}, now);
+    FrameOutput out{};
+    Work w = through_continuity(m, f, out);
+    const std::string what = "hidden " + std::to_string(c.hidden_s) + " s, middle back since: " + (c.middle_back_since ? "yes" : "no") +
+                             ", reopen_s " + std::to_string(c.reopen_s);
+    ASSERT_EQ(w.cand_of[3], 3) << "the ring track takes its tip back by continuity: " << what;
+    ASSERT_TRUE(w.jumped >> 3 & 1) << "a long step: " << what;
+    m.take_up_dead_tracks(f.in, w);
+    ASSERT_EQ(w.refilled_now, 0) << "not taken up anew: " << what;
+    m.observe(f.in, w);
+    m.doubt_newcomers(f.in, w, out);
+    ASSERT_EQ(w.cand_of[3], 3) << "not doubted: " << what;
+    m.keep_anchors(f.in, w);
+    m.swap_evidence(f.in, w);
+    if (c.cheap) {
+      EXPECT_LE(w.step.swap[pair], cfg.labels.settle_swap) << "its labels trade cheaply: " << what;
+    } else {
+      EXPECT_GT(w.step.swap[pair], 10.0f) << "only what continuity says: " << what;
+    }
+    for (const int other : {0, 1, 4}) {
+      const int q = other < 3 ? pair_of(other, 3) : pair_of(3, other);
+      EXPECT_GT(w.step.swap[q], 10.0f) << "track " << other << " has held its marker since before: " << what;
+    }
+  }
+}
+
 // Swap evidence (3e) when a track's newcomer is doubted: the trade is weighed with the doubted
 // marker (the real capture with simulated merges at 22 mm, frame 2373). The middle and ring tips
 // seen as one blob, held by the ring's track, the middle's track hidden 0.24 s; the blob splits

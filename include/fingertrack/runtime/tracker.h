@@ -75,6 +75,17 @@ struct TrackerConfig {
   /// within half the step) is taken instead: a ghost that came just before the tip is given up
   /// for it. 0: never.
   double second_look_s = 0.05;
+  /// A hidden track back by a long step after being unseen retake_s or longer may hold another
+  /// track's tip, as one taken up anew may: for this long (s) its labels trade cheaply
+  /// (LabelModel::settle_swap) with a track whose marker came after the first last held a tip it
+  /// was sure of (two tips hidden together and back one by one), where otherwise only continuity
+  /// says whether two tracks traded. 0: never.
+  double reopen_s = 0.2;
+  /// The same for solve's whole-take labels: 0, for there the labeller's evidence after the step
+  /// reaches back through the tracks' continuity, and a cheap trade would let the labeller's view
+  /// before it stand (the real capture's second half, ten times synth's ghosts, seed 20: 0.12 ->
+  /// 0.70 s with 0.2).
+  double whole_take_reopen_s = 0;
   /// In a frame with one tip hidden for at most this long (s), the labeller's evidence of the
   /// other four tracks (the hidden tip at its last place) still reaches the label filter, not of
   /// the hidden track: tips hidden in turn (a fist, a grasp) otherwise leave the labels without
