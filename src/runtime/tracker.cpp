@@ -798,7 +798,7 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
     if (w.refilled_now >> k & 1 && w.cand_of[k] >= 0) {
       pending_refill |= static_cast<uint8_t>(1u << k);
       settle_until[k] = in.time + cfg.labels.settle_s;
-    } else if ((w.jumped >> k & 1) && w.cand_of[k] >= 0 && tip_age[k] > 0 && cfg.reopen_s > 0 && unseen(in, k) >= cfg.retake_s - 1e-9) {
+    } else if ((w.jumped >> k & 1) && w.cand_of[k] >= 0 && tip_age[k] > 0 && cfg.reopen_s > 0 && cfg.retake_s > 0 && unseen(in, k) >= cfg.retake_s - 1e-9) {
       // swap_evidence; since the last tip it was sure of (keep_anchors).
       reopen_until[k] = in.time + cfg.reopen_s;
       reopen_lost[k] = sure_seen[k];

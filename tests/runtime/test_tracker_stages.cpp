@@ -1204,19 +1204,21 @@ TEST(TrackerStages, ATrackBackByALongStepAfterRetakeSTradesCheaplyWithOneBackSin
     double reopen_s;
     bool cheap;
   };
-  const double reopen = TrackerConfig{}.reopen_s;
+  const double reopen = TrackerConfig{}.reopen_s, retake = TrackerConfig{}.retake_s;
   ASSERT_GT(reopen, 0);
-  for (const Case c : {Case{0.2, true, reopen, true}, Case{0.2, false, reopen, false}, Case{0.05, true, reopen, false}, Case{0.2, true, 0.0, false}}) {
+  ASSERT_GT(retake, 0);
+  for (const Case c : {Case{2 * retake, true, reopen, true}, Case{2 * retake, false, reopen, false}, Case{retake / 2, true, reopen, false},
+                       Case{2 * retake, true, 0.0, false}}) {
     TrackerConfig cfg;
     cfg.reopen_s = c.reopen_s;
     const double now = 10.0;
     Tracker tr = settled_tracker(cfg, scale, tips, now);
     auto& m = TrackerInternals::of(tr);
-    ASSERT_GE(c.hidden_s >= cfg.retake_s, c.hidden_s > 0.1);
     unseen_for(m, 3, now, c.hidden_s);
     m.sure_seen[3] = now - c.hidden_s;  // sure of its tip until it lost it
-    for (int k = 0; k < 5; ++k) m.steady_since[k] = now - 5, m.steady_frames[k] = 1200;  // held for 5 s
-    if (c.middle_back_since) m.steady_since[2] = now - c.hidden_s / 2, m.steady_frames[2] = static_cast<int>(std::lround(120 * c.hidden_s));
+    for (int k = 0; k < 5; ++k) m.steady_since[k] = now - 5, m.steady_frames[k] = 1200;  // each held 5 s (frames at 240 Hz)
+    // Or the middle's marker came halfway through the ring's gap.
+    if (c.middle_back_since) m.steady_since[2] = now - c.hidden_s / 2, m.steady_frames[2] = static_cast<int>(std::lround(240 * c.hidden_s / 2));
     const Eigen::Vector3f back = tips[3] + Eigen::Vector3f(0, 0, 0.03f);  // 30 mm out of the palm's plane
     Frame f({tips[0], tips[1], tips[2], back, tips[4]}, now);
     FrameOutput out{};

@@ -79,7 +79,8 @@ struct TrackerConfig {
   /// track's tip, as one taken up anew may: for this long (s) its labels trade cheaply
   /// (LabelModel::settle_swap) with a track whose marker came after the first last held a tip it
   /// was sure of (two tips hidden together and back one by one), where otherwise only continuity
-  /// says whether two tracks traded. 0: never.
+  /// says whether two tracks traded. 0 (or retake_s 0: no held track is taken up before the hold
+  /// ends): never.
   double reopen_s = 0.2;
   /// The same for solve's whole-take labels: 0, for there the labeller's evidence after the step
   /// reaches back through the tracks' continuity, and a cheap trade would let the labeller's view
