@@ -90,7 +90,7 @@ void add_adapt(CLI::App& app, Runner& run) {
       train::set_torch_threads(a->threads);
 
       std::string how;
-      const auto tips = labelled_tips(in, body, model, cfg, how);
+      const auto tips = sim::labelled_tips(in, body, model, cfg, how);
       std::printf("%s: %s hand (%s), %zu of %zu frames with all five fingertips (%s)\n", a->in.c_str(), side_name(cfg.side).data(),
                   setup.side_how.c_str(), tips.size(), in.frames, how.c_str());
       sim::HandFit fit;
@@ -101,8 +101,8 @@ void add_adapt(CLI::App& app, Runner& run) {
         fo.frames = a->frames;
         fo.marker_radius = marker_radius;
         if (a->fit_mounting) {
-          fo.mount_sd_m = kFreeMountSdM;
-          fo.mount_sd_rad = kFreeMountSdRad;
+          fo.mount_sd_m = sim::kFreeMountSdM;
+          fo.mount_sd_rad = sim::kFreeMountSdRad;
         } else {
           fo.mount_sd_m = fo.mount_sd_rad = 1e-6;  // held at the calibration's
         }
@@ -124,7 +124,7 @@ void add_adapt(CLI::App& app, Runner& run) {
           std::printf("%-28s %7.1f +-%4.1f %12.1f %12.1f  %s\n", p.name.c_str(), p.prior_mean * 1000, p.prior_sd * 1000, p.value * 1000, p.sd * 1000,
                       p.constrained ? "constrained by the take" : "NOT constrained: stays near the population prior");
         // A hand far outside the population says the frame is wrong, not the hand.
-        const std::vector<std::string> odd = outside_the_population(fit, true);
+        const std::vector<std::string> odd = sim::outside_the_population(fit, true);
         if (!odd.empty()) {
           const std::string list = names_joined(odd);
           std::fprintf(stderr,
@@ -167,9 +167,9 @@ void add_adapt(CLI::App& app, Runner& run) {
 
       // The mounting: the fit's correction, in the take's frame (a left hand's mirrored back).
       Pose hand_T_body = cfg.hand_T_body;
-      if (a->hand.empty() && a->fit_mounting) hand_T_body = fitted_hand_T_body(fit, cfg);  // held: exactly the calibration's, not its numerical echo
+      if (a->hand.empty() && a->fit_mounting) hand_T_body = sim::fitted_hand_T_body(fit, cfg);  // held: exactly the calibration's, not its numerical echo
       // The hand scale of the fit's own fingertips in the new frame (what the tracker then computes).
-      const double scale = scale_in_frame(tips, cfg.hand_T_body, hand_T_body);
+      const double scale = sim::scale_in_frame(tips, cfg.hand_T_body, hand_T_body);
       auto info = nlohmann::json::parse(r.trained.bundle.info_json);
       info["adapted_from"] = {{"base_model", dir}, {"take", a->in}, {"hand", a->hand.empty() ? "fitted (hand.json)" : a->hand},
                               {"networks", a->no_fine_tune ? "the base model's (--no-fine-tune)" : "fine-tuned on the simulated hands"}};

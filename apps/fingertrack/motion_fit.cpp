@@ -5,7 +5,7 @@ namespace ft::cli {
 TakeSetup setup_take_for_fit(const std::string& take_path, const Take& in, size_t body_index, const ModelBundle& bundle,
                              const std::string& model_dir, const std::string& side, const std::string& calibration) {
   std::optional<Take> stripped;
-  if (const auto tips = labelled_tip_tracks(in); side == "auto" && !in.meta.count("hand_side") && all_labelled(tips)) {
+  if (const auto tips = sim::labelled_tip_tracks(in); side == "auto" && !in.meta.count("hand_side") && sim::all_labelled(tips)) {
     stripped = in;
     for (int i : tips) stripped->markers[static_cast<size_t>(i)].labelled = false;
   }

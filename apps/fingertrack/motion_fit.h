@@ -10,15 +10,6 @@
 
 namespace ft::cli {
 
-using sim::all_labelled;
-using sim::fitted_hand_T_body;
-using sim::kFreeMountSdM;
-using sim::kFreeMountSdRad;
-using sim::labelled_tip_tracks;
-using sim::labelled_tips;
-using sim::outside_the_population;
-using sim::scale_in_frame;
-
 /// setup_take for a fit to the take's tips (adapt, calibrate --from-motion): a take whose
 /// fingertips are labelled (a 20-marker take, a labelled capture) has no cloud for the side
 /// test to run on, so with side "auto" and no side in its names the test runs on a copy with
