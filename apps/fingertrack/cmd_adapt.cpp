@@ -56,7 +56,8 @@ void add_adapt(CLI::App& app, Runner& run) {
   c->add_option("--hands", a->hands, "hands simulated: the fitted one and others drawn from the fit's uncertainty")->check(CLI::Range(1, 100));
   c->add_option("--simulate-takes", a->takes, "simulated takes per hand, each of its own motion")->check(CLI::Range(1, 1000));
   c->add_option("--simulate-seconds", a->seconds, "seconds per simulated take")->check(CLI::Range(5.0, 3600.0));
-  c->add_option("--fit-frames", a->frames, "frames of the take the fit uses")->check(CLI::Range(30, 5000));
+  c->add_option("--fit-frames", a->frames, "frames of the take the fit uses; 600 for a take that follows the recording protocol of docs/adapt.md "
+                "(its knuckle bends with straight fingers then outweigh the fit's pose preferences; with free motion more frames do worse)")->check(CLI::Range(30, 5000));
   c->add_flag("--fit-mounting", a->fit_mounting,
               "also fit the rigid body's mounting (prior: within about 20 mm and 20 degrees of the calibration's), for a rigid body whose "
               "frame is not the hand frame and was not calibrated; by default the calibration's (or the rigid body's own frame) is kept: "

@@ -17,7 +17,7 @@ struct SynthArgs {
   double seconds = 60, rate = 240, hand_length = 0, noise_mm = 0.2, occlusion = 0.2, ghosts = 0.3;
   double mount_mm = 0, mount_deg = 0, slide = 1.0, grasps = -1, marker_mm = 4;
   uint64_t seed = 1, hand_seed = 0;
-  bool unlabelled = false, pass_through = false;
+  bool unlabelled = false, pass_through = false, protocol = false;
 };
 }  // namespace
 
@@ -49,6 +49,10 @@ void add_synth(CLI::App& app, Runner& run) {
   c->add_option("--centre", a->centre, "centre of the volume the hand moves in: X,Y,Z (m, y up; default 0,1.1,0)")->expected(3)->delimiter(',');
   c->add_option("--volume", a->volume, "half size of that volume: X,Y,Z (m; default 0.5,0.3,0.5)")->expected(3)->delimiter(',');
   c->add_option("--pose", a->pose, "hold this key pose throughout (e.g. flat: a calibration take for 'fingertrack calibrate')");
+  c->add_flag("--protocol", a->protocol,
+              "begin with the recording protocol that 'adapt' asks for (docs/adapt.md, about 27 s: flat, spread, fist, the knuckles "
+              "bent with the fingers straight, each finger alone, the four pinches), then the usual motion")
+      ->excludes(c->get_option("--pose"));
   c->add_option("--grasps", a->grasps, "share of the poses that are grasps of objects: cylinders, spheres, handles, tools, pinches, tripods, lateral pinches (1: grasps only, the hard cases)")
       ->check(CLI::Range(0.0, 1.0));
   c->add_flag("--fingertips-pass-through", a->pass_through,
@@ -64,6 +68,7 @@ void add_synth(CLI::App& app, Runner& run) {
       o.motion.seed = a->seed;
       o.hand_seed = a->hand_seed;
       o.motion.hold_pose = a->pose;
+      o.motion.protocol = a->protocol;
       o.motion.fingertip_contact = !a->pass_through;
       if (a->grasps >= 0) o.motion.grasp_share = a->grasps;
       if (!a->centre.empty()) o.motion.volume_centre = Vec3(a->centre[0], a->centre[1], a->centre[2]);

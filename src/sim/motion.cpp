@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "fingertrack/core/topology.h"
 #include "fingertrack/sim/grasps.h"
 #include "fingertrack/sim/poses.h"
 
@@ -38,6 +39,45 @@ Quat random_orientation(std::mt19937_64& rng) {
 }
 }  // namespace
 
+std::vector<ScriptedTarget> adapt_protocol(const HandParams& h) {
+  const auto lib = key_poses(h);
+  auto pose = [&](const char* name) { return find_key_pose(lib, name)->q; };
+  const Dof flat = pose("flat"), fist = pose("fist");
+  std::vector<ScriptedTarget> s = {{"flat", flat, 0.6, 1.5}, {"spread", pose("spread"), 0.5, 1.5}, {"flat", flat, 0.5, 0.3},
+                                   {"fist", fist, 0.6, 1.0}, {"flat", flat, 0.6, 0.5}};
+  // The knuckles bent with the fingers straight: the tips then swing on circles about the
+  // knuckles, which a shorter finger on a knuckle farther out cannot follow (docs/adapt.md).
+  Dof table = flat;
+  for (int f = 1; f < kFingers; ++f) table[dof_index(f, 0)] = 80 * kDeg;
+  s.push_back({"knuckles bent", apply_couplings(table), 0.6, 0.6});
+  s.push_back({"flat", flat, 0.6, 0.3});
+  // The middle and end joints bent with the knuckles straight: the tips swing about the PIPs,
+  // which splits each finger's length into its phalanges.
+  s.push_back({"hook", pose("hook"), 0.6, 0.6});
+  s.push_back({"flat", flat, 0.6, 0.3});
+  for (int f = 0; f < kFingers; ++f) {
+    const std::string name(finger_name(f));
+    Dof curled = flat;
+    for (int k = 0; k < 4; ++k) curled[dof_index(f, k)] = fist[dof_index(f, k)];
+    if (f > 0) {
+      Dof bent = flat;
+      bent[dof_index(f, 0)] = 80 * kDeg;
+      s.push_back({name + " bent at the knuckle", apply_couplings(bent), 0.5, 0.2});
+    } else {  // the thumb straight, swung out from the palm and then across it at its base
+      Dof out = flat, across = flat;
+      out[dof_index(0, 1)] = 60 * kDeg;
+      across[dof_index(0, 0)] = 45 * kDeg;
+      across[dof_index(0, 1)] = 30 * kDeg;
+      s.push_back({"Thumb out", apply_couplings(out), 0.5, 0.2});
+      s.push_back({"Thumb across", apply_couplings(across), 0.5, 0.2});
+    }
+    s.push_back({name + " curled", apply_couplings(curled), 0.4, 0.2});
+    s.push_back({"flat", flat, 0.5, 0.1});
+  }
+  for (const char* p : {"pinch_index", "pinch_middle", "pinch_ring", "pinch_pinky"}) s.push_back({p, pose(p), 0.6, 0.6});
+  return s;
+}
+
 Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimProgress& progress) {
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> u(0, 1);
@@ -53,6 +93,9 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimP
   auto log_uniform = [&](double lo, double hi) { return lo * std::pow(hi / lo, u(rng)); };
   const KeyPose* hold = opt.hold_pose.empty() ? nullptr : find_key_pose(lib, opt.hold_pose);
   if (!opt.hold_pose.empty() && !hold) throw std::invalid_argument("unknown key pose '" + opt.hold_pose + "'");
+  if (hold && opt.protocol) throw std::invalid_argument("a held key pose and the protocol exclude each other");
+  const std::vector<ScriptedTarget> script = opt.protocol ? adapt_protocol(h) : std::vector<ScriptedTarget>{};
+  size_t scripted = 0;  // the script's targets used
   auto pick_target = [&](std::string& name) {
     if (hold) {  // held again and again, never quite the same
       name = hold->name;
@@ -82,8 +125,17 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimP
   size_t f = 0;
   while (f < n) {
     std::string next_name;
-    const Dof next = pick_target(next_name);
-    const double dur = log_uniform(opt.min_transition, opt.max_transition);
+    const ScriptedTarget* step = scripted < script.size() ? &script[scripted++] : nullptr;
+    Dof next;
+    if (step) {  // as a person follows instructions: never exactly the pose
+      next_name = step->name;
+      next = step->q;
+      for (auto& v : next) v += 2 * kDeg * n01(rng);
+      next = apply_couplings(next);
+    } else {
+      next = pick_target(next_name);
+    }
+    const double dur = step ? step->transition : log_uniform(opt.min_transition, opt.max_transition);
     const size_t nt = std::max<size_t>(1, static_cast<size_t>(dur * opt.rate));
     for (size_t i = 0; i < nt && f < n; ++i, ++f) {
       const double s = minimum_jerk(static_cast<double>(i + 1) / nt);
@@ -91,7 +143,7 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimP
       m.target[f] = next_name;
     }
     const double max_hold = next_name.rfind("grasp ", 0) == 0 ? std::max(opt.max_hold, opt.grasp_hold) : opt.max_hold;
-    const size_t nh = static_cast<size_t>(opt.rate * (opt.min_hold + (max_hold - opt.min_hold) * u(rng)));
+    const size_t nh = static_cast<size_t>(opt.rate * (step ? step->hold : opt.min_hold + (max_hold - opt.min_hold) * u(rng)));
     for (size_t i = 0; i < nh && f < n; ++i, ++f) {
       m.q[f] = next;
       m.target[f] = next_name;

@@ -76,6 +76,14 @@ if(NOT nsim EQUAL 0 OR NOT nets MATCHES "no-fine-tune")
 endif()
 run(${BIN} solve ${DIR}/b.c3d --model ${DIR}/m-fit -o ${DIR}/b-fit.csv)
 expect("joints fitted frame by frame onto the hand of ${DIR}/m-fit/hand.json")
+# A take of the recording protocol (docs/adapt.md), fitted with the frames asked for it: the fit
+# uses them, and its hand serves the same person's other take.
+run(${BIN} synth --layout live5 --seconds 30 --seed 64 --hand-seed 61 --side left --protocol -o ${DIR}/p.c3d)
+run(${BIN} adapt ${DIR}/p.c3d -o ${DIR}/m-p --no-fine-tune --fit-frames 600)
+expect("fitted the hand to 600 frames")
+run(${BIN} solve ${DIR}/b.c3d --model ${DIR}/m-p -o ${DIR}/b-p.csv)
+expect("joints fitted frame by frame onto the hand of ${DIR}/m-p/hand.json")
+run_fails("(--protocol excludes --pose|--pose excludes --protocol)" ${BIN} synth --layout live5 --seconds 1 --protocol --pose flat -o ${DIR}/pp.c3d)
 # A lab's larger markers, given (the tips do not tell them): the fitted hand carries them.
 run(${BIN} adapt ${DIR}/a.c3d -o ${DIR}/m-12 --no-fine-tune --marker-diameter 12)
 expect("marker diameter \\(mm\\) +12.0 +given \\(--marker-diameter\\), not fitted")

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "fingertrack/sim/hand_fit.h"
 #include "fingertrack/sim/motion.h"
@@ -12,8 +14,10 @@ namespace ft::sim {
 namespace {
 
 // Tips of a simulated hand moving through the motion library, in its hand frame, with noise.
-std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, uint64_t seed, double noise = 0.0003, double grasps = 0.3) {
+std::vector<std::array<Vec3, 5>> tips_of(const HandParams& h, double seconds, uint64_t seed, double noise = 0.0003, double grasps = 0.3,
+                                        bool protocol = false) {
   MotionOptions mo;
+  mo.protocol = protocol;
   mo.seconds = seconds;
   mo.rate = 120;
   mo.seed = seed;
@@ -72,6 +76,54 @@ TEST(HandFit, FindsTheLengthsOfUnseenHandsOfBothSides) {
   std::printf("segments: mean error %.2f mm, worst %.2f mm; finger lengths worst %.2f mm, mean signed %+.2f mm\n", sum_seg / n_seg * 1000,
               worst_seg * 1000, worst_len * 1000, bias_len * 1000);
   EXPECT_LT(worst_seg, 0.003);
+}
+
+// The skin markers (tips left out: measured, not predicted) of a fitted hand against the person's
+// over five poses of the library, mean distance (m).
+double skin_marker_error(const HandParams& truth, const HandParams& fitted) {
+  const auto lib = key_poses(truth);
+  double e = 0;
+  int n = 0;
+  for (const char* name : {"flat", "spread", "fist", "pinch_index", "cylinder"}) {
+    const KeyPose* k = find_key_pose(lib, name);
+    if (!k) throw std::logic_error(std::string("no key pose ") + name);
+    std::array<std::array<Vec3, kJoints>, 2> m;
+    const HandParams* hs[2] = {&truth, &fitted};
+    for (int h = 0; h < 2; ++h) {
+      HandState st;
+      forward_kinematics(*hs[h], k->q, st);
+      skin_markers(*hs[h], st, {}, m[static_cast<size_t>(h)]);
+    }
+    for (int j = 0; j < kJoints; ++j)
+      if (joint_level(j) != kTipLevel) e += (m[1][j] - m[0][j]).norm(), ++n;
+  }
+  return e / n;
+}
+
+// The recording protocol of docs/adapt.md (sim::adapt_protocol, then free motion) against 30 s of
+// free motion of the same hands: its knuckle bends with straight fingers swing each tip about its
+// knuckle, which a shorter finger on a knuckle farther out cannot follow, so the knuckles and
+// lengths that the free motion trades against each other come out nearer the person's.
+TEST(HandFit, TheRecordingProtocolPlacesTheJointsNearerThanFreeMotion) {
+  double free_err = 0, protocol_err = 0, free_bias = 0, protocol_bias = 0;
+  const int hands = 4;
+  for (int i = 0; i < hands; ++i) {
+    const HandParams truth = unseen_hand(7300 + i, i);
+    HandFitOptions free_opt, protocol_opt;
+    protocol_opt.frames = 600;  // what docs/adapt.md asks for with the protocol (--fit-frames 600)
+    const HandFit a = fit_hand(tips_of(truth, 30, 90 + i), truth.side, free_opt);
+    const HandFit b = fit_hand(tips_of(truth, 30, 90 + i, 0.0003, 0.3, true), truth.side, protocol_opt);
+    const double ea = skin_marker_error(truth, a.hand), eb = skin_marker_error(truth, b.hand);
+    double ba = 0, bb = 0;  // the fingers' mean signed length error
+    for (int f = 1; f < kFingers; ++f)
+      ba += (finger_length(a.hand, f) - finger_length(truth, f)) / 4, bb += (finger_length(b.hand, f) - finger_length(truth, f)) / 4;
+    std::printf("hand %d: skin markers %.2f mm off from free motion, %.2f mm from the protocol; fingers %+.2f / %+.2f mm long\n", i,
+                ea * 1000, eb * 1000, ba * 1000, bb * 1000);
+    free_err += ea / hands, protocol_err += eb / hands, free_bias += ba / hands, protocol_bias += bb / hands;
+  }
+  std::printf("mean: skin markers %.2f mm (free) / %.2f mm (protocol); fingers %+.2f / %+.2f mm\n", free_err * 1000, protocol_err * 1000,
+              free_bias * 1000, protocol_bias * 1000);
+  EXPECT_LT(protocol_err, 0.93 * free_err);  // 0.88 x when written
 }
 
 // A lab's larger markers (12 mm, a glove's) sit 4 mm farther off the bones than the 4 mm the fit

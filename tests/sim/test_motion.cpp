@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "fingertrack/sim/motion.h"
@@ -112,6 +114,40 @@ TEST(Motion, HoldPoseKeepsOnePoseAndRefusesUnknownNames) {
     for (double v : q) worst = std::max(worst, std::abs(v) * 180 / M_PI);
   EXPECT_LT(worst, 10.0);
   o.hold_pose = "no-such-pose";
+  EXPECT_THROW(generate_motion(h, o), std::invalid_argument);
+}
+
+// The recording protocol of docs/adapt.md comes first, in its order and at its pace, then the usual
+// motion; the knuckles-bent step swings the straight fingers about their knuckles.
+TEST(Motion, TheProtocolComesFirstInItsOrderThenTheUsualMotion) {
+  const auto h = nominal_hand(0.19, Side::Left);
+  const auto script = adapt_protocol(h);
+  double scripted = 0;
+  for (const auto& s : script) scripted += s.transition + s.hold;
+  EXPECT_GT(scripted, 18.0);
+  EXPECT_LT(scripted, 28.0);  // a 30-s take ends in free motion
+  MotionOptions o;
+  o.seconds = 30;
+  o.protocol = true;
+  const Motion m = generate_motion(h, o);
+  std::vector<std::string> order;  // the targets in the order they came
+  for (const auto& t : m.target)
+    if (order.empty() || order.back() != t) order.push_back(t);
+  ASSERT_GT(order.size(), script.size());
+  for (size_t i = 0; i < script.size(); ++i) EXPECT_EQ(order[i], script[i].name) << "target " << i;
+  const std::set<std::string> after(order.begin() + static_cast<long>(script.size()), order.end());
+  EXPECT_TRUE(after.count("random")) << "free motion after the protocol";
+  // In the last 0.5 s of the knuckles-bent step's 0.6-s hold the four fingers are bent at the
+  // knuckle and straight beyond it.
+  const auto first = std::find(m.target.begin(), m.target.end(), "knuckles bent");
+  const size_t end = static_cast<size_t>(std::find(first, m.target.end(), "flat") - m.target.begin());
+  ASSERT_LT(static_cast<size_t>(first - m.target.begin()), end);
+  for (size_t f = end - static_cast<size_t>(0.5 * o.rate); f < end; ++f)
+    for (int finger = 1; finger < kFingers; ++finger) {
+      EXPECT_NEAR(m.q[f][dof_index(finger, 0)] * 180 / M_PI, 80, 10) << "frame " << f;
+      EXPECT_LT(std::abs(m.q[f][dof_index(finger, 2)]) * 180 / M_PI, 10) << "frame " << f;
+    }
+  o.hold_pose = "flat";
   EXPECT_THROW(generate_motion(h, o), std::invalid_argument);
 }
 

@@ -24,6 +24,8 @@ struct MotionOptions {
   double grasp_share = 0;       ///< fraction of targets that are grasps of objects (sim/grasps.h); 1: grasps only
   double grasp_hold = 1.5;      ///< a grasp is held longer, up to this (s): the object is being used
   std::string hold_pose;        ///< non-empty: every target is this key pose (e.g. "flat", a calibration take)
+  /// Start with the recording protocol of docs/adapt.md (adapt_protocol), then the usual motion.
+  bool protocol = false;
   double tremor_deg = 0.02;     ///< physiological tremor amplitude per joint (8-12 Hz): ~10 um at the tip
   double drift_deg = 0.7;       ///< slow postural drift of each joint (sd)
   /// Fingertips stay out of each other (separate_fingertips, frame by frame, keeping the side a
@@ -41,6 +43,19 @@ struct Motion {
   std::vector<Pose> world_T_hand;     ///< canonical hand frame per frame
   std::vector<std::string> target;    ///< the pose each frame is heading to or holding
 };
+
+/// One scripted target of a motion: head to q in `transition` seconds, hold it `hold` seconds.
+struct ScriptedTarget {
+  std::string name;
+  Dof q;
+  double transition, hold;
+};
+
+/// The recording protocol that docs/adapt.md asks a lab for before `adapt` (about 27 s): flat hand,
+/// spread, fist, the four fingers bent at their knuckles kept straight, then at their middle and
+/// end joints with the knuckles straight (hook), each finger alone (bent at the knuckle straight,
+/// then curled; the thumb swung out, across the palm, curled), the four pinches.
+std::vector<ScriptedTarget> adapt_protocol(const HandParams& h);
 
 /// Generates a motion for one hand, reproducible from opt.seed.
 Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimProgress& progress = {});
