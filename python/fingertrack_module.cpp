@@ -293,7 +293,7 @@ class PyTracker {
     const TrackerConfig& cfg = tracker_->config();
     const sim::MotionCalibration mc = sim::calibrate_from_motion(take, body, tracker_->model(), cfg, marker_diameter_mm / 1000);
     const Pose& hb = mc.hand_T_body;
-    const double scale = std::isfinite(mc.scale) ? mc.scale : bundle_.default_scale;
+    const double scale = mc.scale_or(bundle_.default_scale);  // as write_motion_calibration writes it
     const Quat turn = hb.q * cfg.hand_T_body.q.inverse();
     py::dict d;
     d["hand_T_body_q_xyzw"] = py::make_tuple(hb.q.x(), hb.q.y(), hb.q.z(), hb.q.w());

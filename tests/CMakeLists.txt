@@ -120,22 +120,28 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   # docs/real-hands.md).
   ft_expect(cli.perturb_merges22_qualisys_live "saw two as one in [1-9][0-9]* stretches.*labels against the truth: 99\\.[5-9][0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
             "${FT_BIN} perturb ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv -o ${CLI_DIR}/qualisys-merges22.c3d --ghosts 0 --merge-within 22 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/qualisys-merges22.c3d --strip-labels --online -o ${CLI_DIR}/qualisys-merges22-solved.csv")
+  # The capture's halves (its first and last 30 s, scripts/split-tsv), made once for the tests below.
+  add_test(NAME cli.qualisys_halves COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/split-tsv ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv 3000
+           ${CLI_DIR}/half-first.tsv ${CLI_DIR}/half-second.tsv)
+  set_tests_properties(cli.qualisys_halves PROPERTIES FIXTURES_SETUP qualisys_halves)
   # The capture's last 30 s with ten times synth's ghosts, seed 17: a ghost beside the middle tip
   # crossing it; which of the two goes on as the ghost is decided with the tip's track (live: no
   # run over 0.25 s; 1.25 s before, docs/real-hands.md, "The tracker on the halves perturbed").
   ft_expect(cli.perturb_qualisys_half_ghosts_seed17 "added [0-9]+ ghosts.*labels against the truth: 99\\.9[0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
-            "python3 ${PROJECT_SOURCE_DIR}/scripts/split-tsv ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv 3000 ${CLI_DIR}/half17-first.tsv ${CLI_DIR}/half17-second.tsv && ${FT_BIN} perturb ${CLI_DIR}/half17-second.tsv -o ${CLI_DIR}/half17.c3d --ghosts 3 --seed 17 && ${FT_BIN} solve ${CLI_DIR}/half17.c3d --strip-labels --side right --online -o ${CLI_DIR}/half17-solved.csv")
+            "${FT_BIN} perturb ${CLI_DIR}/half-second.tsv -o ${CLI_DIR}/half17.c3d --ghosts 3 --seed 17 && ${FT_BIN} solve ${CLI_DIR}/half17.c3d --strip-labels --side right --online -o ${CLI_DIR}/half17-solved.csv")
   # Seed 12 in the mounting calibrate --from-motion fits on the first 30 s: middle and ring hidden,
   # the middle's track steps to a ghost beside the index tip, and four tracks' evidence is not
   # taken while it holds it (live: no run over 0.25 s; 0.38 s before).
   ft_expect(cli.perturb_qualisys_half_fitted_seed12 "added [0-9]+ ghosts.*labels against the truth: 99\\.9[0-9]* % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c
-            "python3 ${PROJECT_SOURCE_DIR}/scripts/split-tsv ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv 3000 ${CLI_DIR}/half12-first.tsv ${CLI_DIR}/half12-second.tsv && ${FT_BIN} calibrate ${CLI_DIR}/half12-first.tsv --from-motion -o ${CLI_DIR}/half12-cal.json && ${FT_BIN} perturb ${CLI_DIR}/half12-second.tsv -o ${CLI_DIR}/half12.c3d --ghosts 3 --seed 12 && ${FT_BIN} solve ${CLI_DIR}/half12.c3d --strip-labels --side right --online --calibration ${CLI_DIR}/half12-cal.json -o ${CLI_DIR}/half12-solved.csv")
+            "${FT_BIN} calibrate ${CLI_DIR}/half-first.tsv --from-motion -o ${CLI_DIR}/half12-cal.json && ${FT_BIN} perturb ${CLI_DIR}/half-second.tsv -o ${CLI_DIR}/half12.c3d --ghosts 3 --seed 12 && ${FT_BIN} solve ${CLI_DIR}/half12.c3d --strip-labels --side right --online --calibration ${CLI_DIR}/half12-cal.json -o ${CLI_DIR}/half12-solved.csv")
   # Seed 1, the last 30 s: middle and ring hidden together and back one by one, the ring's track
   # stepping 76 mm to the middle tip after 0.22 s unseen; its labels trade cheaply with the
   # middle's track, back since (TrackerConfig::reopen_s), so the label filter follows the
   # labeller at once (live: the longest run under 0.5 s; 1.41 s before).
   ft_expect(cli.perturb_qualisys_half_ghosts_seed1 "added [0-9]+ ghosts.*labels against the truth: 99\\.[0-9]+ % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, [0-9]+ longer than 0\\.25 s, the longest [0-9]+ frames \\(0\\.[0-4][0-9] s\\)" bash -c
-            "python3 ${PROJECT_SOURCE_DIR}/scripts/split-tsv ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv 3000 ${CLI_DIR}/half1-first.tsv ${CLI_DIR}/half1-second.tsv && ${FT_BIN} perturb ${CLI_DIR}/half1-second.tsv -o ${CLI_DIR}/half1.c3d --ghosts 3 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/half1.c3d --strip-labels --side right --online -o ${CLI_DIR}/half1-solved.csv")
+            "${FT_BIN} perturb ${CLI_DIR}/half-second.tsv -o ${CLI_DIR}/half1.c3d --ghosts 3 --seed 1 && ${FT_BIN} solve ${CLI_DIR}/half1.c3d --strip-labels --side right --online -o ${CLI_DIR}/half1-solved.csv")
+  set_tests_properties(cli.perturb_qualisys_half_ghosts_seed17 cli.perturb_qualisys_half_fitted_seed12 cli.perturb_qualisys_half_ghosts_seed1
+                       PROPERTIES FIXTURES_REQUIRED qualisys_halves)
   # Asked to write over its input, perturb refuses (a non-zero exit status, the reason named) and leaves it as it was.
   add_test(NAME cli.perturb_refuses_its_input COMMAND bash -c
            "cp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv && ! ${FT_BIN} perturb ${CLI_DIR}/perturb-in.tsv -o ${CLI_DIR}/perturb-in.tsv 2> ${CLI_DIR}/perturb-err.txt && grep -q 'is the input take' ${CLI_DIR}/perturb-err.txt && cmp ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv ${CLI_DIR}/perturb-in.tsv")

@@ -56,7 +56,7 @@ int run_from_motion(const CalibArgs& a, const Take& t, size_t body_index, size_t
               "fitted hand of %.0f mm (markers of %g mm%s)\n",
               fit.frames_used, mc.tip_frames, mc.how.c_str(), side_name(cfg.side).data(), setup.side_how.c_str(), degrees(hb.q), hb.t.norm() * 1000,
               mc.rotation_sd_rad * 180 / M_PI, mc.translation_sd_m * 1000, degrees(hb.q * cfg.hand_T_body.q.inverse()),
-              (hb.t - cfg.hand_T_body.t).norm() * 1000, started_from.c_str(), mc.scale * 1000, fit.rms_m * 1000,
+              (hb.t - cfg.hand_T_body.t).norm() * 1000, started_from.c_str(), mc.scale_or(bundle.default_scale) * 1000, fit.rms_m * 1000,
               fit.hand.hand_length * 1000, a.marker_mm, a.marker_mm == 4 ? ", the default: --marker-diameter for others" : "");
   std::printf("wrote %s\n", a.out.c_str());
   return 0;

@@ -128,7 +128,7 @@ void write_motion_calibration(const std::string& path, const MotionCalibration& 
   j["marker_diameter_m"] = marker_diameter_m;
   j["outside_the_population"] = mc.outside;
   for (const auto& [k, v] : strings) j[k] = v;
-  write_calibration(path, CalibrationFile{mc.hand_T_body, std::isfinite(mc.scale) ? mc.scale : fallback_scale, side}, j.dump());
+  write_calibration(path, CalibrationFile{mc.hand_T_body, mc.scale_or(fallback_scale), side}, j.dump());
 }
 
 }  // namespace ft::sim

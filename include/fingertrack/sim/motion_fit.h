@@ -3,6 +3,7 @@
 // Tracker.calibrate_from_motion) take the rigid body's mounting from.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -56,6 +57,8 @@ struct MotionCalibration {
   double rotation_sd_rad = 0;       ///< how well the take fixed the mounting: its posterior sd
   double translation_sd_m = 0;
   std::vector<std::string> outside; ///< outside_the_population, the mounting left out (it is what was found)
+  /// The scale a calibration file gets: the take's, else fallback (a bundle's default scale).
+  double scale_or(double fallback) const { return std::isfinite(scale) ? scale : fallback; }
 };
 
 /// The simulator's hand fitted to the tips of frames [first, end) with the mounting free, within
