@@ -51,8 +51,9 @@ std::vector<ScriptedTarget> adapt_protocol(const HandParams& h) {
   for (int f = 1; f < kFingers; ++f) table[dof_index(f, 0)] = 80 * kDeg;
   s.push_back({"knuckles bent", apply_couplings(table), 0.6, 0.6});
   s.push_back({"flat", flat, 0.6, 0.3});
-  // The middle and end joints bent with the knuckles straight: the tips swing about the PIPs,
-  // which splits each finger's length into its phalanges.
+  // The middle and end joints bent with the knuckles straight: the tips swing about the PIPs.
+  // That would show how a finger splits into its phalanges, which the fit keeps at the
+  // population's (the tips did not narrow it even so: docs/adapt.md, "The recording protocol").
   s.push_back({"hook", pose("hook"), 0.6, 0.6});
   s.push_back({"flat", flat, 0.6, 0.3});
   for (int f = 0; f < kFingers; ++f) {

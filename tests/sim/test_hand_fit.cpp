@@ -146,29 +146,12 @@ TEST(HandFit, TheMarkersDiameterGivenFindsTheMarkersOfAHandWithLargeMarkers) {
       none.marker_radius = 0;
       EXPECT_THROW(fit_hand(tips, truth.side, none), std::invalid_argument);
     }
-    // The 20 skin markers of each fitted hand against the person's, over poses of the library.
-    const auto lib = key_poses(truth);
-    double ea = 0, eb = 0;
-    int n = 0;
-    for (const char* name : {"flat", "spread", "fist", "pinch_index", "cylinder"}) {
-      const KeyPose* k = find_key_pose(lib, name);
-      ASSERT_NE(k, nullptr) << name;
-      std::array<std::array<Vec3, kJoints>, 3> m;
-      const HandParams* hs[3] = {&truth, &a.hand, &b.hand};
-      for (int h = 0; h < 3; ++h) {
-        HandState st;
-        forward_kinematics(*hs[h], k->q, st);
-        skin_markers(*hs[h], st, {}, m[static_cast<size_t>(h)]);
-      }
-      for (int j = 0; j < kJoints; ++j) {
-        if (joint_level(j) == kTipLevel) continue;  // measured, not predicted
-        ea += (m[1][j] - m[0][j]).norm(), eb += (m[2][j] - m[0][j]).norm(), ++n;
-      }
-    }
+    // The skin markers of each fitted hand against the person's, over poses of the library.
+    const double ea = skin_marker_error(truth, a.hand), eb = skin_marker_error(truth, b.hand);
     for (int f = 0; f < kFingers; ++f)
       for (int k = 0; k < 3; ++k) worst_seg = std::max(worst_seg, std::abs(a.hand.seg[f][k] - truth.seg[f][k]));
-    std::printf("hand %d: skin markers %.2f mm off told the markers' size, %.2f mm not told\n", i, ea / n * 1000, eb / n * 1000);
-    told += ea / n / 4, untold += eb / n / 4;
+    std::printf("hand %d: skin markers %.2f mm off told the markers' size, %.2f mm not told\n", i, ea * 1000, eb * 1000);
+    told += ea / 4, untold += eb / 4;
   }
   std::printf("mean: %.2f mm told, %.2f mm not told; segments told: worst %.2f mm\n", told * 1000, untold * 1000, worst_seg * 1000);
   EXPECT_LT(told, 0.6 * untold);
