@@ -799,7 +799,8 @@ void Tracker::Impl::doubt_newcomers(const FrameInput& in, Work& w, FrameOutput& 
       pending_refill |= static_cast<uint8_t>(1u << k);
       settle_until[k] = in.time + cfg.labels.settle_s;
     } else if ((w.jumped >> k & 1) && w.cand_of[k] >= 0 && tip_age[k] > 0 && cfg.reopen_s > 0 && cfg.retake_s > 0 && unseen(in, k) >= cfg.retake_s - 1e-9) {
-      // swap_evidence; since the last tip it was sure of (keep_anchors).
+      // Back by a long step after retake_s: its labels trade cheaply for reopen_s (swap_evidence)
+      // with tracks whose marker came after it last held a tip it was sure of (keep_anchors).
       reopen_until[k] = in.time + cfg.reopen_s;
       reopen_lost[k] = sure_seen[k];
     }

@@ -37,10 +37,9 @@ Quat random_orientation(std::mt19937_64& rng) {
   return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitY()) * Eigen::AngleAxisd(pitch, Vec3::UnitZ()) *
               Eigen::AngleAxisd(roll, Vec3::UnitX()));
 }
-}  // namespace
 
-std::vector<ScriptedTarget> adapt_protocol(const HandParams& h) {
-  const auto lib = key_poses(h);
+// The protocol from the hand's key-pose library (generate_motion has it already).
+std::vector<ScriptedTarget> protocol_of(const std::vector<KeyPose>& lib) {
   auto pose = [&](const char* name) { return find_key_pose(lib, name)->q; };
   const Dof flat = pose("flat"), fist = pose("fist");
   std::vector<ScriptedTarget> s = {{"flat", flat, 0.6, 1.5}, {"spread", pose("spread"), 0.5, 1.5}, {"flat", flat, 0.5, 0.3},
@@ -78,6 +77,9 @@ std::vector<ScriptedTarget> adapt_protocol(const HandParams& h) {
   for (const char* p : {"pinch_index", "pinch_middle", "pinch_ring", "pinch_pinky"}) s.push_back({p, pose(p), 0.6, 0.6});
   return s;
 }
+}  // namespace
+
+std::vector<ScriptedTarget> adapt_protocol(const HandParams& h) { return protocol_of(key_poses(h)); }
 
 Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimProgress& progress) {
   std::mt19937_64 rng(opt.seed);
@@ -95,7 +97,7 @@ Motion generate_motion(const HandParams& h, const MotionOptions& opt, const SimP
   const KeyPose* hold = opt.hold_pose.empty() ? nullptr : find_key_pose(lib, opt.hold_pose);
   if (!opt.hold_pose.empty() && !hold) throw std::invalid_argument("unknown key pose '" + opt.hold_pose + "'");
   if (hold && opt.protocol) throw std::invalid_argument("a held key pose and the protocol exclude each other");
-  const std::vector<ScriptedTarget> script = opt.protocol ? adapt_protocol(h) : std::vector<ScriptedTarget>{};
+  const std::vector<ScriptedTarget> script = opt.protocol ? protocol_of(lib) : std::vector<ScriptedTarget>{};
   size_t scripted = 0;  // the script's targets used
   auto pick_target = [&](std::string& name) {
     if (hold) {  // held again and again, never quite the same
