@@ -57,11 +57,18 @@ const Frames& frames() {
   }();
   return fr;
 }
+// A tracker's configuration with the labeller in `orders` orders (TrackerConfig::labeller_orders).
+TrackerConfig with_orders(int64_t orders) {
+  TrackerConfig cfg;
+  cfg.labeller_orders = static_cast<int>(orders);
+  return cfg;
+}
 }  // namespace
 
-// The figure: labeller + pose estimator + assignment for one hand and one frame.
+// The figure: labeller + pose estimator + assignment for one hand and one frame. Arg:
+// the labeller's orders (1 the default, the network once; 5 with --labeller-orders 5).
 static void BM_NetworksAndAssignment(benchmark::State& state) {
-  const Tracker tr(model(), TrackerConfig{});
+  const Tracker tr(model(), with_orders(state.range(0)));
   const auto& f = frames();
   const float scale = static_cast<float>(model().default_scale);
   size_t i = 0;
@@ -72,7 +79,7 @@ static void BM_NetworksAndAssignment(benchmark::State& state) {
     benchmark::DoNotOptimize(joints.data());
   }
 }
-BENCHMARK(BM_NetworksAndAssignment);
+BENCHMARK(BM_NetworksAndAssignment)->Arg(1)->Arg(5);
 
 // Where the time of BM_NetworksAndAssignment goes: each network alone, run back to back so that
 // its weights (labeller 45 KB, pose estimator 49 KB) stay in the 48 KB L1 data cache; together
@@ -104,9 +111,10 @@ static void BM_PoseAlone(benchmark::State& state) {
 BENCHMARK(BM_PoseAlone);
 
 // The whole per-frame pipeline: hand frame, candidates, history, networks, back to the world.
-// Arg 1: with the One Euro filter (--smooth). The joint centres run when the model has them.
+// First arg 1: with the One Euro filter (--smooth); second: the labeller's orders. The joint
+// centres run when the model has them.
 static void BM_TrackerProcessFrame(benchmark::State& state) {
-  TrackerConfig cfg;
+  TrackerConfig cfg = with_orders(state.range(1));
   cfg.smoothing = state.range(0) != 0;
   Tracker tr(model(), cfg);
   state.SetLabel(model().has_centres() ? "with joint centres" : "no joint centres in the model");
@@ -119,12 +127,12 @@ static void BM_TrackerProcessFrame(benchmark::State& state) {
     benchmark::DoNotOptimize(out.joints.data());
   }
 }
-BENCHMARK(BM_TrackerProcessFrame)->Arg(0)->Arg(1);
+BENCHMARK(BM_TrackerProcessFrame)->Args({0, 1})->Args({1, 1})->Args({0, 5});
 
 // The same frames up to the labels only (Tracker::process_labels): what the first pass of
 // whole-take labels, the lead of serve --label-lag and the side test run per frame.
 static void BM_TrackerLabelsOnly(benchmark::State& state) {
-  Tracker tr(model(), TrackerConfig{});
+  Tracker tr(model(), with_orders(state.range(0)));
   const auto& f = frames();
   FrameOutput out;
   size_t i = 0;
@@ -134,7 +142,7 @@ static void BM_TrackerLabelsOnly(benchmark::State& state) {
     benchmark::DoNotOptimize(out.marker_of_finger.data());
   }
 }
-BENCHMARK(BM_TrackerLabelsOnly);
+BENCHMARK(BM_TrackerLabelsOnly)->Arg(1)->Arg(5);
 
 // The label filter alone on the steps the tracker gave for those frames: Arg 0 without the
 // misled state (misled_cost 0, the filter until 2026-12-18), Arg 1 the default with it.
@@ -176,10 +184,10 @@ static void BM_LibTorchForwardBatch1(benchmark::State& state) {
 }
 BENCHMARK(BM_LibTorchForwardBatch1);
 
-// The batched networks on one core: time per frame of 64-frame calls.
+// The batched networks on one core: time per frame of 64-frame calls. Arg: the labeller's orders.
 static void BM_NetworksBatch64(benchmark::State& state) {
   const auto& f = frames();
-  const Tracker tr(model(), TrackerConfig{});
+  const Tracker tr(model(), with_orders(state.range(0)));
   const float scale = static_cast<float>(model().default_scale);
   constexpr int kChunk = 64;
   std::vector<std::array<Eigen::Vector3f, 5>> in(kChunk);
@@ -195,7 +203,7 @@ static void BM_NetworksBatch64(benchmark::State& state) {
   state.counters["ns_per_frame"] = benchmark::Counter(static_cast<double>(state.iterations()) * kChunk, benchmark::Counter::kIsRate | benchmark::Counter::kInvert) ;
   state.SetLabel(Tracker::batch_instruction_set());
 }
-BENCHMARK(BM_NetworksBatch64);
+BENCHMARK(BM_NetworksBatch64)->Arg(1)->Arg(5);
 
 // Frames per second with one tracker per core: body(tracker, thread, frames) runs on each.
 template <class Body>
@@ -205,7 +213,7 @@ static void run_on_all_cores(benchmark::State& state, size_t per_thread, Body&& 
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < threads; ++t)
       pool.emplace_back([&, t] {
-        const Tracker tr(model(), TrackerConfig{});
+        const Tracker tr(model(), with_orders(state.range(0)));
         body(tr, t, per_thread);
       });
     for (auto& th : pool) th.join();
@@ -232,7 +240,7 @@ static void BM_BatchNetworksAllCores(benchmark::State& state) {
   });
   state.SetLabel(Tracker::batch_instruction_set());
 }
-BENCHMARK(BM_BatchNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BatchNetworksAllCores)->Arg(1)->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same, one frame per call (Tracker::networks), for comparison.
 static void BM_OneAtATimeNetworksAllCores(benchmark::State& state) {
@@ -247,7 +255,7 @@ static void BM_OneAtATimeNetworksAllCores(benchmark::State& state) {
     }
   });
 }
-BENCHMARK(BM_OneAtATimeNetworksAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OneAtATimeNetworksAllCores)->Arg(1)->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Occlusion: the index tip hidden for 0.5 s out of every 1.5 s; error over the hidden frames
 // against the error of the same frames tracked unoccluded (simulated take, ground truth).

@@ -174,7 +174,7 @@ std::pair<Take, RigidBodyTrack> take_from_arrays(const Array& markers, const Arr
 class PyTracker {
  public:
   PyTracker(const std::optional<std::string>& model, const std::string& side, double scale, const std::optional<std::string>& calibration,
-            bool smooth, const std::string& kinematic_fit) {
+            bool smooth, const std::string& kinematic_fit, int labeller_orders) {
     if (kinematic_fit != "auto" && kinematic_fit != "on" && kinematic_fit != "off")
       throw py::value_error("kinematic_fit must be 'auto', 'on' or 'off', not '" + kinematic_fit + "'");
     const auto hand = side_from_name(side);
@@ -184,6 +184,7 @@ class PyTracker {
     TrackerConfig cfg;
     cfg.side = *hand;
     cfg.smoothing = smooth;
+    cfg.labeller_orders = labeller_orders;  // the Tracker refuses any but 1 and 5 (ValueError)
     std::string calib = calibration ? *calibration : "";
     if (calib.empty() && std::filesystem::exists(dir + "/calibration.json")) calib = dir + "/calibration.json";
     if (!calib.empty()) {
@@ -450,13 +451,14 @@ PYBIND11_MODULE(fingertrack, m) {
           "the names of the frame's flags");
 
   py::class_<PyTracker>(m, "Tracker", "The real-time tracker of one hand: unlabelled markers and the rigid body in, 20 joints out.")
-      .def(py::init<const std::optional<std::string>&, const std::string&, double, const std::optional<std::string>&, bool, const std::string&>(),
+      .def(py::init<const std::optional<std::string>&, const std::string&, double, const std::optional<std::string>&, bool, const std::string&, int>(),
            py::arg("model") = py::none(), py::arg("side") = "right", py::arg("scale") = 0.0, py::arg("calibration") = py::none(), py::arg("smooth") = false,
-           py::arg("kinematic_fit") = "auto",
+           py::arg("kinematic_fit") = "auto", py::arg("labeller_orders") = TrackerConfig{}.labeller_orders,
            "model: a model directory (None: the default model); side: 'right' or 'left'; scale: the hand scale in metres (0: from the "
            "calibration, else estimated online as serve does); calibration: calibration.json (default: MODEL/calibration.json if present); "
            "kinematic_fit: 'auto' (on when MODEL has the hand 'fingertrack adapt' fitted, hand.json), 'on' or 'off': the joints fitted onto "
-           "that hand frame by frame, as solve and serve do (docs/adapt.md)")
+           "that hand frame by frame, as solve and serve do (docs/adapt.md); labeller_orders: 1 (the network once) or 5 (five orders of "
+           "the markers averaged, as solve --labeller-orders 5; docs/real-hands.md)")
       .def("process", &PyTracker::process, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("time_s"),
            py::arg("body_valid") = true, "One frame: markers (N, 3) world metres in any order, the rigid body's position (3,) and quaternion (x, y, z, w); returns a Frame")
       .def("solve", &PyTracker::solve, py::arg("markers"), py::arg("body_pos"), py::arg("body_quat_xyzw"), py::arg("times"), py::arg("body_valid") = py::none(),

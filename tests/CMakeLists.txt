@@ -110,6 +110,9 @@ if(EXISTS ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
   # eval of the capture's five labelled tips (no joint markers): the labeller alone, single
   # frames, its side from the tips (98.29 %, docs/real-hands.md).
   ft_expect(cli.eval_qualisys_tips "fingertips only: the labels of single frames scored.*label_accuracy: +9[89]\\.[0-9]+ %.*pose: not measured.*side: .*right \\(from the fingertips" ${FT_BIN} eval ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv)
+  # The same in five orders of the markers (TrackerConfig::labeller_orders): 100.000 % (98.29 % once).
+  ft_expect(cli.eval_qualisys_tips_five_orders "labeller: assignment, in five orders of the markers.*label_accuracy: +(100\\.0000|99\\.9[0-9]*) %" ${FT_BIN} eval
+            ${FT_FIXTURES}/qualisys-tsv/hand_recording.tsv --labeller-orders 5)
   # Markers seen as one where they pass within 18 mm (12 mm markers: a 6 mm gap), real motion:
   # solve still labels the whole take (100.000 %, no run over 0.25 s; docs/real-hands.md).
   ft_expect(cli.perturb_merges_qualisys "saw two as one in [1-9][0-9]* stretches.*labels against the truth: (100\\.000|99\\.9[0-9]*) % of [0-9]+ fingertip observations right; [0-9]+ wrong runs, 0 longer than 0\\.25 s" bash -c

@@ -15,6 +15,7 @@ struct EvalArgs {
   std::string model, side = "auto", calibration, body = "Hand", kinematic_fit = "auto", swapped_labels = "relabel";
   bool json = false;
   uint64_t seed = 1;
+  int labeller_orders = TrackerConfig{}.labeller_orders;
 };
 }  // namespace
 
@@ -32,6 +33,7 @@ void add_eval(CLI::App& app, Runner& run) {
                 "MODEL/calibration.json if present");
   c->add_option("--rigid-body", a->body, "name of the hand's rigid body in the takes");
   c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
+  c->add_option("--labeller-orders", a->labeller_orders, kLabellerOrdersHelp)->check(CLI::IsMember({1, 5}));
   add_swapped_labels(c, a->swapped_labels, "scored against");
   c->add_flag("--json", a->json, "print exactly one JSON object");
   c->add_option("--seed", a->seed, "seed of the shuffling");
@@ -63,20 +65,21 @@ void add_eval(CLI::App& app, Runner& run) {
       std::optional<sim::HandParams> hand;
       train::EvalReport r;
       if (with_joints == 0) {
-        r = train::evaluate_labels(b, train::collect_tip_samples(sources), a->seed);
+        r = train::evaluate_labels(b, train::collect_tip_samples(sources), a->seed, a->labeller_orders);
       } else {
         hand = sim::adapted_hand(dir, a->kinematic_fit, cal_path, sources.front().side);
         for (const auto& src : sources)
           if (hand && src.side != hand->side) sim::adapted_hand(dir, a->kinematic_fit, cal_path, src.side);  // throws, naming both sides
-        r = train::evaluate(b, train::collect_samples(sources), a->seed, hand ? &*hand : nullptr);
+        r = train::evaluate(b, train::collect_samples(sources), a->seed, hand ? &*hand : nullptr, a->labeller_orders);
         if (hand) r.kinematic_fit = dir + "/hand.json";
       }
       r.sides = sides;
       r.calibration = cal_path;
       if (a->json) std::printf("%s\n", train::report_json(r).c_str());
       else {
-        std::printf("model: %s (labeller: %s)%s\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str(),
-                    r.labels_only ? "; fingertips only: the labels of single frames scored" : "");
+        const bool orders = a->labeller_orders > 1 && b.labeller_kind == LabellerKind::Assignment && TrackerModel::runs(b);
+        std::printf("model: %s (labeller: %s, %s)%s\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str(),
+                    orders ? "in five orders of the markers" : "once per frame", r.labels_only ? "; fingertips only: the labels of single frames scored" : "");
         if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
         print_report(r);
         if (hand) std::printf("joints fitted frame by frame onto the hand of %s (--kinematic-fit off gives the networks' own)\n", r.kinematic_fit.c_str());

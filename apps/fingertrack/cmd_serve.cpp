@@ -36,7 +36,7 @@ struct ServeArgs {
   double smooth_min_cutoff = TrackerConfig{}.oe_min_cutoff, smooth_beta = TrackerConfig{}.oe_beta;
   double label_lag_ms = 0, adapt_after = 0;
   std::string adapt_dir, adapt_args, kinematic_fit = "auto";
-  int cpu = -1, osc_every = 1;
+  int cpu = -1, osc_every = 1, labeller_orders = TrackerConfig{}.labeller_orders;
   size_t osc_max_bytes = 1472;
 };
 std::vector<std::string> split(const std::string& s) {
@@ -176,6 +176,7 @@ void add_serve(CLI::App& app, Runner& run) {
   c->add_option("--model", a->model, "model directory (default: models/default)");
   c->add_option("--osc", a->osc, "send OSC bundles to HOST:PORT (addresses in docs/osc.md)");
   c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
+  c->add_option("--labeller-orders", a->labeller_orders, kLabellerOrdersHelp)->check(CLI::IsMember({1, 5}));
   c->add_option("--osc-points", a->osc_points, "what OSC and the browser get as joints: centres (joint centres where the model predicts them, else markers) or markers")
       ->check(CLI::IsMember({"centres", "markers"}));
   c->add_option("--osc-every", a->osc_every, "send OSC for every Nth frame only (e.g. 4: 60 Hz of a 240 Hz stream)")->check(CLI::PositiveNumber);
@@ -273,6 +274,7 @@ void add_serve(CLI::App& app, Runner& run) {
       cfg.tracker.smoothing = a->smooth;
       cfg.tracker.oe_min_cutoff = a->smooth_min_cutoff;
       cfg.tracker.oe_beta = a->smooth_beta;
+      cfg.tracker.labeller_orders = a->labeller_orders;
       cfg.label_lag_s = a->label_lag_ms / 1000;
       if (a->adapt_after > 0) {
         if (a->adapt_dir.empty()) {

@@ -31,6 +31,7 @@ struct SolveArgs {
   std::string kinematic_fit = "auto";
   bool smoothing = false, strip = false, online = false, no_fill = false;
   double label_lag_ms = 0;
+  int labeller_orders = TrackerConfig{}.labeller_orders;
   double smoothing_min_cutoff = TrackerConfig{}.oe_min_cutoff, smoothing_beta = TrackerConfig{}.oe_beta;
 };
 
@@ -122,6 +123,7 @@ void add_solve(CLI::App& app, Runner& run) {
                 "(joint centres, to drive a skeleton; models trained on simulated hands predict them). BVH takes centres when the model has them")
       ->check(CLI::IsMember({"markers", "centres"}));
   c->add_option("--kinematic-fit", a->kinematic_fit, kKinematicFitHelp)->check(CLI::IsMember({"auto", "on", "off"}));
+  c->add_option("--labeller-orders", a->labeller_orders, kLabellerOrdersHelp)->check(CLI::IsMember({1, 5}));
   c->add_flag("--online", a->online,
               "label frame by frame from what came before, exactly as serve does live; default: from the whole take (a second pass "
               "with the labels the whole take supports best, frames it leaves ambiguous flagged)");
@@ -186,6 +188,7 @@ void add_solve(CLI::App& app, Runner& run) {
       cfg.smoothing = a->smoothing;
       cfg.oe_min_cutoff = a->smoothing_min_cutoff;
       cfg.oe_beta = a->smoothing_beta;
+      cfg.labeller_orders = a->labeller_orders;
       const auto setup = setup_take(a->in, in, body, bundle, dir, a->side, a->calibration, a->scale, cfg);
       cfg = setup.cfg;
       const std::string& side_how = setup.side_how;

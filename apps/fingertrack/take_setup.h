@@ -19,6 +19,12 @@ inline constexpr const char* kKinematicFitHelp =
     "predicted joints fitted frame by frame onto that person's hand (its bones, knuckles and thumb base; the measured tips kept; "
     "docs/adapt.md), or the networks' joints as they are";
 
+/// The option --labeller-orders of solve, eval and serve (TrackerConfig::labeller_orders).
+inline constexpr const char* kLabellerOrdersHelp =
+    "how many orders of the five markers the labeller sees in each frame: 1, the network once (the default); 5, the five cyclic "
+    "shifts of the markers sorted by azimuth, their log-probabilities averaged: labels that do not depend on the order the markers "
+    "come in (the real capture of docs/real-hands.md: single-frame labels 98.29 -> 100 %), at 2.4 times the time per frame";
+
 /// The calibration a command uses: the file given, else MODEL_DIR/calibration.json when present;
 /// none ("" and nullopt) else. The file is read and checked (read_calibration).
 struct FoundCalibration {

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "fingertrack/core/assignment.h"
 #include "fingertrack/core/features.h"
@@ -56,6 +57,8 @@ Tracker::Tracker(const ModelBundle& b, const TrackerConfig& cfg) : Tracker(Track
 
 Tracker::Tracker(std::shared_ptr<const TrackerModel> model, const TrackerConfig& cfg) : impl_(std::make_unique<Impl>()) {
   if (!model) throw std::invalid_argument("Tracker: no model");
+  if (cfg.labeller_orders != 1 && cfg.labeller_orders != 5)
+    throw std::invalid_argument("Tracker: labeller_orders is " + std::to_string(cfg.labeller_orders) + ", must be 1 or 5");
   auto& m = *impl_;
   m.cfg = cfg;
   m.model = std::move(model);
@@ -165,12 +168,36 @@ void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, 
       Impl::features(cand[start + std::min(i, k - 1)], scale, x);
       b.x.col(i) = x;
     }
-    if (m.nets->kind == LabellerKind::Codes) m.nets->codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
-    else m.nets->assign.forward_batch(b.x, b.ya, b.h, b.g, b.pad.data());
-    for (int i = 0; i < kBatch; ++i) {
-      const Labels l = decode_labels(m.nets->kind, m.nets->kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data());
+    auto sort_by_label = [&](int i, const Labels& l) {
       for (int s = 0; s < 5; ++s) b.xs.block<3, 1>(3 * l.finger_of_slot[s], i) = b.x.block<3, 1>(3 * s, i);
       if (i < k) labels[start + i] = l;
+    };
+    if (m.nets->in_orders(m.cfg.labeller_orders)) {
+      // Five orders a frame: the labeller's batches hold kPerBatch frames in five columns each.
+      constexpr int kO = TrackerModel::Nets::kOrders, kPerBatch = kBatch / kO;
+      int src[kBatch][5];
+      for (int f0 = 0; f0 < kBatch; f0 += kPerBatch) {
+        const int nf = std::min(kPerBatch, kBatch - f0);
+        for (int i = 0; i < nf; ++i) {
+          int ord[5];
+          const V15 xi = b.x.col(f0 + i);
+          TrackerModel::Nets::azimuth_order(xi, ord);
+          for (int o = 0; o < kO; ++o) TrackerModel::Nets::shifted(xi, ord, o, b.xo.col(kO * i + o).data(), src[kO * i + o]);
+        }
+        for (int c = kO * nf; c < kBatch; ++c) b.xo.col(c) = b.xo.col(kO * nf - 1);  // the rest: no frame's
+        m.nets->assign.forward_batch(b.xo, b.ya, b.h, b.g, b.pad.data());
+        for (int i = 0; i < nf; ++i) {
+          float sum[25] = {};
+          for (int o = 0; o < kO; ++o) TrackerModel::Nets::add_log_probs(b.ya.col(kO * i + o).data(), src[kO * i + o], sum);
+          for (float& v : sum) v *= 1.0f / kO;
+          sort_by_label(f0 + i, decode_labels(m.nets->kind, sum));
+        }
+      }
+    } else {
+      if (m.nets->kind == LabellerKind::Codes) m.nets->codes.forward_batch(b.x, b.yc, b.h, b.g, b.pad.data());
+      else m.nets->assign.forward_batch(b.x, b.ya, b.h, b.g, b.pad.data());
+      for (int i = 0; i < kBatch; ++i)
+        sort_by_label(i, decode_labels(m.nets->kind, m.nets->kind == LabellerKind::Codes ? b.yc.col(i).data() : b.ya.col(i).data()));
     }
     m.nets->pose.forward_batch(b.xs, b.yp, b.h, b.g, b.pad.data());
     for (int i = 0; i < k; ++i)
@@ -182,6 +209,11 @@ void Tracker::labeller_only(const std::array<Eigen::Vector3f, 5>& c, float scale
   V15 x;
   Impl::features(c, scale, x);
   impl_->nets->labeller_from(x, out);
+}
+void Tracker::labeller_logits(const std::array<Eigen::Vector3f, 5>& c, float scale, float* out) const noexcept {
+  V15 x;
+  Impl::features(c, scale, x);
+  impl_->labeller_from(x, out);
 }
 
 const std::shared_ptr<const TrackerModel>& Tracker::model() const noexcept { return impl_->model; }

@@ -45,7 +45,7 @@ struct OneEuro {
 
 inline constexpr int kBatch = 64;
 struct BatchScratch {
-  Eigen::Matrix<float, 15, kBatch> x, xs;
+  Eigen::Matrix<float, 15, kBatch> x, xs, xo;  // xo: the labeller's orders (TrackerConfig::labeller_orders)
   Eigen::Matrix<float, kernels::kH, kBatch> h, g;
   Eigen::Matrix<float, 5, kBatch> yc;
   Eigen::Matrix<float, 25, kBatch> ya;
@@ -79,6 +79,52 @@ struct TrackerModel::Nets {
       assign.forward(x, y);
       for (int i = 0; i < 25; ++i) out[i] = y[i];
     }
+  }
+  // The labeller's logits for the slots of x as TrackerConfig::labeller_orders asks: 1, the
+  // network once in the given order; 5 (an assignment labeller only; a codes labeller runs
+  // once), the network on the five cyclic shifts of the slots sorted by azimuth and each
+  // slot's log-probabilities averaged over them. The network is not quite indifferent to the
+  // slots' order (the real capture: 98.29 % of single-frame labels right over one shuffle,
+  // 98.04 % in azimuth order); every marker in every slot once, from an order the markers
+  // themselves fix, cancels that and makes the result the same in any input order
+  // (docs/real-hands.md, "The labeller in five orders").
+  static constexpr int kOrders = 5;
+  // The slots of x by azimuth (x[3s + 1]), ties kept in slot order: the first of the orders.
+  static void azimuth_order(const kernels::V15& x, int ord[5]) noexcept {
+    for (int s = 0; s < 5; ++s) ord[s] = s;
+    for (int a = 1; a < 5; ++a)
+      for (int b = a; b > 0 && x[3 * ord[b] + 1] < x[3 * ord[b - 1] + 1]; --b) std::swap(ord[b], ord[b - 1]);
+  }
+  // Order o of x: slot q holds x's slot src[q] = ord[(q + o) % 5].
+  static void shifted(const kernels::V15& x, const int ord[5], int o, float* xo, int src[5]) noexcept {
+    for (int q = 0; q < 5; ++q) {
+      src[q] = ord[(q + o) % 5];
+      for (int c = 0; c < 3; ++c) xo[3 * q + c] = x[3 * src[q] + c];
+    }
+  }
+  // Adds the log-softmax of each row q of one order's logits y to row src[q] of sum.
+  static void add_log_probs(const float* y, const int src[5], float* sum) noexcept {
+    for (int q = 0; q < 5; ++q) {
+      const Eigen::Map<const Eigen::Array<float, 5, 1>> row(y + 5 * q);
+      const float mx = row.maxCoeff();
+      const float lse = mx + std::log((row - mx).exp().sum());
+      Eigen::Map<Eigen::Array<float, 5, 1>>(sum + 5 * src[q]) += row - lse;
+    }
+  }
+  bool in_orders(int orders) const noexcept { return orders >= kOrders && kind == LabellerKind::Assignment; }
+  void labeller_in_orders(const kernels::V15& x, float* out, int orders) const noexcept {
+    if (!in_orders(orders)) return labeller_from(x, out);
+    int ord[5], src[5];
+    azimuth_order(x, ord);
+    float sum[25] = {};
+    for (int o = 0; o < kOrders; ++o) {
+      kernels::V15 xo;
+      Eigen::Matrix<float, 25, 1> y;
+      shifted(x, ord, o, xo.data(), src);
+      assign.forward(xo, y);
+      add_log_probs(y.data(), src, sum);
+    }
+    for (int i = 0; i < 25; ++i) out[i] = sum[i] * (1.0f / kOrders);
   }
   void pose_from(const kernels::V15& x, std::array<Eigen::Vector3f, 15>& j, float scale) const noexcept {
     Eigen::Matrix<float, 45, 1> y;
@@ -283,11 +329,15 @@ struct Tracker::Impl {
     r = (x < 0.0).select(std::numbers::pi - r, r);
     return (y < 0.0).select(-r, r);
   }
-  void labeller_from(const kernels::V15& x, float* out) const noexcept { nets->labeller_from(x, out); }
+  // The labeller as the label filter weighs it (TrackerConfig::labeller_orders).
+  void labeller_from(const kernels::V15& x, float* out) const noexcept { nets->labeller_in_orders(x, out, cfg.labeller_orders); }
   void labeller_raw(const std::array<Eigen::Vector3f, 5>& c, float* out) const noexcept {
     kernels::V15 x;
     features(c, scale, x);
-    labeller_from(x, out);
+    // One order: the refill's trials compare combinations by the labeller's confidence, and
+    // five orders there made the real capture's second half with ghosts (seed 4) take a ghost
+    // for 0.37 s where one order took the tip (and would cost five times each trial).
+    nets->labeller_from(x, out);
   }
   void pose_from(const kernels::V15& x, std::array<Eigen::Vector3f, 15>& j) const noexcept { nets->pose_from(x, j, scale); }
   void centres_from(const kernels::V15& x, std::array<Eigen::Vector3f, 20>& c) const noexcept { nets->centres_from(x, c, scale); }

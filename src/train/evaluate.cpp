@@ -116,20 +116,22 @@ void score_labels(const BatchPrediction& p, const Shuffled& sh, EvalReport& r) {
 }
 }  // namespace
 
-EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed) {
+EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed, int labeller_orders) {
   EvalReport r;
+  r.labeller_orders = labeller_orders;
   const Shuffled sh = shuffle_tips(s.tips, seed);
-  score_labels(predict(b, sh.tips, s.scale), sh, r);
+  score_labels(predict(b, sh.tips, s.scale, nullptr, labeller_orders), sh, r);
   r.labels_only = true;
   return r;
 }
 
-EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand) {
+EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand, int labeller_orders) {
   EvalReport r;
+  r.labeller_orders = labeller_orders;
   const Shuffled sh = shuffle_tips(s.tips, seed);
   const auto& shuffled = sh.tips;
   const auto& truth = sh.truth;
-  auto p = predict(b, shuffled, s.scale);
+  auto p = predict(b, shuffled, s.scale, nullptr, labeller_orders);
   score_labels(p, sh, r);
   if (hand) fit_samples_onto_hand(*hand, s, shuffled, p);
   r.end_to_end = summarize_errors(s, p.joints);
@@ -160,6 +162,7 @@ std::string report_json(const EvalReport& r) {
   for (int f = 0; f < kFingers; ++f) j["per_finger_label_accuracy"][std::string(finger_name(f))] = r.finger_label_accuracy[f];
   j["sides"] = r.sides;
   if (!r.calibration.empty()) j["calibration"] = r.calibration;
+  if (r.labeller_orders > 0) j["labeller_orders"] = r.labeller_orders;
   if (r.labels_only) {
     j["labels_only"] = true;  // no joint markers: no pose error to report
     return j.dump();

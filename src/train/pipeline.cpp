@@ -35,7 +35,7 @@ BatchPrediction predict_runtime(const ModelBundle& b, const Tracker& tr, const s
       l.confidence.fill(1.0f);
       l.min_confidence = 1.0f;
     } else {
-      tr.labeller_only(c, scale[i], raw);
+      tr.labeller_logits(c, scale[i], raw);
       l = decode_labels(b.labeller_kind, raw);
     }
     for (int s = 0; s < kTips; ++s) sorted[l.finger_of_slot[s]] = c[s];
@@ -49,9 +49,13 @@ BatchPrediction predict_runtime(const ModelBundle& b, const Tracker& tr, const s
 }  // namespace
 
 BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3, kTips>>& tips, const std::vector<float>& scale,
-                        const std::vector<std::array<int, kTips>>* true_order) {
+                        const std::vector<std::array<int, kTips>>* true_order, int labeller_orders) {
   // Another architecture (a sweep's, a --config of other sizes) runs on the generic networks below.
-  if (TrackerModel::runs(b)) return predict_runtime(b, Tracker(TrackerModel::load(b), TrackerConfig{}), tips, scale, true_order);
+  if (TrackerModel::runs(b)) {
+    TrackerConfig cfg;
+    cfg.labeller_orders = labeller_orders;
+    return predict_runtime(b, Tracker(TrackerModel::load(b), cfg), tips, scale, true_order);
+  }
   const long n = static_cast<long>(tips.size());
   BatchPrediction p;
   Eigen::MatrixXf x(kFeatures, n);

@@ -33,6 +33,8 @@ class Module(unittest.TestCase):
         cls.scale = 0.18
         cls.solved = os.path.join(cls.dir, "solved.csv")
         run("solve", cls.take_path, "-o", cls.solved, "--side", "left", "--online", "--scale", str(cls.scale))
+        cls.solved_five = os.path.join(cls.dir, "solved-five.csv")
+        run("solve", cls.take_path, "-o", cls.solved_five, "--side", "left", "--online", "--scale", str(cls.scale), "--labeller-orders", "5")
         cls.solved_whole = os.path.join(cls.dir, "solved-whole.csv")
         run("solve", cls.take_path, "-o", cls.solved_whole, "--side", "left", "--scale", str(cls.scale))
         cls.take = ft.read_take(cls.take_path)
@@ -98,9 +100,18 @@ class Module(unittest.TestCase):
 
     def test_frames_are_solve_online(self):
         """Frame by frame, the module gives what solve --online wrote (to the CSV's precision)."""
-        t, out = self.take, ft.read_take(self.solved)
+        self.check_frames_are(self.solved, ft.Tracker(side="left", scale=self.scale))
+
+    def test_five_labeller_orders_are_solves(self):
+        """labeller_orders=5 gives what solve --online --labeller-orders 5 wrote; other counts are refused."""
+        self.check_frames_are(self.solved_five, ft.Tracker(side="left", scale=self.scale, labeller_orders=5))
+        with self.assertRaisesRegex(ValueError, "labeller_orders is 3, must be 1 or 5"):
+            ft.Tracker(labeller_orders=3)
+
+    def check_frames_are(self, solved, tr):
+        """Frame by frame, tr gives what the solved CSV holds (to its precision)."""
+        t, out = self.take, ft.read_take(solved)
         body = t["rigid_bodies"]["Hand"]
-        tr = ft.Tracker(side="left", scale=self.scale)
         cols = [out["names"].index(n) for n in ft.JOINT_NAMES]
         worst, compared = 0.0, 0
         for f in range(t["frames"]):

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include <random>
+#include <set>
 
 #include <atomic>
 #include <cstdlib>
@@ -135,10 +136,10 @@ TEST(Tracker, GoldenAgainstLibTorchOnStoredInputs) {
 }
 
 // Batch solving gives what one frame at a time gives (labels equal, joints within 1e-5 m: only
-// the summation order of the matrix products differs), without allocating.
+// the summation order of the matrix products differs), without allocating; with the labeller
+// once (the default) and in five orders.
 TEST(Tracker, NetworksBatchMatchesOneAtATime) {
   const auto s = live_take(4243, 2, Side::Right, 0, 0);
-  Tracker tr(model(), TrackerConfig{});
   const auto& truth = s.capture.truth.points;
   const int n = 150;  // two full batches of 64 and a short one
   std::vector<std::array<Eigen::Vector3f, 5>> cand(n);
@@ -150,18 +151,84 @@ TEST(Tracker, NetworksBatchMatchesOneAtATime) {
     std::shuffle(cand[i].begin(), cand[i].end(), rng);
   }
   const float scale = static_cast<float>(model().default_scale);
-  std::vector<Labels> lb(n);
-  std::vector<std::array<Eigen::Vector3f, 15>> jb(n);
-  const long before = g_allocs.load();
-  tr.networks_batch(cand.data(), n, scale, lb.data(), jb.data());
-  EXPECT_EQ(g_allocs.load() - before, 0);
-  for (int i = 0; i < n; ++i) {
-    Labels l;
-    std::array<Eigen::Vector3f, 15> j;
-    tr.networks(cand[i], scale, l, j);
-    EXPECT_EQ(l.finger_of_slot, lb[i].finger_of_slot) << i;
-    for (int k = 0; k < 15; ++k) EXPECT_LT((j[k] - jb[i][k]).cwiseAbs().maxCoeff(), 1e-5f) << i << " " << k;
+  for (int orders : {1, 5}) {
+    TrackerConfig cfg;
+    cfg.labeller_orders = orders;
+    Tracker tr(model(), cfg);
+    std::vector<Labels> lb(n);
+    std::vector<std::array<Eigen::Vector3f, 15>> jb(n);
+    const long before = g_allocs.load();
+    tr.networks_batch(cand.data(), n, scale, lb.data(), jb.data());
+    EXPECT_EQ(g_allocs.load() - before, 0);
+    for (int i = 0; i < n; ++i) {
+      Labels l;
+      std::array<Eigen::Vector3f, 15> j;
+      tr.networks(cand[i], scale, l, j);
+      EXPECT_EQ(l.finger_of_slot, lb[i].finger_of_slot) << orders << " orders, frame " << i;
+      for (int k = 0; k < 5; ++k) EXPECT_NEAR(l.confidence[k], lb[i].confidence[k], 1e-5f) << orders << " orders, frame " << i;
+      for (int k = 0; k < 15; ++k) EXPECT_LT((j[k] - jb[i][k]).cwiseAbs().maxCoeff(), 1e-5f) << orders << " orders, frame " << i << " " << k;
+    }
   }
+}
+
+// The labeller in five orders (TrackerConfig::labeller_orders): the mean of each slot's
+// log-probabilities over the five cyclic shifts of the candidates sorted by azimuth, so the
+// same logits, slot for slot, whatever order the candidates come in (all 120 of a frame's).
+TEST(Tracker, TheLabellerInFiveOrdersIsTheSameInAnyOrder) {
+  const test::Golden g = test::read_golden(test::golden_path());
+  const float sc = static_cast<float>(g.scale);
+  TrackerConfig five_cfg;
+  five_cfg.labeller_orders = 5;
+  Tracker five(model(), five_cfg);
+  Tracker one(model(), TrackerConfig{});
+  ASSERT_EQ(one.config().labeller_orders, 1);
+  int order_mattered = 0;
+  for (size_t n = 0; n < g.tips.size(); n += 10) {
+    const auto& c = g.tips[n];
+    // By hand: the azimuth order, its shifts through the network once, log-softmax rows averaged.
+    std::array<int, 5> ord{0, 1, 2, 3, 4};
+    std::stable_sort(ord.begin(), ord.end(), [&](int a, int b) { return std::atan2(c[a].z(), c[a].x()) < std::atan2(c[b].z(), c[b].x()); });
+    std::array<float, 25> want{};
+    for (int o = 0; o < 5; ++o) {
+      std::array<Eigen::Vector3f, 5> co;
+      for (int q = 0; q < 5; ++q) co[q] = c[ord[(q + o) % 5]];
+      float raw[25];
+      one.labeller_only(co, sc, raw);
+      for (int q = 0; q < 5; ++q) {
+        double lse = 0;
+        for (int f = 0; f < 5; ++f) lse += std::exp(double{raw[5 * q + f]});
+        for (int f = 0; f < 5; ++f) want[5 * ord[(q + o) % 5] + f] += static_cast<float>((raw[5 * q + f] - std::log(lse)) / 5);
+      }
+    }
+    float got[25];
+    five.labeller_logits(c, sc, got);
+    for (int k = 0; k < 25; ++k) ASSERT_NEAR(got[k], want[k], 1e-4f * std::max(1.0f, std::abs(want[k]))) << "sample " << n << ", output " << k;
+    // Every order of the candidates: the same logits, moved with the candidates.
+    std::array<int, 5> p{0, 1, 2, 3, 4};
+    std::set<std::array<int, 5>> one_labels;
+    do {
+      std::array<Eigen::Vector3f, 5> cp;
+      for (int q = 0; q < 5; ++q) cp[q] = c[p[q]];
+      float z[25];
+      five.labeller_logits(cp, sc, z);
+      for (int q = 0; q < 5; ++q)
+        for (int f = 0; f < 5; ++f) ASSERT_NEAR(z[5 * q + f], got[5 * p[q] + f], 1e-5f * std::max(1.0f, std::abs(got[5 * p[q] + f])));
+      float raw[25];
+      one.labeller_only(cp, sc, raw);
+      const Labels l = decode_labels(model().labeller_kind, raw);
+      std::array<int, 5> finger_of_candidate{};
+      for (int q = 0; q < 5; ++q) finger_of_candidate[p[q]] = l.finger_of_slot[q];
+      one_labels.insert(finger_of_candidate);
+    } while (std::next_permutation(p.begin(), p.end()));
+    order_mattered += one_labels.size() > 1;
+  }
+  RecordProperty("samples_whose_labels_one_order_changes", order_mattered);
+}
+
+TEST(Tracker, RefusesOtherLabellerOrders) {
+  TrackerConfig cfg;
+  cfg.labeller_orders = 3;
+  EXPECT_THROW(Tracker(model(), cfg), std::invalid_argument);
 }
 
 TEST(Tracker, Avx512KernelsAgreeWithPlainProducts) {
@@ -204,19 +271,23 @@ TEST(Tracker, Avx512KernelsAgreeWithPlainProducts) {
 TEST(Tracker, PerFramePathDoesNotAllocate) {
   const auto s = live_take(77, 3);
   const auto& t = s.capture.take;
-  Tracker tr(model(), TrackerConfig{});
   std::vector<std::vector<float>> frames(t.frames);
   for (size_t f = 0; f < t.frames; ++f)
     for (const auto& m : t.markers)
       if (!m.labelled && finite(m.p[f])) frames[f].insert(frames[f].end(), {float(m.p[f].x()), float(m.p[f].y()), float(m.p[f].z())});
-  FrameOutput out;
-  const long before = g_allocs.load();
-  for (size_t f = 0; f < t.frames; ++f) {
-    FrameInput in{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], frames[f].data(),
-                  static_cast<int>(frames[f].size() / 3)};
-    tr.process(in, out);
+  for (int orders : {1, 5}) {  // the labeller once (the default) and in five orders
+    TrackerConfig cfg;
+    cfg.labeller_orders = orders;
+    Tracker tr(model(), cfg);
+    FrameOutput out;
+    const long before = g_allocs.load();
+    for (size_t f = 0; f < t.frames; ++f) {
+      FrameInput in{f / t.rate, t.rigid_bodies[0].valid[f] != 0, t.rigid_bodies[0].world_T_body[f], frames[f].data(),
+                    static_cast<int>(frames[f].size() / 3)};
+      tr.process(in, out);
+    }
+    EXPECT_EQ(g_allocs.load() - before, 0) << orders << " orders";
   }
-  EXPECT_EQ(g_allocs.load() - before, 0);
 }
 
 // warm() between frames (what a busy-polling serve does) changes nothing a frame returns, and

@@ -104,6 +104,13 @@ struct TrackerConfig {
   /// changes than swaps and refills are made dear (docs/real-hands.md).
   double whole_take_swap_sd = 0.001;
   LabelModel whole_take_labels = whole_take_label_model();
+  /// How many orders of the five markers the labeller sees in each frame: 1, the network once
+  /// in the tracks' order; 5 (an assignment labeller), the five cyclic shifts of the markers
+  /// sorted by azimuth, their log-probabilities averaged, so that the labels do not depend on
+  /// the order the markers come in (the real capture: single-frame labels 98.29 -> 100 %), at
+  /// 2.4 times the per-frame time; the tracker's labels gain less (docs/real-hands.md, "The
+  /// labeller in five orders"), so 1 stays the default.
+  int labeller_orders = 1;
   bool smoothing = false;       ///< One Euro filter on the predicted joints, in the hand frame (no lag behind the hand)
   /// One Euro parameters (Hz, s/m, Hz), for joints relative to the hand: a 5 Hz floor and a
   /// cutoff that rises 50 Hz per m/s (simulated 20 s take: jitter / 8.5, error + 2 %).
@@ -215,8 +222,11 @@ class Tracker {
   /// Instruction set networks_batch() uses on this CPU: "avx512" (chosen at run time, also in
   /// the default build), "avx2" or "generic".
   static const char* batch_instruction_set() noexcept;
-  /// The labeller alone: raw outputs for five candidates in the given order.
+  /// The labeller alone: raw outputs for five candidates in the given order (the network once).
   void labeller_only(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
+  /// The labeller's logits as this tracker weighs them (TrackerConfig::labeller_orders; with
+  /// 5 the same, to rounding, in any order of the candidates): what networks() decodes.
+  void labeller_logits(const std::array<Eigen::Vector3f, 5>& cand_hand, float scale, float* out) const noexcept;
 
  private:
   void run(const FrameInput& in, int forced_perm, bool pose, const std::array<int, 5>* tip_of_finger, FrameOutput& out) noexcept;

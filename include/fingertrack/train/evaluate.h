@@ -29,6 +29,7 @@ struct EvalReport {
   std::string calibration;         ///< the calibration file whose mounting and scale were used ("": none)
   std::string kinematic_fit;       ///< the hand.json the joints were fitted onto ("": the networks' own)
   bool labels_only = false;        ///< the takes have no joint markers: the labels scored, no pose error measured
+  int labeller_orders = 0;         ///< TrackerConfig::labeller_orders the labels were decoded with
 };
 
 /// Decides a take's side from its fingertips (side.h: the side whose labeller explains them
@@ -38,10 +39,11 @@ SideDecision detect_side(const ModelBundle& b, const TakeSource& s);
 /// Evaluates the bundle on the samples (already in right-hand frames). seed: tip shuffling.
 /// hand: the person's hand (adapt's hand.json), onto which the predicted joints are fitted
 /// frame by frame as solve does (sim/kinematic_fit.h); none: the networks' joints.
-EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand = nullptr);
+EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand = nullptr,
+                    int labeller_orders = TrackerConfig{}.labeller_orders);
 /// Evaluates the bundle's labeller alone on the samples' fingertips (already in right-hand
 /// frames): shuffled as evaluate shuffles them, labelled, scored; labels_only set.
-EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed);
+EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed, int labeller_orders = TrackerConfig{}.labeller_orders);
 /// Summary of pose errors of a batch of predictions.
 ErrorSummary summarize_errors(const PoseSamples& s, const std::vector<std::array<Vec3, kPredicted>>& joints);
 

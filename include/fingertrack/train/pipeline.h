@@ -10,6 +10,7 @@
 #include "fingertrack/io/bundle.h"
 #include "fingertrack/core/features.h"
 #include "fingertrack/core/topology.h"
+#include "fingertrack/runtime/tracker.h"
 
 namespace ft::train {
 
@@ -20,9 +21,12 @@ struct BatchPrediction {
 };
 
 /// tips: per frame the five candidates in any order (hand frame, right-handed, metres).
-/// With true_order (finger of each slot) given, the labeller is bypassed.
+/// With true_order (finger of each slot) given, the labeller is bypassed. labeller_orders:
+/// TrackerConfig::labeller_orders, for bundles of the real-time tracker's shapes (others run
+/// their labeller once).
 BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3, kTips>>& tips,
-                        const std::vector<float>& scale, const std::vector<std::array<int, kTips>>* true_order = nullptr);
+                        const std::vector<float>& scale, const std::vector<std::array<int, kTips>>* true_order = nullptr,
+                        int labeller_orders = TrackerConfig{}.labeller_orders);
 
 /// Labeller outputs for a batch of features (15 x N) -> decoded labels.
 std::vector<Labels> run_labeller(const ModelBundle& b, const Eigen::MatrixXf& x);
