@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 #define FT_VERSION_MAJOR 0
-#define FT_VERSION_MINOR 5
+#define FT_VERSION_MINOR 6
 #define FT_VERSION_PATCH 0
 #define FT_VERSION ((FT_VERSION_MAJOR << 16) | (FT_VERSION_MINOR << 8) | FT_VERSION_PATCH)
 
@@ -109,6 +109,15 @@ FT_API int ft_model_calibration(const ft_model* model, ft_options* options);
 FT_API int ft_tracker_set_kinematic_fit(ft_tracker* tracker, int on);
 /* 1 while the kinematic fit is on, 0 when off (or tracker NULL). */
 FT_API int ft_tracker_kinematic_fit(const ft_tracker* tracker);
+
+/* (0.6) How many orders of the five markers the labeller sees in each frame: 1, the network once
+ * (the default), or 5, the five cyclic shifts of the markers sorted by azimuth, averaged: labels
+ * that do not depend on the order the markers come in (docs/real-hands.md, "The labeller in five
+ * orders"; about 1.4 us more a frame). The tracker starts afresh, as after ft_tracker_reset;
+ * FT_ERROR_ARGUMENT for another count. */
+FT_API int ft_tracker_set_labeller_orders(ft_tracker* tracker, int orders);
+/* The tracker's labeller orders (1 or 5); 0 when tracker is NULL. */
+FT_API int ft_tracker_labeller_orders(const ft_tracker* tracker);
 
 #ifdef __cplusplus
 }

@@ -236,6 +236,22 @@ int ft_tracker_set_kinematic_fit(ft_tracker* t, int on) {
 
 int ft_tracker_kinematic_fit(const ft_tracker* t) { return t && t->fit ? 1 : 0; }
 
+int ft_tracker_set_labeller_orders(ft_tracker* t, int orders) {
+  if (!t) return fail(FT_ERROR_ARGUMENT, "ft_tracker_set_labeller_orders: tracker is NULL");
+  if (orders != 1 && orders != 5)
+    return fail(FT_ERROR_ARGUMENT, "ft_tracker_set_labeller_orders: orders is " + std::to_string(orders) + ", must be 1 or 5");
+  return guarded([&] {
+    ft::TrackerConfig cfg = t->cfg;
+    cfg.labeller_orders = orders;
+    t->tracker = ft::Tracker(t->m->model, cfg);  // a fresh state on the same model
+    t->cfg = cfg;
+    if (t->fit) t->fit->reset();
+    return FT_OK;
+  });
+}
+
+int ft_tracker_labeller_orders(const ft_tracker* t) { return t ? t->cfg.labeller_orders : 0; }
+
 int ft_bone_rotations(const float* joints, int left_hand, float* out) {
   if (!joints || !out) return fail(FT_ERROR_ARGUMENT, "ft_bone_rotations: joints or out is NULL");
   std::array<Eigen::Vector3f, 20> p;

@@ -81,6 +81,20 @@ int main(int argc, char** argv) {
     CHECK(ft_tracker_process(b, i / 240.0, 1, pos, q, tips, 5, &fb) == FT_OK);
   }
   CHECK(memcmp(&out, &fa, sizeof out) == 0 && memcmp(&fa, &fb, sizeof fa) == 0);
+  /* The labeller in five orders (0.6): the markers given in another order, the same frame. */
+  CHECK(ft_tracker_labeller_orders(a) == 1 && ft_tracker_labeller_orders(NULL) == 0);
+  CHECK(ft_tracker_set_labeller_orders(a, 3) == FT_ERROR_ARGUMENT && strstr(ft_last_error(), "must be 1 or 5") != NULL);
+  CHECK(ft_tracker_set_labeller_orders(NULL, 5) == FT_ERROR_ARGUMENT);
+  CHECK(ft_tracker_set_labeller_orders(a, 5) == FT_OK && ft_tracker_labeller_orders(a) == 5);
+  CHECK(ft_tracker_set_labeller_orders(b, 5) == FT_OK);
+  float reversed[15];
+  for (int k = 0; k < 5; ++k) memcpy(reversed + 3 * k, tips + 3 * (4 - k), 3 * sizeof(float));
+  for (int i = 0; i < 10; ++i) {
+    CHECK(ft_tracker_process(a, i / 240.0, 1, pos, q, tips, 5, &fa) == FT_OK);
+    CHECK(ft_tracker_process(b, i / 240.0, 1, pos, q, reversed, 5, &fb) == FT_OK);
+  }
+  CHECK((fa.flags & FT_FLAG_NOT_INITIALISED) == 0);
+  CHECK(memcmp(&fa, &fb, sizeof fa) == 0);
   ft_tracker_free(a);
   ft_tracker_free(b);
   ft_tracker_free(t);

@@ -53,6 +53,14 @@ static class TestBinding
             bool refused = false;
             try { a.KinematicFit = true; } catch (InvalidOperationException e) { refused = e.Message.Contains("no fitted hand"); }
             Check(refused, "the kinematic fit refused without a hand, saying why");
+            // The labeller in five orders (0.6): one by default, another count refused, both trackers on five.
+            Check(a.LabellerOrders == 1, "one labeller order by default, not " + a.LabellerOrders);
+            bool refusedOrders = false;
+            try { a.LabellerOrders = 3; } catch (InvalidOperationException e) { refusedOrders = e.Message.Contains("must be 1 or 5"); }
+            Check(refusedOrders, "three labeller orders refused, saying why");
+            a.LabellerOrders = 5;
+            b.LabellerOrders = 5;
+            Check(a.LabellerOrders == 5 && b.LabellerOrders == 5, "five labeller orders set");
             // Motive input to one tracker, the same frames as OptiTrack's plugin shows them to the
             // other: the same hand, Unity's coordinates out.
             var bodyU = Axes.Position(Pos[0], Pos[1], Pos[2]);

@@ -39,7 +39,7 @@ namespace Fingertrack
     {
         const string Lib = "fingertrack";
         /// FT_VERSION of the header this file matches.
-        public const int Version = (0 << 16) | (5 << 8) | 0;
+        public const int Version = (0 << 16) | (6 << 8) | 0;
         public const uint FlagBodyLost = 1, FlagBodyJump = 2, FlagTipOccluded = 4, FlagExtraCandidates = 8,
                           FlagLowConfidence = 16, FlagOutOfRange = 32, FlagNotInitialised = 64, FlagFromHistory = 128;
 
@@ -59,6 +59,8 @@ namespace Fingertrack
         [DllImport(Lib)] public static extern int ft_model_calibration(IntPtr model, Options* o);
         [DllImport(Lib)] public static extern int ft_tracker_set_kinematic_fit(IntPtr tracker, int on);
         [DllImport(Lib)] public static extern int ft_tracker_kinematic_fit(IntPtr tracker);
+        [DllImport(Lib)] public static extern int ft_tracker_set_labeller_orders(IntPtr tracker, int orders);
+        [DllImport(Lib)] public static extern int ft_tracker_labeller_orders(IntPtr tracker);
 
         /// The calling thread's last error (UTF-8).
         public static string LastError()
@@ -155,6 +157,14 @@ namespace Fingertrack
         {
             get { return Native.ft_tracker_kinematic_fit(handle) != 0; }
             set { Native.Check(Native.ft_tracker_set_kinematic_fit(handle, value ? 1 : 0), "ft_tracker_set_kinematic_fit"); }
+        }
+
+        /// How many orders of the markers the labeller sees: 1 (the default) or 5, labels that do
+        /// not depend on the markers' order (docs/real-hands.md); setting it starts the tracker afresh.
+        public int LabellerOrders
+        {
+            get { return Native.ft_tracker_labeller_orders(handle); }
+            set { Native.Check(Native.ft_tracker_set_labeller_orders(handle, value), "ft_tracker_set_labeller_orders"); }
         }
 
         /// One frame in Motive's coordinates (metres): the rigid body (position x y z, rotation
