@@ -77,9 +77,8 @@ void add_eval(CLI::App& app, Runner& run) {
       r.calibration = cal_path;
       if (a->json) std::printf("%s\n", train::report_json(r).c_str());
       else {
-        const bool orders = a->labeller_orders > 1 && b.labeller_kind == LabellerKind::Assignment && TrackerModel::runs(b);
         std::printf("model: %s (labeller: %s, %s)%s\n", dir.c_str(), labeller_kind_name(b.labeller_kind).c_str(),
-                    orders ? "in five orders of the markers" : "once per frame", r.labels_only ? "; fingertips only: the labels of single frames scored" : "");
+                    r.labeller_orders == 5 ? "in five orders of the markers" : "once per frame", r.labels_only ? "; fingertips only: the labels of single frames scored" : "");
         if (cal) std::printf("calibration: %s (scale %.1f mm)\n", cal_path.c_str(), cal->scale * 1000);
         print_report(r);
         if (hand) std::printf("joints fitted frame by frame onto the hand of %s (--kinematic-fit off gives the networks' own)\n", r.kinematic_fit.c_str());

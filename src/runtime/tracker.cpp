@@ -189,7 +189,7 @@ void Tracker::networks_batch(const std::array<Eigen::Vector3f, 5>* cand, int n, 
         for (int i = 0; i < nf; ++i) {
           float sum[25] = {};
           for (int o = 0; o < kO; ++o) TrackerModel::Nets::add_log_probs(b.ya.col(kO * i + o).data(), src[kO * i + o], sum);
-          for (float& v : sum) v *= 1.0f / kO;
+          TrackerModel::Nets::mean_of_orders(sum);
           sort_by_label(f0 + i, decode_labels(m.nets->kind, sum));
         }
       }

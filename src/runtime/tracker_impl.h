@@ -102,14 +102,17 @@ struct TrackerModel::Nets {
       for (int c = 0; c < 3; ++c) xo[3 * q + c] = x[3 * src[q] + c];
     }
   }
-  // Adds the log-softmax of each row q of one order's logits y to row src[q] of sum.
+  // Adds each row q's log-probabilities of one order's logits y (minus assignment_costs, the
+  // filter's evidence) to row src[q] of sum.
   static void add_log_probs(const float* y, const int src[5], float* sum) noexcept {
-    for (int q = 0; q < 5; ++q) {
-      const Eigen::Map<const Eigen::Array<float, 5, 1>> row(y + 5 * q);
-      const float mx = row.maxCoeff();
-      const float lse = mx + std::log((row - mx).exp().sum());
-      Eigen::Map<Eigen::Array<float, 5, 1>>(sum + 5 * src[q]) += row - lse;
-    }
+    std::array<std::array<float, 5>, 5> cost;
+    assignment_costs(y, cost);
+    for (int q = 0; q < 5; ++q)
+      for (int f = 0; f < 5; ++f) sum[5 * src[q] + f] -= cost[q][f];
+  }
+  // The mean over the orders of the sums add_log_probs made, in place: the logits to decode.
+  static void mean_of_orders(float* sum) noexcept {
+    for (int i = 0; i < 25; ++i) sum[i] *= 1.0f / kOrders;
   }
   bool in_orders(int orders) const noexcept { return orders >= kOrders && kind == LabellerKind::Assignment; }
   void labeller_in_orders(const kernels::V15& x, float* out, int orders) const noexcept {
@@ -124,7 +127,8 @@ struct TrackerModel::Nets {
       assign.forward(xo, y);
       add_log_probs(y.data(), src, sum);
     }
-    for (int i = 0; i < 25; ++i) out[i] = sum[i] * (1.0f / kOrders);
+    mean_of_orders(sum);
+    std::copy(sum, sum + 25, out);
   }
   void pose_from(const kernels::V15& x, std::array<Eigen::Vector3f, 15>& j, float scale) const noexcept {
     Eigen::Matrix<float, 45, 1> y;

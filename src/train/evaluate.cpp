@@ -118,7 +118,7 @@ void score_labels(const BatchPrediction& p, const Shuffled& sh, EvalReport& r) {
 
 EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t seed, int labeller_orders) {
   EvalReport r;
-  r.labeller_orders = labeller_orders;
+  r.labeller_orders = labeller_orders_run(b, labeller_orders);
   const Shuffled sh = shuffle_tips(s.tips, seed);
   score_labels(predict(b, sh.tips, s.scale, nullptr, labeller_orders), sh, r);
   r.labels_only = true;
@@ -127,7 +127,7 @@ EvalReport evaluate_labels(const ModelBundle& b, const TipSamples& s, uint64_t s
 
 EvalReport evaluate(const ModelBundle& b, const PoseSamples& s, uint64_t seed, const sim::HandParams* hand, int labeller_orders) {
   EvalReport r;
-  r.labeller_orders = labeller_orders;
+  r.labeller_orders = labeller_orders_run(b, labeller_orders);
   const Shuffled sh = shuffle_tips(s.tips, seed);
   const auto& shuffled = sh.tips;
   const auto& truth = sh.truth;

@@ -48,6 +48,10 @@ BatchPrediction predict_runtime(const ModelBundle& b, const Tracker& tr, const s
 }
 }  // namespace
 
+int labeller_orders_run(const ModelBundle& b, int labeller_orders) {
+  return labeller_orders >= 5 && b.labeller_kind == LabellerKind::Assignment && TrackerModel::runs(b) ? 5 : 1;
+}
+
 BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3, kTips>>& tips, const std::vector<float>& scale,
                         const std::vector<std::array<int, kTips>>* true_order, int labeller_orders) {
   // Another architecture (a sweep's, a --config of other sizes) runs on the generic networks below.

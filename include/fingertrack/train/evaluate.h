@@ -29,7 +29,7 @@ struct EvalReport {
   std::string calibration;         ///< the calibration file whose mounting and scale were used ("": none)
   std::string kinematic_fit;       ///< the hand.json the joints were fitted onto ("": the networks' own)
   bool labels_only = false;        ///< the takes have no joint markers: the labels scored, no pose error measured
-  int labeller_orders = 0;         ///< TrackerConfig::labeller_orders the labels were decoded with
+  int labeller_orders = 0;         ///< the labeller orders the labels were decoded with (labeller_orders_run)
 };
 
 /// Decides a take's side from its fingertips (side.h: the side whose labeller explains them

@@ -28,6 +28,10 @@ BatchPrediction predict(const ModelBundle& b, const std::vector<std::array<Vec3,
                         const std::vector<float>& scale, const std::vector<std::array<int, kTips>>* true_order = nullptr,
                         int labeller_orders = TrackerConfig{}.labeller_orders);
 
+/// The labeller orders predict runs for labeller_orders asked of bundle b: 5 only for an
+/// assignment labeller of the real-time tracker's shapes (TrackerModel::runs), else 1.
+int labeller_orders_run(const ModelBundle& b, int labeller_orders);
+
 /// Labeller outputs for a batch of features (15 x N) -> decoded labels.
 std::vector<Labels> run_labeller(const ModelBundle& b, const Eigen::MatrixXf& x);
 
